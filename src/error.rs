@@ -1,0 +1,140 @@
+//! Typed errors. Each variant carries the facts a user needs to act: the file, the joint or
+//! link, the argument and the sizes (conventions.md, item 5).
+use std::path::PathBuf;
+
+/// A robot description (URDF or MJCF) that cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// The URDF is not well-formed or not valid URDF.
+    #[error("{path} is not a valid URDF: {message}")]
+    UrdfParse {
+        /// The file (or `<string>`).
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A link the chain needs is not in the URDF.
+    #[error("{path}: no link named `{link}` ({hint})")]
+    MissingLink {
+        /// The file.
+        path: PathBuf,
+        /// The link looked for.
+        link: String,
+        /// What to do.
+        hint: String,
+    },
+    /// The chain from base to tip has the wrong shape or joint type.
+    #[error("{path}: {message}")]
+    BadChain {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the joint.
+        message: String,
+    },
+    /// A number in the description is not physical (negative mass, NaN, lower > upper, ...).
+    #[error("{path}: {element}: {message}")]
+    BadValue {
+        /// The file.
+        path: PathBuf,
+        /// The joint or link.
+        element: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// MuJoCo refused the MJCF.
+    #[error("MuJoCo cannot load {path}: {message}")]
+    MujocoLoad {
+        /// The file (or `<string>`).
+        path: PathBuf,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// The MJCF lacks an element our model needs.
+    #[error("{path}: the MJCF has no {kind} named `{name}`; regenerate it with `cargo run --release --bin gen-mjcf`")]
+    MjcfMissing {
+        /// The file.
+        path: PathBuf,
+        /// `joint`, `body` or `actuator`.
+        kind: &'static str,
+        /// The name looked for.
+        name: String,
+    },
+    /// The URDF and the MJCF disagree on a quantity.
+    #[error("{path}: {element}: URDF and MJCF disagree on {quantity} (URDF {urdf}, MJCF {mjcf})")]
+    Disagree {
+        /// The MJCF file.
+        path: PathBuf,
+        /// Joint or body name.
+        element: String,
+        /// What differs.
+        quantity: String,
+        /// Our value.
+        urdf: String,
+        /// MuJoCo's value.
+        mjcf: String,
+    },
+}
+
+/// An argument of the wrong size or with non-finite entries.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// Wrong length.
+    #[error("argument `{name}` has {got} entries, expected {expected}")]
+    LengthMismatch {
+        /// Argument name (`q`, `qd`, `qdd`, ...).
+        name: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// NaN or infinity.
+    #[error("argument `{name}`[{index}] is {value} (every entry must be finite)")]
+    NonFinite {
+        /// Argument name.
+        name: &'static str,
+        /// Index of the first bad entry (joint index in kinematic order).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A value outside its allowed range.
+    #[error("argument `{name}` = {value}: {message}")]
+    OutOfRange {
+        /// Argument name.
+        name: &'static str,
+        /// The value.
+        value: f64,
+        /// The allowed range or rule.
+        message: String,
+    },
+    /// A link or frame index or name that does not exist.
+    #[error("no {kind} `{name}` in this model")]
+    UnknownName {
+        /// `link` or `frame`.
+        kind: &'static str,
+        /// What was asked for.
+        name: String,
+    },
+}
+
+/// Checks a state vector: length `expected`, every entry finite.
+pub fn check_vector(name: &'static str, v: &[f64], expected: usize) -> Result<(), InputError> {
+    if v.len() != expected {
+        return Err(InputError::LengthMismatch { name, expected, got: v.len() });
+    }
+    if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(InputError::NonFinite { name, index, value });
+    }
+    Ok(())
+}
