@@ -39,6 +39,10 @@ elif command -v pip3 >/dev/null 2>&1; then
   pip_cmd=(pip3)
 elif command -v pip >/dev/null 2>&1; then
   pip_cmd=(pip)
+elif [[ "$(id -u)" == 0 ]] && command -v apt-get >/dev/null 2>&1; then
+  echo "setup-mujoco: no pip here; installing Debian's python3-pip"
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-pip >/dev/null
+  pip_cmd=(python3 -m pip)
 else
   echo "setup-mujoco: pip is needed to fetch the mujoco==$VERSION wheel from PyPI (apt-get install python3-pip)" >&2
   exit 1

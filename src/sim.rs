@@ -49,12 +49,23 @@ impl Sim {
             return Err(ModelError::Io { path: path.clone(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
         }
         let model = MjModel::from_xml(&path).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        Sim::resolved(model, path, arms)
+    }
+
+    fn resolved(model: MjModel, path: PathBuf, arms: &[Arm]) -> Result<Sim, ModelError> {
         let mut resolved = Vec::new();
         for &arm in arms {
             resolved.push((arm, resolve(&model, &path, arm)?));
         }
         let data = MjData::new(Box::new(model));
         Ok(Sim { path, data, arms: resolved })
+    }
+
+    /// Loads MJCF text (`name` stands for it in errors), resolving `arms`.
+    pub fn from_mjcf_str(xml: &str, name: &str, arms: &[Arm]) -> Result<Sim, ModelError> {
+        let path = PathBuf::from(name);
+        let model = MjModel::from_xml_string(xml).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        Sim::resolved(model, path, arms)
     }
 
     /// The indices of `arm`.
@@ -172,7 +183,7 @@ fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelErro
     let missing = |kind: &'static str, name: &str| ModelError::MjcfMissing { path: path.to_path_buf(), kind, name: name.to_string() };
     let joints: Vec<String> = arm.joint_names().to_vec();
     let mut idx = ArmIndex { joints: joints.clone(), qpos: vec![], dof: vec![], bodies: vec![], actuators: vec![], payload_body: None };
-    for (k, j) in joints.iter().enumerate() {
+    for j in &joints {
         let jid = model.name_to_id(MjtObjBase::mjOBJ_JOINT, j).ok_or_else(|| missing("joint", j))?;
         idx.qpos.push(model.jnt_qposadr()[jid] as usize);
         idx.dof.push(model.jnt_dofadr()[jid] as usize);
@@ -180,7 +191,6 @@ fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelErro
         let motor = format!("{j}_motor");
         let aid = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &motor).ok_or_else(|| missing("actuator", &motor))?;
         idx.actuators.push(aid);
-        let _ = k;
     }
     let payload = format!("payload_{}", arm.suffix());
     idx.payload_body = Some(model.name_to_id(MjtObjBase::mjOBJ_BODY, &payload).ok_or_else(|| missing("body", &payload))?);

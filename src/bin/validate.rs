@@ -85,12 +85,12 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let mut md = String::from("| check | samples | worst | tolerance | unit | result |\n|---|---|---|---|---|---|\n");
+    let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
         let verdict = if r.passed { "pass" } else { "FAIL" };
         println!("{:<72} {:>7} {:>10.2e} {:>10.1e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
-        md.push_str(&format!("| {} | {} | {:.2e} | {:.1e} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict));
+        md.push_str(&format!("| {} | {} | {:.2e} | {:.1e} | {} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail));
     }
     let failed = results.iter().filter(|r| !r.passed).count();
     println!("{} passed, {} failed", results.len() - failed, failed);
