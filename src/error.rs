@@ -138,3 +138,52 @@ pub fn check_vector(name: &'static str, v: &[f64], expected: usize) -> Result<()
     }
     Ok(())
 }
+
+/// A demonstration (recording) that cannot be used. Names the file, the line or frame and the
+/// marker, and says what to do.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DemoError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// A line of the file is malformed.
+    #[error("{path}, line {line}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A marker was lost for longer than the gap limit.
+    #[error("{path}: marker {marker} is lost (0,0,0) in frames {first}..={last} ({seconds:.3} s), longer than the {limit:.3} s that may be filled; raise --max-gap or trim the recording")]
+    LongGap {
+        /// The file.
+        path: PathBuf,
+        /// Marker name.
+        marker: String,
+        /// First lost frame (0-based).
+        first: usize,
+        /// Last lost frame (0-based).
+        last: usize,
+        /// Length of the gap [s].
+        seconds: f64,
+        /// The limit [s].
+        limit: f64,
+    },
+    /// The recording breaks a rule of the demonstration type.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file (or `synthetic:<name>`).
+        path: PathBuf,
+        /// What is wrong, naming the frame.
+        message: String,
+    },
+}

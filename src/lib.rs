@@ -9,16 +9,22 @@
 #![warn(missing_docs)]
 
 pub mod checks;
+pub mod correspondence;
 pub mod crba;
 pub mod data;
+pub mod demo;
 pub mod error;
+pub mod filter;
 pub mod fk;
+pub mod io;
 pub mod jacobian;
 pub mod mjcf;
 pub mod model;
 pub mod rnea;
 pub mod sim;
 pub mod spatial;
+pub mod synthetic;
+pub mod uiprmd;
 
 pub use data::Data;
 pub use model::{Arm, Model, Payload};

@@ -1,0 +1,151 @@
+//! `correspond`: a human demonstration in, robot joint trajectories out (the paper's
+//! correspondence, eq. 1 / Algorithm 1).
+//!
+//! ```text
+//! cargo run --release --bin correspond -- --demo PATH --out DIR [--arm left|right] [--solver fast|paper]
+//! cargo run --release --bin correspond -- --motion scaption --out DIR      (synthetic)
+//! ```
+//!
+//! Writes `DIR/q.csv` (`t,q1,...,q7`, rad, kinematic order), `DIR/frames.csv` (per-frame axis
+//! errors, iterations, limit contacts), `DIR/summary.json`, and with `--export-csv FILE` the
+//! demonstration itself in the documented CSV. Everything is computed before anything is written;
+//! each file is written through a temporary file and a rename.
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use psm::correspondence::{correspond, Options, Solver};
+use psm::filter::LowPass;
+use psm::io::write_atomic;
+use psm::model::{Arm, Model};
+use psm::synthetic::{HumanArm, Motion};
+use psm::demo::read_csv;
+use psm::uiprmd::{read, BodyFrame, ReadOptions};
+
+/// Turn a human demonstration into YuMi joint trajectories.
+#[derive(Parser)]
+#[command(version, about)]
+struct Args {
+    /// A recording: UI-PRMD Vicon positions (.txt or .txt.gz) or the documented CSV (.csv).
+    #[arg(long, conflicts_with = "motion", required_unless_present = "motion")]
+    demo: Option<PathBuf>,
+    /// A synthetic motion instead of a recording.
+    #[arg(long, value_enum)]
+    motion: Option<Motion>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// The human arm to take (default: the one whose wrist travels most; `right` for synthetic).
+    #[arg(long, value_enum)]
+    arm: Option<Arm>,
+    /// Drive the robot's other arm (the mirror image of the motion).
+    #[arg(long)]
+    mirror: bool,
+    /// The solver.
+    #[arg(long, value_enum, default_value_t = Solver::Fast)]
+    solver: Solver,
+    /// Frame of the human vectors for UI-PRMD files.
+    #[arg(long, value_enum, default_value_t = BodyFrame::Torso)]
+    frame: BodyFrame,
+    /// Longest lost-marker gap to fill [s].
+    #[arg(long, default_value_t = 0.05)]
+    max_gap: f64,
+    /// Low-pass cutoff [Hz] of the zero-phase Butterworth on the markers.
+    #[arg(long, default_value_t = 6.0)]
+    cutoff: f64,
+    /// Order of one pass of that filter.
+    #[arg(long, default_value_t = 4)]
+    filter_order: usize,
+    /// Leave the markers unfiltered.
+    #[arg(long)]
+    no_filter: bool,
+    /// Synthetic: Gaussian marker noise [m].
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Synthetic: noise seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Also write the demonstration as the documented CSV to this file.
+    #[arg(long)]
+    export_csv: Option<PathBuf>,
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let filter = (!args.no_filter).then_some(LowPass { order: args.filter_order, cutoff_hz: args.cutoff });
+    let demo = match (&args.demo, args.motion) {
+        (Some(path), _) if psm::uiprmd::is_uiprmd(path) => {
+            let opts = ReadOptions {
+                arm: args.arm,
+                max_gap_s: args.max_gap,
+                frame: args.frame,
+                filter,
+                ..Default::default()
+            };
+            read(path, &opts).map_err(|e| e.to_string())?
+        }
+        // CSV and synthetic demonstrations are low-passed here, as UI-PRMD markers are on reading.
+        (Some(path), _) => low_pass(read_csv(path, args.arm).map_err(|e| e.to_string())?, &filter)?,
+        (None, Some(motion)) => {
+            let arm = HumanArm { noise_m: args.noise, seed: args.seed, ..Default::default() };
+            low_pass(arm.demonstrate(motion, args.arm.unwrap_or(Arm::Right)).map_err(|e| e.to_string())?, &filter)?
+        }
+        (None, None) => unreachable!("clap requires one"),
+    };
+    let demo = if args.mirror { demo.mirrored() } else { demo };
+    let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
+    let opts = Options { solver: args.solver, ..Default::default() };
+    let start = std::time::Instant::now();
+    let c = correspond(&model, &demo, &opts);
+    let seconds = start.elapsed().as_secs_f64();
+    let summary = c.summary(demo.arm, args.solver, seconds);
+    let json = serde_json::json!({
+        "frames": summary.frames,
+        "arm": summary.arm,
+        "solver": summary.solver,
+        "mean_axis_error_deg": summary.mean_axis_error_deg,
+        "max_axis_error_deg": summary.max_axis_error_deg,
+        "limit_contacts": summary.limit_contacts,
+        "limit_violations": summary.limit_violations,
+        "capped_frames": summary.capped_frames,
+        "mean_iterations": summary.mean_iterations,
+        "seconds": summary.seconds,
+        "demo": demo.source.display().to_string(),
+        "synthetic": demo.synthetic,
+        "human_frame": demo.frame,
+        "mirrored": args.mirror,
+        "duration_s": demo.duration(),
+        "filled_gaps": demo.gaps,
+    });
+    // Everything is computed: now write.
+    let write = |name: &str, text: &str| write_atomic(&args.out.join(name), text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", args.out.join(name).display()));
+    write("q.csv", &c.to_csv())?;
+    write("frames.csv", &c.frames_csv())?;
+    write("summary.json", &serde_json::to_string_pretty(&json).expect("serialisable"))?;
+    if let Some(p) = &args.export_csv {
+        demo.write_csv(p).map_err(|e| e.to_string())?;
+    }
+    let synthetic = if demo.synthetic { " (synthetic)" } else { "" };
+    println!(
+        "{}{synthetic}: {} frames, {} arm, {:?} solver: axis error mean {:.4} deg, max {:.4} deg; {} frames at a joint limit, {} beyond; {:.3} s",
+        demo.source.display(), summary.frames, summary.arm, summary.solver, summary.mean_axis_error_deg, summary.max_axis_error_deg, summary.limit_contacts, summary.limit_violations, seconds
+    );
+    Ok(())
+}
+
+fn low_pass(d: psm::demo::Demonstration, filter: &Option<LowPass>) -> Result<psm::demo::Demonstration, String> {
+    match filter {
+        Some(f) => d.low_passed(f).map_err(|e| e.to_string()),
+        None => Ok(d),
+    }
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("correspond: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
