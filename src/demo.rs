@@ -54,13 +54,15 @@ pub struct Demonstration {
     pub gaps: Vec<Gap>,
     /// True for generated motions, which no recording backs.
     pub synthetic: bool,
+    /// What the reader had to decide (e.g. a marker left out of the torso frame).
+    pub notes: Vec<String>,
 }
 
 impl Demonstration {
     /// Builds and validates a demonstration.
     #[allow(clippy::too_many_arguments)]
     pub fn new(source: PathBuf, arm: Arm, frame: &str, t: Vec<f64>, shoulder: Vec<Vector3<f64>>, elbow: Vec<Vector3<f64>>, wrist: Vec<Vector3<f64>>) -> Result<Self, DemoError> {
-        let d = Demonstration { source, arm, frame: frame.into(), t, shoulder, elbow, wrist, gaps: Vec::new(), synthetic: false };
+        let d = Demonstration { source, arm, frame: frame.into(), t, shoulder, elbow, wrist, gaps: Vec::new(), synthetic: false, notes: Vec::new() };
         d.validate()?;
         Ok(d)
     }

@@ -5,7 +5,8 @@
 //! forward and backward so that it shifts nothing in time. Run twice, its gain is
 //! `|H(f)|^2 = 1 / (1 + (tan(pi f / fs) / tan(pi fc / fs))^(2N))`: 1/2 at the cutoff.
 //! Built as cascaded second-order sections (bilinear transform with pre-warping); the ends are
-//! padded by odd reflection and each pass starts in steady state, as `scipy.signal.filtfilt`.
+//! padded by odd reflection (as `scipy.signal.filtfilt`) and each pass starts in the steady
+//! state of the ramp at its start, so that constants and straight lines pass unchanged.
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
@@ -78,19 +79,26 @@ impl LowPass {
     }
 }
 
-/// One pass through the cascade, transposed direct form II, starting in steady state for the
-/// first sample (unit DC gain, so the steady state follows from the first value alone).
+/// One pass through the cascade, transposed direct form II. Each section starts in the steady
+/// state of the ramp through the first two samples (value c, slope s per sample): a section of
+/// unit DC gain turns that ramp into c + s (k - tau), tau its DC group delay, so constants and
+/// lines pass without an edge transient.
 fn run(sections: &[Biquad], x: &[f64]) -> Vec<f64> {
     let mut y = x.to_vec();
-    for s in sections {
-        let c = y[0];
-        let mut z2 = (s.b[2] - s.a[1]) * c;
-        let mut z1 = (s.b[1] - s.a[0]) * c + z2;
+    let slope = if x.len() > 1 { x[1] - x[0] } else { 0.0 };
+    for sec in sections {
+        let [b0, b1, b2] = sec.b;
+        let [a1, a2] = sec.a;
+        let tau = (b1 + 2.0 * b2) / (b0 + b1 + b2) - (a1 + 2.0 * a2) / (1.0 + a1 + a2);
+        let (c, x1) = (y[0], y[0] + slope);
+        let (y0, y1) = (c - slope * tau, c + slope * (1.0 - tau));
+        let mut z1 = y0 - b0 * c;
+        let mut z2 = y1 - b0 * x1 - b1 * c + a1 * y0;
         for v in y.iter_mut() {
             let xin = *v;
-            let out = s.b[0] * xin + z1;
-            z1 = s.b[1] * xin - s.a[0] * out + z2;
-            z2 = s.b[2] * xin - s.a[1] * out;
+            let out = b0 * xin + z1;
+            z1 = b1 * xin - a1 * out + z2;
+            z2 = b2 * xin - a2 * out;
             *v = out;
         }
     }

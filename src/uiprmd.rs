@@ -27,8 +27,8 @@ pub const MARKERS: [&str; 39] = [
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum BodyFrame {
-    /// The subject's thorax: z up the spine (T10 -> C7), x forward (towards the sternum markers),
-    /// y to the subject's left. Maps one to one onto the robot's body frame.
+    /// The subject's thorax (ISB, [`torso_frames`]): z up, x forward, y to the subject's left.
+    /// Maps one to one onto the robot's body frame.
     Torso,
     /// The capture system's frame, as recorded.
     Lab,
@@ -166,16 +166,21 @@ pub fn wrist_travel(m: &Markers, side: Arm) -> f64 {
     pos.windows(2).filter_map(|w| Some((w[1]? - w[0]?).norm())).sum()
 }
 
-/// Torso frame at every frame (rotation, torso axes in lab coordinates, and origin at C7):
-/// z along T10 -> C7, x towards the sternum marker (CLAV where seen, STRN otherwise, both on the
-/// mid-sagittal plane with C7 and T10, so either gives the same frame) made orthogonal to z,
-/// y = z x x to the subject's left.
-pub fn torso_frames(c7: &[Vector3<f64>], t10: &[Vector3<f64>], front: &[Vector3<f64>]) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
+/// Thorax frame at every frame, after the ISB recommendation (Wu et al., J. Biomech. 38, 2005):
+/// up (z) from the midpoint of STRN and T10 (xiphoid and T8 in the ISB text) to the midpoint of
+/// CLAV and C7 (incisura jugularis and C7); left (y) normal to the mid-sagittal plane through the
+/// sternum marker, C7 and that lower midpoint; forward x = y x z. All four markers lie on the
+/// mid-sagittal plane. Without CLAV the upper point is C7 and the sternum marker STRN; without
+/// STRN the lower point is T10. Returns (axes in lab coordinates, origin at C7) per frame.
+pub fn torso_frames(clav: Option<&[Vector3<f64>]>, c7: &[Vector3<f64>], strn: Option<&[Vector3<f64>]>, t10: &[Vector3<f64>]) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
     (0..c7.len())
         .map(|l| {
-            let z = (c7[l] - t10[l]).normalize();
-            let f = front[l] - c7[l];
-            let x = (f - z * f.dot(&z)).normalize();
+            let upper = clav.map_or(c7[l], |c| (c[l] + c7[l]) / 2.0);
+            let lower = strn.map_or(t10[l], |s| (s[l] + t10[l]) / 2.0);
+            let front = clav.or(strn).expect("a sternum marker")[l];
+            let z = (upper - lower).normalize();
+            let y = (front - c7[l]).cross(&(lower - c7[l])).normalize();
+            let x = y.cross(&z).normalize();
             let y = z.cross(&x);
             (Matrix3::from_columns(&[x, y, z]), c7[l])
         })
@@ -197,6 +202,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     let arm = opts.arm.unwrap_or_else(|| if wrist_travel(&m, Arm::Left) > wrist_travel(&m, Arm::Right) { Arm::Left } else { Arm::Right });
     let p = if arm == Arm::Left { "L" } else { "R" };
     let mut gaps = Vec::new();
+    let mut notes = Vec::new();
     let mut take = |name: &str| -> Result<Vec<Vector3<f64>>, DemoError> {
         let (track, g) = fill_gaps(m.track(name), opts.rate_hz, opts.max_gap_s, name, path)?;
         gaps.extend(g);
@@ -210,15 +216,20 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     let (shoulder, elbow, wrist, frame) = match opts.frame {
         BodyFrame::Lab => (sho, elb, wrist, "lab"),
         BodyFrame::Torso => {
-            let c7 = take("C7")?;
-            let t10 = take("T10")?;
-            // The sternum marker: CLAV where seen, STRN where CLAV is lost.
-            let (clav, strn) = (m.track("CLAV"), m.track("STRN"));
-            let front_raw: Vec<Option<Vector3<f64>>> = clav.iter().zip(strn).map(|(c, s)| c.or(*s)).collect();
-            let (front, g) = fill_gaps(&front_raw, opts.rate_hz, opts.max_gap_s, "CLAV/STRN", path)?;
-            gaps.extend(g);
-            let front = filtered(front, opts)?;
-            let frames = torso_frames(&c7, &t10, &front);
+            let thorax_hint = "the thorax frame needs C7 and T10 and one of CLAV, STRN; read with --frame lab to skip it";
+            let c7 = take("C7").map_err(|e| with_hint(e, thorax_hint))?;
+            let t10 = take("T10").map_err(|e| with_hint(e, thorax_hint))?;
+            // A sternum marker that cannot be filled is left out of the frame for the whole
+            // file (never mixed frame by frame), and the note says so.
+            let clav = take("CLAV").ok();
+            let strn = take("STRN").ok();
+            match (&clav, &strn) {
+                (None, None) => return Err(with_hint(take("CLAV").unwrap_err(), thorax_hint)),
+                (None, Some(_)) => notes.push("CLAV lost too long: thorax from C7, STRN, T10".to_string()),
+                (Some(_), None) => notes.push("STRN lost too long: thorax from CLAV, C7, T10".to_string()),
+                _ => {}
+            }
+            let frames = torso_frames(clav.as_deref(), &c7, strn.as_deref(), &t10);
             let to_torso = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> { v.iter().zip(&frames).map(|(p, (r, o))| r.transpose() * (p - o)).collect() };
             (to_torso(&sho), to_torso(&elb), to_torso(&wrist), "torso")
         }
@@ -226,7 +237,15 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     let t = (0..m.frames()).map(|l| l as f64 / opts.rate_hz).collect();
     let mut d = Demonstration::new(path.into(), arm, frame, t, shoulder, elbow, wrist)?;
     d.gaps = gaps;
+    d.notes = notes;
     Ok(d)
+}
+
+fn with_hint(e: DemoError, hint: &str) -> DemoError {
+    match e {
+        DemoError::LongGap { path, marker, first, last, seconds, limit } => DemoError::Invalid { path: path.clone(), message: format!("{} ({hint})", DemoError::LongGap { path, marker, first, last, seconds, limit }) },
+        other => other,
+    }
 }
 
 /// Whether `path` is taken as a UI-PRMD file (anything but `.csv`).

@@ -19,8 +19,7 @@ use psm::filter::LowPass;
 use psm::io::write_atomic;
 use psm::model::{Arm, Model};
 use psm::synthetic::{HumanArm, Motion};
-use psm::demo::read_csv;
-use psm::uiprmd::{read, BodyFrame, ReadOptions};
+use psm::uiprmd::{read_any, BodyFrame, ReadOptions};
 
 /// Turn a human demonstration into YuMi joint trajectories.
 #[derive(Parser)]
@@ -73,7 +72,7 @@ struct Args {
 fn run(args: &Args) -> Result<(), String> {
     let filter = (!args.no_filter).then_some(LowPass { order: args.filter_order, cutoff_hz: args.cutoff });
     let demo = match (&args.demo, args.motion) {
-        (Some(path), _) if psm::uiprmd::is_uiprmd(path) => {
+        (Some(path), _) => {
             let opts = ReadOptions {
                 arm: args.arm,
                 max_gap_s: args.max_gap,
@@ -81,10 +80,10 @@ fn run(args: &Args) -> Result<(), String> {
                 filter,
                 ..Default::default()
             };
-            read(path, &opts).map_err(|e| e.to_string())?
+            // UI-PRMD markers are low-passed on reading, CSV demonstrations after it.
+            read_any(path, &opts).map_err(|e| e.to_string())?
         }
-        // CSV and synthetic demonstrations are low-passed here, as UI-PRMD markers are on reading.
-        (Some(path), _) => low_pass(read_csv(path, args.arm).map_err(|e| e.to_string())?, &filter)?,
+        // Synthetic demonstrations are low-passed like recordings.
         (None, Some(motion)) => {
             let arm = HumanArm { noise_m: args.noise, seed: args.seed, ..Default::default() };
             low_pass(arm.demonstrate(motion, args.arm.unwrap_or(Arm::Right)).map_err(|e| e.to_string())?, &filter)?
@@ -115,6 +114,7 @@ fn run(args: &Args) -> Result<(), String> {
         "mirrored": args.mirror,
         "duration_s": demo.duration(),
         "filled_gaps": demo.gaps,
+        "notes": demo.notes,
     });
     // Everything is computed: now write.
     let write = |name: &str, text: &str| write_atomic(&args.out.join(name), text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", args.out.join(name).display()));

@@ -1,0 +1,190 @@
+//! The correspondence (eq. 1, Algorithm 1) against its oracles: the robot's own axes (round
+//! trip), the real UI-PRMD recordings, and the two solvers against each other.
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use psm::correspondence::{correspond, paper_step, targets, Options, Solver};
+use psm::demo::Demonstration;
+use psm::fk::forward_kinematics;
+use psm::model::{Arm, Model};
+use psm::synthetic::{HumanArm, Motion};
+use psm::uiprmd::{self, ReadOptions};
+use psm::Data;
+
+fn vicon() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon")
+}
+
+fn files(prefix: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(vicon()).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_str().unwrap().starts_with(prefix)).collect();
+    v.sort();
+    assert!(!v.is_empty(), "no {prefix} files in {}", vicon().display());
+    v
+}
+
+/// Largest joint step between consecutive frames [rad].
+fn max_step(q: &[[f64; 7]]) -> f64 {
+    q.windows(2).map(|w| (0..7).map(|i| (w[1][i] - w[0][i]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max)
+}
+
+/// A smooth robot motion inside the limits -> its own elbow and wrist axes as a demonstration
+/// -> the solver recovers those axes to 1e-6 rad.
+#[test]
+fn round_trip_robot_axes_are_recovered() {
+    for arm in Arm::BOTH {
+        let model = Model::yumi(arm).unwrap();
+        let mut data = Data::new(&model);
+        let (mut t, mut s, mut e, mut w) = (vec![], vec![], vec![], vec![]);
+        let mut truth = vec![];
+        for l in 0..300 {
+            let time = l as f64 / 100.0;
+            let mut q = [0.0; 7];
+            for (i, qi) in q.iter_mut().enumerate().take(4) {
+                let j = &model.joints[i];
+                let (mid, half) = ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0);
+                *qi = mid + 0.6 * half * (0.7 * time * (i + 1) as f64 + i as f64).sin();
+            }
+            forward_kinematics(&model, &mut data, &q).unwrap();
+            let ae = data.link_pose[2].rot * model.axis[2];
+            let aw = data.link_pose[4].rot * model.axis[4];
+            truth.push((ae, aw));
+            t.push(time);
+            s.push(Vector3::zeros());
+            e.push(ae * 0.3);
+            w.push(ae * 0.3 + aw * 0.25);
+        }
+        let demo = Demonstration::new("round-trip".into(), arm, "body", t, s, e, w).unwrap();
+        let c = correspond(&model, &demo, &Options::default());
+        for (l, q) in c.q.iter().enumerate() {
+            forward_kinematics(&model, &mut data, q).unwrap();
+            let ae = data.link_pose[2].rot * model.axis[2];
+            let aw = data.link_pose[4].rot * model.axis[4];
+            let err = ae.angle(&truth[l].0).max(aw.angle(&truth[l].1));
+            assert!(err < 1e-6, "{arm} frame {l}: axis error {err:e} rad");
+            for (i, j) in model.joints.iter().enumerate() {
+                assert!(q[i] >= j.lower && q[i] <= j.upper, "{arm} frame {l}: joint {i} out of range");
+            }
+        }
+    }
+}
+
+/// Measured bound, stated in docs/correspondence.md: every scaption repetition maps exactly
+/// (the problem is square: 4 seen joints, 4 constraints) within the YuMi's limits.
+const SCAPTION_MEAN_AXIS_ERROR_DEG: f64 = 1e-6;
+/// Largest joint step between frames at 100 Hz seen on the scaption files (0.043 rad),
+/// with margin: a jump between solution branches would be far larger.
+const SCAPTION_MAX_STEP_RAD: f64 = 0.1;
+
+#[test]
+fn every_scaption_recording_maps_within_bound_and_limits_on_both_arms() {
+    let mut arms_seen = std::collections::HashSet::new();
+    for path in files("m10_") {
+        let demo = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        arms_seen.insert(demo.arm);
+        // The subject's own arm, then the mirror image on the robot's other arm.
+        for d in [demo.clone(), demo.mirrored()] {
+            let model = Model::yumi(d.arm).unwrap();
+            let c = correspond(&model, &d, &Options::default());
+            let s = c.summary(d.arm, Solver::Fast, 0.0);
+            assert!(s.mean_axis_error_deg < SCAPTION_MEAN_AXIS_ERROR_DEG, "{}: {} arm mean axis error {} deg", path.display(), d.arm, s.mean_axis_error_deg);
+            assert_eq!(s.limit_violations, 0, "{}", path.display());
+            for (l, q) in c.q.iter().enumerate() {
+                for (i, j) in model.joints.iter().enumerate() {
+                    assert!(q[i] >= j.lower && q[i] <= j.upper, "{} frame {l} joint {}", path.display(), j.name);
+                }
+            }
+            assert!(max_step(&c.q) < SCAPTION_MAX_STEP_RAD, "{}: step {}", path.display(), max_step(&c.q));
+        }
+    }
+    assert_eq!(arms_seen.len(), 2, "the files hold left- and right-arm subjects");
+}
+
+#[test]
+fn moving_arm_is_found_left_for_s10_right_for_s01() {
+    let d = uiprmd::read(&vicon().join("m10_s10_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    assert_eq!(d.arm, Arm::Left);
+    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    assert_eq!(d.arm, Arm::Right);
+    // The README's example frame: arm hanging down at the start (humeral elevation ~12 deg).
+    let down = (d.elbow[0] - d.shoulder[0]).normalize();
+    assert!(down.angle(&-Vector3::z()).to_degrees() < 25.0, "upper arm {down:?}");
+}
+
+/// Abduction and internal/external rotation recordings map too (any recording of this kind).
+#[test]
+fn other_exercises_map() {
+    for path in files("m07_").into_iter().chain(files("m09_")) {
+        let d = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        let model = Model::yumi(d.arm).unwrap();
+        let s = correspond(&model, &d, &Options::default()).summary(d.arm, Solver::Fast, 0.0);
+        assert!(s.mean_axis_error_deg < 0.1 && s.limit_violations == 0, "{}: {s:?}", path.display());
+    }
+}
+
+/// Both solvers meet eq. 1 on a real repetition: per frame their objectives differ by less than
+/// the paper's stopping threshold u (the paper stops at u, the fast solver at ~1e-10).
+#[test]
+fn fast_and_paper_reach_the_same_objective() {
+    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let fast = correspond(&model, &d, &Options::default());
+    let paper = correspond(&model, &d, &Options { solver: Solver::Paper, ..Default::default() });
+    let u = Options::default().u;
+    for (l, (f, p)) in fast.frames.iter().zip(&paper.frames).enumerate() {
+        assert!(!p.capped, "frame {l}: paper solver hit its cap");
+        assert!(p.objective < u && (f.objective - p.objective).abs() < u, "frame {l}: fast {} paper {}", f.objective, p.objective);
+    }
+    // The paper knows no joint limits; its answers here leave them (reported, not hidden).
+    assert!(paper.summary(d.arm, Solver::Paper, 0.0).limit_violations > 0);
+}
+
+/// Algorithm 1 exactly as printed (J^w applied to the difference of unit vectors) does not
+/// converge: the reason for the one change our `paper` solver makes (docs/correspondence.md).
+#[test]
+fn algorithm_1_as_printed_does_not_converge() {
+    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let mut data = Data::new(&model);
+    let tg = targets(&model, &d)[0];
+    let opts = Options::default();
+    let mut q = [0.0; 7];
+    let objective = |q: &[f64; 7], data: &mut Data| {
+        forward_kinematics(&model, data, q).unwrap();
+        (tg.elbow - data.link_pose[2].rot * model.axis[2]).norm() + (tg.wrist - data.link_pose[4].rot * model.axis[4]).norm()
+    };
+    let start = objective(&q, &mut data);
+    let mut best = start;
+    for _ in 0..200_000 {
+        forward_kinematics(&model, &mut data, &q).unwrap();
+        let e = tg.elbow - data.link_pose[2].rot * model.axis[2];
+        paper_step(&model, &data, &mut q, 2, &e, &opts);
+        forward_kinematics(&model, &mut data, &q).unwrap();
+        let e = tg.wrist - data.link_pose[4].rot * model.axis[4];
+        paper_step(&model, &data, &mut q, 4, &e, &opts);
+        best = best.min(objective(&q, &mut data));
+    }
+    assert!(best > 100.0 * opts.u, "printed form reached {best} from {start}");
+    // From the same start, the one change (error as a rotation, a x d) converges to u.
+    let mut q = [0.0; 7];
+    let (_, capped) = psm::correspondence::solve_paper(&model, &mut data, &tg, &mut q, &opts);
+    assert!(!capped && objective(&q, &mut data) < opts.u);
+}
+
+#[test]
+fn every_synthetic_motion_maps() {
+    for motion in Motion::ALL {
+        for arm in Arm::BOTH {
+            let d = HumanArm { noise_m: 0.002, seed: 3, ..Default::default() }.demonstrate(motion, arm).unwrap();
+            assert!(d.synthetic && d.source.to_str().unwrap().starts_with("synthetic:"));
+            let d = d.low_passed(&Default::default()).unwrap();
+            let model = Model::yumi(arm).unwrap();
+            let c = correspond(&model, &d, &Options::default());
+            let s = c.summary(arm, Solver::Fast, 0.0);
+            assert_eq!(s.frames, d.len());
+            // Forward raise to 90 degrees meets the YuMi's joint_2 limit (~0.03 deg mean error,
+            // 0.8 deg at worst); every other motion maps exactly.
+            assert!(s.mean_axis_error_deg < 0.1 && s.limit_violations == 0, "{motion} {arm}: {s:?}");
+            assert!(max_step(&c.q) < 0.3, "{motion} {arm}: step {}", max_step(&c.q));
+        }
+    }
+}
