@@ -20,6 +20,7 @@ pub mod io;
 pub mod jacobian;
 pub mod mjcf;
 pub mod model;
+pub mod phase_space;
 pub mod rnea;
 pub mod sim;
 pub mod spatial;

@@ -1,0 +1,224 @@
+//! Everything that defines a PSM fit and its controller, with documented defaults, validated on
+//! load, serialised with the results (conventions.md, item 6). Presets for the paper's
+//! experiments: [`PsmConfig::scaption`] and [`PsmConfig::pour`].
+use serde::{Deserialize, Serialize};
+
+use crate::error::InputError;
+
+/// Which matrix's eigenvectors give the transform V of eq. 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Basis {
+    /// The paper: eigenvectors of Q Q^T (not centred).
+    Uncentred,
+    /// Eigenvectors of (Q - Q_m 1^T)(Q - Q_m 1^T)^T: about the goal, the origin of Q'.
+    AboutGoal,
+    /// Eigenvectors of the covariance of Q (centred on its mean): principal components.
+    Centred,
+}
+
+/// Weights of the basis objectives (eqs. 24, 25).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Weights {
+    /// w^p_1, w^p_2, w^p_3: C1 (energy difference), C2 (torque), C3 (torque change) in the PSTF problem.
+    pub wp: [f64; 3],
+    /// w^s_2, w^s_3, w^s_4: C2, C3, C4 (spline approximation error) in the spline problem.
+    pub ws: [f64; 3],
+}
+
+/// Which constraints are imposed (each switchable).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Constraints {
+    /// Eq. 13: joint limits at every sample, in the robot's joint coordinates.
+    pub joint_limits: bool,
+    /// Eq. 14: |tau_j| <= limit at every sample [N m]; one value for every joint, or `None`.
+    pub torque_limit: Option<f64>,
+    /// Eqs. 15-17: value, first and second derivative continuous at the cut points.
+    pub continuity: bool,
+    /// Eqs. 18-21: start and end position and path direction.
+    pub boundary: bool,
+    /// Eq. 22: E_1 at the goal = epsilon.
+    pub final_energy: bool,
+    /// Eq. 23: E_1 > 0 everywhere (imposed as E_1 >= epsilon / 2 on a grid).
+    pub positive_energy: bool,
+}
+
+impl Default for Constraints {
+    fn default() -> Self {
+        Constraints { joint_limits: true, torque_limit: None, continuity: true, boundary: true, final_energy: true, positive_energy: true }
+    }
+}
+
+/// Controller gains (eq. 9 and the additions of `docs/psm.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    /// p of eq. 9: pull of q'_i towards f_i(q'_1) [1/s^2].
+    pub p: f64,
+    /// Damping of that pull [1/s]; 0 is eq. 9 as printed (an undamped error), default 2 sqrt(p).
+    pub d: f64,
+    /// Pull of qd'_1 towards the learned phase portrait sqrt(2 E_1(q'_1)) [1/s]; 0 as printed.
+    pub portrait: f64,
+    /// b of eq. 3: the acceleration of q'_1 while qd'_1 < 0 [rad/s^2].
+    pub b: f64,
+    /// At the goal: PD gains (stiffness [1/s^2], damping [1/s]) that hold Q_m.
+    pub goal_p: f64,
+    /// A sub-movement is over when q'_1 >= -goal_region |P'_11| (a fraction of its phase range):
+    /// near the goal E_1 -> epsilon and the portrait sqrt(2 E_1) turns steep, so a small energy
+    /// deficit would stall the motion just short of q'_1 = 0.
+    pub goal_region: f64,
+    /// See `goal_p`.
+    pub goal_d: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains { p: 100.0, d: 20.0, portrait: 10.0, b: 10.0, goal_p: 100.0, goal_d: 20.0, goal_region: 0.002 }
+    }
+}
+
+/// The whole configuration of a PSM fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PsmConfig {
+    /// Name (the preset's, or the user's).
+    pub name: String,
+    /// s: cut points per sub-movement (s - 1 segments), >= 2.
+    pub cut_points: usize,
+    /// p^o: degree of each spline piece, >= 3 (continuity up to the 2nd derivative needs 3).
+    pub degree: usize,
+    /// Objective weights (each >= 0; at least one PSTF and one spline weight > 0).
+    pub weights: Weights,
+    /// The constraints imposed.
+    pub constraints: Constraints,
+    /// theta: trust step of Algorithm 2, in (0, 1].
+    pub theta: f64,
+    /// Alternations of Algorithm 2 (the paper: 10).
+    pub alternations: usize,
+    /// Stop earlier when the relative change of (k, c) and A in an alternation is below this.
+    pub tolerance: f64,
+    /// epsilon of eq. 22 (the paper: 1e-5).
+    pub epsilon: f64,
+    /// Payload held at the end effector [kg].
+    pub payload_kg: f64,
+    /// Rows of the learner's torque model: eq. 11 linearised with the gravity gradient in the
+    /// spline problem (`true`), or M and g frozen at the current iterate as the paper says.
+    pub gravity_gradient: bool,
+    /// Transform basis of eq. 2.
+    pub basis: Basis,
+    /// A reversal of q'_1 shorter than this fraction of its range is noise, not a turning point.
+    pub reversal_fraction: f64,
+    /// Ridge added to each least-squares problem, relative to its scale (uniqueness).
+    pub ridge: f64,
+    /// Controller gains.
+    pub gains: Gains,
+}
+
+impl PsmConfig {
+    /// Experiment 1 of the paper: imitate (only w^p_1 and w^s_4 non-zero), 12 cut points.
+    pub fn scaption() -> Self {
+        PsmConfig {
+            name: "scaption".into(),
+            cut_points: 12,
+            degree: 6,
+            weights: Weights { wp: [1.0, 0.0, 0.0], ws: [0.0, 0.0, 1.0] },
+            constraints: Constraints::default(),
+            theta: 0.2,
+            alternations: 10,
+            tolerance: 1e-6,
+            epsilon: 1e-5,
+            payload_kg: 0.0,
+            gravity_gradient: true,
+            basis: Basis::AboutGoal,
+            reversal_fraction: 0.05,
+            ridge: 1e-9,
+            gains: Gains::default(),
+        }
+    }
+
+    /// Experiment 2 of the paper: minimise torque and jerk (every weight but w^s_4), 6 cut points.
+    pub fn pour() -> Self {
+        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, ..Self::scaption() }
+    }
+
+    /// A preset by name.
+    pub fn preset(name: &str) -> Result<Self, InputError> {
+        match name {
+            "scaption" | "imitate" => Ok(Self::scaption()),
+            "pour" => Ok(Self::pour()),
+            other => Err(InputError::UnknownName { kind: "preset (scaption, pour)", name: other.into() }),
+        }
+    }
+
+    /// The same with a payload [kg].
+    pub fn with_payload(mut self, kg: f64) -> Self {
+        self.payload_kg = kg;
+        self
+    }
+
+    /// The same with a torque limit [N m] on every joint.
+    pub fn with_torque_limit(mut self, nm: Option<f64>) -> Self {
+        self.constraints.torque_limit = nm;
+        self
+    }
+
+    /// Reads a config from JSON and validates it.
+    pub fn from_json(text: &str) -> Result<Self, InputError> {
+        let c: PsmConfig = serde_json::from_str(text).map_err(|e| InputError::OutOfRange { name: "config", value: f64::NAN, message: format!("not a valid PSM config: {e}") })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let bad = |name: &'static str, value: f64, message: &str| Err(InputError::OutOfRange { name, value, message: message.into() });
+        if self.cut_points < 2 {
+            return bad("cut_points", self.cut_points as f64, "must be at least 2");
+        }
+        if !(3..=12).contains(&self.degree) {
+            return bad("degree", self.degree as f64, "must be from 3 to 12");
+        }
+        for (k, w) in self.weights.wp.iter().chain(&self.weights.ws).enumerate() {
+            if !(w.is_finite() && *w >= 0.0) {
+                return bad(["weights.wp[0]", "weights.wp[1]", "weights.wp[2]", "weights.ws[0]", "weights.ws[1]", "weights.ws[2]"][k], *w, "must be finite and >= 0");
+            }
+        }
+        if self.weights.wp.iter().all(|w| *w == 0.0) {
+            return bad("weights.wp", 0.0, "at least one PSTF weight must be > 0");
+        }
+        if self.weights.ws.iter().all(|w| *w == 0.0) {
+            return bad("weights.ws", 0.0, "at least one spline weight must be > 0");
+        }
+        if !(self.theta > 0.0 && self.theta <= 1.0) {
+            return bad("theta", self.theta, "must be in (0, 1]");
+        }
+        if self.alternations == 0 {
+            return bad("alternations", 0.0, "must be at least 1");
+        }
+        if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {
+            return bad("epsilon", self.epsilon, "must be > 0");
+        }
+        if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
+            return bad("payload_kg", self.payload_kg, "must be >= 0");
+        }
+        if let Some(t) = self.constraints.torque_limit {
+            if !(t > 0.0 && t.is_finite()) {
+                return bad("constraints.torque_limit", t, "must be > 0 N m");
+            }
+        }
+        if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
+            return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");
+        }
+        if !(self.ridge >= 0.0 && self.tolerance >= 0.0) {
+            return bad("ridge", self.ridge, "ridge and tolerance must be >= 0");
+        }
+        let g = &self.gains;
+        for (name, v) in [("gains.p", g.p), ("gains.d", g.d), ("gains.portrait", g.portrait), ("gains.b", g.b), ("gains.goal_p", g.goal_p), ("gains.goal_d", g.goal_d), ("gains.goal_region", g.goal_region)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v, "must be finite and >= 0");
+            }
+        }
+        if g.goal_region >= 1.0 {
+            return bad("gains.goal_region", g.goal_region, "must be below 1");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,70 @@
+//! Phase space transition functions (eq. 3) and their energy (eq. 10).
+//!
+//! Decision (docs/psm.md, "PSTF form"): the PSTF of segment j is `qdd'_1 = k_j q'_1 + c_j`, a
+//! function of position. Eq. 3 prints `k_j qd'_1 + c_j`, but eq. 10's energy
+//! `h = 1/2 k (q'_1^2 - P_j^2) + c (q'_1 - P_j)` is the integral over q'_1 of `k q'_1 + c`, and
+//! only that reading makes E_1 linear in (k, c), C1 quadratic and eqs. 22-23 linear, as the paper
+//! relies on. Then E_1(q'_1) = 1/2 qd'_1^2 along the motion:
+//! `E_1(x) = E_1(P_j) + 1/2 k_j (x^2 - P_j^2) + c_j (x - P_j)`, `E_1(P_1) = 1/2 Qd'_{11}^2`.
+use serde::{Deserialize, Serialize};
+
+use super::phase::segment;
+
+/// The PSTFs of one sub-movement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pstf {
+    /// Cut points P'_{r1} (s), strictly increasing, the last = 0 (the goal).
+    pub cuts: Vec<f64>,
+    /// k_j (s - 1) [1/s^2].
+    pub k: Vec<f64>,
+    /// c_j (s - 1) [rad/s^2].
+    pub c: Vec<f64>,
+    /// E_1 at the first cut point: 1/2 qd'_1^2 at the start [rad^2/s^2].
+    pub e0: f64,
+}
+
+impl Pstf {
+    /// Number of (k, c) variables: 2 (s - 1), ordered k_0, c_0, k_1, c_1, ...
+    pub fn nvars(cuts: usize) -> usize {
+        2 * (cuts - 1)
+    }
+
+    /// The (k, c) vector.
+    pub fn params(&self) -> Vec<f64> {
+        self.k.iter().zip(&self.c).flat_map(|(k, c)| [*k, *c]).collect()
+    }
+
+    /// From a (k, c) vector.
+    pub fn from_params(cuts: Vec<f64>, e0: f64, x: &[f64]) -> Pstf {
+        Pstf { k: x.iter().step_by(2).copied().collect(), c: x.iter().skip(1).step_by(2).copied().collect(), cuts, e0 }
+    }
+
+    /// qdd'_1 at phase x (eq. 3, forward branch).
+    pub fn accel(&self, x: f64) -> f64 {
+        let r = segment(&self.cuts, x);
+        self.k[r] * x + self.c[r]
+    }
+
+    /// E_1(x) (eq. 10).
+    pub fn energy(&self, x: f64) -> f64 {
+        let (coef, constant) = energy_form(&self.cuts, self.e0, x);
+        constant + coef.iter().map(|(i, a)| a * if i % 2 == 0 { self.k[i / 2] } else { self.c[i / 2] }).sum::<f64>()
+    }
+
+    /// The learned phase portrait: qd'_1 = sqrt(2 E_1(x)) (0 where E_1 <= 0).
+    pub fn velocity(&self, x: f64) -> f64 {
+        (2.0 * self.energy(x)).max(0.0).sqrt()
+    }
+}
+
+/// E_1(x) as a linear form in the (k, c) vector: (sparse coefficients, constant).
+pub fn energy_form(cuts: &[f64], e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
+    let r = segment(cuts, x);
+    let mut coef = Vec::with_capacity(2 * (r + 1));
+    for t in 0..=r {
+        let (a, b) = (cuts[t], if t < r { cuts[t + 1] } else { x });
+        coef.push((2 * t, 0.5 * (b * b - a * a)));
+        coef.push((2 * t + 1, b - a));
+    }
+    (coef, e0)
+}
