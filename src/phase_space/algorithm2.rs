@@ -221,26 +221,43 @@ fn check(outcome: &Outcome, lsq: &Lsq, cfg: &PsmConfig, k: usize, alternation: u
     Ok(()) // e.g. MaxIterations: a usable iterate, reported in the status
 }
 
-fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, k: usize, alt: usize, timer: &mut Timer) -> Result<(Pstf, Outcome), FitError> {
-    let mut rows: Vec<usize> = Vec::new();
+/// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
+/// alternation) a problem infeasible only because of the torque limits is solved without them,
+/// and the outcome's status says so: with the path of the current splines no timing may meet the
+/// limit, and it is the spline problem's part to move the path.
+fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, final_solve: bool, k: usize, alt: usize, timer: &mut Timer) -> Result<(Pstf, Outcome), FitError> {
+    let mut rows: Vec<(usize, usize)> = Vec::new();
     for _ in 0..CUT_ROUNDS {
         let t0 = Instant::now();
         let lsq = pstf_problem(model, data, sub, sp, cfg, &rows);
         timer.assembly += t0.elapsed().as_secs_f64();
-        let out = lsq.solve(cfg.ridge);
+        let mut out = lsq.solve(cfg.ridge);
         timer.solve += out.solve_s;
+        if !final_solve && out.status.contains("Infeasible") && !rows.is_empty() {
+            let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
+            timer.solve += relaxed.solve_s;
+            if relaxed.ok {
+                out = Outcome { status: format!("{} (torque limits relaxed: {})", relaxed.status, out.status), ..relaxed };
+                return Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out));
+            }
+        }
         check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
         let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
         let Some(lim) = cfg.constraints.torque_limit else { return Ok((pstf, out)) };
         let t0 = Instant::now();
-        let near: Vec<usize> = sub.x().iter().enumerate().filter(|(l, &x)| !rows.contains(l) && model_torque(model, data, &sub.transform, &pstf, sp, x).amax() > TORQUE_MARGIN * lim).map(|(l, _)| l).collect();
+        let mut near = Vec::new();
+        for (l, &x) in sub.x().iter().enumerate() {
+            let tau = model_torque(model, data, &sub.transform, &pstf, sp, x);
+            near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim && !rows.contains(&(l, j))).map(|j| (l, j)));
+        }
         timer.assembly += t0.elapsed().as_secs_f64();
         if near.is_empty() {
             return Ok((pstf, out));
         }
         rows.extend(near);
     }
-    let lsq = pstf_problem(model, data, sub, sp, cfg, &(0..sub.qp.len()).collect::<Vec<_>>());
+    let all: Vec<(usize, usize)> = (0..sub.qp.len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
+    let lsq = pstf_problem(model, data, sub, sp, cfg, &all);
     let out = lsq.solve(cfg.ridge);
     check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
     Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -251,8 +268,9 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
     let x = sub.x();
     for round in 0..=CUT_ROUNDS {
         if round == CUT_ROUNDS {
-            active.joint = (0..x.len()).collect();
-            active.torque = if cfg.constraints.torque_limit.is_some() { (0..x.len()).collect() } else { vec![] };
+            let all: Vec<(usize, usize)> = (0..x.len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
+            active.joint = all.clone();
+            active.torque = if cfg.constraints.torque_limit.is_some() { all } else { vec![] };
         }
         let t0 = Instant::now();
         let lsq = spline_problem(model, data, sub, pstf, sp0, cfg, &active);
@@ -264,18 +282,23 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
         let t0 = Instant::now();
         let mut added = false;
         for (l, &xl) in x.iter().enumerate() {
-            if cfg.constraints.joint_limits && !active.joint.contains(&l) {
+            if cfg.constraints.joint_limits {
                 let (qhat, _) = path_point(pstf, &sp, xl);
                 let q = sub.transform.from_phase(&qhat);
-                if model.joints.iter().enumerate().any(|(j, jt)| q[j] > jt.upper - JOINT_MARGIN_RAD || q[j] < jt.lower + JOINT_MARGIN_RAD) {
-                    active.joint.push(l);
-                    added = true;
+                for (j, jt) in model.joints.iter().enumerate() {
+                    if (q[j] > jt.upper - JOINT_MARGIN_RAD || q[j] < jt.lower + JOINT_MARGIN_RAD) && !active.joint.contains(&(l, j)) {
+                        active.joint.push((l, j));
+                        added = true;
+                    }
                 }
             }
             if let Some(lim) = cfg.constraints.torque_limit {
-                if !active.torque.contains(&l) && model_torque(model, data, &sub.transform, pstf, &sp, xl).amax() > TORQUE_MARGIN * lim {
-                    active.torque.push(l);
-                    added = true;
+                let tau = model_torque(model, data, &sub.transform, pstf, &sp, xl);
+                for j in 0..7 {
+                    if tau[j].abs() > TORQUE_MARGIN * lim && !active.torque.contains(&(l, j)) {
+                        active.torque.push((l, j));
+                        added = true;
+                    }
                 }
             }
         }
@@ -365,7 +388,7 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
     let mut last_kc: Option<Vec<f64>> = None;
     for a in 1..=cfg.alternations {
         let t0 = Instant::now();
-        let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, k, a, timer)?;
+        let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, false, k, a, timer)?;
         let (sp_new, out_s) = solve_splines(model, data, sub, &pstf, &sp, cfg, k, a, timer)?;
         let kc = pstf.params();
         let old = sp.coef.clone();
@@ -387,7 +410,7 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
             break;
         }
     }
-    let (pstf, final_pstf) = solve_pstf(model, data, sub, &sp, cfg, k, cfg.alternations + 1, timer)?;
+    let (pstf, final_pstf) = solve_pstf(model, data, sub, &sp, cfg, true, k, cfg.alternations + 1, timer)?;
     statuses.push(final_pstf.status.clone());
     let verification = verify(model, data, sub, &pstf, &sp, cfg);
     let status = statuses.into_iter().find(|s| s != "Solved").unwrap_or_else(|| "Solved".into());

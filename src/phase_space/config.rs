@@ -106,7 +106,10 @@ pub struct PsmConfig {
     pub basis: Basis,
     /// A reversal of q'_1 shorter than this fraction of its range is noise, not a turning point.
     pub reversal_fraction: f64,
-    /// Ridge added to each least-squares problem, relative to its scale (uniqueness).
+    /// Weight of the splines' bending energy sum_i integral f_i''^2 dq'_1, relative to the
+    /// spline problem's own scale (makes it unique and well conditioned; docs/psm.md).
+    pub roughness: f64,
+    /// Ridge of each least-squares problem, relative to its scale (a last guard of uniqueness).
     pub ridge: f64,
     /// Controller gains.
     pub gains: Gains,
@@ -130,6 +133,7 @@ impl PsmConfig {
             basis: Basis::AboutGoal,
             reversal_fraction: 0.05,
             ridge: 1e-9,
+            roughness: 1e-8,
             gains: Gains::default(),
         }
     }
@@ -207,7 +211,7 @@ impl PsmConfig {
         if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
             return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");
         }
-        if !(self.ridge >= 0.0 && self.tolerance >= 0.0) {
+        if !(self.ridge >= 0.0 && self.tolerance >= 0.0 && self.roughness >= 0.0) {
             return bad("ridge", self.ridge, "ridge and tolerance must be >= 0");
         }
         let g = &self.gains;

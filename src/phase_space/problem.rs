@@ -190,9 +190,9 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 }
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
-/// with eqs. 14, 22, 23. `torque_rows_for` lists the samples whose torque-limit rows are
-/// imposed (all of them for an exact check; the learner adds them as they are violated).
-pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[usize]) -> Lsq {
+/// with eqs. 14, 22, 23. `torque_rows_for` lists the (sample, joint) pairs whose torque-limit
+/// rows are imposed (the learner adds them as they come near the limit).
+pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)]) -> Lsq {
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     let x = sub.x();
@@ -208,11 +208,10 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let rows = pstf_torque_rows(model, data, sub, sp);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
         if let Some(lim) = cfg.constraints.torque_limit {
-            for &l in torque_rows_for {
-                for (row, c) in &rows[l] {
-                    lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
-                    lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
-                }
+            for &(l, j) in torque_rows_for {
+                let (row, c) = &rows[l][j];
+                lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
+                lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
             }
         }
     }
@@ -277,13 +276,14 @@ fn spline_row(sp: &Splines, i: usize, x: f64, deriv: usize) -> Row {
     b.iter().enumerate().map(|(d, v)| (sp.index(r, i, d), *v)).collect()
 }
 
-/// Which samples get rows for the joint-limit and torque-limit constraints of the spline problem.
+/// Which (sample, joint) pairs get rows for the joint-limit and torque-limit constraints of the
+/// spline problem.
 #[derive(Debug, Clone, Default)]
 pub struct Active {
-    /// Samples with joint-limit rows.
-    pub joint: Vec<usize>,
-    /// Samples with torque-limit rows.
-    pub torque: Vec<usize>,
+    /// (sample, joint) with joint-limit rows.
+    pub joint: Vec<(usize, usize)>,
+    /// (sample, joint) with torque-limit rows.
+    pub torque: Vec<(usize, usize)>,
 }
 
 /// The spline subproblem: C^s = w^s_2 C2 + w^s_3 C3 + w^s_4 C4 (eq. 25) in A, (k, c) fixed, M and
@@ -328,19 +328,42 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             .collect();
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
         if let Some(lim) = cfg.constraints.torque_limit {
-            for &l in &active.torque {
-                for (row, c) in &rows[l] {
-                    lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
-                    lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
-                }
+            for &(l, j) in &active.torque {
+                let (row, c) = &rows[l][j];
+                lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
+                lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
+            }
+        }
+    }
+    // Bending energy sum_i integral f_i''^2 dx: the pieces have about as many samples as
+    // coefficients, so the data alone leave directions free; this small term fixes them
+    // (docs/psm.md, "Spline regularisation"). In the local basis, over a segment of length h:
+    // integral (f'')^2 dx = sum_{d,e} a_d a_e d(d-1) e(e-1) / ((d + e - 3) h^3).
+    // Its weight is relative: `roughness` times the data's largest curvature over the Gram
+    // matrix's, so the regulariser stays small beside the data whatever their units (torques in
+    // N^2 m^2 or angles in rad^2) while bounding the condition number near 1 / roughness.
+    if cfg.roughness > 0.0 {
+        let p = sp0.degree;
+        let grams: Vec<Vec<f64>> = (0..sub.cuts.len() - 1)
+            .map(|r| {
+                let h = sub.cuts[r + 1] - sub.cuts[r];
+                (0..=p).flat_map(|d| (0..=p).map(move |e| if d < 2 || e < 2 { 0.0 } else { (d * (d - 1) * e * (e - 1)) as f64 / ((d + e - 3) as f64 * h.powi(3)) })).collect()
+            })
+            .collect();
+        let gmax = grams.iter().flat_map(|g| (0..=p).map(move |d| g[d * (p + 1) + d])).fold(0.0f64, f64::max);
+        let weight = cfg.roughness * lsq.scale().max(1e-12) / gmax.max(1e-300);
+        for (r, g) in grams.iter().enumerate() {
+            for i in 0..6 {
+                let idx: Vec<usize> = (0..=p).map(|d| sp0.index(r, i, d)).collect();
+                lsq.add_quadratic(&idx, g, weight);
             }
         }
     }
     if cfg.constraints.joint_limits {
-        for &l in &active.joint {
+        for &(l, j) in &active.joint {
             let xl = x[l];
             let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
-            for j in 0..7 {
+            {
                 let row = combine(&(0..6).map(|i| (v[(j, i + 1)], &f[i])).collect::<Vec<_>>());
                 let c = v[(j, 0)] * xl + sub.transform.goal[j];
                 let joint = &model.joints[j];

@@ -114,6 +114,21 @@ impl Lsq {
         }
     }
 
+    /// The largest diagonal entry of the Hessian so far (the problem's scale).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Adds the quadratic w x_I^T G x_I on the variables `idx` (G symmetric, |idx| x |idx|).
+    pub fn add_quadratic(&mut self, idx: &[usize], g: &[f64], w: f64) {
+        let (n, k) = (self.n, idx.len());
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                self.hess[i * n + j] += 2.0 * w * g[a * k + b];
+            }
+        }
+    }
+
     /// Adds a . x = b.
     pub fn add_eq(&mut self, a: Row, b: f64, family: Family) {
         self.eq.push((a, b, family));
@@ -141,7 +156,7 @@ impl Lsq {
     pub fn normal_equations(&self, ridge: f64) -> (nalgebra::DMatrix<f64>, nalgebra::DVector<f64>) {
         let n = self.n;
         let mut h = nalgebra::DMatrix::from_fn(n, n, |i, j| self.hess[i * n + j]);
-        for i in 0..self.n {
+        for i in 0..n {
             h[(i, i)] += 2.0 * ridge * self.scale.max(1e-300);
         }
         (h, nalgebra::DVector::from_iterator(self.n, self.lin.iter().map(|v| -v)))
@@ -149,24 +164,38 @@ impl Lsq {
 
     /// Solves with the families in `skip` left out. `ridge` is relative to the largest
     /// diagonal of the Hessian.
+    ///
+    /// Preconditioning: the variables are scaled by the inverse square root of the Hessian's
+    /// diagonal (x = D y) and every constraint row to unit length before Clarabel sees them (the
+    /// spline problems span ten orders of magnitude, beyond Clarabel's own equilibration); the
+    /// solution is scaled back.
     pub fn solve_without(&self, ridge: f64, skip: &[Family]) -> Outcome {
         let start = Instant::now();
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
         let hess = &self.hess;
+        let diag: Vec<f64> = (0..n).map(|i| hess[i * n + i] + r).collect();
+        let positive: Vec<f64> = diag.iter().copied().filter(|d| *d > 0.0).collect();
+        let typical = if positive.is_empty() { 1.0 } else { positive.iter().map(|d| d.ln()).sum::<f64>() / positive.len() as f64 }.exp();
+        // x = D y with D_i = 1/sqrt(H_ii): the scaled Hessian has a unit diagonal (the objective is
+        // divided by nothing else; its minimiser does not change under this change of variables).
+        let dscale: Vec<f64> = diag.iter().map(|&d| if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 / typical.sqrt() }).collect();
         let p = csc(n, n, (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).filter_map(|(i, j)| {
             let v = hess[i * n + j] + if i == j { r } else { 0.0 };
-            (v != 0.0).then_some((i, j, v))
+            (v != 0.0).then(|| (i, j, v * dscale[i] * dscale[j]))
         }));
+        let lin: Vec<f64> = self.lin.iter().zip(&dscale).map(|(l, d)| l * d).collect();
         let eq: Vec<_> = self.eq.iter().filter(|c| !skip.contains(&c.2)).collect();
         let le: Vec<_> = self.le.iter().filter(|c| !skip.contains(&c.2)).collect();
         let mut trip = Vec::new();
         let mut b = Vec::with_capacity(eq.len() + le.len());
         for (k, (row, rhs, _)) in eq.iter().chain(le.iter()).enumerate() {
+            let norm = row.iter().map(|&(j, v)| (v * dscale[j]).powi(2)).sum::<f64>().sqrt();
+            let norm = if norm > 0.0 { norm } else { 1.0 };
             for &(j, v) in row {
-                trip.push((k, j, v));
+                trip.push((k, j, v * dscale[j] / norm));
             }
-            b.push(*rhs);
+            b.push(*rhs / norm);
         }
         let a = csc(eq.len() + le.len(), n, trip.into_iter());
         let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
@@ -176,15 +205,19 @@ impl Lsq {
         if !le.is_empty() {
             cones.push(NonnegativeConeT(le.len()));
         }
-        let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().expect("valid settings");
+        // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
+        // spline problems fail with NumericalError (measured; docs/psm.md, "Solver").
+        let mut sb = DefaultSettingsBuilder::default();
+        sb.verbose(false).max_iter(200).equilibrate_enable(false);
+        let settings = sb.build().expect("valid settings");
         let size = (n, eq.len(), le.len());
-        let mut solver = match DefaultSolver::new(&p, &self.lin, &a, &b, &cones, settings) {
+        let mut solver = match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
             Ok(s) => s,
             Err(e) => return Outcome { status: format!("SetupError({e})"), ok: false, iterations: 0, solve_s: 0.0, x: vec![0.0; n], objective: f64::NAN, size },
         };
         solver.solve();
         let status = solver.solution.status;
-        let x = solver.solution.x.clone();
+        let x: Vec<f64> = solver.solution.x.iter().zip(&dscale).map(|(y, d)| y * d).collect();
         let ok = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved);
         Outcome { status: format!("{status:?}"), ok, iterations: solver.solution.iterations, solve_s: start.elapsed().as_secs_f64(), objective: self.objective(&x), x, size }
     }
