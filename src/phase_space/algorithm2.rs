@@ -18,7 +18,7 @@ use serde::Serialize;
 use super::config::PsmConfig;
 use super::controller::{Psm, SubMovement, POLICY_VERSION};
 use super::phase::split;
-use super::problem::{energy_grid, model_torque, path_point, pstf_problem, spline_problem, Active, SubDemo};
+use super::problem::{constraint_points, energy_grid, model_torque, path_point, pstf_problem, spline_problem, Active, SubDemo};
 use super::pstf::Pstf;
 use super::qp::{Family, Lsq, Outcome};
 use super::spline::Splines;
@@ -246,7 +246,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         let Some(lim) = cfg.constraints.torque_limit else { return Ok((pstf, out)) };
         let t0 = Instant::now();
         let mut near = Vec::new();
-        for (l, &x) in sub.x().iter().enumerate() {
+        for (l, &x) in constraint_points(sub).iter().enumerate() {
             let tau = model_torque(model, data, &sub.transform, &pstf, sp, x);
             near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim && !rows.contains(&(l, j))).map(|j| (l, j)));
         }
@@ -256,7 +256,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         }
         rows.extend(near);
     }
-    let all: Vec<(usize, usize)> = (0..sub.qp.len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
+    let all: Vec<(usize, usize)> = (0..constraint_points(sub).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
     let lsq = pstf_problem(model, data, sub, sp, cfg, &all);
     let out = lsq.solve(cfg.ridge);
     check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
@@ -265,7 +265,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
 
 fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, k: usize, alt: usize, timer: &mut Timer) -> Result<(Splines, Outcome), FitError> {
     let mut active = Active::default();
-    let x = sub.x();
+    let x = constraint_points(sub);
     for round in 0..=CUT_ROUNDS {
         if round == CUT_ROUNDS {
             let all: Vec<(usize, usize)> = (0..x.len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();

@@ -56,7 +56,7 @@ pub struct Gains {
     pub p: f64,
     /// Damping of that pull [1/s]; 0 is eq. 9 as printed (an undamped error), default 2 sqrt(p).
     pub d: f64,
-    /// Pull of qd'_1 towards the learned phase portrait sqrt(2 E_1(q'_1)) [1/s]; 0 as printed.
+    /// Pull of the phase energy qd'_1^2/2 towards the learned E_1(q'_1) [1/s]; 0 as printed.
     pub portrait: f64,
     /// b of eq. 3: the acceleration of q'_1 while qd'_1 < 0 [rad/s^2].
     pub b: f64,
@@ -72,7 +72,7 @@ pub struct Gains {
 
 impl Default for Gains {
     fn default() -> Self {
-        Gains { p: 100.0, d: 20.0, portrait: 10.0, b: 10.0, goal_p: 100.0, goal_d: 20.0, goal_region: 0.002 }
+        Gains { p: 100.0, d: 20.0, portrait: 20.0, b: 10.0, goal_p: 100.0, goal_d: 20.0, goal_region: 0.002 }
     }
 }
 

@@ -4,7 +4,7 @@
 //! qd' = V^T qd (eq. 2):
 //!
 //! ```text
-//! qdd'_1 = k_j q'_1 + c_j + K_e (sqrt(2 E_1(q'_1)) - qd'_1)   qd'_1 >= 0   (eq. 3 + portrait pull)
+//! qdd'_1 = k_j q'_1 + c_j + K_e (E_1(q'_1) - qd'_1^2/2) / qd'_1   qd'_1 >= 0   (eq. 3 + portrait pull)
 //!        = b                                                   qd'_1 < 0    (eq. 3)
 //!        = -qd'_1^2 / (2 (q_ob - q'_1))                        CD = 1       (eq. 3, braking)
 //! qdd'_i = f_i'' qd'_1^2 + f_i' qdd'_1 + p (f_i - q'_i) + d (f_i' qd'_1 - qd'_i),  i > 1  (eqs. 7, 9)
@@ -14,8 +14,10 @@
 //! With K_e = d = 0 this is eq. 9 as printed. Decisions (docs/psm.md, "Controller"): the printed
 //! proportional pull alone leaves the error an undamped oscillator (e'' = -p e), so a push never
 //! dies out; d adds damping (default 2 sqrt(p), critical). q'_1's PSTF is a function of position,
-//! so a velocity push moves the motion to another energy level for good; K_e pulls qd'_1 back to
-//! the learned portrait. When q'_1 enters the goal region (the last `goal_region` fraction of the
+//! so a velocity push moves the motion to another energy level for good; K_e pulls it back to the
+//! learned energy E_1(q'_1) (the energy error then decays as exp(-K_e t), whatever the PSTF's
+//! acceleration; a pull on velocity instead turns unstable where the PSTF decelerates hard at low
+//! speed). Below 0.05 rad/s the division uses 0.05. When q'_1 enters the goal region (the last `goal_region` fraction of the
 //! phase range before 0) the next sub-movement takes over with the same state; after the last, a
 //! PD law holds Q_m: the PSM reaches its goal in finite time instead of creeping towards it
 //! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there).
@@ -26,6 +28,9 @@ use super::phase::{Transform, Vec7};
 use super::pstf::Pstf;
 use super::spline::Splines;
 use crate::model::Arm;
+
+/// Below this phase velocity [rad/s] the energy pull divides by it instead of qd'_1.
+const PORTRAIT_FLOOR: f64 = 0.05;
 
 /// Version of the policy file format.
 pub const POLICY_VERSION: u32 = 1;
@@ -183,7 +188,12 @@ impl Controller<'_> {
             } else if xd < 0.0 {
                 g.b
             } else {
-                s.pstf.accel(x) + g.portrait * (s.pstf.velocity(x) - xd)
+                // Energy pull: with e = E_1(x) - qd'^2/2, de/dt = -portrait * e whatever qdd'_1.
+                // Behind the first cut point (a push, or a demonstration that starts backwards) the
+                // PSTF holds its start: E_1 = e0 and qdd'_1 as at P'_1, driving the state forward.
+                let xs = x.max(s.pstf.cuts[0]);
+                let e = s.pstf.energy(xs) - 0.5 * xd * xd;
+                s.pstf.accel(xs) + g.portrait * e / xd.max(PORTRAIT_FLOOR)
             };
             let mut a = Vec7::zeros();
             a[0] = x1;

@@ -180,6 +180,18 @@ fn combine(terms: &[(f64, &Row)]) -> Row {
 /// The torque rows (tau_j = row_j . vars + const_j) of each sample.
 type TorqueRows = Vec<[(Row, f64); 7]>;
 
+/// Points where the joint and torque limits (eqs. 13, 14) are imposed: every sample and 3
+/// points inside each interval between samples, so the limits hold between samples too.
+pub fn constraint_points(sub: &SubDemo) -> Vec<f64> {
+    let x = sub.x();
+    let mut p = Vec::with_capacity(4 * x.len());
+    for w in x.windows(2) {
+        p.extend((0..4).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 4.0));
+    }
+    p.push(x[x.len() - 1]);
+    p
+}
+
 /// Points where eq. 23 is imposed: every sample and 8 points inside each segment.
 pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
     let mut g = sub.x();
@@ -190,8 +202,8 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 }
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
-/// with eqs. 14, 22, 23. `torque_rows_for` lists the (sample, joint) pairs whose torque-limit
-/// rows are imposed (the learner adds them as they come near the limit).
+/// with eqs. 14, 22, 23. `torque_rows_for` lists the (constraint point, joint) pairs whose
+/// torque-limit rows are imposed (the learner adds them as they come near the limit).
 pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)]) -> Lsq {
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
@@ -203,16 +215,18 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let row: Row = coef.iter().map(|&(i, a)| (i, 2.0 * a)).collect();
         lsq.add_square(&row, sub.qpd[l][0].powi(2) - 2.0 * e0, w[0]);
     }
-    let need_torque = w[1] > 0.0 || w[2] > 0.0 || !torque_rows_for.is_empty();
-    if need_torque {
-        let rows = pstf_torque_rows(model, data, sub, sp);
+    if w[1] > 0.0 || w[2] > 0.0 {
+        let rows = pstf_torque_rows(model, data, sub, sp, &x);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
-        if let Some(lim) = cfg.constraints.torque_limit {
-            for &(l, j) in torque_rows_for {
-                let (row, c) = &rows[l][j];
-                lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
-                lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
-            }
+    }
+    if let (Some(lim), false) = (cfg.constraints.torque_limit, torque_rows_for.is_empty()) {
+        let pts = constraint_points(sub);
+        let (which, at) = distinct_points(torque_rows_for, &pts);
+        let rows = pstf_torque_rows(model, data, sub, sp, &at);
+        for &(p, j) in torque_rows_for {
+            let (row, c) = &rows[which[&p]][j];
+            lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
+            lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
         }
     }
     if cfg.constraints.final_energy {
@@ -243,9 +257,22 @@ fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f64) {
     }
 }
 
-fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines) -> TorqueRows {
-    sub.x()
-        .iter()
+/// The distinct constraint points named by `pairs` (point index, joint): a map from point index
+/// to its position in the returned list of phases.
+fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::HashMap<usize, usize>, Vec<f64>) {
+    let mut which = std::collections::HashMap::new();
+    let mut at = Vec::new();
+    for &(p, _) in pairs {
+        which.entry(p).or_insert_with(|| {
+            at.push(pts[p]);
+            at.len() - 1
+        });
+    }
+    (which, at)
+}
+
+fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, xs: &[f64]) -> TorqueRows {
+    xs.iter()
         .map(|&xl| {
             let r = super::phase::segment(&sub.cuts, xl);
             let (ecoef, e0) = energy_form(&sub.cuts, sub.e0, xl);
@@ -276,13 +303,13 @@ fn spline_row(sp: &Splines, i: usize, x: f64, deriv: usize) -> Row {
     b.iter().enumerate().map(|(d, v)| (sp.index(r, i, d), *v)).collect()
 }
 
-/// Which (sample, joint) pairs get rows for the joint-limit and torque-limit constraints of the
-/// spline problem.
+/// Which (constraint point, joint) pairs get rows for the joint-limit and torque-limit
+/// constraints of the spline problem (indices into [`constraint_points`]).
 #[derive(Debug, Clone, Default)]
 pub struct Active {
-    /// (sample, joint) with joint-limit rows.
+    /// (point, joint) with joint-limit rows.
     pub joint: Vec<(usize, usize)>,
-    /// (sample, joint) with torque-limit rows.
+    /// (point, joint) with torque-limit rows.
     pub torque: Vec<(usize, usize)>,
 }
 
@@ -303,65 +330,23 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             }
         }
     }
-    let need_torque = w[0] > 0.0 || w[1] > 0.0 || (!active.torque.is_empty() && cfg.constraints.torque_limit.is_some());
-    if need_torque {
-        let grad = cfg.gravity_gradient;
-        let rows: TorqueRows = x
-            .iter()
-            .map(|&xl| {
-                let e = pstf.energy(xl);
-                let a1 = pstf.accel(xl);
-                let (qhat0, _) = path_point(pstf, sp0, xl);
-                let d = dynamics_at(model, data, v, &sub.transform.from_phase(&qhat0), grad);
-                let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
-                let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &spline_row(sp0, i, xl, 1))])).collect();
-                std::array::from_fn(|j| {
-                    let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.mv[(j, i + 1)], &qdd[i])).collect();
-                    let mut c = d.mv[(j, 0)] * a1 + d.g[j];
-                    if grad {
-                        terms.extend((0..6).map(|i| (d.gv[(j, i + 1)], &f[i])));
-                        c -= (0..6).map(|i| d.gv[(j, i + 1)] * qhat0[i + 1]).sum::<f64>();
-                    }
-                    (combine(&terms), c)
-                })
-            })
-            .collect();
+    if w[0] > 0.0 || w[1] > 0.0 {
+        let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
-        if let Some(lim) = cfg.constraints.torque_limit {
-            for &(l, j) in &active.torque {
-                let (row, c) = &rows[l][j];
-                lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
-                lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
-            }
-        }
     }
-    // Bending energy sum_i integral f_i''^2 dx: the pieces have about as many samples as
-    // coefficients, so the data alone leave directions free; this small term fixes them
-    // (docs/psm.md, "Spline regularisation"). In the local basis, over a segment of length h:
-    // integral (f'')^2 dx = sum_{d,e} a_d a_e d(d-1) e(e-1) / ((d + e - 3) h^3).
-    // Its weight is relative: `roughness` times the data's largest curvature over the Gram
-    // matrix's, so the regulariser stays small beside the data whatever their units (torques in
-    // N^2 m^2 or angles in rad^2) while bounding the condition number near 1 / roughness.
-    if cfg.roughness > 0.0 {
-        let p = sp0.degree;
-        let grams: Vec<Vec<f64>> = (0..sub.cuts.len() - 1)
-            .map(|r| {
-                let h = sub.cuts[r + 1] - sub.cuts[r];
-                (0..=p).flat_map(|d| (0..=p).map(move |e| if d < 2 || e < 2 { 0.0 } else { (d * (d - 1) * e * (e - 1)) as f64 / ((d + e - 3) as f64 * h.powi(3)) })).collect()
-            })
-            .collect();
-        let gmax = grams.iter().flat_map(|g| (0..=p).map(move |d| g[d * (p + 1) + d])).fold(0.0f64, f64::max);
-        let weight = cfg.roughness * lsq.scale().max(1e-12) / gmax.max(1e-300);
-        for (r, g) in grams.iter().enumerate() {
-            for i in 0..6 {
-                let idx: Vec<usize> = (0..=p).map(|d| sp0.index(r, i, d)).collect();
-                lsq.add_quadratic(&idx, g, weight);
-            }
+    let pts = constraint_points(sub);
+    if let (Some(lim), false) = (cfg.constraints.torque_limit, active.torque.is_empty()) {
+        let (which, at) = distinct_points(&active.torque, &pts);
+        let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &at);
+        for &(p, j) in &active.torque {
+            let (row, c) = &rows[which[&p]][j];
+            lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
+            lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
         }
     }
     if cfg.constraints.joint_limits {
-        for &(l, j) in &active.joint {
-            let xl = x[l];
+        for &(p, j) in &active.joint {
+            let xl = pts[p];
             let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
             {
                 let row = combine(&(0..6).map(|i| (v[(j, i + 1)], &f[i])).collect::<Vec<_>>());
@@ -404,6 +389,32 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         }
     }
     lsq
+}
+
+/// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
+/// at the current splines `sp0` (g to first order with `gravity_gradient`).
+fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
+    let grad = cfg.gravity_gradient;
+    let v = &sub.transform.v;
+    xs.iter()
+        .map(|&xl| {
+            let e = pstf.energy(xl);
+            let a1 = pstf.accel(xl);
+            let (qhat0, _) = path_point(pstf, sp0, xl);
+            let d = dynamics_at(model, data, v, &sub.transform.from_phase(&qhat0), grad);
+            let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
+            let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &spline_row(sp0, i, xl, 1))])).collect();
+            std::array::from_fn(|j| {
+                let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.mv[(j, i + 1)], &qdd[i])).collect();
+                let mut c = d.mv[(j, 0)] * a1 + d.g[j];
+                if grad {
+                    terms.extend((0..6).map(|i| (d.gv[(j, i + 1)], &f[i])));
+                    c -= (0..6).map(|i| d.gv[(j, i + 1)] * qhat0[i + 1]).sum::<f64>();
+                }
+                (combine(&terms), c)
+            })
+        })
+        .collect()
 }
 
 /// Joint angles along the learned path at phase x.

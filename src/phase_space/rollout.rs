@@ -51,8 +51,11 @@ pub fn rms_by_time(r: &Rollout, t: &[f64], q: &[[f64; 7]]) -> f64 {
     (se / (7 * t.len()) as f64).sqrt()
 }
 
-/// Runs `psm` from (q0, qd0) for at most `t_max` seconds at step `dt` [s], stopping 0.5 s after
-/// the goal is reached.
+/// How long a rollout goes on after the goal is reached [s] (the goal PD settles).
+pub const SETTLE_S: f64 = 1.0;
+
+/// Runs `psm` from (q0, qd0) for at most `t_max` seconds at step `dt` [s], stopping
+/// [`SETTLE_S`] after the goal is reached.
 pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option<Push>) -> Rollout {
     let mut c = psm.controller();
     let (mut q, mut qd) = (q0, qd0);
@@ -82,7 +85,7 @@ pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option
         if c.done() && out.time_to_goal_s.is_none() {
             out.time_to_goal_s = Some(t);
         }
-        if out.time_to_goal_s.is_some_and(|tg| t > tg + 0.5) {
+        if out.time_to_goal_s.is_some_and(|tg| t > tg + SETTLE_S) {
             break;
         }
     }

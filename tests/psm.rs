@@ -1,0 +1,369 @@
+//! The PSM learner and controller against their oracles: plain least squares (the unconstrained
+//! subproblems), finite differences (spline and PSTF derivatives), the demonstrations themselves
+//! (imitation, offline closed loop), the constraints checked on a dense grid, and physics-free
+//! properties of the controller (recovery, braking, serialisation).
+use std::path::Path;
+
+use nalgebra::SVector;
+use psm::correspondence::{correspond, Options};
+use psm::model::{Arm, Model, Payload};
+use psm::phase_space::algorithm2::{fit, FitError};
+use psm::phase_space::config::{Constraints, PsmConfig};
+use psm::phase_space::controller::Psm;
+use psm::phase_space::phase::{split, Transform, Vec7};
+use psm::phase_space::problem::{pstf_problem, spline_problem, Active, SubDemo};
+use psm::phase_space::pstf::Pstf;
+use psm::phase_space::qp::Family;
+use psm::phase_space::rollout::{demo_start, rms_by_time, rollout, Push};
+use psm::phase_space::spline::Splines;
+use psm::synthetic::{HumanArm, Motion};
+use psm::uiprmd::{read, ReadOptions};
+use psm::Data;
+
+/// Joint-limit excess accepted at the samples [rad], where the limits are constraint rows: an
+/// active limit is met to the solver's feasibility, not to zero.
+const JOINT_SAMPLE_TOL: f64 = 1e-9;
+
+/// Joint-limit excess accepted on the verification grid (10 points between samples) [rad]: the
+/// limits are imposed at 4 points between samples, and a degree-6 piece bends a little between them.
+const JOINT_DENSE_TOL: f64 = 1e-5;
+
+/// Residual accepted on equality constraints (continuity relative, boundary in rad, final
+/// energy in rad^2/s^2): Clarabel's feasibility tolerance is 1e-8 relative on unit-normalised rows.
+const EQ_TOL: f64 = 1e-7;
+
+fn real(name: &str) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon").join(name);
+    let d = read(&p, &ReadOptions::default()).unwrap();
+    let m = Model::yumi(d.arm).unwrap();
+    let c = correspond(&m, &d, &Options::default());
+    (m, c.t, c.q)
+}
+
+fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
+    let d = HumanArm::default().demonstrate(motion, Arm::Right).unwrap();
+    let m = Model::yumi(Arm::Right).unwrap();
+    let c = correspond(&m, &d, &Options::default());
+    (m, c.t, c.q)
+}
+
+fn no_constraints() -> Constraints {
+    Constraints { joint_limits: false, torque_limit: None, continuity: false, boundary: false, final_energy: false, positive_energy: false }
+}
+
+/// With no constraint active, each subproblem's Clarabel solution is the plain least-squares
+/// solution of its normal equations (nalgebra, LU).
+#[test]
+fn unconstrained_subproblems_equal_plain_least_squares() {
+    let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
+    let mut data = Data::new(&m);
+    // Four cut points: every piece then has far more samples than coefficients, so the plain
+    // solution is unique and well conditioned, and the comparison is of the solutions themselves.
+    for preset in [PsmConfig::scaption(), PsmConfig::pour()] {
+        let cfg = PsmConfig { constraints: no_constraints(), cut_points: 4, ..preset };
+        let sub = SubDemo::new(&t, &q, split(&q, cfg.reversal_fraction)[0], &cfg);
+        let mut sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
+        // Splines with some shape, so the torque terms of the PSTF problem are not trivial.
+        for (k, c) in sp.coef.iter_mut().enumerate() {
+            *c = 0.01 * ((k % 7) as f64 - 3.0);
+        }
+        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, &[]);
+        let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
+        let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
+        for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {
+            assert!(lsq.eq.is_empty() && lsq.le.is_empty());
+            let out = lsq.solve(cfg.ridge);
+            assert!(out.ok, "{name}: {}", out.status);
+            let (h, g) = lsq.normal_equations(cfg.ridge);
+            let x = h.lu().solve(&g).unwrap();
+            // The same minimum: objective values, and for the splines the fitted functions at the
+            // samples (their coefficients in a degree-6 power basis are only as well determined
+            // as its conditioning allows).
+            // Clarabel's gap tolerance is relative to the scale of its objective, whose size here
+            // is that of the constant term sum w t^2 (the objective at x = 0).
+            let (fc, fl) = (lsq.objective(&out.x), lsq.objective(x.as_slice()));
+            let scale = lsq.objective(&vec![0.0; lsq.n]);
+            assert!((fc - fl).abs() <= 1e-8 * scale, "{} {name}: objective {fc:e} vs {fl:e} (scale {scale:e})", cfg.name);
+            if name == "PSTF" {
+                let dx = (nalgebra::DVector::from_vec(out.x.clone()) - &x).norm() / x.norm();
+                assert!(dx < 1e-6, "{} PSTF: |dx|/|x| = {dx:e}", cfg.name);
+            } else {
+                let (a, b) = (Splines { coef: out.x.clone(), ..sp.clone() }, Splines { coef: x.as_slice().to_vec(), ..sp.clone() });
+                let worst = sub.x().iter().flat_map(|&xl| (0..6).map(move |i| (i, xl))).map(|(i, xl)| (a.eval(i, xl)[0] - b.eval(i, xl)[0]).abs()).fold(0.0, f64::max);
+                assert!(worst < 1e-6, "{} spline: fitted functions differ by {worst:e} rad", cfg.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn spline_and_pstf_derivatives_vs_finite_differences() {
+    let cuts = vec![-1.2, -0.9, -0.5, -0.31, 0.0];
+    let mut sp = Splines::zeros(cuts.clone(), 6, 6);
+    for (k, c) in sp.coef.iter_mut().enumerate() {
+        *c = ((k * 37 % 11) as f64 - 5.0) * 0.1;
+    }
+    let pstf = Pstf { cuts: cuts.clone(), k: vec![3.0, -2.0, 1.5, -4.0], c: vec![4.0, 1.0, -0.5, -2.0], e0: 0.3 };
+    let h = 1e-6;
+    for i in 0..6 {
+        for x in [-1.15, -0.95, -0.7, -0.4, -0.05] {
+            let [f, df, ddf] = sp.eval(i, x);
+            let (fp, fm) = (sp.eval(i, x + h), sp.eval(i, x - h));
+            assert!(((fp[0] - fm[0]) / (2.0 * h) - df).abs() < 1e-6 * (1.0 + df.abs()), "f' at {x}");
+            assert!(((fp[1] - fm[1]) / (2.0 * h) - ddf).abs() < 1e-5 * (1.0 + ddf.abs()), "f'' at {x}");
+            // The rows the QPs use give the same numbers as evaluation.
+            for (deriv, want) in [(0, f), (1, df), (2, ddf)] {
+                let (r, b) = sp.basis(x, deriv);
+                let got: f64 = b.iter().enumerate().map(|(d, w)| w * sp.coef[sp.index(r, i, d)]).sum();
+                assert!((got - want).abs() < 1e-12 * (1.0 + want.abs()));
+            }
+        }
+    }
+    for x in [-1.1, -0.95, -0.6, -0.32, -0.1] {
+        // dE_1/dq'_1 = qdd'_1 (eq. 10 is the integral of eq. 3).
+        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
+        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
+    }
+    // E_1 is continuous at the cut points and starts at e0.
+    assert!((pstf.energy(cuts[0]) - 0.3).abs() < 1e-15);
+    for &p in &cuts[1..cuts.len() - 1] {
+        assert!((pstf.energy(p - 1e-12) - pstf.energy(p + 1e-12)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn phase_transform_sign_rule_and_split() {
+    let (_, t, q) = synthetic(Motion::Scaption);
+    let pieces = split(&q, 0.05);
+    assert_eq!(pieces.len(), 2, "a raise and a lower");
+    let peak = pieces[0].1;
+    assert!((t[peak] - 1.6).abs() < 0.05, "turning point at the top of the raise: {} s", t[peak]);
+    let cfg = PsmConfig::scaption();
+    for &(a, b) in &pieces {
+        let tr = Transform::fit(&q[a..=b], cfg.basis);
+        assert!(((tr.v.transpose() * tr.v) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12, "V orthogonal");
+        let x0 = tr.to_phase(&Vec7::from(q[a]))[0];
+        let x1 = tr.to_phase(&Vec7::from(q[b]))[0];
+        assert!(x0 < 0.0 && x1.abs() < 1e-12, "q'_1 rises to 0: {x0} -> {x1}");
+        let back = tr.from_phase(&tr.to_phase(&Vec7::from(q[(a + b) / 2])));
+        assert!((back - Vec7::from(q[(a + b) / 2])).norm() < 1e-12);
+    }
+    // A wobble smaller than the threshold is not a turning point.
+    let wobbly: Vec<[f64; 7]> = (0..200).map(|l| {
+        let s = l as f64 / 199.0;
+        std::array::from_fn(|i| (s + 0.01 * (40.0 * s).sin()) * (i as f64 + 1.0) * 0.1)
+    }).collect();
+    assert_eq!(split(&wobbly, 0.05).len(), 1);
+}
+
+/// Imitation (only w^p_1 and w^s_4): the splines reproduce Q' at the samples (bound stated in
+/// docs/psm.md) on a real repetition, both sub-movements, and every constraint holds.
+#[test]
+fn imitation_reproduces_q_prime_and_holds_every_constraint() {
+    let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
+    let cfg = PsmConfig::scaption();
+    let (psm, report) = fit(&m, &t, &q, &cfg).unwrap();
+    assert_eq!(psm.sub_movements.len(), 2, "raise and lower");
+    assert_eq!(report.status(), "Solved");
+    for s in &report.sub_movements {
+        let samples = (s.frames.1 - s.frames.0 + 1 - s.reversals) as f64;
+        let rms = (s.terms.c4 / (6.0 * samples)).sqrt();
+        assert!(rms < 1e-3, "spline RMS {rms} rad");
+        let v = &s.verification;
+        assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL, "{v:?}");
+        assert!(v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{v:?}");
+        assert!(s.alternations.iter().all(|a| a.pstf.ok && a.spline.ok));
+    }
+}
+
+/// The torque limit (eq. 14) holds at every sample and, within 0.05 N m, on the dense grid.
+#[test]
+fn torque_limit_holds_at_samples_and_between_them() {
+    let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
+    let m1 = m.with_payload(Payload::new(1.0)).unwrap();
+    let cfg = PsmConfig::pour().with_payload(1.0).with_torque_limit(Some(16.0));
+    let (_, report) = fit(&m1, &t, &q, &cfg).unwrap();
+    for s in &report.sub_movements {
+        let v = &s.verification;
+        assert!(v.torque_limit_samples <= 1e-6, "{v:?}");
+        assert!(v.torque_limit_dense <= 0.05, "{v:?}");
+        assert!(v.peak_torque <= 16.0 + 1e-6);
+        assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL);
+    }
+}
+
+#[test]
+fn impossible_torque_limit_is_a_named_error() {
+    let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
+    let cfg = PsmConfig::scaption().with_torque_limit(Some(2.0));
+    let err = fit(&m, &t, &q, &cfg).unwrap_err();
+    match &err {
+        FitError::Infeasible { families, .. } => assert!(families.contains(&Family::TorqueLimits), "{err}"),
+        other => panic!("expected an infeasible fit, got {other}"),
+    }
+    assert!(err.to_string().contains("torque limits (eq. 14)"), "{err}");
+}
+
+#[test]
+fn pour_preset_lowers_the_torque_objective() {
+    for motion in [Motion::Pour, Motion::Scaption] {
+        let (m, t, q) = synthetic(motion);
+        let c2 = |cfg: &PsmConfig| fit(&m, &t, &q, cfg).unwrap().1.sub_movements.iter().map(|s| s.terms.c2).sum::<f64>();
+        let (imitate, pour) = (c2(&PsmConfig::scaption()), c2(&PsmConfig::pour()));
+        assert!(pour < 0.5 * imitate, "{motion}: C2 pour {pour} vs imitation {imitate}");
+    }
+}
+
+/// Every synthetic motion, both presets: learned, solved, constraints verified; with the
+/// imitation preset the offline closed loop reproduces the demonstration (RMS by time stated in
+/// docs/psm.md) and reaches the goal.
+#[test]
+fn every_synthetic_motion_is_learned_with_both_presets() {
+    for motion in Motion::ALL {
+        let (m, t, q) = synthetic(motion);
+        for cfg in [PsmConfig::scaption(), PsmConfig::pour()] {
+            let (psm, report) = fit(&m, &t, &q, &cfg).unwrap_or_else(|e| panic!("{motion} {}: {e}", cfg.name));
+            assert_eq!(report.status(), "Solved", "{motion} {}", cfg.name);
+            for s in &report.sub_movements {
+                let v = &s.verification;
+                assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.min_energy > 0.0, "{motion} {}: {v:?}", cfg.name);
+            }
+            let (q0, qd0) = demo_start(&t, &q);
+            let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
+            assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{motion} {}: {:?} {}", cfg.name, r.time_to_goal_s, r.final_error_rad);
+            if cfg.name == "scaption" {
+                let rms = rms_by_time(&r, &t, &q);
+                assert!(rms < 0.15, "{motion}: rollout RMS {rms} rad");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_real_scaption_repetition_is_learned_end_to_end() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon");
+    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).filter(|n| n.starts_with("m10_")).collect();
+    files.sort();
+    for name in files {
+        let (m, t, q) = real(&name);
+        let (psm, report) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(report.status(), "Solved", "{name}");
+        for s in &report.sub_movements {
+            let v = &s.verification;
+            assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
+        }
+        let (q0, qd0) = demo_start(&t, &q);
+        let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
+        assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{name}: goal {:?}, final error {}", r.time_to_goal_s, r.final_error_rad);
+    }
+}
+
+/// A push mid-motion (velocity and position) returns to the learned phase portrait and the
+/// motion still reaches its goal. Eq. 9 as printed (no damping, no portrait pull) does not damp
+/// the error: the reason for the two added terms.
+#[test]
+fn perturbation_recovery() {
+    let (m, t, q) = synthetic(Motion::Scaption);
+    let (psm, _) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap();
+    let (q0, qd0) = demo_start(&t, &q);
+    let mut dq = Vec7::zeros();
+    dq[1] = 0.15;
+    let mut dqd = Vec7::zeros();
+    dqd[0] = -0.8;
+    dqd[3] = 0.6;
+    let push = Push { at_s: 0.8, dq, dqd };
+    let r = rollout(&psm, q0, qd0, 0.001, 10.0, Some(push));
+    assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "pushed: {:?} {}", r.time_to_goal_s, r.final_error_rad);
+    // Back on the portrait and on the path 0.5 s after the push.
+    let k = (1.3 / 0.001) as usize;
+    let qk = SVector::from(r.q[k]);
+    let qdk = (SVector::from(r.q[k + 1]) - SVector::from(r.q[k - 1])) / 0.002;
+    let c = psm.controller();
+    let ph = c.phase(&qk, &qdk);
+    assert!((ph.xd - ph.portrait).abs() < 0.05 * ph.portrait.max(0.1), "phase velocity {} vs portrait {}", ph.xd, ph.portrait);
+    let s = &psm.sub_movements[0];
+    let qp = s.transform.to_phase(&qk);
+    let off = (1..7).map(|i| (s.splines.eval(i - 1, qp[0])[0] - qp[i]).abs()).fold(0.0, f64::max);
+    assert!(off < 0.01, "off the learned path by {off} rad");
+    // Eq. 9 as printed: the same push leaves an error that has not died out 0.5 s later.
+    let mut literal = psm.clone();
+    literal.gains.d = 0.0;
+    literal.gains.portrait = 0.0;
+    let r = rollout(&literal, q0, qd0, 0.001, 1.3, Some(push));
+    let qk = SVector::from(r.q[r.q.len() - 1]);
+    let qp = s.transform.to_phase(&qk);
+    let off_literal = (1..7).map(|i| (s.splines.eval(i - 1, qp[0])[0] - qp[i]).abs()).fold(0.0, f64::max);
+    assert!(off_literal > 5.0 * off, "undamped eq. 9: off by {off_literal} vs {off}");
+}
+
+#[test]
+fn b_branch_and_braking() {
+    let (m, t, q) = synthetic(Motion::LateralRaise);
+    let (psm, _) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap();
+    let s = &psm.sub_movements[0];
+    let mut c = psm.controller();
+    // Moving backwards along q'_1: qdd'_1 = b.
+    let mut qp = Vec7::zeros();
+    qp[0] = 0.5 * s.pstf.cuts[0];
+    for i in 1..7 {
+        qp[i] = s.splines.eval(i - 1, qp[0])[0];
+    }
+    let mut qdp = Vec7::zeros();
+    qdp[0] = -0.3;
+    let a = s.transform.v.transpose() * c.command(&s.transform.from_phase(&qp), &(s.transform.v * qdp));
+    assert!((a[0] - psm.gains.b).abs() < 1e-12, "qdd'_1 = {} with qd'_1 < 0", a[0]);
+    // CD = 1: brake to stop at q_ob; the motion halts before it.
+    let q_ob = 0.3 * s.pstf.cuts[0];
+    let mut c = psm.controller();
+    c.set_obstacle(Some(q_ob));
+    let (mut qq, mut qd) = demo_start(&t, &q);
+    let mut reached = f64::NEG_INFINITY;
+    for _ in 0..4000 {
+        let a = c.command(&qq, &qd);
+        qd += a * 0.001;
+        qq += qd * 0.001;
+        reached = reached.max(s.transform.to_phase(&qq)[0]);
+    }
+    let ph = c.phase(&qq, &qd);
+    assert!(reached < q_ob + 1e-3 && ph.xd.abs() < 1e-2, "reached {reached} with q_ob {q_ob}, qd'_1 {}", ph.xd);
+}
+
+#[test]
+fn policy_round_trip_gives_bit_identical_commands() {
+    let (m, t, q) = real("m10_s10_e01_positions.txt.gz");
+    let (mut psm, _) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap();
+    psm.arm = Some(Arm::Left);
+    let text = psm.to_json();
+    let back = Psm::from_json(&text, "policy.json").unwrap();
+    assert_eq!(back, psm);
+    let (mut a, mut b) = (psm.controller(), back.controller());
+    for (l, row) in q.iter().enumerate().step_by(7) {
+        let qq = Vec7::from(*row);
+        let qd = Vec7::from_fn(|i, _| 0.1 * ((l + i) as f64).sin());
+        let (x, y) = (a.command(&qq, &qd), b.command(&qq, &qd));
+        assert!(x.iter().zip(y.iter()).all(|(u, v)| u.to_bits() == v.to_bits()));
+    }
+    // Wrong format or version: a clear error naming the file.
+    let e = Psm::from_json(&text.replace("\"version\": 1", "\"version\": 99"), "old.json").unwrap_err().to_string();
+    assert!(e.contains("old.json") && e.contains("version 99"), "{e}");
+    assert!(Psm::from_json("{}", "empty.json").unwrap_err().to_string().contains("empty.json"));
+}
+
+#[test]
+fn config_is_validated_and_round_trips() {
+    let c = PsmConfig::pour().with_payload(1.0).with_torque_limit(Some(16.0));
+    let back = PsmConfig::from_json(&serde_json::to_string(&c).unwrap()).unwrap();
+    assert_eq!(back, c);
+    let mut bad = PsmConfig::scaption();
+    bad.theta = 1.5;
+    assert!(bad.validate().unwrap_err().to_string().contains("theta"));
+    let mut bad = PsmConfig::scaption();
+    bad.weights.ws = [0.0; 3];
+    assert!(bad.validate().unwrap_err().to_string().contains("weights.ws"));
+    let bad = PsmConfig::scaption().with_torque_limit(Some(-1.0));
+    assert!(bad.validate().unwrap_err().to_string().contains("torque_limit"));
+    assert!(PsmConfig::preset("dance").unwrap_err().to_string().contains("dance"));
+    // A payload mismatch between model and config is refused.
+    let (m, t, q) = synthetic(Motion::LateralRaise);
+    assert!(fit(&m, &t, &q, &PsmConfig::scaption().with_payload(1.0)).is_err());
+}
