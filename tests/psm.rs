@@ -25,7 +25,8 @@ use psm::Data;
 const JOINT_SAMPLE_TOL: f64 = 1e-9;
 
 /// Joint-limit excess accepted on the verification grid (10 points between samples) [rad]: the
-/// limits are imposed at 4 points between samples, and a degree-6 piece bends a little between them.
+/// limits are imposed at the samples and the midpoints between them, and a degree-6 piece bends a
+/// little between those.
 const JOINT_DENSE_TOL: f64 = 1e-5;
 
 /// Residual accepted on equality constraints (continuity relative, boundary in rad, final

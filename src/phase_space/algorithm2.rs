@@ -204,7 +204,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
 
 /// Margin below a limit at which its rows are added [fraction of the limit / rad].
 const TORQUE_MARGIN: f64 = 0.98;
-const JOINT_MARGIN_RAD: f64 = 0.02;
+const JOINT_MARGIN_RAD: f64 = 0.005;
 /// Rounds of the cutting-plane loop.
 const CUT_ROUNDS: usize = 8;
 
@@ -225,11 +225,10 @@ fn check(outcome: &Outcome, lsq: &Lsq, cfg: &PsmConfig, k: usize, alternation: u
 /// alternation) a problem infeasible only because of the torque limits is solved without them,
 /// and the outcome's status says so: with the path of the current splines no timing may meet the
 /// limit, and it is the spline problem's part to move the path.
-fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, final_solve: bool, k: usize, alt: usize, timer: &mut Timer) -> Result<(Pstf, Outcome), FitError> {
-    let mut rows: Vec<(usize, usize)> = Vec::new();
+fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, final_solve: bool, k: usize, alt: usize, timer: &mut Timer, rows: &mut Vec<(usize, usize)>) -> Result<(Pstf, Outcome), FitError> {
     for _ in 0..CUT_ROUNDS {
         let t0 = Instant::now();
-        let lsq = pstf_problem(model, data, sub, sp, cfg, &rows);
+        let lsq = pstf_problem(model, data, sub, sp, cfg, rows);
         timer.assembly += t0.elapsed().as_secs_f64();
         let mut out = lsq.solve(cfg.ridge);
         timer.solve += out.solve_s;
@@ -263,8 +262,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
     Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
 }
 
-fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, k: usize, alt: usize, timer: &mut Timer) -> Result<(Splines, Outcome), FitError> {
-    let mut active = Active::default();
+fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, k: usize, alt: usize, timer: &mut Timer, active: &mut Active) -> Result<(Splines, Outcome), FitError> {
     let x = constraint_points(sub);
     for round in 0..=CUT_ROUNDS {
         if round == CUT_ROUNDS {
@@ -273,7 +271,7 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
             active.torque = if cfg.constraints.torque_limit.is_some() { all } else { vec![] };
         }
         let t0 = Instant::now();
-        let lsq = spline_problem(model, data, sub, pstf, sp0, cfg, &active);
+        let lsq = spline_problem(model, data, sub, pstf, sp0, cfg, active);
         timer.assembly += t0.elapsed().as_secs_f64();
         let out = lsq.solve(cfg.ridge);
         timer.solve += out.solve_s;
@@ -382,14 +380,17 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
     imitate.weights.ws = [0.0, 0.0, 1.0];
     imitate.constraints.torque_limit = None;
     let flat = Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]);
-    let (mut sp, initial) = solve_splines(model, data, sub, &flat, &zero, &imitate, k, 0, timer)?;
+    // The rows of the cutting-plane loops carry over from one alternation to the next.
+    let mut active = Active::default();
+    let mut pstf_rows = Vec::new();
+    let (mut sp, initial) = solve_splines(model, data, sub, &flat, &zero, &imitate, k, 0, timer, &mut active)?;
     let mut alternations = Vec::new();
     let mut statuses = vec![initial.status.clone()];
     let mut last_kc: Option<Vec<f64>> = None;
     for a in 1..=cfg.alternations {
         let t0 = Instant::now();
-        let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, false, k, a, timer)?;
-        let (sp_new, out_s) = solve_splines(model, data, sub, &pstf, &sp, cfg, k, a, timer)?;
+        let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, false, k, a, timer, &mut pstf_rows)?;
+        let (sp_new, out_s) = solve_splines(model, data, sub, &pstf, &sp, cfg, k, a, timer, &mut active)?;
         let kc = pstf.params();
         let old = sp.coef.clone();
         for (c, n) in sp.coef.iter_mut().zip(&sp_new.coef) {
@@ -410,7 +411,7 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
             break;
         }
     }
-    let (pstf, final_pstf) = solve_pstf(model, data, sub, &sp, cfg, true, k, cfg.alternations + 1, timer)?;
+    let (pstf, final_pstf) = solve_pstf(model, data, sub, &sp, cfg, true, k, cfg.alternations + 1, timer, &mut pstf_rows)?;
     statuses.push(final_pstf.status.clone());
     let verification = verify(model, data, sub, &pstf, &sp, cfg);
     let status = statuses.into_iter().find(|s| s != "Solved").unwrap_or_else(|| "Solved".into());

@@ -180,13 +180,13 @@ fn combine(terms: &[(f64, &Row)]) -> Row {
 /// The torque rows (tau_j = row_j . vars + const_j) of each sample.
 type TorqueRows = Vec<[(Row, f64); 7]>;
 
-/// Points where the joint and torque limits (eqs. 13, 14) are imposed: every sample and 3
-/// points inside each interval between samples, so the limits hold between samples too.
+/// Points where the joint and torque limits (eqs. 13, 14) are imposed: every sample and the
+/// midpoint of each interval between samples, so the limits hold between samples too.
 pub fn constraint_points(sub: &SubDemo) -> Vec<f64> {
     let x = sub.x();
-    let mut p = Vec::with_capacity(4 * x.len());
+    let mut p = Vec::with_capacity(2 * x.len());
     for w in x.windows(2) {
-        p.extend((0..4).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 4.0));
+        p.extend([w[0], 0.5 * (w[0] + w[1])]);
     }
     p.push(x[x.len() - 1]);
     p

@@ -208,9 +208,9 @@ impl Lsq {
         // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
         // spline problems fail with NumericalError (measured; docs/psm.md, "Solver").
         let mut sb = DefaultSettingsBuilder::default();
-        // Tolerances 1e-10 (default 1e-8): the equality constraints (eq. 22's epsilon is 1e-5)
-        // are then met to ~1e-9 rather than ~1e-7.
-        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_gap_abs(1e-10).tol_gap_rel(1e-10).tol_feas(1e-10);
+        // Feasibility tolerance 1e-10 (default 1e-8): the equality constraints (eq. 22's epsilon
+        // is 1e-5) are then met to ~1e-9 rather than ~1e-7.
+        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_feas(1e-10);
         let settings = sb.build().expect("valid settings");
         let size = (n, eq.len(), le.len());
         let mut solver = match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {

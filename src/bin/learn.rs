@@ -1,0 +1,113 @@
+//! `learn`: one demonstration in, a PSM policy out (the paper's section III, Algorithm 2).
+//!
+//! ```text
+//! cargo run --release --bin learn -- --demo PATH --out DIR [--preset scaption|pour] [--payload KG]
+//!     [--torque-limit NM] [--arm left|right] [--config FILE.json]
+//! cargo run --release --bin learn -- --motion pour --out DIR --preset pour     (synthetic)
+//! ```
+//!
+//! Writes `DIR/policy.json` (the versioned policy the executor reads), `DIR/fit.json` (the fit
+//! report: every alternation's objective terms, worst violation, solver statuses and times; the
+//! checks of the result), `DIR/config.json` (the configuration used) and `DIR/rollout.csv` (the
+//! offline closed loop from the demonstration's start, `t,q1..q7`). An infeasible fit is an error
+//! naming the constraint family; nothing is written then.
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use psm::correspondence::{correspond, Options};
+use psm::io::write_atomic;
+use psm::model::{Arm, Model, Payload};
+use psm::phase_space::algorithm2::fit;
+use psm::phase_space::config::PsmConfig;
+use psm::phase_space::rollout::{demo_start, rms_by_time, rollout};
+use psm::synthetic::{HumanArm, Motion};
+use psm::uiprmd::{read_any, ReadOptions};
+
+/// Learn a PSM from a demonstration.
+#[derive(Parser)]
+#[command(version, about)]
+struct Args {
+    /// A recording (UI-PRMD or the documented CSV).
+    #[arg(long, conflicts_with = "motion", required_unless_present = "motion")]
+    demo: Option<PathBuf>,
+    /// A synthetic motion instead.
+    #[arg(long, value_enum)]
+    motion: Option<Motion>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Preset: `scaption` (imitate: w^p_1 and w^s_4, 12 cut points) or `pour` (minimise torque and jerk, 6 cut points).
+    #[arg(long, default_value = "scaption")]
+    preset: String,
+    /// A full configuration (JSON, as `config.json` writes it) instead of a preset.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Payload at the end effector [kg].
+    #[arg(long)]
+    payload: Option<f64>,
+    /// Torque limit on every joint [N m].
+    #[arg(long)]
+    torque_limit: Option<f64>,
+    /// The human arm to take.
+    #[arg(long, value_enum)]
+    arm: Option<Arm>,
+}
+
+fn run(a: &Args) -> Result<(), String> {
+    let mut cfg = match &a.config {
+        Some(p) => PsmConfig::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display()))?,
+        None => PsmConfig::preset(&a.preset).map_err(|e| e.to_string())?,
+    };
+    if let Some(kg) = a.payload {
+        cfg.payload_kg = kg;
+    }
+    if a.torque_limit.is_some() {
+        cfg.constraints.torque_limit = a.torque_limit;
+    }
+    cfg.validate().map_err(|e| e.to_string())?;
+    let demo = match (&a.demo, a.motion) {
+        (Some(p), _) => read_any(p, &ReadOptions { arm: a.arm, ..Default::default() }).map_err(|e| e.to_string())?,
+        (None, Some(m)) => HumanArm::default().demonstrate(m, a.arm.unwrap_or(Arm::Right)).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?,
+        _ => unreachable!("clap requires one"),
+    };
+    let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?.with_payload(Payload::new(cfg.payload_kg)).map_err(|e| e.to_string())?;
+    let c = correspond(&model, &demo, &Options::default());
+    let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
+    policy.arm = Some(demo.arm);
+    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let r = rollout(&policy, q0, qd0, 0.001, 3.0 * demo.duration(), None);
+    let mut csv = String::from("t,q1,q2,q3,q4,q5,q6,q7\n");
+    for (t, q) in r.t.iter().zip(&r.q).step_by(10) {
+        csv.push_str(&format!("{t:?},{}\n", q.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(",")));
+    }
+    let fit_json = serde_json::json!({
+        "demo": demo.source.display().to_string(),
+        "synthetic": demo.synthetic,
+        "arm": demo.arm,
+        "status": report.status(),
+        "report": report,
+        "rollout": { "time_to_goal_s": r.time_to_goal_s, "final_error_rad": r.final_error_rad, "rms_by_time_rad": rms_by_time(&r, &c.t, &c.q), "demo_duration_s": demo.duration() },
+    });
+    let write = |name: &str, text: &str| write_atomic(&a.out.join(name), text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", a.out.join(name).display()));
+    write("policy.json", &policy.to_json())?;
+    write("fit.json", &serde_json::to_string_pretty(&fit_json).expect("serialisable"))?;
+    write("config.json", &serde_json::to_string_pretty(&cfg).expect("serialisable"))?;
+    write("rollout.csv", &csv)?;
+    let synthetic = if demo.synthetic { " (synthetic)" } else { "" };
+    println!(
+        "{}{synthetic}: {} sub-movements, {}, {:.1} ms ({:.1} ms assembling, {:.1} ms in Clarabel); offline closed loop: goal at {:?} s (demo {:.2} s), RMS {:.4} rad",
+        demo.source.display(), report.sub_movements.len(), report.status(), report.seconds * 1e3, report.assembly_s * 1e3, report.solve_s * 1e3, r.time_to_goal_s, demo.duration(), rms_by_time(&r, &c.t, &c.q)
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(&Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("learn: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
