@@ -18,7 +18,7 @@ use serde::Serialize;
 use super::config::PsmConfig;
 use super::controller::{Psm, SubMovement, POLICY_VERSION};
 use super::phase::split;
-use super::problem::{constraint_points, energy_grid, model_torque, path_point, pstf_problem, spline_problem, Active, SubDemo};
+use super::problem::{constraint_points, energy_grid, JOINT_POINTS, TORQUE_POINTS, model_torque, path_point, pstf_problem, spline_problem, Active, SubDemo};
 use super::pstf::Pstf;
 use super::qp::{Family, Lsq, Outcome};
 use super::spline::Splines;
@@ -245,7 +245,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         let Some(lim) = cfg.constraints.torque_limit else { return Ok((pstf, out)) };
         let t0 = Instant::now();
         let mut near = Vec::new();
-        for (l, &x) in constraint_points(sub).iter().enumerate() {
+        for (l, &x) in constraint_points(sub, TORQUE_POINTS).iter().enumerate() {
             let tau = model_torque(model, data, &sub.transform, &pstf, sp, x);
             near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim && !rows.contains(&(l, j))).map(|j| (l, j)));
         }
@@ -255,7 +255,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         }
         rows.extend(near);
     }
-    let all: Vec<(usize, usize)> = (0..constraint_points(sub).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
+    let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
     let lsq = pstf_problem(model, data, sub, sp, cfg, &all);
     let out = lsq.solve(cfg.ridge);
     check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
@@ -263,12 +263,12 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
 }
 
 fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, k: usize, alt: usize, timer: &mut Timer, active: &mut Active) -> Result<(Splines, Outcome), FitError> {
-    let x = constraint_points(sub);
+    let (xj, xt) = (constraint_points(sub, JOINT_POINTS), constraint_points(sub, TORQUE_POINTS));
+    let pairs = |n: usize| -> Vec<(usize, usize)> { (0..n).flat_map(|l| (0..7).map(move |j| (l, j))).collect() };
     for round in 0..=CUT_ROUNDS {
         if round == CUT_ROUNDS {
-            let all: Vec<(usize, usize)> = (0..x.len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-            active.joint = all.clone();
-            active.torque = if cfg.constraints.torque_limit.is_some() { all } else { vec![] };
+            active.joint = pairs(xj.len());
+            active.torque = if cfg.constraints.torque_limit.is_some() { pairs(xt.len()) } else { vec![] };
         }
         let t0 = Instant::now();
         let lsq = spline_problem(model, data, sub, pstf, sp0, cfg, active);
@@ -279,7 +279,7 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
         let sp = Splines { coef: out.x.clone(), ..sp0.clone() };
         let t0 = Instant::now();
         let mut added = false;
-        for (l, &xl) in x.iter().enumerate() {
+        for (l, &xl) in xj.iter().enumerate() {
             if cfg.constraints.joint_limits {
                 let (qhat, _) = path_point(pstf, &sp, xl);
                 let q = sub.transform.from_phase(&qhat);
@@ -290,7 +290,9 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
                     }
                 }
             }
-            if let Some(lim) = cfg.constraints.torque_limit {
+        }
+        if let Some(lim) = cfg.constraints.torque_limit {
+            for (l, &xl) in xt.iter().enumerate() {
                 let tau = model_torque(model, data, &sub.transform, pstf, &sp, xl);
                 for j in 0..7 {
                     if tau[j].abs() > TORQUE_MARGIN * lim && !active.torque.contains(&(l, j)) {

@@ -180,17 +180,24 @@ fn combine(terms: &[(f64, &Row)]) -> Row {
 /// The torque rows (tau_j = row_j . vars + const_j) of each sample.
 type TorqueRows = Vec<[(Row, f64); 7]>;
 
-/// Points where the joint and torque limits (eqs. 13, 14) are imposed: every sample and the
-/// midpoint of each interval between samples, so the limits hold between samples too.
-pub fn constraint_points(sub: &SubDemo) -> Vec<f64> {
+/// Points where the limits are imposed, so that they hold between samples too: every sample and
+/// `per_interval - 1` evenly spaced points inside each interval between samples. Joint limits
+/// (eq. 13) use [`JOINT_POINTS`], torque limits (eq. 14), which vary faster along the path,
+/// [`TORQUE_POINTS`].
+pub fn constraint_points(sub: &SubDemo, per_interval: usize) -> Vec<f64> {
     let x = sub.x();
-    let mut p = Vec::with_capacity(2 * x.len());
+    let mut p = Vec::with_capacity(per_interval * x.len());
     for w in x.windows(2) {
-        p.extend([w[0], 0.5 * (w[0] + w[1])]);
+        p.extend((0..per_interval).map(|k| w[0] + (w[1] - w[0]) * k as f64 / per_interval as f64));
     }
     p.push(x[x.len() - 1]);
     p
 }
+
+/// Constraint points per sample interval for joint limits.
+pub const JOINT_POINTS: usize = 2;
+/// Constraint points per sample interval for torque limits.
+pub const TORQUE_POINTS: usize = 4;
 
 /// Points where eq. 23 is imposed: every sample and 8 points inside each segment.
 pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
@@ -220,7 +227,7 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
     }
     if let (Some(lim), false) = (cfg.constraints.torque_limit, torque_rows_for.is_empty()) {
-        let pts = constraint_points(sub);
+        let pts = constraint_points(sub, TORQUE_POINTS);
         let (which, at) = distinct_points(torque_rows_for, &pts);
         let rows = pstf_torque_rows(model, data, sub, sp, &at);
         for &(p, j) in torque_rows_for {
@@ -304,7 +311,8 @@ fn spline_row(sp: &Splines, i: usize, x: f64, deriv: usize) -> Row {
 }
 
 /// Which (constraint point, joint) pairs get rows for the joint-limit and torque-limit
-/// constraints of the spline problem (indices into [`constraint_points`]).
+/// constraints of the spline problem (indices into [`constraint_points`] with [`JOINT_POINTS`]
+/// and [`TORQUE_POINTS`]).
 #[derive(Debug, Clone, Default)]
 pub struct Active {
     /// (point, joint) with joint-limit rows.
@@ -334,8 +342,8 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
     }
-    let pts = constraint_points(sub);
     if let (Some(lim), false) = (cfg.constraints.torque_limit, active.torque.is_empty()) {
+        let pts = constraint_points(sub, TORQUE_POINTS);
         let (which, at) = distinct_points(&active.torque, &pts);
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &at);
         for &(p, j) in &active.torque {
@@ -345,6 +353,7 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         }
     }
     if cfg.constraints.joint_limits {
+        let pts = constraint_points(sub, JOINT_POINTS);
         for &(p, j) in &active.joint {
             let xl = pts[p];
             let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
