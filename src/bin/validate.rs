@@ -1,10 +1,12 @@
 //! `cargo run --release --bin validate`: the harness's checks on the shipped YuMi model.
 //!
-//! For now (foundation issue) these are the model checks: our rigid-body dynamics against
-//! MuJoCo 3.17, finite differences and closed forms, at random states inside the joint limits,
-//! both arms, payload 0 and 1 kg. Prints a table (check, worst error, tolerance, pass/fail),
-//! writes `results/model_checks.json` and `results/model_checks.md` (or `--out DIR`), and exits
-//! non-zero when a check fails. Later issues add the paper's experiments.
+//! For now: the model checks (our rigid-body dynamics against MuJoCo 3.17, finite differences and
+//! closed forms, at random states inside the joint limits, both arms, payload 0 and 1 kg) and the
+//! PSM fits (every shared UI-PRMD scaption file and every synthetic motion, both presets:
+//! solved, constraints held, the offline closed loop reaching its goal). Prints a table (check,
+//! worst error, tolerance, pass/fail), writes `results/model_checks.json` and
+//! `results/model_checks.md` (or `--out DIR`), and exits non-zero when a check fails. The
+//! validation issue adds the paper's experiments in MuJoCo.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -76,15 +78,96 @@ fn run(args: &Args) -> Result<Vec<CheckResult>, psm::error::ModelError> {
     Ok(all)
 }
 
+/// PSM fits (Algorithm 2) on every shared UI-PRMD scaption file and every synthetic motion, with
+/// both presets: status, the worst constraint residual of the results, and the offline closed
+/// loop reaching its goal. Runs on both cores.
+fn psm_checks() -> Vec<CheckResult> {
+    use psm::correspondence::{correspond, Options};
+    use psm::phase_space::{algorithm2::fit, config::PsmConfig, rollout};
+    use psm::synthetic::{HumanArm, Motion};
+    use psm::uiprmd::{read, ReadOptions};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon");
+    let mut demos: Vec<(String, psm::demo::Demonstration)> = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(&dir) {
+        let mut files: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("m10_"))).collect();
+        files.sort();
+        for f in files {
+            match read(&f, &ReadOptions::default()) {
+                Ok(d) => demos.push(("UI-PRMD scaption".into(), d)),
+                Err(e) => eprintln!("validate: {e}"),
+            }
+        }
+    }
+    for m in Motion::ALL {
+        if let Ok(d) = HumanArm::default().demonstrate(m, Arm::Right).and_then(|d| d.low_passed(&Default::default())) {
+            demos.push(("synthetic".into(), d));
+        }
+    }
+    let jobs: Vec<(usize, &str)> = (0..demos.len()).flat_map(|i| [(i, "scaption"), (i, "pour")]).collect();
+    let outcomes: Vec<(usize, &str, Result<(f64, f64, bool), String>)> = std::thread::scope(|scope| {
+        let chunks: Vec<_> = jobs.chunks(jobs.len().div_ceil(2).max(1)).collect();
+        let handles: Vec<_> = chunks.into_iter().map(|chunk| {
+            let demos = &demos;
+            scope.spawn(move || {
+                chunk.iter().map(|&(i, preset)| {
+                    let d = &demos[i].1;
+                    let out = (|| {
+                        let model = Model::yumi(d.arm).map_err(|e| e.to_string())?;
+                        let c = correspond(&model, d, &Options::default());
+                        let cfg = PsmConfig::preset(preset).map_err(|e| e.to_string())?;
+                        let (policy, rep) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| format!("{}: {e}", d.source.display()))?;
+                        let worst = rep.sub_movements.iter().map(|s| {
+                            let v = &s.verification;
+                            v.joint_limit_samples.max(0.0).max(v.continuity).max(v.boundary).max(v.final_energy).max(if v.min_energy > 0.0 { 0.0 } else { 1.0 })
+                        }).fold(0.0, f64::max);
+                        let (q0, qd0) = rollout::demo_start(&c.t, &c.q);
+                        let r = rollout::rollout(&policy, q0, qd0, 0.001, 3.0 * d.duration(), None);
+                        let reached = r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2 && rep.status() == "Solved";
+                        Ok((worst, rollout::rms_by_time(&r, &c.t, &c.q), reached))
+                    })();
+                    (i, preset, out)
+                }).collect::<Vec<_>>()
+            })
+        }).collect();
+        handles.into_iter().flat_map(|h| h.join().expect("worker")).collect()
+    });
+    let mut rows = Vec::new();
+    for group in ["UI-PRMD scaption", "synthetic"] {
+        for preset in ["scaption", "pour"] {
+            let mine: Vec<_> = outcomes.iter().filter(|(i, p, _)| *p == preset && demos[*i].0 == group).collect();
+            let failed: Vec<String> = mine.iter().filter_map(|(i, _, o)| match o {
+                Err(e) => Some(e.clone()),
+                Ok((_, _, false)) => Some(format!("{}: not Solved or goal not reached", demos[*i].1.source.display())),
+                _ => None,
+            }).collect();
+            let worst = mine.iter().filter_map(|(_, _, o)| o.as_ref().ok().map(|r| r.0)).fold(0.0, f64::max);
+            let mut rms: Vec<f64> = mine.iter().filter_map(|(_, _, o)| o.as_ref().ok().map(|r| r.1)).collect();
+            rms.sort_by(f64::total_cmp);
+            let median = rms.get(rms.len() / 2).copied().unwrap_or(f64::NAN);
+            rows.push(CheckResult {
+                name: format!("PSM fit, {preset} preset, {} {group} demos: solved, constraints, goal", mine.len()),
+                worst,
+                tolerance: 1e-7,
+                passed: failed.is_empty() && worst <= 1e-7 && !mine.is_empty(),
+                samples: mine.len(),
+                unit: "constraint residual".into(),
+                detail: if failed.is_empty() { format!("offline closed loop RMS by time: median {median:.3} rad, worst {:.3} rad", rms.last().copied().unwrap_or(f64::NAN)) } else { failed.join("; ") },
+            });
+        }
+    }
+    rows
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
-    let results = match run(&args) {
+    let mut results = match run(&args) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("validate: {e}");
             return ExitCode::FAILURE;
         }
     };
+    results.extend(psm_checks());
     let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {

@@ -1,0 +1,40 @@
+//! Algorithm 2, whole fits on one core: a real scaption repetition (UI-PRMD m10 s01 e01, 162
+//! frames, imitation preset) and synthetic milk pouring (721 frames, pour preset), plus the
+//! pour preset on the real repetition. The fit report's assembly/solve split and QP sizes are
+//! printed once beside the timings. Figures: docs/psm.md.
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use psm::correspondence::{correspond, Options};
+use psm::model::{Arm, Model};
+use psm::phase_space::algorithm2::fit;
+use psm::phase_space::config::PsmConfig;
+use psm::synthetic::{HumanArm, Motion};
+use psm::uiprmd::{read, ReadOptions};
+
+fn bench(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let demo = read(path.as_ref(), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(demo.arm).unwrap();
+    let real = correspond(&model, &demo, &Options::default());
+    let pour_demo = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).unwrap().low_passed(&Default::default()).unwrap();
+    let right = Model::yumi(Arm::Right).unwrap();
+    let pour = correspond(&right, &pour_demo, &Options::default());
+    let cases = [("scaption repetition, scaption preset", &model, &real, PsmConfig::scaption()), ("scaption repetition, pour preset", &model, &real, PsmConfig::pour()), ("synthetic pouring, pour preset", &right, &pour, PsmConfig::pour())];
+    for (name, m, q, cfg) in &cases {
+        let (_, r) = fit(m, &q.t, &q.q, cfg).unwrap();
+        let sizes: Vec<_> = r.sub_movements.iter().map(|s| (s.alternations.len(), s.alternations.last().map(|a| (a.pstf.size, a.spline.size)))).collect();
+        eprintln!("{name}: {:.1} ms, assembly {:.0}%, Clarabel {:.0}%, (alternations, (PSTF QP, spline QP) sizes (vars, eq, ineq)) per sub-movement: {sizes:?}", r.seconds * 1e3, 100.0 * r.assembly_s / r.seconds, 100.0 * r.solve_s / r.seconds);
+    }
+    let mut g = c.benchmark_group("psm_fit");
+    g.sample_size(10);
+    for (name, m, q, cfg) in &cases {
+        g.bench_function(*name, |b| b.iter(|| black_box(fit(m, &q.t, &q.q, cfg).unwrap().0.sub_movements.len())));
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(5));
+    targets = bench
+}
+criterion_main!(benches);
