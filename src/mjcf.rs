@@ -50,7 +50,10 @@ impl Default for MjcfOptions {
 /// The YuMi's home pose, used for the keyframe: ABB's (0, -130, 30, 0, 40, 0, -135) degrees in
 /// ABB joint order 1..7, i.e. elbows out and back, grippers low beside the body, no contact.
 /// [rad], kinematic order joint_1, 2, 7, 3, 4, 5, 6.
-pub const YUMI_HOME_RIGHT: [f64; 7] = [0.0, -2.26893, -2.35619, 0.52360, 0.0, 0.69813, 0.0];
+pub const YUMI_HOME_RIGHT: [f64; 7] = [0.0, -130.0 * DEG, -135.0 * DEG, 30.0 * DEG, 0.0, 40.0 * DEG, 0.0];
+
+/// One degree [rad].
+const DEG: f64 = std::f64::consts::PI / 180.0;
 
 /// The home pose of both arms as (joint name, angle) pairs; the left arm mirrors the right
 /// (joint_1, joint_7, joint_4 and joint_6 change sign).

@@ -452,8 +452,8 @@ fn build(robot: &urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Result<Model,
     // A fixed link between two movable joints is reached by the walk above from the movable
     // link before it, so it is folded into that link and the next joint's placement (above)
     // runs through it.
-    if spec.payload_link.is_some() && payload_frame.is_none() {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("payload link `{}` is not fixed below the chain", spec.payload_link.as_ref().unwrap()) });
+    if let (Some(link), None) = (&spec.payload_link, payload_frame) {
+        return Err(ModelError::BadChain { path: path.into(), message: format!("payload link `{link}` is not fixed below the chain") });
     }
 
     let parent = (0..nv).map(|i| i.checked_sub(1)).collect();

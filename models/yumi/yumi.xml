@@ -116,5 +116,5 @@
     <motor name="yumi_joint_5_l_motor" joint="yumi_joint_5_l" gear="1" ctrlrange="-2.5 2.5" forcerange="-2.5 2.5"/>
     <motor name="yumi_joint_6_l_motor" joint="yumi_joint_6_l" gear="1" ctrlrange="-1.0 1.0" forcerange="-1.0 1.0"/>
   </actuator>
-  <keyframe><key name="home" qpos="0.0 -2.26893 -2.35619 0.5236 0.0 0.69813 0.0 -0.0 -2.26893 2.35619 0.5236 -0.0 0.69813 -0.0"/></keyframe>
+  <keyframe><key name="home" qpos="0.0 -2.2689280275926285 -2.356194490192345 0.5235987755982988 0.0 0.6981317007977318 0.0 -0.0 -2.2689280275926285 2.356194490192345 0.5235987755982988 -0.0 0.6981317007977318 -0.0"/></keyframe>
 </mujoco>
