@@ -13,6 +13,7 @@ pub mod correspondence;
 pub mod crba;
 pub mod data;
 pub mod demo;
+pub mod dmp;
 pub mod error;
 pub mod filter;
 pub mod fk;

@@ -1,0 +1,194 @@
+//! The DMP baseline: one discrete Dynamic Movement Primitive per joint, learned from the rows of
+//! Q, exactly as the paper does (Ijspeert, Nakanishi, Hoffmann, Pastor, Schaal, *Neural Comput.*
+//! 25, 2013, eqs. 2.1-2.3, with Pastor et al. 2009's start and goal handling):
+//!
+//! ```text
+//! tau zd = alpha_y (beta_y (g - y) - z) + s f(x)      tau yd = z      tau xd = -alpha_x x
+//! f(x)   = sum_i psi_i(x) w_i / sum_i psi_i(x) * x,   psi_i(x) = exp(-h_i (x - c_i)^2)
+//! ```
+//!
+//! Defaults as the best-kept public implementation: alpha_y = 25, beta_y = alpha_y / 4,
+//! alpha_x = ln(100) (so x(tau) = 0.01), centres at equally spaced times, widths such that
+//! neighbouring basis functions cross at 0.8, weights by ridge least squares over all basis
+//! functions at once, tau = the demonstration's duration, start at its start position and
+//! velocity.
+//!
+//! Decision (docs/dmp.md): the forcing term is **not** scaled, s = 1 (`scaled: false`). Ijspeert
+//! 2013 scales it by (g - y0); a UI-PRMD repetition (a raise and a lower) returns to its start, so
+//! g - y0 is near 0 for every joint and the scaled form divides the target by nearly nothing.
+//! `scaled: true` gives Ijspeert's form. Integration: RK4 on (y, z) with x(t) = exp(-alpha_x t /
+//! tau) evaluated exactly at every stage, so the forcing term is never read a step early.
+use serde::{Deserialize, Serialize};
+
+use crate::filter::gradient;
+
+/// DMP settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DmpConfig {
+    /// Basis functions per joint.
+    pub basis: usize,
+    /// alpha_y [1] (the time constant is tau).
+    pub alpha_y: f64,
+    /// beta_y [1].
+    pub beta_y: f64,
+    /// alpha_x of the canonical system.
+    pub alpha_x: f64,
+    /// Scale the forcing term by (g - y0) (Ijspeert 2013) or not.
+    pub scaled: bool,
+    /// Ridge of the weight regression, relative to the largest diagonal of Phi^T Phi.
+    pub ridge: f64,
+}
+
+impl Default for DmpConfig {
+    fn default() -> Self {
+        DmpConfig { basis: 50, alpha_y: 25.0, beta_y: 25.0 / 4.0, alpha_x: 100f64.ln(), scaled: false, ridge: 1e-10 }
+    }
+}
+
+/// A learned DMP for every joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Dmp {
+    /// Settings.
+    pub config: DmpConfig,
+    /// tau: the demonstration's duration [s].
+    pub tau: f64,
+    /// Start y0 of each joint [rad].
+    pub y0: Vec<f64>,
+    /// Start velocity of each joint [rad/s].
+    pub yd0: Vec<f64>,
+    /// Goal g of each joint [rad].
+    pub goal: Vec<f64>,
+    /// Centres c_i in x.
+    pub centres: Vec<f64>,
+    /// Widths h_i.
+    pub widths: Vec<f64>,
+    /// Weights w_i, one row per joint.
+    pub weights: Vec<Vec<f64>>,
+}
+
+/// A DMP's reference trajectory.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// Positions [rad], per sample, per joint.
+    pub y: Vec<Vec<f64>>,
+    /// Velocities [rad/s].
+    pub yd: Vec<Vec<f64>>,
+    /// Accelerations [rad/s^2].
+    pub ydd: Vec<Vec<f64>>,
+}
+
+impl Dmp {
+    /// Learns one DMP per joint from samples `q` (rows: frames) at times `t`.
+    pub fn fit(t: &[f64], q: &[Vec<f64>], config: DmpConfig) -> Dmp {
+        let n = q[0].len();
+        let m = q.len();
+        let tau = t[m - 1] - t[0];
+        let ts: Vec<f64> = t.iter().map(|v| v - t[0]).collect();
+        let (cx, hx) = basis(&config, tau);
+        let xs: Vec<f64> = ts.iter().map(|&tt| (-config.alpha_x * tt / tau).exp()).collect();
+        // Phi: normalised basis activations times x.
+        let phi: Vec<Vec<f64>> = xs.iter().map(|&x| activations(&cx, &hx, x)).collect();
+        let k = config.basis;
+        let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
+        for row in &phi {
+            for i in 0..k {
+                for j in 0..k {
+                    ata[(i, j)] += row[i] * row[j];
+                }
+            }
+        }
+        let scale = (0..k).map(|i| ata[(i, i)]).fold(0.0f64, f64::max);
+        for i in 0..k {
+            ata[(i, i)] += config.ridge * scale.max(1e-300);
+        }
+        let chol = ata.cholesky().expect("ridge makes Phi^T Phi positive definite");
+        let (mut y0, mut yd0, mut goal, mut weights) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for j in 0..n {
+            let y: Vec<f64> = q.iter().map(|r| r[j]).collect();
+            let yd = gradient(&y, &ts);
+            let ydd = gradient(&yd, &ts);
+            let (s, g) = (scale_of(&config, y[0], y[m - 1]), y[m - 1]);
+            let target: Vec<f64> = (0..m).map(|l| (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l])) / s).collect();
+            let atb = nalgebra::DVector::from_fn(k, |i, _| phi.iter().zip(&target).map(|(r, f)| r[i] * f).sum::<f64>());
+            weights.push(chol.solve(&atb).iter().copied().collect());
+            y0.push(y[0]);
+            yd0.push(yd[0]);
+            goal.push(g);
+        }
+        Dmp { config, tau, y0, yd0, goal, centres: cx, widths: hx, weights }
+    }
+
+    /// The forcing term of joint j at phase x.
+    pub fn forcing(&self, j: usize, x: f64) -> f64 {
+        let a = activations(&self.centres, &self.widths, x);
+        a.iter().zip(&self.weights[j]).map(|(p, w)| p * w).sum()
+    }
+
+    /// Integrates the DMP from `y0`, `yd0` towards `goal` (each per joint; the learned ones by
+    /// default) with duration `tau`, for `t_end` seconds at step `dt`.
+    pub fn rollout(&self, y0: &[f64], yd0: &[f64], goal: &[f64], tau: f64, dt: f64, t_end: f64) -> Trajectory {
+        let n = y0.len();
+        let c = &self.config;
+        let steps = (t_end / dt).round() as usize;
+        let mut out = Trajectory { t: Vec::with_capacity(steps + 1), y: Vec::new(), yd: Vec::new(), ydd: Vec::new() };
+        let mut y = y0.to_vec();
+        let mut z: Vec<f64> = yd0.iter().map(|v| v * tau).collect();
+        let s: Vec<f64> = (0..n).map(|j| scale_of(c, y0[j], goal[j])).collect();
+        // dz/dt and dy/dt for one joint at time tt.
+        let deriv = |j: usize, tt: f64, y: f64, z: f64| -> (f64, f64) {
+            let x = (-c.alpha_x * tt / tau).exp();
+            ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + s[j] * self.forcing(j, x)) / tau, z / tau)
+        };
+        for k in 0..=steps {
+            let tt = k as f64 * dt;
+            let mut ydd = vec![0.0; n];
+            for j in 0..n {
+                ydd[j] = deriv(j, tt, y[j], z[j]).0 / tau;
+            }
+            out.t.push(tt);
+            out.y.push(y.clone());
+            out.yd.push(z.iter().map(|v| v / tau).collect());
+            out.ydd.push(ydd);
+            if k == steps {
+                break;
+            }
+            for j in 0..n {
+                let (z1, y1) = deriv(j, tt, y[j], z[j]);
+                let (z2, y2) = deriv(j, tt + dt / 2.0, y[j] + y1 * dt / 2.0, z[j] + z1 * dt / 2.0);
+                let (z3, y3) = deriv(j, tt + dt / 2.0, y[j] + y2 * dt / 2.0, z[j] + z2 * dt / 2.0);
+                let (z4, y4) = deriv(j, tt + dt, y[j] + y3 * dt, z[j] + z3 * dt);
+                y[j] += dt / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
+                z[j] += dt / 6.0 * (z1 + 2.0 * z2 + 2.0 * z3 + z4);
+            }
+        }
+        out
+    }
+
+    /// The learned reproduction: from the demonstration's start and velocity to its goal, tau
+    /// its duration.
+    pub fn reproduce(&self, dt: f64, t_end: f64) -> Trajectory {
+        self.rollout(&self.y0, &self.yd0, &self.goal, self.tau, dt, t_end)
+    }
+}
+
+fn scale_of(c: &DmpConfig, y0: f64, g: f64) -> f64 {
+    if c.scaled && (g - y0).abs() > 1e-9 { g - y0 } else { 1.0 }
+}
+
+/// Centres at equally spaced times over [0, tau], widths so that neighbours cross at 0.8.
+fn basis(c: &DmpConfig, tau: f64) -> (Vec<f64>, Vec<f64>) {
+    let k = c.basis.max(2);
+    let cx: Vec<f64> = (0..k).map(|i| (-c.alpha_x * (i as f64 / (k - 1) as f64)).exp()).collect();
+    let _ = tau;
+    let mut hx: Vec<f64> = cx.windows(2).map(|w| -(0.8f64.ln()) / (w[1] - w[0]).powi(2)).collect();
+    hx.push(*hx.last().expect("k >= 2"));
+    (cx, hx)
+}
+
+fn activations(cx: &[f64], hx: &[f64], x: f64) -> Vec<f64> {
+    let psi: Vec<f64> = cx.iter().zip(hx).map(|(c, h)| (-h * (x - c).powi(2)).exp()).collect();
+    let sum: f64 = psi.iter().sum::<f64>().max(1e-300);
+    psi.iter().map(|p| p / sum * x).collect()
+}
