@@ -18,6 +18,12 @@
 //! g - y0 is near 0 for every joint and the scaled form divides the target by nearly nothing.
 //! `scaled: true` gives Ijspeert's form. Integration: RK4 on (y, z) with x(t) = exp(-alpha_x t /
 //! tau) evaluated exactly at every stage, so the forcing term is never read a step early.
+//!
+//! Decision: a sigmoid gate switches the forcing term off after tau (`gating`). Past tau the
+//! normalised basis leaves the last kernel in charge, whose weight no sample constrains; on the
+//! 7.2 s synthetic pouring it drove the reference 2.4 rad away from the goal and into the joint
+//! limits. With the gate (and ridge 1e-6) the deviation after tau is what the velocity at tau
+//! gives.
 use serde::{Deserialize, Serialize};
 
 use crate::filter::gradient;
@@ -37,11 +43,14 @@ pub struct DmpConfig {
     pub scaled: bool,
     /// Ridge of the weight regression, relative to the largest diagonal of Phi^T Phi.
     pub ridge: f64,
+    /// Gate the forcing term off after tau with a sigmoid 1 / (1 + exp(50 (t / tau - 1.05)))
+    /// (0.92 at tau, below 1e-3 from 1.2 tau), as dmpbbo's sigmoid gating system does.
+    pub gating: bool,
 }
 
 impl Default for DmpConfig {
     fn default() -> Self {
-        DmpConfig { basis: 50, alpha_y: 25.0, beta_y: 25.0 / 4.0, alpha_x: 100f64.ln(), scaled: false, ridge: 1e-10 }
+        DmpConfig { basis: 50, alpha_y: 25.0, beta_y: 25.0 / 4.0, alpha_x: 100f64.ln(), scaled: false, ridge: 1e-6, gating: true }
     }
 }
 
@@ -110,7 +119,7 @@ impl Dmp {
             let yd = gradient(&y, &ts);
             let ydd = gradient(&yd, &ts);
             let (s, g) = (scale_of(&config, y[0], y[m - 1]), y[m - 1]);
-            let target: Vec<f64> = (0..m).map(|l| (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l])) / s).collect();
+            let target: Vec<f64> = (0..m).map(|l| (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l])) / (s * gate(&config, ts[l], tau))).collect();
             let atb = nalgebra::DVector::from_fn(k, |i, _| phi.iter().zip(&target).map(|(r, f)| r[i] * f).sum::<f64>());
             weights.push(chol.solve(&atb).iter().copied().collect());
             y0.push(y[0]);
@@ -139,7 +148,7 @@ impl Dmp {
         // dz/dt and dy/dt for one joint at time tt.
         let deriv = |j: usize, tt: f64, y: f64, z: f64| -> (f64, f64) {
             let x = (-c.alpha_x * tt / tau).exp();
-            ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + s[j] * self.forcing(j, x)) / tau, z / tau)
+            ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + s[j] * gate(c, tt, tau) * self.forcing(j, x)) / tau, z / tau)
         };
         for k in 0..=steps {
             let tt = k as f64 * dt;
@@ -171,6 +180,11 @@ impl Dmp {
     pub fn reproduce(&self, dt: f64, t_end: f64) -> Trajectory {
         self.rollout(&self.y0, &self.yd0, &self.goal, self.tau, dt, t_end)
     }
+}
+
+/// The sigmoid gate of the forcing term at time t (1 when gating is off).
+fn gate(c: &DmpConfig, t: f64, tau: f64) -> f64 {
+    if c.gating { 1.0 / (1.0 + (50.0 * (t / tau - 1.05)).exp()) } else { 1.0 }
 }
 
 fn scale_of(c: &DmpConfig, y0: f64, g: f64) -> f64 {

@@ -9,12 +9,14 @@
 #![warn(missing_docs)]
 
 pub mod checks;
+pub mod closed_loop;
 pub mod correspondence;
 pub mod crba;
 pub mod data;
 pub mod demo;
 pub mod dmp;
 pub mod error;
+pub mod experiments;
 pub mod filter;
 pub mod fk;
 pub mod io;

@@ -158,6 +158,45 @@ fn psm_checks() -> Vec<CheckResult> {
     rows
 }
 
+/// The paper's experiments in MuJoCo: writes summary.json, report.md and trajectories/ under
+/// `out`, and returns the checks (each run reaches its goal; a PSM holds the torque limit it was
+/// fitted with).
+fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
+    use psm::closed_loop::RunOptions;
+    use psm::experiments::{report, run_case, Case};
+    use psm::synthetic::{HumanArm, Motion};
+    use psm::uiprmd::{read, ReadOptions};
+    let scaption_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let scaption = read(&scaption_file, &ReadOptions::default()).map_err(|e| e.to_string())?;
+    let pour = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?;
+    let mut cases = Vec::new();
+    for kg in [0.0, 1.0] {
+        cases.push(Case { motion: "scaption".into(), demo: scaption.clone(), payload_kg: kg, torque_limit_nm: None });
+        cases.push(Case { motion: "pour".into(), demo: pour.clone(), payload_kg: kg, torque_limit_nm: None });
+    }
+    cases.push(Case { motion: "scaption".into(), demo: scaption.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0) });
+    let opts = RunOptions::default();
+    let rows: Vec<_> = cases.iter().flat_map(|c| run_case(c, &opts, out)).collect();
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": rows })).expect("serialisable");
+    psm::io::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| e.to_string())?;
+    let name = scaption_file.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
+    psm::io::write_atomic(&out.join("report.md"), report(&rows, &name).as_bytes()).map_err(|e| e.to_string())?;
+    let mut checks = Vec::new();
+    for r in &rows {
+        if let Some(m) = &r.metrics {
+            let reached = m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2;
+            checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: 1e-2, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s) });
+            if r.controller == "psm" {
+                if let Some(held) = m.limit_held {
+                    let excess = m.worst_violation.map_or(0.0, |w| w.0);
+                    checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation) });
+                }
+            }
+        }
+    }
+    Ok(checks)
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let mut results = match run(&args) {
@@ -168,6 +207,13 @@ fn main() -> ExitCode {
         }
     };
     results.extend(psm_checks());
+    match experiments(&args.out) {
+        Ok(c) => results.extend(c),
+        Err(e) => {
+            eprintln!("validate: experiments: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {

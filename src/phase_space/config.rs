@@ -140,7 +140,11 @@ impl PsmConfig {
 
     /// Experiment 2 of the paper: minimise torque and jerk (every weight but w^s_4), 6 cut points.
     pub fn pour() -> Self {
-        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, ..Self::scaption() }
+        // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
+        // to the regulariser; at 1e-8 the learned path curved so hard there (|f''| ~ 700) that
+        // MuJoCo's motors saturated and the arm never reached the goal; 1e-3 runs cleanly at 0 and
+        // 1 kg with C2 within 6% (measured, docs/psm.md).
+        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, ..Self::scaption() }
     }
 
     /// A preset by name.

@@ -161,6 +161,17 @@ impl Controller<'_> {
         Phase { sub_movement: self.current, x, xd, portrait: s.pstf.velocity(x.min(0.0)), done: self.done }
     }
 
+    /// The learned path at the state's phase (joint angles [rad]): what the policy pulls towards.
+    pub fn reference(&self, q: &Vec7) -> Vec7 {
+        if self.done {
+            return self.psm.goal();
+        }
+        let s = &self.psm.sub_movements[self.current];
+        let x = s.transform.to_phase(q)[0].clamp(s.pstf.cuts[0], 0.0);
+        let (qhat, _) = super::problem::path_point(&s.pstf, &s.splines, x);
+        s.transform.from_phase(&qhat)
+    }
+
     /// Joint accelerations [rad/s^2] for the state q [rad], qd [rad/s]. Allocates nothing.
     pub fn command(&mut self, q: &Vec7, qd: &Vec7) -> Vec7 {
         let g = self.psm.gains;

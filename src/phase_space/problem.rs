@@ -199,9 +199,10 @@ pub const JOINT_POINTS: usize = 2;
 /// Constraint points per sample interval for torque limits.
 pub const TORQUE_POINTS: usize = 4;
 
-/// Points where eq. 23 is imposed: every sample and 8 points inside each segment.
+/// Points where eq. 23 is imposed: every sample, 10 points in each interval between samples
+/// (the grid the result is verified on) and 8 points inside each segment.
 pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
-    let mut g = sub.x();
+    let mut g = constraint_points(sub, 10);
     for w in sub.cuts.windows(2) {
         g.extend((1..8).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 8.0));
     }
@@ -350,6 +351,31 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             let (row, c) = &rows[which[&p]][j];
             lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
             lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), lim + c, Family::TorqueLimits);
+        }
+    }
+    // Bending energy sum_i integral f_i''^2 dx: the pieces have about as many samples as
+    // coefficients, and where qd'_1 is small the torque terms hardly see the shape, so the data
+    // alone leave directions free; this term fixes them (docs/psm.md, "Spline regularisation").
+    // In the local basis, over a segment of length h:
+    // integral (f'')^2 dx = sum_{d,e} a_d a_e d(d-1) e(e-1) / ((d + e - 3) h^3).
+    // Its weight is relative: `roughness` times the data's largest curvature over the Gram
+    // matrix's, so the regulariser stays small beside the data whatever their units (torques in
+    // N^2 m^2 or angles in rad^2).
+    if cfg.roughness > 0.0 {
+        let p = sp0.degree;
+        let grams: Vec<Vec<f64>> = (0..sub.cuts.len() - 1)
+            .map(|r| {
+                let h = sub.cuts[r + 1] - sub.cuts[r];
+                (0..=p).flat_map(|d| (0..=p).map(move |e| if d < 2 || e < 2 { 0.0 } else { (d * (d - 1) * e * (e - 1)) as f64 / ((d + e - 3) as f64 * h.powi(3)) })).collect()
+            })
+            .collect();
+        let gmax = grams.iter().flat_map(|g| (0..=p).map(move |d| g[d * (p + 1) + d])).fold(0.0f64, f64::max);
+        let weight = cfg.roughness * lsq.scale().max(1e-12) / gmax.max(1e-300);
+        for (r, g) in grams.iter().enumerate() {
+            for i in 0..6 {
+                let idx: Vec<usize> = (0..=p).map(|d| sp0.index(r, i, d)).collect();
+                lsq.add_quadratic(&idx, g, weight);
+            }
         }
     }
     if cfg.constraints.joint_limits {
