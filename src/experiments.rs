@@ -20,8 +20,10 @@ use crate::phase_space::rollout::demo_start;
 /// One case: a demonstration, a preset, a payload, a torque limit.
 #[derive(Debug, Clone)]
 pub struct Case {
-    /// `scaption`, `pour`, ... (the preset).
+    /// `scaption` or `pour`: the motion, and the preset unless `preset` says otherwise.
     pub motion: String,
+    /// The PSM preset, when not the motion's own.
+    pub preset: Option<String>,
     /// The demonstration.
     pub demo: Demonstration,
     /// Payload [kg].
@@ -56,7 +58,8 @@ pub struct RunSummary {
 
 fn name(case: &Case, controller: &str) -> String {
     let lim = case.torque_limit_nm.map_or(String::new(), |l| format!("-{l}nm"));
-    format!("{}-{}kg{lim}-{controller}", case.motion, case.payload_kg)
+    let preset = case.preset.as_ref().map_or(String::new(), |p| format!("-{p}-preset"));
+    format!("{}-{}kg{lim}{preset}-{controller}", case.motion, case.payload_kg)
 }
 
 fn csv(rec: &crate::closed_loop::Record) -> String {
@@ -81,6 +84,11 @@ fn csv(rec: &crate::closed_loop::Record) -> String {
 
 /// Runs PSM and DMP on `case`; writes each trajectory under `out/trajectories/`.
 pub fn run_case(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
+    run_case_with(case, opts, Some(out))
+}
+
+/// As [`run_case`]; `out: None` writes no trajectory.
+pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
     let d = &case.demo;
     let payload = Payload::new(case.payload_kg);
     let mut rows = Vec::new();
@@ -103,17 +111,21 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
     let (q0, qd0) = demo_start(&c.t, &c.q);
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let write = |run: &str, rec: &crate::closed_loop::Record| {
+        let Some(out) = out else { return };
         let path = out.join("trajectories").join(format!("{run}.csv"));
         if let Err(e) = write_atomic(&path, csv(rec).as_bytes()) {
             eprintln!("validate: cannot write {}: {e}", path.display());
         }
     };
     // PSM.
-    let cfg = PsmConfig::preset(&case.motion).unwrap_or_else(|_| PsmConfig::scaption()).with_payload(case.payload_kg).with_torque_limit(case.torque_limit_nm);
+    let cfg = PsmConfig::preset(case.preset.as_deref().unwrap_or(&case.motion)).unwrap_or_else(|_| PsmConfig::scaption()).with_payload(case.payload_kg).with_torque_limit(case.torque_limit_nm);
     match fit(&model, &c.t, &c.q, &cfg) {
         Ok((policy, report)) => {
             let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-            match run(d.arm, payload, &mut p, &q0, &qd0, opts) {
+            // The PSM starts at the demonstration's position with its phase velocity along the
+            // learned path (docs/results.md); the DMP at the demonstration's raw state.
+            let qd0_psm = policy.start_velocity(&qd0);
+            match run(d.arm, payload, &mut p, &q0, &qd0_psm, opts) {
                 Ok(rec) => {
                     write(&name(case, "psm"), &rec);
                     rows.push(base("psm", report.status(), Some(metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm))));
@@ -146,7 +158,7 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
     let mut s = String::from("# Experiments in MuJoCo (`cargo run --release --bin validate`)\n\n");
     s.push_str(&format!("Scaption: the real UI-PRMD repetition `{scaption_demo}`. Pouring: **synthetic** (no public recording exists). YuMi in MuJoCo 3.17 at 1 kHz, computed torque with our full inverse dynamics (Coriolis included); PSM and DMP under the same law. Schema and method: docs/results.md.\n\n"));
     s.push_str("## Table III analogue: mean of ||tau||^2 over the motion [N^2 m^2]\n\n| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n");
-    let find = |m: &str, kg: f64, c: &str| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none());
+    let find = |m: &str, kg: f64, c: &str| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none() && !r.run.contains("-preset"));
     let val = |r: Option<&RunSummary>| r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm));
     for (m, kg, p, d) in PAPER_TABLE_III {
         s.push_str(&format!("| {m} | {kg} kg | {} | {} | {p} | {d} |\n", val(find(m, kg, "psm")), val(find(m, kg, "dmp"))));

@@ -108,6 +108,22 @@ impl Psm {
         s.transform.from_phase(&qhat)
     }
 
+    /// The start velocity [rad/s] on the learned path that has the phase velocity of `qd`: the
+    /// demonstration's velocity projected onto q'_1 and carried along the path's tangent
+    /// (V [qd'_1, f'(P'_1) qd'_1, ...]). A start velocity off the path's tangent is corrected at
+    /// once by the d and K_e terms, with large accelerations.
+    pub fn start_velocity(&self, qd: &Vec7) -> Vec7 {
+        let s = &self.sub_movements[0];
+        let xd = (s.transform.v.transpose() * qd)[0];
+        let x0 = s.pstf.cuts[0];
+        let mut v = Vec7::zeros();
+        v[0] = xd;
+        for i in 0..6 {
+            v[i + 1] = s.splines.eval(i, x0)[1] * xd;
+        }
+        s.transform.v * v
+    }
+
     /// The final goal Q_m [rad].
     pub fn goal(&self) -> Vec7 {
         self.sub_movements[self.sub_movements.len() - 1].transform.goal

@@ -1,0 +1,83 @@
+//! PSM and DMP executed in MuJoCo: both reach the goal at 0 and 1 kg, the PSM recovers from a
+//! push, a fitted torque limit is checked against the physics, and runs are deterministic.
+use std::path::Path;
+
+use psm::closed_loop::{metrics, run, Push, PsmPolicy, RunOptions};
+use psm::correspondence::{correspond, Options};
+use psm::experiments::{run_case_with, Case};
+use psm::model::{Model, Payload};
+use psm::phase_space::{algorithm2::fit, config::PsmConfig, phase::Vec7, rollout::demo_start};
+use psm::uiprmd::{read, ReadOptions};
+
+fn scaption() -> psm::demo::Demonstration {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    read(&p, &ReadOptions::default()).unwrap()
+}
+
+#[test]
+fn both_controllers_reach_the_goal_at_0_and_1_kg() {
+    let d = scaption();
+    for kg in [0.0, 1.0] {
+        let case = Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: kg, torque_limit_nm: None };
+        let rows = run_case_with(&case, &RunOptions::default(), None);
+        assert_eq!(rows.len(), 2);
+        for r in rows {
+            let m = r.metrics.as_ref().unwrap_or_else(|| panic!("{}: {}", r.run, r.fit_status));
+            assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "{}: {:?} {}", r.run, m.time_to_goal_s, m.final_error_rad);
+            assert_eq!(m.saturations, 0, "{}", r.run);
+        }
+    }
+}
+
+#[test]
+fn same_inputs_give_byte_identical_summaries() {
+    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: None };
+    let a = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
+    let b = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn psm_recovers_from_a_push_in_mujoco() {
+    let d = scaption();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let push = Push { at_s: 0.4, duration_s: 0.05, force: [0.0, 0.0, -60.0] };
+    let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
+    let rec = run(d.arm, Payload::none(), &mut p, &q0, &qd0, &RunOptions { push: Some(push), ..Default::default() }).unwrap();
+    let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+    // The push moved the arm (the run differs from the unpushed one) and it still reached the goal.
+    let mut p2 = PsmPolicy { controller: policy.controller(), duration: d.duration() };
+    let free = run(d.arm, Payload::none(), &mut p2, &q0, &qd0, &RunOptions::default()).unwrap();
+    let k = 450;
+    let moved = (0..7).map(|j| (rec.q[k][j] - free.q[k][j]).abs()).fold(0.0, f64::max);
+    assert!(moved > 0.01, "the push moved the arm by only {moved} rad");
+    assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "pushed PSM: {:?} {}", m.time_to_goal_s, m.final_error_rad);
+}
+
+/// A PSM fitted with a torque limit is run in MuJoCo with full dynamics: the limit holds, or the
+/// excess Coriolis adds is reported (here, measured).
+#[test]
+fn fitted_torque_limit_in_the_physics() {
+    let case = Case { motion: "scaption".into(), preset: Some("pour".into()), demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0) };
+    let rows = run_case_with(&case, &RunOptions::default(), None);
+    let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
+    let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit_status));
+    assert!(m.limit_held.is_some());
+    match m.worst_violation {
+        None => assert_eq!(m.limit_violations, 0),
+        // Reported: by how much (N m), at which joint and time; validate flags it.
+        Some((excess, joint, t)) => {
+            assert!(m.limit_violations > 0 && excess > 0.0 && (1..=7).contains(&joint) && t >= 0.0);
+            eprintln!("fitted 16 N m exceeded in MuJoCo by {excess:.3} N m at joint {joint}, t = {t:.3} s ({} steps)", m.limit_violations);
+        }
+    }
+    // The imitation preset cannot meet 16 N m on this repetition at 1 kg: a named error.
+    let case = Case { preset: None, ..case };
+    let rows = run_case_with(&case, &RunOptions::default(), None);
+    let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
+    assert!(psm.metrics.is_none() && psm.fit_status.contains("torque limits (eq. 14)"), "{}", psm.fit_status);
+}
