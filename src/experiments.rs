@@ -30,6 +30,8 @@ pub struct Case {
     pub payload_kg: f64,
     /// Torque limit imposed in the PSM fit [N m].
     pub torque_limit_nm: Option<f64>,
+    /// A push during the runs, if any.
+    pub push: Option<crate::closed_loop::Push>,
 }
 
 /// One run's entry of `summary.json` (schema: docs/results.md).
@@ -59,7 +61,8 @@ pub struct RunSummary {
 fn name(case: &Case, controller: &str) -> String {
     let lim = case.torque_limit_nm.map_or(String::new(), |l| format!("-{l}nm"));
     let preset = case.preset.as_ref().map_or(String::new(), |p| format!("-{p}-preset"));
-    format!("{}-{}kg{lim}{preset}-{controller}", case.motion, case.payload_kg)
+    let push = if case.push.is_some() { "-push" } else { "" };
+    format!("{}-{}kg{lim}{preset}{push}-{controller}", case.motion, case.payload_kg)
 }
 
 fn csv(rec: &crate::closed_loop::Record) -> String {
@@ -89,6 +92,8 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
 
 /// As [`run_case`]; `out: None` writes no trajectory.
 pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
+    let with_push = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
+    let opts = &with_push;
     let d = &case.demo;
     let payload = Payload::new(case.payload_kg);
     let mut rows = Vec::new();
@@ -158,7 +163,7 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
     let mut s = String::from("# Experiments in MuJoCo (`cargo run --release --bin validate`)\n\n");
     s.push_str(&format!("Scaption: the real UI-PRMD repetition `{scaption_demo}`. Pouring: **synthetic** (no public recording exists). YuMi in MuJoCo 3.17 at 1 kHz, computed torque with our full inverse dynamics (Coriolis included); PSM and DMP under the same law. Schema and method: docs/results.md.\n\n"));
     s.push_str("## Table III analogue: mean of ||tau||^2 over the motion [N^2 m^2]\n\n| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n");
-    let find = |m: &str, kg: f64, c: &str| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none() && !r.run.contains("-preset"));
+    let find = |m: &str, kg: f64, c: &str| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none() && !r.run.contains("-preset") && !r.run.contains("-push"));
     let val = |r: Option<&RunSummary>| r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm));
     for (m, kg, p, d) in PAPER_TABLE_III {
         s.push_str(&format!("| {m} | {kg} kg | {} | {} | {p} | {d} |\n", val(find(m, kg, "psm")), val(find(m, kg, "dmp"))));
@@ -175,6 +180,7 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
             None => s.push_str(&format!("| {} | {} | - | - | - | - | - | - | - | - | - |\n", r.run, r.fit_status)),
         }
     }
+    s.push_str("\nRuns named `-push` get a downward push of 60 N on the payload for 50 ms at 40% of the motion (MuJoCo xfrc_applied); their time to goal and final error show the recovery.\n");
     s.push_str("\nTracking is compared by time against the demonstration's Q (the PSM is time-invariant, so part of its error is timing). The 16 N m case: the paper's PSM peaked at 16 N m, its DMP at 19.5 N m.\n");
     s
 }

@@ -18,7 +18,7 @@ fn scaption() -> psm::demo::Demonstration {
 fn both_controllers_reach_the_goal_at_0_and_1_kg() {
     let d = scaption();
     for kg in [0.0, 1.0] {
-        let case = Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: kg, torque_limit_nm: None };
+        let case = Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: kg, torque_limit_nm: None, push: None };
         let rows = run_case_with(&case, &RunOptions::default(), None);
         assert_eq!(rows.len(), 2);
         for r in rows {
@@ -31,7 +31,7 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
 
 #[test]
 fn same_inputs_give_byte_identical_summaries() {
-    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: None };
+    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: None, push: None };
     let a = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
     let b = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
     assert_eq!(a, b);
@@ -62,7 +62,7 @@ fn psm_recovers_from_a_push_in_mujoco() {
 /// excess Coriolis adds is reported (here, measured).
 #[test]
 fn fitted_torque_limit_in_the_physics() {
-    let case = Case { motion: "scaption".into(), preset: Some("pour".into()), demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0) };
+    let case = Case { motion: "scaption".into(), preset: Some("pour".into()), demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
     let rows = run_case_with(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit_status));

@@ -171,15 +171,18 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     let pour = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?;
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
-        cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: kg, torque_limit_nm: None });
-        cases.push(Case { motion: "pour".into(), preset: None, demo: pour.clone(), payload_kg: kg, torque_limit_nm: None });
+        cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: kg, torque_limit_nm: None, push: None });
+        cases.push(Case { motion: "pour".into(), preset: None, demo: pour.clone(), payload_kg: kg, torque_limit_nm: None, push: None });
     }
+    // Perturbation: a downward push on the payload mid-motion; both controllers must still reach the goal.
+    let push = psm::closed_loop::Push { at_s: 0.4 * scaption.duration(), duration_s: 0.05, force: [0.0, 0.0, -60.0] };
+    cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 0.0, torque_limit_nm: None, push: Some(push) });
     // The paper's 16 N m case. With the imitation preset it is infeasible in our model (the
     // demonstrated poses need more than 16 N m at 1 kg): the fit's error is reported. The
     // torque-minimising preset meets it in the learner's eq. 11 model but not in MuJoCo, where
     // Coriolis terms dominate the fast start of this repetition: tests/closed_loop.rs measures
     // it and docs/results.md reports it; it is not a default run until the fit models Coriolis.
-    cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0) });
+    cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None });
     let opts = RunOptions::default();
     let rows: Vec<_> = cases.iter().flat_map(|c| run_case(c, &opts, out)).collect();
     let json = serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": rows })).expect("serialisable");
