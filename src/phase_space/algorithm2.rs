@@ -226,9 +226,11 @@ fn check(outcome: &Outcome, lsq: &Lsq, cfg: &PsmConfig, k: usize, alternation: u
 /// and the outcome's status says so: with the path of the current splines no timing may meet the
 /// limit, and it is the spline problem's part to move the path.
 fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, final_solve: bool, k: usize, alt: usize, timer: &mut Timer, rows: &mut Vec<(usize, usize)>) -> Result<(Pstf, Outcome), FitError> {
+    let mut energy_points: Vec<f64> = Vec::new();
+    let energy_points = &mut energy_points;
     for _ in 0..CUT_ROUNDS {
         let t0 = Instant::now();
-        let lsq = pstf_problem(model, data, sub, sp, cfg, rows);
+        let lsq = pstf_problem(model, data, sub, sp, cfg, rows, energy_points);
         timer.assembly += t0.elapsed().as_secs_f64();
         let mut out = lsq.solve(cfg.ridge);
         timer.solve += out.solve_s;
@@ -242,6 +244,14 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         }
         check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
         let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
+        // Eq. 23 between the points imposed: add the verification-grid points where E_1 dips.
+        if cfg.constraints.positive_energy {
+            let dips: Vec<f64> = constraint_points(sub, 10).into_iter().filter(|&x| x > sub.cuts[0] && pstf.energy(x) < 0.5 * cfg.epsilon * (1.0 - 1e-6) && !energy_points.contains(&x)).collect();
+            if !dips.is_empty() {
+                energy_points.extend(dips);
+                continue;
+            }
+        }
         let Some(lim) = cfg.constraints.torque_limit else { return Ok((pstf, out)) };
         let t0 = Instant::now();
         let mut near = Vec::new();
@@ -256,7 +266,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         rows.extend(near);
     }
     let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-    let lsq = pstf_problem(model, data, sub, sp, cfg, &all);
+    let lsq = pstf_problem(model, data, sub, sp, cfg, &all, &constraint_points(sub, 10));
     let out = lsq.solve(cfg.ridge);
     check(&out, &lsq, cfg, k, alt, "PSTF (k, c)")?;
     Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))

@@ -199,10 +199,10 @@ pub const JOINT_POINTS: usize = 2;
 /// Constraint points per sample interval for torque limits.
 pub const TORQUE_POINTS: usize = 4;
 
-/// Points where eq. 23 is imposed: every sample, 10 points in each interval between samples
-/// (the grid the result is verified on) and 8 points inside each segment.
+/// Points where eq. 23 is always imposed: every sample and 7 points inside each segment. The
+/// learner adds points of the verification grid (10 per sample interval) where E_1 dips below.
 pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
-    let mut g = constraint_points(sub, 10);
+    let mut g = sub.x();
     for w in sub.cuts.windows(2) {
         g.extend((1..8).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 8.0));
     }
@@ -210,9 +210,9 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 }
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
-/// with eqs. 14, 22, 23. `torque_rows_for` lists the (constraint point, joint) pairs whose
+/// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `energy_points`). `torque_rows_for` lists the (constraint point, joint) pairs whose
 /// torque-limit rows are imposed (the learner adds them as they come near the limit).
-pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)]) -> Lsq {
+pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)], energy_points: &[f64]) -> Lsq {
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     let x = sub.x();
@@ -242,7 +242,7 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
     }
     if cfg.constraints.positive_energy {
-        for xg in energy_grid(sub) {
+        for xg in energy_grid(sub).into_iter().chain(energy_points.iter().copied()) {
             let (coef, e0) = energy_form(&sub.cuts, sub.e0, xg);
             if xg > sub.cuts[0] {
                 lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - 0.5 * cfg.epsilon, Family::PositiveEnergy);
