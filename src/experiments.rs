@@ -97,6 +97,7 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
     let d = &case.demo;
     let payload = Payload::new(case.payload_kg);
     let mut rows = Vec::new();
+    let mut records: Vec<(String, crate::closed_loop::Record)> = Vec::new();
     let base = |controller: &str, fit_status: String, metrics: Option<Metrics>| RunSummary {
         run: name(case, controller),
         motion: case.motion.clone(),
@@ -134,6 +135,7 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
                 Ok(rec) => {
                     write(&name(case, "psm"), &rec);
                     rows.push(base("psm", report.status(), Some(metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm))));
+                    records.push(("PSM".into(), rec));
                 }
                 Err(e) => rows.push(base("psm", format!("{} (run failed: {e})", report.status()), None)),
             }
@@ -149,8 +151,25 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
         Ok(rec) => {
             write(&name(case, "dmp"), &rec);
             rows.push(base("dmp", "n/a (least squares)".into(), Some(metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm))));
+            records.push(("DMP".into(), rec));
         }
         Err(e) => rows.push(base("dmp", format!("run failed: {e}"), None)),
+    }
+    if let Some(out) = out {
+        let colours = [plotters::style::RGBColor(31, 119, 180), plotters::style::RGBColor(214, 39, 40)];
+        let series: Vec<crate::plots::Series> = records.iter().enumerate().map(|(k, (l, r))| (l.as_str(), r, colours[k % 2])).collect();
+        let stem = name(case, "").trim_end_matches('-').to_string();
+        let synthetic = if d.synthetic { " (synthetic)" } else { "" };
+        let source = d.source.file_name().and_then(|n| n.to_str()).map_or_else(|| d.source.display().to_string(), str::to_string);
+        let title = format!("{}{synthetic}, {} kg{}: {source}", case.motion, case.payload_kg, case.torque_limit_nm.map_or(String::new(), |l| format!(", {l} N m limit")));
+        for result in [
+            crate::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series),
+            crate::plots::torques(&out.join("plots").join(format!("{stem}-torques.svg")), &title, &series, case.torque_limit_nm),
+        ] {
+            if let Err(e) = result {
+                eprintln!("validate: plot: {e}");
+            }
+        }
     }
     rows
 }

@@ -24,6 +24,7 @@ pub mod jacobian;
 pub mod mjcf;
 pub mod model;
 pub mod phase_space;
+pub mod plots;
 pub mod rnea;
 pub mod sim;
 pub mod spatial;

@@ -1,0 +1,116 @@
+//! SVG plots of the experiments (plotters): joint trajectories of the demonstration, the PSM and
+//! the DMP over time, like the paper's Figs. 4-5, and the applied torques with the torque limit.
+//! Text uses the DejaVu Sans font shipped in `assets/fonts` (no system font needed). Each plot is
+//! rendered to a string and written through a temporary file and a rename.
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::closed_loop::Record;
+
+static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+fn font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// A run to draw: label, record, colour.
+pub type Series<'a> = (&'a str, &'a Record, RGBColor);
+
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let pad = 0.05 * (hi - lo).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw<F>(path: &Path, title: &str, panels: usize, body: F) -> Result<(), String>
+where
+    F: Fn(usize, &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+{
+    font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1400, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((panels.div_ceil(2), 2));
+        for (j, area) in areas.iter().enumerate().take(panels) {
+            body(j, area)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Joint angles over time: the demonstration (black) and each run, one panel per joint.
+pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], runs: &[Series]) -> Result<(), String> {
+    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
+    draw(path, title, 7, |j, area| {
+        let (lo, hi) = range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("joint {} [rad]", ["1", "2", "7", "3", "4", "5", "6"][j]), ("sans-serif", 16))
+            .margin(6)
+            .x_label_area_size(24)
+            .y_label_area_size(48)
+            .build_cartesian_2d(0.0..t_end, lo..hi)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])), BLACK.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label("demonstration (Q)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
+        for (label, rec, colour) in runs {
+            let c = *colour;
+            chart
+                .draw_series(LineSeries::new(rec.t.iter().zip(&rec.q).step_by(5).map(|(t, q)| (*t, q[j])), c.stroke_width(1)))
+                .map_err(|e| e.to_string())?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+        }
+        if j == 0 {
+            chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// Applied torques over time per joint, each run, with +-limit drawn when given.
+pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) -> Result<(), String> {
+    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(0.0, f64::max);
+    draw(path, title, 7, |j, area| {
+        let (mut lo, mut hi) = range(runs.iter().flat_map(|r| r.1.tau.iter().map(move |t| t[j])));
+        if let Some(l) = limit.filter(|l| *l < 2.0 * hi.abs().max(lo.abs())) {
+            lo = lo.min(-l * 1.05);
+            hi = hi.max(l * 1.05);
+        }
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("joint {} torque [N m]", ["1", "2", "7", "3", "4", "5", "6"][j]), ("sans-serif", 16))
+            .margin(6)
+            .x_label_area_size(24)
+            .y_label_area_size(48)
+            .build_cartesian_2d(0.0..t_end, lo..hi)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        for (label, rec, colour) in runs {
+            let c = *colour;
+            chart
+                .draw_series(LineSeries::new(rec.t.iter().zip(&rec.tau).step_by(5).map(|(t, tau)| (*t, tau[j])), c.stroke_width(1)))
+                .map_err(|e| e.to_string())?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+        }
+        if let Some(l) = limit {
+            for s in [-l, l] {
+                chart.draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1))).map_err(|e| e.to_string())?;
+            }
+        }
+        if j == 0 {
+            chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
