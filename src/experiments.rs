@@ -123,6 +123,12 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
             eprintln!("validate: cannot write {}: {e}", path.display());
         }
     };
+    let log = |run: &str, rec: &crate::closed_loop::Record, m: &Metrics| {
+        let Some(out) = out else { return };
+        if let Err(e) = crate::mcap_log::write(&out.join("mcap").join(format!("{run}.mcap")), rec, m) {
+            eprintln!("validate: mcap: {e}");
+        }
+    };
     // PSM.
     let cfg = PsmConfig::preset(case.preset.as_deref().unwrap_or(&case.motion)).unwrap_or_else(|_| PsmConfig::scaption()).with_payload(case.payload_kg).with_torque_limit(case.torque_limit_nm);
     match fit(&model, &c.t, &c.q, &cfg) {
@@ -134,7 +140,9 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
             match run(d.arm, payload, &mut p, &q0, &qd0_psm, opts) {
                 Ok(rec) => {
                     write(&name(case, "psm"), &rec);
-                    rows.push(base("psm", report.status(), Some(metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm))));
+                    let m = metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm);
+                    log(&name(case, "psm"), &rec, &m);
+                    rows.push(base("psm", report.status(), Some(m)));
                     records.push(("PSM".into(), rec));
                 }
                 Err(e) => rows.push(base("psm", format!("{} (run failed: {e})", report.status()), None)),
@@ -150,7 +158,9 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
     match run(d.arm, payload, &mut p, &q0, &qd0, opts) {
         Ok(rec) => {
             write(&name(case, "dmp"), &rec);
-            rows.push(base("dmp", "n/a (least squares)".into(), Some(metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm))));
+            let m = metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm);
+            log(&name(case, "dmp"), &rec, &m);
+            rows.push(base("dmp", "n/a (least squares)".into(), Some(m)));
             records.push(("DMP".into(), rec));
         }
         Err(e) => rows.push(base("dmp", format!("run failed: {e}"), None)),

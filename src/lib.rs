@@ -21,6 +21,7 @@ pub mod filter;
 pub mod fk;
 pub mod io;
 pub mod jacobian;
+pub mod mcap_log;
 pub mod mjcf;
 pub mod model;
 pub mod phase_space;

@@ -81,3 +81,35 @@ fn fitted_torque_limit_in_the_physics() {
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     assert!(psm.metrics.is_none() && psm.fit_status.contains("torque limits (eq. 14)"), "{}", psm.fit_status);
 }
+
+#[test]
+fn mcap_output_reads_back() {
+    let out = std::env::temp_dir().join(format!("psm-mcap-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 0.0, torque_limit_nm: None, push: None };
+    let rows = psm::experiments::run_case(&case, &RunOptions::default(), &out);
+    for r in &rows {
+        let bytes = std::fs::read(out.join("mcap").join(format!("{}.mcap", r.run))).unwrap();
+        let mut counts = std::collections::BTreeMap::new();
+        let mut last_metrics = None;
+        for msg in mcap::MessageStream::new(&bytes).unwrap() {
+            let msg = msg.unwrap();
+            *counts.entry(msg.channel.topic.clone()).or_insert(0usize) += 1;
+            if msg.channel.topic == "/metrics" {
+                last_metrics = Some(serde_json::from_slice::<serde_json::Value>(&msg.data).unwrap());
+            }
+            if msg.channel.topic == "/joint_states" {
+                let v: serde_json::Value = serde_json::from_slice(&msg.data).unwrap();
+                assert_eq!(v["values"].as_array().unwrap().len(), 7);
+            }
+        }
+        let m = r.metrics.as_ref().unwrap();
+        let steps = (m.duration_s / 0.001).round() as usize + 1;
+        assert_eq!(counts["/joint_states"], steps.div_ceil(5), "{}", r.run);
+        assert_eq!(counts["/torque"], counts["/reference"]);
+        assert_eq!(counts["/metrics"], 1);
+        assert_eq!(last_metrics.unwrap()["mean_sq_torque_norm"].as_f64().unwrap(), m.mean_sq_torque_norm);
+    }
+    // The plots and trajectories are there too.
+    assert!(out.join("plots/scaption-0kg-joints.svg").is_file() && out.join("trajectories").join(format!("{}.csv", rows[0].run)).is_file());
+}

@@ -5,8 +5,9 @@
 //! PSM fits (every shared UI-PRMD scaption file and every synthetic motion, both presets:
 //! solved, constraints held, the offline closed loop reaching its goal). Prints a table (check,
 //! worst error, tolerance, pass/fail), writes `results/model_checks.json` and
-//! `results/model_checks.md` (or `--out DIR`), and exits non-zero when a check fails. The
-//! validation issue adds the paper's experiments in MuJoCo.
+//! `results/model_checks.md` (or `--out DIR`); then the paper's experiments in MuJoCo
+//! (`results/summary.json`, `report.md`, `plots/`, `trajectories/`, `mcap/`; docs/results.md).
+//! Exits non-zero when a check fails. A progress bar shows on a terminal.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -104,6 +105,10 @@ fn psm_checks() -> Vec<CheckResult> {
         }
     }
     let jobs: Vec<(usize, &str)> = (0..demos.len()).flat_map(|i| [(i, "scaption"), (i, "pour")]).collect();
+    // Progress on a terminal only (indicatif draws nothing when stderr is not one).
+    let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("PSM fits");
+    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
+    let bar = &bar;
     let outcomes: Vec<(usize, &str, Result<(f64, f64, bool), String>)> = std::thread::scope(|scope| {
         let chunks: Vec<_> = jobs.chunks(jobs.len().div_ceil(2).max(1)).collect();
         let handles: Vec<_> = chunks.into_iter().map(|chunk| {
@@ -125,12 +130,14 @@ fn psm_checks() -> Vec<CheckResult> {
                         let reached = r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2 && rep.status() == "Solved";
                         Ok((worst, rollout::rms_by_time(&r, &c.t, &c.q), reached))
                     })();
+                    bar.inc(1);
                     (i, preset, out)
                 }).collect::<Vec<_>>()
             })
         }).collect();
         handles.into_iter().flat_map(|h| h.join().expect("worker")).collect()
     });
+    bar.finish_and_clear();
     let mut rows = Vec::new();
     for group in ["UI-PRMD scaption", "synthetic"] {
         for preset in ["scaption", "pour"] {
@@ -184,7 +191,14 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     // it and docs/results.md reports it; it is not a default run until the fit models Coriolis.
     cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None });
     let opts = RunOptions::default();
-    let rows: Vec<_> = cases.iter().flat_map(|c| run_case(c, &opts, out)).collect();
+    let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
+    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
+    let rows: Vec<_> = cases.iter().flat_map(|c| {
+        let r = run_case(c, &opts, out);
+        bar.inc(1);
+        r
+    }).collect();
+    bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": rows })).expect("serialisable");
     psm::io::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| e.to_string())?;
     let name = scaption_file.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
