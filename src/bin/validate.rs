@@ -28,6 +28,22 @@ struct Args {
     /// Folder for the reports.
     #[arg(long, default_value = "results")]
     out: PathBuf,
+    /// Run one case instead of the default set: this recording (UI-PRMD or the documented CSV).
+    #[arg(long)]
+    demo: Option<PathBuf>,
+    /// One case: the preset (`scaption` imitates, `pour` minimises torque and jerk); without
+    /// --demo, also the synthetic motion of that name.
+    #[arg(long)]
+    motion: Option<String>,
+    /// One case: payload [kg].
+    #[arg(long, default_value_t = 0.0)]
+    payload: f64,
+    /// One case: torque limit imposed in the PSM fit [N m].
+    #[arg(long)]
+    torque_limit: Option<f64>,
+    /// One case: the human arm to take from the recording.
+    #[arg(long, value_enum)]
+    arm: Option<Arm>,
 }
 
 fn run(args: &Args) -> Result<Vec<CheckResult>, psm::error::ModelError> {
@@ -165,6 +181,54 @@ fn psm_checks() -> Vec<CheckResult> {
     rows
 }
 
+/// One case on any input (`--demo`, `--motion`, ...): fit, both controllers in MuJoCo, reports.
+fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
+    use psm::closed_loop::RunOptions;
+    use psm::experiments::{report, run_case, Case};
+    use psm::synthetic::{HumanArm, Motion};
+    use psm::uiprmd::{read_any, ReadOptions};
+    let motion = args.motion.clone().unwrap_or_else(|| "scaption".into());
+    let preset = if motion == "pour" { "pour" } else { "scaption" };
+    let demo = match &args.demo {
+        Some(p) => read_any(p, &ReadOptions { arm: args.arm, ..Default::default() }).map_err(|e| e.to_string())?,
+        None => {
+            let m = Motion::ALL.into_iter().find(|m| m.name() == motion).ok_or_else(|| format!("--motion {motion}: no such synthetic motion (one of {})", Motion::ALL.map(|m| m.name()).join(", ")))?;
+            HumanArm::default().demonstrate(m, args.arm.unwrap_or(Arm::Right)).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?
+        }
+    };
+    if !(args.payload >= 0.0 && args.payload.is_finite()) {
+        return Err(format!("--payload {}: must be a mass >= 0 kg", args.payload));
+    }
+    let case = Case { motion: preset.into(), preset: None, demo, payload_kg: args.payload, torque_limit_nm: args.torque_limit, push: None };
+    let rows = run_case(&case, &RunOptions::default(), &args.out);
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": rows })).expect("serialisable");
+    psm::io::write_atomic(&args.out.join("summary.json"), json.as_bytes()).map_err(|e| e.to_string())?;
+    psm::io::write_atomic(&args.out.join("report.md"), report(&rows, &case.demo.source.display().to_string()).as_bytes()).map_err(|e| e.to_string())?;
+    Ok(run_checks(&rows))
+}
+
+/// Checks of experiment rows: each run reaches its goal; a PSM holds the torque limit it was
+/// fitted with.
+fn run_checks(rows: &[psm::experiments::RunSummary]) -> Vec<CheckResult> {
+    let mut checks = Vec::new();
+    for r in rows {
+        match &r.metrics {
+            None => checks.push(CheckResult { name: format!("{}: fit", r.run), worst: 0.0, tolerance: 0.0, passed: r.fit_status.starts_with("infeasible"), samples: 1, unit: "".into(), detail: r.fit_status.clone() }),
+            Some(m) => {
+                let reached = m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2;
+                checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: 1e-2, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s) });
+                if r.controller == "psm" {
+                    if let Some(held) = m.limit_held {
+                        let excess = m.worst_violation.map_or(0.0, |w| w.0);
+                        checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation) });
+                    }
+                }
+            }
+        }
+    }
+    checks
+}
+
 /// The paper's experiments in MuJoCo: writes summary.json, report.md and trajectories/ under
 /// `out`, and returns the checks (each run reaches its goal; a PSM holds the torque limit it was
 /// fitted with).
@@ -203,24 +267,20 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     psm::io::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| e.to_string())?;
     let name = scaption_file.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
     psm::io::write_atomic(&out.join("report.md"), report(&rows, &name).as_bytes()).map_err(|e| e.to_string())?;
-    let mut checks = Vec::new();
-    for r in &rows {
-        if let Some(m) = &r.metrics {
-            let reached = m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2;
-            checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: 1e-2, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s) });
-            if r.controller == "psm" {
-                if let Some(held) = m.limit_held {
-                    let excess = m.worst_violation.map_or(0.0, |w| w.0);
-                    checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation) });
-                }
-            }
-        }
-    }
-    Ok(checks)
+    Ok(run_checks(&rows))
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    if args.demo.is_some() || args.motion.is_some() {
+        return match single_case(&args) {
+            Ok(results) => finish(&args, results),
+            Err(e) => {
+                eprintln!("validate: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let mut results = match run(&args) {
         Ok(r) => r,
         Err(e) => {
@@ -236,6 +296,11 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
+    finish(&args, results)
+}
+
+/// Prints the table, writes the check reports, and gives the exit code.
+fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
     let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
