@@ -17,6 +17,9 @@ fn font() {
     });
 }
 
+/// ABB joint numbers in kinematic order.
+const JOINTS: [&str; 7] = ["1", "2", "7", "3", "4", "5", "6"];
+
 /// A run to draw: label, record, colour.
 pub type Series<'a> = (&'a str, &'a Record, RGBColor);
 
@@ -45,36 +48,50 @@ where
     crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+type Panel<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// One panel: caption, time axis [0, t_end], y range, mesh drawn.
+fn panel<'a, 'b>(area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>, caption: String, t_end: f64, lo: f64, hi: f64) -> Result<Panel<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(6)
+        .x_label_area_size(24)
+        .y_label_area_size(48)
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// Draws one line per run of `value(record, step)` on `chart`, with legend entries; the legend
+/// itself on the first panel.
+fn lines<'a, 'b: 'a>(chart: &mut Panel<'a, 'b>, runs: &[Series], value: impl Fn(&Record, usize) -> f64, legend: bool) -> Result<(), String> {
+    for (label, rec, colour) in runs {
+        let c = *colour;
+        chart
+            .draw_series(LineSeries::new((0..rec.t.len()).step_by(5).map(|k| (rec.t[k], value(rec, k))), c.stroke_width(1)))
+            .map_err(|e| e.to_string())?
+            .label(*label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+    }
+    if legend {
+        chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// Joint angles over time: the demonstration (black) and each run, one panel per joint.
 pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], runs: &[Series]) -> Result<(), String> {
     let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
     draw(path, title, 7, |j, area| {
         let (lo, hi) = range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("joint {} [rad]", ["1", "2", "7", "3", "4", "5", "6"][j]), ("sans-serif", 16))
-            .margin(6)
-            .x_label_area_size(24)
-            .y_label_area_size(48)
-            .build_cartesian_2d(0.0..t_end, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        let mut chart = panel(area, format!("joint {} [rad]", JOINTS[j]), t_end, lo, hi)?;
         chart
             .draw_series(LineSeries::new(demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])), BLACK.stroke_width(2)))
             .map_err(|e| e.to_string())?
             .label("demonstration (Q)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
-        for (label, rec, colour) in runs {
-            let c = *colour;
-            chart
-                .draw_series(LineSeries::new(rec.t.iter().zip(&rec.q).step_by(5).map(|(t, q)| (*t, q[j])), c.stroke_width(1)))
-                .map_err(|e| e.to_string())?
-                .label(*label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
-        }
-        if j == 0 {
-            chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
-        }
-        Ok(())
+        lines(&mut chart, runs, |r, k| r.q[k][j], j == 0)
     })
 }
 
@@ -87,30 +104,13 @@ pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) ->
             lo = lo.min(-l * 1.05);
             hi = hi.max(l * 1.05);
         }
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("joint {} torque [N m]", ["1", "2", "7", "3", "4", "5", "6"][j]), ("sans-serif", 16))
-            .margin(6)
-            .x_label_area_size(24)
-            .y_label_area_size(48)
-            .build_cartesian_2d(0.0..t_end, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
-        for (label, rec, colour) in runs {
-            let c = *colour;
-            chart
-                .draw_series(LineSeries::new(rec.t.iter().zip(&rec.tau).step_by(5).map(|(t, tau)| (*t, tau[j])), c.stroke_width(1)))
-                .map_err(|e| e.to_string())?
-                .label(*label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
-        }
+        let mut chart = panel(area, format!("joint {} torque [N m]", JOINTS[j]), t_end, lo, hi)?;
+        // The limit lines, where they fall inside this panel's range.
         if let Some(l) = limit {
-            for s in [-l, l] {
+            for s in [-l, l].into_iter().filter(|s| (lo..=hi).contains(s)) {
                 chart.draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1))).map_err(|e| e.to_string())?;
             }
         }
-        if j == 0 {
-            chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
-        }
-        Ok(())
+        lines(&mut chart, runs, |r, k| r.tau[k][j], j == 0)
     })
 }

@@ -213,7 +213,8 @@ fn run_checks(rows: &[psm::experiments::RunSummary]) -> Vec<CheckResult> {
     let mut checks = Vec::new();
     for r in rows {
         match &r.metrics {
-            None => checks.push(CheckResult { name: format!("{}: fit", r.run), worst: 0.0, tolerance: 0.0, passed: r.fit_status.starts_with("infeasible"), samples: 1, unit: "".into(), detail: r.fit_status.clone() }),
+            // No run: the fit must have ended with a named infeasibility, not another failure.
+            None => checks.push(CheckResult { name: format!("{}: fit infeasible, constraint family named", r.run), worst: 0.0, tolerance: 0.0, passed: r.fit_status.starts_with("infeasible") && r.fit_status.contains("(eq"), samples: 1, unit: "".into(), detail: r.fit_status.clone() }),
             Some(m) => {
                 let reached = m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2;
                 checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: 1e-2, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s) });
