@@ -447,6 +447,5 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
         check(&j.link, "centre of mass [m]", mine.com.as_slice(), total.com.as_slice())?;
         check(&j.link, "inertia [kg m^2]", mine.rot.as_slice(), total.rot.as_slice())?;
     }
-    let _ = Inertia::zero;
     Ok(worst)
 }

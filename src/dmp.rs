@@ -95,7 +95,7 @@ impl Dmp {
         let m = q.len();
         let tau = t[m - 1] - t[0];
         let ts: Vec<f64> = t.iter().map(|v| v - t[0]).collect();
-        let (cx, hx) = basis(&config, tau);
+        let (cx, hx) = basis(&config);
         let xs: Vec<f64> = ts.iter().map(|&tt| (-config.alpha_x * tt / tau).exp()).collect();
         // Phi: normalised basis activations times x.
         let phi: Vec<Vec<f64>> = xs.iter().map(|&x| activations(&cx, &hx, x)).collect();
@@ -191,11 +191,11 @@ fn scale_of(c: &DmpConfig, y0: f64, g: f64) -> f64 {
     if c.scaled && (g - y0).abs() > 1e-9 { g - y0 } else { 1.0 }
 }
 
-/// Centres at equally spaced times over [0, tau], widths so that neighbours cross at 0.8.
-fn basis(c: &DmpConfig, tau: f64) -> (Vec<f64>, Vec<f64>) {
+/// Centres at equally spaced times over [0, tau] (in x, which depends on t / tau only), widths
+/// so that neighbours cross at 0.8.
+fn basis(c: &DmpConfig) -> (Vec<f64>, Vec<f64>) {
     let k = c.basis.max(2);
     let cx: Vec<f64> = (0..k).map(|i| (-c.alpha_x * (i as f64 / (k - 1) as f64)).exp()).collect();
-    let _ = tau;
     let mut hx: Vec<f64> = cx.windows(2).map(|w| -(0.8f64.ln()) / (w[1] - w[0]).powi(2)).collect();
     hx.push(*hx.last().expect("k >= 2"));
     (cx, hx)

@@ -19,6 +19,7 @@ pub mod error;
 pub mod experiments;
 pub mod filter;
 pub mod fk;
+pub mod input;
 pub mod io;
 pub mod jacobian;
 pub mod mcap_log;

@@ -27,7 +27,7 @@ fn gravity_compensation_from_our_model_holds_the_arm_still() {
         }
     }
     // Sanity of the oracle: without compensation the arm falls.
-    let (model, mut sim) = checks::setup(Arm::Right, Payload::none()).unwrap();
+    let (_, mut sim) = checks::setup(Arm::Right, Payload::none()).unwrap();
     let q0 = psm::mjcf::YUMI_HOME_RIGHT;
     sim.set_arm_state(Arm::Right, &q0, &[0.0; 7]).unwrap();
     for _ in 0..500 {
@@ -35,7 +35,6 @@ fn gravity_compensation_from_our_model_holds_the_arm_still() {
     }
     let moved = sim.arm_q(Arm::Right).iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(moved > 1e-2, "an uncompensated arm must fall, moved {moved}");
-    let _ = model;
 }
 
 #[test]

@@ -17,26 +17,20 @@ use clap::Parser;
 use psm::correspondence::{correspond, Options, Solver};
 use psm::filter::LowPass;
 use psm::io::write_atomic;
-use psm::model::{Arm, Model};
-use psm::synthetic::{HumanArm, Motion};
-use psm::uiprmd::{read_any, BodyFrame, ReadOptions};
+use psm::input::DemoArgs;
+use psm::model::Model;
+use psm::synthetic::HumanArm;
+use psm::uiprmd::{BodyFrame, ReadOptions};
 
 /// Turn a human demonstration into YuMi joint trajectories.
 #[derive(Parser)]
 #[command(version, about)]
 struct Args {
-    /// A recording: UI-PRMD Vicon positions (.txt or .txt.gz) or the documented CSV (.csv).
-    #[arg(long, conflicts_with = "motion", required_unless_present = "motion")]
-    demo: Option<PathBuf>,
-    /// A synthetic motion instead of a recording.
-    #[arg(long, value_enum)]
-    motion: Option<Motion>,
+    #[command(flatten)]
+    input: DemoArgs,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// The human arm to take (default: the one whose wrist travels most; `right` for synthetic).
-    #[arg(long, value_enum)]
-    arm: Option<Arm>,
     /// Drive the robot's other arm (the mirror image of the motion).
     #[arg(long)]
     mirror: bool,
@@ -71,25 +65,10 @@ struct Args {
 
 fn run(args: &Args) -> Result<(), String> {
     let filter = (!args.no_filter).then_some(LowPass { order: args.filter_order, cutoff_hz: args.cutoff });
-    let demo = match (&args.demo, args.motion) {
-        (Some(path), _) => {
-            let opts = ReadOptions {
-                arm: args.arm,
-                max_gap_s: args.max_gap,
-                frame: args.frame,
-                filter,
-                ..Default::default()
-            };
-            // UI-PRMD markers are low-passed on reading, CSV demonstrations after it.
-            read_any(path, &opts).map_err(|e| e.to_string())?
-        }
-        // Synthetic demonstrations are low-passed like recordings.
-        (None, Some(motion)) => {
-            let arm = HumanArm { noise_m: args.noise, seed: args.seed, ..Default::default() };
-            low_pass(arm.demonstrate(motion, args.arm.unwrap_or(Arm::Right)).map_err(|e| e.to_string())?, &filter)?
-        }
-        (None, None) => unreachable!("clap requires one"),
-    };
+    // UI-PRMD markers are low-passed on reading, CSV and synthetic demonstrations after it.
+    let opts = ReadOptions { max_gap_s: args.max_gap, frame: args.frame, filter, ..Default::default() };
+    let human = HumanArm { noise_m: args.noise, seed: args.seed, ..Default::default() };
+    let demo = args.input.load(opts, &human).map_err(|e| e.to_string())?;
     let demo = if args.mirror { demo.mirrored() } else { demo };
     let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
     let opts = Options { solver: args.solver, ..Default::default() };
@@ -130,13 +109,6 @@ fn run(args: &Args) -> Result<(), String> {
         demo.source.display(), summary.frames, summary.arm, summary.solver, summary.mean_axis_error_deg, summary.max_axis_error_deg, summary.limit_contacts, summary.limit_violations, seconds
     );
     Ok(())
-}
-
-fn low_pass(d: psm::demo::Demonstration, filter: &Option<LowPass>) -> Result<psm::demo::Demonstration, String> {
-    match filter {
-        Some(f) => d.low_passed(f).map_err(|e| e.to_string()),
-        None => Ok(d),
-    }
 }
 
 fn main() -> ExitCode {

@@ -17,23 +17,20 @@ use std::process::ExitCode;
 use clap::Parser;
 use psm::correspondence::{correspond, Options};
 use psm::io::write_atomic;
-use psm::model::{Arm, Model, Payload};
+use psm::input::DemoArgs;
+use psm::model::{Model, Payload};
 use psm::phase_space::algorithm2::fit;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::rollout::{demo_start, rms_by_time, rollout};
-use psm::synthetic::{HumanArm, Motion};
-use psm::uiprmd::{read_any, ReadOptions};
+use psm::synthetic::HumanArm;
+use psm::uiprmd::ReadOptions;
 
 /// Learn a PSM from a demonstration.
 #[derive(Parser)]
 #[command(version, about)]
 struct Args {
-    /// A recording (UI-PRMD or the documented CSV).
-    #[arg(long, conflicts_with = "motion", required_unless_present = "motion")]
-    demo: Option<PathBuf>,
-    /// A synthetic motion instead.
-    #[arg(long, value_enum)]
-    motion: Option<Motion>,
+    #[command(flatten)]
+    input: DemoArgs,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -49,9 +46,6 @@ struct Args {
     /// Torque limit on every joint [N m].
     #[arg(long)]
     torque_limit: Option<f64>,
-    /// The human arm to take.
-    #[arg(long, value_enum)]
-    arm: Option<Arm>,
 }
 
 fn run(a: &Args) -> Result<(), String> {
@@ -66,11 +60,7 @@ fn run(a: &Args) -> Result<(), String> {
         cfg.constraints.torque_limit = a.torque_limit;
     }
     cfg.validate().map_err(|e| e.to_string())?;
-    let demo = match (&a.demo, a.motion) {
-        (Some(p), _) => read_any(p, &ReadOptions { arm: a.arm, ..Default::default() }).map_err(|e| e.to_string())?,
-        (None, Some(m)) => HumanArm::default().demonstrate(m, a.arm.unwrap_or(Arm::Right)).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?,
-        _ => unreachable!("clap requires one"),
-    };
+    let demo = a.input.load(ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?.with_payload(Payload::new(cfg.payload_kg)).map_err(|e| e.to_string())?;
     let c = correspond(&model, &demo, &Options::default());
     let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;

@@ -116,7 +116,7 @@ fn psm_checks() -> Vec<CheckResult> {
         }
     }
     for m in Motion::ALL {
-        if let Ok(d) = HumanArm::default().demonstrate(m, Arm::Right).and_then(|d| d.low_passed(&Default::default())) {
+        if let Ok(d) = psm::input::load(None, Some(m), &ReadOptions::default(), &HumanArm::default()) {
             demos.push(("synthetic".into(), d));
         }
     }
@@ -186,16 +186,14 @@ fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
     use psm::closed_loop::RunOptions;
     use psm::experiments::{report, run_case, Case};
     use psm::synthetic::{HumanArm, Motion};
-    use psm::uiprmd::{read_any, ReadOptions};
+    use psm::uiprmd::ReadOptions;
     let motion = args.motion.clone().unwrap_or_else(|| "scaption".into());
     let preset = if motion == "pour" { "pour" } else { "scaption" };
-    let demo = match &args.demo {
-        Some(p) => read_any(p, &ReadOptions { arm: args.arm, ..Default::default() }).map_err(|e| e.to_string())?,
-        None => {
-            let m = Motion::ALL.into_iter().find(|m| m.name() == motion).ok_or_else(|| format!("--motion {motion}: no such synthetic motion (one of {})", Motion::ALL.map(|m| m.name()).join(", ")))?;
-            HumanArm::default().demonstrate(m, args.arm.unwrap_or(Arm::Right)).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?
-        }
+    let synthetic = match &args.demo {
+        Some(_) => None,
+        None => Some(Motion::ALL.into_iter().find(|m| m.name() == motion).ok_or_else(|| format!("--motion {motion}: no such synthetic motion (one of {})", Motion::ALL.map(|m| m.name()).join(", ")))?),
     };
+    let demo = psm::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     if !(args.payload >= 0.0 && args.payload.is_finite()) {
         return Err(format!("--payload {}: must be a mass >= 0 kg", args.payload));
     }
@@ -240,7 +238,7 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     use psm::uiprmd::{read, ReadOptions};
     let scaption_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
     let scaption = read(&scaption_file, &ReadOptions::default()).map_err(|e| e.to_string())?;
-    let pour = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?;
+    let pour = psm::input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
         cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: kg, torque_limit_nm: None, push: None });
