@@ -134,10 +134,10 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
     match fit(&model, &c.t, &c.q, &cfg) {
         Ok((policy, report)) => {
             let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-            // The PSM starts at the demonstration's position with its phase velocity along the
-            // learned path (docs/results.md); the DMP at the demonstration's raw state.
-            let qd0_psm = policy.start_velocity(&qd0);
-            match run(d.arm, payload, &mut p, &q0, &qd0_psm, opts) {
+            // The PSM starts at the demonstration's first frame on its learned portrait
+            // (`Psm::start_state`, docs/results.md); the DMP at the demonstration's raw state.
+            let (q0_psm, qd0_psm) = policy.start_state();
+            match run(d.arm, payload, &mut p, &q0_psm, &qd0_psm, opts) {
                 Ok(rec) => {
                     write(&name(case, "psm"), &rec);
                     let m = metrics(&rec, &model, &c.t, &c.q, &goal, case.torque_limit_nm);
@@ -210,6 +210,6 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
         }
     }
     s.push_str("\nRuns named `-push` get a downward push of 60 N on the payload for 50 ms at 40% of the motion (MuJoCo xfrc_applied); their time to goal and final error show the recovery.\n");
-    s.push_str("\nTracking is compared by time against the demonstration's Q (the PSM is time-invariant, so part of its error is timing). The 16 N m case: the paper's PSM peaked at 16 N m, its DMP at 19.5 N m.\n");
+    s.push_str("\nTracking is compared by time against the demonstration's Q (the PSM is time-invariant, so part of its error is timing).\n\nThe 16 N m cases (`-16nm`): the limit is imposed in the PSM fit, whose torque model includes the Coriolis terms (docs/psm.md), and checked at every MuJoCo step; `limit violations` counts the steps over it. The DMP has no limit; its violations show what imitation without one costs. The paper's PSM peaked at 16 N m on scaption at 1 kg, its DMP at 19.5 N m; why our imitation fit finds no 16 N m solution: docs/results.md.\n");
     s
 }

@@ -58,25 +58,26 @@ fn psm_recovers_from_a_push_in_mujoco() {
     assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "pushed PSM: {:?} {}", m.time_to_goal_s, m.final_error_rad);
 }
 
-/// A PSM fitted with a torque limit is run in MuJoCo with full dynamics: the limit holds, or the
-/// excess Coriolis adds is reported (here, measured).
+/// A PSM fitted with a torque limit, its torque model including Coriolis, is run in MuJoCo with
+/// full dynamics: the limit holds at every step (the synthetic pouring motion at 1 kg, 16 N m),
+/// while the unconstrained DMP breaks it. Where no fit meets the limit, the error names the
+/// constraint family instead.
 #[test]
-fn fitted_torque_limit_in_the_physics() {
-    let case = Case { motion: "scaption".into(), preset: Some("pour".into()), demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
+fn fitted_torque_limit_holds_in_the_physics() {
+    let pour = psm::input::load(None, Some(psm::synthetic::Motion::Pour), &Default::default(), &Default::default()).unwrap();
+    let case = Case { motion: "pour".into(), preset: None, demo: pour, payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
     let rows = run_case_with(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit_status));
-    assert!(m.limit_held.is_some());
-    match m.worst_violation {
-        None => assert_eq!(m.limit_violations, 0),
-        // Reported: by how much (N m), at which joint and time; validate flags it.
-        Some((excess, joint, t)) => {
-            assert!(m.limit_violations > 0 && excess > 0.0 && (1..=7).contains(&joint) && t >= 0.0);
-            eprintln!("fitted 16 N m exceeded in MuJoCo by {excess:.3} N m at joint {joint}, t = {t:.3} s ({} steps)", m.limit_violations);
-        }
-    }
-    // The imitation preset cannot meet 16 N m on this repetition at 1 kg: a named error.
-    let case = Case { preset: None, ..case };
+    assert_eq!(m.limit_held, Some(true), "fitted 16 N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
+    assert_eq!(m.limit_violations, 0);
+    let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
+    assert!(peak <= 16.0 && peak > 14.0, "peak {peak} N m: the limit should bind");
+    assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2);
+    let dmp = rows.iter().find(|r| r.controller == "dmp").unwrap().metrics.as_ref().unwrap();
+    assert!(dmp.limit_violations > 0 && dmp.limit_held == Some(false));
+    // The imitation preset cannot meet 16 N m on the real scaption repetition at 1 kg: a named error.
+    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
     let rows = run_case_with(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     assert!(psm.metrics.is_none() && psm.fit_status.contains("torque limits (eq. 14)"), "{}", psm.fit_status);

@@ -21,7 +21,7 @@ use psm::input::DemoArgs;
 use psm::model::{Model, Payload};
 use psm::phase_space::algorithm2::fit;
 use psm::phase_space::config::PsmConfig;
-use psm::phase_space::rollout::{demo_start, rms_by_time, rollout};
+use psm::phase_space::rollout::{rms_by_time, rollout};
 use psm::synthetic::HumanArm;
 use psm::uiprmd::ReadOptions;
 
@@ -65,7 +65,7 @@ fn run(a: &Args) -> Result<(), String> {
     let c = correspond(&model, &demo, &Options::default());
     let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
     policy.arm = Some(demo.arm);
-    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let (q0, qd0) = policy.start_state();
     let r = rollout(&policy, q0, qd0, 0.001, 3.0 * demo.duration(), None);
     let mut csv = String::from("t,q1,q2,q3,q4,q5,q6,q7\n");
     for (t, q) in r.t.iter().zip(&r.q).step_by(10) {

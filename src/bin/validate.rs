@@ -141,7 +141,7 @@ fn psm_checks() -> Vec<CheckResult> {
                             let v = &s.verification;
                             v.joint_limit_samples.max(0.0).max(v.continuity).max(v.boundary).max(v.final_energy).max(if v.min_energy > 0.0 { 0.0 } else { 1.0 })
                         }).fold(0.0, f64::max);
-                        let (q0, qd0) = rollout::demo_start(&c.t, &c.q);
+                        let (q0, qd0) = policy.start_state();
                         let r = rollout::rollout(&policy, q0, qd0, 0.001, 3.0 * d.duration(), None);
                         let reached = r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2 && rep.status() == "Solved";
                         Ok((worst, rollout::rms_by_time(&r, &c.t, &c.q), reached))
@@ -247,12 +247,12 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     // Perturbation: a downward push on the payload mid-motion; both controllers must still reach the goal.
     let push = psm::closed_loop::Push { at_s: 0.4 * scaption.duration(), duration_s: 0.05, force: [0.0, 0.0, -60.0] };
     cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 0.0, torque_limit_nm: None, push: Some(push) });
-    // The paper's 16 N m case. With the imitation preset it is infeasible in our model (the
-    // demonstrated poses need more than 16 N m at 1 kg): the fit's error is reported. The
-    // torque-minimising preset meets it in the learner's eq. 11 model but not in MuJoCo, where
-    // Coriolis terms dominate the fast start of this repetition: tests/closed_loop.rs measures
-    // it and docs/results.md reports it; it is not a default run until the fit models Coriolis.
+    // The paper's 16 N m case. With the imitation preset our Algorithm 2 finds no feasible fit
+    // (the demonstrated path needs 22 N m of static torque at 1 kg): the fit's error is reported.
     cases.push(Case { motion: "scaption".into(), preset: None, demo: scaption.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None });
+    // A fitted limit in the physics: the torque-minimising pouring PSM fitted to 16 N m at 1 kg
+    // (the learner's model with Coriolis) must hold 16 N m in MuJoCo; the DMP breaks it.
+    cases.push(Case { motion: "pour".into(), preset: None, demo: pour.clone(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None });
     let opts = RunOptions::default();
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));

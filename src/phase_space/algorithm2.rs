@@ -256,7 +256,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
         let t0 = Instant::now();
         let mut near = Vec::new();
         for (l, &x) in constraint_points(sub, TORQUE_POINTS).iter().enumerate() {
-            let tau = model_torque(model, data, &sub.transform, &pstf, sp, x);
+            let tau = model_torque(model, data, &sub.transform, &pstf, sp, x, cfg.coriolis);
             near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim && !rows.contains(&(l, j))).map(|j| (l, j)));
         }
         timer.assembly += t0.elapsed().as_secs_f64();
@@ -303,7 +303,7 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
         }
         if let Some(lim) = cfg.constraints.torque_limit {
             for (l, &xl) in xt.iter().enumerate() {
-                let tau = model_torque(model, data, &sub.transform, pstf, &sp, xl);
+                let tau = model_torque(model, data, &sub.transform, pstf, &sp, xl, cfg.coriolis);
                 for j in 0..7 {
                     if tau[j].abs() > TORQUE_MARGIN * lim && !active.torque.contains(&(l, j)) {
                         active.torque.push((l, j));
@@ -321,9 +321,9 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
 }
 
 /// C1..C4 at (pstf, sp).
-pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines) -> ObjectiveTerms {
+pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, coriolis: bool) -> ObjectiveTerms {
     let x = sub.x();
-    let tau: Vec<_> = x.iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl)).collect();
+    let tau: Vec<_> = x.iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl, coriolis)).collect();
     ObjectiveTerms {
         c1: x.iter().enumerate().map(|(l, &xl)| (2.0 * pstf.energy(xl) - sub.qpd[l][0].powi(2)).powi(2)).sum(),
         c2: tau.iter().map(|t| t.norm_squared()).sum(),
@@ -347,7 +347,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
             let (qhat, _) = path_point(pstf, sp, xl);
             let q = sub.transform.from_phase(&qhat);
             let excess = model.joints.iter().enumerate().map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j])).fold(f64::NEG_INFINITY, f64::max);
-            let tau = model_torque(model, data, &sub.transform, pstf, sp, xl).amax();
+            let tau = model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis).amax();
             let e = pstf.energy(xl);
             if samples {
                 v.joint_limit_samples = v.joint_limit_samples.max(excess);
@@ -399,9 +399,20 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
     let mut alternations = Vec::new();
     let mut statuses = vec![initial.status.clone()];
     let mut last_kc: Option<Vec<f64>> = None;
-    for a in 1..=cfg.alternations {
+    // With a torque limit, an intermediate PSTF problem the current path cannot meet is solved
+    // without the limit, and the spline problem moves the path; when the paper's alternations
+    // end with the limit still relaxed, up to twice as many more are run (measured: the pour
+    // preset on m10 s01 e01 at 1 kg and 16 N m, with Coriolis, needs 11 more), then the last
+    // PSTF problem decides.
+    let most = if cfg.constraints.torque_limit.is_some() { 3 * cfg.alternations } else { cfg.alternations };
+    let mut last_a = 0;
+    let mut relaxed_ever = false;
+    let mut finished = None;
+    for a in 1..=most {
+        last_a = a;
         let t0 = Instant::now();
         let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, false, k, a, timer, &mut pstf_rows)?;
+        relaxed_ever |= out_p.status.contains("torque limits relaxed");
         let (sp_new, out_s) = solve_splines(model, data, sub, &pstf, &sp, cfg, k, a, timer, &mut active)?;
         let kc = pstf.params();
         let old = sp.coef.clone();
@@ -418,12 +429,24 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
         let (worst, fam) = worst_of(&ver, cfg);
         statuses.push(out_p.status.clone());
         statuses.push(out_s.status.clone());
-        alternations.push(Alternation { index: a, terms: terms(model, data, sub, &pstf, &sp), worst_violation: worst, violation_family: fam, pstf: out_p, spline: out_s, change, seconds: t0.elapsed().as_secs_f64() });
-        if change < cfg.tolerance {
-            break;
+        alternations.push(Alternation { index: a, terms: terms(model, data, sub, &pstf, &sp, cfg.coriolis), worst_violation: worst, violation_family: fam, pstf: out_p, spline: out_s, change, seconds: t0.elapsed().as_secs_f64() });
+        if change < cfg.tolerance || a >= cfg.alternations {
+            // The last PSTF problem, with the limit; if the limit is not met yet and alternations
+            // remain, go on.
+            match solve_pstf(model, data, sub, &sp, cfg, true, k, a + 1, timer, &mut pstf_rows) {
+                Ok(done) => {
+                    finished = Some(done);
+                    break;
+                }
+                Err(FitError::Infeasible { ref families, .. }) if relaxed_ever && a < most && families.contains(&Family::TorqueLimits) && change >= cfg.tolerance => {}
+                Err(e) => return Err(e),
+            }
         }
     }
-    let (pstf, final_pstf) = solve_pstf(model, data, sub, &sp, cfg, true, k, cfg.alternations + 1, timer, &mut pstf_rows)?;
+    let (pstf, final_pstf) = match finished {
+        Some(done) => done,
+        None => solve_pstf(model, data, sub, &sp, cfg, true, k, last_a + 1, timer, &mut pstf_rows)?,
+    };
     statuses.push(final_pstf.status.clone());
     let verification = verify(model, data, sub, &pstf, &sp, cfg);
     let status = statuses.into_iter().find(|s| s != "Solved").unwrap_or_else(|| "Solved".into());
@@ -435,7 +458,7 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
         initial_spline: initial,
         alternations,
         final_pstf,
-        terms: terms(model, data, sub, &pstf, &sp),
+        terms: terms(model, data, sub, &pstf, &sp, cfg.coriolis),
         verification,
         status,
     };

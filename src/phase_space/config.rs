@@ -76,6 +76,10 @@ impl Default for Gains {
     }
 }
 
+fn yes() -> bool {
+    true
+}
+
 /// The whole configuration of a PSM fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PsmConfig {
@@ -102,6 +106,11 @@ pub struct PsmConfig {
     /// Rows of the learner's torque model: eq. 11 linearised with the gravity gradient in the
     /// spline problem (`true`), or M and g frozen at the current iterate as the paper says.
     pub gravity_gradient: bool,
+    /// The learner's torque model includes the Coriolis and centrifugal torques `C(q, qd) qd`
+    /// (`true`, default: a fitted torque limit then holds for the full rigid-body dynamics the
+    /// robot obeys), or is the paper's eq. 11, `M qdd + g` (`false`). docs/psm.md, section 5.
+    #[serde(default = "yes")]
+    pub coriolis: bool,
     /// Transform basis of eq. 2.
     pub basis: Basis,
     /// A reversal of q'_1 shorter than this fraction of its range is noise, not a turning point.
@@ -130,6 +139,7 @@ impl PsmConfig {
             epsilon: 1e-5,
             payload_kg: 0.0,
             gravity_gradient: true,
+            coriolis: true,
             basis: Basis::AboutGoal,
             reversal_fraction: 0.05,
             ridge: 1e-9,

@@ -32,6 +32,9 @@ use crate::model::Arm;
 /// Below this phase velocity [rad/s] the energy pull divides by it instead of qd'_1.
 const PORTRAIT_FLOOR: f64 = 0.05;
 
+/// Relative distance behind P'_1 that still counts as the start (rounding of V^T V q).
+const START_ROUNDING: f64 = 1e-9;
+
 /// Version of the policy file format.
 pub const POLICY_VERSION: u32 = 1;
 
@@ -108,20 +111,22 @@ impl Psm {
         s.transform.from_phase(&qhat)
     }
 
-    /// The start velocity [rad/s] on the learned path that has the phase velocity of `qd`: the
-    /// demonstration's velocity projected onto q'_1 and carried along the path's tangent
-    /// (V [qd'_1, f'(P'_1) qd'_1, ...]). A start velocity off the path's tangent is corrected at
-    /// once by the d and K_e terms, with large accelerations.
-    pub fn start_velocity(&self, qd: &Vec7) -> Vec7 {
+    /// The state the policy is defined to start from: the start of its path (= the
+    /// demonstration's first frame, eqs. 18-19) at the learned portrait's phase speed
+    /// `sqrt(2 E_1(P'_1))` (= |Qd'_11|, or sqrt(2 epsilon) from rest), carried along the path's
+    /// tangent, `qd = V [1, f'(P'_1)] qd'_1` (eq. 6). The fit's torque rows (eq. 14) hold along
+    /// this motion; another start velocity is corrected by the d and K_e terms, with large
+    /// accelerations at once (docs/results.md, "Start").
+    pub fn start_state(&self) -> (Vec7, Vec7) {
         let s = &self.sub_movements[0];
-        let xd = (s.transform.v.transpose() * qd)[0];
         let x0 = s.pstf.cuts[0];
+        let xd = s.pstf.velocity(x0);
         let mut v = Vec7::zeros();
         v[0] = xd;
         for i in 0..6 {
             v[i + 1] = s.splines.eval(i, x0)[1] * xd;
         }
-        s.transform.v * v
+        (self.start(), s.transform.v * v)
     }
 
     /// The final goal Q_m [rad].
@@ -210,6 +215,10 @@ impl Controller<'_> {
             }
             let qdp = s.transform.v.transpose() * qd;
             let (x, xd) = (qp[0], qdp[0]);
+            // A state at the path's start up to rounding is at its start: the splines continue
+            // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
+            // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
+            let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() { s.pstf.cuts[0] } else { x };
             let x1 = if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
                 -xd * xd.max(0.0) / (2.0 * (q_ob - x))
             } else if xd < 0.0 {

@@ -2,13 +2,20 @@
 //! least-squares subproblems of Algorithm 2: one in the PSTF parameters (k, c) with the splines
 //! fixed, one in the spline coefficients A with (k, c) fixed.
 //!
-//! Torque (eq. 11, read as `tau = M(q) V qdd_hat + g(q)` at `q = V q_hat + Q_m`; no Coriolis):
+//! Torque (eq. 11, read as `tau = M(q) V qdd_hat + g(q)` at `q = V q_hat + Q_m`), plus, with
+//! `PsmConfig::coriolis` (default), the Coriolis and centrifugal torques the paper leaves out:
 //! along the learned motion at a sample of phase x, `q_hat = [x, f(x)]`,
 //! `qdd_hat_1 = k x + c` (eq. 3), `qdd_hat_i = f_i'' 2 E_1(x) + f_i' qdd_hat_1` (eq. 7, with
-//! `qd'_1^2 = 2 E_1`). Linear in (k, c) for fixed splines, exactly. For fixed (k, c) it is linear in
-//! A once M and g are evaluated at the current iterate (the paper's assumption); with
+//! `qd'_1^2 = 2 E_1`), and `qd = V [1, f'(x)] qd'_1` (eq. 6), so
+//! `C(q, qd) qd = 2 E_1(x) c(q, u)` with `c(q, u) = C(q, u) u` at the unit-phase-speed direction
+//! `u = V [1, f'(x)]` (quadratic in the velocity). Every term is linear in (k, c) for fixed
+//! splines, exactly, Coriolis included. For fixed (k, c) it is linear in A once M, g and c(q, u)
+//! are evaluated at the current iterate (the paper's assumption for M and g; c to first order in
+//! the slopes f', exact derivative of a quadratic); with
 //! `gravity_gradient` the change of g along the path is kept to first order,
 //! `g(q) ~ g(q0) + dg/dq (q - q0)`, so the spline problem can move the path to lower gravity torque.
+//! The last problem of Algorithm 2 is a PSTF problem, so a torque limit holds exactly at the
+//! constraint points for the full rigid-body model, not only for eq. 11.
 //! Torque change (eq. 12): tau at consecutive samples.
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
@@ -22,12 +29,13 @@ use crate::crba::mass_matrix;
 use crate::data::Data;
 use crate::filter::gradient;
 use crate::model::Model;
-use crate::rnea::gravity;
+use crate::rnea::{coriolis, gravity};
 
 /// One monotone sub-movement of a demonstration, in its transformed coordinates.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SubDemo {
-    /// Frames of the demonstration it spans (inclusive).
+    /// Frames of the demonstration it spans (inclusive): from its lowest q'_1 (a leading
+    /// backward drift is dropped) to its goal.
     pub frames: (usize, usize),
     /// Time stamps of the kept samples [s], from the sub-movement's start.
     pub t: Vec<f64>,
@@ -56,7 +64,8 @@ impl SubDemo {
     ///
     /// Rule for noise (docs/psm.md, "Monotone phase"): the PSM needs q'_1 to increase. A sample is
     /// kept only if its q'_1 exceeds the last kept one by more than 1e-4 of the phase range and lies
-    /// before the goal; the first and the last frame (the goal) are always kept. Dropped samples
+    /// before the goal; the frame of lowest q'_1 (the start) and the last frame (the goal) are
+    /// always kept, frames before the start dropped. Dropped samples
     /// (small reversals, holds, overshoot past the goal) carry no phase information; they are
     /// counted in `reversals`. Velocities come from all frames before dropping.
     pub fn new(t: &[f64], q: &[[f64; 7]], (a, b): (usize, usize), cfg: &PsmConfig) -> SubDemo {
@@ -72,12 +81,18 @@ impl SubDemo {
                 qpd_all[l][c] = v;
             }
         }
-        let range = (raw[n - 1][0] - raw[0][0]).abs().max(1e-12);
+        // Start at the lowest q'_1 (the last frame attaining it): a piece that begins with a
+        // small backward drift (below `reversal_fraction`, so not a sub-movement of its own)
+        // starts at its true turning point, at rest, not at frame a moving backwards; from frame a
+        // the PSTF would have to jump from the backward speed's energy to the demonstrated one
+        // within a fraction of a millimetre of phase (49 N m of model torque on m10 s10 e02).
+        let s0 = (0..n - 1).rev().min_by(|&i, &j| raw[i][0].total_cmp(&raw[j][0])).unwrap_or(0);
+        let range = (raw[n - 1][0] - raw[s0][0]).abs().max(1e-12);
         let step = 1e-4 * range;
-        let mut keep = vec![0usize];
+        let mut keep = vec![s0];
         let mut depth = 0.0f64;
-        let mut best = raw[0][0];
-        for l in 1..n - 1 {
+        let mut best = raw[s0][0];
+        for l in s0 + 1..n - 1 {
             let x = raw[l][0];
             depth = depth.max(best - x);
             best = best.max(x);
@@ -89,7 +104,7 @@ impl SubDemo {
         let reversals = n - keep.len();
         let qp: Vec<Vec7> = keep.iter().map(|&l| raw[l]).collect();
         let qpd: Vec<Vec7> = keep.iter().map(|&l| qpd_all[l]).collect();
-        let t: Vec<f64> = keep.iter().map(|&l| t_all[l]).collect();
+        let t: Vec<f64> = keep.iter().map(|&l| t_all[l] - t_all[s0]).collect();
         let m = qp.len();
         let x: Vec<f64> = qp.iter().map(|p| p[0]).collect();
         let cuts = cut_points(&x, cfg.cut_points);
@@ -101,7 +116,7 @@ impl SubDemo {
         let k1 = (0..m - 1).rev().find(|&l| x[m - 1] - x[l] >= 0.02 * range).unwrap_or(0);
         let dir_start = (1..7).map(|i| (qp[k0][i] - qp[0][i]) / (x[k0] - x[0])).collect();
         let dir_end = (1..7).map(|i| (qp[m - 1][i] - qp[k1][i]) / (x[m - 1] - x[k1])).collect();
-        SubDemo { frames: (a, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end }
+        SubDemo { frames: (a + s0, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end }
     }
 
     /// q'_1 of each sample.
@@ -110,15 +125,33 @@ impl SubDemo {
     }
 }
 
-/// The robot's torque model at one point of the path: M V, g, and dg/dq V.
+/// The robot's torque model at one point of the path: M V, g, dg/dq V, and the velocity-product
+/// torques `c(q, u) = C(q, u) u` at unit phase speed (zero when Coriolis is off).
 struct Dyn {
     mv: Mat7,
     g: Vec7,
     gv: Mat7,
+    cu: Vec7,
 }
 
-fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool) -> Dyn {
+/// The joint velocity per unit phase speed at the path point with slopes `df` = f_i'(x):
+/// `u = V [1, f'(x)]` (eq. 6 divided by qd'_1).
+fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
+    let mut d = Vec7::zeros();
+    d[0] = 1.0;
+    for i in 0..6 {
+        d[i + 1] = df[i];
+    }
+    v * d
+}
+
+/// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q.
+fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>) -> Dyn {
     let qs: [f64; 7] = (*q).into();
+    let cu = match u {
+        Some(u) => Vec7::from_column_slice(coriolis(model, data, &qs, u.as_slice()).expect("sized")),
+        None => Vec7::zeros(),
+    };
     let full = mass_matrix(model, data, &qs).expect("sized");
     let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
     let g = Vec7::from_column_slice(gravity(model, data, &qs).expect("sized"));
@@ -134,15 +167,17 @@ fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient
             gq.set_column(j, &((ga - gb) / (2.0 * h)));
         }
     }
-    Dyn { mv: m * v, g, gv: gq * v }
+    Dyn { mv: m * v, g, gv: gq * v, cu }
 }
 
-/// Joint torques (eq. 11) along the learned motion at phase x: the model torque a fit uses.
-pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64) -> Vec7 {
+/// Joint torques along the learned motion at phase x: the model torque a fit uses (eq. 11, plus
+/// Coriolis and centrifugal terms when `coriolis`).
+pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64, coriolis: bool) -> Vec7 {
     let (qhat, qddhat) = path_point(pstf, sp, x);
     let q = tr.from_phase(&qhat);
-    let d = dynamics_at(model, data, &tr.v, &q, false);
-    d.mv * qddhat + d.g
+    let u = coriolis.then(|| unit_direction(&tr.v, &std::array::from_fn(|i| sp.eval(i, x)[1])));
+    let d = dynamics_at(model, data, &tr.v, &q, false, u.as_ref());
+    d.mv * qddhat + d.g + d.cu * (2.0 * pstf.energy(x))
 }
 
 /// q_hat and qdd_hat at phase x (eqs. 5-7 along the learned portrait).
@@ -196,8 +231,10 @@ pub fn constraint_points(sub: &SubDemo, per_interval: usize) -> Vec<f64> {
 
 /// Constraint points per sample interval for joint limits.
 pub const JOINT_POINTS: usize = 2;
-/// Constraint points per sample interval for torque limits.
-pub const TORQUE_POINTS: usize = 4;
+/// Constraint points per sample interval for torque limits: as dense as the verification grid
+/// (rows are added lazily, so density costs only evaluations; at 4 the pour preset on m10 s01 e01
+/// at 1 kg went 0.31 N m over 16 N m between the points).
+pub const TORQUE_POINTS: usize = 10;
 
 /// Points where eq. 23 is always imposed: every sample and 7 points inside each segment. The
 /// learner adds points of the verification grid (10 per sample interval) where E_1 dips below.
@@ -224,13 +261,13 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         lsq.add_square(&row, sub.qpd[l][0].powi(2) - 2.0 * e0, w[0]);
     }
     if w[1] > 0.0 || w[2] > 0.0 {
-        let rows = pstf_torque_rows(model, data, sub, sp, &x);
+        let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &x);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
     }
     if let (Some(lim), false) = (cfg.constraints.torque_limit, torque_rows_for.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
         let (which, at) = distinct_points(torque_rows_for, &pts);
-        let rows = pstf_torque_rows(model, data, sub, sp, &at);
+        let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &at);
         for &(p, j) in torque_rows_for {
             let (row, c) = &rows[which[&p]][j];
             lsq.add_le(row.clone(), lim - c, Family::TorqueLimits);
@@ -279,7 +316,9 @@ fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::
     (which, at)
 }
 
-fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, xs: &[f64]) -> TorqueRows {
+/// Torque rows of the PSTF problem at the phases `xs`: tau_j = row_j . (k, c) + const_j, exact for
+/// the fixed splines `sp` (Coriolis enters through E_1, which is linear in (k, c)).
+fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
     xs.iter()
         .map(|&xl| {
             let r = super::phase::segment(&sub.cuts, xl);
@@ -288,17 +327,22 @@ fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
             // qdd_hat rows and constants.
             let mut qdd: Vec<(Row, f64)> = vec![(a1.clone(), 0.0)];
             let mut qhat = Vec7::zeros();
+            let mut slope = [0.0; 6];
             qhat[0] = xl;
             for i in 0..6 {
                 let [f, df, ddf] = sp.eval(i, xl);
                 qhat[i + 1] = f;
+                slope[i] = df;
                 qdd.push((combine(&[(2.0 * ddf, &ecoef), (df, &a1)]), 2.0 * ddf * e0));
             }
             let q = sub.transform.from_phase(&qhat);
-            let d = dynamics_at(model, data, &sub.transform.v, &q, false);
+            let u = with_coriolis.then(|| unit_direction(&sub.transform.v, &slope));
+            let d = dynamics_at(model, data, &sub.transform.v, &q, false, u.as_ref());
             std::array::from_fn(|j| {
-                let terms: Vec<(f64, &Row)> = (0..7).map(|i| (d.mv[(j, i)], &qdd[i].0)).collect();
-                let c: f64 = (0..7).map(|i| d.mv[(j, i)] * qdd[i].1).sum::<f64>() + d.g[j];
+                let mut terms: Vec<(f64, &Row)> = (0..7).map(|i| (d.mv[(j, i)], &qdd[i].0)).collect();
+                // C(q, qd) qd = 2 E_1 c(q, u): on the energy row.
+                terms.push((2.0 * d.cu[j], &ecoef));
+                let c: f64 = (0..7).map(|i| d.mv[(j, i)] * qdd[i].1).sum::<f64>() + d.g[j] + 2.0 * d.cu[j] * e0;
                 (combine(&terms), c)
             })
         })
@@ -427,7 +471,8 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
 }
 
 /// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
-/// at the current splines `sp0` (g to first order with `gravity_gradient`).
+/// at the current splines `sp0` (g to first order with `gravity_gradient`), and the Coriolis and
+/// centrifugal torques `2 E_1 c(q, u)` there to first order in the slopes f'.
 fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
     let grad = cfg.gravity_gradient;
     let v = &sub.transform.v;
@@ -436,12 +481,35 @@ fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             let e = pstf.energy(xl);
             let a1 = pstf.accel(xl);
             let (qhat0, _) = path_point(pstf, sp0, xl);
-            let d = dynamics_at(model, data, v, &sub.transform.from_phase(&qhat0), grad);
+            let slope0: [f64; 6] = std::array::from_fn(|i| sp0.eval(i, xl)[1]);
+            let u = cfg.coriolis.then(|| unit_direction(v, &slope0));
+            let q0 = sub.transform.from_phase(&qhat0);
+            let d = dynamics_at(model, data, v, &q0, grad, u.as_ref());
+            // c(q, u) is quadratic in u = V [1, f']: its derivative along V e_{i+1} is exact by a
+            // central difference, so `c ~ c(u0) + sum_i dc_i (f'_i - f'_i0)` (first order in the
+            // slopes; the spline problem otherwise cannot see that a steeper path costs Coriolis).
+            let dc: Vec<Vec7> = match &u {
+                Some(u0) => (0..6)
+                    .map(|i| {
+                        let col = v.column(i + 1).into_owned();
+                        let qs: [f64; 7] = q0.into();
+                        let a = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 + col).as_slice()).expect("sized"));
+                        let b = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 - col).as_slice()).expect("sized"));
+                        (a - b) / 2.0
+                    })
+                    .collect(),
+                None => vec![Vec7::zeros(); 6],
+            };
+            let df: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 1)).collect();
             let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
             let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &spline_row(sp0, i, xl, 1))])).collect();
             std::array::from_fn(|j| {
                 let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.mv[(j, i + 1)], &qdd[i])).collect();
-                let mut c = d.mv[(j, 0)] * a1 + d.g[j];
+                let mut c = d.mv[(j, 0)] * a1 + d.g[j] + 2.0 * e * d.cu[j];
+                if u.is_some() {
+                    terms.extend((0..6).map(|i| (2.0 * e * dc[i][j], &df[i])));
+                    c -= (0..6).map(|i| 2.0 * e * dc[i][j] * slope0[i]).sum::<f64>();
+                }
                 if grad {
                     terms.extend((0..6).map(|i| (d.gv[(j, i + 1)], &f[i])));
                     c -= (0..6).map(|i| d.gv[(j, i + 1)] * qhat0[i + 1]).sum::<f64>();
