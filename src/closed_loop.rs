@@ -139,23 +139,12 @@ pub fn run(arm: Arm, payload: Payload, policy: &mut dyn Policy, q0: &Vec7, qd0: 
         let q = Vec7::from(sim.arm_q(arm));
         let qd = Vec7::from(sim.arm_qd(arm));
         let (qdd, q_ref) = policy.command(t, &q, &qd);
-        let full = Vec7::from_column_slice(rnea(&model, &mut data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL).expect("finite state"));
-        let noc = Vec7::from_column_slice(rnea(&model, &mut data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::NO_VELOCITY).expect("finite state"));
-        let mut tau = if opts.coriolis { full } else { noc };
-        let mut clamps = 0u8;
-        for j in 0..7 {
-            if tau[j].abs() > effort[j] {
-                tau[j] = tau[j].clamp(-effort[j], effort[j]);
-                clamps += 1;
-            }
-        }
-        sim.set_arm_ctrl(arm, tau.as_slice()).expect("sized");
+        let step = computed_torque(&model, &mut data, &q, &qd, &qdd, opts.coriolis, &effort);
+        sim.set_arm_ctrl(arm, step.tau.as_slice()).expect("sized");
         // The other arm holds home.
-        let qo = sim.arm_q(other);
-        let qdo = sim.arm_qd(other);
-        let g = gravity(&other_model, &mut other_data, &qo).expect("finite").to_vec();
-        let hold: Vec<f64> = (0..7).map(|j| g[j] + 100.0 * (home[j] - qo[j]) - 20.0 * qdo[j]).collect();
+        let hold = hold_torque(&other_model, &mut other_data, &sim.arm_q(other), &sim.arm_qd(other), &home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
+        let (tau, full, noc, clamps) = (step.tau, step.full, step.no_coriolis, step.clamps);
         // The push.
         let f = match opts.push {
             Some(p) if t >= p.at_s && t < p.at_s + p.duration_s => p.force,
@@ -174,6 +163,42 @@ pub fn run(arm: Arm, payload: Payload, policy: &mut dyn Policy, q0: &Vec7, qd0: 
         }
     }
     Ok(rec)
+}
+
+/// One step of the computed-torque law.
+#[derive(Debug, Clone, Copy)]
+pub struct TorqueStep {
+    /// Applied motor torques after the clamp [N m].
+    pub tau: Vec7,
+    /// Full inverse dynamics `M qdd + c(q, qd) + g` [N m].
+    pub full: Vec7,
+    /// The paper's eq. 11, `M qdd + g` [N m].
+    pub no_coriolis: Vec7,
+    /// Joints clamped at their motor limit.
+    pub clamps: u8,
+}
+
+/// The computed-torque law: the torques for desired accelerations `qdd` at (q, qd) by our RNEA
+/// (full, or eq. 11 when `coriolis` is false), clamped at the motors' `effort` [N m]. The same
+/// law for every policy. Allocates nothing (`tests/no_allocation.rs`).
+pub fn computed_torque(model: &Model, data: &mut Data, q: &Vec7, qd: &Vec7, qdd: &Vec7, coriolis: bool, effort: &[f64]) -> TorqueStep {
+    let full = Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL).expect("finite state"));
+    let no_coriolis = Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::NO_VELOCITY).expect("finite state"));
+    let mut tau = if coriolis { full } else { no_coriolis };
+    let mut clamps = 0u8;
+    for j in 0..7 {
+        if tau[j].abs() > effort[j] {
+            tau[j] = tau[j].clamp(-effort[j], effort[j]);
+            clamps += 1;
+        }
+    }
+    TorqueStep { tau, full, no_coriolis, clamps }
+}
+
+/// Torques that hold an arm at `home` [rad]: gravity compensation plus PD (100 /s^2, 20 /s).
+pub fn hold_torque(model: &Model, data: &mut Data, q: &[f64; 7], qd: &[f64; 7], home: &[f64; 7]) -> [f64; 7] {
+    let g = gravity(model, data, q).expect("finite");
+    std::array::from_fn(|j| g[j] + 100.0 * (home[j] - q[j]) - 20.0 * qd[j])
 }
 
 /// A run's figures.

@@ -158,9 +158,10 @@ impl Sim {
     /// Sets the motor commands of `arm` [N m] (7 entries); MuJoCo clamps at the ctrlrange.
     pub fn set_arm_ctrl(&mut self, arm: Arm, tau: &[f64]) -> Result<(), InputError> {
         check_vector("tau", tau, 7)?;
-        let idx = self.arm(arm).clone();
+        // Indices copied, not the index cloned: this runs every control step and allocates nothing.
+        let act: [usize; 7] = std::array::from_fn(|k| self.arm(arm).actuators[k]);
         for k in 0..7 {
-            self.data.ctrl_mut()[idx.actuators[k]] = tau[k];
+            self.data.ctrl_mut()[act[k]] = tau[k];
         }
         Ok(())
     }

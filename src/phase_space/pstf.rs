@@ -46,9 +46,16 @@ impl Pstf {
     }
 
     /// E_1(x) (eq. 10).
+    /// The same sum as [`energy_form`] applied to (k, c), without building the form: the
+    /// controller calls this every step and allocates nothing.
     pub fn energy(&self, x: f64) -> f64 {
-        let (coef, constant) = energy_form(&self.cuts, self.e0, x);
-        constant + coef.iter().map(|(i, a)| a * if i % 2 == 0 { self.k[i / 2] } else { self.c[i / 2] }).sum::<f64>()
+        let r = segment(&self.cuts, x);
+        let mut e = self.e0;
+        for t in 0..=r {
+            let (a, b) = (self.cuts[t], if t < r { self.cuts[t + 1] } else { x });
+            e += self.k[t] * 0.5 * (b * b - a * a) + self.c[t] * (b - a);
+        }
+        e
     }
 
     /// The learned phase portrait: qd'_1 = sqrt(2 E_1(x)) (0 where E_1 <= 0).
