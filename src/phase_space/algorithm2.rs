@@ -401,8 +401,8 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
     let mut last_kc: Option<Vec<f64>> = None;
     // With a torque limit, an intermediate PSTF problem the current path cannot meet is solved
     // without the limit, and the spline problem moves the path; when the paper's alternations
-    // end with the limit still relaxed, up to twice as many more are run (measured: the pour
-    // preset on m10 s01 e01 at 1 kg and 16 N m, with Coriolis, needs 11 more), then the last
+    // end with the limit not yet met, up to twice as many more are run (measured: the pour
+    // preset on m10 s01 e01 at 1 kg and 16 N m, with Coriolis, needs 15 in all), then the last
     // PSTF problem decides.
     let most = if cfg.constraints.torque_limit.is_some() { 3 * cfg.alternations } else { cfg.alternations };
     let mut last_a = 0;
