@@ -92,6 +92,13 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
 
 /// As [`run_case`]; `out: None` writes no trajectory.
 pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
+    let cfg = PsmConfig::preset(case.preset.as_deref().unwrap_or(&case.motion)).unwrap_or_else(|_| PsmConfig::scaption()).with_payload(case.payload_kg).with_torque_limit(case.torque_limit_nm);
+    run_case_config(case, &cfg, opts, out)
+}
+
+/// As [`run_case_with`] with the PSM fitted under `cfg` (a sweep's case) instead of the case's
+/// preset; `case.payload_kg` and `case.torque_limit_nm` should be `cfg`'s.
+pub fn run_case_config(case: &Case, cfg: &PsmConfig, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
     let with_push = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
     let opts = &with_push;
     let d = &case.demo;
@@ -130,8 +137,7 @@ pub fn run_case_with(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<
         }
     };
     // PSM.
-    let cfg = PsmConfig::preset(case.preset.as_deref().unwrap_or(&case.motion)).unwrap_or_else(|_| PsmConfig::scaption()).with_payload(case.payload_kg).with_torque_limit(case.torque_limit_nm);
-    match fit(&model, &c.t, &c.q, &cfg) {
+    match fit(&model, &c.t, &c.q, cfg) {
         Ok((policy, report)) => {
             let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
             // The PSM starts at the demonstration's first frame on its learned portrait

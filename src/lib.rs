@@ -30,6 +30,7 @@ pub mod plots;
 pub mod rnea;
 pub mod sim;
 pub mod spatial;
+pub mod sweep;
 pub mod synthetic;
 pub mod uiprmd;
 

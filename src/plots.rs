@@ -114,3 +114,49 @@ pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) ->
         lines(&mut chart, runs, |r, k| r.tau[k][j], j == 0)
     })
 }
+
+/// A sweep's line: label and points (x, [mean ||tau||^2, peak |tau|, limit violations, tracking RMS]).
+pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
+
+/// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
+/// violations and tracking RMS, one line (with markers) per series.
+pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), String> {
+    const CAPTIONS: [&str; 4] = ["mean ||tau||^2 [N^2 m^2]", "peak |tau| [N m]", "torque-limit violations [steps]", "tracking RMS by time [rad]"];
+    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(140, 86, 75)];
+    let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((2, 2));
+        for (m, area) in areas.iter().enumerate() {
+            let (lo, hi) = range(series.iter().flat_map(|s| s.1.iter().map(move |p| p.1[m])).filter(|v| v.is_finite()));
+            let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+            let mut chart = ChartBuilder::on(area)
+                .caption(CAPTIONS[m], ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x_lo..x_hi, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+            for (k, (label, points)) in series.iter().enumerate() {
+                let c = palette[k % palette.len()];
+                let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1[m])).filter(|p| p.1.is_finite()).collect();
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                    .map_err(|e| e.to_string())?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|e| e.to_string())?;
+            }
+            if m == 0 {
+                chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+            }
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

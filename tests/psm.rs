@@ -49,7 +49,7 @@ fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
 }
 
 fn no_constraints() -> Constraints {
-    Constraints { joint_limits: false, torque_limit: None, continuity: false, boundary: false, final_energy: false, positive_energy: false }
+    Constraints { joint_limits: false, torque_limit: None, torque_margin: 0.0, continuity: false, boundary: false, final_energy: false, positive_energy: false }
 }
 
 /// With no constraint active, each subproblem's Clarabel solution is the plain least-squares

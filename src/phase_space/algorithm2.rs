@@ -98,7 +98,8 @@ pub struct Verification {
     pub joint_limit_samples: f64,
     /// The same on the dense grid.
     pub joint_limit_dense: f64,
-    /// Largest |tau_j| - limit at the samples [N m] (model of eq. 11), if a limit is set.
+    /// Largest |tau_j| - limit at the samples [N m] (the learner's torque model; the limit the fit
+    /// imposes, `Constraints::fit_torque_limit`), if a limit is set.
     pub torque_limit_samples: f64,
     /// The same on the dense grid.
     pub torque_limit_dense: f64,
@@ -252,7 +253,7 @@ fn solve_pstf(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: 
                 continue;
             }
         }
-        let Some(lim) = cfg.constraints.torque_limit else { return Ok((pstf, out)) };
+        let Some(lim) = cfg.constraints.fit_torque_limit() else { return Ok((pstf, out)) };
         let t0 = Instant::now();
         let mut near = Vec::new();
         for (l, &x) in constraint_points(sub, TORQUE_POINTS).iter().enumerate() {
@@ -301,7 +302,7 @@ fn solve_splines(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0
                 }
             }
         }
-        if let Some(lim) = cfg.constraints.torque_limit {
+        if let Some(lim) = cfg.constraints.fit_torque_limit() {
             for (l, &xl) in xt.iter().enumerate() {
                 let tau = model_torque(model, data, &sub.transform, pstf, &sp, xl, cfg.coriolis);
                 for j in 0..7 {
@@ -341,7 +342,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
     }
     dense.push(x[x.len() - 1]);
     let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
-    let lim = cfg.constraints.torque_limit.unwrap_or(f64::INFINITY);
+    let lim = cfg.constraints.fit_torque_limit().unwrap_or(f64::INFINITY);
     for (grid, samples) in [(&x, true), (&dense, false)] {
         for &xl in grid.iter() {
             let (qhat, _) = path_point(pstf, sp, xl);

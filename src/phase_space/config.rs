@@ -33,6 +33,12 @@ pub struct Constraints {
     pub joint_limits: bool,
     /// Eq. 14: |tau_j| <= limit at every sample [N m]; one value for every joint, or `None`.
     pub torque_limit: Option<f64>,
+    /// Fraction of `torque_limit` the fit keeps free (it imposes `limit (1 - margin)`): the
+    /// closed loop's feedback, correcting the small drift of a 1 kHz discrete run from the learned
+    /// path, adds torque where the limit binds (measured: 0.5% of 16-20 N m on m10 s01 e01).
+    /// Default 0.01; 0 is eq. 14 as printed.
+    #[serde(default = "default_margin")]
+    pub torque_margin: f64,
     /// Eqs. 15-17: value, first and second derivative continuous at the cut points.
     pub continuity: bool,
     /// Eqs. 18-21: start and end position and path direction.
@@ -45,7 +51,18 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, continuity: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, torque_margin: default_margin(), continuity: true, boundary: true, final_energy: true, positive_energy: true }
+    }
+}
+
+fn default_margin() -> f64 {
+    0.01
+}
+
+impl Constraints {
+    /// The torque limit the fit imposes [N m]: `torque_limit (1 - torque_margin)`.
+    pub fn fit_torque_limit(&self) -> Option<f64> {
+        self.torque_limit.map(|l| l * (1.0 - self.torque_margin))
     }
 }
 
@@ -216,6 +233,9 @@ impl PsmConfig {
         }
         if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
             return bad("payload_kg", self.payload_kg, "must be >= 0");
+        }
+        if !(self.constraints.torque_margin >= 0.0 && self.constraints.torque_margin < 0.5) {
+            return bad("constraints.torque_margin", self.constraints.torque_margin, "must be in [0, 0.5)");
         }
         if let Some(t) = self.constraints.torque_limit {
             if !(t > 0.0 && t.is_finite()) {

@@ -264,7 +264,7 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &x);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
     }
-    if let (Some(lim), false) = (cfg.constraints.torque_limit, torque_rows_for.is_empty()) {
+    if let (Some(lim), false) = (cfg.constraints.fit_torque_limit(), torque_rows_for.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
         let (which, at) = distinct_points(torque_rows_for, &pts);
         let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &at);
@@ -387,7 +387,7 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
     }
-    if let (Some(lim), false) = (cfg.constraints.torque_limit, active.torque.is_empty()) {
+    if let (Some(lim), false) = (cfg.constraints.fit_torque_limit(), active.torque.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
         let (which, at) = distinct_points(&active.torque, &pts);
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &at);
