@@ -54,8 +54,14 @@ fn payload_sweep_resume_threads_and_shards() {
     // Torque grows with the payload, for both controllers.
     let torque = |k: usize| rows[k][col("mean_sq_torque_norm")].parse::<f64>().unwrap();
     assert!(torque(0) < torque(2) && torque(2) < torque(4) && torque(1) < torque(3) && torque(3) < torque(5));
-    // The 0 kg row is the validate run's (same case, same numbers).
-    assert!((torque(0) - 178.32).abs() < 0.01, "{}", torque(0));
+    // The 0 kg rows are validate's runs of the same case (experiments::run_case_with), number for number.
+    let case = psm::experiments::Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: 0.0, torque_limit_nm: None, push: None };
+    let validate_rows = psm::experiments::run_case_with(&case, &psm::closed_loop::RunOptions::default(), None);
+    for (k, r) in validate_rows.iter().enumerate() {
+        let m = r.metrics.as_ref().unwrap();
+        assert_eq!(torque(k), m.mean_sq_torque_norm, "{}", r.run);
+        assert_eq!(rows[k][col("tracking_rms_rad")].parse::<f64>().unwrap(), m.tracking_rms_rad);
+    }
     assert!(full.join("sweep.svg").is_file() && full.join("report.md").is_file());
 
     // Interrupted after one shard's worth, one case file half-written, then resumed on 1 thread.
