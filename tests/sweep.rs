@@ -117,3 +117,21 @@ fn bad_set_arguments_are_clear_errors() {
     assert!(parse_shard("2/2").is_err() && parse_shard("1/0").is_err() && parse_shard("x").is_err());
     assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
 }
+
+/// The `sweep` binary: a bad `--set` key fails before any work, exits non-zero, names the key and
+/// lists the valid ones; a bad range and a bad shard are one-line errors; nothing is written.
+#[test]
+fn sweep_cli_rejects_bad_arguments() {
+    let out = dir("cli");
+    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_sweep")).args(args).arg("--out").arg(&out).output().unwrap();
+    let o = run(&["--motion", "scaption", "--set", "gains.q=1,2"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("gains.q") && err.contains("valid keys") && err.contains("gains.p") && err.contains("cut_points"), "{err}");
+    let o = run(&["--motion", "scaption", "--payload", "2:0:0.5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("payload_kg=2:0:0.5") && err.contains("a <= b"), "{err}");
+    let o = run(&["--motion", "scaption", "--payload", "0,1", "--shard", "3/2"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--shard 3/2"), "{err}");
+    assert!(!out.exists(), "a rejected sweep wrote {}", out.display());
+}
