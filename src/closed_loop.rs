@@ -14,7 +14,7 @@ use crate::fk::{forward_kinematics, frame_pose};
 use crate::model::{Arm, Model, Payload};
 use crate::phase_space::controller::Controller;
 use crate::phase_space::phase::Vec7;
-use crate::rnea::{gravity, rnea, Terms};
+use crate::rnea::{gravity, rnea_full_and_eq11};
 use crate::sim::Sim;
 
 /// Something that turns the measured state into desired joint accelerations.
@@ -128,6 +128,7 @@ pub fn run(arm: Arm, payload: Payload, policy: &mut dyn Policy, q0: &Vec7, qd0: 
     sim.data.reset_keyframe(0).expect("home keyframe");
     sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).expect("sized");
     let home = sim.arm_q(other);
+    let g_home: [f64; 7] = gravity(&other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
     let effort = model.effort();
     let dt = sim.model().opt().timestep;
     let t_end = policy.nominal_end() + opts.settle_s;
@@ -142,7 +143,7 @@ pub fn run(arm: Arm, payload: Payload, policy: &mut dyn Policy, q0: &Vec7, qd0: 
         let step = computed_torque(&model, &mut data, &q, &qd, &qdd, opts.coriolis, &effort);
         sim.set_arm_ctrl(arm, step.tau.as_slice()).expect("sized");
         // The other arm holds home.
-        let hold = hold_torque(&other_model, &mut other_data, &sim.arm_q(other), &sim.arm_qd(other), &home);
+        let hold = hold_torque(&g_home, &sim.arm_q(other), &sim.arm_qd(other), &home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let (tau, full, noc, clamps) = (step.tau, step.full, step.no_coriolis, step.clamps);
         // The push.
@@ -182,8 +183,8 @@ pub struct TorqueStep {
 /// (full, or eq. 11 when `coriolis` is false), clamped at the motors' `effort` [N m]. The same
 /// law for every policy. Allocates nothing (`tests/no_allocation.rs`).
 pub fn computed_torque(model: &Model, data: &mut Data, q: &Vec7, qd: &Vec7, qdd: &Vec7, coriolis: bool, effort: &[f64]) -> TorqueStep {
-    let full = Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL).expect("finite state"));
-    let no_coriolis = Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::NO_VELOCITY).expect("finite state"));
+    let (mut full, mut no_coriolis) = (Vec7::zeros(), Vec7::zeros());
+    rnea_full_and_eq11(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), full.as_mut_slice(), no_coriolis.as_mut_slice()).expect("finite state");
     let mut tau = if coriolis { full } else { no_coriolis };
     let mut clamps = 0u8;
     for j in 0..7 {
@@ -195,10 +196,11 @@ pub fn computed_torque(model: &Model, data: &mut Data, q: &Vec7, qd: &Vec7, qdd:
     TorqueStep { tau, full, no_coriolis, clamps }
 }
 
-/// Torques that hold an arm at `home` [rad]: gravity compensation plus PD (100 /s^2, 20 /s).
-pub fn hold_torque(model: &Model, data: &mut Data, q: &[f64; 7], qd: &[f64; 7], home: &[f64; 7]) -> [f64; 7] {
-    let g = gravity(model, data, q).expect("finite");
-    std::array::from_fn(|j| g[j] + 100.0 * (home[j] - q[j]) - 20.0 * qd[j])
+/// Torques that hold an arm at `home` [rad]: `g_home`, its gravity torques there [N m], plus
+/// PD (100 /s^2, 20 /s). The held arm stays within micro-radians of home, where g barely
+/// changes, and with the YuMi's fixed base it does not act on the moving arm; g is computed once.
+pub fn hold_torque(g_home: &[f64; 7], q: &[f64; 7], qd: &[f64; 7], home: &[f64; 7]) -> [f64; 7] {
+    std::array::from_fn(|j| g_home[j] + 100.0 * (home[j] - q[j]) - 20.0 * qd[j])
 }
 
 /// A run's figures.

@@ -39,6 +39,24 @@ pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64], qdd: &
     Ok(&data.tau)
 }
 
+/// Full inverse dynamics and the paper's eq. 11 at one state, with one forward-kinematics pass:
+/// (`M qdd + c(q, qd) + g`, `M qdd + g`) [N m] (each `nv`, written into `full` and `eq11`). The
+/// closed loop needs both every step (the torque, and the Coriolis share).
+pub fn rnea_full_and_eq11(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], full: &mut [f64], eq11: &mut [f64]) -> Result<(), InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("qd", qd, nv)?;
+    check_vector("qdd", qdd, nv)?;
+    check_vector("full", full, nv)?;
+    check_vector("eq11", eq11, nv)?;
+    forward_kinematics_unchecked(model, data, q);
+    rnea_after_fk(model, data, qd, qdd, Terms::FULL);
+    full.copy_from_slice(&data.tau);
+    rnea_after_fk(model, data, qd, qdd, Terms::NO_VELOCITY);
+    eq11.copy_from_slice(&data.tau);
+    Ok(())
+}
+
 /// Gravity torques g(q) [N m] (`nv`).
 pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], InputError> {
     check_vector("q", q, model.nv())?;

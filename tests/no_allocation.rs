@@ -53,6 +53,7 @@ fn a_thousand_control_steps_allocate_nothing() {
     let home = sim.arm_q(Arm::Left);
     let effort: [f64; 7] = std::array::from_fn(|j| model.joints[j].effort);
     let (mut data, mut other_data) = (Data::new(&model), Data::new(&other_model));
+    let g_home: [f64; 7] = psm::rnea::gravity(&other_model, &mut other_data, &home).unwrap().try_into().unwrap();
     let dt = sim.model().opt().timestep;
     let mut step = |k: usize, sim: &mut Sim| {
         let q = Vec7::from(sim.arm_q(arm));
@@ -60,7 +61,7 @@ fn a_thousand_control_steps_allocate_nothing() {
         let (qdd, _) = policy.command(k as f64 * dt, &q, &qd);
         let s = computed_torque(&model, &mut data, &q, &qd, &qdd, true, &effort);
         sim.set_arm_ctrl(arm, s.tau.as_slice()).unwrap();
-        let hold = hold_torque(&other_model, &mut other_data, &sim.arm_q(Arm::Left), &sim.arm_qd(Arm::Left), &home);
+        let hold = hold_torque(&g_home, &sim.arm_q(Arm::Left), &sim.arm_qd(Arm::Left), &home);
         sim.set_arm_ctrl(Arm::Left, &hold).unwrap();
         sim.data.step();
         s.tau
