@@ -237,7 +237,9 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     use psm::synthetic::{HumanArm, Motion};
     use psm::uiprmd::{read, ReadOptions};
     let scaption_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
-    let scaption = read(&scaption_file, &ReadOptions::default()).map_err(|e| e.to_string())?;
+    let mut scaption = read(&scaption_file, &ReadOptions::default()).map_err(|e| e.to_string())?;
+    // Named relative to the repository in summary.json, so that every clone writes the same bytes.
+    scaption.source = std::path::PathBuf::from("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
     let pour = psm::input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
