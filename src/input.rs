@@ -1,10 +1,12 @@
 //! The demonstration a command reads: a recording (UI-PRMD or the documented CSV) or a synthetic
-//! motion, both low-passed the same way. Shared by `correspond`, `learn` and `validate`.
+//! motion, both low-passed the same way, and the PSM configuration it is learned with. Shared by
+//! `correspond`, `learn`, `validate` and `sweep`.
 use std::path::{Path, PathBuf};
 
 use crate::demo::Demonstration;
 use crate::error::DemoError;
 use crate::model::Arm;
+use crate::phase_space::config::PsmConfig;
 use crate::synthetic::{HumanArm, Motion};
 use crate::uiprmd::{read_any, ReadOptions};
 
@@ -43,5 +45,20 @@ impl DemoArgs {
     /// [`load`] with these arguments.
     pub fn load(&self, opts: ReadOptions, human: &HumanArm) -> Result<Demonstration, DemoError> {
         load(self.demo.as_deref(), self.motion, &ReadOptions { arm: self.arm, ..opts }, human)
+    }
+}
+
+/// The synthetic motion named by `--motion NAME` (the error lists the names, and the way to give
+/// a recording instead).
+pub fn synthetic_motion(name: &str) -> Result<Motion, String> {
+    Motion::from_name(name).ok_or_else(|| format!("--motion {name}: no such synthetic motion (one of {}); or give a recording with --demo PATH", Motion::ALL.map(|m| m.name()).join(", ")))
+}
+
+/// The PSM configuration of `--config FILE` (JSON, as `learn` writes `config.json`; validated),
+/// or else the preset `preset`. Errors name the file or the preset.
+pub fn config_or_preset(config: Option<&Path>, preset: &str) -> Result<PsmConfig, String> {
+    match config {
+        Some(p) => PsmConfig::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display())),
+        None => PsmConfig::preset(preset).map_err(|e| e.to_string()),
     }
 }

@@ -52,6 +52,11 @@ impl Motion {
     /// All of them.
     pub const ALL: [Motion; 7] = [Motion::ShoulderPress, Motion::LateralRaise, Motion::ForwardRaise, Motion::ExternalRotation, Motion::InternalRotation, Motion::Scaption, Motion::Pour];
 
+    /// The motion called `name` (as [`Motion::name`] spells it), if any.
+    pub fn from_name(name: &str) -> Option<Motion> {
+        Motion::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {

@@ -20,7 +20,6 @@ use psm::io::write_atomic;
 use psm::input::DemoArgs;
 use psm::model::{Model, Payload};
 use psm::phase_space::algorithm2::fit;
-use psm::phase_space::config::PsmConfig;
 use psm::phase_space::rollout::{rms_by_time, rollout};
 use psm::synthetic::HumanArm;
 use psm::uiprmd::ReadOptions;
@@ -49,10 +48,7 @@ struct Args {
 }
 
 fn run(a: &Args) -> Result<(), String> {
-    let mut cfg = match &a.config {
-        Some(p) => PsmConfig::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display()))?,
-        None => PsmConfig::preset(&a.preset).map_err(|e| e.to_string())?,
-    };
+    let mut cfg = psm::input::config_or_preset(a.config.as_deref(), &a.preset)?;
     if let Some(kg) = a.payload {
         cfg.payload_kg = kg;
     }

@@ -14,9 +14,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use psm::model::Arm;
-use psm::phase_space::config::PsmConfig;
 use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec};
-use psm::synthetic::{HumanArm, Motion};
+use psm::synthetic::HumanArm;
 use psm::uiprmd::ReadOptions;
 
 /// Sweep studies over config fields: PSM and DMP in MuJoCo per case.
@@ -83,10 +82,7 @@ struct RunArgs {
 
 fn run_sweep(a: &RunArgs) -> Result<(), String> {
     let out = a.out.clone().ok_or("--out DIR is required (where the case files, sweep.csv, plots and report go)")?;
-    let base = match &a.config {
-        Some(p) => PsmConfig::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display()))?,
-        None => PsmConfig::preset(&a.motion).map_err(|e| format!("--motion {}: {e}", a.motion))?,
-    };
+    let base = psm::input::config_or_preset(a.config.as_deref(), &a.motion).map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
     let mut sets: Vec<String> = Vec::new();
     if let Some(p) = &a.payload {
         sets.push(format!("payload_kg={p}"));
@@ -102,7 +98,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
     let shard = a.shard.as_deref().map(parse_shard).transpose().map_err(|e| e.to_string())?.unwrap_or((0, 1));
     let synthetic = match &a.demo {
         Some(_) => None,
-        None => Some(Motion::ALL.into_iter().find(|m| m.name() == a.motion).ok_or_else(|| format!("--motion {}: no such synthetic motion (one of {}); or give --demo PATH", a.motion, Motion::ALL.map(|m| m.name()).join(", ")))?),
+        None => Some(psm::input::synthetic_motion(&a.motion)?),
     };
     let demo = psm::input::load(a.demo.as_deref(), synthetic, &ReadOptions { arm: a.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     if !(a.settle >= 0.0 && a.settle.is_finite()) {

@@ -185,13 +185,13 @@ fn psm_checks() -> Vec<CheckResult> {
 fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
     use psm::closed_loop::RunOptions;
     use psm::experiments::{report, run_case, Case};
-    use psm::synthetic::{HumanArm, Motion};
+    use psm::synthetic::HumanArm;
     use psm::uiprmd::ReadOptions;
     let motion = args.motion.clone().unwrap_or_else(|| "scaption".into());
     let preset = if motion == "pour" { "pour" } else { "scaption" };
     let synthetic = match &args.demo {
         Some(_) => None,
-        None => Some(Motion::ALL.into_iter().find(|m| m.name() == motion).ok_or_else(|| format!("--motion {motion}: no such synthetic motion (one of {})", Motion::ALL.map(|m| m.name()).join(", ")))?),
+        None => Some(psm::input::synthetic_motion(&motion)?),
     };
     let demo = psm::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     if !(args.payload >= 0.0 && args.payload.is_finite()) {
