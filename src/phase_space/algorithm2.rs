@@ -406,11 +406,9 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
     // preset on m10 s01 e01 at 1 kg and 16 N m, with Coriolis, needs 15 in all), then the last
     // PSTF problem decides.
     let most = if cfg.constraints.torque_limit.is_some() { 3 * cfg.alternations } else { cfg.alternations };
-    let mut last_a = 0;
     let mut relaxed_ever = false;
     let mut finished = None;
     for a in 1..=most {
-        last_a = a;
         let t0 = Instant::now();
         let (pstf, out_p) = solve_pstf(model, data, sub, &sp, cfg, false, k, a, timer, &mut pstf_rows)?;
         relaxed_ever |= out_p.status.contains("torque limits relaxed");
@@ -444,10 +442,9 @@ fn fit_sub(model: &Model, data: &mut Data, sub: &SubDemo, cfg: &PsmConfig, k: us
             }
         }
     }
-    let (pstf, final_pstf) = match finished {
-        Some(done) => done,
-        None => solve_pstf(model, data, sub, &sp, cfg, true, k, last_a + 1, timer, &mut pstf_rows)?,
-    };
+    // From alternation `cfg.alternations` on, every alternation tries the last PSTF problem and
+    // either keeps it or returns its error at `most` (>= cfg.alternations >= 1).
+    let (pstf, final_pstf) = finished.expect("the last alternation solves the last PSTF problem or returns");
     statuses.push(final_pstf.status.clone());
     let verification = verify(model, data, sub, &pstf, &sp, cfg);
     let status = statuses.into_iter().find(|s| s != "Solved").unwrap_or_else(|| "Solved".into());

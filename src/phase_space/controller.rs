@@ -203,16 +203,16 @@ impl Controller<'_> {
             }
             let s = &self.psm.sub_movements[self.current];
             let qp = s.transform.to_phase(q);
-            let in_goal = qp[0] >= -g.goal_region * s.pstf.cuts[0].abs();
             // Between sub-movements the hand-over waits, inside the goal region, until the motion
             // runs backwards along the next sub-movement's phase by less than PORTRAIT_FLOOR (or
             // q'_1 reaches the goal): the next one then starts near rest instead of first braking
-            // the velocity this one still has (docs/psm.md, section 8).
-            let ready = match self.psm.sub_movements.get(self.current + 1) {
+            // the velocity this one still has (docs/psm.md, section 8). Only evaluated in the
+            // goal region.
+            let ready = || match self.psm.sub_movements.get(self.current + 1) {
                 Some(next) => qp[0] >= 0.0 || (next.transform.v.transpose() * qd)[0] >= -PORTRAIT_FLOOR,
                 None => true,
             };
-            if in_goal && ready {
+            if qp[0] >= -g.goal_region * s.pstf.cuts[0].abs() && ready() {
                 // This sub-movement's goal: hand over, same state.
                 if self.current + 1 < self.psm.sub_movements.len() {
                     self.current += 1;

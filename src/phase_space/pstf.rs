@@ -46,16 +46,10 @@ impl Pstf {
     }
 
     /// E_1(x) (eq. 10).
-    /// The same sum as [`energy_form`] applied to (k, c), without building the form: the
-    /// controller calls this every step and allocates nothing.
+    /// [`energy_form`]'s sum applied to (k, c) without building the form: the controller calls
+    /// this every step and allocates nothing.
     pub fn energy(&self, x: f64) -> f64 {
-        let r = segment(&self.cuts, x);
-        let mut e = self.e0;
-        for t in 0..=r {
-            let (a, b) = (self.cuts[t], if t < r { self.cuts[t + 1] } else { x });
-            e += self.k[t] * 0.5 * (b * b - a * a) + self.c[t] * (b - a);
-        }
-        e
+        energy_terms(&self.cuts, x).fold(self.e0, |e, (t, d2, d1)| e + (self.k[t] * 0.5 * d2 + self.c[t] * d1))
     }
 
     /// The learned phase portrait: qd'_1 = sqrt(2 E_1(x)) (0 where E_1 <= 0).
@@ -66,12 +60,15 @@ impl Pstf {
 
 /// E_1(x) as a linear form in the (k, c) vector: (sparse coefficients, constant).
 pub fn energy_form(cuts: &[f64], e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
+    (energy_terms(cuts, x).flat_map(|(t, d2, d1)| [(2 * t, 0.5 * d2), (2 * t + 1, d1)]).collect(), e0)
+}
+
+/// Eq. 10 integrated segment by segment up to x: for each segment t over [a, b] =
+/// [P_t, min(P_{t+1}, x)], `(t, b^2 - a^2, b - a)`; k_t weighs half the first, c_t the second.
+fn energy_terms(cuts: &[f64], x: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
     let r = segment(cuts, x);
-    let mut coef = Vec::with_capacity(2 * (r + 1));
-    for t in 0..=r {
+    (0..=r).map(move |t| {
         let (a, b) = (cuts[t], if t < r { cuts[t + 1] } else { x });
-        coef.push((2 * t, 0.5 * (b * b - a * a)));
-        coef.push((2 * t + 1, b - a));
-    }
-    (coef, e0)
+        (t, b * b - a * a, b - a)
+    })
 }
