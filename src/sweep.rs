@@ -131,7 +131,11 @@ pub struct CaseFile {
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    hex(&Sha256::digest(bytes))
+}
+
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// SHA-256 of a demonstration's samples (t and the three markers, as f64 bits).
@@ -146,7 +150,7 @@ pub fn demo_sha256(d: &Demonstration) -> String {
         }
     }
     h.update(d.arm.to_string().as_bytes());
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    hex(&h.finalize())
 }
 
 impl Spec {
@@ -364,30 +368,48 @@ pub struct Outcome {
 pub fn run(spec: &Spec, demo: &Demonstration, out: &Path, threads: usize, shard: (usize, usize)) -> Result<Outcome, SweepError> {
     let all = cases(spec)?;
     let sweep = spec.id();
+    // The grid's finished cases, read once: they are skipped, and with the new ones make the outputs.
+    let mut found: BTreeMap<usize, CaseFile> = all.iter().filter_map(|c| read_case(&case_path(out, &c.key), &sweep, &c.key).map(|f| (c.index, f))).collect();
     let mine: Vec<&CaseSpec> = all.iter().filter(|c| c.index % shard.1 == shard.0).collect();
-    let todo: Vec<&CaseSpec> = mine.iter().copied().filter(|c| read_case(&case_path(out, &c.key), &sweep, &c.key).is_none()).collect();
-    let file_err = |p: &Path, e: std::io::Error| SweepError::File { path: p.display().to_string(), message: e.to_string() };
-    std::fs::create_dir_all(out.join("cases")).map_err(|e| file_err(&out.join("cases"), e))?;
-    write_atomic(&out.join("spec.json"), serde_json::to_string_pretty(&serde_json::json!({ "sweep": sweep, "spec": spec })).expect("serialisable").as_bytes()).map_err(|e| file_err(&out.join("spec.json"), e))?;
+    let todo: Vec<&CaseSpec> = mine.iter().copied().filter(|c| !found.contains_key(&c.index)).collect();
+    std::fs::create_dir_all(out.join("cases")).map_err(|e| file_error(&out.join("cases"), e))?;
+    write_json(&out.join("spec.json"), &serde_json::json!({ "sweep": sweep, "spec": spec }))?;
     let bar = indicatif::ProgressBar::new(todo.len() as u64).with_message("sweep cases");
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})").expect("valid template"));
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build().map_err(|e| SweepError::File { path: "thread pool".into(), message: e.to_string() })?;
-    let written: Vec<Result<(), SweepError>> = pool.install(|| {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build().map_err(|e| file_error(Path::new("thread pool"), e))?;
+    let ran: Vec<Result<CaseFile, SweepError>> = pool.install(|| {
         todo.par_iter()
             .map(|case| {
                 let file = run_one(spec, demo, case);
-                let path = case_path(out, &case.key);
-                let r = write_atomic(&path, serde_json::to_string_pretty(&file).expect("serialisable").as_bytes()).map_err(|e| file_err(&path, e));
+                let r = write_json(&case_path(out, &case.key), &file).map(|()| file);
                 bar.inc(1);
                 r
             })
             .collect()
     });
     bar.finish_and_clear();
-    written.into_iter().collect::<Result<Vec<()>, _>>()?;
-    let found: Vec<CaseFile> = all.iter().filter_map(|c| read_case(&case_path(out, &c.key), &sweep, &c.key)).collect();
+    for file in ran {
+        let file = file?;
+        found.insert(file.index, file);
+    }
+    let found: Vec<CaseFile> = found.into_values().collect();
     write_outputs(out, &spec.axes, &found, spec.base.constraints.torque_limit)?;
     Ok(Outcome { grid: all.len(), shard: mine.len(), skipped: mine.len() - todo.len(), ran: todo.len() })
+}
+
+/// A file error naming the path.
+fn file_error(path: &Path, message: impl ToString) -> SweepError {
+    SweepError::File { path: path.display().to_string(), message: message.to_string() }
+}
+
+/// Writes `bytes` to `path` atomically (temporary file, rename).
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    write_atomic(path, bytes).map_err(|e| file_error(path, e))
+}
+
+/// Writes `value` as pretty JSON to `path` atomically.
+fn write_json(path: &Path, value: &impl Serialize) -> Result<(), SweepError> {
+    write_file(path, serde_json::to_string_pretty(value).expect("serialisable").as_bytes())
 }
 
 /// Joins the case files of `dirs` (shards of one sweep) into `out`: every case once (the same
@@ -398,16 +420,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(usize, usize), SweepError>
     let mut sweep: Option<(String, Value)> = None;
     for dir in dirs {
         let spec_path = dir.join("spec.json");
-        let text = std::fs::read_to_string(&spec_path).map_err(|e| SweepError::File { path: spec_path.display().to_string(), message: format!("{e} (not a sweep directory?)") })?;
-        let spec: Value = serde_json::from_str(&text).map_err(|e| SweepError::File { path: spec_path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(&spec_path).map_err(|e| file_error(&spec_path, format!("{e} (not a sweep directory?)")))?;
+        let spec: Value = serde_json::from_str(&text).map_err(|e| file_error(&spec_path, e))?;
         let id = spec["sweep"].as_str().unwrap_or_default().to_string();
         match &sweep {
             None => sweep = Some((id.clone(), spec.clone())),
-            Some((first, _)) if *first != id => return Err(SweepError::File { path: dir.display().to_string(), message: format!("belongs to sweep {id}, not {first}: only shards of one sweep merge") }),
+            Some((first, _)) if *first != id => return Err(file_error(dir, format!("belongs to sweep {id}, not {first}: only shards of one sweep merge"))),
             _ => {}
         }
         let cases_dir = dir.join("cases");
-        let entries = std::fs::read_dir(&cases_dir).map_err(|e| SweepError::File { path: cases_dir.display().to_string(), message: e.to_string() })?;
+        let entries = std::fs::read_dir(&cases_dir).map_err(|e| file_error(&cases_dir, e))?;
         let mut names: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
         names.sort();
         for p in names {
@@ -415,24 +437,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(usize, usize), SweepError>
             let Some(c) = read_case(&p, &id, &key) else { continue };
             if let Some(prev) = by_key.get(&key) {
                 if serde_json::to_string(prev).ok() != serde_json::to_string(&c).ok() {
-                    return Err(SweepError::File { path: p.display().to_string(), message: "the same case key with different results in two shards".into() });
+                    return Err(file_error(&p, "the same case key with different results in two shards"));
                 }
             }
             by_key.insert(key, c);
         }
     }
-    let (_, spec) = sweep.ok_or_else(|| SweepError::File { path: "merge".into(), message: "no directories given".into() })?;
-    let axes: Vec<Axis> = serde_json::from_value(spec["spec"]["axes"].clone()).map_err(|e| SweepError::File { path: "spec.json".into(), message: e.to_string() })?;
+    let (_, spec) = sweep.ok_or_else(|| file_error(Path::new("merge"), "no directories given"))?;
+    let axes: Vec<Axis> = serde_json::from_value(spec["spec"]["axes"].clone()).map_err(|e| file_error(Path::new("spec.json"), e))?;
     let limit = spec["spec"]["base"]["constraints"]["torque_limit"].as_f64();
     let grid: usize = axes.iter().map(|a| a.values.len()).product();
-    let file_err = |p: &Path, e: std::io::Error| SweepError::File { path: p.display().to_string(), message: e.to_string() };
     let mut found: Vec<CaseFile> = by_key.into_values().collect();
     found.sort_by_key(|c| c.index);
     for c in &found {
-        let path = case_path(out, &c.key);
-        write_atomic(&path, serde_json::to_string_pretty(c).expect("serialisable").as_bytes()).map_err(|e| file_err(&path, e))?;
+        write_json(&case_path(out, &c.key), c)?;
     }
-    write_atomic(&out.join("spec.json"), serde_json::to_string_pretty(&spec).expect("serialisable").as_bytes()).map_err(|e| file_err(&out.join("spec.json"), e))?;
+    write_json(&out.join("spec.json"), &spec)?;
     write_outputs(out, &axes, &found, limit)?;
     Ok((found.len(), grid - found.len()))
 }
@@ -512,15 +532,14 @@ pub fn write_outputs(out: &Path, axes: &[Axis], found: &[CaseFile], limit: Optio
             csv.push('\n');
         }
     }
-    let path = out.join("sweep.csv");
-    write_atomic(&path, csv.as_bytes()).map_err(|e| SweepError::File { path: path.display().to_string(), message: e.to_string() })?;
+    write_file(&out.join("sweep.csv"), csv.as_bytes())?;
     if let Some(x_axis) = axes.first() {
         let series = series(&found);
         let title = format!("sweep over {}: {} cases", x_axis.key, found.len());
-        crate::plots::sweep(&out.join("sweep.svg"), &title, &x_axis.key, &series).map_err(|e| SweepError::File { path: out.join("sweep.svg").display().to_string(), message: e })?;
+        crate::plots::sweep(&out.join("sweep.svg"), &title, &x_axis.key, &series).map_err(|e| file_error(&out.join("sweep.svg"), e))?;
     }
     let report = report(axes, &found, limit);
-    write_atomic(&out.join("report.md"), report.as_bytes()).map_err(|e| SweepError::File { path: out.join("report.md").display().to_string(), message: e.to_string() })?;
+    write_file(&out.join("report.md"), report.as_bytes())?;
     Ok(())
 }
 
