@@ -488,11 +488,11 @@ fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             // c(q, u) is quadratic in u = V [1, f']: its derivative along V e_{i+1} is exact by a
             // central difference, so `c ~ c(u0) + sum_i dc_i (f'_i - f'_i0)` (first order in the
             // slopes; the spline problem otherwise cannot see that a steeper path costs Coriolis).
+            let qs: [f64; 7] = q0.into();
             let dc: Vec<Vec7> = match &u {
                 Some(u0) => (0..6)
                     .map(|i| {
                         let col = v.column(i + 1).into_owned();
-                        let qs: [f64; 7] = q0.into();
                         let a = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 + col).as_slice()).expect("sized"));
                         let b = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 - col).as_slice()).expect("sized"));
                         (a - b) / 2.0
@@ -502,7 +502,7 @@ fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
             };
             let df: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 1)).collect();
             let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
-            let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &spline_row(sp0, i, xl, 1))])).collect();
+            let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &df[i])])).collect();
             std::array::from_fn(|j| {
                 let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.mv[(j, i + 1)], &qdd[i])).collect();
                 let mut c = d.mv[(j, 0)] * a1 + d.g[j] + 2.0 * e * d.cu[j];
