@@ -10,7 +10,7 @@ use psm::phase_space::{algorithm2::fit, config::PsmConfig, rollout::demo_start};
 use psm::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let payload = Payload::new(1.0);
     let model = Model::yumi(d.arm).unwrap().with_payload(payload).unwrap();

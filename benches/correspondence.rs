@@ -9,8 +9,8 @@ use psm::uiprmd::{read, ReadOptions};
 use psm::Data;
 
 fn bench(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
-    let demo = read(path.as_ref(), &ReadOptions::default()).unwrap();
+    let path = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let demo = read(&path, &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let m = demo.len() as u64;
     let fast = Options::default();

@@ -11,8 +11,8 @@ use psm::synthetic::{HumanArm, Motion};
 use psm::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
-    let demo = read(path.as_ref(), &ReadOptions::default()).unwrap();
+    let path = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let demo = read(&path, &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let real = correspond(&model, &demo, &Options::default());
     let pour_demo = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).unwrap().low_passed(&Default::default()).unwrap();

@@ -8,7 +8,7 @@ use psm::sweep::{demo_sha256, parse_set, run, Spec};
 use psm::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1.5:0.5", &base).unwrap()];

@@ -1,10 +1,8 @@
-//! Measures which eigenbasis V (eq. 2) suits real demonstrations: for every shared scaption file,
+//! Measures which eigenbasis V (eq. 2) suits real demonstrations: for every scaption recording in data/ui-prmd,
 //! the frames dropped because q'_1 did not advance, fit status and offline closed-loop RMS.
 use psm::correspondence::*; use psm::model::*; use psm::uiprmd; use psm::phase_space::{config::*, *};
 fn main(){
-  let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/ui-prmd/vicon");
-  let mut files: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_str().unwrap().starts_with("m10_")).collect();
-  files.sort();
+  let files = psm::corpus::vicon_files(Some("m10")).unwrap();
   for basis in [Basis::Uncentred, Basis::AboutGoal, Basis::Centred] {
     let (mut dropped, mut frames, mut ok, mut rms, mut worst) = (0usize, 0usize, 0usize, Vec::new(), 0.0f64);
     for f in &files {

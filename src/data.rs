@@ -1,5 +1,5 @@
 //! The workspace the algorithms write into: built once per [`Model`], reused on every call,
-//! so that no algorithm allocates after construction (conventions.md, items 1 and 8).
+//! so that no algorithm allocates after construction (docs/conventions.md, items 1 and 8).
 use nalgebra::{DMatrix, Matrix6xX};
 
 use crate::model::Model;

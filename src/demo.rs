@@ -35,7 +35,8 @@ pub struct Gap {
 /// One arm's motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Demonstration {
-    /// Where it came from: a file path, or `synthetic:<motion>`.
+    /// Where it came from: a file path (relative to the repository root for a file inside it,
+    /// `corpus::relative_to_repo`), or `synthetic:<motion>`.
     pub source: PathBuf,
     /// The human arm that moved.
     pub arm: Arm,
@@ -190,7 +191,9 @@ pub const CSV_HEADER: &str = "t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y
 /// y left, z up), named `csv`.
 pub fn read_csv(path: &Path, arm: Option<Arm>) -> Result<Demonstration, DemoError> {
     let text = std::fs::read_to_string(path).map_err(|source| DemoError::Io { path: path.into(), source })?;
-    parse_csv(&text, path, arm)
+    let mut d = parse_csv(&text, path, arm)?;
+    d.source = crate::corpus::relative_to_repo(path);
+    Ok(d)
 }
 
 /// Parses CSV text (see [`read_csv`]); `path` names it in errors.

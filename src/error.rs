@@ -1,5 +1,5 @@
 //! Typed errors. Each variant carries the facts a user needs to act: the file, the joint or
-//! link, the argument and the sizes (conventions.md, item 5).
+//! link, the argument and the sizes (docs/conventions.md, item 5).
 use std::path::PathBuf;
 
 /// A robot description (URDF or MJCF) that cannot be used.

@@ -16,3 +16,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     })
 }
+
+/// Replaces the text between the lines `<!-- NAME:begin ... -->` and `<!-- NAME:end -->` of the
+/// Markdown file `path` with `content` (atomically), so that figures in documents are written by
+/// the command that measures them. An error names the file and the missing marker.
+pub fn replace_marked_block(path: &Path, name: &str, content: &str) -> Result<(), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let begin = format!("<!-- {name}:begin");
+    let end = format!("<!-- {name}:end -->");
+    let start = text.find(&begin).ok_or_else(|| format!("{}: no line starting `{begin}`", path.display()))?;
+    let body = start + text[start..].find('\n').ok_or_else(|| format!("{}: `{begin}` ends the file", path.display()))? + 1;
+    let stop = body + text[body..].find(&end).ok_or_else(|| format!("{}: no `{end}` after `{begin}`", path.display()))?;
+    let new = format!("{}{}{}", &text[..body], content, &text[stop..]);
+    if new != text {
+        write_atomic(path, new.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
+}

@@ -10,6 +10,7 @@
 
 pub mod checks;
 pub mod closed_loop;
+pub mod corpus;
 pub mod correspondence;
 pub mod crba;
 pub mod data;

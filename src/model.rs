@@ -1,6 +1,6 @@
 //! The immutable robot model: one serial chain (a YuMi arm) read from a URDF, with the
 //! payload held at its end effector. Built once; algorithms read it and write into
-//! [`crate::data::Data`] (conventions.md, item 1).
+//! [`crate::data::Data`] (docs/conventions.md, item 1).
 //!
 //! Frames follow the URDF: each revolute joint's frame is its child link's frame, placed by
 //! the joint `origin` in the parent link frame, turning about `axis` (the child's z for the

@@ -1,5 +1,5 @@
 //! MuJoCo, the judge of the dynamics: the YuMi MJCF loaded through mujoco-rs, with the names
-//! of our [`Model`] resolved to MuJoCo indices once at load (conventions.md, item 9), and the
+//! of our [`Model`] resolved to MuJoCo indices once at load (docs/conventions.md, item 9), and the
 //! payload settable at run time as in our model.
 use std::path::{Path, PathBuf};
 

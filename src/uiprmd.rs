@@ -236,6 +236,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     };
     let t = (0..m.frames()).map(|l| l as f64 / opts.rate_hz).collect();
     let mut d = Demonstration::new(path.into(), arm, frame, t, shoulder, elbow, wrist)?;
+    d.source = crate::corpus::relative_to_repo(path);
     d.gaps = gaps;
     d.notes = notes;
     Ok(d)

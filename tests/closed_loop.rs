@@ -1,6 +1,5 @@
 //! PSM and DMP executed in MuJoCo: both reach the goal at 0 and 1 kg, the PSM recovers from a
 //! push, a fitted torque limit is checked against the physics, and runs are deterministic.
-use std::path::Path;
 
 use psm::closed_loop::{metrics, run, Push, PsmPolicy, RunOptions};
 use psm::correspondence::{correspond, Options};
@@ -10,7 +9,7 @@ use psm::phase_space::{algorithm2::fit, config::PsmConfig, phase::Vec7, rollout:
 use psm::uiprmd::{read, ReadOptions};
 
 fn scaption() -> psm::demo::Demonstration {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
     read(&p, &ReadOptions::default()).unwrap()
 }
 

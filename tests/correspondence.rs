@@ -1,6 +1,6 @@
 //! The correspondence (eq. 1, Algorithm 1) against its oracles: the robot's own axes (round
 //! trip), the real UI-PRMD recordings, and the two solvers against each other.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use psm::correspondence::{correspond, paper_step, targets, Options, Solver};
@@ -12,7 +12,7 @@ use psm::uiprmd::{self, ReadOptions};
 use psm::Data;
 
 fn vicon() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon")
+    psm::corpus::vicon_dir()
 }
 
 fn files(prefix: &str) -> Vec<PathBuf> {

@@ -13,7 +13,7 @@ use psm::synthetic::{min_jerk, ArmAngles, HumanArm, Motion};
 use psm::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
 
 fn vicon(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon").join(name)
+    psm::corpus::vicon(name)
 }
 
 /// A fresh folder per call (tests run in parallel).

@@ -1,6 +1,6 @@
 //! The shipped model files: the MJCF is what the generator writes from the URDF, MuJoCo's
 //! compiled model agrees with ours on every shared quantity, and the URDF reproduces the
-//! reference kinematics of `shared/reference/yumi-model.md` (an independent oracle).
+//! reference kinematics of `docs/yumi-model.md` (an independent oracle).
 use nalgebra::Vector3;
 use psm::checks::tol;
 use psm::fk::forward_kinematics;
@@ -49,7 +49,7 @@ fn motors_and_timestep_as_documented() {
     assert_eq!(names, ["yumi_joint_1_r", "yumi_joint_2_r", "yumi_joint_7_r", "yumi_joint_3_r", "yumi_joint_4_r", "yumi_joint_5_r", "yumi_joint_6_r"]);
 }
 
-/// yumi-model.md, "Checks you can run against your FK at q = 0 (yumi_body frame, right arm)",
+/// docs/yumi-model.md, "Checks you can run against your FK at q = 0 (yumi_body frame, right arm)",
 /// given there to 5 decimals (hence 1e-5 m and 1e-4 on unit axes).
 #[test]
 fn reference_kinematics_at_zero() {

@@ -2,7 +2,6 @@
 //! subproblems), finite differences (spline and PSTF derivatives), the demonstrations themselves
 //! (imitation, offline closed loop), the constraints checked on a dense grid, and physics-free
 //! properties of the controller (recovery, braking, serialisation).
-use std::path::Path;
 
 use nalgebra::SVector;
 use psm::correspondence::{correspond, Options};
@@ -34,7 +33,7 @@ const JOINT_DENSE_TOL: f64 = 1e-5;
 const EQ_TOL: f64 = 1e-7;
 
 fn real(name: &str) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon").join(name);
+    let p = psm::corpus::vicon(name);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let m = Model::yumi(d.arm).unwrap();
     let c = correspond(&m, &d, &Options::default());
@@ -245,7 +244,7 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
 
 #[test]
 fn every_real_scaption_repetition_is_learned_end_to_end() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon");
+    let dir = psm::corpus::vicon_dir();
     let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).filter(|n| n.starts_with("m10_")).collect();
     files.sort();
     for name in files {

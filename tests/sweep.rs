@@ -8,7 +8,7 @@ use psm::sweep::{demo_sha256, merge, parse_set, parse_shard, run, Spec, SweepErr
 use psm::uiprmd::{read, ReadOptions};
 
 fn demo() -> psm::demo::Demonstration {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
     read(&p, &ReadOptions::default()).unwrap()
 }
 

@@ -2,7 +2,7 @@
 //!
 //! For now: the model checks (our rigid-body dynamics against MuJoCo 3.17, finite differences and
 //! closed forms, at random states inside the joint limits, both arms, payload 0 and 1 kg) and the
-//! PSM fits (every shared UI-PRMD scaption file and every synthetic motion, both presets:
+//! PSM fits (every UI-PRMD scaption file in data/ and every synthetic motion, both presets:
 //! solved, constraints held, the offline closed loop reaching its goal). Prints a table (check,
 //! worst error, tolerance, pass/fail), writes `results/model_checks.json` and
 //! `results/model_checks.md` (or `--out DIR`); then the paper's experiments in MuJoCo
@@ -95,7 +95,7 @@ fn run(args: &Args) -> Result<Vec<CheckResult>, psm::error::ModelError> {
     Ok(all)
 }
 
-/// PSM fits (Algorithm 2) on every shared UI-PRMD scaption file and every synthetic motion, with
+/// PSM fits (Algorithm 2) on every UI-PRMD scaption file in data/ and every synthetic motion, with
 /// both presets: status, the worst constraint residual of the results, and the offline closed
 /// loop reaching its goal. Runs on both cores.
 fn psm_checks() -> Vec<CheckResult> {
@@ -103,15 +103,17 @@ fn psm_checks() -> Vec<CheckResult> {
     use psm::phase_space::{algorithm2::fit, config::PsmConfig, rollout};
     use psm::synthetic::{HumanArm, Motion};
     use psm::uiprmd::{read, ReadOptions};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon");
     let mut demos: Vec<(String, psm::demo::Demonstration)> = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(&dir) {
-        let mut files: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("m10_"))).collect();
-        files.sort();
-        for f in files {
-            match read(&f, &ReadOptions::default()) {
-                Ok(d) => demos.push(("UI-PRMD scaption".into(), d)),
-                Err(e) => eprintln!("validate: {e}"),
+    // A recording that cannot be listed or read fails the check below, never silently shrinks it.
+    let mut read_errors = Vec::new();
+    match psm::corpus::vicon_files(Some("m10")) {
+        Err(e) => read_errors.push(e),
+        Ok(files) => {
+            for f in files {
+                match read(&f, &ReadOptions::default()) {
+                    Ok(d) => demos.push(("UI-PRMD scaption".into(), d)),
+                    Err(e) => read_errors.push(e.to_string()),
+                }
             }
         }
     }
@@ -154,7 +156,7 @@ fn psm_checks() -> Vec<CheckResult> {
         handles.into_iter().flat_map(|h| h.join().expect("worker")).collect()
     });
     bar.finish_and_clear();
-    let mut rows = Vec::new();
+    let mut rows = vec![recordings_check(read_errors)];
     for group in ["UI-PRMD scaption", "synthetic"] {
         for preset in ["scaption", "pour"] {
             let mine: Vec<_> = outcomes.iter().filter(|(i, p, _)| *p == preset && demos[*i].0 == group).collect();
@@ -179,6 +181,26 @@ fn psm_checks() -> Vec<CheckResult> {
         }
     }
     rows
+}
+
+/// The shipped recordings: every file matches `data/ui-prmd/SHA256SUMS` and every scaption file
+/// reads (`read_errors`: the files that did not).
+fn recordings_check(read_errors: Vec<String>) -> CheckResult {
+    use psm::corpus::{repo_root, verify_manifest, UI_PRMD_MANIFEST, UI_PRMD_VICON};
+    let (checked, mut problems) = match verify_manifest(&repo_root().join(UI_PRMD_MANIFEST), &repo_root().join(UI_PRMD_VICON)) {
+        Ok(n) => (n, Vec::new()),
+        Err(p) => (0, p.iter().map(|p| p.to_string()).collect()),
+    };
+    problems.extend(read_errors);
+    CheckResult {
+        name: format!("recordings in {UI_PRMD_VICON}: SHA-256 as in {UI_PRMD_MANIFEST}, every scaption file read"),
+        worst: problems.len() as f64,
+        tolerance: 0.0,
+        passed: problems.is_empty() && checked > 0,
+        samples: checked,
+        unit: "files".into(),
+        detail: if problems.is_empty() { format!("{checked} files") } else { problems.join("; ") },
+    }
 }
 
 /// One case on any input (`--demo`, `--motion`, ...): fit, both controllers in MuJoCo, reports.
@@ -236,10 +258,7 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     use psm::experiments::{report, run_case, Case};
     use psm::synthetic::{HumanArm, Motion};
     use psm::uiprmd::{read, ReadOptions};
-    let scaption_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
-    let mut scaption = read(&scaption_file, &ReadOptions::default()).map_err(|e| e.to_string())?;
-    // Named relative to the repository in summary.json, so that every clone writes the same bytes.
-    scaption.source = std::path::PathBuf::from("../shared/data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz");
+    let scaption = read(&psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).map_err(|e| e.to_string())?;
     let pour = psm::input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
@@ -266,8 +285,16 @@ fn experiments(out: &std::path::Path) -> Result<Vec<CheckResult>, String> {
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": rows })).expect("serialisable");
     psm::io::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| e.to_string())?;
-    let name = scaption_file.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
+    let name = psm::corpus::DEFAULT_SCAPTION.to_string();
     psm::io::write_atomic(&out.join("report.md"), report(&rows, &name).as_bytes()).map_err(|e| e.to_string())?;
+    // The repository's own results: its documents show the same Table III.
+    let root = psm::corpus::repo_root();
+    if out.canonicalize().ok() == root.join("results").canonicalize().ok() {
+        let table = psm::experiments::table_iii(&rows);
+        for doc in ["README.md", "docs/results.md"] {
+            psm::io::replace_marked_block(&root.join(doc), "table-iii", &table)?;
+        }
+    }
     Ok(run_checks(&rows))
 }
 

@@ -1,5 +1,5 @@
 //! Everything that defines a PSM fit and its controller, with documented defaults, validated on
-//! load, serialised with the results (conventions.md, item 6). Presets for the paper's
+//! load, serialised with the results (docs/conventions.md, item 6). Presets for the paper's
 //! experiments: [`PsmConfig::scaption`] and [`PsmConfig::pour`].
 use serde::{Deserialize, Serialize};
 

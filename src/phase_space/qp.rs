@@ -7,7 +7,7 @@
 //!
 //! Rows are sparse. Each constraint row carries the family it belongs to, so that an infeasible
 //! problem can be traced to the family responsible (by dropping families one at a time). The
-//! solver's outcome is a status, returned with iterations and time (conventions.md, item 4).
+//! solver's outcome is a status, returned with iterations and time (docs/conventions.md, item 4).
 use std::collections::BTreeMap;
 use std::time::Instant;
 

@@ -1,0 +1,150 @@
+//! The recordings shipped with the repository (`data/ui-prmd/`), found from the repository root
+//! whatever the working directory, checked against their SHA-256 manifest, and named relative
+//! to the repository in every output file (so that every clone writes the same bytes).
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+
+/// The repository's root folder (where `Cargo.toml` is).
+pub fn repo_root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The UI-PRMD Vicon recordings, relative to the repository root.
+pub const UI_PRMD_VICON: &str = "data/ui-prmd/vicon";
+
+/// The manifest of the recordings (`sha256sum` format: hex digest, two spaces, file name),
+/// relative to the repository root.
+pub const UI_PRMD_MANIFEST: &str = "data/ui-prmd/SHA256SUMS";
+
+/// The recording the paper's experiments use by default: scaption, subject 1, episode 1.
+pub const DEFAULT_SCAPTION: &str = "m10_s01_e01_positions.txt.gz";
+
+/// The folder of the shipped UI-PRMD recordings (absolute).
+pub fn vicon_dir() -> PathBuf {
+    repo_root().join(UI_PRMD_VICON)
+}
+
+/// One shipped UI-PRMD recording by file name (absolute path).
+pub fn vicon(name: &str) -> PathBuf {
+    vicon_dir().join(name)
+}
+
+/// The shipped recordings of one movement (`"m10"` = scaption, `"m07"`, `"m09"`), sorted by
+/// name; `None` for all of them. An error names the folder when it cannot be listed.
+pub fn vicon_files(movement: Option<&str>) -> Result<Vec<PathBuf>, String> {
+    let dir = vicon_dir();
+    let entries = std::fs::read_dir(&dir).map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?.path();
+        let Some(name) = path.file_name().and_then(|n| n.to_str()) else { continue };
+        if name.ends_with(".txt.gz") && movement.is_none_or(|m| name.starts_with(&format!("{m}_"))) {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// `path` relative to the repository root when it names an existing file inside the repository
+/// (what output files record, so that every clone writes the same bytes), otherwise as given
+/// (a file elsewhere, or a synthetic motion's name).
+pub fn relative_to_repo(path: &Path) -> PathBuf {
+    let (Ok(file), Ok(root)) = (path.canonicalize(), repo_root().canonicalize()) else { return path.to_path_buf() };
+    match file.strip_prefix(&root) {
+        Ok(rel) => rel.to_path_buf(),
+        Err(_) => path.to_path_buf(),
+    }
+}
+
+/// One entry of a manifest that does not hold.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ManifestProblem {
+    /// A listed file is not there (or cannot be read).
+    Missing {
+        /// The file name.
+        file: String,
+        /// What the OS said.
+        reason: String,
+    },
+    /// A listed file's content differs from the manifest.
+    Damaged {
+        /// The file name.
+        file: String,
+        /// The SHA-256 in the manifest.
+        expected: String,
+        /// The SHA-256 of the file.
+        actual: String,
+    },
+    /// A file in the folder that the manifest does not list.
+    Unlisted {
+        /// The file name.
+        file: String,
+    },
+    /// A manifest line that is not `<64 hex digits>  <name>`.
+    BadLine {
+        /// The line number (1-based).
+        line: usize,
+        /// The line.
+        text: String,
+    },
+}
+
+impl std::fmt::Display for ManifestProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Missing { file, reason } => write!(f, "{file}: listed in the manifest but cannot be read ({reason}); restore it from git (`git checkout -- data/`)"),
+            Self::Damaged { file, expected, actual } => write!(f, "{file}: damaged copy, SHA-256 {actual} where the manifest has {expected}; restore it from git (`git checkout -- data/`)"),
+            Self::Unlisted { file } => write!(f, "{file}: in the folder but not in the manifest; add its sum (`sha256sum`) or remove it"),
+            Self::BadLine { line, text } => write!(f, "manifest line {line} is not `<sha256>  <file>`: {text:?}"),
+        }
+    }
+}
+
+/// The SHA-256 of a file's bytes, as lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Checks every file of `dir` against `manifest` (`sha256sum` format, names relative to `dir`):
+/// every listed file present with its sum, no file unlisted. Returns the number of files checked,
+/// or every problem found; an unreadable manifest is an error naming it.
+pub fn verify_manifest(manifest: &Path, dir: &Path) -> Result<usize, Vec<ManifestProblem>> {
+    let text = std::fs::read_to_string(manifest).map_err(|e| vec![ManifestProblem::Missing { file: manifest.display().to_string(), reason: e.to_string() }])?;
+    let mut problems = Vec::new();
+    let mut listed = std::collections::BTreeSet::new();
+    for (k, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let parsed = line.split_once("  ").filter(|(sum, name)| sum.len() == 64 && sum.bytes().all(|b| b.is_ascii_hexdigit()) && !name.is_empty());
+        let Some((expected, file)) = parsed else {
+            problems.push(ManifestProblem::BadLine { line: k + 1, text: line.to_string() });
+            continue;
+        };
+        listed.insert(file.to_string());
+        match std::fs::read(dir.join(file)) {
+            Err(e) => problems.push(ManifestProblem::Missing { file: file.to_string(), reason: e.to_string() }),
+            Ok(bytes) => {
+                let actual = sha256_hex(&bytes);
+                if actual != expected.to_ascii_lowercase() {
+                    problems.push(ManifestProblem::Damaged { file: file.to_string(), expected: expected.to_string(), actual });
+                }
+            }
+        }
+    }
+    match std::fs::read_dir(dir) {
+        Err(e) => problems.push(ManifestProblem::Missing { file: dir.display().to_string(), reason: e.to_string() }),
+        Ok(entries) => {
+            let mut names: Vec<String> = entries.filter_map(|e| e.ok()).filter(|e| e.path().is_file()).filter_map(|e| e.file_name().to_str().map(str::to_string)).collect();
+            names.sort();
+            problems.extend(names.into_iter().filter(|n| !listed.contains(n)).map(|file| ManifestProblem::Unlisted { file }));
+        }
+    }
+    if problems.is_empty() {
+        Ok(listed.len())
+    } else {
+        Err(problems)
+    }
+}
