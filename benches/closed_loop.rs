@@ -5,12 +5,12 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{run, DmpPolicy, PsmPolicy, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::dmp::{Dmp, DmpConfig};
-use psm::model::{Model, Payload};
-use psm::phase_space::{algorithm2::fit, config::PsmConfig, rollout::demo_start};
-use psm::uiprmd::{read, ReadOptions};
+use psm::robot::model::{Model, Payload};
+use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig, policy::rollout::demo_start};
+use psm::demo::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let payload = Payload::new(1.0);
     let model = Model::yumi(d.arm).unwrap().with_payload(payload).unwrap();
@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let (q0, qd0) = psm.start_state();
             let mut pol = PsmPolicy { controller: psm.controller(), duration: d.duration() };
-            black_box(run(d.arm, payload, &mut pol, &q0, &qd0, &opts).unwrap().t.len())
+            black_box(run(&mut psm::closed_loop::Rig::yumi(d.arm, payload).unwrap(), &mut pol, &q0, &qd0, &opts).t.len())
         })
     });
     g.bench_function("closed loop in MuJoCo: DMP, whole run (7.6 s simulated)", |b| {
@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
         b.iter(|| {
             let mut pol = DmpPolicy { reference: reference.clone(), dt: 0.001, gains: (100.0, 20.0), tau: dmp.tau };
-            black_box(run(d.arm, payload, &mut pol, &q0, &qd0, &opts).unwrap().t.len())
+            black_box(run(&mut psm::closed_loop::Rig::yumi(d.arm, payload).unwrap(), &mut pol, &q0, &qd0, &opts).t.len())
         })
     });
     g.finish();

@@ -5,10 +5,10 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{computed_torque, Policy, PsmPolicy};
 use psm::correspondence::{correspond, Options};
-use psm::model::{Arm, Model, Payload};
-use psm::phase_space::{algorithm2::fit, config::PsmConfig, phase::Vec7};
-use psm::sim::Sim;
-use psm::synthetic::{HumanArm, Motion};
+use psm::robot::model::{Arm, Model, Payload};
+use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig}; use psm::robot::Vec7;
+use psm::mujoco::sim::Sim;
+use psm::demo::synthetic::{HumanArm, Motion};
 use psm::Data;
 
 fn bench(c: &mut Criterion) {
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     // A state a third of the way along the learned motion, on the path.
     let s = &psm.sub_movements[0];
     let x = s.pstf.cuts[0] * 2.0 / 3.0;
-    let (qhat, _) = psm::phase_space::problem::path_point(&s.pstf, &s.splines, x);
+    let (qhat, _) = psm::phase_space::policy::path::path_point(&s.pstf, &s.splines, x);
     let q = s.transform.from_phase(&qhat);
     let (_, qd0) = psm.start_state();
     let qd: Vec7 = qd0 * 2.0;

@@ -4,12 +4,12 @@
 //! previous frame's answer, the steady state of a long recording). Figures: docs/correspondence.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use psm::correspondence::{correspond, solve_fast, solve_paper, targets, Options, Solver};
-use psm::model::Model;
-use psm::uiprmd::{read, ReadOptions};
+use psm::robot::model::Model;
+use psm::demo::uiprmd::{read, ReadOptions};
 use psm::Data;
 
 fn bench(c: &mut Criterion) {
-    let path = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let path = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let demo = read(&path, &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let m = demo.len() as u64;

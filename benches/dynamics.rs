@@ -3,13 +3,13 @@
 //! (14 dof, both arms) and on a one-arm MJCF generated from the same URDF (7 dof, like ours),
 //! so the ratio is like for like. Results and machine: docs/dynamics-agreement.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use psm::checks::random_state;
-use psm::crba::mass_matrix;
-use psm::fk::forward_kinematics;
-use psm::mjcf::{mjcf_from_urdf, MjcfOptions};
-use psm::model::{parse_urdf, Arm, Model, Payload, YUMI_URDF};
-use psm::rnea::{gravity, rnea, Terms};
-use psm::sim::Sim;
+use psm::mujoco::checks::random_state;
+use psm::robot::crba::mass_matrix;
+use psm::robot::fk::forward_kinematics;
+use psm::mujoco::mjcf::{mjcf_from_urdf, MjcfOptions};
+use psm::robot::model::{parse_urdf, Arm, Model, Payload, YUMI_URDF};
+use psm::robot::rnea::{gravity, rnea, Terms};
+use psm::mujoco::sim::Sim;
 use psm::Data;
 use rand::SeedableRng;
 

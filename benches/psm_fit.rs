@@ -4,14 +4,14 @@
 //! printed once beside the timings. Figures: docs/psm.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
-use psm::model::{Arm, Model};
-use psm::phase_space::algorithm2::fit;
+use psm::robot::model::{Arm, Model};
+use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::config::PsmConfig;
-use psm::synthetic::{HumanArm, Motion};
-use psm::uiprmd::{read, ReadOptions};
+use psm::demo::synthetic::{HumanArm, Motion};
+use psm::demo::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let path = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let path = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let demo = read(&path, &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let real = correspond(&model, &demo, &Options::default());

@@ -5,10 +5,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, parse_set, run, Spec};
-use psm::uiprmd::{read, ReadOptions};
+use psm::demo::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
-    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1.5:0.5", &base).unwrap()];

@@ -1,25 +1,42 @@
-//! Measures which eigenbasis V (eq. 2) suits real demonstrations: for every scaption recording in data/ui-prmd,
-//! the frames dropped because q'_1 did not advance, fit status and offline closed-loop RMS.
-use psm::correspondence::*; use psm::model::*; use psm::uiprmd; use psm::phase_space::{config::*, *};
-fn main(){
-  let files = psm::corpus::vicon_files(Some("m10")).unwrap();
-  for basis in [Basis::Uncentred, Basis::AboutGoal, Basis::Centred] {
-    let (mut dropped, mut frames, mut ok, mut rms, mut worst) = (0usize, 0usize, 0usize, Vec::new(), 0.0f64);
-    for f in &files {
-      let d = uiprmd::read(f, &Default::default()).unwrap();
-      let m = Model::yumi(d.arm).unwrap();
-      let c = correspond(&m, &d, &Options::default());
-      let cfg = PsmConfig { basis, ..PsmConfig::scaption() };
-      frames += c.q.len();
-      if let Ok((psm, rep)) = algorithm2::fit(&m, &c.t, &c.q, &cfg) {
-        if rep.status() == "Solved" { ok += 1; }
-        dropped += rep.sub_movements.iter().map(|s| s.reversals).sum::<usize>();
-        let (q0, qd0) = rollout::demo_start(&c.t, &c.q);
-        let r = rollout::rollout(&psm, q0, qd0, 0.001, 3.0 * d.duration(), None);
-        let e = rollout::rms_by_time(&r, &c.t, &c.q); worst = worst.max(e); rms.push(e);
-      }
+//! The measurement behind the choice of the eigenbasis V (eq. 2; docs/psm.md, section 1): for
+//! every scaption recording in data/ui-prmd and each basis, the frames dropped because q'_1 did
+//! not advance, how many fits are solved, and the offline closed loop's RMS by time, started as
+//! the harness starts the PSM (on its learned portrait, `Psm::start_state`).
+//!
+//! `cargo run --release --example basis_study`
+use psm::correspondence::{correspond, Options};
+use psm::demo::{corpus, uiprmd};
+use psm::phase_space::config::{Basis, PsmConfig};
+use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::policy::rollout::{rms_by_time, rollout};
+use psm::Model;
+
+fn main() -> Result<(), String> {
+    let files = corpus::vicon_files(Some("m10"))?;
+    for basis in [Basis::Uncentred, Basis::AboutGoal, Basis::Centred] {
+        let (mut dropped, mut frames, mut solved) = (0usize, 0usize, 0usize);
+        let mut rms = Vec::new();
+        for file in &files {
+            let demo = uiprmd::read(file, &Default::default()).map_err(|e| e.to_string())?;
+            let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
+            let c = correspond(&model, &demo, &Options::default());
+            let cfg = PsmConfig { basis, ..PsmConfig::scaption() };
+            frames += c.q.len();
+            let Ok((policy, report)) = fit(&model, &c.t, &c.q, &cfg) else { continue };
+            solved += usize::from(report.status().is_solved());
+            dropped += report.sub_movements.iter().map(|s| s.reversals).sum::<usize>();
+            let (q0, qd0) = policy.start_state();
+            let run = rollout(&policy, q0, qd0, 0.001, 3.0 * demo.duration(), None);
+            rms.push(rms_by_time(&run, &c.t, &c.q));
+        }
+        rms.sort_by(f64::total_cmp);
+        let median = rms.get(rms.len() / 2).copied().unwrap_or(f64::NAN);
+        let worst = rms.last().copied().unwrap_or(f64::NAN);
+        println!(
+            "{basis:?}: solved {solved}/{}, frames dropped {dropped}/{frames} ({:.1}%), rollout RMS by time median {median:.4} rad, worst {worst:.4} rad",
+            files.len(),
+            100.0 * dropped as f64 / frames as f64
+        );
     }
-    rms.sort_by(f64::total_cmp);
-    println!("{basis:?}: solved {ok}/{}, frames dropped {dropped}/{frames} ({:.1}%), rollout RMS by time median {:.4} rad, worst {:.4} rad", files.len(), 100.0*dropped as f64/frames as f64, rms[rms.len()/2], worst);
-  }
+    Ok(())
 }

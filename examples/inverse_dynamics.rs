@@ -2,9 +2,9 @@
 //! Coriolis terms (the paper's eq. 11), and MuJoCo's mj_inverse for the same state.
 //!
 //! `cargo run --release --example inverse_dynamics`
-use psm::model::{Arm, Model, Payload};
-use psm::rnea::{rnea, Terms};
-use psm::sim::Sim;
+use psm::robot::model::{Arm, Model, Payload};
+use psm::robot::rnea::{rnea, Terms};
+use psm::mujoco::sim::Sim;
 use psm::Data;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let payload = Payload::new(1.0);
     let model = Model::yumi(arm)?.with_payload(payload)?;
     let mut data = Data::new(&model);
-    let q = psm::mjcf::YUMI_HOME_RIGHT; // [rad], kinematic order joint_1, 2, 7, 3, 4, 5, 6
+    let q = psm::mujoco::mjcf::YUMI_HOME_RIGHT; // [rad], kinematic order joint_1, 2, 7, 3, 4, 5, 6
     let qd = [0.5, -0.4, 0.3, 0.8, -0.2, 0.6, 0.1]; // [rad/s]
     let qdd = [1.0, 2.0, -1.0, 0.5, 0.0, -2.0, 1.0]; // [rad/s^2]
 

@@ -26,7 +26,7 @@
 //! gives.
 use serde::{Deserialize, Serialize};
 
-use crate::filter::gradient;
+use crate::demo::filter::gradient;
 
 /// DMP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -118,6 +118,16 @@ pub enum InputError {
         /// The allowed range or rule.
         message: String,
     },
+    /// A name (preset, motion, ...) that is not one of the valid ones.
+    #[error("unknown {what} `{name}`; one of: {valid}")]
+    UnknownChoice {
+        /// What was named (`preset`, `motion`).
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        valid: String,
+    },
     /// A link or frame index or name that does not exist.
     #[error("no {kind} `{name}` in this model")]
     UnknownName {

@@ -2,13 +2,13 @@
 use std::path::Path;
 
 use psm::error::{InputError, ModelError};
-use psm::model::{Arm, ChainSpec, Model, Payload};
-use psm::rnea::{rnea, Terms};
-use psm::sim::Sim;
+use psm::robot::model::{Arm, ChainSpec, Model, Payload};
+use psm::robot::rnea::{rnea, Terms};
+use psm::mujoco::sim::Sim;
 use psm::Data;
 
 fn yumi_urdf() -> String {
-    std::fs::read_to_string(psm::model::YUMI_URDF).unwrap()
+    std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap()
 }
 
 #[test]
@@ -59,9 +59,9 @@ fn nan_and_wrong_size_states_are_named() {
     assert!(matches!(e, InputError::NonFinite { name: "q", index: 3, .. }), "{e:?}");
     let e = rnea(&model, &mut data, &[0.0; 7], &[0.0; 6], &[0.0; 7], Terms::FULL).unwrap_err();
     assert_eq!(e, InputError::LengthMismatch { name: "qd", expected: 7, got: 6 });
-    let e = psm::crba::mass_matrix(&model, &mut data, &[0.0; 8]).unwrap_err();
+    let e = psm::robot::crba::mass_matrix(&model, &mut data, &[0.0; 8]).unwrap_err();
     assert!(e.to_string().contains("`q` has 8 entries, expected 7"), "{e}");
-    let e = psm::fk::forward_kinematics(&model, &mut data, &[f64::INFINITY; 7]).unwrap_err();
+    let e = psm::robot::fk::forward_kinematics(&model, &mut data, &[f64::INFINITY; 7]).unwrap_err();
     assert!(matches!(e, InputError::NonFinite { name: "q", index: 0, .. }));
 }
 
@@ -86,7 +86,7 @@ fn missing_or_malformed_mjcf_is_named() {
 
 #[test]
 fn mjcf_lacking_a_joint_names_it() {
-    let xml = std::fs::read_to_string(psm::model::YUMI_MJCF).unwrap().replace("\"yumi_joint_5_l\"", "\"renamed\"");
+    let xml = std::fs::read_to_string(psm::robot::model::YUMI_MJCF).unwrap().replace("\"yumi_joint_5_l\"", "\"renamed\"");
     let e = Sim::from_mjcf_str(&xml, "yumi.xml", &[Arm::Right, Arm::Left]).err().unwrap();
     assert!(matches!(e, ModelError::MjcfMissing { kind: "joint", .. }), "{e:?}");
     assert!(e.to_string().contains("yumi_joint_5_l"), "{e}");

@@ -3,13 +3,14 @@
 
 use psm::closed_loop::{metrics, run, Push, PsmPolicy, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::experiments::{run_case_with, Case};
-use psm::model::{Model, Payload};
-use psm::phase_space::{algorithm2::fit, config::PsmConfig, phase::Vec7, rollout::demo_start};
-use psm::uiprmd::{read, ReadOptions};
+use psm::experiments::{run_case, Case};
+use psm::robot::model::{Model, Payload};
+use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig, policy::rollout::demo_start};
+use psm::robot::Vec7;
+use psm::demo::uiprmd::{read, ReadOptions};
 
 fn scaption() -> psm::demo::Demonstration {
-    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     read(&p, &ReadOptions::default()).unwrap()
 }
 
@@ -17,11 +18,11 @@ fn scaption() -> psm::demo::Demonstration {
 fn both_controllers_reach_the_goal_at_0_and_1_kg() {
     let d = scaption();
     for kg in [0.0, 1.0] {
-        let case = Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: kg, torque_limit_nm: None, push: None };
-        let rows = run_case_with(&case, &RunOptions::default(), None);
+        let case = Case::new("scaption", d.clone(), kg, None).unwrap();
+        let rows = run_case(&case, &RunOptions::default(), None);
         assert_eq!(rows.len(), 2);
         for r in rows {
-            let m = r.metrics.as_ref().unwrap_or_else(|| panic!("{}: {}", r.run, r.fit_status));
+            let m = r.metrics.as_ref().unwrap_or_else(|| panic!("{}: {}", r.run, r.fit));
             assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "{}: {:?} {}", r.run, m.time_to_goal_s, m.final_error_rad);
             assert_eq!(m.saturations, 0, "{}", r.run);
         }
@@ -30,9 +31,9 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
 
 #[test]
 fn same_inputs_give_byte_identical_summaries() {
-    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: None, push: None };
-    let a = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
-    let b = serde_json::to_string(&run_case_with(&case, &RunOptions::default(), None)).unwrap();
+    let case = Case::new("scaption", scaption(), 1.0, None).unwrap();
+    let a = serde_json::to_string(&run_case(&case, &RunOptions::default(), None)).unwrap();
+    let b = serde_json::to_string(&run_case(&case, &RunOptions::default(), None)).unwrap();
     assert_eq!(a, b);
 }
 
@@ -46,11 +47,11 @@ fn psm_recovers_from_a_push_in_mujoco() {
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let push = Push { at_s: 0.4, duration_s: 0.05, force: [0.0, 0.0, -60.0] };
     let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-    let rec = run(d.arm, Payload::none(), &mut p, &q0, &qd0, &RunOptions { push: Some(push), ..Default::default() }).unwrap();
+    let rec = run(&mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(), &mut p, &q0, &qd0, &RunOptions { push: Some(push), ..Default::default() });
     let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
     // The push moved the arm (the run differs from the unpushed one) and it still reached the goal.
     let mut p2 = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-    let free = run(d.arm, Payload::none(), &mut p2, &q0, &qd0, &RunOptions::default()).unwrap();
+    let free = run(&mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(), &mut p2, &q0, &qd0, &RunOptions::default());
     let k = 450;
     let moved = (0..7).map(|j| (rec.q[k][j] - free.q[k][j]).abs()).fold(0.0, f64::max);
     assert!(moved > 0.01, "the push moved the arm by only {moved} rad");
@@ -63,11 +64,11 @@ fn psm_recovers_from_a_push_in_mujoco() {
 /// constraint family instead.
 #[test]
 fn fitted_torque_limit_holds_in_the_physics() {
-    let pour = psm::input::load(None, Some(psm::synthetic::Motion::Pour), &Default::default(), &Default::default()).unwrap();
-    let case = Case { motion: "pour".into(), preset: None, demo: pour, payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
-    let rows = run_case_with(&case, &RunOptions::default(), None);
+    let pour = psm::demo::input::load(None, Some(psm::demo::synthetic::Motion::Pour), &Default::default(), &Default::default()).unwrap();
+    let case = Case::new("pour", pour, 1.0, Some(16.0)).unwrap();
+    let rows = run_case(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
-    let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit_status));
+    let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));
     assert_eq!(m.limit_held, Some(true), "fitted 16 N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
     assert_eq!(m.limit_violations, 0);
     let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
@@ -76,18 +77,19 @@ fn fitted_torque_limit_holds_in_the_physics() {
     let dmp = rows.iter().find(|r| r.controller == "dmp").unwrap().metrics.as_ref().unwrap();
     assert!(dmp.limit_violations > 0 && dmp.limit_held == Some(false));
     // The imitation preset cannot meet 16 N m on the real scaption repetition at 1 kg: a named error.
-    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 1.0, torque_limit_nm: Some(16.0), push: None };
-    let rows = run_case_with(&case, &RunOptions::default(), None);
+    let case = Case::new("scaption", scaption(), 1.0, Some(16.0)).unwrap();
+    let rows = run_case(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
-    assert!(psm.metrics.is_none() && psm.fit_status.contains("torque limits (eq. 14)"), "{}", psm.fit_status);
+    assert!(psm.metrics.is_none() && matches!(&psm.fit, psm::experiments::FitOutcome::Infeasible { families, .. } if families.contains(&psm::phase_space::fit::qp::Family::TorqueLimits)), "{}", psm.fit);
+    assert!(psm.fit.to_string().contains("torque limits (eq. 14)"), "{}", psm.fit);
 }
 
 #[test]
 fn mcap_output_reads_back() {
     let out = std::env::temp_dir().join(format!("psm-mcap-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let case = Case { motion: "scaption".into(), preset: None, demo: scaption(), payload_kg: 0.0, torque_limit_nm: None, push: None };
-    let rows = psm::experiments::run_case(&case, &RunOptions::default(), &out);
+    let case = Case::new("scaption", scaption(), 0.0, None).unwrap();
+    let rows = psm::experiments::run_case(&case, &RunOptions::default(), Some(&out));
     for r in &rows {
         let bytes = std::fs::read(out.join("mcap").join(format!("{}.mcap", r.run))).unwrap();
         let mut counts = std::collections::BTreeMap::new();

@@ -5,14 +5,14 @@ use std::path::PathBuf;
 use nalgebra::Vector3;
 use psm::correspondence::{correspond, paper_step, targets, Options, Solver};
 use psm::demo::Demonstration;
-use psm::fk::forward_kinematics;
-use psm::model::{Arm, Model};
-use psm::synthetic::{HumanArm, Motion};
-use psm::uiprmd::{self, ReadOptions};
+use psm::robot::fk::forward_kinematics;
+use psm::robot::model::{Arm, Model};
+use psm::demo::synthetic::{HumanArm, Motion};
+use psm::demo::uiprmd::{self, ReadOptions};
 use psm::Data;
 
 fn vicon() -> PathBuf {
-    psm::corpus::vicon_dir()
+    psm::demo::corpus::vicon_dir()
 }
 
 fn files(prefix: &str) -> Vec<PathBuf> {

@@ -7,13 +7,13 @@ use std::process::Command;
 use nalgebra::{Rotation3, Vector3};
 use psm::correspondence::{correspond, Options};
 use psm::demo::{parse_csv, read_csv, Demonstration};
-use psm::filter::{gradient, LowPass};
-use psm::model::{Arm, Model};
-use psm::synthetic::{min_jerk, ArmAngles, HumanArm, Motion};
-use psm::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
+use psm::demo::filter::{gradient, LowPass};
+use psm::robot::model::{Arm, Model};
+use psm::demo::synthetic::{min_jerk, ArmAngles, HumanArm, Motion};
+use psm::demo::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
 
 fn vicon(name: &str) -> PathBuf {
-    psm::corpus::vicon(name)
+    psm::demo::corpus::vicon(name)
 }
 
 /// A fresh folder per call (tests run in parallel).

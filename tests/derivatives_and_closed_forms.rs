@@ -3,11 +3,11 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use psm::checks;
-use psm::crba::mass_matrix;
-use psm::fk::forward_kinematics;
-use psm::model::{Arm, ChainSpec, Model, Payload};
-use psm::rnea::{coriolis, gravity, rnea, Terms};
+use psm::mujoco::checks;
+use psm::robot::crba::mass_matrix;
+use psm::robot::fk::forward_kinematics;
+use psm::robot::model::{Arm, ChainSpec, Model, Payload};
+use psm::robot::rnea::{coriolis, gravity, rnea, Terms};
 use psm::Data;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -2,8 +2,8 @@
 //! converges to its goal, a changed goal is reached, a start velocity is honoured.
 use psm::correspondence::{correspond, Options};
 use psm::dmp::{Dmp, DmpConfig};
-use psm::model::{Arm, Model};
-use psm::synthetic::{HumanArm, Motion};
+use psm::robot::model::{Arm, Model};
+use psm::demo::synthetic::{HumanArm, Motion};
 
 fn demo() -> (Vec<f64>, Vec<Vec<f64>>) {
     let d = HumanArm::default().demonstrate(Motion::LateralRaise, Arm::Right).unwrap();

@@ -2,11 +2,11 @@
 //! full inverse dynamics with Coriolis, the Coriolis terms alone, the paper's eq. 11
 //! approximation, payload changes, armature and damping. 1,000 random states inside the
 //! joint limits per case, both arms, payload 0 and 1 kg.
-use psm::checks::{self, tol};
-use psm::crba::mass_matrix;
-use psm::model::{Arm, Model, Payload};
-use psm::rnea::{coriolis, gravity, rnea, Terms};
-use psm::sim::Sim;
+use psm::mujoco::checks::{self, tol};
+use psm::robot::crba::mass_matrix;
+use psm::robot::model::{Arm, Model, Payload};
+use psm::robot::rnea::{coriolis, gravity, rnea, Terms};
+use psm::mujoco::sim::Sim;
 use psm::Data;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -111,10 +111,10 @@ fn payload_change_moves_both_models_identically() {
 /// the generated MJCF: our M and RNEA still equal MuJoCo's.
 #[test]
 fn armature_and_damping_vs_mujoco() {
-    let urdf = std::fs::read_to_string(psm::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
+    let urdf = std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
     let path = std::path::Path::new("damped.urdf");
-    let robot = psm::model::parse_urdf(&urdf, path).unwrap();
-    let xml = psm::mjcf::mjcf_from_urdf(&robot, path, &Default::default()).unwrap();
+    let robot = psm::robot::model::parse_urdf(&urdf, path).unwrap();
+    let xml = psm::mujoco::mjcf::mjcf_from_urdf(&robot, path, &Default::default()).unwrap();
     let armature = [0.04, 0.04, 0.03, 0.03, 0.02, 0.01, 0.01];
     for arm in Arm::BOTH {
         let mut model = Model::from_urdf_str(&urdf, path, &arm.chain()).unwrap().with_payload(Payload::new(1.0)).unwrap();
@@ -124,7 +124,7 @@ fn armature_and_damping_vs_mujoco() {
         sim.set_payload(arm, Payload::new(1.0)).unwrap();
         sim.set_armature(arm, &armature).unwrap();
         sim.data.model_opt_mut().disableflags |= mujoco_rs::mujoco_c::mjtDisableBit::mjDSBL_CONSTRAINT as i32;
-        sim.check_agreement(arm, &model, tol::MJCF_AGREEMENT).unwrap();
+        psm::mujoco::agreement::mjcf_agreement(&sim, arm, &model, tol::MJCF_AGREEMENT).unwrap();
         let mut data = Data::new(&model);
         let mut rng = ChaCha8Rng::seed_from_u64(SEED);
         for _ in 0..STATES / 4 {

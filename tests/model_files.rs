@@ -2,11 +2,12 @@
 //! compiled model agrees with ours on every shared quantity, and the URDF reproduces the
 //! reference kinematics of `docs/yumi-model.md` (an independent oracle).
 use nalgebra::Vector3;
-use psm::checks::tol;
-use psm::fk::forward_kinematics;
-use psm::mjcf::{mjcf_from_urdf_file, MjcfOptions};
-use psm::model::{Arm, Model, Payload, YUMI_MJCF, YUMI_URDF};
-use psm::sim::Sim;
+use psm::mujoco::agreement::mjcf_agreement;
+use psm::mujoco::checks::tol;
+use psm::robot::fk::forward_kinematics;
+use psm::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
+use psm::robot::model::{Arm, Model, Payload, YUMI_MJCF, YUMI_URDF};
+use psm::mujoco::sim::Sim;
 use psm::Data;
 
 #[test]
@@ -23,8 +24,10 @@ fn compiled_mjcf_vs_urdf_model() {
             let model = Model::yumi(arm).unwrap().with_payload(Payload::new(mass)).unwrap();
             let mut sim = Sim::yumi().unwrap();
             sim.set_payload(arm, Payload::new(mass)).unwrap();
-            let worst = sim.check_agreement(arm, &model, tol::MJCF_AGREEMENT).unwrap();
-            assert!(worst <= tol::MJCF_AGREEMENT);
+            // No tolerance inside the check (it would error above one): the worst difference
+            // itself is held to the tolerance here.
+            let worst = mjcf_agreement(&sim, arm, &model, f64::INFINITY).unwrap();
+            assert!(worst <= tol::MJCF_AGREEMENT, "{arm} {mass} kg: worst difference {worst:e}");
         }
     }
 }
@@ -33,7 +36,7 @@ fn compiled_mjcf_vs_urdf_model() {
 fn agreement_check_catches_a_wrong_payload() {
     let model = Model::yumi(Arm::Right).unwrap().with_payload(Payload::new(1.0)).unwrap();
     let sim = Sim::yumi().unwrap(); // still 0 kg
-    let err = sim.check_agreement(Arm::Right, &model, tol::MJCF_AGREEMENT).unwrap_err().to_string();
+    let err = mjcf_agreement(&sim, Arm::Right, &model, tol::MJCF_AGREEMENT).unwrap_err().to_string();
     assert!(err.contains("yumi_link_7_r") && err.contains("mass"), "{err}");
 }
 
@@ -80,7 +83,7 @@ fn left_arm_mirrors_right_at_home() {
     let r = Model::yumi(Arm::Right).unwrap();
     let l = Model::yumi(Arm::Left).unwrap();
     let (mut dr, mut dl) = (Data::new(&r), Data::new(&l));
-    let home = psm::mjcf::yumi_home();
+    let home = psm::mujoco::mjcf::yumi_home();
     let q = |arm: Arm| -> Vec<f64> { arm.joint_names().iter().map(|n| home.iter().find(|(h, _)| h == n).unwrap().1).collect() };
     forward_kinematics(&r, &mut dr, &q(Arm::Right)).unwrap();
     forward_kinematics(&l, &mut dl, &q(Arm::Left)).unwrap();

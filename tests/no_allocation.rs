@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use psm::closed_loop::{computed_torque, hold_torque, Policy, PsmPolicy};
 use psm::correspondence::{correspond, Options};
-use psm::model::{Arm, Model, Payload};
-use psm::phase_space::{algorithm2::fit, config::PsmConfig, phase::Vec7};
-use psm::sim::Sim;
-use psm::synthetic::{HumanArm, Motion};
+use psm::robot::model::{Arm, Model, Payload};
+use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig}; use psm::robot::Vec7;
+use psm::mujoco::sim::Sim;
+use psm::demo::synthetic::{HumanArm, Motion};
 use psm::Data;
 
 struct Counting;
@@ -53,7 +53,7 @@ fn a_thousand_control_steps_allocate_nothing() {
     let home = sim.arm_q(Arm::Left);
     let effort: [f64; 7] = std::array::from_fn(|j| model.joints[j].effort);
     let (mut data, mut other_data) = (Data::new(&model), Data::new(&other_model));
-    let g_home: [f64; 7] = psm::rnea::gravity(&other_model, &mut other_data, &home).unwrap().try_into().unwrap();
+    let g_home: [f64; 7] = psm::robot::rnea::gravity(&other_model, &mut other_data, &home).unwrap().try_into().unwrap();
     let dt = sim.model().opt().timestep;
     let mut step = |k: usize, sim: &mut Sim| {
         let q = Vec7::from(sim.arm_q(arm));

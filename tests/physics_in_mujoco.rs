@@ -2,18 +2,18 @@
 //! integrator's error, which shrinks at the integrator's order; our g(q) holds the arm still;
 //! the home pose and small motions about it have no self-collision.
 use mujoco_rs::mujoco_c::mjtIntegrator;
-use psm::checks::{self, tol};
-use psm::model::{Arm, Payload};
-use psm::sim::Sim;
+use psm::mujoco::checks::{self, tol};
+use psm::robot::model::{Arm, Payload};
+use psm::mujoco::sim::Sim;
 
 #[test]
 fn energy_drift_shrinks_at_the_integrators_order() {
     for arm in Arm::BOTH {
-        let rk4 = checks::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_RK4, 3, 1.0, 21).unwrap();
+        let rk4 = psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_RK4, 3, 1.0, 21).unwrap();
         assert!(rk4.order >= tol::ENERGY_ORDER_RK4, "{arm}: RK4 {rk4:?}");
         // Stated figure (docs/dynamics-agreement.md): ~1e-6 of the largest kinetic energy at 1 ms.
         assert!(rk4.drift < 1e-5, "{arm}: RK4 drift {rk4:?}");
-        let euler = checks::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_EULER, 3, 1.0, 22).unwrap();
+        let euler = psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_EULER, 3, 1.0, 22).unwrap();
         assert!(euler.order >= tol::ENERGY_ORDER_EULER, "{arm}: Euler {euler:?}");
     }
 }
@@ -22,13 +22,13 @@ fn energy_drift_shrinks_at_the_integrators_order() {
 fn gravity_compensation_from_our_model_holds_the_arm_still() {
     for arm in Arm::BOTH {
         for mass in [0.0, 1.0] {
-            let r = checks::gravity_compensation_holds(arm, Payload::new(mass), 5, 2.0, 23).unwrap();
+            let r = psm::mujoco::physics::gravity_compensation_holds(arm, Payload::new(mass), 5, 2.0, 23).unwrap();
             assert!(r.passed, "{}: moved {:e} rad", r.name, r.worst);
         }
     }
     // Sanity of the oracle: without compensation the arm falls.
     let (_, mut sim) = checks::setup(Arm::Right, Payload::none()).unwrap();
-    let q0 = psm::mjcf::YUMI_HOME_RIGHT;
+    let q0 = psm::mujoco::mjcf::YUMI_HOME_RIGHT;
     sim.set_arm_state(Arm::Right, &q0, &[0.0; 7]).unwrap();
     for _ in 0..500 {
         sim.data.step();

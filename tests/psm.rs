@@ -5,18 +5,19 @@
 
 use nalgebra::SVector;
 use psm::correspondence::{correspond, Options};
-use psm::model::{Arm, Model, Payload};
-use psm::phase_space::algorithm2::{fit, FitError};
+use psm::robot::model::{Arm, Model, Payload};
+use psm::phase_space::fit::algorithm2::{fit, FitError};
 use psm::phase_space::config::{Constraints, PsmConfig};
-use psm::phase_space::controller::Psm;
-use psm::phase_space::phase::{split, Transform, Vec7};
-use psm::phase_space::problem::{pstf_problem, spline_problem, Active, SubDemo};
-use psm::phase_space::pstf::Pstf;
-use psm::phase_space::qp::Family;
-use psm::phase_space::rollout::{demo_start, rms_by_time, rollout, Push};
-use psm::phase_space::spline::Splines;
-use psm::synthetic::{HumanArm, Motion};
-use psm::uiprmd::{read, ReadOptions};
+use psm::phase_space::policy::controller::Psm;
+use psm::phase_space::policy::phase::{split, Transform};
+use psm::robot::Vec7;
+use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, SubDemo};
+use psm::phase_space::policy::pstf::Pstf;
+use psm::phase_space::fit::qp::Family;
+use psm::phase_space::policy::rollout::{demo_start, rms_by_time, rollout, Push};
+use psm::phase_space::policy::spline::Splines;
+use psm::demo::synthetic::{HumanArm, Motion};
+use psm::demo::uiprmd::{read, ReadOptions};
 use psm::Data;
 
 /// Joint-limit excess accepted at the samples [rad], where the limits are constraint rows: an
@@ -33,7 +34,7 @@ const JOINT_DENSE_TOL: f64 = 1e-5;
 const EQ_TOL: f64 = 1e-7;
 
 fn real(name: &str) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
-    let p = psm::corpus::vicon(name);
+    let p = psm::demo::corpus::vicon(name);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let m = Model::yumi(d.arm).unwrap();
     let c = correspond(&m, &d, &Options::default());
@@ -164,7 +165,7 @@ fn imitation_reproduces_q_prime_and_holds_every_constraint() {
     let cfg = PsmConfig::scaption();
     let (psm, report) = fit(&m, &t, &q, &cfg).unwrap();
     assert_eq!(psm.sub_movements.len(), 2, "raise and lower");
-    assert_eq!(report.status(), "Solved");
+    assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved);
     for s in &report.sub_movements {
         let samples = (s.frames.1 - s.frames.0 + 1 - s.reversals) as f64;
         let rms = (s.terms.c4 / (6.0 * samples)).sqrt();
@@ -226,7 +227,7 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
         let (m, t, q) = synthetic(motion);
         for cfg in [PsmConfig::scaption(), PsmConfig::pour()] {
             let (psm, report) = fit(&m, &t, &q, &cfg).unwrap_or_else(|e| panic!("{motion} {}: {e}", cfg.name));
-            assert_eq!(report.status(), "Solved", "{motion} {}", cfg.name);
+            assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{motion} {}", cfg.name);
             for s in &report.sub_movements {
                 let v = &s.verification;
                 assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.min_energy > 0.0, "{motion} {}: {v:?}", cfg.name);
@@ -244,13 +245,13 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
 
 #[test]
 fn every_real_scaption_repetition_is_learned_end_to_end() {
-    let dir = psm::corpus::vicon_dir();
+    let dir = psm::demo::corpus::vicon_dir();
     let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).filter(|n| n.starts_with("m10_")).collect();
     files.sort();
     for name in files {
         let (m, t, q) = real(&name);
         let (psm, report) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(report.status(), "Solved", "{name}");
+        assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{name}");
         for s in &report.sub_movements {
             let v = &s.verification;
             assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
@@ -377,8 +378,9 @@ fn config_is_validated_and_round_trips() {
 /// RNEA without velocity terms (eq. 11).
 #[test]
 fn fitted_torque_rows_match_full_inverse_dynamics() {
-    use psm::phase_space::problem::{model_torque, path_point};
-    use psm::rnea::{rnea, Terms};
+    use psm::phase_space::fit::problem::model_torque;
+    use psm::phase_space::policy::path::path_point;
+    use psm::robot::rnea::{rnea, Terms};
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
     let m1 = m.with_payload(Payload::new(1.0)).unwrap();
     let (policy, _) = fit(&m1, &t, &q, &PsmConfig::scaption().with_payload(1.0)).unwrap();

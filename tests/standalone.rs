@@ -2,7 +2,7 @@
 //! outside `data/` refers to a folder beside the clone.
 use std::path::{Path, PathBuf};
 
-use psm::corpus::{repo_root, verify_manifest, ManifestProblem, UI_PRMD_MANIFEST, UI_PRMD_VICON};
+use psm::demo::corpus::{repo_root, verify_manifest, ManifestProblem, UI_PRMD_MANIFEST, UI_PRMD_VICON};
 
 /// A fresh folder per call (tests run in parallel).
 fn tmpdir(name: &str) -> PathBuf {

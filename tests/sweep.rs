@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, merge, parse_set, parse_shard, run, Spec, SweepError};
-use psm::uiprmd::{read, ReadOptions};
+use psm::demo::uiprmd::{read, ReadOptions};
 
 fn demo() -> psm::demo::Demonstration {
-    let p = psm::corpus::vicon(psm::corpus::DEFAULT_SCAPTION);
+    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     read(&p, &ReadOptions::default()).unwrap()
 }
 
@@ -54,9 +54,9 @@ fn payload_sweep_resume_threads_and_shards() {
     // Torque grows with the payload, for both controllers.
     let torque = |k: usize| rows[k][col("mean_sq_torque_norm")].parse::<f64>().unwrap();
     assert!(torque(0) < torque(2) && torque(2) < torque(4) && torque(1) < torque(3) && torque(3) < torque(5));
-    // The 0 kg rows are validate's runs of the same case (experiments::run_case_with), number for number.
-    let case = psm::experiments::Case { motion: "scaption".into(), preset: None, demo: d.clone(), payload_kg: 0.0, torque_limit_nm: None, push: None };
-    let validate_rows = psm::experiments::run_case_with(&case, &psm::closed_loop::RunOptions::default(), None);
+    // The 0 kg rows are validate's runs of the same case (experiments::run_case), number for number.
+    let case = psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap();
+    let validate_rows = psm::experiments::run_case(&case, &psm::closed_loop::RunOptions::default(), None);
     for (k, r) in validate_rows.iter().enumerate() {
         let m = r.metrics.as_ref().unwrap();
         assert_eq!(torque(k), m.mean_sq_torque_norm, "{}", r.run);

@@ -15,12 +15,12 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use psm::correspondence::{correspond, Options, Solver};
-use psm::filter::LowPass;
+use psm::demo::filter::LowPass;
 use psm::io::write_atomic;
-use psm::input::DemoArgs;
-use psm::model::Model;
-use psm::synthetic::HumanArm;
-use psm::uiprmd::{BodyFrame, ReadOptions};
+use psm::demo::input::DemoArgs;
+use psm::robot::model::Model;
+use psm::demo::synthetic::HumanArm;
+use psm::demo::uiprmd::{BodyFrame, ReadOptions};
 
 /// Turn a human demonstration into YuMi joint trajectories.
 #[derive(Parser)]

@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use clap::Parser;
-use psm::mjcf::{mjcf_from_urdf_file, MjcfOptions};
-use psm::model::{YUMI_MJCF, YUMI_URDF};
+use psm::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
+use psm::robot::model::{YUMI_MJCF, YUMI_URDF};
 
 /// Generate the MJCF from the URDF.
 #[derive(Parser)]

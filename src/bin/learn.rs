@@ -17,12 +17,12 @@ use std::process::ExitCode;
 use clap::Parser;
 use psm::correspondence::{correspond, Options};
 use psm::io::write_atomic;
-use psm::input::DemoArgs;
-use psm::model::{Model, Payload};
-use psm::phase_space::algorithm2::fit;
-use psm::phase_space::rollout::{rms_by_time, rollout};
-use psm::synthetic::HumanArm;
-use psm::uiprmd::ReadOptions;
+use psm::demo::input::DemoArgs;
+use psm::robot::model::{Model, Payload};
+use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::policy::rollout::{rms_by_time, rollout};
+use psm::demo::synthetic::HumanArm;
+use psm::demo::uiprmd::ReadOptions;
 
 /// Learn a PSM from a demonstration.
 #[derive(Parser)]
@@ -48,7 +48,7 @@ struct Args {
 }
 
 fn run(a: &Args) -> Result<(), String> {
-    let mut cfg = psm::input::config_or_preset(a.config.as_deref(), &a.preset)?;
+    let mut cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?;
     if let Some(kg) = a.payload {
         cfg.payload_kg = kg;
     }

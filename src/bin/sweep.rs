@@ -13,10 +13,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use psm::model::Arm;
+use psm::robot::model::Arm;
 use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec};
-use psm::synthetic::HumanArm;
-use psm::uiprmd::ReadOptions;
+use psm::demo::synthetic::HumanArm;
+use psm::demo::uiprmd::ReadOptions;
 
 /// Sweep studies over config fields: PSM and DMP in MuJoCo per case.
 #[derive(Parser)]
@@ -82,7 +82,7 @@ struct RunArgs {
 
 fn run_sweep(a: &RunArgs) -> Result<(), String> {
     let out = a.out.clone().ok_or("--out DIR is required (where the case files, sweep.csv, plots and report go)")?;
-    let base = psm::input::config_or_preset(a.config.as_deref(), &a.motion).map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
+    let base = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.motion).map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
     let mut sets: Vec<String> = Vec::new();
     if let Some(p) = &a.payload {
         sets.push(format!("payload_kg={p}"));
@@ -98,9 +98,9 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
     let shard = a.shard.as_deref().map(parse_shard).transpose().map_err(|e| e.to_string())?.unwrap_or((0, 1));
     let synthetic = match &a.demo {
         Some(_) => None,
-        None => Some(psm::input::synthetic_motion(&a.motion)?),
+        None => Some(psm::demo::input::synthetic_motion(&a.motion)?),
     };
-    let demo = psm::input::load(a.demo.as_deref(), synthetic, &ReadOptions { arm: a.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
+    let demo = psm::demo::input::load(a.demo.as_deref(), synthetic, &ReadOptions { arm: a.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     if !(a.settle >= 0.0 && a.settle.is_finite()) {
         return Err(format!("--settle {}: must be >= 0 s", a.settle));
     }

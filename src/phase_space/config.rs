@@ -179,7 +179,7 @@ impl PsmConfig {
         match name {
             "scaption" | "imitate" => Ok(Self::scaption()),
             "pour" => Ok(Self::pour()),
-            other => Err(InputError::UnknownName { kind: "preset (scaption, pour)", name: other.into() }),
+            other => Err(InputError::UnknownChoice { what: "preset", name: other.into(), valid: "scaption (imitate), pour".into() }),
         }
     }
 
@@ -193,6 +193,15 @@ impl PsmConfig {
     pub fn with_torque_limit(mut self, nm: Option<f64>) -> Self {
         self.constraints.torque_limit = nm;
         self
+    }
+
+    /// The configuration of `--config FILE` (JSON, as `learn` writes `config.json`; validated),
+    /// or else the preset named `preset`. Errors name the file or list the presets.
+    pub fn from_file_or_preset(config: Option<&std::path::Path>, preset: &str) -> Result<Self, String> {
+        match config {
+            Some(p) => Self::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display())),
+            None => Self::preset(preset).map_err(|e| e.to_string()),
+        }
     }
 
     /// Reads a config from JSON and validates it.
@@ -231,8 +240,8 @@ impl PsmConfig {
         if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {
             return bad("epsilon", self.epsilon, "must be > 0");
         }
-        if !(self.payload_kg >= 0.0 && self.payload_kg.is_finite()) {
-            return bad("payload_kg", self.payload_kg, "must be >= 0");
+        if let Err(e) = crate::robot::Payload::new(self.payload_kg).validate() {
+            return bad("payload_kg", self.payload_kg, &e.to_string());
         }
         if !(self.constraints.torque_margin >= 0.0 && self.constraints.torque_margin < 0.5) {
             return bad("constraints.torque_margin", self.constraints.torque_margin, "must be in [0, 0.5)");

@@ -1,0 +1,266 @@
+//! One case of an experiment: a demonstration, the PSM configuration it is learned with (payload
+//! and torque limit included, held here once), and an optional push. [`run_case`] fits the PSM,
+//! learns the DMP from the same joint trajectories and runs both closed-loop in MuJoCo on one
+//! rig, built once per case; [`RunSummary`] is one run's row of `summary.json`.
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::output;
+use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
+use crate::correspondence::{correspond, Correspondence, Options};
+use crate::demo::Demonstration;
+use crate::dmp::{Dmp, DmpConfig};
+use crate::error::InputError;
+use crate::phase_space::config::PsmConfig;
+use crate::phase_space::fit::algorithm2::{fit, FitError, FitStatus};
+use crate::phase_space::fit::qp::Family;
+use crate::phase_space::policy::rollout::demo_start;
+use crate::robot::{Payload, Vec7};
+
+/// One case.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// The motion's name (`scaption`, `pour`, ...): the first part of every run's name.
+    pub motion: String,
+    /// The preset's name when it is not the motion's own (then in the run names).
+    pub preset: Option<String>,
+    /// The demonstration.
+    pub demo: Demonstration,
+    /// The PSM configuration: the one source of the payload (`payload_kg`) and the torque limit
+    /// (`constraints.torque_limit`) for the fit, the runs and the metrics.
+    pub config: PsmConfig,
+    /// A push during the runs, if any.
+    pub push: Option<Push>,
+}
+
+impl Case {
+    /// A case learned with the preset named `motion` (`scaption`, `pour`; an unknown name is an
+    /// error listing the presets), at `payload_kg` [kg] and an optional torque limit [N m].
+    pub fn new(motion: &str, demo: Demonstration, payload_kg: f64, torque_limit_nm: Option<f64>) -> Result<Case, InputError> {
+        let config = PsmConfig::preset(motion)?.with_payload(payload_kg).with_torque_limit(torque_limit_nm);
+        config.validate()?;
+        Ok(Case { motion: motion.into(), preset: None, demo, config, push: None })
+    }
+
+    /// Payload [kg].
+    pub fn payload_kg(&self) -> f64 {
+        self.config.payload_kg
+    }
+
+    /// The torque limit imposed in the fit [N m], if any.
+    pub fn torque_limit_nm(&self) -> Option<f64> {
+        self.config.constraints.torque_limit
+    }
+
+    /// The name of this case's run of `controller` (`psm`, `dmp`); with `""`, the case's stem.
+    pub fn run_name(&self, controller: &str) -> String {
+        let lim = self.torque_limit_nm().map_or(String::new(), |l| format!("-{l}nm"));
+        let preset = self.preset.as_ref().map_or(String::new(), |p| format!("-{p}-preset"));
+        let push = if self.push.is_some() { "-push" } else { "" };
+        format!("{}-{}kg{lim}{preset}{push}-{controller}", self.motion, self.payload_kg())
+    }
+}
+
+/// What became of a run's learning step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum FitOutcome {
+    /// The PSM fit returned a policy, with this status.
+    Fitted {
+        /// How the fit went.
+        status: FitStatus,
+    },
+    /// The PSM fit is infeasible because of these constraint families.
+    Infeasible {
+        /// The families whose removal alone makes it feasible.
+        families: Vec<Family>,
+        /// The fit's message (sub-movement, alternation, subproblem).
+        message: String,
+    },
+    /// The solver broke down.
+    SolverFailed {
+        /// The fit's message.
+        message: String,
+    },
+    /// The demonstration or configuration cannot be learned (no run).
+    BadInput {
+        /// What is wrong.
+        message: String,
+    },
+    /// The DMP: weights by least squares, no status.
+    LeastSquares,
+}
+
+impl FitOutcome {
+    fn of(e: &FitError) -> Self {
+        match e {
+            FitError::Infeasible { families, .. } => Self::Infeasible { families: families.clone(), message: e.to_string() },
+            FitError::Solver { .. } => Self::SolverFailed { message: e.to_string() },
+            _ => Self::BadInput { message: e.to_string() },
+        }
+    }
+
+    /// The fit ended infeasible.
+    pub fn is_infeasible(&self) -> bool {
+        matches!(self, Self::Infeasible { .. })
+    }
+}
+
+impl std::fmt::Display for FitOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Fitted { status } => write!(f, "{status}"),
+            Self::Infeasible { message, .. } => write!(f, "infeasible: {message}"),
+            Self::SolverFailed { message } => write!(f, "solver failed: {message}"),
+            Self::BadInput { message } => write!(f, "bad input: {message}"),
+            Self::LeastSquares => write!(f, "n/a (least squares)"),
+        }
+    }
+}
+
+/// One run (PSM or DMP on one case): the case, the fit's outcome, the metrics.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Run name (file stem of its trajectory).
+    pub run: String,
+    /// The motion.
+    pub motion: String,
+    /// The demonstration (path relative to the repository, or `synthetic:<motion>`).
+    pub demo: String,
+    /// `psm` or `dmp`.
+    pub controller: String,
+    /// Robot arm.
+    pub arm: String,
+    /// Payload [kg].
+    pub payload_kg: f64,
+    /// Torque limit of the fit [N m] (null if none).
+    pub torque_limit_nm: Option<f64>,
+    /// The learning step's outcome.
+    pub fit: FitOutcome,
+    /// The metrics (null when there was no run).
+    pub metrics: Option<Metrics>,
+}
+
+/// A [`RunSummary`] as `summary.json` holds it (schema: docs/results.md): the outcome as text in
+/// `fit_status`, the metrics inline.
+#[derive(Serialize)]
+struct SummaryRow<'a> {
+    run: &'a str,
+    motion: &'a str,
+    demo: &'a str,
+    controller: &'a str,
+    arm: &'a str,
+    payload_kg: f64,
+    torque_limit_nm: Option<f64>,
+    fit_status: String,
+    #[serde(flatten)]
+    metrics: &'a Option<Metrics>,
+}
+
+impl RunSummary {
+    /// The row as `summary.json` holds it.
+    pub fn to_json(&self) -> serde_json::Value {
+        let row = SummaryRow {
+            run: &self.run,
+            motion: &self.motion,
+            demo: &self.demo,
+            controller: &self.controller,
+            arm: &self.arm,
+            payload_kg: self.payload_kg,
+            torque_limit_nm: self.torque_limit_nm,
+            fit_status: self.fit.to_string(),
+            metrics: &self.metrics,
+        };
+        serde_json::to_value(row).expect("serialisable")
+    }
+}
+
+/// `summary.json` for the runs.
+pub fn summary_json(rows: &[RunSummary]) -> String {
+    let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
+    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": runs })).expect("serialisable")
+}
+
+/// The demonstration mapped onto the robot, and its goal (the last frame).
+struct Target {
+    c: Correspondence,
+    goal: Vec7,
+}
+
+fn row(case: &Case, controller: &str, fit: FitOutcome, metrics: Option<Metrics>) -> RunSummary {
+    RunSummary {
+        run: case.run_name(controller),
+        motion: case.motion.clone(),
+        demo: case.demo.source.display().to_string(),
+        controller: controller.into(),
+        arm: case.demo.arm.to_string(),
+        payload_kg: case.payload_kg(),
+        torque_limit_nm: case.torque_limit_nm(),
+        fit,
+        metrics,
+    }
+}
+
+/// Fits the PSM under the case's configuration and runs it; `None` for the record when the fit
+/// or the run failed.
+fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Option<Record>) {
+    let c = &target.c;
+    let (policy, report) = match fit(&rig.model, &c.t, &c.q, &case.config) {
+        Ok(fitted) => fitted,
+        Err(e) => return (row(case, "psm", FitOutcome::of(&e), None), None),
+    };
+    let fitted = FitOutcome::Fitted { status: report.status() };
+    let mut controller = PsmPolicy { controller: policy.controller(), duration: case.demo.duration() };
+    // The PSM starts on its learned portrait (`Psm::start_state`, docs/results.md); the DMP at
+    // the demonstration's raw state.
+    let (q0, qd0) = policy.start_state();
+    let rec = run(rig, &mut controller, &q0, &qd0, opts);
+    let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
+    (row(case, "psm", fitted, Some(m)), Some(rec))
+}
+
+/// Learns the DMP from the same Q (it knows no payload or limit; the limit is checked against
+/// it) and runs it with the PSM's feedback gains.
+fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Record) {
+    let c = &target.c;
+    let q: Vec<Vec<f64>> = c.q.iter().map(|r| r.to_vec()).collect();
+    let dmp = Dmp::fit(&c.t, &q, DmpConfig::default());
+    let reference = dmp.reproduce(DMP_SAMPLE_S, dmp.tau + opts.settle_s + 0.01);
+    let mut controller = DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
+    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let rec = run(rig, &mut controller, &q0, &qd0, opts);
+    let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
+    (row(case, "dmp", FitOutcome::LeastSquares, Some(m)), rec)
+}
+
+/// Sample step of the DMP's reference [s] (the simulator's).
+const DMP_SAMPLE_S: f64 = 0.001;
+
+/// Runs PSM and DMP on `case` on one rig (MuJoCo and our model, built once). With `out`, writes
+/// each run's trajectory CSV, MCAP log and the case's plots under it (`output`).
+pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
+    let opts = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
+    let mut rig = match Rig::yumi(case.demo.arm, Payload::new(case.payload_kg())) {
+        Ok(rig) => rig,
+        Err(e) => {
+            let bad = || FitOutcome::BadInput { message: e.to_string() };
+            return vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)];
+        }
+    };
+    let c = correspond(&rig.model, &case.demo, &Options::default());
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let target = Target { c, goal };
+    let (psm_row, psm_rec) = psm_run(case, &mut rig, &target, &opts);
+    let (dmp_row, dmp_rec) = dmp_run(case, &mut rig, &target, &opts);
+    let rows = vec![psm_row, dmp_row];
+    if let Some(out) = out {
+        let mut records: Vec<(&str, &Record)> = Vec::new();
+        if let Some(rec) = &psm_rec {
+            records.push(("PSM", rec));
+        }
+        records.push(("DMP", &dmp_rec));
+        output::write_case(out, case, &target.c, &rows, &records);
+    }
+    rows
+}

@@ -1,0 +1,42 @@
+//! The paper's experiments (section IV) as `validate` runs them by default: scaption from the
+//! real UI-PRMD repetition [`corpus::DEFAULT_SCAPTION`] and **synthetic** milk pouring (no public
+//! recording exists), each at 0 and 1 kg; scaption at 0 kg with a push; scaption at 1 kg with the
+//! paper's 16 N m torque limit; pouring at 1 kg with 16 N m (a fitted limit checked in the physics).
+use super::case::Case;
+use crate::closed_loop::Push;
+use crate::demo::synthetic::{HumanArm, Motion};
+use crate::demo::uiprmd::{read, ReadOptions};
+use crate::demo::{corpus, input};
+
+/// The paper's torque limit on scaption at 1 kg [N m].
+pub const PAPER_TORQUE_LIMIT_NM: f64 = 16.0;
+
+/// The push of the perturbation experiment: 60 N down on the payload for 50 ms, at 40% of the
+/// motion of length `duration_s` [s].
+pub fn downward_push(duration_s: f64) -> Push {
+    Push { at_s: 0.4 * duration_s, duration_s: 0.05, force: [0.0, 0.0, -60.0] }
+}
+
+/// The cases, in the order `summary.json` lists them. An error names the recording that cannot
+/// be read.
+pub fn paper_cases() -> Result<Vec<Case>, String> {
+    let scaption = read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &ReadOptions::default()).map_err(|e| e.to_string())?;
+    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
+    let case = |motion: &str, demo: &crate::demo::Demonstration, kg: f64, limit: Option<f64>| Case::new(motion, demo.clone(), kg, limit).map_err(|e| e.to_string());
+    let mut cases = Vec::new();
+    for kg in [0.0, 1.0] {
+        cases.push(case("scaption", &scaption, kg, None)?);
+        cases.push(case("pour", &pour, kg, None)?);
+    }
+    // Perturbation: both controllers must still reach the goal.
+    let mut pushed = case("scaption", &scaption, 0.0, None)?;
+    pushed.push = Some(downward_push(scaption.duration()));
+    cases.push(pushed);
+    // The paper's 16 N m case. With the imitation preset our Algorithm 2 finds no feasible fit
+    // (docs/results.md): the fit's error is reported.
+    cases.push(case("scaption", &scaption, 1.0, Some(PAPER_TORQUE_LIMIT_NM))?);
+    // A fitted limit in the physics: the torque-minimising pouring PSM fitted to 16 N m at 1 kg
+    // (the learner's model with Coriolis) must hold 16 N m in MuJoCo; the DMP breaks it.
+    cases.push(case("pour", &pour, 1.0, Some(PAPER_TORQUE_LIMIT_NM))?);
+    Ok(cases)
+}

@@ -1,0 +1,162 @@
+//! SVG plots of the experiments (plotters): joint trajectories of the demonstration, the PSM and
+//! the DMP over time, like the paper's Figs. 4-5, and the applied torques with the torque limit.
+//! Text uses the DejaVu Sans font shipped in `assets/fonts` (no system font needed). Each plot is
+//! rendered to a string and written through a temporary file and a rename.
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::closed_loop::Record;
+
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+fn font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// ABB joint numbers in kinematic order.
+const JOINTS: [&str; 7] = ["1", "2", "7", "3", "4", "5", "6"];
+
+/// A run to draw: label, record, colour.
+pub type Series<'a> = (&'a str, &'a Record, RGBColor);
+
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let pad = 0.05 * (hi - lo).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw<F>(path: &Path, title: &str, panels: usize, body: F) -> Result<(), String>
+where
+    F: Fn(usize, &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+{
+    font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1400, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((panels.div_ceil(2), 2));
+        for (j, area) in areas.iter().enumerate().take(panels) {
+            body(j, area)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+type Panel<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// One panel: caption, time axis [0, t_end], y range, mesh drawn.
+fn panel<'a, 'b>(area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>, caption: String, t_end: f64, lo: f64, hi: f64) -> Result<Panel<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(6)
+        .x_label_area_size(24)
+        .y_label_area_size(48)
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// Draws one line per run of `value(record, step)` on `chart`, with legend entries; the legend
+/// itself on the first panel.
+fn lines<'a, 'b: 'a>(chart: &mut Panel<'a, 'b>, runs: &[Series], value: impl Fn(&Record, usize) -> f64, legend: bool) -> Result<(), String> {
+    for (label, rec, colour) in runs {
+        let c = *colour;
+        chart
+            .draw_series(LineSeries::new((0..rec.t.len()).step_by(5).map(|k| (rec.t[k], value(rec, k))), c.stroke_width(1)))
+            .map_err(|e| e.to_string())?
+            .label(*label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+    }
+    if legend {
+        chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// Joint angles over time: the demonstration (black) and each run, one panel per joint.
+pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], runs: &[Series]) -> Result<(), String> {
+    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
+    draw(path, title, 7, |j, area| {
+        let (lo, hi) = range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
+        let mut chart = panel(area, format!("joint {} [rad]", JOINTS[j]), t_end, lo, hi)?;
+        chart
+            .draw_series(LineSeries::new(demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])), BLACK.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label("demonstration (Q)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
+        lines(&mut chart, runs, |r, k| r.q[k][j], j == 0)
+    })
+}
+
+/// Applied torques over time per joint, each run, with +-limit drawn when given.
+pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) -> Result<(), String> {
+    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(0.0, f64::max);
+    draw(path, title, 7, |j, area| {
+        let (mut lo, mut hi) = range(runs.iter().flat_map(|r| r.1.tau.iter().map(move |t| t[j])));
+        if let Some(l) = limit.filter(|l| *l < 2.0 * hi.abs().max(lo.abs())) {
+            lo = lo.min(-l * 1.05);
+            hi = hi.max(l * 1.05);
+        }
+        let mut chart = panel(area, format!("joint {} torque [N m]", JOINTS[j]), t_end, lo, hi)?;
+        // The limit lines, where they fall inside this panel's range.
+        if let Some(l) = limit {
+            for s in [-l, l].into_iter().filter(|s| (lo..=hi).contains(s)) {
+                chart.draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1))).map_err(|e| e.to_string())?;
+            }
+        }
+        lines(&mut chart, runs, |r, k| r.tau[k][j], j == 0)
+    })
+}
+
+/// A sweep's line: label and points (x, [mean ||tau||^2, peak |tau|, limit violations, tracking RMS]).
+pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
+
+/// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
+/// violations and tracking RMS, one line (with markers) per series.
+pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), String> {
+    const CAPTIONS: [&str; 4] = ["mean ||tau||^2 [N^2 m^2]", "peak |tau| [N m]", "torque-limit violations [steps]", "tracking RMS by time [rad]"];
+    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(140, 86, 75)];
+    let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((2, 2));
+        for (m, area) in areas.iter().enumerate() {
+            let (lo, hi) = range(series.iter().flat_map(|s| s.1.iter().map(move |p| p.1[m])).filter(|v| v.is_finite()));
+            let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+            let mut chart = ChartBuilder::on(area)
+                .caption(CAPTIONS[m], ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x_lo..x_hi, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+            for (k, (label, points)) in series.iter().enumerate() {
+                let c = palette[k % palette.len()];
+                let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1[m])).filter(|p| p.1.is_finite()).collect();
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                    .map_err(|e| e.to_string())?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|e| e.to_string())?;
+            }
+            if m == 0 {
+                chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+            }
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

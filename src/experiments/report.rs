@@ -1,0 +1,41 @@
+//! `report.md` of the paper's experiments and the Table III analogue beside the paper's numbers.
+use super::case::RunSummary;
+
+/// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).
+pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [("scaption", 0.0, 107.9, 109.9), ("scaption", 1.0, 188.9, 190.6), ("pour", 0.0, 31.4, 38.2), ("pour", 1.0, 84.6, 110.6)];
+
+/// The Table III analogue as a Markdown table: ours (mean ||tau||^2 [N^2 m^2] of the plain cases,
+/// no limit, no push) beside the paper's. `report.md` holds it, and `validate` writes it into
+/// the README and docs/results.md (`io::replace_marked_block`).
+pub fn table_iii(rows: &[RunSummary]) -> String {
+    let mut s = String::from("| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n");
+    let find = |m: &str, kg: f64, c: &str| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none() && !r.run.contains("-preset") && !r.run.contains("-push"));
+    let val = |r: Option<&RunSummary>| r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm));
+    for (m, kg, p, d) in PAPER_TABLE_III {
+        s.push_str(&format!("| {m} | {kg} kg | {} | {} | {p} | {d} |\n", val(find(m, kg, "psm")), val(find(m, kg, "dmp"))));
+    }
+    s
+}
+
+/// `report.md` for the runs.
+pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
+    let mut s = String::from("# Experiments in MuJoCo (`cargo run --release --bin validate`)\n\n");
+    s.push_str(&format!("Scaption: the real UI-PRMD repetition `{scaption_demo}`. Pouring: **synthetic** (no public recording exists). YuMi in MuJoCo 3.17 at 1 kHz, computed torque with our full inverse dynamics (Coriolis included); PSM and DMP under the same law. Schema and method: docs/results.md.\n\n"));
+    s.push_str("## Table III analogue: mean of ||tau||^2 over the motion [N^2 m^2]\n\n");
+    s.push_str(&table_iii(rows));
+    s.push_str("\n## Every run\n\n| run | fit | mean ||tau||^2 | peak |tau| [N m] | limit violations | saturations | tracking RMS / max [rad] | EE RMS [m] | time to goal [s] | final error [rad] | Coriolis share |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        match &r.metrics {
+            Some(m) => s.push_str(&format!(
+                "| {} | {} | {:.1} | {:.1} | {} | {} | {:.4} / {:.4} | {:.4} | {} | {:.2e} | {:.1}% |\n",
+                r.run, r.fit, m.mean_sq_torque_norm, m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b)),
+                m.limit_violations, m.saturations, m.tracking_rms_rad, m.tracking_max_rad, m.ee_rms_m,
+                m.time_to_goal_s.map_or("never".into(), |t| format!("{t:.2}")), m.final_error_rad, 100.0 * m.coriolis_share
+            )),
+            None => s.push_str(&format!("| {} | {} | - | - | - | - | - | - | - | - | - |\n", r.run, r.fit)),
+        }
+    }
+    s.push_str("\nRuns named `-push` get a downward push of 60 N on the payload for 50 ms at 40% of the motion (MuJoCo xfrc_applied); their time to goal and final error show the recovery.\n");
+    s.push_str("\nTracking is compared by time against the demonstration's Q (the PSM is time-invariant, so part of its error is timing).\n\nThe 16 N m cases (`-16nm`): the limit is imposed in the PSM fit, whose torque model includes the Coriolis terms (docs/psm.md), and checked at every MuJoCo step; `limit violations` counts the steps over it. The DMP has no limit; its violations show what imitation without one costs. The paper's PSM peaked at 16 N m on scaption at 1 kg, its DMP at 19.5 N m; why our imitation fit finds no 16 N m solution: docs/results.md.\n");
+    s
+}

@@ -1,0 +1,191 @@
+//! MuJoCo, the judge of the dynamics: the YuMi MJCF loaded through mujoco-rs, with the names
+//! of our [`Model`] resolved to MuJoCo indices once at load (docs/conventions.md, item 9), and the
+//! payload settable at run time as in our model.
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::MjtObjBase;
+use nalgebra::DMatrix;
+
+use crate::error::{check_vector, InputError, ModelError};
+use crate::robot::model::{Arm, Payload, YUMI_MJCF};
+
+/// MuJoCo indices of one arm, in our kinematic order.
+#[derive(Debug, Clone)]
+pub struct ArmIndex {
+    /// Joint names.
+    pub joints: Vec<String>,
+    /// Address of each joint in `qpos`.
+    pub qpos: Vec<usize>,
+    /// Address of each joint in `qvel` (and of its dof).
+    pub dof: Vec<usize>,
+    /// Body id of each link.
+    pub bodies: Vec<usize>,
+    /// Actuator id of each joint's motor.
+    pub actuators: Vec<usize>,
+    /// Body id of the payload.
+    pub payload_body: Option<usize>,
+}
+
+/// A MuJoCo model and its data, owned together.
+pub struct Sim {
+    /// The MJCF file.
+    pub path: PathBuf,
+    /// MuJoCo's data, owning its model.
+    pub data: MjData<Box<MjModel>>,
+    arms: Vec<(Arm, ArmIndex)>,
+}
+
+impl Sim {
+    /// Loads the shipped YuMi MJCF and resolves both arms.
+    pub fn yumi() -> Result<Sim, ModelError> {
+        Sim::load(YUMI_MJCF, &[Arm::Right, Arm::Left])
+    }
+
+    /// Loads the MJCF at `path`, resolving the joints, links, motors and payload of `arms`.
+    pub fn load(path: impl AsRef<Path>, arms: &[Arm]) -> Result<Sim, ModelError> {
+        let path = path.as_ref().to_path_buf();
+        if !path.is_file() {
+            return Err(ModelError::Io { path: path.clone(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
+        }
+        let model = MjModel::from_xml(&path).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        Sim::resolved(model, path, arms)
+    }
+
+    fn resolved(model: MjModel, path: PathBuf, arms: &[Arm]) -> Result<Sim, ModelError> {
+        let mut resolved = Vec::new();
+        for &arm in arms {
+            resolved.push((arm, resolve(&model, &path, arm)?));
+        }
+        let data = MjData::new(Box::new(model));
+        Ok(Sim { path, data, arms: resolved })
+    }
+
+    /// Loads MJCF text (`name` stands for it in errors), resolving `arms`.
+    pub fn from_mjcf_str(xml: &str, name: &str, arms: &[Arm]) -> Result<Sim, ModelError> {
+        let path = PathBuf::from(name);
+        let model = MjModel::from_xml_string(xml).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        Sim::resolved(model, path, arms)
+    }
+
+    /// The indices of `arm`.
+    pub fn arm(&self, arm: Arm) -> &ArmIndex {
+        &self.arms.iter().find(|(a, _)| *a == arm).expect("arm resolved at load").1
+    }
+
+    /// The MuJoCo model.
+    pub fn model(&self) -> &MjModel {
+        self.data.model()
+    }
+
+    /// Sets the payload held by `arm`: mass at the payload body, inertia of the solid sphere,
+    /// then `mj_setConst` so derived constants follow.
+    pub fn set_payload(&mut self, arm: Arm, payload: Payload) -> Result<(), InputError> {
+        payload.validate()?;
+        let body = self.arm(arm).payload_body.ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
+        let i = payload.inertia();
+        // SAFETY: only values of existing bodies change; no size, index or address does.
+        let m = unsafe { self.data.model_mut() };
+        m.body_mass_mut()[body] = payload.mass;
+        m.body_inertia_mut()[body] = [i.rot[(0, 0)], i.rot[(1, 1)], i.rot[(2, 2)]];
+        m.body_ipos_mut()[body] = [0.0; 3];
+        m.body_iquat_mut()[body] = [1.0, 0.0, 0.0, 0.0];
+        self.data.set_const();
+        Ok(())
+    }
+
+    /// Sets the rotor armature of `arm`'s joints [kg m^2] (7 entries).
+    pub fn set_armature(&mut self, arm: Arm, armature: &[f64]) -> Result<(), InputError> {
+        check_vector("armature", armature, 7)?;
+        let dofs = self.arm(arm).dof.clone();
+        // SAFETY: values only.
+        let m = unsafe { self.data.model_mut() };
+        for (k, &d) in dofs.iter().enumerate() {
+            m.dof_armature_mut()[d] = armature[k];
+        }
+        self.data.set_const();
+        Ok(())
+    }
+
+    /// Writes `q` [rad] and `qd` [rad/s] (7 each, kinematic order) of `arm` into qpos, qvel.
+    pub fn set_arm_state(&mut self, arm: Arm, q: &[f64], qd: &[f64]) -> Result<(), InputError> {
+        check_vector("q", q, 7)?;
+        check_vector("qd", qd, 7)?;
+        let idx = self.arm(arm).clone();
+        for k in 0..7 {
+            self.data.qpos_mut()[idx.qpos[k]] = q[k];
+            self.data.qvel_mut()[idx.dof[k]] = qd[k];
+        }
+        Ok(())
+    }
+
+    /// `arm`'s joint angles [rad] from qpos.
+    pub fn arm_q(&self, arm: Arm) -> [f64; 7] {
+        let idx = self.arm(arm);
+        std::array::from_fn(|k| self.data.qpos()[idx.qpos[k]])
+    }
+
+    /// `arm`'s joint velocities [rad/s] from qvel.
+    pub fn arm_qd(&self, arm: Arm) -> [f64; 7] {
+        let idx = self.arm(arm);
+        std::array::from_fn(|k| self.data.qvel()[idx.dof[k]])
+    }
+
+    /// MuJoCo's inverse dynamics (`mj_inverse`) for `arm` at (q, qd, qdd), the other arm at
+    /// rest where it is: qfrc_inverse at `arm`'s dofs [N m].
+    pub fn inverse(&mut self, arm: Arm, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<[f64; 7], InputError> {
+        check_vector("qdd", qdd, 7)?;
+        self.set_arm_state(arm, q, qd)?;
+        let idx = self.arm(arm).clone();
+        for k in 0..7 {
+            self.data.qacc_mut()[idx.dof[k]] = qdd[k];
+        }
+        self.data.inverse();
+        Ok(std::array::from_fn(|k| self.data.qfrc_inverse()[idx.dof[k]]))
+    }
+
+    /// MuJoCo's mass matrix (`mj_fullM`) restricted to `arm`'s dofs, at `arm`'s q.
+    pub fn mass_matrix(&mut self, arm: Arm, q: &[f64]) -> Result<DMatrix<f64>, InputError> {
+        self.set_arm_state(arm, q, &[0.0; 7])?;
+        self.data.forward();
+        let nv = self.model().ffi().nv as usize;
+        let mut full = vec![0.0; nv * nv];
+        self.data.full_m(&mut full).expect("buffer is nv x nv");
+        let idx = self.arm(arm);
+        Ok(DMatrix::from_fn(7, 7, |r, c| full[idx.dof[r] * nv + idx.dof[c]]))
+    }
+
+    /// Sets the motor commands of `arm` [N m] (7 entries); MuJoCo clamps at the ctrlrange.
+    pub fn set_arm_ctrl(&mut self, arm: Arm, tau: &[f64]) -> Result<(), InputError> {
+        check_vector("tau", tau, 7)?;
+        // Indices copied, not the index cloned: this runs every control step and allocates nothing.
+        let act: [usize; 7] = std::array::from_fn(|k| self.arm(arm).actuators[k]);
+        for k in 0..7 {
+            self.data.ctrl_mut()[act[k]] = tau[k];
+        }
+        Ok(())
+    }
+
+    /// Number of active contacts after the last forward pass.
+    pub fn contacts(&self) -> usize {
+        self.data.ffi().ncon as usize
+    }
+}
+
+fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelError> {
+    let missing = |kind: &'static str, name: &str| ModelError::MjcfMissing { path: path.to_path_buf(), kind, name: name.to_string() };
+    let joints: Vec<String> = arm.joint_names().to_vec();
+    let mut idx = ArmIndex { joints: joints.clone(), qpos: vec![], dof: vec![], bodies: vec![], actuators: vec![], payload_body: None };
+    for j in &joints {
+        let jid = model.name_to_id(MjtObjBase::mjOBJ_JOINT, j).ok_or_else(|| missing("joint", j))?;
+        idx.qpos.push(model.jnt_qposadr()[jid] as usize);
+        idx.dof.push(model.jnt_dofadr()[jid] as usize);
+        idx.bodies.push(model.jnt_bodyid()[jid] as usize);
+        let motor = format!("{j}_motor");
+        let aid = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &motor).ok_or_else(|| missing("actuator", &motor))?;
+        idx.actuators.push(aid);
+    }
+    let payload = format!("payload_{}", arm.suffix());
+    idx.payload_body = Some(model.name_to_id(MjtObjBase::mjOBJ_BODY, &payload).ok_or_else(|| missing("body", &payload))?);
+    Ok(idx)
+}

@@ -1,0 +1,334 @@
+//! Least squares with linear equality and inequality constraints (MATLAB's `lsqlin`, the
+//! paper's "lsqin"), as a QP on Clarabel:
+//!
+//! ```text
+//! min_x  sum_k w_k (a_k . x - t_k)^2 + ridge |x|^2    s.t.  E x = e,  G x <= h
+//! ```
+//!
+//! Rows are sparse. Each constraint row carries the family it belongs to, so that an infeasible
+//! problem can be traced to the family responsible (by dropping families one at a time). The
+//! solver's outcome is a status, returned with iterations and time (docs/conventions.md, item 4).
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT};
+use serde::{Deserialize, Serialize};
+
+/// The constraint families of the paper, by equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Family {
+    /// Eq. 13.
+    JointLimits,
+    /// Eq. 14.
+    TorqueLimits,
+    /// Eqs. 15-17.
+    Continuity,
+    /// Eqs. 18-21.
+    Boundary,
+    /// Eq. 22.
+    FinalEnergy,
+    /// Eq. 23.
+    PositiveEnergy,
+}
+
+impl Family {
+    /// What it is, with its equations.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Family::JointLimits => "joint limits (eq. 13)",
+            Family::TorqueLimits => "torque limits (eq. 14)",
+            Family::Continuity => "continuity at the cut points (eqs. 15-17)",
+            Family::Boundary => "start and end position and direction (eqs. 18-21)",
+            Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
+            Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",
+        }
+    }
+}
+
+/// How one solve ended: Clarabel's status (its names, as Clarabel prints them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SolveStatus {
+    /// Solved to the tolerances.
+    Solved,
+    /// Solved to the reduced tolerances.
+    AlmostSolved,
+    /// No point satisfies the constraints.
+    PrimalInfeasible,
+    /// As `PrimalInfeasible`, to the reduced tolerances.
+    AlmostPrimalInfeasible,
+    /// The objective is unbounded below on the constraints.
+    DualInfeasible,
+    /// As `DualInfeasible`, to the reduced tolerances.
+    AlmostDualInfeasible,
+    /// The iteration cap was met; the iterate is usable but not converged.
+    MaxIterations,
+    /// The time limit was met.
+    MaxTime,
+    /// The interior-point method broke down numerically.
+    NumericalError,
+    /// The method stopped making progress.
+    InsufficientProgress,
+    /// Clarabel refused the problem's data (sizes, non-finite entries).
+    SetupError,
+    /// Not solved (Clarabel's initial status).
+    Unsolved,
+    /// Stopped by a user callback (none is set here).
+    CallbackTerminated,
+}
+
+impl SolveStatus {
+    /// Solved, to the full or the reduced tolerances: the solution is used.
+    pub fn is_ok(self) -> bool {
+        matches!(self, Self::Solved | Self::AlmostSolved)
+    }
+
+    /// Infeasible (primal, to either tolerance): the constraints contradict each other.
+    pub fn is_infeasible(self) -> bool {
+        matches!(self, Self::PrimalInfeasible | Self::AlmostPrimalInfeasible)
+    }
+
+    /// A breakdown that leaves no usable iterate.
+    pub fn is_failure(self) -> bool {
+        matches!(self, Self::NumericalError | Self::SetupError | Self::DualInfeasible | Self::AlmostDualInfeasible | Self::InsufficientProgress)
+    }
+
+    fn from_clarabel(status: SolverStatus) -> Self {
+        match status {
+            SolverStatus::Solved => Self::Solved,
+            SolverStatus::AlmostSolved => Self::AlmostSolved,
+            SolverStatus::PrimalInfeasible => Self::PrimalInfeasible,
+            SolverStatus::AlmostPrimalInfeasible => Self::AlmostPrimalInfeasible,
+            SolverStatus::DualInfeasible => Self::DualInfeasible,
+            SolverStatus::AlmostDualInfeasible => Self::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => Self::MaxIterations,
+            SolverStatus::MaxTime => Self::MaxTime,
+            SolverStatus::NumericalError => Self::NumericalError,
+            SolverStatus::InsufficientProgress => Self::InsufficientProgress,
+            SolverStatus::Unsolved => Self::Unsolved,
+            SolverStatus::CallbackTerminated => Self::CallbackTerminated,
+        }
+    }
+}
+
+impl std::fmt::Display for SolveStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{self:?}")
+    }
+}
+
+/// A sparse row: (variable index, coefficient).
+pub type Row = Vec<(usize, f64)>;
+
+/// A least-squares problem under construction.
+#[derive(Debug, Clone, Default)]
+pub struct Lsq {
+    /// Number of variables.
+    pub n: usize,
+    /// Hessian 2 sum w a a^T, dense n x n (row-major), upper triangle used.
+    hess: Vec<f64>,
+    /// Linear term -2 sum w t a.
+    lin: Vec<f64>,
+    /// Constant sum w t^2 (so the objective value is the weighted sum of squares).
+    constant: f64,
+    /// Largest diagonal of the Hessian seen, to scale the ridge.
+    scale: f64,
+    /// Equalities (row, rhs, family).
+    pub eq: Vec<(Row, f64, Family)>,
+    /// Inequalities row . x <= rhs.
+    pub le: Vec<(Row, f64, Family)>,
+}
+
+/// The outcome of one solve.
+#[derive(Debug, Clone, Serialize)]
+pub struct Solution {
+    /// How the solve ended.
+    pub status: SolveStatus,
+    /// `status.is_ok()`: the solution is used.
+    pub ok: bool,
+    /// Set when this is the solve of the problem without its torque-limit rows, because the
+    /// problem with them ended with this status (an intermediate PSTF problem of Algorithm 2).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relaxed_from: Option<SolveStatus>,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Wall time of the solve [s].
+    pub solve_s: f64,
+    /// The solution.
+    #[serde(skip)]
+    pub x: Vec<f64>,
+    /// Weighted sum of squares at x (ridge excluded).
+    pub objective: f64,
+    /// Variables, equality rows, inequality rows.
+    pub size: (usize, usize, usize),
+}
+
+impl Lsq {
+    /// An empty problem in `n` variables.
+    pub fn new(n: usize) -> Self {
+        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], ..Default::default() }
+    }
+
+    /// Adds the term w (a . x - t)^2.
+    pub fn add_square(&mut self, a: &Row, t: f64, w: f64) {
+        if w == 0.0 {
+            return;
+        }
+        let n = self.n;
+        for &(i, ai) in a {
+            self.lin[i] -= 2.0 * w * t * ai;
+            let wi = 2.0 * w * ai;
+            for &(j, aj) in a {
+                self.hess[i * n + j] += wi * aj;
+            }
+        }
+        self.constant += w * t * t;
+        for &(i, _) in a {
+            self.scale = self.scale.max(self.hess[i * n + i]);
+        }
+    }
+
+    /// The largest diagonal entry of the Hessian so far (the problem's scale).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Adds the quadratic w x_I^T G x_I on the variables `idx` (G symmetric, |idx| x |idx|).
+    pub fn add_quadratic(&mut self, idx: &[usize], g: &[f64], w: f64) {
+        let (n, k) = (self.n, idx.len());
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                self.hess[i * n + j] += 2.0 * w * g[a * k + b];
+            }
+        }
+    }
+
+    /// Adds a . x = b.
+    pub fn add_eq(&mut self, a: Row, b: f64, family: Family) {
+        self.eq.push((a, b, family));
+    }
+
+    /// Adds a . x <= b.
+    pub fn add_le(&mut self, a: Row, b: f64, family: Family) {
+        self.le.push((a, b, family));
+    }
+
+    /// The weighted sum of squares at x.
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        // 1/2 x^T H x + lin . x + constant, H stored as its upper triangle.
+        let n = self.n;
+        let mut quad = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                quad += 0.5 * self.hess[i * n + j] * x[i] * x[j];
+            }
+        }
+        quad + self.lin.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() + self.constant
+    }
+
+    /// The dense normal equations (H + ridge) x = -lin, for tests against a plain solver.
+    pub fn normal_equations(&self, ridge: f64) -> (nalgebra::DMatrix<f64>, nalgebra::DVector<f64>) {
+        let n = self.n;
+        let mut h = nalgebra::DMatrix::from_fn(n, n, |i, j| self.hess[i * n + j]);
+        for i in 0..n {
+            h[(i, i)] += 2.0 * ridge * self.scale.max(1e-300);
+        }
+        (h, nalgebra::DVector::from_iterator(self.n, self.lin.iter().map(|v| -v)))
+    }
+
+    /// Solves with the families in `skip` left out. `ridge` is relative to the largest
+    /// diagonal of the Hessian.
+    ///
+    /// Preconditioning: the variables are scaled by the inverse square root of the Hessian's
+    /// diagonal (x = D y) and every constraint row to unit length before Clarabel sees them (the
+    /// spline problems span ten orders of magnitude, beyond Clarabel's own equilibration); the
+    /// solution is scaled back.
+    pub fn solve_without(&self, ridge: f64, skip: &[Family]) -> Solution {
+        let start = Instant::now();
+        let n = self.n;
+        let r = 2.0 * ridge * self.scale.max(1e-12);
+        let hess = &self.hess;
+        let diag: Vec<f64> = (0..n).map(|i| hess[i * n + i] + r).collect();
+        let positive: Vec<f64> = diag.iter().copied().filter(|d| *d > 0.0).collect();
+        let typical = if positive.is_empty() { 1.0 } else { positive.iter().map(|d| d.ln()).sum::<f64>() / positive.len() as f64 }.exp();
+        // x = D y with D_i = 1/sqrt(H_ii): the scaled Hessian has a unit diagonal (the objective is
+        // divided by nothing else; its minimiser does not change under this change of variables).
+        let dscale: Vec<f64> = diag.iter().map(|&d| if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 / typical.sqrt() }).collect();
+        let p = csc(n, n, (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).filter_map(|(i, j)| {
+            let v = hess[i * n + j] + if i == j { r } else { 0.0 };
+            (v != 0.0).then(|| (i, j, v * dscale[i] * dscale[j]))
+        }));
+        let lin: Vec<f64> = self.lin.iter().zip(&dscale).map(|(l, d)| l * d).collect();
+        let eq: Vec<_> = self.eq.iter().filter(|c| !skip.contains(&c.2)).collect();
+        let le: Vec<_> = self.le.iter().filter(|c| !skip.contains(&c.2)).collect();
+        let mut trip = Vec::new();
+        let mut b = Vec::with_capacity(eq.len() + le.len());
+        for (k, (row, rhs, _)) in eq.iter().chain(le.iter()).enumerate() {
+            let norm = row.iter().map(|&(j, v)| (v * dscale[j]).powi(2)).sum::<f64>().sqrt();
+            let norm = if norm > 0.0 { norm } else { 1.0 };
+            for &(j, v) in row {
+                trip.push((k, j, v * dscale[j] / norm));
+            }
+            b.push(*rhs / norm);
+        }
+        let a = csc(eq.len() + le.len(), n, trip.into_iter());
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        if !eq.is_empty() {
+            cones.push(ZeroConeT(eq.len()));
+        }
+        if !le.is_empty() {
+            cones.push(NonnegativeConeT(le.len()));
+        }
+        // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
+        // spline problems fail with NumericalError (measured; docs/psm.md, "Solver").
+        let mut sb = DefaultSettingsBuilder::default();
+        // Feasibility tolerance 1e-10 (default 1e-8): the equality constraints (eq. 22's epsilon
+        // is 1e-5) are then met to ~1e-9 rather than ~1e-7.
+        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_feas(1e-10);
+        let settings = sb.build().expect("valid settings");
+        let size = (n, eq.len(), le.len());
+        let mut solver = match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
+            Ok(s) => s,
+            Err(_) => return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], objective: f64::NAN, size },
+        };
+        solver.solve();
+        let status = SolveStatus::from_clarabel(solver.solution.status);
+        let x: Vec<f64> = solver.solution.x.iter().zip(&dscale).map(|(y, d)| y * d).collect();
+        Solution { status, ok: status.is_ok(), relaxed_from: None, iterations: solver.solution.iterations, solve_s: start.elapsed().as_secs_f64(), objective: self.objective(&x), x, size }
+    }
+
+    /// Solves with every family.
+    pub fn solve(&self, ridge: f64) -> Solution {
+        self.solve_without(ridge, &[])
+    }
+
+    /// For an infeasible problem: the families whose removal alone makes it feasible, tried in
+    /// order; if none alone does, all families present.
+    pub fn diagnose(&self, ridge: f64) -> Vec<Family> {
+        let mut present: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
+        present.sort();
+        present.dedup();
+        let alone: Vec<Family> = present.iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect();
+        if alone.is_empty() { present } else { alone }
+    }
+}
+
+/// A CSC matrix from (row, col, value) triplets (duplicates summed).
+fn csc(m: usize, n: usize, trip: impl Iterator<Item = (usize, usize, f64)>) -> CscMatrix<f64> {
+    let mut cols: Vec<BTreeMap<usize, f64>> = vec![BTreeMap::new(); n];
+    for (i, j, v) in trip {
+        *cols[j].entry(i).or_insert(0.0) += v;
+    }
+    let mut colptr = Vec::with_capacity(n + 1);
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    colptr.push(0);
+    for c in cols {
+        for (i, v) in c {
+            rowval.push(i);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(m, n, colptr, rowval, nzval)
+}

@@ -1,0 +1,253 @@
+//! The eq. 9 controller, the learned policy and its file format.
+//!
+//! In the transformed coordinates of the current sub-movement, q' = V^T (q - Q_m),
+//! qd' = V^T qd (eq. 2):
+//!
+//! ```text
+//! qdd'_1 = k_j q'_1 + c_j + K_e (E_1(q'_1) - qd'_1^2/2) / qd'_1   qd'_1 >= 0   (eq. 3 + portrait pull)
+//!        = b                                                   qd'_1 < 0    (eq. 3)
+//!        = -qd'_1^2 / (2 (q_ob - q'_1))                        CD = 1       (eq. 3, braking)
+//! qdd'_i = f_i'' qd'_1^2 + f_i' qdd'_1 + p (f_i - q'_i) + d (f_i' qd'_1 - qd'_i),  i > 1  (eqs. 7, 9)
+//! qdd    = V qdd'
+//! ```
+//!
+//! With K_e = d = 0 this is eq. 9 as printed. Decisions (docs/psm.md, "Controller"): the printed
+//! proportional pull alone leaves the error an undamped oscillator (e'' = -p e), so a push never
+//! dies out; d adds damping (default 2 sqrt(p), critical). q'_1's PSTF is a function of position,
+//! so a velocity push moves the motion to another energy level for good; K_e pulls it back to the
+//! learned energy E_1(q'_1) (the energy error then decays as exp(-K_e t), whatever the PSTF's
+//! acceleration; a pull on velocity instead turns unstable where the PSTF decelerates hard at low
+//! speed). Below 0.05 rad/s the division uses 0.05. When q'_1 enters the goal region (the last `goal_region` fraction of the
+//! phase range before 0) the next sub-movement takes over with the same state; after the last, a
+//! PD law holds Q_m: the PSM reaches its goal in finite time instead of creeping towards it
+//! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there).
+use serde::{Deserialize, Serialize};
+
+use crate::phase_space::config::Gains;
+use super::phase::Transform;
+use crate::robot::Vec7;
+use super::pstf::Pstf;
+use super::spline::Splines;
+use crate::robot::model::Arm;
+
+/// Below this phase velocity [rad/s] the energy pull divides by it instead of qd'_1.
+const PORTRAIT_FLOOR: f64 = 0.05;
+
+/// Relative distance behind P'_1 that still counts as the start (rounding of V^T V q).
+const START_ROUNDING: f64 = 1e-9;
+
+/// Version of the policy file format.
+pub const POLICY_VERSION: u32 = 1;
+
+/// One learned sub-movement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SubMovement {
+    /// Frames of the demonstration it was learned from (inclusive).
+    pub frames: (usize, usize),
+    /// Its duration in the demonstration [s].
+    pub duration_s: f64,
+    /// V and Q_m.
+    pub transform: Transform,
+    /// k, c, cut points.
+    pub pstf: Pstf,
+    /// The splines A.
+    pub splines: Splines,
+}
+
+/// A learned PSM: the policy, as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Psm {
+    /// Always `psm-policy`.
+    pub format: String,
+    /// [`POLICY_VERSION`].
+    pub version: u32,
+    /// The robot arm it drives, when known.
+    pub arm: Option<Arm>,
+    /// Controller gains.
+    pub gains: Gains,
+    /// The sub-movements, run in sequence.
+    pub sub_movements: Vec<SubMovement>,
+}
+
+/// Why a policy file cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolicyError {
+    /// Not readable or not JSON of the format.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Psm {
+    /// JSON text (f64 written so that it reads back bit for bit).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("serialisable")
+    }
+
+    /// Reads a policy, checking format and version; `path` names it in errors.
+    pub fn from_json(text: &str, path: &str) -> Result<Psm, PolicyError> {
+        let bad = |message: String| PolicyError::Invalid { path: path.into(), message };
+        let p: Psm = serde_json::from_str(text).map_err(|e| bad(format!("not a PSM policy: {e}")))?;
+        if p.format != "psm-policy" {
+            return Err(bad(format!("format is `{}`, expected `psm-policy`", p.format)));
+        }
+        if p.version != POLICY_VERSION {
+            return Err(bad(format!("version {} is not supported (this build reads {POLICY_VERSION})", p.version)));
+        }
+        if p.sub_movements.is_empty() {
+            return Err(bad("no sub-movements".into()));
+        }
+        Ok(p)
+    }
+
+    /// The start state of the demonstration (joint angles [rad]).
+    pub fn start(&self) -> Vec7 {
+        let s = &self.sub_movements[0];
+        let (qhat, _) = crate::phase_space::policy::path::path_point(&s.pstf, &s.splines, s.pstf.cuts[0]);
+        s.transform.from_phase(&qhat)
+    }
+
+    /// The state the policy is defined to start from: the start of its path (= the
+    /// demonstration's first frame, eqs. 18-19) at the learned portrait's phase speed
+    /// `sqrt(2 E_1(P'_1))` (= |Qd'_11|, or sqrt(2 epsilon) from rest), carried along the path's
+    /// tangent, `qd = V [1, f'(P'_1)] qd'_1` (eq. 6). The fit's torque rows (eq. 14) hold along
+    /// this motion; another start velocity is corrected by the d and K_e terms, with large
+    /// accelerations at once (docs/results.md, "Start").
+    pub fn start_state(&self) -> (Vec7, Vec7) {
+        let s = &self.sub_movements[0];
+        let x0 = s.pstf.cuts[0];
+        let xd = s.pstf.velocity(x0);
+        let mut v = Vec7::zeros();
+        v[0] = xd;
+        for i in 0..6 {
+            v[i + 1] = s.splines.eval(i, x0)[1] * xd;
+        }
+        (self.start(), s.transform.v * v)
+    }
+
+    /// The final goal Q_m [rad].
+    pub fn goal(&self) -> Vec7 {
+        self.sub_movements[self.sub_movements.len() - 1].transform.goal
+    }
+
+    /// A controller running this policy from its first sub-movement.
+    pub fn controller(&self) -> Controller<'_> {
+        Controller { psm: self, current: 0, obstacle: None, done: false }
+    }
+}
+
+/// The running state of a policy: which sub-movement, and the braking flag.
+#[derive(Debug, Clone)]
+pub struct Controller<'a> {
+    psm: &'a Psm,
+    current: usize,
+    obstacle: Option<f64>,
+    done: bool,
+}
+
+/// Where the controller is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Phase {
+    /// Sub-movement index.
+    pub sub_movement: usize,
+    /// q'_1 [rad].
+    pub x: f64,
+    /// qd'_1 [rad/s].
+    pub xd: f64,
+    /// The learned portrait velocity sqrt(2 E_1(q'_1)) [rad/s].
+    pub portrait: f64,
+    /// True once the last sub-movement has reached its goal.
+    pub done: bool,
+}
+
+impl Controller<'_> {
+    /// CD of eq. 3: brake to stop at q'_1 = `q_ob` in the current sub-movement (None: off).
+    pub fn set_obstacle(&mut self, q_ob: Option<f64>) {
+        self.obstacle = q_ob;
+    }
+
+    /// True once the goal of the last sub-movement has been reached.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// Where the state (q, qd) is in the current sub-movement.
+    pub fn phase(&self, q: &Vec7, qd: &Vec7) -> Phase {
+        let s = &self.psm.sub_movements[self.current];
+        let (x, xd) = (s.transform.to_phase(q)[0], (s.transform.v.transpose() * qd)[0]);
+        Phase { sub_movement: self.current, x, xd, portrait: s.pstf.velocity(x.min(0.0)), done: self.done }
+    }
+
+    /// The learned path at the state's phase (joint angles [rad]): what the policy pulls towards.
+    pub fn reference(&self, q: &Vec7) -> Vec7 {
+        if self.done {
+            return self.psm.goal();
+        }
+        let s = &self.psm.sub_movements[self.current];
+        let x = s.transform.to_phase(q)[0].clamp(s.pstf.cuts[0], 0.0);
+        let (qhat, _) = crate::phase_space::policy::path::path_point(&s.pstf, &s.splines, x);
+        s.transform.from_phase(&qhat)
+    }
+
+    /// Joint accelerations [rad/s^2] for the state q [rad], qd [rad/s]. Allocates nothing.
+    pub fn command(&mut self, q: &Vec7, qd: &Vec7) -> Vec7 {
+        let g = self.psm.gains;
+        loop {
+            if self.done {
+                let goal = self.psm.goal();
+                return (goal - q) * g.goal_p - qd * g.goal_d;
+            }
+            let s = &self.psm.sub_movements[self.current];
+            let qp = s.transform.to_phase(q);
+            // Between sub-movements the hand-over waits, inside the goal region, until the motion
+            // runs backwards along the next sub-movement's phase by less than PORTRAIT_FLOOR (or
+            // q'_1 reaches the goal): the next one then starts near rest instead of first braking
+            // the velocity this one still has (docs/psm.md, section 8). Only evaluated in the
+            // goal region.
+            let ready = || match self.psm.sub_movements.get(self.current + 1) {
+                Some(next) => qp[0] >= 0.0 || (next.transform.v.transpose() * qd)[0] >= -PORTRAIT_FLOOR,
+                None => true,
+            };
+            if qp[0] >= -g.goal_region * s.pstf.cuts[0].abs() && ready() {
+                // This sub-movement's goal: hand over, same state.
+                if self.current + 1 < self.psm.sub_movements.len() {
+                    self.current += 1;
+                    self.obstacle = None;
+                } else {
+                    self.done = true;
+                }
+                continue;
+            }
+            let qdp = s.transform.v.transpose() * qd;
+            let (x, xd) = (qp[0], qdp[0]);
+            // A state at the path's start up to rounding is at its start: the splines continue
+            // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
+            // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
+            let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() { s.pstf.cuts[0] } else { x };
+            let x1 = if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
+                -xd * xd.max(0.0) / (2.0 * (q_ob - x))
+            } else if xd < 0.0 {
+                g.b
+            } else {
+                // Energy pull: with e = E_1(x) - qd'^2/2, de/dt = -portrait * e whatever qdd'_1.
+                // Behind the first cut point (a push, or a demonstration that starts backwards) the
+                // PSTF holds its start: E_1 = e0 and qdd'_1 as at P'_1, driving the state forward.
+                let xs = x.max(s.pstf.cuts[0]);
+                let e = s.pstf.energy(xs) - 0.5 * xd * xd;
+                s.pstf.accel(xs) + g.portrait * e / xd.max(PORTRAIT_FLOOR)
+            };
+            let mut a = Vec7::zeros();
+            a[0] = x1;
+            for i in 0..6 {
+                let [f, df, ddf] = s.splines.eval(i, x);
+                a[i + 1] = ddf * xd * xd + df * x1 + g.p * (f - qp[i + 1]) + g.d * (df * xd - qdp[i + 1]);
+            }
+            return s.transform.v * a;
+        }
+    }
+}

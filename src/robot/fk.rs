@@ -1,0 +1,40 @@
+//! Forward kinematics: the pose of every link frame in the world for joint angles q.
+//!
+//! `oM_i = oM_parent(i) * placement_i * Rot(axis_i, q_i)`, with `oM_base` the base link's pose.
+use crate::robot::data::Data;
+use crate::error::{check_vector, InputError};
+use crate::robot::model::Model;
+use crate::robot::spatial::{axis_angle, Pose};
+use nalgebra::Matrix3;
+
+/// Fills `data.rel_pose` and `data.link_pose` for joint angles `q` [rad] (`nv`).
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), InputError> {
+    check_vector("q", q, model.nv())?;
+    forward_kinematics_unchecked(model, data, q);
+    Ok(())
+}
+
+/// As [`forward_kinematics`], for callers that have checked `q` already.
+pub(crate) fn forward_kinematics_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+    for i in 0..model.nv() {
+        let pl = &model.placement[i];
+        let r: Matrix3<f64> = axis_angle(&model.axis[i], q[i]);
+        data.rel_pose[i] = Pose { rot: pl.rot * r, pos: pl.pos };
+        let parent = match model.parent[i] {
+            Some(p) => data.link_pose[p],
+            None => model.base_pose,
+        };
+        data.link_pose[i] = parent.compose(&data.rel_pose[i]);
+    }
+}
+
+/// World pose of fixed frame `frame` (gripper base, payload, ...). Needs FK to have run.
+pub fn frame_pose(model: &Model, data: &Data, frame: usize) -> Pose {
+    let f = &model.frames[frame];
+    data.link_pose[f.parent].compose(&f.placement)
+}
+
+/// World rotation of link `link` (its axes in world coordinates). Needs FK to have run.
+pub fn link_rotation(data: &Data, link: usize) -> Matrix3<f64> {
+    data.link_pose[link].rot
+}

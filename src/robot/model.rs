@@ -1,0 +1,491 @@
+//! The immutable robot model: one serial chain (a YuMi arm) read from a URDF, with the
+//! payload held at its end effector. Built once; algorithms read it and write into
+//! [`crate::robot::data::Data`] (docs/conventions.md, item 1).
+//!
+//! Frames follow the URDF: each revolute joint's frame is its child link's frame, placed by
+//! the joint `origin` in the parent link frame, turning about `axis` (the child's z for the
+//! YuMi). Links joined by fixed joints (gripper, payload) are folded into the movable link
+//! they hang from, as MuJoCo does for dynamics, and kept as named [`Frame`]s.
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{InputError, ModelError};
+use crate::robot::spatial::{Inertia, Pose};
+
+/// Where the shipped YuMi URDF is.
+pub const YUMI_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/yumi/yumi.urdf");
+/// Where the shipped YuMi MJCF (generated from [`YUMI_URDF`]) is.
+pub const YUMI_MJCF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/yumi/yumi.xml");
+
+/// Standard gravity [m/s^2] along -z of the world frame, as in MuJoCo's default.
+pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// One of the YuMi's two arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Arm {
+    /// The robot's right arm (`*_r`).
+    Right,
+    /// The robot's left arm (`*_l`).
+    Left,
+}
+
+impl Arm {
+    /// Both arms, right first.
+    pub const BOTH: [Arm; 2] = [Arm::Right, Arm::Left];
+
+    /// The other arm.
+    pub fn other(self) -> Arm {
+        match self {
+            Arm::Right => Arm::Left,
+            Arm::Left => Arm::Right,
+        }
+    }
+
+    /// `r` or `l`, the suffix of the URDF names.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Arm::Right => "r",
+            Arm::Left => "l",
+        }
+    }
+
+    /// The chain of this arm in the shipped URDF.
+    pub fn chain(self) -> ChainSpec {
+        let s = self.suffix();
+        ChainSpec {
+            base_link: "yumi_body".into(),
+            tip_link: format!("yumi_link_7_{s}"),
+            payload_link: Some(format!("payload_{s}")),
+        }
+    }
+
+    /// The joint names in kinematic order (joint_1, 2, 7, 3, 4, 5, 6).
+    pub fn joint_names(self) -> [String; 7] {
+        let s = self.suffix();
+        [1, 2, 7, 3, 4, 5, 6].map(|k| format!("yumi_joint_{k}_{s}"))
+    }
+}
+
+impl std::fmt::Display for Arm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Arm::Right => "right",
+            Arm::Left => "left",
+        })
+    }
+}
+
+/// Which chain of a URDF to model.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChainSpec {
+    /// The fixed link the chain starts from (welded to the world through fixed joints only).
+    pub base_link: String,
+    /// The last movable link.
+    pub tip_link: String,
+    /// The link, fixed below the tip, whose inertia is the payload (set at run time).
+    pub payload_link: Option<String>,
+}
+
+/// A load held at the end effector: a solid sphere centred at the payload frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Payload {
+    /// Mass [kg], >= 0.
+    pub mass: f64,
+    /// Radius of the solid sphere that gives its inertia [m], > 0.
+    pub radius: f64,
+}
+
+impl Payload {
+    /// Default radius of the payload sphere [m] (a 1 kg sphere of this size has the density of
+    /// steel; the inertia it adds is small beside the arm's, as for a compact held object).
+    pub const DEFAULT_RADIUS: f64 = 0.03;
+
+    /// A payload of `mass` [kg] with the default radius.
+    pub fn new(mass: f64) -> Self {
+        Payload { mass, radius: Self::DEFAULT_RADIUS }
+    }
+
+    /// No payload.
+    pub fn none() -> Self {
+        Self::new(0.0)
+    }
+
+    /// The heaviest payload the model can mean [kg]: held at the arm's reach (about 0.5 m from
+    /// joint 2), 10 kg needs 49 N m of static torque at joint 2, more than its 47 N m motor, so
+    /// no motion with more could be executed (the YuMi's rated payload is 0.5 kg).
+    pub const MAX_MASS: f64 = 10.0;
+
+    /// Rejects negative, non-finite or heavier than [`Payload::MAX_MASS`] mass, non-positive radius.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if !(self.mass.is_finite() && (0.0..=Self::MAX_MASS).contains(&self.mass)) {
+            return Err(InputError::OutOfRange {
+                name: "payload.mass",
+                value: self.mass,
+                message: format!("must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)", Self::MAX_MASS),
+            });
+        }
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(InputError::OutOfRange {
+                name: "payload.radius",
+                value: self.radius,
+                message: "must be a finite radius > 0 m".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Its inertia in the payload frame.
+    pub fn inertia(&self) -> Inertia {
+        Inertia::solid_sphere(self.mass, self.radius, Vector3::zeros())
+    }
+}
+
+/// One revolute joint of the chain, with the limits the URDF gives.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Joint {
+    /// URDF joint name.
+    pub name: String,
+    /// URDF name of the child link (this joint's frame).
+    pub link: String,
+    /// Lower position limit [rad].
+    pub lower: f64,
+    /// Upper position limit [rad].
+    pub upper: f64,
+    /// Torque limit [N m] (URDF `effort`).
+    pub effort: f64,
+    /// Speed limit [rad/s] (URDF `velocity`).
+    pub velocity: f64,
+    /// Viscous damping [N m s/rad] (URDF `dynamics damping`).
+    pub damping: f64,
+}
+
+/// A frame rigidly attached to a movable link (a link joined by fixed joints, e.g. the gripper).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// URDF link name.
+    pub name: String,
+    /// Index of the movable link it hangs from.
+    pub parent: usize,
+    /// Its pose in that link's frame.
+    pub placement: Pose,
+}
+
+/// The robot model of one serial chain. Sizes: `nv` joints, in kinematic order.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Where it was read from.
+    pub source: PathBuf,
+    /// Joints in kinematic order (`nv`).
+    pub joints: Vec<Joint>,
+    /// Parent of each link (`nv`); `None` is the fixed base.
+    pub parent: Vec<Option<usize>>,
+    /// Pose of the base link in the world (the URDF root link) frame.
+    pub base_pose: Pose,
+    /// URDF name of the base link.
+    pub base_link: String,
+    /// Pose of each joint frame at q = 0 in its parent's frame (`nv`).
+    pub placement: Vec<Pose>,
+    /// Unit joint axis in the joint's own frame (`nv`).
+    pub axis: Vec<Vector3<f64>>,
+    /// Inertia of each link with its fixed attachments, payload excluded, in link frame (`nv`).
+    pub link_inertia: Vec<Inertia>,
+    /// Frames fixed to links (gripper base, payload, ...).
+    pub frames: Vec<Frame>,
+    /// Rotor inertia added to the diagonal of M [kg m^2] (`nv`); 0 unless set.
+    pub armature: Vec<f64>,
+    /// Gravity in world coordinates [m/s^2].
+    pub gravity: Vector3<f64>,
+    payload_frame: Option<usize>,
+    payload: Payload,
+    /// Inertia of each link including the payload (what the algorithms use) (`nv`).
+    body_inertia: Vec<Inertia>,
+}
+
+impl Model {
+    /// Reads one arm of the shipped YuMi URDF.
+    pub fn yumi(arm: Arm) -> Result<Model, ModelError> {
+        Model::from_urdf_file(YUMI_URDF, &arm.chain())
+    }
+
+    /// Reads the chain `spec` of the URDF at `path`.
+    pub fn from_urdf_file(path: impl AsRef<Path>, spec: &ChainSpec) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        Model::from_urdf_str(&text, path, spec)
+    }
+
+    /// Reads the chain `spec` of a URDF held in `text`; `path` names it in errors.
+    pub fn from_urdf_str(text: &str, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
+        let robot = parse_urdf(text, path)?;
+        build(&robot, path, spec)
+    }
+
+    /// Number of joints (degrees of freedom).
+    pub fn nv(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The payload now held.
+    pub fn payload(&self) -> Payload {
+        self.payload
+    }
+
+    /// The same model holding `payload` instead.
+    pub fn with_payload(&self, payload: Payload) -> Result<Model, InputError> {
+        let mut m = self.clone();
+        m.set_payload(payload)?;
+        Ok(m)
+    }
+
+    /// Changes the payload (mass and sphere radius).
+    pub fn set_payload(&mut self, payload: Payload) -> Result<(), InputError> {
+        payload.validate()?;
+        if self.payload_frame.is_none() && payload.mass > 0.0 {
+            return Err(InputError::UnknownName { kind: "frame", name: "payload (the chain has no payload link)".into() });
+        }
+        self.payload = payload;
+        self.body_inertia = self.link_inertia.clone();
+        if let Some(f) = self.payload_frame {
+            let frame = &self.frames[f];
+            let p = payload.inertia().to_parent(&frame.placement);
+            self.body_inertia[frame.parent] = self.body_inertia[frame.parent].combine(&p);
+        }
+        Ok(())
+    }
+
+    /// Sets the rotor inertia of every joint [kg m^2] (`nv` entries, each >= 0).
+    pub fn set_armature(&mut self, armature: &[f64]) -> Result<(), InputError> {
+        crate::error::check_vector("armature", armature, self.nv())?;
+        if let Some(&a) = armature.iter().find(|a| **a < 0.0) {
+            return Err(InputError::OutOfRange { name: "armature", value: a, message: "must be >= 0".into() });
+        }
+        self.armature = armature.to_vec();
+        Ok(())
+    }
+
+    /// Inertia of link `i` with its attachments and the payload, in its frame.
+    pub fn body_inertia(&self, i: usize) -> &Inertia {
+        &self.body_inertia[i]
+    }
+
+    /// Index of the link (joint frame) named `name`.
+    pub fn link_index(&self, name: &str) -> Result<usize, InputError> {
+        self.joints
+            .iter()
+            .position(|j| j.link == name)
+            .ok_or_else(|| InputError::UnknownName { kind: "link", name: name.into() })
+    }
+
+    /// Index of the fixed frame named `name`.
+    pub fn frame_index(&self, name: &str) -> Result<usize, InputError> {
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .ok_or_else(|| InputError::UnknownName { kind: "frame", name: name.into() })
+    }
+
+    /// Index of the payload frame, if the chain has one.
+    pub fn payload_frame(&self) -> Option<usize> {
+        self.payload_frame
+    }
+
+    /// Lower joint limits [rad] (`nv`).
+    pub fn lower(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.lower).collect()
+    }
+
+    /// Upper joint limits [rad] (`nv`).
+    pub fn upper(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.upper).collect()
+    }
+
+    /// Torque limits [N m] (`nv`).
+    pub fn effort(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.effort).collect()
+    }
+}
+
+/// Parses URDF text, naming `path` in the error.
+pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot, ModelError> {
+    urdf_rs::read_from_string(text)
+        .map_err(|e| ModelError::UrdfParse { path: path.to_path_buf(), message: e.to_string() })
+}
+
+fn pose_of(p: &urdf_rs::Pose) -> Pose {
+    Pose::from_xyz_rpy(p.xyz.0, p.rpy.0)
+}
+
+/// The inertia a URDF `<inertial>` gives, in its link's frame; checked for physical sense.
+pub fn urdf_inertia(link: &urdf_rs::Link, path: &Path) -> Result<Inertia, ModelError> {
+    let i = &link.inertial;
+    let o = pose_of(&i.origin);
+    let t = &i.inertia;
+    let about_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+    let bad = |message: String| ModelError::BadValue { path: path.to_path_buf(), element: format!("link `{}`", link.name), message };
+    let nums = [i.mass.value, t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, o.pos.x, o.pos.y, o.pos.z];
+    if nums.iter().any(|x| !x.is_finite()) {
+        return Err(bad("inertial has a non-finite number".into()));
+    }
+    if i.mass.value < 0.0 {
+        return Err(bad(format!("mass {} kg is negative", i.mass.value)));
+    }
+    let eig = about_com.symmetric_eigenvalues();
+    let (a, b, c) = (eig[0], eig[1], eig[2]);
+    let tol = 1e-12;
+    if eig.iter().any(|&e| e < -tol) || a + b < c - tol || a + c < b - tol || b + c < a - tol {
+        return Err(bad(format!("inertia (principal moments {a:.3e}, {b:.3e}, {c:.3e} kg m^2) is not physical: each must be >= 0 and at most the sum of the other two")));
+    }
+    Ok(Inertia { mass: i.mass.value, com: o.pos, rot: o.rot * about_com * o.rot.transpose() })
+}
+
+fn build(robot: &urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
+    let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    for j in &robot.joints {
+        for l in [&j.parent.link, &j.child.link] {
+            if !links.contains_key(l.as_str()) {
+                return Err(ModelError::MissingLink { path: path.into(), link: l.clone(), hint: format!("joint `{}` refers to it", j.name) });
+            }
+        }
+        if parent_joint.insert(j.child.link.as_str(), j).is_some() {
+            return Err(ModelError::BadChain { path: path.into(), message: format!("link `{}` has two parent joints", j.child.link) });
+        }
+    }
+    for name in [&spec.base_link, &spec.tip_link].into_iter().chain(spec.payload_link.iter()) {
+        if !links.contains_key(name.as_str()) {
+            return Err(ModelError::MissingLink { path: path.into(), link: name.clone(), hint: "the chain needs it; check the URDF or the arm".into() });
+        }
+    }
+
+    // Walk tip -> base, collecting joints.
+    let mut path_joints: Vec<&urdf_rs::Joint> = Vec::new();
+    let mut link = spec.tip_link.as_str();
+    while link != spec.base_link {
+        let j = parent_joint.get(link).ok_or_else(|| ModelError::BadChain {
+            path: path.into(),
+            message: format!("link `{}` is not below base link `{}`", spec.tip_link, spec.base_link),
+        })?;
+        path_joints.push(j);
+        link = &j.parent.link;
+    }
+    path_joints.reverse();
+
+    // Base pose: base -> root through fixed joints only.
+    let mut base_pose = Pose::identity();
+    let mut link = spec.base_link.as_str();
+    while let Some(j) = parent_joint.get(link) {
+        if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
+            return Err(ModelError::BadChain { path: path.into(), message: format!("base link `{}` must be welded to the root, but joint `{}` moves", spec.base_link, j.name) });
+        }
+        base_pose = pose_of(&j.origin).compose(&base_pose);
+        link = &j.parent.link;
+    }
+
+    let mut joints = Vec::new();
+    let mut placement = Vec::new();
+    let mut axis = Vec::new();
+    let mut pending = Pose::identity(); // fixed joints met since the last movable one
+    let mut chain_links: Vec<&str> = vec![spec.base_link.as_str()];
+    for j in &path_joints {
+        match j.joint_type {
+            urdf_rs::JointType::Fixed => {
+                pending = pending.compose(&pose_of(&j.origin));
+                continue;
+            }
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {}
+            ref other => {
+                return Err(ModelError::BadChain { path: path.into(), message: format!("joint `{}` is {:?}; only revolute, continuous and fixed joints are supported", j.name, other) });
+            }
+        }
+        let a = Vector3::from(j.axis.xyz.0);
+        let n = a.norm();
+        if !(n.is_finite() && n > 1e-9) {
+            return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: "axis has zero length".into() });
+        }
+        let (lower, upper) = match j.joint_type {
+            urdf_rs::JointType::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            _ => (j.limit.lower, j.limit.upper),
+        };
+        if !(lower <= upper) || !(j.limit.effort >= 0.0) || !(j.limit.velocity >= 0.0) {
+            return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: format!("limits lower {lower}, upper {upper}, effort {}, velocity {} are not valid", j.limit.effort, j.limit.velocity) });
+        }
+        let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+        joints.push(Joint { name: j.name.clone(), link: j.child.link.clone(), lower, upper, effort: j.limit.effort, velocity: j.limit.velocity, damping });
+        placement.push(pending.compose(&pose_of(&j.origin)));
+        axis.push(a / n);
+        pending = Pose::identity();
+        chain_links.push(j.child.link.as_str());
+    }
+    if joints.is_empty() {
+        return Err(ModelError::BadChain { path: path.into(), message: format!("no movable joint between `{}` and `{}`", spec.base_link, spec.tip_link) });
+    }
+    let nv = joints.len();
+
+    // Fold every fixed-joint descendant of each movable link into it; record them as frames.
+    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+    for j in &robot.joints {
+        children.entry(j.parent.link.as_str()).or_default().push(j);
+    }
+    let mut link_inertia = Vec::with_capacity(nv);
+    let mut frames = Vec::new();
+    let mut payload_frame = None;
+    for (k, &lname) in chain_links.iter().enumerate().skip(1) {
+        let mut inertia = urdf_inertia(links[lname], path)?;
+        let mut stack: Vec<(&str, Pose)> = vec![(lname, Pose::identity())];
+        while let Some((l, pose)) = stack.pop() {
+            for j in children.get(l).map(|v| v.as_slice()).unwrap_or(&[]) {
+                if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
+                    continue;
+                }
+                let child = j.child.link.as_str();
+                if chain_links.contains(&child) {
+                    continue;
+                }
+                let p = pose.compose(&pose_of(&j.origin));
+                let is_payload = spec.payload_link.as_deref() == Some(child);
+                if is_payload {
+                    payload_frame = Some(frames.len());
+                    if links[child].inertial.mass.value != 0.0 {
+                        return Err(ModelError::BadValue { path: path.into(), element: format!("link `{child}`"), message: "the payload link must have mass 0 in the URDF; set the payload at run time".into() });
+                    }
+                } else {
+                    inertia = inertia.combine(&urdf_inertia(links[child], path)?.to_parent(&p));
+                }
+                frames.push(Frame { name: child.to_string(), parent: k - 1, placement: p });
+                stack.push((child, p));
+            }
+        }
+        link_inertia.push(inertia);
+    }
+    // A fixed link between two movable joints is reached by the walk above from the movable
+    // link before it, so it is folded into that link and the next joint's placement (above)
+    // runs through it.
+    if let (Some(link), None) = (&spec.payload_link, payload_frame) {
+        return Err(ModelError::BadChain { path: path.into(), message: format!("payload link `{link}` is not fixed below the chain") });
+    }
+
+    let parent = (0..nv).map(|i| i.checked_sub(1)).collect();
+    let mut model = Model {
+        source: path.to_path_buf(),
+        joints,
+        parent,
+        base_pose,
+        base_link: spec.base_link.clone(),
+        placement,
+        axis,
+        body_inertia: link_inertia.clone(),
+        link_inertia,
+        frames,
+        armature: vec![0.0; nv],
+        gravity: Vector3::from(GRAVITY),
+        payload_frame,
+        payload: Payload::none(),
+    };
+    model.set_payload(Payload::none()).expect("zero payload is valid");
+    Ok(model)
+}

@@ -1,0 +1,129 @@
+//! RNEA, the recursive Newton-Euler algorithm (Featherstone 2008, table 5.1): inverse
+//! dynamics `tau = M(q) qdd + c(q, qd) + g(q)` in O(n), in link coordinates, gravity entered
+//! as an upward base acceleration.
+//!
+//! [`Terms`] switches the velocity-product (Coriolis and centrifugal) terms off: that is the
+//! paper's eq. 11, `tau = M qdd + g`, which the learner uses. Joint terms of the model are
+//! added on top: armature `a_i qdd_i` always, viscous damping `d_i qd_i` with the velocity terms.
+use crate::robot::data::Data;
+use crate::error::{check_vector, InputError};
+use crate::robot::fk::forward_kinematics_unchecked;
+use crate::robot::model::Model;
+use crate::robot::spatial::Motion;
+
+/// Which terms of the equation of motion to include.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Terms {
+    /// Coriolis, centrifugal and damping terms (everything that depends on qd).
+    pub velocity: bool,
+    /// Gravity.
+    pub gravity: bool,
+}
+
+impl Terms {
+    /// Everything: `M qdd + c(q, qd) + g(q)`.
+    pub const FULL: Terms = Terms { velocity: true, gravity: true };
+    /// The paper's eq. 11: `M qdd + g(q)`, no Coriolis or centrifugal terms.
+    pub const NO_VELOCITY: Terms = Terms { velocity: false, gravity: true };
+}
+
+/// Joint torques [N m] for state `q` [rad], `qd` [rad/s] and acceleration `qdd` [rad/s^2]
+/// (each `nv`), with the chosen `terms`. Runs FK; the result is also in `data.tau`.
+pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64], qdd: &[f64], terms: Terms) -> Result<&'d [f64], InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("qd", qd, nv)?;
+    check_vector("qdd", qdd, nv)?;
+    forward_kinematics_unchecked(model, data, q);
+    rnea_after_fk(model, data, qd, qdd, terms);
+    Ok(&data.tau)
+}
+
+/// Full inverse dynamics and the paper's eq. 11 at one state, with one forward-kinematics pass:
+/// (`M qdd + c(q, qd) + g`, `M qdd + g`) [N m] (each `nv`, written into `full` and `eq11`). The
+/// closed loop needs both every step (the torque, and the Coriolis share).
+pub fn rnea_full_and_eq11(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], full: &mut [f64], eq11: &mut [f64]) -> Result<(), InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("qd", qd, nv)?;
+    check_vector("qdd", qdd, nv)?;
+    check_vector("full", full, nv)?;
+    check_vector("eq11", eq11, nv)?;
+    forward_kinematics_unchecked(model, data, q);
+    rnea_after_fk(model, data, qd, qdd, Terms::FULL);
+    full.copy_from_slice(&data.tau);
+    rnea_after_fk(model, data, qd, qdd, Terms::NO_VELOCITY);
+    eq11.copy_from_slice(&data.tau);
+    Ok(())
+}
+
+/// Gravity torques g(q) [N m] (`nv`).
+pub fn gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], InputError> {
+    check_vector("q", q, model.nv())?;
+    forward_kinematics_unchecked(model, data, q);
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea_after_fk(model, data, &zeros, &zeros, Terms { velocity: false, gravity: true });
+    data.zeros = zeros;
+    Ok(&data.tau)
+}
+
+/// Coriolis and centrifugal torques c(q, qd) [N m] (`nv`), damping excluded: `C(q, qd) qd`.
+pub fn coriolis<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<&'d [f64], InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("qd", qd, nv)?;
+    forward_kinematics_unchecked(model, data, q);
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea_after_fk(model, data, qd, &zeros, Terms { velocity: true, gravity: false });
+    data.zeros = zeros;
+    for i in 0..nv {
+        data.tau[i] -= model.joints[i].damping * qd[i];
+    }
+    Ok(&data.tau)
+}
+
+/// The two passes of RNEA on poses FK has already put in `data.rel_pose`.
+pub(crate) fn rnea_after_fk(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], terms: Terms) {
+    let nv = model.nv();
+    // Gravity as a base acceleration of -g, expressed in the base frame.
+    let base_acc = if terms.gravity {
+        Motion { ang: nalgebra::Vector3::zeros(), lin: -(model.base_pose.rot.transpose() * model.gravity) }
+    } else {
+        Motion::zero()
+    };
+    for i in 0..nv {
+        let x = &data.rel_pose[i];
+        let s = model.axis[i];
+        let (v_parent, a_parent) = match model.parent[i] {
+            Some(p) => (data.v[p], data.a[p]),
+            None => (Motion::zero(), base_acc),
+        };
+        let qd_i = if terms.velocity { qd[i] } else { 0.0 };
+        let vj = Motion { ang: s * qd_i, lin: nalgebra::Vector3::zeros() };
+        let v = x.motion_to_child(&v_parent).add(&vj);
+        let mut a = x.motion_to_child(&a_parent);
+        a.ang += s * qdd[i];
+        if terms.velocity {
+            a = a.add(&v.cross_motion(&vj));
+        }
+        let inertia = model.body_inertia(i);
+        let mut f = inertia.apply(&a);
+        if terms.velocity {
+            f = f.add(&v.cross_force(&inertia.apply(&v)));
+        }
+        data.v[i] = v;
+        data.a[i] = a;
+        data.f[i] = f;
+    }
+    for i in (0..nv).rev() {
+        let mut tau = model.axis[i].dot(&data.f[i].ang) + model.armature[i] * qdd[i];
+        if terms.velocity {
+            tau += model.joints[i].damping * qd[i];
+        }
+        data.tau[i] = tau;
+        if let Some(p) = model.parent[i] {
+            let fp = data.rel_pose[i].force_to_parent(&data.f[i]);
+            data.f[p] = data.f[p].add(&fp);
+        }
+    }
+}

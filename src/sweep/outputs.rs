@@ -1,0 +1,196 @@
+//! What a sweep writes from its finished cases, in grid order: `sweep.csv` (one row per case
+//! and controller, every metric), `sweep.svg` (four panels against the first axis) and
+//! `report.md` (where the PSM fit first becomes infeasible and where each controller first
+//! breaks the limit).
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::{file_error, write_file, Axis, CaseFile, SweepError};
+use crate::closed_loop::Metrics;
+use crate::experiments::RunSummary;
+
+/// Metric columns of `sweep.csv`, after the swept values, `controller` and `fit_status`.
+pub const METRIC_COLUMNS: [&str; 17] = [
+    "mean_sq_torque_norm",
+    "peak_abs_torque_max",
+    "peak_abs_torque",
+    "limit_violations",
+    "worst_violation_nm",
+    "worst_violation_joint",
+    "worst_violation_t_s",
+    "limit_held",
+    "saturations",
+    "tracking_rms_rad",
+    "tracking_max_rad",
+    "ee_rms_m",
+    "time_to_goal_s",
+    "final_error_rad",
+    "jerk_rms",
+    "coriolis_share",
+    "duration_s",
+];
+
+/// A swept value as a CSV cell (numbers as JSON has them, none empty, text quoted if needed).
+fn cell(v: &Value) -> String {
+    match v {
+        Value::Null => String::new(),
+        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |f| if n.is_u64() || n.is_i64() { n.to_string() } else { format!("{f:?}") }),
+        Value::Bool(b) => b.to_string(),
+        Value::String(s) if s.contains([',', '"', '\n']) => format!("\"{}\"", s.replace('"', "\"\"")),
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A text cell, quoted if needed.
+fn text_cell(s: &str) -> String {
+    cell(&Value::String(s.to_string()))
+}
+
+fn num(v: f64) -> String {
+    format!("{v:?}")
+}
+
+fn opt_num(v: Option<f64>) -> String {
+    v.map_or(String::new(), num)
+}
+
+fn peak(m: &Metrics) -> f64 {
+    m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
+}
+
+/// The metric cells of one run (see [`METRIC_COLUMNS`]; `peak_abs_torque` as 7 numbers joined
+/// by `;`); empty cells when there was no run.
+fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
+    let Some(m) = metrics else { return vec![String::new(); METRIC_COLUMNS.len()] };
+    let worst = m.worst_violation;
+    vec![
+        num(m.mean_sq_torque_norm),
+        num(peak(m)),
+        m.peak_abs_torque.iter().map(|v| num(*v)).collect::<Vec<_>>().join(";"),
+        m.limit_violations.to_string(),
+        opt_num(worst.map(|w| w.0)),
+        worst.map_or(String::new(), |w| w.1.to_string()),
+        opt_num(worst.map(|w| w.2)),
+        m.limit_held.map_or(String::new(), |h| h.to_string()),
+        m.saturations.to_string(),
+        num(m.tracking_rms_rad),
+        num(m.tracking_max_rad),
+        num(m.ee_rms_m),
+        opt_num(m.time_to_goal_s),
+        num(m.final_error_rad),
+        num(m.jerk_rms),
+        num(m.coriolis_share),
+        num(m.duration_s),
+    ]
+}
+
+/// `sweep.csv`, the plots and `report.md` from the finished cases (sorted by grid index).
+pub fn write_outputs(out: &Path, axes: &[Axis], found: &[CaseFile], limit: Option<f64>) -> Result<(), SweepError> {
+    let mut found: Vec<&CaseFile> = found.iter().collect();
+    found.sort_by_key(|c| c.index);
+    write_file(&out.join("sweep.csv"), csv(axes, &found).as_bytes())?;
+    if let Some(x_axis) = axes.first() {
+        let series = series(&found);
+        let title = format!("sweep over {}: {} cases", x_axis.key, found.len());
+        crate::experiments::plots::sweep(&out.join("sweep.svg"), &title, &x_axis.key, &series).map_err(|e| file_error(&out.join("sweep.svg"), e))?;
+    }
+    write_file(&out.join("report.md"), report(axes, &found, limit).as_bytes())
+}
+
+fn csv(axes: &[Axis], found: &[&CaseFile]) -> String {
+    let mut csv = String::from("case,key");
+    for a in axes {
+        csv.push(',');
+        csv.push_str(&a.key);
+    }
+    csv.push_str(",controller,fit_status");
+    for c in METRIC_COLUMNS {
+        csv.push(',');
+        csv.push_str(c);
+    }
+    csv.push('\n');
+    for c in found {
+        for row in &c.rows {
+            let mut cells = vec![c.index.to_string(), c.key.clone()];
+            cells.extend(c.values.iter().map(|(_, v)| cell(v)));
+            cells.push(text_cell(&row.controller));
+            cells.push(text_cell(&row.fit.to_string()));
+            cells.extend(metric_cells(row.metrics.as_ref()));
+            csv.push_str(&cells.join(","));
+            csv.push('\n');
+        }
+    }
+    csv
+}
+
+/// Lines to plot against the first axis: one per controller and combination of the other axes'
+/// values; points (x, [mean ||tau||^2, peak |tau|, violations, tracking RMS]) where the run has metrics.
+fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
+    let mut lines: BTreeMap<(String, String), Vec<(f64, [f64; 4])>> = BTreeMap::new();
+    for c in found {
+        let Some(x) = c.values.first().and_then(|(_, v)| v.as_f64()) else { continue };
+        let rest = c.values.iter().skip(1).map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
+        for row in &c.rows {
+            let Some(m) = &row.metrics else { continue };
+            let label = format!("{}{}", row.controller.to_uppercase(), if rest.is_empty() { String::new() } else { format!(" {rest}") });
+            lines.entry((rest.clone(), label)).or_default().push((x, [m.mean_sq_torque_norm, peak(m), m.limit_violations as f64, m.tracking_rms_rad]));
+        }
+    }
+    lines.into_iter().map(|((_, label), points)| (label, points)).collect()
+}
+
+/// `report.md`: the table of cases, and under a torque limit where the PSM fit first becomes
+/// infeasible and where the DMP first breaks the limit, along the first axis.
+fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
+    let mut s = String::from("# Sweep report\n\n");
+    s.push_str(&format!("Axes: {}. Cases finished: {}. Every case: a PSM fitted under its configuration and the DMP, both run closed-loop in MuJoCo (docs/sweeps.md); all metrics in `sweep.csv`, plots in `sweep.svg`.\n\n", axes.iter().map(|a| format!("`{}` ({} values)", a.key, a.values.len())).collect::<Vec<_>>().join(" x "), found.len()));
+    let first = |pred: &dyn Fn(&RunSummary) -> bool, controller: &str| -> Option<String> {
+        found.iter().find(|c| c.rows.iter().any(|r| r.controller == controller && pred(r))).map(|c| c.values.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "))
+    };
+    let any_limit = limit.is_some() || found.iter().any(|c| c.config.constraints.torque_limit.is_some());
+    if any_limit {
+        let never = || "never in this grid".to_string();
+        let infeasible = first(&|r| r.fit.is_infeasible(), "psm");
+        let dmp_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_violations > 0), "dmp");
+        let psm_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_held == Some(false)), "psm");
+        s.push_str("## Torque limit\n\n");
+        s.push_str(&format!("- PSM fit first infeasible under the limit at: {}\n", infeasible.unwrap_or_else(never)));
+        s.push_str(&format!("- DMP first breaks the limit at: {}\n", dmp_breaks.unwrap_or_else(never)));
+        s.push_str(&format!("- PSM breaks the limit it was fitted with in MuJoCo at: {}\n\n", psm_breaks.unwrap_or_else(never)));
+    }
+    s.push_str("## Cases\n\n| ");
+    for a in axes {
+        s.push_str(&format!("{} | ", a.key));
+    }
+    s.push_str("controller | fit | mean ||tau||^2 [N^2 m^2] | peak |tau| [N m] | violations | tracking RMS [rad] | time to goal [s] |\n|");
+    for _ in 0..axes.len() + 7 {
+        s.push_str("---|");
+    }
+    s.push('\n');
+    for c in found {
+        for r in &c.rows {
+            s.push_str(&report_row(c, r));
+        }
+    }
+    s
+}
+
+fn report_row(c: &CaseFile, r: &RunSummary) -> String {
+    let vals: String = c.values.iter().map(|(_, v)| format!("{} | ", cell(v))).collect();
+    let m = r.metrics.as_ref();
+    let fixed = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.p$}"));
+    let peak = m.map_or("-".to_string(), |m| format!("{:.1}", peak(m)));
+    let fit = r.fit.to_string();
+    let status = fit.split(':').next().unwrap_or("");
+    let violations = m.map_or(String::new(), |m| m.limit_violations.to_string());
+    format!(
+        "| {vals}{} | {status} | {} | {peak} | {violations} | {} | {} |\n",
+        r.controller,
+        fixed(m.map(|m| m.mean_sq_torque_norm), 1),
+        fixed(m.map(|m| m.tracking_rms_rad), 4),
+        fixed(m.and_then(|m| m.time_to_goal_s), 2)
+    )
+}
