@@ -39,8 +39,8 @@ fn converges_to_its_goal_and_to_a_changed_goal() {
     let dmp = Dmp::fit(&t, &q, DmpConfig::default());
     let traj = dmp.reproduce(0.001, 3.0 * dmp.tau);
     let last = traj.y.last().unwrap();
-    for j in 0..7 {
-        assert!((last[j] - dmp.goal[j]).abs() < 1e-3, "joint {j}: {} vs goal {}", last[j], dmp.goal[j]);
+    for (j, (y, g)) in last.iter().zip(&dmp.goal).enumerate() {
+        assert!((y - g).abs() < 1e-3, "joint {j}: {y} vs goal {g}");
     }
     let goal: Vec<f64> = dmp.goal.iter().map(|g| g + 0.2).collect();
     let moved = dmp.rollout(&dmp.y0, &dmp.yd0, &goal, dmp.tau, 0.001, 3.0 * dmp.tau);
@@ -56,8 +56,8 @@ fn honours_a_start_velocity() {
     let dmp = Dmp::fit(&t, &q, DmpConfig::default());
     let yd0 = vec![0.5, -0.3, 0.2, 0.0, 0.1, 0.0, 0.0];
     let traj = dmp.rollout(&dmp.y0, &yd0, &dmp.goal, dmp.tau, 0.001, 3.0 * dmp.tau);
-    for j in 0..7 {
-        assert!((traj.yd[0][j] - yd0[j]).abs() < 1e-12);
+    for (j, v0) in yd0.iter().enumerate() {
+        assert!((traj.yd[0][j] - v0).abs() < 1e-12);
         assert!((traj.y.last().unwrap()[j] - dmp.goal[j]).abs() < 1e-3);
     }
     // Velocity and acceleration are consistent with the positions (no one-step lead).

@@ -113,7 +113,7 @@ fn payload_change_moves_both_models_identically() {
 fn armature_and_damping_vs_mujoco() {
     let urdf = std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
     let path = std::path::Path::new("damped.urdf");
-    let robot = psm::robot::model::parse_urdf(&urdf, path).unwrap();
+    let robot = psm::robot::urdf::parse_urdf(&urdf, path).unwrap();
     let xml = psm::mujoco::mjcf::mjcf_from_urdf(&robot, path, &Default::default()).unwrap();
     let armature = [0.04, 0.04, 0.03, 0.03, 0.02, 0.01, 0.01];
     for arm in Arm::BOTH {

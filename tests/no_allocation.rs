@@ -1,18 +1,18 @@
-//! The control step allocates nothing: 1,000 steps after warm-up of the whole loop body of
-//! `closed_loop::run` (read the state from MuJoCo, the PSM's eq. 9 command, the computed-torque
-//! law with our RNEA, the other arm's hold, the motor commands, `mj_step`) make no heap
-//! allocation, counted by a global allocator. MuJoCo's own arena is not Rust's heap; it is
+//! The control step allocates nothing: 1,000 steps after warm-up of `closed_loop::Loop::step`,
+//! the step `closed_loop::run` takes (read the state from MuJoCo, the PSM's eq. 9 command, the
+//! computed-torque law with our RNEA, the other arm's hold, the motor commands), each followed
+//! by `mj_step`, make no heap allocation, counted by a global allocator. MuJoCo's own arena is not Rust's heap; it is
 //! allocated once when the data is made.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use psm::closed_loop::{computed_torque, hold_torque, Policy, PsmPolicy};
+use psm::closed_loop::{Loop, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::robot::model::{Arm, Model, Payload};
-use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig}; use psm::robot::Vec7;
-use psm::mujoco::sim::Sim;
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::Data;
+use psm::phase_space::config::PsmConfig;
+use psm::phase_space::fit::algorithm2::fit;
+use psm::robot::model::{Arm, Payload};
+use psm::robot::Vec7;
 
 struct Counting;
 
@@ -40,39 +40,27 @@ fn a_thousand_control_steps_allocate_nothing() {
     let arm = Arm::Right;
     let payload = Payload::new(1.0);
     let d = HumanArm::default().demonstrate(Motion::Scaption, arm).unwrap();
-    let model = Model::yumi(arm).unwrap().with_payload(payload).unwrap();
-    let other_model = Model::yumi(Arm::Left).unwrap();
-    let c = correspond(&model, &d, &Options::default());
-    let (psm, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
+    let mut rig = Rig::yumi(arm, payload).unwrap();
+    let c = correspond(&rig.model, &d, &Options::default());
+    let (psm, _) = fit(&rig.model, &c.t, &c.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
     let mut policy = PsmPolicy { controller: psm.controller(), duration: d.duration() };
-    let mut sim = Sim::yumi().unwrap();
-    sim.set_payload(arm, payload).unwrap();
-    sim.data.reset_keyframe(0).unwrap();
     let (q0, qd0) = psm.start_state();
-    sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
-    let home = sim.arm_q(Arm::Left);
-    let effort: [f64; 7] = std::array::from_fn(|j| model.joints[j].effort);
-    let (mut data, mut other_data) = (Data::new(&model), Data::new(&other_model));
-    let g_home: [f64; 7] = psm::robot::rnea::gravity(&other_model, &mut other_data, &home).unwrap().try_into().unwrap();
-    let dt = sim.model().opt().timestep;
-    let mut step = |k: usize, sim: &mut Sim| {
-        let q = Vec7::from(sim.arm_q(arm));
-        let qd = Vec7::from(sim.arm_qd(arm));
-        let (qdd, _) = policy.command(k as f64 * dt, &q, &qd);
-        let s = computed_torque(&model, &mut data, &q, &qd, &qdd, true, &effort);
-        sim.set_arm_ctrl(arm, s.tau.as_slice()).unwrap();
-        let hold = hold_torque(&g_home, &sim.arm_q(Arm::Left), &sim.arm_qd(Arm::Left), &home);
-        sim.set_arm_ctrl(Arm::Left, &hold).unwrap();
-        sim.data.step();
-        s.tau
+    let opts = RunOptions::default();
+    // The loop of `closed_loop::run` without its recording: the real step, then mj_step.
+    let mut lp = Loop::start(&mut rig, &q0, &qd0);
+    let dt = rig.sim.model().opt().timestep;
+    let mut step = |k: usize, rig: &mut Rig| {
+        let s = lp.step(rig, &mut policy, k as f64 * dt, &opts);
+        rig.sim.data.step();
+        s.torque.tau
     };
     for k in 0..50 {
-        step(k, &mut sim);
+        step(k, &mut rig);
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut last = Vec7::zeros();
     for k in 50..1050 {
-        last = step(k, &mut sim);
+        last = step(k, &mut rig);
     }
     let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
     assert!(last.iter().all(|v| v.is_finite()) && last.norm() > 0.0, "the loop ran");

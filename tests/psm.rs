@@ -11,7 +11,8 @@ use psm::phase_space::config::{Constraints, PsmConfig};
 use psm::phase_space::policy::controller::Psm;
 use psm::phase_space::policy::phase::{split, Transform};
 use psm::robot::Vec7;
-use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, SubDemo};
+use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active};
+use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::fit::qp::Family;
 use psm::phase_space::policy::rollout::{demo_start, rms_by_time, rollout, Push};
@@ -378,7 +379,7 @@ fn config_is_validated_and_round_trips() {
 /// RNEA without velocity terms (eq. 11).
 #[test]
 fn fitted_torque_rows_match_full_inverse_dynamics() {
-    use psm::phase_space::fit::problem::model_torque;
+    use psm::phase_space::fit::torque_rows::model_torque;
     use psm::phase_space::policy::path::path_point;
     use psm::robot::rnea::{rnea, Terms};
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");

@@ -81,7 +81,7 @@ fn payload_sweep_resume_threads_and_shards() {
     assert_eq!(merge(&[a.clone(), b.clone()], &merged).unwrap(), (3, 0));
     assert_eq!(csv(&merged), text, "merged shards differ from the unsharded sweep");
     // One shard alone merges with the rest missing, and says so.
-    assert_eq!(merge(&[a.clone()], &dir("half")).unwrap(), (2, 1));
+    assert_eq!(merge(std::slice::from_ref(&a), &dir("half")).unwrap(), (2, 1));
     for p in [full, resumed, a, b, merged] {
         let _ = std::fs::remove_dir_all(p);
     }

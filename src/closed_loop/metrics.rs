@@ -77,8 +77,8 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
     let (mut joint_sq, mut joint_max, mut ee_sq) = (0.0, 0.0f64, 0.0);
     for (l, tl) in t_demo.iter().enumerate() {
         let k = (((tl - t_demo[0]) / dt).round() as usize).min(n - 1);
-        for j in 0..7 {
-            let e = rec.q[k][j] - q_demo[l][j];
+        for (executed, demonstrated) in rec.q[k].iter().zip(&q_demo[l]) {
+            let e = executed - demonstrated;
             joint_sq += e * e;
             joint_max = joint_max.max(e.abs());
         }

@@ -96,42 +96,89 @@ impl Rig {
     }
 }
 
-/// Runs `policy` on the rig's arm from (q0, qd0), the other arm held at home: MuJoCo is reset to
-/// its home keyframe first, so every run on a rig starts alike.
-pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: &RunOptions) -> Record {
-    let (arm, other) = (rig.arm, rig.arm.other());
-    let (model, sim) = (&rig.model, &mut rig.sim);
-    let (mut data, mut other_data) = (Data::new(model), Data::new(&rig.other_model));
-    sim.data.reset_keyframe(0).expect("home keyframe");
-    sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).expect("sized");
-    let home = sim.arm_q(other);
-    let g_home: [f64; 7] = gravity(&rig.other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
-    let effort = model.effort();
-    let dt = sim.model().opt().timestep;
-    let t_end = policy.nominal_end() + opts.settle_s;
-    let steps = (t_end / dt).round() as usize;
-    let payload_body = sim.arm(arm).payload_body.expect("payload body");
-    let mut rec = Record::default();
-    for k in 0..=steps {
-        let t = k as f64 * dt;
+/// What one control step measured and commanded.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    /// Measured joint angles [rad].
+    pub q: Vec7,
+    /// The policy's reference [rad].
+    pub q_ref: Vec7,
+    /// Desired accelerations [rad/s^2].
+    pub qdd: Vec7,
+    /// The computed-torque step (applied torques after the clamp, full and eq. 11 torques).
+    pub torque: TorqueStep,
+}
+
+/// A run in progress on a rig: the workspaces and the held arm's state, made once so that a
+/// control step allocates nothing (`tests/no_allocation.rs`).
+pub struct Loop {
+    data: Data,
+    effort: Vec<f64>,
+    home: [f64; 7],
+    g_home: [f64; 7],
+    payload_body: usize,
+}
+
+impl Loop {
+    /// Resets MuJoCo to its home keyframe, puts the rig's arm at (q0, qd0) and prepares the hold
+    /// of the other arm at home.
+    pub fn start(rig: &mut Rig, q0: &Vec7, qd0: &Vec7) -> Loop {
+        let (arm, other) = (rig.arm, rig.arm.other());
+        let sim = &mut rig.sim;
+        sim.data.reset_keyframe(0).expect("home keyframe");
+        sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).expect("sized");
+        let home = sim.arm_q(other);
+        let mut other_data = Data::new(&rig.other_model);
+        let g_home: [f64; 7] = gravity(&rig.other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
+        let payload_body = sim.arm(arm).payload_body.expect("payload body");
+        Loop { data: Data::new(&rig.model), effort: rig.model.effort(), home, g_home, payload_body }
+    }
+
+    /// One control step at time `t` [s]: reads the state from MuJoCo, asks the policy, applies the
+    /// computed torques (clamped at the motors), holds the other arm, applies the push if it is on.
+    /// MuJoCo is not stepped (the caller does, `rig.sim.data.step()`).
+    pub fn step(&mut self, rig: &mut Rig, policy: &mut dyn Policy, t: f64, opts: &RunOptions) -> Sample {
+        let (arm, other) = (rig.arm, rig.arm.other());
+        let sim = &mut rig.sim;
         let q = Vec7::from(sim.arm_q(arm));
         let qd = Vec7::from(sim.arm_qd(arm));
         let (qdd, q_ref) = policy.command(t, &q, &qd);
-        let step = computed_torque(model, &mut data, &q, &qd, &qdd, opts.coriolis, &effort);
-        sim.set_arm_ctrl(arm, step.tau.as_slice()).expect("sized");
-        let hold = hold_torque(&g_home, &sim.arm_q(other), &sim.arm_qd(other), &home);
+        let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort);
+        sim.set_arm_ctrl(arm, torque.tau.as_slice()).expect("sized");
+        let hold = hold_torque(&self.g_home, &sim.arm_q(other), &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
-        sim.data.xfrc_applied_mut()[payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
-        rec.t.push(t);
-        rec.q.push(q.into());
-        rec.q_ref.push(q_ref.into());
-        rec.tau.push(step.tau.into());
-        rec.qdd_des.push(qdd.into());
-        rec.coriolis_share.push((step.full - step.no_coriolis).norm() / step.full.norm().max(1e-12));
-        rec.clamps.push(step.clamps);
+        sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
+        Sample { q, q_ref, qdd, torque }
+    }
+}
+
+impl Record {
+    fn push(&mut self, t: f64, s: &Sample) {
+        self.t.push(t);
+        self.q.push(s.q.into());
+        self.q_ref.push(s.q_ref.into());
+        self.tau.push(s.torque.tau.into());
+        self.qdd_des.push(s.qdd.into());
+        self.coriolis_share.push((s.torque.full - s.torque.no_coriolis).norm() / s.torque.full.norm().max(1e-12));
+        self.clamps.push(s.torque.clamps);
+    }
+}
+
+/// Runs `policy` on the rig's arm from (q0, qd0), the other arm held at home, until the policy's
+/// nominal end plus `opts.settle_s`: MuJoCo is reset to its home keyframe first, so every run on
+/// a rig starts alike.
+pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: &RunOptions) -> Record {
+    let mut lp = Loop::start(rig, q0, qd0);
+    let dt = rig.sim.model().opt().timestep;
+    let steps = ((policy.nominal_end() + opts.settle_s) / dt).round() as usize;
+    let mut rec = Record::default();
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let sample = lp.step(rig, policy, t, opts);
+        rec.push(t, &sample);
         if k < steps {
-            sim.data.step();
+            rig.sim.data.step();
         }
     }
     rec

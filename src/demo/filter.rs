@@ -34,7 +34,7 @@ struct Biquad {
 
 impl LowPass {
     fn sections(&self, rate_hz: f64) -> Result<Vec<Biquad>, InputError> {
-        if self.order == 0 || self.order % 2 != 0 || self.order > 16 {
+        if self.order == 0 || !self.order.is_multiple_of(2) || self.order > 16 {
             return Err(InputError::OutOfRange { name: "filter order", value: self.order as f64, message: "must be even, from 2 to 16".into() });
         }
         if !(self.cutoff_hz > 0.0 && self.cutoff_hz < 0.5 * rate_hz) {

@@ -98,7 +98,7 @@ impl Demonstration {
                     return bad(format!("frame {l}: {name} position {p:?} is not finite"));
                 }
             }
-            if l > 0 && !(self.t[l] > self.t[l - 1]) {
+            if l > 0 && self.t[l].partial_cmp(&self.t[l - 1]) != Some(std::cmp::Ordering::Greater) {
                 return bad(format!("frame {l}: time {} s does not increase (previous {} s)", self.t[l], self.t[l - 1]));
             }
             let ue = (self.elbow[l] - self.shoulder[l]).norm();

@@ -17,7 +17,7 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
     let mut worst = 0.0f64;
     let mut check = |element: &str, quantity: &str, ours: &[f64], theirs: &[f64]| -> Result<(), ModelError> {
         let e = ours.iter().zip(theirs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        if !(e <= tolerance) || ours.len() != theirs.len() {
+        if e.is_nan() || e > tolerance || ours.len() != theirs.len() {
             return Err(ModelError::Disagree { path: path.clone(), element: element.into(), quantity: quantity.into(), urdf: format!("{ours:?}"), mjcf: format!("{theirs:?}") });
         }
         worst = worst.max(e);
@@ -69,8 +69,8 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
         let mut total = inertia_of_body(b);
         let mut stack = vec![(b, Pose::identity())];
         while let Some((pb, pp)) = stack.pop() {
-            for c in 0..nbody {
-                if parent[c] as usize == pb && c != pb && m.body_jntnum()[c] == 0 {
+            for (c, &pc) in parent.iter().enumerate().take(nbody) {
+                if pc as usize == pb && c != pb && m.body_jntnum()[c] == 0 {
                     let cp = pp.compose(&pose_of_body(c));
                     total = total.combine(&inertia_of_body(c).to_parent(&cp));
                     stack.push((c, cp));

@@ -17,7 +17,7 @@ use std::path::Path;
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
-use crate::robot::model::urdf_inertia;
+use crate::robot::urdf::urdf_inertia;
 use crate::robot::spatial::Pose;
 
 /// What the MJCF needs beyond the URDF.
@@ -78,7 +78,7 @@ fn v3(v: &Vector3<f64>) -> String {
 /// MJCF text for the robot in the URDF at `path`.
 pub fn mjcf_from_urdf_file(path: &Path, opts: &MjcfOptions) -> Result<String, ModelError> {
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.into(), source })?;
-    let robot = crate::robot::model::parse_urdf(&text, path)?;
+    let robot = crate::robot::urdf::parse_urdf(&text, path)?;
     mjcf_from_urdf(&robot, path, opts)
 }
 

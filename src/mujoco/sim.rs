@@ -137,8 +137,8 @@ impl Sim {
         check_vector("qdd", qdd, 7)?;
         self.set_arm_state(arm, q, qd)?;
         let idx = self.arm(arm).clone();
-        for k in 0..7 {
-            self.data.qacc_mut()[idx.dof[k]] = qdd[k];
+        for (&dof, &a) in idx.dof.iter().zip(qdd) {
+            self.data.qacc_mut()[dof] = a;
         }
         self.data.inverse();
         Ok(std::array::from_fn(|k| self.data.qfrc_inverse()[idx.dof[k]]))

@@ -15,6 +15,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 }
 
 /// As [`forward_kinematics`], for callers that have checked `q` already.
+#[allow(clippy::needless_range_loop)] // i indexes the joint's placement, axis, angle, parent and both pose arrays
 pub(crate) fn forward_kinematics_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     for i in 0..model.nv() {
         let pl = &model.placement[i];
@@ -32,9 +33,4 @@ pub(crate) fn forward_kinematics_unchecked(model: &Model, data: &mut Data, q: &[
 pub fn frame_pose(model: &Model, data: &Data, frame: usize) -> Pose {
     let f = &model.frames[frame];
     data.link_pose[f.parent].compose(&f.placement)
-}
-
-/// World rotation of link `link` (its axes in world coordinates). Needs FK to have run.
-pub fn link_rotation(data: &Data, link: usize) -> Matrix3<f64> {
-    data.link_pose[link].rot
 }

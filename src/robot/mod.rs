@@ -1,4 +1,5 @@
-//! The robot as the learner sees it: spatial algebra, the YuMi arm model built from its URDF, the
+//! The robot as the learner sees it: spatial algebra, the YuMi arm model built from its URDF
+//! ([`model`], read by the [`urdf`] adapter), the
 //! workspace the algorithms write into, and the rigid-body algorithms (forward kinematics,
 //! Jacobians, the mass matrix by CRBA, inverse dynamics by RNEA).
 //!
@@ -11,6 +12,7 @@ pub mod jacobian;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+pub mod urdf;
 
 /// A joint-space vector of one YuMi arm (7 joints, kinematic order).
 pub type Vec7 = nalgebra::SVector<f64, 7>;

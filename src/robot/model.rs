@@ -6,12 +6,12 @@
 //! the joint `origin` in the parent link frame, turning about `axis` (the child's z for the
 //! YuMi). Links joined by fixed joints (gripper, payload) are folded into the movable link
 //! they hang from, as MuJoCo does for dynamics, and kept as named [`Frame`]s.
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::urdf::{chain, parse_urdf, Chain};
 use crate::error::{InputError, ModelError};
 use crate::robot::spatial::{Inertia, Pose};
 
@@ -222,7 +222,30 @@ impl Model {
     /// Reads the chain `spec` of a URDF held in `text`; `path` names it in errors.
     pub fn from_urdf_str(text: &str, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
         let robot = parse_urdf(text, path)?;
-        build(&robot, path, spec)
+        Ok(Model::from_chain(chain(&robot, path, spec)?))
+    }
+
+    /// The model of a chain read from a URDF, holding no payload.
+    fn from_chain(c: Chain) -> Model {
+        let nv = c.joints.len();
+        let mut model = Model {
+            source: c.source,
+            joints: c.joints,
+            parent: (0..nv).map(|i| i.checked_sub(1)).collect(),
+            base_pose: c.base_pose,
+            base_link: c.base_link,
+            placement: c.placement,
+            axis: c.axis,
+            body_inertia: c.link_inertia.clone(),
+            link_inertia: c.link_inertia,
+            frames: c.frames,
+            armature: vec![0.0; nv],
+            gravity: Vector3::from(GRAVITY),
+            payload_frame: c.payload_frame,
+            payload: Payload::none(),
+        };
+        model.set_payload(Payload::none()).expect("zero payload is valid");
+        model
     }
 
     /// Number of joints (degrees of freedom).
@@ -273,35 +296,9 @@ impl Model {
         &self.body_inertia[i]
     }
 
-    /// Index of the link (joint frame) named `name`.
-    pub fn link_index(&self, name: &str) -> Result<usize, InputError> {
-        self.joints
-            .iter()
-            .position(|j| j.link == name)
-            .ok_or_else(|| InputError::UnknownName { kind: "link", name: name.into() })
-    }
-
-    /// Index of the fixed frame named `name`.
-    pub fn frame_index(&self, name: &str) -> Result<usize, InputError> {
-        self.frames
-            .iter()
-            .position(|f| f.name == name)
-            .ok_or_else(|| InputError::UnknownName { kind: "frame", name: name.into() })
-    }
-
     /// Index of the payload frame, if the chain has one.
     pub fn payload_frame(&self) -> Option<usize> {
         self.payload_frame
-    }
-
-    /// Lower joint limits [rad] (`nv`).
-    pub fn lower(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| j.lower).collect()
-    }
-
-    /// Upper joint limits [rad] (`nv`).
-    pub fn upper(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| j.upper).collect()
     }
 
     /// Torque limits [N m] (`nv`).
@@ -310,182 +307,3 @@ impl Model {
     }
 }
 
-/// Parses URDF text, naming `path` in the error.
-pub fn parse_urdf(text: &str, path: &Path) -> Result<urdf_rs::Robot, ModelError> {
-    urdf_rs::read_from_string(text)
-        .map_err(|e| ModelError::UrdfParse { path: path.to_path_buf(), message: e.to_string() })
-}
-
-fn pose_of(p: &urdf_rs::Pose) -> Pose {
-    Pose::from_xyz_rpy(p.xyz.0, p.rpy.0)
-}
-
-/// The inertia a URDF `<inertial>` gives, in its link's frame; checked for physical sense.
-pub fn urdf_inertia(link: &urdf_rs::Link, path: &Path) -> Result<Inertia, ModelError> {
-    let i = &link.inertial;
-    let o = pose_of(&i.origin);
-    let t = &i.inertia;
-    let about_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
-    let bad = |message: String| ModelError::BadValue { path: path.to_path_buf(), element: format!("link `{}`", link.name), message };
-    let nums = [i.mass.value, t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, o.pos.x, o.pos.y, o.pos.z];
-    if nums.iter().any(|x| !x.is_finite()) {
-        return Err(bad("inertial has a non-finite number".into()));
-    }
-    if i.mass.value < 0.0 {
-        return Err(bad(format!("mass {} kg is negative", i.mass.value)));
-    }
-    let eig = about_com.symmetric_eigenvalues();
-    let (a, b, c) = (eig[0], eig[1], eig[2]);
-    let tol = 1e-12;
-    if eig.iter().any(|&e| e < -tol) || a + b < c - tol || a + c < b - tol || b + c < a - tol {
-        return Err(bad(format!("inertia (principal moments {a:.3e}, {b:.3e}, {c:.3e} kg m^2) is not physical: each must be >= 0 and at most the sum of the other two")));
-    }
-    Ok(Inertia { mass: i.mass.value, com: o.pos, rot: o.rot * about_com * o.rot.transpose() })
-}
-
-fn build(robot: &urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
-    let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-    for j in &robot.joints {
-        for l in [&j.parent.link, &j.child.link] {
-            if !links.contains_key(l.as_str()) {
-                return Err(ModelError::MissingLink { path: path.into(), link: l.clone(), hint: format!("joint `{}` refers to it", j.name) });
-            }
-        }
-        if parent_joint.insert(j.child.link.as_str(), j).is_some() {
-            return Err(ModelError::BadChain { path: path.into(), message: format!("link `{}` has two parent joints", j.child.link) });
-        }
-    }
-    for name in [&spec.base_link, &spec.tip_link].into_iter().chain(spec.payload_link.iter()) {
-        if !links.contains_key(name.as_str()) {
-            return Err(ModelError::MissingLink { path: path.into(), link: name.clone(), hint: "the chain needs it; check the URDF or the arm".into() });
-        }
-    }
-
-    // Walk tip -> base, collecting joints.
-    let mut path_joints: Vec<&urdf_rs::Joint> = Vec::new();
-    let mut link = spec.tip_link.as_str();
-    while link != spec.base_link {
-        let j = parent_joint.get(link).ok_or_else(|| ModelError::BadChain {
-            path: path.into(),
-            message: format!("link `{}` is not below base link `{}`", spec.tip_link, spec.base_link),
-        })?;
-        path_joints.push(j);
-        link = &j.parent.link;
-    }
-    path_joints.reverse();
-
-    // Base pose: base -> root through fixed joints only.
-    let mut base_pose = Pose::identity();
-    let mut link = spec.base_link.as_str();
-    while let Some(j) = parent_joint.get(link) {
-        if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
-            return Err(ModelError::BadChain { path: path.into(), message: format!("base link `{}` must be welded to the root, but joint `{}` moves", spec.base_link, j.name) });
-        }
-        base_pose = pose_of(&j.origin).compose(&base_pose);
-        link = &j.parent.link;
-    }
-
-    let mut joints = Vec::new();
-    let mut placement = Vec::new();
-    let mut axis = Vec::new();
-    let mut pending = Pose::identity(); // fixed joints met since the last movable one
-    let mut chain_links: Vec<&str> = vec![spec.base_link.as_str()];
-    for j in &path_joints {
-        match j.joint_type {
-            urdf_rs::JointType::Fixed => {
-                pending = pending.compose(&pose_of(&j.origin));
-                continue;
-            }
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {}
-            ref other => {
-                return Err(ModelError::BadChain { path: path.into(), message: format!("joint `{}` is {:?}; only revolute, continuous and fixed joints are supported", j.name, other) });
-            }
-        }
-        let a = Vector3::from(j.axis.xyz.0);
-        let n = a.norm();
-        if !(n.is_finite() && n > 1e-9) {
-            return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: "axis has zero length".into() });
-        }
-        let (lower, upper) = match j.joint_type {
-            urdf_rs::JointType::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-            _ => (j.limit.lower, j.limit.upper),
-        };
-        if !(lower <= upper) || !(j.limit.effort >= 0.0) || !(j.limit.velocity >= 0.0) {
-            return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: format!("limits lower {lower}, upper {upper}, effort {}, velocity {} are not valid", j.limit.effort, j.limit.velocity) });
-        }
-        let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-        joints.push(Joint { name: j.name.clone(), link: j.child.link.clone(), lower, upper, effort: j.limit.effort, velocity: j.limit.velocity, damping });
-        placement.push(pending.compose(&pose_of(&j.origin)));
-        axis.push(a / n);
-        pending = Pose::identity();
-        chain_links.push(j.child.link.as_str());
-    }
-    if joints.is_empty() {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("no movable joint between `{}` and `{}`", spec.base_link, spec.tip_link) });
-    }
-    let nv = joints.len();
-
-    // Fold every fixed-joint descendant of each movable link into it; record them as frames.
-    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
-    for j in &robot.joints {
-        children.entry(j.parent.link.as_str()).or_default().push(j);
-    }
-    let mut link_inertia = Vec::with_capacity(nv);
-    let mut frames = Vec::new();
-    let mut payload_frame = None;
-    for (k, &lname) in chain_links.iter().enumerate().skip(1) {
-        let mut inertia = urdf_inertia(links[lname], path)?;
-        let mut stack: Vec<(&str, Pose)> = vec![(lname, Pose::identity())];
-        while let Some((l, pose)) = stack.pop() {
-            for j in children.get(l).map(|v| v.as_slice()).unwrap_or(&[]) {
-                if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
-                    continue;
-                }
-                let child = j.child.link.as_str();
-                if chain_links.contains(&child) {
-                    continue;
-                }
-                let p = pose.compose(&pose_of(&j.origin));
-                let is_payload = spec.payload_link.as_deref() == Some(child);
-                if is_payload {
-                    payload_frame = Some(frames.len());
-                    if links[child].inertial.mass.value != 0.0 {
-                        return Err(ModelError::BadValue { path: path.into(), element: format!("link `{child}`"), message: "the payload link must have mass 0 in the URDF; set the payload at run time".into() });
-                    }
-                } else {
-                    inertia = inertia.combine(&urdf_inertia(links[child], path)?.to_parent(&p));
-                }
-                frames.push(Frame { name: child.to_string(), parent: k - 1, placement: p });
-                stack.push((child, p));
-            }
-        }
-        link_inertia.push(inertia);
-    }
-    // A fixed link between two movable joints is reached by the walk above from the movable
-    // link before it, so it is folded into that link and the next joint's placement (above)
-    // runs through it.
-    if let (Some(link), None) = (&spec.payload_link, payload_frame) {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("payload link `{link}` is not fixed below the chain") });
-    }
-
-    let parent = (0..nv).map(|i| i.checked_sub(1)).collect();
-    let mut model = Model {
-        source: path.to_path_buf(),
-        joints,
-        parent,
-        base_pose,
-        base_link: spec.base_link.clone(),
-        placement,
-        axis,
-        body_inertia: link_inertia.clone(),
-        link_inertia,
-        frames,
-        armature: vec![0.0; nv],
-        gravity: Vector3::from(GRAVITY),
-        payload_frame,
-        payload: Payload::none(),
-    };
-    model.set_payload(Payload::none()).expect("zero payload is valid");
-    Ok(model)
-}

@@ -76,8 +76,8 @@ pub fn coriolis<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64]) ->
     let zeros = std::mem::take(&mut data.zeros);
     rnea_after_fk(model, data, qd, &zeros, Terms { velocity: true, gravity: false });
     data.zeros = zeros;
-    for i in 0..nv {
-        data.tau[i] -= model.joints[i].damping * qd[i];
+    for ((tau, joint), v) in data.tau.iter_mut().zip(&model.joints).zip(qd) {
+        *tau -= joint.damping * v;
     }
     Ok(&data.tau)
 }

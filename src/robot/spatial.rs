@@ -176,12 +176,6 @@ impl Inertia {
         Inertia { mass: m, com, rot }
     }
 
-    /// Rotational inertia about the frame origin [kg m^2].
-    pub fn about_origin(&self) -> Matrix3<f64> {
-        let c = self.com;
-        self.rot + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * self.mass
-    }
-
     /// Spatial inertia times a motion: the momentum `I v` (angular about the origin, linear).
     #[inline]
     pub fn apply(&self, v: &Motion) -> Force {

@@ -126,10 +126,13 @@ fn csv(axes: &[Axis], found: &[&CaseFile]) -> String {
     csv
 }
 
+/// One point of a sweep plot: x, and [mean ||tau||^2, peak |tau|, violations, tracking RMS].
+type SweepPoint = (f64, [f64; 4]);
+
 /// Lines to plot against the first axis: one per controller and combination of the other axes'
 /// values; points (x, [mean ||tau||^2, peak |tau|, violations, tracking RMS]) where the run has metrics.
 fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
-    let mut lines: BTreeMap<(String, String), Vec<(f64, [f64; 4])>> = BTreeMap::new();
+    let mut lines: BTreeMap<(String, String), Vec<SweepPoint>> = BTreeMap::new();
     for c in found {
         let Some(x) = c.values.first().and_then(|(_, v)| v.as_f64()) else { continue };
         let rest = c.values.iter().skip(1).map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");

@@ -1,7 +1,13 @@
 //! Learning a PSM from one demonstration: [`qp`] (least squares with constraints on Clarabel,
-//! the paper's `lsqlin`), [`problem`] (C1-C4 and eqs. 13-23 as rows of the two subproblems),
-//! [`algorithm2`] (the alternation, its report, the typed fit status). Uses `policy`, `robot`,
+//! the paper's `lsqlin`), [`sub_demo`] (a monotone piece in its phase coordinates), [`torque_rows`] (the torque along
+//! the path as rows), [`problem`] (C1-C4 and eqs. 13-23 as rows of the two subproblems),
+//! [`algorithm2`] (the alternation), [`report`] (its report, the typed status and errors),
+//! [`verify`] (the checks of a result). Uses `policy`, `robot`,
 //! `phase_space::config`.
 pub mod algorithm2;
 pub mod problem;
 pub mod qp;
+pub mod report;
+pub mod sub_demo;
+pub mod torque_rows;
+pub mod verify;

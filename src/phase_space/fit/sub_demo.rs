@@ -1,0 +1,103 @@
+//! One monotone sub-movement of a demonstration in its transformed coordinates (eq. 2), with its
+//! cut points (eq. 4), start energy and boundary directions: what both subproblems are built on.
+use serde::{Deserialize, Serialize};
+
+use crate::demo::filter::gradient;
+use crate::phase_space::config::PsmConfig;
+use crate::phase_space::policy::phase::{cut_points, Transform};
+use crate::robot::Vec7;
+
+/// One monotone sub-movement of a demonstration, in its transformed coordinates.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SubDemo {
+    /// Frames of the demonstration it spans (inclusive): from its lowest q'_1 (a leading
+    /// backward drift is dropped) to its goal.
+    pub frames: (usize, usize),
+    /// Time stamps of the kept samples [s], from the sub-movement's start.
+    pub t: Vec<f64>,
+    /// V and Q_m.
+    pub transform: Transform,
+    /// Q' per kept sample (q'_1 strictly increasing).
+    pub qp: Vec<Vec7>,
+    /// dQ'/dt per sample.
+    pub qpd: Vec<Vec7>,
+    /// Frames dropped because q'_1 did not advance (noise reversals, holds, overshoot).
+    pub reversals: usize,
+    /// Largest fall of q'_1 below its running maximum [rad].
+    pub reversal_depth: f64,
+    /// Cut points P'_{r1}.
+    pub cuts: Vec<f64>,
+    /// E_1 at the start: max(1/2 Qd'_{11}^2, epsilon) [rad^2/s^2].
+    pub e0: f64,
+    /// Path directions df_i/dq'_1 at the start and the end (eqs. 19, 21), `n - 1` each.
+    pub dir_start: Vec<f64>,
+    /// See `dir_start`.
+    pub dir_end: Vec<f64>,
+}
+
+impl SubDemo {
+    /// The sub-movement of frames `a..=b` of (t, q) under `cfg`.
+    ///
+    /// Rule for noise (docs/psm.md, "Monotone phase"): the PSM needs q'_1 to increase. A sample is
+    /// kept only if its q'_1 exceeds the last kept one by more than 1e-4 of the phase range and lies
+    /// before the goal; the frame of lowest q'_1 (the start) and the last frame (the goal) are
+    /// always kept, frames before the start dropped. Dropped samples
+    /// (small reversals, holds, overshoot past the goal) carry no phase information; they are
+    /// counted in `reversals`. Velocities come from all frames before dropping.
+    pub fn new(t: &[f64], q: &[[f64; 7]], (a, b): (usize, usize), cfg: &PsmConfig) -> SubDemo {
+        let q = &q[a..=b];
+        let t_all: Vec<f64> = t[a..=b].iter().map(|v| v - t[a]).collect();
+        let transform = Transform::fit(q, cfg.basis);
+        let raw: Vec<Vec7> = q.iter().map(|r| transform.to_phase(&Vec7::from(*r))).collect();
+        let n = raw.len();
+        let mut qpd_all = vec![Vec7::zeros(); n];
+        for c in 0..7 {
+            let d = gradient(&raw.iter().map(|p| p[c]).collect::<Vec<_>>(), &t_all);
+            for (l, v) in d.into_iter().enumerate() {
+                qpd_all[l][c] = v;
+            }
+        }
+        // Start at the lowest q'_1 (the last frame attaining it): a piece that begins with a
+        // small backward drift (below `reversal_fraction`, so not a sub-movement of its own)
+        // starts at its true turning point, at rest, not at frame a moving backwards; from frame a
+        // the PSTF would have to jump from the backward speed's energy to the demonstrated one
+        // within a fraction of a millimetre of phase (49 N m of model torque on m10 s10 e02).
+        let s0 = (0..n - 1).rev().min_by(|&i, &j| raw[i][0].total_cmp(&raw[j][0])).unwrap_or(0);
+        let range = (raw[n - 1][0] - raw[s0][0]).abs().max(1e-12);
+        let step = 1e-4 * range;
+        let mut keep = vec![s0];
+        let mut depth = 0.0f64;
+        let mut best = raw[s0][0];
+        for l in s0 + 1..n - 1 {
+            let x = raw[l][0];
+            depth = depth.max(best - x);
+            best = best.max(x);
+            if x > raw[*keep.last().unwrap()][0] + step && x < raw[n - 1][0] - step {
+                keep.push(l);
+            }
+        }
+        keep.push(n - 1);
+        let reversals = n - keep.len();
+        let qp: Vec<Vec7> = keep.iter().map(|&l| raw[l]).collect();
+        let qpd: Vec<Vec7> = keep.iter().map(|&l| qpd_all[l]).collect();
+        let t: Vec<f64> = keep.iter().map(|&l| t_all[l] - t_all[s0]).collect();
+        let m = qp.len();
+        let x: Vec<f64> = qp.iter().map(|p| p[0]).collect();
+        let cuts = cut_points(&x, cfg.cut_points);
+        let e0 = (0.5 * qpd[0][0] * qpd[0][0]).max(cfg.epsilon);
+        // Path direction at each end: the chord over the first (last) 2% of the phase range, as
+        // Qd'_i / Qd'_1 is 0/0 at rest.
+        let range = x[m - 1] - x[0];
+        let k0 = (1..m).find(|&l| x[l] - x[0] >= 0.02 * range).unwrap_or(m - 1);
+        let k1 = (0..m - 1).rev().find(|&l| x[m - 1] - x[l] >= 0.02 * range).unwrap_or(0);
+        let dir_start = (1..7).map(|i| (qp[k0][i] - qp[0][i]) / (x[k0] - x[0])).collect();
+        let dir_end = (1..7).map(|i| (qp[m - 1][i] - qp[k1][i]) / (x[m - 1] - x[k1])).collect();
+        SubDemo { frames: (a + s0, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end }
+    }
+
+    /// q'_1 of each sample.
+    pub fn x(&self) -> Vec<f64> {
+        self.qp.iter().map(|p| p[0]).collect()
+    }
+}
+

@@ -1,0 +1,224 @@
+//! The torque along a learned path as rows of the two subproblems: eq. 11 (M V qdd_hat + g),
+//! with Coriolis and centrifugal terms by default, linear in (k, c) for fixed splines (exact) and
+//! in the spline coefficients A for fixed (k, c) (M, g, c at the current iterate; see
+//! [`super::problem`] for the derivation). Also C2/C3 (eq. 12) from those rows and eq. 14's limit rows.
+use nalgebra::SMatrix;
+
+use super::qp::{Family, Lsq, Row};
+use super::sub_demo::SubDemo;
+use crate::phase_space::config::PsmConfig;
+use crate::phase_space::policy::path::path_point;
+use crate::phase_space::policy::phase::{segment, Transform};
+use crate::phase_space::policy::pstf::{energy_form, Pstf};
+use crate::phase_space::policy::spline::Splines;
+use crate::robot::crba::mass_matrix;
+use crate::robot::rnea::{coriolis, gravity};
+use crate::robot::{Data, Mat7, Model, Vec7};
+
+/// The robot's torque model at one point of the path: M V, g, dg/dq V, and the velocity-product
+/// torques `c(q, u) = C(q, u) u` at unit phase speed (zero when Coriolis is off).
+struct PathDynamics {
+    /// M(q) V [kg m^2].
+    m_v: Mat7,
+    /// g(q) [N m].
+    g: Vec7,
+    /// dg/dq V [N m / rad] (zero unless asked for).
+    dg_v: Mat7,
+    /// c(q, u) at unit phase speed [N m s^2 / rad^2] (zero when Coriolis is off).
+    coriolis_unit: Vec7,
+}
+
+/// The joint velocity per unit phase speed at the path point with slopes `df` = f_i'(x):
+/// `u = V [1, f'(x)]` (eq. 6 divided by qd'_1).
+fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
+    let mut d = Vec7::zeros();
+    d[0] = 1.0;
+    for i in 0..6 {
+        d[i + 1] = df[i];
+    }
+    v * d
+}
+
+/// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q.
+fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>) -> PathDynamics {
+    let qs: [f64; 7] = (*q).into();
+    let cu = match u {
+        Some(u) => Vec7::from_column_slice(coriolis(model, data, &qs, u.as_slice()).expect("sized")),
+        None => Vec7::zeros(),
+    };
+    let full = mass_matrix(model, data, &qs).expect("sized");
+    let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
+    let g = Vec7::from_column_slice(gravity(model, data, &qs).expect("sized"));
+    let mut gq = Mat7::zeros();
+    if with_gradient {
+        let h = 1e-6;
+        for j in 0..7 {
+            let mut a = qs;
+            a[j] += h;
+            let ga = Vec7::from_column_slice(gravity(model, data, &a).expect("sized"));
+            a[j] -= 2.0 * h;
+            let gb = Vec7::from_column_slice(gravity(model, data, &a).expect("sized"));
+            gq.set_column(j, &((ga - gb) / (2.0 * h)));
+        }
+    }
+    PathDynamics { m_v: m * v, g, dg_v: gq * v, coriolis_unit: cu }
+}
+
+/// Joint torques along the learned motion at phase x: the model torque a fit uses (eq. 11, plus
+/// Coriolis and centrifugal terms when `coriolis`).
+pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64, coriolis: bool) -> Vec7 {
+    let (qhat, qddhat) = path_point(pstf, sp, x);
+    let q = tr.from_phase(&qhat);
+    let u = coriolis.then(|| unit_direction(&tr.v, &std::array::from_fn(|i| sp.eval(i, x)[1])));
+    let d = dynamics_at(model, data, &tr.v, &q, false, u.as_ref());
+    d.m_v * qddhat + d.g + d.coriolis_unit * (2.0 * pstf.energy(x))
+}
+
+pub(super) fn combine(terms: &[(f64, &Row)]) -> Row {
+    let mut out: Row = Vec::new();
+    for (w, row) in terms {
+        if *w == 0.0 {
+            continue;
+        }
+        for &(i, v) in *row {
+            match out.iter_mut().find(|(j, _)| *j == i) {
+                Some(e) => e.1 += w * v,
+                None => out.push((i, w * v)),
+            }
+        }
+    }
+    out
+}
+
+/// The torque rows (tau_j = row_j . vars + const_j) of each sample.
+pub(super) type TorqueRows = Vec<[(Row, f64); 7]>;
+
+/// C2 and C3 (eq. 12) from torque rows: w2 sum ||tau||^2 and w3 sum ||tau_{l+1} - tau_l||^2.
+pub(super) fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f64) {
+    for (l, r) in rows.iter().enumerate() {
+        for j in 0..7 {
+            lsq.add_square(&r[j].0, -r[j].1, w2);
+            if l + 1 < rows.len() {
+                let next = &rows[l + 1][j];
+                let diff = combine(&[(1.0, &next.0), (-1.0, &r[j].0)]);
+                lsq.add_square(&diff, -(next.1 - r[j].1), w3);
+            }
+        }
+    }
+}
+
+/// The distinct constraint points named by `pairs` (point index, joint): a map from point index
+/// to its position in the returned list of phases.
+fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::HashMap<usize, usize>, Vec<f64>) {
+    let mut which = std::collections::HashMap::new();
+    let mut at = Vec::new();
+    for &(p, _) in pairs {
+        which.entry(p).or_insert_with(|| {
+            at.push(pts[p]);
+            at.len() - 1
+        });
+    }
+    (which, at)
+}
+
+/// Eq. 14 at the (constraint point, joint) pairs `pairs`: |tau_j| <= `limit` as two rows each,
+/// the torque rows given by `rows_at` at the distinct points of `pairs` among `points`.
+pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: f64, pairs: &[(usize, usize)], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
+    let (which, at) = distinct_points(pairs, points);
+    let rows = rows_at(&at);
+    for &(p, j) in pairs {
+        let (row, c) = &rows[which[&p]][j];
+        lsq.add_le(row.clone(), limit - c, Family::TorqueLimits);
+        lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit + c, Family::TorqueLimits);
+    }
+}
+
+/// Torque rows of the PSTF problem at the phases `xs`: tau_j = row_j . (k, c) + const_j, exact for
+/// the fixed splines `sp` (Coriolis enters through E_1, which is linear in (k, c)).
+pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
+    xs.iter()
+        .map(|&xl| {
+            let r = segment(&sub.cuts, xl);
+            let (ecoef, e0) = energy_form(&sub.cuts, sub.e0, xl);
+            let a1: Row = vec![(2 * r, xl), (2 * r + 1, 1.0)];
+            // qdd_hat rows and constants.
+            let mut qdd: Vec<(Row, f64)> = vec![(a1.clone(), 0.0)];
+            let mut qhat = Vec7::zeros();
+            let mut slope = [0.0; 6];
+            qhat[0] = xl;
+            for i in 0..6 {
+                let [f, df, ddf] = sp.eval(i, xl);
+                qhat[i + 1] = f;
+                slope[i] = df;
+                qdd.push((combine(&[(2.0 * ddf, &ecoef), (df, &a1)]), 2.0 * ddf * e0));
+            }
+            let q = sub.transform.from_phase(&qhat);
+            let u = with_coriolis.then(|| unit_direction(&sub.transform.v, &slope));
+            let d = dynamics_at(model, data, &sub.transform.v, &q, false, u.as_ref());
+            std::array::from_fn(|j| {
+                let mut terms: Vec<(f64, &Row)> = (0..7).map(|i| (d.m_v[(j, i)], &qdd[i].0)).collect();
+                // C(q, qd) qd = 2 E_1 c(q, u): on the energy row.
+                terms.push((2.0 * d.coriolis_unit[j], &ecoef));
+                let c: f64 = (0..7).map(|i| d.m_v[(j, i)] * qdd[i].1).sum::<f64>() + d.g[j] + 2.0 * d.coriolis_unit[j] * e0;
+                (combine(&terms), c)
+            })
+        })
+        .collect()
+}
+
+/// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
+/// at the current splines `sp0` (g to first order with `gravity_gradient`), and the Coriolis and
+/// centrifugal torques `2 E_1 c(q, u)` there to first order in the slopes f'.
+pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
+    let grad = cfg.gravity_gradient;
+    let v = &sub.transform.v;
+    xs.iter()
+        .map(|&xl| {
+            let e = pstf.energy(xl);
+            let a1 = pstf.accel(xl);
+            let (qhat0, _) = path_point(pstf, sp0, xl);
+            let slope0: [f64; 6] = std::array::from_fn(|i| sp0.eval(i, xl)[1]);
+            let u = cfg.coriolis.then(|| unit_direction(v, &slope0));
+            let q0 = sub.transform.from_phase(&qhat0);
+            let d = dynamics_at(model, data, v, &q0, grad, u.as_ref());
+            // c(q, u) is quadratic in u = V [1, f']: its derivative along V e_{i+1} is exact by a
+            // central difference, so `c ~ c(u0) + sum_i dc_i (f'_i - f'_i0)` (first order in the
+            // slopes; the spline problem otherwise cannot see that a steeper path costs Coriolis).
+            let qs: [f64; 7] = q0.into();
+            let dc: Vec<Vec7> = match &u {
+                Some(u0) => (0..6)
+                    .map(|i| {
+                        let col = v.column(i + 1).into_owned();
+                        let a = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 + col).as_slice()).expect("sized"));
+                        let b = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 - col).as_slice()).expect("sized"));
+                        (a - b) / 2.0
+                    })
+                    .collect(),
+                None => vec![Vec7::zeros(); 6],
+            };
+            let df: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 1)).collect();
+            let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
+            let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &df[i])])).collect();
+            std::array::from_fn(|j| {
+                let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.m_v[(j, i + 1)], &qdd[i])).collect();
+                let mut c = d.m_v[(j, 0)] * a1 + d.g[j] + 2.0 * e * d.coriolis_unit[j];
+                if u.is_some() {
+                    terms.extend((0..6).map(|i| (2.0 * e * dc[i][j], &df[i])));
+                    c -= (0..6).map(|i| 2.0 * e * dc[i][j] * slope0[i]).sum::<f64>();
+                }
+                if grad {
+                    terms.extend((0..6).map(|i| (d.dg_v[(j, i + 1)], &f[i])));
+                    c -= (0..6).map(|i| d.dg_v[(j, i + 1)] * qhat0[i + 1]).sum::<f64>();
+                }
+                (combine(&terms), c)
+            })
+        })
+        .collect()
+}
+
+
+/// Rows of f_i^(deriv)(x) on the coefficients.
+pub(super) fn spline_row(sp: &Splines, i: usize, x: f64, deriv: usize) -> Row {
+    let (r, b) = sp.basis(x, deriv);
+    b.iter().enumerate().map(|(d, v)| (sp.index(r, i, d), *v)).collect()
+}

@@ -1,0 +1,87 @@
+//! The checks of a fit's result (every constraint at the samples and on a dense grid) and its
+//! objective terms C1-C4.
+use super::problem::energy_grid;
+use super::qp::Family;
+use super::report::{ObjectiveTerms, Verification};
+use super::sub_demo::SubDemo;
+use super::torque_rows::model_torque;
+use crate::phase_space::config::PsmConfig;
+use crate::phase_space::policy::path::path_point;
+use crate::phase_space::policy::pstf::Pstf;
+use crate::phase_space::policy::spline::Splines;
+use crate::robot::{Data, Model};
+
+/// C1..C4 at (pstf, sp).
+pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, coriolis: bool) -> ObjectiveTerms {
+    let x = sub.x();
+    let tau: Vec<_> = x.iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl, coriolis)).collect();
+    ObjectiveTerms {
+        c1: x.iter().enumerate().map(|(l, &xl)| (2.0 * pstf.energy(xl) - sub.qpd[l][0].powi(2)).powi(2)).sum(),
+        c2: tau.iter().map(|t| t.norm_squared()).sum(),
+        c3: tau.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum(),
+        c4: x.iter().enumerate().map(|(l, &xl)| (0..6).map(|i| (sp.eval(i, xl)[0] - sub.qp[l][i + 1]).powi(2)).sum::<f64>()).sum(),
+    }
+}
+
+/// Checks every constraint of the result at the samples and on a dense grid.
+pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig) -> Verification {
+    let x = sub.x();
+    let mut dense = Vec::new();
+    for w in x.windows(2) {
+        dense.extend((0..10).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 10.0));
+    }
+    dense.push(x[x.len() - 1]);
+    let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
+    let lim = cfg.constraints.fit_torque_limit().unwrap_or(f64::INFINITY);
+    for (grid, samples) in [(&x, true), (&dense, false)] {
+        for &xl in grid.iter() {
+            let (qhat, _) = path_point(pstf, sp, xl);
+            let q = sub.transform.from_phase(&qhat);
+            let excess = model.joints.iter().enumerate().map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j])).fold(f64::NEG_INFINITY, f64::max);
+            let tau = model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis).amax();
+            let e = pstf.energy(xl);
+            if samples {
+                v.joint_limit_samples = v.joint_limit_samples.max(excess);
+                v.torque_limit_samples = v.torque_limit_samples.max(tau - lim);
+                v.peak_torque = v.peak_torque.max(tau);
+            } else {
+                v.joint_limit_dense = v.joint_limit_dense.max(excess);
+                v.torque_limit_dense = v.torque_limit_dense.max(tau - lim);
+            }
+            v.min_energy = v.min_energy.min(e);
+        }
+    }
+    for &xg in &energy_grid(sub) {
+        v.min_energy = v.min_energy.min(pstf.energy(xg));
+    }
+    for r in 1..sub.cuts.len() - 1 {
+        let p = sub.cuts[r];
+        for i in 0..6 {
+            let (a, b) = (sp.eval_on(r - 1, i, p), sp.eval_on(r, i, p));
+            for d in 0..3 {
+                // Relative to the size of the value (derivatives can be large on short segments).
+                v.continuity = v.continuity.max((a[d] - b[d]).abs() / a[d].abs().max(1.0));
+            }
+        }
+    }
+    let m = sub.qp.len() - 1;
+    let (x0, x1) = (sub.cuts[0], sub.cuts[sub.cuts.len() - 1]);
+    for i in 0..6 {
+        let (a, b) = (sp.eval(i, x0), sp.eval(i, x1));
+        for e in [a[0] - sub.qp[0][i + 1], a[1] - sub.dir_start[i], b[0] - sub.qp[m][i + 1], b[1] - sub.dir_end[i]] {
+            v.boundary = v.boundary.max(e.abs());
+        }
+    }
+    v.final_energy = (pstf.energy(x1) - cfg.epsilon).abs();
+    v
+}
+
+/// The worst violation in a verification and its family (samples only).
+pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
+    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    if cfg.constraints.torque_limit.is_some() {
+        c.push((v.torque_limit_samples, Family::TorqueLimits));
+    }
+    let (w, f) = c.into_iter().fold((f64::NEG_INFINITY, None), |acc, (e, f)| if e > acc.0 { (e, Some(f)) } else { acc });
+    if w <= 0.0 { (0.0, None) } else { (w, f) }
+}
