@@ -15,7 +15,7 @@ use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active};
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::fit::qp::Family;
-use psm::phase_space::policy::rollout::{demo_start, rms_by_time, rollout, Push};
+use psm::phase_space::policy::rollout::{demo_start, rms_by_time, rollout, StateJump};
 use psm::phase_space::policy::spline::Splines;
 use psm::demo::synthetic::{HumanArm, Motion};
 use psm::demo::uiprmd::{read, ReadOptions};
@@ -276,7 +276,7 @@ fn perturbation_recovery() {
     let mut dqd = Vec7::zeros();
     dqd[0] = -0.8;
     dqd[3] = 0.6;
-    let push = Push { at_s: 0.8, dq, dqd };
+    let push = StateJump { at_s: 0.8, dq, dqd };
     let r = rollout(&psm, q0, qd0, 0.001, 10.0, Some(push));
     assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "pushed: {:?} {}", r.time_to_goal_s, r.final_error_rad);
     // Back on the portrait and on the path 0.5 s after the push.

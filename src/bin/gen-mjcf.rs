@@ -16,20 +16,27 @@ struct Args {
     /// Where to write the MJCF.
     #[arg(long, default_value = YUMI_MJCF)]
     out: PathBuf,
+    /// Rotor armature on every joint [kg m^2], >= 0 (the committed model has 0: none is published).
+    #[arg(long, default_value_t = 0.0)]
+    armature: f64,
 }
 
 fn main() -> std::process::ExitCode {
     let args = Args::parse();
-    let xml = match mjcf_from_urdf_file(&args.urdf, &MjcfOptions::default()) {
+    if !(args.armature.is_finite() && args.armature >= 0.0) {
+        eprintln!("gen-mjcf: --armature {}: must be a rotor inertia >= 0 kg m^2", args.armature);
+        return std::process::ExitCode::FAILURE;
+    }
+    let opts = MjcfOptions { armature: args.armature, ..MjcfOptions::default() };
+    let xml = match mjcf_from_urdf_file(&args.urdf, &opts) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("gen-mjcf: {e}");
             return std::process::ExitCode::FAILURE;
         }
     };
-    // Write beside the target, then rename: never a half-written model.
-    let tmp = args.out.with_extension("xml.tmp");
-    if let Err(e) = std::fs::write(&tmp, xml).and_then(|_| std::fs::rename(&tmp, &args.out)) {
+    // Written beside the target, then renamed: never a half-written model.
+    if let Err(e) = psm::io::write_atomic(&args.out, xml.as_bytes()) {
         eprintln!("gen-mjcf: cannot write {}: {e}", args.out.display());
         return std::process::ExitCode::FAILURE;
     }

@@ -48,14 +48,7 @@ struct Args {
 }
 
 fn run(a: &Args) -> Result<(), String> {
-    let mut cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?;
-    if let Some(kg) = a.payload {
-        cfg.payload_kg = kg;
-    }
-    if a.torque_limit.is_some() {
-        cfg.constraints.torque_limit = a.torque_limit;
-    }
-    cfg.validate().map_err(|e| e.to_string())?;
+    let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?.with_flags(a.payload, a.torque_limit)?;
     let demo = a.input.load(ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?.with_payload(Payload::new(cfg.payload_kg)).map_err(|e| e.to_string())?;
     let c = correspond(&model, &demo, &Options::default());

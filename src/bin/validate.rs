@@ -20,6 +20,7 @@ use psm::experiments::checks::{fit_checks, run_checks};
 use psm::experiments::{paper, report, run_case, summary_json, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
+use psm::phase_space::config::PsmConfig;
 use psm::Arm;
 
 /// Run the harness's validation.
@@ -78,16 +79,9 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
         (None, Some(_)) => motion.clone(),
         (None, None) => if motion == "pour" { "pour" } else { "scaption" }.to_string(),
     };
-    if let Some(t) = args.torque_limit {
-        if !(t > 0.0 && t.is_finite()) {
-            return Err(format!("--torque-limit {t}: must be a torque > 0 N m"));
-        }
-    }
+    let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(args.payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
-    Case::new(&preset, demo, args.payload, args.torque_limit).map_err(|e| match e {
-        psm::error::InputError::UnknownChoice { .. } => format!("--preset/--motion: {e}"),
-        other => format!("--payload {} / --torque-limit {:?}: {other}", args.payload, args.torque_limit),
-    })
+    Ok(Case { motion: preset, preset: None, demo, config, push: None })
 }
 
 /// One case on any input: fit, both controllers in MuJoCo, reports.

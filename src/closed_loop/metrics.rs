@@ -7,6 +7,12 @@ use super::Record;
 use crate::robot::fk::{forward_kinematics, frame_pose};
 use crate::robot::{Data, Model, Vec7};
 
+/// Distance to the goal [rad] (norm over the joints) within which a run has reached it.
+pub const GOAL_TOL_RAD: f64 = 0.01;
+/// Excess over a torque limit [N m] below which a step does not count as a violation (rounding
+/// of the clamp and the limit's own decimal).
+pub const LIMIT_SLACK_NM: f64 = 1e-9;
+
 /// A run's figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
@@ -29,7 +35,7 @@ pub struct Metrics {
     pub tracking_max_rad: f64,
     /// End-effector (payload point) position error against the demonstration, by time, RMS [m].
     pub ee_rms_m: f64,
-    /// Time at which q came within 0.01 rad of the goal and stayed [s] (null if never).
+    /// Time at which q came within [`GOAL_TOL_RAD`] of the goal and stayed [s] (null if never).
     pub time_to_goal_s: Option<f64>,
     /// |q - goal| at the end of the run [rad].
     pub final_error_rad: f64,
@@ -47,7 +53,7 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len();
     let err = |k: usize| (Vec7::from(rec.q[k]) - goal).norm();
-    let time_to_goal = (0..n).rev().take_while(|&k| err(k) < 0.01).last().filter(|&k| k + 1 < n || err(k) < 0.01).map(|k| rec.t[k]);
+    let time_to_goal = (0..n).rev().take_while(|&k| err(k) < GOAL_TOL_RAD).last().filter(|&k| k + 1 < n || err(k) < GOAL_TOL_RAD).map(|k| rec.t[k]);
     // "Over the motion": the demonstration's duration, the same window for PSM and DMP.
     let motion_end = ((((t_demo[t_demo.len() - 1] - t_demo[0]) / dt).round() as usize) + 1).min(n);
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
@@ -59,7 +65,7 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
         }
         if let Some(l) = limit {
             let (j, m) = tau.iter().enumerate().map(|(j, v)| (j, v.abs())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-            if m > l + 1e-9 {
+            if m > l + LIMIT_SLACK_NM {
                 violations += 1;
                 if worst.is_none_or(|w| m - l > w.0) {
                     worst = Some((m - l, j + 1, rec.t[k]));

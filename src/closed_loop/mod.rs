@@ -13,7 +13,7 @@ pub mod metrics;
 pub mod policy;
 pub mod torque;
 
-pub use metrics::{metrics, Metrics};
+pub use metrics::{metrics, Metrics, GOAL_TOL_RAD};
 pub use policy::{DmpPolicy, Policy, PsmPolicy};
 pub use torque::{computed_torque, hold_torque, TorqueStep};
 

@@ -226,7 +226,7 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     let c = &target.c;
     let q: Vec<Vec<f64>> = c.q.iter().map(|r| r.to_vec()).collect();
     let dmp = Dmp::fit(&c.t, &q, DmpConfig::default());
-    let reference = dmp.reproduce(DMP_SAMPLE_S, dmp.tau + opts.settle_s + 0.01);
+    let reference = dmp.reproduce(DMP_SAMPLE_S, dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S);
     let mut controller = DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
     let (q0, qd0) = demo_start(&c.t, &c.q);
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
@@ -236,6 +236,8 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
 
 /// Sample step of the DMP's reference [s] (the simulator's).
 const DMP_SAMPLE_S: f64 = 0.001;
+/// How far the DMP's reference runs past the run's end [s], so the last step has a sample.
+const DMP_REFERENCE_MARGIN_S: f64 = 0.01;
 
 /// Runs PSM and DMP on `case` on one rig (MuJoCo and our model, built once). With `out`, writes
 /// each run's trajectory CSV, MCAP log and the case's plots under it (`output`).

@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use super::case::{FitOutcome, RunSummary};
+use crate::closed_loop::GOAL_TOL_RAD;
 use crate::correspondence::{correspond, Options};
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
@@ -17,8 +18,6 @@ use crate::robot::Model;
 
 /// Largest constraint residual accepted of a fit's result (its verification at the samples).
 pub const FIT_RESIDUAL_TOL: f64 = 1e-7;
-/// Distance to the goal [rad] within which a run counts as having reached it.
-pub const GOAL_TOL_RAD: f64 = 1e-2;
 
 /// One fit's figures: worst constraint residual, offline RMS by time [rad], solved and at goal.
 type FitFigures = (f64, f64, bool);

@@ -73,7 +73,7 @@ pub fn gravity_compensation_holds(arm: Arm, payload: Payload, runs: usize, secon
         sim.data.reset();
         let (q0, _, _) = random_state(&model, &mut rng);
         sim.set_arm_state(arm, &q0, &[0.0; 7]).expect("sized");
-        // Hold the other arm too, so the run is the same whatever it does.
+        // The other arm is left unactuated: the YuMi's base is fixed, so it does not act on this one.
         for _ in 0..steps {
             let q = sim.arm_q(arm);
             let g = gravity(&model, &mut data, &q).expect("sized").to_vec();

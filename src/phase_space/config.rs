@@ -35,7 +35,7 @@ pub struct Constraints {
     pub torque_limit: Option<f64>,
     /// Fraction of `torque_limit` the fit keeps free (it imposes `limit (1 - margin)`): the
     /// closed loop's feedback, correcting the small drift of a 1 kHz discrete run from the learned
-    /// path, adds torque where the limit binds (measured: 0.5% of 16-20 N m on m10 s01 e01).
+    /// path, adds torque where the limit binds (the need measured in docs/psm.md, section 6).
     /// Default 0.01; 0 is eq. 14 as printed.
     #[serde(default = "default_margin")]
     pub torque_margin: f64,
@@ -168,9 +168,8 @@ impl PsmConfig {
     /// Experiment 2 of the paper: minimise torque and jerk (every weight but w^s_4), 6 cut points.
     pub fn pour() -> Self {
         // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
-        // to the regulariser; at 1e-8 the learned path curved so hard there (|f''| ~ 700) that
-        // MuJoCo's motors saturated and the arm never reached the goal; 1e-3 runs cleanly at 0 and
-        // 1 kg with C2 within 6% (measured, docs/psm.md).
+        // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
+        // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
         PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, ..Self::scaption() }
     }
 
@@ -202,6 +201,21 @@ impl PsmConfig {
             Some(p) => Self::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display())),
             None => Self::preset(preset).map_err(|e| e.to_string()),
         }
+    }
+
+    /// The same with the command line's `--payload KG` and `--torque-limit NM` applied (each
+    /// only if given), validated; an error names the flag.
+    pub fn with_flags(mut self, payload_kg: Option<f64>, torque_limit_nm: Option<f64>) -> Result<Self, String> {
+        if let Some(kg) = payload_kg {
+            self.payload_kg = kg;
+            self.validate().map_err(|e| format!("--payload {kg}: {e}"))?;
+        }
+        if let Some(nm) = torque_limit_nm {
+            self.constraints.torque_limit = Some(nm);
+            self.validate().map_err(|e| format!("--torque-limit {nm}: {e}"))?;
+        }
+        self.validate().map_err(|e| e.to_string())?;
+        Ok(self)
     }
 
     /// Reads a config from JSON and validates it.
@@ -240,8 +254,8 @@ impl PsmConfig {
         if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {
             return bad("epsilon", self.epsilon, "must be > 0");
         }
-        if let Err(e) = crate::robot::Payload::new(self.payload_kg).validate() {
-            return bad("payload_kg", self.payload_kg, &e.to_string());
+        if !(0.0..=crate::robot::Payload::MAX_MASS).contains(&self.payload_kg) {
+            return bad("payload_kg", self.payload_kg, &format!("must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)", crate::robot::Payload::MAX_MASS));
         }
         if !(self.constraints.torque_margin >= 0.0 && self.constraints.torque_margin < 0.5) {
             return bad("constraints.torque_margin", self.constraints.torque_margin, "must be in [0, 0.5)");

@@ -6,7 +6,7 @@ use crate::robot::data::Data;
 use crate::error::{check_vector, InputError};
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
-use crate::robot::spatial::Motion;
+use crate::robot::spatial::MotionVector;
 
 /// M(q) [kg m^2] (`nv x nv`, symmetric) for joint angles `q` [rad]. Runs FK; the result is
 /// also in `data.mass_matrix`.
@@ -29,7 +29,7 @@ pub(crate) fn crba_after_fk(model: &Model, data: &mut Data) {
         }
     }
     for i in 0..nv {
-        let s = Motion { ang: model.axis[i], lin: nalgebra::Vector3::zeros() };
+        let s = MotionVector { ang: model.axis[i], lin: nalgebra::Vector3::zeros() };
         let mut f = data.composite[i].apply(&s);
         data.mass_matrix[(i, i)] = model.axis[i].dot(&f.ang) + model.armature[i];
         let mut j = i;

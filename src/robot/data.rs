@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, Matrix6xX};
 
 use crate::robot::model::Model;
-use crate::robot::spatial::{Force, Inertia, Motion, Pose};
+use crate::robot::spatial::{ForceVector, Inertia, MotionVector, Pose};
 
 /// Buffers for one model. Fields are valid after the algorithm that fills them has run.
 #[derive(Debug, Clone)]
@@ -13,12 +13,12 @@ pub struct Data {
     /// Pose of each link frame in its parent's frame at the current q (filled by FK) (`nv`).
     pub rel_pose: Vec<Pose>,
     /// Spatial velocity of each link, link coordinates (RNEA) (`nv`).
-    pub v: Vec<Motion>,
+    pub v: Vec<MotionVector>,
     /// Spatial acceleration of each link, link coordinates, gravity included as a base
     /// acceleration when asked (RNEA) (`nv`).
-    pub a: Vec<Motion>,
+    pub a: Vec<MotionVector>,
     /// Spatial force each link receives from its parent, link coordinates (RNEA) (`nv`).
-    pub f: Vec<Force>,
+    pub f: Vec<ForceVector>,
     /// Joint torques [N m] (RNEA output) (`nv`).
     pub tau: Vec<f64>,
     /// Composite rigid-body inertia of each subtree, link coordinates (CRBA) (`nv`).
@@ -39,9 +39,9 @@ impl Data {
         Data {
             link_pose: vec![Pose::identity(); nv],
             rel_pose: vec![Pose::identity(); nv],
-            v: vec![Motion::zero(); nv],
-            a: vec![Motion::zero(); nv],
-            f: vec![Force::default(); nv],
+            v: vec![MotionVector::zero(); nv],
+            a: vec![MotionVector::zero(); nv],
+            f: vec![ForceVector::default(); nv],
             tau: vec![0.0; nv],
             composite: vec![Inertia::zero(); nv],
             mass_matrix: DMatrix::zeros(nv, nv),

@@ -9,7 +9,7 @@ use crate::robot::data::Data;
 use crate::error::{check_vector, InputError};
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
-use crate::robot::spatial::Motion;
+use crate::robot::spatial::MotionVector;
 
 /// Which terms of the equation of motion to include.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,19 +87,19 @@ pub(crate) fn rnea_after_fk(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f
     let nv = model.nv();
     // Gravity as a base acceleration of -g, expressed in the base frame.
     let base_acc = if terms.gravity {
-        Motion { ang: nalgebra::Vector3::zeros(), lin: -(model.base_pose.rot.transpose() * model.gravity) }
+        MotionVector { ang: nalgebra::Vector3::zeros(), lin: -(model.base_pose.rot.transpose() * model.gravity) }
     } else {
-        Motion::zero()
+        MotionVector::zero()
     };
     for i in 0..nv {
         let x = &data.rel_pose[i];
         let s = model.axis[i];
         let (v_parent, a_parent) = match model.parent[i] {
             Some(p) => (data.v[p], data.a[p]),
-            None => (Motion::zero(), base_acc),
+            None => (MotionVector::zero(), base_acc),
         };
         let qd_i = if terms.velocity { qd[i] } else { 0.0 };
-        let vj = Motion { ang: s * qd_i, lin: nalgebra::Vector3::zeros() };
+        let vj = MotionVector { ang: s * qd_i, lin: nalgebra::Vector3::zeros() };
         let v = x.motion_to_child(&v_parent).add(&vj);
         let mut a = x.motion_to_child(&a_parent);
         a.ang += s * qdd[i];

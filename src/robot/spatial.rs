@@ -42,19 +42,19 @@ impl Pose {
         self.pos + self.rot * p
     }
 
-    /// Motion vector of the parent frame re-expressed in the child frame (the Plücker
+    /// MotionVector vector of the parent frame re-expressed in the child frame (the Plücker
     /// transform cXp applied to a motion vector).
     #[inline]
-    pub fn motion_to_child(&self, m: &Motion) -> Motion {
+    pub fn motion_to_child(&self, m: &MotionVector) -> MotionVector {
         let rt = self.rot.transpose();
-        Motion { ang: rt * m.ang, lin: rt * (m.lin + m.ang.cross(&self.pos)) }
+        MotionVector { ang: rt * m.ang, lin: rt * (m.lin + m.ang.cross(&self.pos)) }
     }
 
-    /// Force vector of the child frame re-expressed in the parent frame (pXc* = cXp^T).
+    /// ForceVector vector of the child frame re-expressed in the parent frame (pXc* = cXp^T).
     #[inline]
-    pub fn force_to_parent(&self, f: &Force) -> Force {
+    pub fn force_to_parent(&self, f: &ForceVector) -> ForceVector {
         let lin = self.rot * f.lin;
-        Force { ang: self.rot * f.ang + self.pos.cross(&lin), lin }
+        ForceVector { ang: self.rot * f.ang + self.pos.cross(&lin), lin }
     }
 }
 
@@ -87,49 +87,49 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 /// A spatial motion vector (twist or its rate): angular [rad/s] and linear [m/s] part,
 /// the linear part being the velocity of the point at the frame origin.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Motion {
+pub struct MotionVector {
     /// Angular part.
     pub ang: Vector3<f64>,
     /// Linear part, at the frame origin.
     pub lin: Vector3<f64>,
 }
 
-impl Motion {
+impl MotionVector {
     /// Zero.
     pub fn zero() -> Self {
-        Motion { ang: Vector3::zeros(), lin: Vector3::zeros() }
+        MotionVector { ang: Vector3::zeros(), lin: Vector3::zeros() }
     }
-    /// Motion cross product `self x m` (Featherstone eq. 2.31).
+    /// MotionVector cross product `self x m` (Featherstone eq. 2.31).
     #[inline]
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion { ang: self.ang.cross(&m.ang), lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang) }
+    pub fn cross_motion(&self, m: &MotionVector) -> MotionVector {
+        MotionVector { ang: self.ang.cross(&m.ang), lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang) }
     }
-    /// Force cross product `self x* f` (Featherstone eq. 2.32).
+    /// ForceVector cross product `self x* f` (Featherstone eq. 2.32).
     #[inline]
-    pub fn cross_force(&self, f: &Force) -> Force {
-        Force { ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin), lin: self.ang.cross(&f.lin) }
+    pub fn cross_force(&self, f: &ForceVector) -> ForceVector {
+        ForceVector { ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin), lin: self.ang.cross(&f.lin) }
     }
     /// `self + other`.
     #[inline]
-    pub fn add(&self, o: &Motion) -> Motion {
-        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
+    pub fn add(&self, o: &MotionVector) -> MotionVector {
+        MotionVector { ang: self.ang + o.ang, lin: self.lin + o.lin }
     }
 }
 
 /// A spatial force: moment [N m] about the frame origin and force [N].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Force {
+pub struct ForceVector {
     /// Moment about the frame origin.
     pub ang: Vector3<f64>,
-    /// Force.
+    /// ForceVector.
     pub lin: Vector3<f64>,
 }
 
-impl Force {
+impl ForceVector {
     /// `self + other`.
     #[inline]
-    pub fn add(&self, o: &Force) -> Force {
-        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
+    pub fn add(&self, o: &ForceVector) -> ForceVector {
+        ForceVector { ang: self.ang + o.ang, lin: self.lin + o.lin }
     }
 }
 
@@ -178,8 +178,8 @@ impl Inertia {
 
     /// Spatial inertia times a motion: the momentum `I v` (angular about the origin, linear).
     #[inline]
-    pub fn apply(&self, v: &Motion) -> Force {
+    pub fn apply(&self, v: &MotionVector) -> ForceVector {
         let h = (v.lin + v.ang.cross(&self.com)) * self.mass;
-        Force { ang: self.rot * v.ang + self.com.cross(&h), lin: h }
+        ForceVector { ang: self.rot * v.ang + self.com.cross(&h), lin: h }
     }
 }

@@ -42,8 +42,8 @@ pub fn constraint_points(sub: &SubDemo, per_interval: usize) -> Vec<f64> {
 /// Constraint points per sample interval for joint limits.
 pub const JOINT_POINTS: usize = 2;
 /// Constraint points per sample interval for torque limits: as dense as the verification grid
-/// (rows are added lazily, so density costs only evaluations; at 4 the pour preset on m10 s01 e01
-/// at 1 kg went 0.31 N m over 16 N m between the points).
+/// (rows are added lazily, so density costs only evaluations; sparser points let the limit be
+/// exceeded between them: docs/psm.md, section 6).
 pub const TORQUE_POINTS: usize = 10;
 
 /// Points where eq. 23 is always imposed: every sample and 7 points inside each segment. The

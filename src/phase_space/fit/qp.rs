@@ -281,7 +281,7 @@ impl Lsq {
             cones.push(NonnegativeConeT(le.len()));
         }
         // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
-        // spline problems fail with NumericalError (measured; docs/psm.md, "Solver").
+        // spline problems fail with NumericalError (docs/psm.md, section 7).
         let mut sb = DefaultSettingsBuilder::default();
         // Feasibility tolerance 1e-10 (default 1e-8): the equality constraints (eq. 22's epsilon
         // is 1e-5) are then met to ~1e-9 rather than ~1e-7.

@@ -61,7 +61,7 @@ impl SubDemo {
         // small backward drift (below `reversal_fraction`, so not a sub-movement of its own)
         // starts at its true turning point, at rest, not at frame a moving backwards; from frame a
         // the PSTF would have to jump from the backward speed's energy to the demonstrated one
-        // within a fraction of a millimetre of phase (49 N m of model torque on m10 s10 e02).
+        // within a fraction of a millimetre of phase (measured in docs/psm.md, section 1).
         let s0 = (0..n - 1).rev().min_by(|&i, &j| raw[i][0].total_cmp(&raw[j][0])).unwrap_or(0);
         let range = (raw[n - 1][0] - raw[s0][0]).abs().max(1e-12);
         let step = 1e-4 * range;

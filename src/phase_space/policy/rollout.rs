@@ -1,14 +1,14 @@
 //! The offline closed loop: the eq. 9 controller driving a double integrator qdd = command(q, qd)
 //! (perfect torque tracking), integrated by RK4. It shows what the policy does before any
-//! physics; MuJoCo's closed loop comes with the validation issue.
+//! physics; `closed_loop` runs it in MuJoCo.
 use serde::Serialize;
 
 use super::controller::Psm;
 use crate::robot::Vec7;
 
-/// A push applied during a rollout.
+/// A sudden change of the state during a rollout (an idealised push: no physics to push).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Push {
+pub struct StateJump {
     /// When [s].
     pub at_s: f64,
     /// Added to the joint angles [rad].
@@ -56,7 +56,7 @@ pub const SETTLE_S: f64 = 1.0;
 
 /// Runs `psm` from (q0, qd0) for at most `t_max` seconds at step `dt` [s], stopping
 /// [`SETTLE_S`] after the goal is reached.
-pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option<Push>) -> Rollout {
+pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option<StateJump>) -> Rollout {
     let mut c = psm.controller();
     let (mut q, mut qd) = (q0, qd0);
     let mut out = Rollout { t: vec![0.0], q: vec![q.into()], time_to_goal_s: None, final_error_rad: 0.0 };
