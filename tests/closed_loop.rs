@@ -115,3 +115,58 @@ fn mcap_output_reads_back() {
     // The plots and trajectories are there too.
     assert!(out.join("plots/scaption-0kg-joints.svg").is_file() && out.join("trajectories").join(format!("{}.csv", rows[0].run)).is_file());
 }
+
+/// The time-free path error against closed forms: a point's distance to a polyline, and a run
+/// that moves along the demonstrated path with another timing has path error 0 (up to the
+/// interpolation between frames) while its error by time is not.
+#[test]
+fn path_error_is_time_free() {
+    use psm::closed_loop::metrics::distance_to_polyline;
+    use psm::closed_loop::Record;
+    use nalgebra::Vector2;
+    let square = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0)];
+    assert!((distance_to_polyline(&Vector2::new(0.5, 0.3), &square) - 0.3).abs() < 1e-15);
+    assert!((distance_to_polyline(&Vector2::new(1.4, 0.5), &square) - 0.4).abs() < 1e-15);
+    assert!((distance_to_polyline(&Vector2::new(-3.0, -4.0), &square) - 5.0).abs() < 1e-15);
+    // A demonstration of a joint path, and a run along it at half the speed (1 kHz).
+    let t_demo: Vec<f64> = (0..101).map(|l| l as f64 * 0.01).collect();
+    let q_demo: Vec<[f64; 7]> = t_demo.iter().map(|t| std::array::from_fn(|j| (j as f64 + 1.0) * 0.1 * (1.0 - (std::f64::consts::PI * t).cos()))).collect();
+    let n = 2001;
+    let mut rec = Record::default();
+    for k in 0..n {
+        let s = k as f64 / (n - 1) as f64; // fraction of the path
+        rec.t.push(k as f64 * 0.001);
+        rec.q.push(std::array::from_fn(|j| (j as f64 + 1.0) * 0.1 * (1.0 - (std::f64::consts::PI * s).cos())));
+        rec.q_ref.push(rec.q[k]);
+        rec.tau.push([0.0; 7]);
+        rec.qdd_des.push([0.0; 7]);
+        rec.coriolis_share.push(0.0);
+        rec.clamps.push(0);
+    }
+    let model = Model::yumi(psm::Arm::Right).unwrap();
+    let goal = Vec7::from(q_demo[100]);
+    let m = metrics(&rec, &model, &t_demo, &q_demo, &goal, None);
+    assert!(m.path_error_max_rad < 1e-3 && m.ee_path_error_mean_m < 1e-3, "retimed path: {} rad, {} m", m.path_error_max_rad, m.ee_path_error_mean_m);
+    assert!(m.tracking_rms_rad > 0.1, "by time the retimed run is off: {}", m.tracking_rms_rad);
+}
+
+/// The jerk figure does not depend on the simulator's step: the same PSM run at 1 and 2 kHz.
+#[test]
+fn jerk_rms_does_not_depend_on_the_step() {
+    let d = scaption();
+    let mut rig = psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap();
+    let c = correspond(&rig.model, &d, &Options::default());
+    let (policy, _) = fit(&rig.model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let (q0, qd0) = policy.start_state();
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let (mut jerk, mut steps) = (Vec::new(), Vec::new());
+    for dt in [0.001, 0.0005] {
+        rig.sim.data.model_opt_mut().timestep = dt;
+        let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
+        let rec = run(&mut rig, &mut p, &q0, &qd0, &RunOptions { settle_s: 0.5, ..Default::default() });
+        jerk.push(metrics(&rec, &rig.model, &c.t, &c.q, &goal, None).jerk_rms);
+        steps.push(rec.t.len());
+    }
+    assert!(steps[1] > steps[0] * 19 / 10, "the second run is at 2 kHz: {steps:?} steps");
+    assert!((jerk[1] / jerk[0] - 1.0).abs() < 0.10, "jerk RMS {:.1} at 1 kHz, {:.1} at 2 kHz", jerk[0], jerk[1]);
+}

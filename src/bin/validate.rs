@@ -17,7 +17,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::experiments::{paper, report, run_case, summary_json, table_iii, Case, RunSummary};
+use psm::experiments::{corpus_run, paper, report, run_case, summary_json, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
@@ -47,9 +47,14 @@ struct Args {
     /// One case: the PSM preset (`scaption`, `pour`), when not the one --motion implies.
     #[arg(long)]
     preset: Option<String>,
-    /// One case: payload [kg], from 0 to 10.
-    #[arg(long, default_value_t = 0.0)]
-    payload: f64,
+    /// Payload [kg], from 0 to 10: one value for one case (default 0); with --corpus a list
+    /// (default 0,1).
+    #[arg(long, value_delimiter = ',')]
+    payload: Vec<f64>,
+    /// Run every recording of these folders or files as one case each (per payload): PSM and
+    /// DMP, written to `--out` as corpus.csv and corpus.md.
+    #[arg(long, num_args = 1..)]
+    corpus: Vec<PathBuf>,
     /// One case: torque limit imposed in the PSM fit [N m], > 0.
     #[arg(long)]
     torque_limit: Option<f64>,
@@ -79,7 +84,12 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
         (None, Some(_)) => motion.clone(),
         (None, None) => if motion == "pour" { "pour" } else { "scaption" }.to_string(),
     };
-    let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(args.payload), args.torque_limit)?;
+    let payload = match args.payload[..] {
+        [] => 0.0,
+        [kg] => kg,
+        _ => return Err(format!("--payload {:?}: one case takes one payload (lists are for --corpus)", args.payload)),
+    };
+    let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     Ok(Case { motion: preset, preset: None, demo, config, push: None })
 }
@@ -123,17 +133,53 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     Ok(run_checks(&rows))
 }
 
+/// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how
+/// many PSM runs are outside the bounds.
+fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(), String> {
+    let files = corpus_run::recordings(files)?;
+    for &kg in payloads {
+        PsmConfig::scaption().with_flags(Some(kg), None)?;
+    }
+    out_dir(out)?;
+    let rows = corpus_run::run_corpus(&files, payloads, &RunOptions::default())?;
+    write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
+    let md = corpus_run::corpus_md(&rows, payloads);
+    write(&out.join("corpus.md"), &md)?;
+    if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
+        println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
+    }
+    Ok(())
+}
+
+fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
+    if args.payload.is_empty() { default.to_vec() } else { args.payload.clone() }
+}
+
 fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     out_dir(&args.out)?;
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
+    corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
     Ok(results)
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let results = if args.demo.is_some() || args.motion.is_some() { single_case(&args) } else { default_run(&args) };
+    if !args.corpus.is_empty() {
+        return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("validate: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    let results = if args.demo.is_some() || args.motion.is_some() {
+        single_case(&args)
+    } else {
+        default_run(&args)
+    };
     match results {
         Ok(results) => finish(&args, results),
         Err(e) => {

@@ -13,6 +13,9 @@ pub const GOAL_TOL_RAD: f64 = 0.01;
 /// of the clamp and the limit's own decimal).
 pub const LIMIT_SLACK_NM: f64 = 1e-9;
 
+/// Sample step of the commanded accelerations for [`Metrics::jerk_rms`] [s].
+pub const JERK_GRID_S: f64 = 0.01;
+
 /// A run's figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
@@ -39,7 +42,17 @@ pub struct Metrics {
     pub time_to_goal_s: Option<f64>,
     /// |q - goal| at the end of the run [rad].
     pub final_error_rad: f64,
-    /// RMS over the motion of the rate of change of the commanded accelerations [rad/s^3].
+    /// Time-free path error: mean over the motion of each executed sample's distance to the
+    /// nearest point of the demonstrated joint path (the polyline through Q's frames) [rad].
+    pub path_error_mean_rad: f64,
+    /// The largest such distance [rad].
+    pub path_error_max_rad: f64,
+    /// The same for the end effector (payload point) against the demonstrated end-effector
+    /// path (the polyline through FK of Q's frames), mean [m].
+    pub ee_path_error_mean_m: f64,
+    /// RMS over the motion of the commanded jerk [rad/s^3], the norm over the joints of the
+    /// finite-difference rate of the commanded accelerations sampled every [`JERK_GRID_S`] (a
+    /// fixed grid, so that the figure does not depend on the simulator's step).
     pub jerk_rms: f64,
     /// Mean over the motion of ||tau_full - tau_eq11|| / ||tau_full||.
     pub coriolis_share: f64,
@@ -48,20 +61,49 @@ pub struct Metrics {
 }
 
 /// The figures of `rec` against the demonstration (t, Q) with goal `goal`, for the arm of
-/// `model`; `limit` is the torque limit the fit imposed, if any.
+/// `model`; `limit` is the torque limit the fit imposed, if any. "Over the motion" is the
+/// demonstration's duration from the start, the same window for every controller.
 pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]], goal: &Vec7, limit: Option<f64>) -> Metrics {
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len();
     let err = |k: usize| (Vec7::from(rec.q[k]) - goal).norm();
     let time_to_goal = (0..n).rev().take_while(|&k| err(k) < GOAL_TOL_RAD).last().filter(|&k| k + 1 < n || err(k) < GOAL_TOL_RAD).map(|k| rec.t[k]);
-    // "Over the motion": the demonstration's duration, the same window for PSM and DMP.
     let motion_end = ((((t_demo[t_demo.len() - 1] - t_demo[0]) / dt).round() as usize) + 1).min(n);
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
+    let (peak, violations, worst) = torque_peaks(rec, limit);
+    let mut ee = EndEffector::new(model);
+    let (tracking_rms_rad, tracking_max_rad, ee_rms_m) = tracking_by_time(rec, t_demo, q_demo, dt, &mut ee);
+    // The path errors over the motion, or until the goal is reached when that is later.
+    let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
+    let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) = path_errors(&rec.q[..path_end], q_demo, &mut ee);
+    Metrics {
+        mean_sq_torque_norm: sq[..motion_end].iter().sum::<f64>() / motion_end as f64,
+        peak_abs_torque: peak,
+        limit_violations: violations,
+        worst_violation: worst,
+        limit_held: limit.map(|_| violations == 0),
+        saturations: rec.clamps.iter().map(|c| *c as usize).sum(),
+        tracking_rms_rad,
+        tracking_max_rad,
+        ee_rms_m,
+        time_to_goal_s: time_to_goal,
+        final_error_rad: err(n - 1),
+        path_error_mean_rad,
+        path_error_max_rad,
+        ee_path_error_mean_m,
+        jerk_rms: jerk_rms(&rec.qdd_des[..motion_end], dt),
+        coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
+        duration_s: rec.t[n - 1],
+    }
+}
+
+/// Peak |tau_j| per joint; steps over `limit` and the worst excess (N m, joint 1-based, time).
+fn torque_peaks(rec: &Record, limit: Option<f64>) -> ([f64; 7], usize, Option<(f64, usize, f64)>) {
     let mut peak = [0.0f64; 7];
     let (mut violations, mut worst) = (0usize, None::<(f64, usize, f64)>);
     for (k, tau) in rec.tau.iter().enumerate() {
-        for j in 0..7 {
-            peak[j] = peak[j].max(tau[j].abs());
+        for (p, t) in peak.iter_mut().zip(tau) {
+            *p = p.max(t.abs());
         }
         if let Some(l) = limit {
             let (j, m) = tau.iter().enumerate().map(|(j, v)| (j, v.abs())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
@@ -73,13 +115,30 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
             }
         }
     }
-    let mut data = Data::new(model);
-    let ee = |q: &[f64; 7], data: &mut Data| -> Vector3<f64> {
-        forward_kinematics(model, data, q).expect("finite");
-        frame_pose(model, data, model.payload_frame().expect("payload frame")).pos
-    };
-    // Sums over the demonstration's frames: squared joint error, largest joint error, squared
-    // end-effector error.
+    (peak, violations, worst)
+}
+
+/// The end effector's position (the payload point) by our FK.
+struct EndEffector<'a> {
+    model: &'a Model,
+    data: Data,
+}
+
+impl<'a> EndEffector<'a> {
+    fn new(model: &'a Model) -> Self {
+        EndEffector { model, data: Data::new(model) }
+    }
+
+    fn at(&mut self, q: &[f64; 7]) -> Vector3<f64> {
+        forward_kinematics(self.model, &mut self.data, q).expect("finite");
+        frame_pose(self.model, &self.data, self.model.payload_frame().expect("payload frame")).pos
+    }
+}
+
+/// Tracking against the demonstration compared by time: joint RMS and max [rad], end-effector
+/// RMS [m], at the demonstration's frames (the run's sample nearest each).
+fn tracking_by_time(rec: &Record, t_demo: &[f64], q_demo: &[[f64; 7]], dt: f64, ee: &mut EndEffector) -> (f64, f64, f64) {
+    let n = rec.t.len();
     let (mut joint_sq, mut joint_max, mut ee_sq) = (0.0, 0.0f64, 0.0);
     for (l, tl) in t_demo.iter().enumerate() {
         let k = (((tl - t_demo[0]) / dt).round() as usize).min(n - 1);
@@ -88,23 +147,118 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
             joint_sq += e * e;
             joint_max = joint_max.max(e.abs());
         }
-        ee_sq += (ee(&rec.q[k], &mut data) - ee(&q_demo[l], &mut data)).norm_squared();
+        ee_sq += (ee.at(&rec.q[k]) - ee.at(&q_demo[l])).norm_squared();
     }
-    let jerk: f64 = (1..motion_end).map(|k| (0..7).map(|j| ((rec.qdd_des[k][j] - rec.qdd_des[k - 1][j]) / dt).powi(2)).sum::<f64>()).sum::<f64>() / (motion_end.max(2) - 1) as f64;
-    Metrics {
-        mean_sq_torque_norm: sq[..motion_end].iter().sum::<f64>() / motion_end as f64,
-        peak_abs_torque: peak,
-        limit_violations: violations,
-        worst_violation: worst,
-        limit_held: limit.map(|_| violations == 0),
-        saturations: rec.clamps.iter().map(|c| *c as usize).sum(),
-        tracking_rms_rad: (joint_sq / (7 * t_demo.len()) as f64).sqrt(),
-        tracking_max_rad: joint_max,
-        ee_rms_m: (ee_sq / t_demo.len() as f64).sqrt(),
-        time_to_goal_s: time_to_goal,
-        final_error_rad: err(n - 1),
-        jerk_rms: jerk.sqrt(),
-        coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
-        duration_s: rec.t[n - 1],
-    }
+    ((joint_sq / (7 * t_demo.len()) as f64).sqrt(), joint_max, (ee_sq / t_demo.len() as f64).sqrt())
 }
+
+/// Distance from `p` to the polyline through `path` (Euclidean, in the points' own space).
+pub fn distance_to_polyline<const N: usize>(p: &nalgebra::SVector<f64, N>, path: &[nalgebra::SVector<f64, N>]) -> f64 {
+    if path.len() == 1 {
+        return (p - path[0]).norm();
+    }
+    path.windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let len2 = d.norm_squared();
+            let s = if len2 > 0.0 { ((p - w[0]).dot(&d) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            (p - (w[0] + d * s)).norm()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Time-free path errors of the executed joint angles `q` against the demonstrated `q_demo`:
+/// mean and max joint-space distance [rad], mean end-effector distance [m].
+fn path_errors(q: &[[f64; 7]], q_demo: &[[f64; 7]], ee: &mut EndEffector) -> (f64, f64, f64) {
+    let joint_path: Vec<Vec7> = q_demo.iter().map(|r| Vec7::from(*r)).collect();
+    let ee_path: Vec<Vector3<f64>> = q_demo.iter().map(|r| ee.at(r)).collect();
+    let (mut sum, mut max, mut ee_sum) = (0.0, 0.0f64, 0.0);
+    for r in q {
+        let d = distance_to_polyline(&Vec7::from(*r), &joint_path);
+        sum += d;
+        max = max.max(d);
+        ee_sum += distance_to_polyline(&ee.at(r), &ee_path);
+    }
+    let n = q.len().max(1) as f64;
+    (sum / n, max, ee_sum / n)
+}
+
+/// RMS of the commanded jerk: the accelerations `qdd` (one per step of `dt` [s]) sampled every
+/// [`JERK_GRID_S`], differenced, the norm over the joints.
+fn jerk_rms(qdd: &[[f64; 7]], dt: f64) -> f64 {
+    let stride = ((JERK_GRID_S / dt).round() as usize).max(1);
+    let h = stride as f64 * dt;
+    let samples: Vec<Vec7> = qdd.iter().step_by(stride).map(|a| Vec7::from(*a)).collect();
+    if samples.len() < 2 {
+        return 0.0;
+    }
+    let sum: f64 = samples.windows(2).map(|w| ((w[1] - w[0]) / h).norm_squared()).sum();
+    (sum / (samples.len() - 1) as f64).sqrt()
+}
+
+/// The metric columns of the CSV tables (`sweep.csv`, `corpus.csv`), in order.
+pub const METRIC_COLUMNS: [&str; 20] = [
+    "mean_sq_torque_norm",
+    "peak_abs_torque_max",
+    "peak_abs_torque",
+    "limit_violations",
+    "worst_violation_nm",
+    "worst_violation_joint",
+    "worst_violation_t_s",
+    "limit_held",
+    "saturations",
+    "tracking_rms_rad",
+    "tracking_max_rad",
+    "ee_rms_m",
+    "time_to_goal_s",
+    "final_error_rad",
+    "path_error_mean_rad",
+    "path_error_max_rad",
+    "ee_path_error_mean_m",
+    "jerk_rms",
+    "coriolis_share",
+    "duration_s",
+];
+
+fn num(v: f64) -> String {
+    format!("{v:?}")
+}
+
+fn opt_num(v: Option<f64>) -> String {
+    v.map_or(String::new(), num)
+}
+
+/// The largest |tau_j| of the run [N m].
+pub fn peak(m: &Metrics) -> f64 {
+    m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
+}
+
+/// The CSV cells of one run's metrics (see [`METRIC_COLUMNS`]; numbers as Rust prints an f64; `peak_abs_torque` as 7 numbers joined
+/// by `;`); empty cells when there was no run.
+pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
+    let Some(m) = metrics else { return vec![String::new(); METRIC_COLUMNS.len()] };
+    let worst = m.worst_violation;
+    vec![
+        num(m.mean_sq_torque_norm),
+        num(peak(m)),
+        m.peak_abs_torque.iter().map(|v| num(*v)).collect::<Vec<_>>().join(";"),
+        m.limit_violations.to_string(),
+        opt_num(worst.map(|w| w.0)),
+        worst.map_or(String::new(), |w| w.1.to_string()),
+        opt_num(worst.map(|w| w.2)),
+        m.limit_held.map_or(String::new(), |h| h.to_string()),
+        m.saturations.to_string(),
+        num(m.tracking_rms_rad),
+        num(m.tracking_max_rad),
+        num(m.ee_rms_m),
+        opt_num(m.time_to_goal_s),
+        num(m.final_error_rad),
+        num(m.path_error_mean_rad),
+        num(m.path_error_max_rad),
+        num(m.ee_path_error_mean_m),
+        num(m.jerk_rms),
+        num(m.coriolis_share),
+        num(m.duration_s),
+    ]
+}
+

@@ -1,11 +1,12 @@
 //! The paper's experiments in MuJoCo (section IV). A [`Case`] (demonstration, configuration,
 //! push) runs as a PSM and a DMP on one rig ([`run_case`]), each run a [`RunSummary`];
 //! [`paper`] lists the cases `validate` runs by default; [`report`] writes `report.md` and the
-//! Table III analogue; [`checks`] the checks `validate` prints of fits and runs; [`output`] the trajectories, MCAP logs ([`mcap_log`]) and plots ([`plots`]).
+//! Table III analogue; [`corpus_run`] every recording of a set against the DMP; [`checks`] the checks `validate` prints of fits and runs; [`output`] the trajectories, MCAP logs ([`mcap_log`]) and plots ([`plots`]).
 //!
 //! Owns: cases, their runs' rows and files. Uses every earlier stage.
 pub mod case;
 pub mod checks;
+pub mod corpus_run;
 pub mod mcap_log;
 pub mod output;
 pub mod paper;

@@ -18,7 +18,8 @@ pub mod grid;
 pub mod outputs;
 
 pub use grid::{apply, cases, parse_set, parse_shard, parse_values, valid_keys};
-pub use outputs::{write_outputs, METRIC_COLUMNS};
+pub use crate::closed_loop::metrics::METRIC_COLUMNS;
+pub use outputs::write_outputs;
 
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;

@@ -8,29 +8,8 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
-use crate::closed_loop::Metrics;
+use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::experiments::RunSummary;
-
-/// Metric columns of `sweep.csv`, after the swept values, `controller` and `fit_status`.
-pub const METRIC_COLUMNS: [&str; 17] = [
-    "mean_sq_torque_norm",
-    "peak_abs_torque_max",
-    "peak_abs_torque",
-    "limit_violations",
-    "worst_violation_nm",
-    "worst_violation_joint",
-    "worst_violation_t_s",
-    "limit_held",
-    "saturations",
-    "tracking_rms_rad",
-    "tracking_max_rad",
-    "ee_rms_m",
-    "time_to_goal_s",
-    "final_error_rad",
-    "jerk_rms",
-    "coriolis_share",
-    "duration_s",
-];
 
 /// A swept value as a CSV cell (numbers as JSON has them, none empty, text quoted if needed).
 fn cell(v: &Value) -> String {
@@ -47,44 +26,6 @@ fn cell(v: &Value) -> String {
 /// A text cell, quoted if needed.
 fn text_cell(s: &str) -> String {
     cell(&Value::String(s.to_string()))
-}
-
-fn num(v: f64) -> String {
-    format!("{v:?}")
-}
-
-fn opt_num(v: Option<f64>) -> String {
-    v.map_or(String::new(), num)
-}
-
-fn peak(m: &Metrics) -> f64 {
-    m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
-}
-
-/// The metric cells of one run (see [`METRIC_COLUMNS`]; `peak_abs_torque` as 7 numbers joined
-/// by `;`); empty cells when there was no run.
-fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
-    let Some(m) = metrics else { return vec![String::new(); METRIC_COLUMNS.len()] };
-    let worst = m.worst_violation;
-    vec![
-        num(m.mean_sq_torque_norm),
-        num(peak(m)),
-        m.peak_abs_torque.iter().map(|v| num(*v)).collect::<Vec<_>>().join(";"),
-        m.limit_violations.to_string(),
-        opt_num(worst.map(|w| w.0)),
-        worst.map_or(String::new(), |w| w.1.to_string()),
-        opt_num(worst.map(|w| w.2)),
-        m.limit_held.map_or(String::new(), |h| h.to_string()),
-        m.saturations.to_string(),
-        num(m.tracking_rms_rad),
-        num(m.tracking_max_rad),
-        num(m.ee_rms_m),
-        opt_num(m.time_to_goal_s),
-        num(m.final_error_rad),
-        num(m.jerk_rms),
-        num(m.coriolis_share),
-        num(m.duration_s),
-    ]
 }
 
 /// `sweep.csv`, the plots and `report.md` from the finished cases (sorted by grid index).
