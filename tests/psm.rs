@@ -50,7 +50,7 @@ fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
 }
 
 fn no_constraints() -> Constraints {
-    Constraints { joint_limits: false, torque_limit: None, torque_margin: 0.0, continuity: false, boundary: false, final_energy: false, positive_energy: false }
+    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, boundary: false, final_energy: false, positive_energy: false }
 }
 
 /// With no constraint active, each subproblem's Clarabel solution is the plain least-squares
@@ -257,7 +257,8 @@ fn every_real_scaption_repetition_is_learned_end_to_end() {
             let v = &s.verification;
             assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
         }
-        let (q0, qd0) = demo_start(&t, &q);
+        // From the state the policy is defined to start from, as the harness starts it.
+        let (q0, qd0) = psm.start_state();
         let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
         assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{name}: goal {:?}, final error {}", r.time_to_goal_s, r.final_error_rad);
     }

@@ -33,6 +33,17 @@ pub struct Constraints {
     pub joint_limits: bool,
     /// Eq. 14: |tau_j| <= limit at every sample [N m]; one value for every joint, or `None`.
     pub torque_limit: Option<f64>,
+    /// Eq. 14 with each joint's own motor effort (the model's, e.g. 2.5 and 1 N m for the YuMi's
+    /// last two wrist motors) as its limit, `torque_limit` a further cap on every joint: a fit
+    /// then never asks a motor for more than it has. Default true; false is eq. 14 as printed
+    /// (one scalar, or none).
+    #[serde(default = "default_true")]
+    pub motor_efforts: bool,
+    /// Fraction of each motor's effort the fit keeps free for the feedback (with
+    /// `motor_efforts`): a motor at its effort clamps, and a clamped computed-torque loop loses
+    /// the path. Default 0.10 (measured on the corpus: docs/psm.md, section 6).
+    #[serde(default = "default_effort_margin")]
+    pub effort_margin: f64,
     /// Fraction of `torque_limit` the fit keeps free (it imposes `limit (1 - margin)`): the
     /// closed loop's feedback, correcting the small drift of a 1 kHz discrete run from the learned
     /// path, adds torque where the limit binds (the need measured in docs/psm.md, section 6).
@@ -51,7 +62,7 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, torque_margin: default_margin(), continuity: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, boundary: true, final_energy: true, positive_energy: true }
     }
 }
 
@@ -59,10 +70,39 @@ fn default_margin() -> f64 {
     0.01
 }
 
+fn default_true() -> bool {
+    true
+}
+
+fn default_effort_margin() -> f64 {
+    0.10
+}
+
 impl Constraints {
-    /// The torque limit the fit imposes [N m]: `torque_limit (1 - torque_margin)`.
-    pub fn fit_torque_limit(&self) -> Option<f64> {
-        self.torque_limit.map(|l| l * (1.0 - self.torque_margin))
+    /// The torque limit the fit imposes on each joint [N m], given the motors' `effort`
+    /// (`nv`): the smaller of `torque_limit (1 - torque_margin)` and, with `motor_efforts`,
+    /// `effort_j (1 - effort_margin)`; `None` when nothing limits the torque.
+    pub fn fit_torque_limits(&self, effort: &[f64]) -> Option<[f64; 7]> {
+        if !self.motor_efforts && self.torque_limit.is_none() {
+            return None;
+        }
+        let cap = self.torque_limit.map_or(f64::INFINITY, |l| l * (1.0 - self.torque_margin));
+        Some(std::array::from_fn(|j| {
+            let motor = if self.motor_efforts { effort[j] * (1.0 - self.effort_margin) } else { f64::INFINITY };
+            motor.min(cap)
+        }))
+    }
+
+    /// The limit the spline problem imposes [N m]: the user's `torque_limit` only (the motors'
+    /// efforts bind the timing, which the PSTF problem decides exactly; the spline problem keeps
+    /// the demonstrated path unless a user limit asks it to move: docs/psm.md, section 6).
+    pub fn spline_torque_limits(&self) -> Option<[f64; 7]> {
+        self.torque_limit.map(|l| [l * (1.0 - self.torque_margin); 7])
+    }
+
+    /// Whether eq. 14 is imposed at all (a user limit or the motors' efforts).
+    pub fn limits_torque(&self) -> bool {
+        self.motor_efforts || self.torque_limit.is_some()
     }
 }
 
@@ -256,6 +296,9 @@ impl PsmConfig {
         }
         if !(0.0..=crate::robot::Payload::MAX_MASS).contains(&self.payload_kg) {
             return bad("payload_kg", self.payload_kg, &format!("must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)", crate::robot::Payload::MAX_MASS));
+        }
+        if !(self.constraints.effort_margin >= 0.0 && self.constraints.effort_margin < 0.5) {
+            return bad("constraints.effort_margin", self.constraints.effort_margin, "must be in [0, 0.5)");
         }
         if !(self.constraints.torque_margin >= 0.0 && self.constraints.torque_margin < 0.5) {
             return bad("constraints.torque_margin", self.constraints.torque_margin, "must be in [0, 0.5)");

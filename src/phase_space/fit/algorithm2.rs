@@ -75,8 +75,20 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         if sub.cuts.len() < 2 {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
         }
-        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer };
-        let (sm, rep) = fitter.run()?;
+        // The spline problem imposes the user's limit only (the motors' efforts bind through the
+        // PSTF problem's timing); without a user limit, where the PSTF problem then cannot meet
+        // the efforts on the demonstrated path, the fit is made again with the efforts in the
+        // spline problem too, so that it can move the path (docs/psm.md, section 6). With a user
+        // limit the spline problem already moves the path for torque, and an infeasible fit is
+        // reported as it is.
+        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false };
+        let (sm, rep) = match fitter.run() {
+            Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
+                fitter.efforts_move_path = true;
+                fitter.run()?
+            }
+            other => other?,
+        };
         subs.push(sm);
         reports.push(rep);
     }
@@ -93,6 +105,8 @@ struct SubFit<'a> {
     /// The sub-movement's index (0-based), for errors.
     index: usize,
     timer: &'a mut Timer,
+    /// The motors' efforts are imposed in the spline problem too (not only the user's limit).
+    efforts_move_path: bool,
 }
 
 /// The rows the cutting-plane loops have added, carried from one alternation to the next.
@@ -105,6 +119,15 @@ struct CuttingPlanes {
 }
 
 impl SubFit<'_> {
+    /// The torque limits the spline problem under `cfg` imposes.
+    fn spline_limits(&self, cfg: &PsmConfig) -> Option<[f64; 7]> {
+        if self.efforts_move_path {
+            cfg.constraints.fit_torque_limits(&self.model.effort())
+        } else {
+            cfg.constraints.spline_torque_limits()
+        }
+    }
+
     /// An error for a solve that is not usable: infeasible (with the families responsible) or a
     /// breakdown; a usable iterate (e.g. at the iteration cap) passes, its status reported.
     fn check(&self, outcome: &Solution, lsq: &Lsq, alternation: usize, subproblem: &'static str) -> Result<(), FitError> {
@@ -152,7 +175,7 @@ impl SubFit<'_> {
                 }
             }
             let t0 = Instant::now();
-            let near = self.torque_pairs_near_limit(&pstf, sp, cfg, rows);
+            let near = self.torque_pairs_near_limit(&pstf, sp, cfg, cfg.constraints.fit_torque_limits(&self.model.effort()), rows);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             if near.is_empty() {
                 return Ok((pstf, out));
@@ -168,13 +191,13 @@ impl SubFit<'_> {
     }
 
     /// The (torque point, joint) pairs not in `have` where the model torque of (pstf, sp) comes
-    /// within [`TORQUE_MARGIN`] of the limit `cfg` imposes (none without a limit).
-    fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, have: &[(usize, usize)]) -> Vec<(usize, usize)> {
-        let Some(lim) = cfg.constraints.fit_torque_limit() else { return Vec::new() };
+    /// within [`TORQUE_MARGIN`] of the limits `lim` (none without limits).
+    fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, lim: Option<[f64; 7]>, have: &[(usize, usize)]) -> Vec<(usize, usize)> {
+        let Some(lim) = lim else { return Vec::new() };
         let mut near = Vec::new();
         for (l, &x) in constraint_points(self.sub, TORQUE_POINTS).iter().enumerate() {
             let tau = model_torque(self.model, self.data, &self.sub.transform, pstf, sp, x, cfg.coriolis);
-            near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim && !have.contains(&(l, j))).map(|j| (l, j)));
+            near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j] && !have.contains(&(l, j))).map(|j| (l, j)));
         }
         near
     }
@@ -206,7 +229,7 @@ impl SubFit<'_> {
         for round in 0..=CUT_ROUNDS {
             if round == CUT_ROUNDS {
                 active.joint = pairs(xj);
-                active.torque = if cfg.constraints.torque_limit.is_some() { pairs(xt) } else { vec![] };
+                active.torque = if active.torque_limits.is_some() { pairs(xt) } else { vec![] };
             }
             let t0 = Instant::now();
             let lsq = spline_problem(self.model, self.data, sub, pstf, sp0, cfg, active);
@@ -217,7 +240,7 @@ impl SubFit<'_> {
             let sp = Splines { coef: out.x.clone(), ..sp0.clone() };
             let t0 = Instant::now();
             let joint = self.joint_rows_near_limit(pstf, &sp, active);
-            let torque = self.torque_pairs_near_limit(pstf, &sp, cfg, &active.torque);
+            let torque = self.torque_pairs_near_limit(pstf, &sp, cfg, active.torque_limits, &active.torque);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let added = !joint.is_empty() || !torque.is_empty();
             active.joint.extend(joint);
@@ -239,7 +262,9 @@ impl SubFit<'_> {
         imitate.constraints.torque_limit = None;
         let flat = Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]);
         let mut planes = CuttingPlanes::default();
+        planes.spline.torque_limits = self.spline_limits(&imitate);
         let (mut sp, initial) = self.solve_splines(&flat, &zero, &imitate, 0, &mut planes.spline)?;
+        planes.spline.torque_limits = self.spline_limits(cfg);
         let mut alternations = Vec::new();
         let mut statuses = vec![FitStatus::of(&initial)];
         let mut last_kc: Option<Vec<f64>> = None;
@@ -247,7 +272,7 @@ impl SubFit<'_> {
         // without the limit, and the spline problem moves the path; when the paper's alternations
         // end with the limit not yet met, up to twice as many more are run (docs/psm.md,
         // section 7), then the last PSTF problem decides.
-        let most = if cfg.constraints.torque_limit.is_some() { 3 * cfg.alternations } else { cfg.alternations };
+        let most = if cfg.constraints.limits_torque() { 3 * cfg.alternations } else { cfg.alternations };
         let mut relaxed_ever = false;
         let mut finished = None;
         for a in 1..=most {

@@ -74,9 +74,9 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &x);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
     }
-    if let (Some(lim), false) = (cfg.constraints.fit_torque_limit(), torque_rows_for.is_empty()) {
+    if let (Some(lim), false) = (cfg.constraints.fit_torque_limits(&model.effort()), torque_rows_for.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at));
+        add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at));
     }
     if cfg.constraints.final_energy {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
@@ -102,6 +102,8 @@ pub struct Active {
     pub joint: Vec<(usize, usize)>,
     /// (point, joint) with torque-limit rows.
     pub torque: Vec<(usize, usize)>,
+    /// The torque limit of each joint those rows impose [N m] (no torque rows when `None`).
+    pub torque_limits: Option<[f64; 7]>,
 }
 
 /// The spline subproblem: C^s = w^s_2 C2 + w^s_3 C3 + w^s_4 C4 (eq. 25) in A, (k, c) fixed, M and
@@ -123,9 +125,9 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
     }
-    if let (Some(lim), false) = (cfg.constraints.fit_torque_limit(), active.torque.is_empty()) {
+    if let (Some(lim), false) = (active.torque_limits, active.torque.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
+        add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
     }
     if cfg.roughness > 0.0 {
         add_bending_energy(&mut lsq, sub, sp0, cfg.roughness);

@@ -141,7 +141,7 @@ pub struct Verification {
     /// The same on the dense grid.
     pub joint_limit_dense: f64,
     /// Largest |tau_j| - limit at the samples [N m] (the learner's torque model; the limit the fit
-    /// imposes, `Constraints::fit_torque_limit`), if a limit is set.
+    /// imposes on each joint, `Constraints::fit_torque_limits`), if a limit is set.
     pub torque_limit_samples: f64,
     /// The same on the dense grid.
     pub torque_limit_dense: f64,

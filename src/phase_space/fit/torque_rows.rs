@@ -121,15 +121,15 @@ fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::
     (which, at)
 }
 
-/// Eq. 14 at the (constraint point, joint) pairs `pairs`: |tau_j| <= `limit` as two rows each,
-/// the torque rows given by `rows_at` at the distinct points of `pairs` among `points`.
-pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: f64, pairs: &[(usize, usize)], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
+/// Eq. 14 at the (constraint point, joint) pairs `pairs`: |tau_j| <= `limit[j]` as two rows
+/// each, the torque rows given by `rows_at` at the distinct points of `pairs` among `points`.
+pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], pairs: &[(usize, usize)], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
     let (which, at) = distinct_points(pairs, points);
     let rows = rows_at(&at);
     for &(p, j) in pairs {
         let (row, c) = &rows[which[&p]][j];
-        lsq.add_le(row.clone(), limit - c, Family::TorqueLimits);
-        lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit + c, Family::TorqueLimits);
+        lsq.add_le(row.clone(), limit[j] - c, Family::TorqueLimits);
+        lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit[j] + c, Family::TorqueLimits);
     }
 }
 

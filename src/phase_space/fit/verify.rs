@@ -32,21 +32,23 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
     }
     dense.push(x[x.len() - 1]);
     let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
-    let lim = cfg.constraints.fit_torque_limit().unwrap_or(f64::INFINITY);
+    let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     for (grid, samples) in [(&x, true), (&dense, false)] {
         for &xl in grid.iter() {
             let (qhat, _) = path_point(pstf, sp, xl);
             let q = sub.transform.from_phase(&qhat);
             let excess = model.joints.iter().enumerate().map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j])).fold(f64::NEG_INFINITY, f64::max);
-            let tau = model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis).amax();
+            let torques = model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis);
+            let tau = torques.amax();
+            let over = torques.iter().zip(&lim).map(|(t, l)| t.abs() - l).fold(f64::NEG_INFINITY, f64::max);
             let e = pstf.energy(xl);
             if samples {
                 v.joint_limit_samples = v.joint_limit_samples.max(excess);
-                v.torque_limit_samples = v.torque_limit_samples.max(tau - lim);
+                v.torque_limit_samples = v.torque_limit_samples.max(over);
                 v.peak_torque = v.peak_torque.max(tau);
             } else {
                 v.joint_limit_dense = v.joint_limit_dense.max(excess);
-                v.torque_limit_dense = v.torque_limit_dense.max(tau - lim);
+                v.torque_limit_dense = v.torque_limit_dense.max(over);
             }
             v.min_energy = v.min_energy.min(e);
         }
@@ -79,7 +81,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
     let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
-    if cfg.constraints.torque_limit.is_some() {
+    if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }
     let (w, f) = c.into_iter().fold((f64::NEG_INFINITY, None), |acc, (e, f)| if e > acc.0 { (e, Some(f)) } else { acc });
