@@ -33,3 +33,13 @@ pub fn replace_marked_block(path: &Path, name: &str, content: &str) -> Result<()
     }
     Ok(())
 }
+
+/// A text cell of a CSV file: as it is, or quoted (quotes doubled) when it holds a comma, a quote
+/// or a line break.
+pub fn csv_text(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

@@ -11,6 +11,7 @@ use super::case::{run_case, Case, RunSummary};
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::uiprmd::{read_any, ReadOptions};
+use crate::io::csv_text;
 
 /// The bounds a PSM run is held to against the DMP on the same recording (issue 12's "done when").
 pub mod bounds {
@@ -94,9 +95,7 @@ pub fn corpus_csv(rows: &[CorpusRow]) -> String {
     }
     s.push('\n');
     for r in rows {
-        let fit = r.run.fit.to_string();
-        let fit = if fit.contains([',', '"']) { format!("\"{}\"", fit.replace('"', "\"\"")) } else { fit };
-        let mut cells = vec![r.recording.clone(), format!("{:?}", r.run.payload_kg), r.run.controller.clone(), fit];
+        let mut cells = vec![csv_text(&r.recording), format!("{:?}", r.run.payload_kg), csv_text(&r.run.controller), csv_text(&r.run.fit.to_string())];
         cells.extend(metric_cells(r.run.metrics.as_ref()));
         s.push_str(&cells.join(","));
         s.push('\n');

@@ -8,6 +8,7 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
+use crate::io::csv_text;
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::experiments::RunSummary;
 
@@ -17,17 +18,12 @@ fn cell(v: &Value) -> String {
         Value::Null => String::new(),
         Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |f| if n.is_u64() || n.is_i64() { n.to_string() } else { format!("{f:?}") }),
         Value::Bool(b) => b.to_string(),
-        Value::String(s) if s.contains([',', '"', '\n']) => format!("\"{}\"", s.replace('"', "\"\"")),
-        Value::String(s) => s.clone(),
+        Value::String(s) => csv_text(s),
         other => other.to_string(),
     }
 }
 
 /// A text cell, quoted if needed.
-fn text_cell(s: &str) -> String {
-    cell(&Value::String(s.to_string()))
-}
-
 /// `sweep.csv`, the plots and `report.md` from the finished cases (sorted by grid index).
 pub fn write_outputs(out: &Path, axes: &[Axis], found: &[CaseFile], limit: Option<f64>) -> Result<(), SweepError> {
     let mut found: Vec<&CaseFile> = found.iter().collect();
@@ -57,8 +53,8 @@ fn csv(axes: &[Axis], found: &[&CaseFile]) -> String {
         for row in &c.rows {
             let mut cells = vec![c.index.to_string(), c.key.clone()];
             cells.extend(c.values.iter().map(|(_, v)| cell(v)));
-            cells.push(text_cell(&row.controller));
-            cells.push(text_cell(&row.fit.to_string()));
+            cells.push(csv_text(&row.controller));
+            cells.push(csv_text(&row.fit.to_string()));
             cells.extend(metric_cells(row.metrics.as_ref()));
             csv.push_str(&cells.join(","));
             csv.push('\n');
