@@ -16,8 +16,7 @@ fn vicon() -> PathBuf {
 }
 
 fn files(prefix: &str) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(vicon()).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_str().unwrap().starts_with(prefix)).collect();
-    v.sort();
+    let v = psm::demo::corpus::vicon_files(Some(prefix.trim_end_matches('_'))).unwrap();
     assert!(!v.is_empty(), "no {prefix} files in {}", vicon().display());
     v
 }

@@ -246,10 +246,10 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
 
 #[test]
 fn every_real_scaption_repetition_is_learned_end_to_end() {
-    let dir = psm::demo::corpus::vicon_dir();
-    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).filter(|n| n.starts_with("m10_")).collect();
-    files.sort();
-    for name in files {
+    let files = psm::demo::corpus::vicon_files(Some("m10")).unwrap();
+    assert_eq!(files.len(), 38, "the shipped scaption recordings");
+    for path in files {
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
         let (m, t, q) = real(&name);
         let (psm, report) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{name}");

@@ -137,9 +137,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 /// many PSM runs are outside the bounds.
 fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(), String> {
     let files = corpus_run::recordings(files)?;
-    for &kg in payloads {
-        PsmConfig::scaption().with_flags(Some(kg), None)?;
-    }
+    corpus_run::check_payloads(payloads)?;
     out_dir(out)?;
     let rows = corpus_run::run_corpus(&files, payloads, &RunOptions::default())?;
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;

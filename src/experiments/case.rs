@@ -202,8 +202,7 @@ fn row(case: &Case, controller: &str, fit: FitOutcome, metrics: Option<Metrics>)
     }
 }
 
-/// Fits the PSM under the case's configuration and runs it; `None` for the record when the fit
-/// or the run failed.
+/// Fits the PSM under the case's configuration and runs it; no record when the fit failed.
 fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Option<Record>) {
     let c = &target.c;
     let (policy, report) = match fit(&rig.model, &c.t, &c.q, &case.config) {
@@ -255,14 +254,15 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
     let target = Target { c, goal };
     let (psm_row, psm_rec) = psm_run(case, &mut rig, &target, &opts);
     let (dmp_row, dmp_rec) = dmp_run(case, &mut rig, &target, &opts);
-    let rows = vec![psm_row, dmp_row];
     if let Some(out) = out {
-        let mut records: Vec<(&str, &Record)> = Vec::new();
-        if let Some(rec) = &psm_rec {
-            records.push(("PSM", rec));
+        let mut runs: Vec<output::Ran> = Vec::new();
+        if let (Some(rec), Some(m)) = (&psm_rec, &psm_row.metrics) {
+            runs.push(("PSM", &psm_row, m, rec));
         }
-        records.push(("DMP", &dmp_rec));
-        output::write_case(out, case, &target.c, &rows, &records);
+        if let Some(m) = &dmp_row.metrics {
+            runs.push(("DMP", &dmp_row, m, &dmp_rec));
+        }
+        output::write_case(out, case, &target.c, &runs);
     }
-    rows
+    vec![psm_row, dmp_row]
 }

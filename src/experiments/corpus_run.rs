@@ -12,6 +12,7 @@ use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::io::csv_text;
+use crate::phase_space::config::PsmConfig;
 
 /// The bounds a PSM run is held to against the DMP on the same recording (issue 12's "done when").
 pub mod bounds {
@@ -52,6 +53,15 @@ fn is_recording(p: &Path) -> bool {
     name.ends_with(".txt") || name.ends_with(".txt.gz") || name.ends_with(".csv")
 }
 
+/// Every payload of a corpus run checked (0-10 kg), the error naming `--payload`: before any
+/// recording is read or any folder made.
+pub fn check_payloads(payloads: &[f64]) -> Result<(), String> {
+    for &kg in payloads {
+        PsmConfig::scaption().with_flags(Some(kg), None)?;
+    }
+    Ok(())
+}
+
 /// One recording's run: its name (file name), the case's payload and the row.
 #[derive(Debug, Clone)]
 pub struct CorpusRow {
@@ -64,6 +74,7 @@ pub struct CorpusRow {
 /// Runs every recording at every payload (imitation preset), PSM and DMP, in parallel, with a
 /// progress bar on a terminal. A recording that cannot be read is an error naming it.
 pub fn run_corpus(files: &[PathBuf], payloads: &[f64], opts: &RunOptions) -> Result<Vec<CorpusRow>, String> {
+    check_payloads(payloads)?;
     let mut cases = Vec::new();
     for f in files {
         let demo = read_any(f, &ReadOptions::default()).map_err(|e| e.to_string())?;

@@ -7,7 +7,7 @@ use std::path::Path;
 use plotters::style::RGBColor;
 
 use super::case::{Case, RunSummary};
-use crate::closed_loop::Record;
+use crate::closed_loop::{Metrics, Record};
 use crate::correspondence::Correspondence;
 use crate::io::write_atomic;
 
@@ -35,20 +35,22 @@ pub fn trajectory_csv(rec: &Record) -> String {
     s
 }
 
-/// Writes every file of one case under `out`: per run with a record, its trajectory and log
-/// (`rows` give the run names and metrics); then the plots of `records` (label, record).
-pub fn write_case(out: &Path, case: &Case, c: &Correspondence, rows: &[RunSummary], records: &[(&str, &Record)]) {
-    for (r, (_, rec)) in rows.iter().filter(|r| r.metrics.is_some()).zip(records) {
-        let path = out.join("trajectories").join(format!("{}.csv", r.run));
+/// One run that took place: its label in the plots, its row (name, metrics) and its record.
+pub type Ran<'a> = (&'a str, &'a RunSummary, &'a Metrics, &'a Record);
+
+/// Writes every file of one case under `out`: per run, its trajectory and log; then the case's
+/// plots of the runs.
+pub fn write_case(out: &Path, case: &Case, c: &Correspondence, runs: &[Ran]) {
+    for (_, row, metrics, rec) in runs {
+        let path = out.join("trajectories").join(format!("{}.csv", row.run));
         if let Err(e) = write_atomic(&path, trajectory_csv(rec).as_bytes()) {
             eprintln!("validate: cannot write {}: {e}", path.display());
         }
-        let metrics = r.metrics.as_ref().expect("filtered");
-        if let Err(e) = super::mcap_log::write(&out.join("mcap").join(format!("{}.mcap", r.run)), rec, metrics) {
+        if let Err(e) = super::mcap_log::write(&out.join("mcap").join(format!("{}.mcap", row.run)), rec, metrics) {
             eprintln!("validate: mcap: {e}");
         }
     }
-    let series: Vec<super::plots::Series> = records.iter().enumerate().map(|(k, (label, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
+    let series: Vec<super::plots::Series> = runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
     let stem = case.run_name("").trim_end_matches('-').to_string();
     let d = &case.demo;
     let synthetic = if d.synthetic { " (synthetic)" } else { "" };
