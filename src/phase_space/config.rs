@@ -52,6 +52,11 @@ pub struct Constraints {
     pub torque_margin: f64,
     /// Eqs. 15-17: value, first and second derivative continuous at the cut points.
     pub continuity: bool,
+    /// The PSTF's acceleration `k_j q'_1 + c_j` continuous at the cut points (not in the paper:
+    /// eq. 3's PSTFs are continuous in energy only, and the commanded acceleration would step
+    /// at every cut point; docs/psm.md, section 3). Default true.
+    #[serde(default = "default_true")]
+    pub accel_continuity: bool,
     /// Eqs. 18-21: start and end position and path direction.
     pub boundary: bool,
     /// Eq. 22: E_1 at the goal = epsilon.
@@ -62,7 +67,7 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, boundary: true, final_energy: true, positive_energy: true }
     }
 }
 
@@ -72,6 +77,10 @@ fn default_margin() -> f64 {
 
 fn default_true() -> bool {
     true
+}
+
+fn default_smoothing_hz() -> Option<f64> {
+    Some(3.0)
 }
 
 fn default_effort_margin() -> f64 {
@@ -175,6 +184,14 @@ pub struct PsmConfig {
     /// Weight of the splines' bending energy sum_i integral f_i''^2 dq'_1, relative to the
     /// spline problem's own scale (makes it unique and well conditioned; docs/psm.md).
     pub roughness: f64,
+    /// Minimum-jerk smoothing of the imitation term C4 [Hz] (`None`: off). The spline problem
+    /// adds `w^s_4 (f_s / omega_c^6) integral |d^3 q_hat / dt^3|^2 dt` along the learned motion
+    /// (f_s the demonstration's frame rate, omega_c = 2 pi this): a smoothing spline in time
+    /// whose gain falls to 1/2 at this frequency, so the path keeps what the demonstration's
+    /// low-pass kept and not the wiggles a degree-6 piece puts between its samples
+    /// (docs/psm.md, section 5). Default 3 Hz, measured on the corpus (docs/psm.md).
+    #[serde(default = "default_smoothing_hz")]
+    pub smoothing_hz: Option<f64>,
     /// Ridge of each least-squares problem, relative to its scale (a last guard of uniqueness).
     pub ridge: f64,
     /// Controller gains.
@@ -201,6 +218,7 @@ impl PsmConfig {
             reversal_fraction: 0.05,
             ridge: 1e-9,
             roughness: 1e-8,
+            smoothing_hz: default_smoothing_hz(),
             gains: Gains::default(),
         }
     }
@@ -210,7 +228,11 @@ impl PsmConfig {
         // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
         // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
         // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
-        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, ..Self::scaption() }
+        // No acceleration-continuity rows: they take from the PSTF the timing freedom this preset
+        // optimises torque with (measured, docs/psm.md, section 3: with them m10 s01 e01 at 1 kg
+        // under 16 N m turns infeasible and the synthetic pour slows from 6.0 to 9.4 s).
+        let constraints = Constraints { accel_continuity: false, ..Constraints::default() };
+        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, ..Self::scaption() }
     }
 
     /// A preset by name.
@@ -310,6 +332,11 @@ impl PsmConfig {
         }
         if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
             return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");
+        }
+        if let Some(hz) = self.smoothing_hz {
+            if !(hz.is_finite() && hz > 0.0) {
+                return Err(InputError::OutOfRange { name: "smoothing_hz", value: hz, message: "must be above 0 (or null: no smoothing)".into() });
+            }
         }
         if !(self.ridge >= 0.0 && self.tolerance >= 0.0 && self.roughness >= 0.0) {
             return bad("ridge", self.ridge, "ridge and tolerance must be >= 0");

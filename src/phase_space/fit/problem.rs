@@ -21,6 +21,7 @@ use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use super::torque_rows::{add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows};
 use crate::phase_space::config::PsmConfig;
+use crate::phase_space::policy::phase::segment;
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::{local_basis, Splines};
 use crate::robot::{Data, Model};
@@ -78,6 +79,13 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let pts = constraint_points(sub, TORQUE_POINTS);
         add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at));
     }
+    if cfg.constraints.accel_continuity {
+        // qdd'_1 = k x + c continuous at each interior cut point P_r (E_1 then C2 in x).
+        for r in 1..sub.cuts.len() - 1 {
+            let p = sub.cuts[r];
+            lsq.add_eq(vec![(2 * (r - 1), p), (2 * (r - 1) + 1, 1.0), (2 * r, -p), (2 * r + 1, -1.0)], 0.0, Family::AccelContinuity);
+        }
+    }
     if cfg.constraints.final_energy {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
@@ -129,6 +137,9 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         let pts = constraint_points(sub, TORQUE_POINTS);
         add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
     }
+    if let (Some(hz), true) = (cfg.smoothing_hz, w[2] > 0.0) {
+        add_jerk_smoothing(&mut lsq, sub, pstf, sp0, w[2], hz);
+    }
     if cfg.roughness > 0.0 {
         add_bending_energy(&mut lsq, sub, sp0, cfg.roughness);
     }
@@ -166,6 +177,46 @@ fn add_bending_energy(lsq: &mut Lsq, sub: &SubDemo, sp0: &Splines, roughness: f6
         for i in 0..6 {
             let idx: Vec<usize> = (0..=p).map(|d| sp0.index(r, i, d)).collect();
             lsq.add_quadratic(&idx, g, weight);
+        }
+    }
+}
+
+/// Quadrature points per sample interval of the smoothing term (midpoint rule).
+const SMOOTHING_POINTS: usize = 4;
+
+/// Minimum-jerk smoothing of C4: `w4 (f_s / omega_c^6) integral sum_i (d^3 q_hat_i / dt^3)^2 dt`
+/// along the motion the PSTF (k, c) gives, linear in A. With v = qd'_1 = sqrt(2 E_1(x)),
+/// a = qdd'_1 = k x + c and da/dt = k v:
+/// `d^3 f_i / dt^3 = f_i''' v^3 + 3 f_i'' v a + f_i' k v`, and `dt = dx / v`. C4 sums over
+/// samples at the frame rate f_s, about `f_s integral (f - Q')^2 dt`, so the pair is a
+/// smoothing spline in time with gain `1 / (1 + (omega / omega_c)^6)`.
+fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, w4: f64, hz: f64) {
+    let x = sub.x();
+    let duration = sub.t[sub.t.len() - 1] - sub.t[0];
+    if duration <= 0.0 {
+        return;
+    }
+    let rate = (x.len() - 1) as f64 / duration;
+    let weight = w4 * rate / (2.0 * std::f64::consts::PI * hz).powi(6);
+    for pair in x.windows(2) {
+        let dx = (pair[1] - pair[0]) / SMOOTHING_POINTS as f64;
+        for k in 0..SMOOTHING_POINTS {
+            let xp = pair[0] + (k as f64 + 0.5) * dx;
+            let v = pstf.velocity(xp);
+            if v <= 0.0 {
+                continue;
+            }
+            let a = pstf.accel(xp);
+            let da = pstf.k[segment(&pstf.cuts, xp)] * v;
+            let (r, b1) = sp0.basis(xp, 1);
+            let (_, b2) = sp0.basis(xp, 2);
+            let (_, b3) = sp0.basis(xp, 3);
+            // The jerk row divided by sqrt(v): its square weighted by dx is jerk^2 dt.
+            let s = v.sqrt();
+            for i in 0..6 {
+                let row: Row = (0..=sp0.degree).map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s)).collect();
+                lsq.add_square(&row, 0.0, weight * dx);
+            }
         }
     }
 }

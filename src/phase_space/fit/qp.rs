@@ -25,6 +25,8 @@ pub enum Family {
     TorqueLimits,
     /// Eqs. 15-17.
     Continuity,
+    /// qdd'_1 continuous at the cut points (our addition to eq. 3).
+    AccelContinuity,
     /// Eqs. 18-21.
     Boundary,
     /// Eq. 22.
@@ -40,6 +42,7 @@ impl Family {
             Family::JointLimits => "joint limits (eq. 13)",
             Family::TorqueLimits => "torque limits (eq. 14)",
             Family::Continuity => "continuity at the cut points (eqs. 15-17)",
+            Family::AccelContinuity => "continuous phase acceleration k x + c at the cut points (added to eq. 3)",
             Family::Boundary => "start and end position and direction (eqs. 18-21)",
             Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
             Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",

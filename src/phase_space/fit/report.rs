@@ -149,6 +149,9 @@ pub struct Verification {
     pub peak_torque: f64,
     /// Largest jump of f, f', f'' at the cut points.
     pub continuity: f64,
+    /// Largest jump of the PSTF's acceleration k x + c at the cut points, relative to its size
+    /// (0 when `accel_continuity` is off and not imposed: then it is not checked).
+    pub accel_continuity: f64,
     /// Largest error of eqs. 18-21.
     pub boundary: f64,
     /// |E_1(goal) - epsilon|.
@@ -158,11 +161,12 @@ pub struct Verification {
 }
 
 impl Verification {
-    /// The worst residual of the hard constraints at the samples: joint-limit excess, continuity,
+    /// The worst residual of the hard constraints at the samples: joint-limit excess, continuity
+    /// (splines and PSTF acceleration),
     /// boundary and final-energy errors, and 1 if E_1 is not positive somewhere.
     pub fn worst_residual(&self) -> f64 {
         let energy = if self.min_energy > 0.0 { 0.0 } else { 1.0 };
-        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.boundary).max(self.final_energy).max(energy)
+        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.boundary).max(self.final_energy).max(energy)
     }
 }
 

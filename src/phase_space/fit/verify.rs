@@ -66,6 +66,13 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
             }
         }
     }
+    if cfg.constraints.accel_continuity {
+        for r in 1..sub.cuts.len() - 1 {
+            let p = sub.cuts[r];
+            let (a, b) = (pstf.k[r - 1] * p + pstf.c[r - 1], pstf.k[r] * p + pstf.c[r]);
+            v.accel_continuity = v.accel_continuity.max((a - b).abs() / a.abs().max(1.0));
+        }
+    }
     let m = sub.qp.len() - 1;
     let (x0, x1) = (sub.cuts[0], sub.cuts[sub.cuts.len() - 1]);
     for i in 0..6 {
@@ -80,7 +87,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
 
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
-    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
     if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }
