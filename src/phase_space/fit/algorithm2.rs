@@ -143,6 +143,18 @@ impl SubFit<'_> {
         Ok(())
     }
 
+    /// The PSTF of C1 alone (w^p = (1, 0, 0), no torque rows): the timing of the demonstration.
+    /// Where that problem has no solution, the flat PSTF E_1 = e0 (it only weighs the first
+    /// spline problem's smoothing term; the fit's own PSTF problems report their outcome).
+    fn demonstrated_timing(&mut self, sp: &Splines) -> Pstf {
+        let sub = self.sub;
+        let mut c1 = self.cfg.clone();
+        c1.weights.wp = [1.0, 0.0, 0.0];
+        let out = pstf_problem(self.model, self.data, sub, sp, &c1, &[], &[]).solve(c1.ridge);
+        let x = if out.ok { out.x } else { vec![0.0; Pstf::nvars(sub.cuts.len())] };
+        Pstf::from_params(sub.cuts.clone(), sub.e0, &x)
+    }
+
     /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
     /// alternation) a problem infeasible only because of the torque limits is solved without
     /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
@@ -260,10 +272,14 @@ impl SubFit<'_> {
         let mut imitate = cfg.clone();
         imitate.weights.ws = [0.0, 0.0, 1.0];
         imitate.constraints.torque_limit = None;
-        let flat = Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]);
+        // Its smoothing term (`smoothing_hz`) is taken along the demonstration's own timing: the
+        // PSTF of C1 alone (the demonstrated energies, no torque terms or limits). The later
+        // spline problems blend into this start by theta, so a start smoothed at the wrong speed
+        // would leave its wiggles in the result (docs/psm.md, section 5).
+        let demo_timing = self.demonstrated_timing(&zero);
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
-        let (mut sp, initial) = self.solve_splines(&flat, &zero, &imitate, 0, &mut planes.spline)?;
+        let (mut sp, initial) = self.solve_splines(&demo_timing, &zero, &imitate, 0, &mut planes.spline)?;
         planes.spline.torque_limits = self.spline_limits(cfg);
         let mut alternations = Vec::new();
         let mut statuses = vec![FitStatus::of(&initial)];
