@@ -69,7 +69,7 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
         for (k, c) in sp.coef.iter_mut().enumerate() {
             *c = 0.01 * ((k % 7) as f64 - 3.0);
         }
-        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, &[], &[]);
+        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, &[], &[], None);
         let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
         let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
         for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {

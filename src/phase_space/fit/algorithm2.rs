@@ -81,7 +81,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         // spline problem too, so that it can move the path (docs/psm.md, section 6). With a user
         // limit the spline problem already moves the path for torque, and an infeasible fit is
         // reported as it is.
-        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false };
+        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]) };
         let (sm, rep) = match fitter.run() {
             Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
                 fitter.efforts_move_path = true;
@@ -107,6 +107,9 @@ struct SubFit<'a> {
     timer: &'a mut Timer,
     /// The motors' efforts are imposed in the spline problem too (not only the user's limit).
     efforts_move_path: bool,
+    /// The PSTF whose phase speed linearises the PSTF problem's smoothing term: the
+    /// demonstration's timing, then the last PSTF solved.
+    timing: Pstf,
 }
 
 /// The rows the cutting-plane loops have added, carried from one alternation to the next.
@@ -150,7 +153,7 @@ impl SubFit<'_> {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, self.data, sub, sp, &c1, &[], &[]).solve(c1.ridge);
+        let out = pstf_problem(self.model, self.data, sub, sp, &c1, &[], &[], None).solve(c1.ridge);
         let x = if out.ok { out.x } else { vec![0.0; Pstf::nvars(sub.cuts.len())] };
         Pstf::from_params(sub.cuts.clone(), sub.e0, &x)
     }
@@ -164,7 +167,7 @@ impl SubFit<'_> {
         let mut energy_points: Vec<f64> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, rows, &energy_points);
+            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, rows, &energy_points, Some(&self.timing));
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve(cfg.ridge);
             self.timer.solve += out.solve_s;
@@ -196,7 +199,7 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, &all, &constraint_points(sub, ENERGY_CHECK_POINTS));
+        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, &all, &constraint_points(sub, ENERGY_CHECK_POINTS), Some(&self.timing));
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -277,6 +280,7 @@ impl SubFit<'_> {
         // spline problems blend into this start by theta, so a start smoothed at the wrong speed
         // would leave its wiggles in the result (docs/psm.md, section 5).
         let demo_timing = self.demonstrated_timing(&zero);
+        self.timing = demo_timing.clone();
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
         let (mut sp, initial) = self.solve_splines(&demo_timing, &zero, &imitate, 0, &mut planes.spline)?;
@@ -294,6 +298,7 @@ impl SubFit<'_> {
         for a in 1..=most {
             let t0 = Instant::now();
             let (pstf, out_p) = self.solve_pstf(&sp, false, a, &mut planes.pstf_torque)?;
+            self.timing = pstf.clone();
             relaxed_ever |= out_p.relaxed_from.is_some();
             let (sp_new, out_s) = self.solve_splines(&pstf, &sp, cfg, a, &mut planes.spline)?;
             let kc = pstf.params();

@@ -60,7 +60,10 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
 /// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `energy_points`). `torque_rows_for` lists the (constraint point, joint) pairs whose
 /// torque-limit rows are imposed (the learner adds them as they come near the limit).
-pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)], energy_points: &[f64]) -> Lsq {
+///
+/// `timing`, when given, is the PSTF whose phase speed linearises the smoothing term (the previous
+/// iterate); without it there is none.
+pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)], energy_points: &[f64], timing: Option<&Pstf>) -> Lsq {
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     let x = sub.x();
@@ -70,6 +73,9 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
         let row: Row = coef.iter().map(|&(i, a)| (i, 2.0 * a)).collect();
         lsq.add_square(&row, sub.qpd[l][0].powi(2) - 2.0 * e0, w[0]);
+    }
+    if let (Some(hz), Some(timing), true) = (cfg.smoothing_hz, timing, w[0] > 0.0) {
+        add_timing_smoothing(&mut lsq, sub, sp, timing, w[0], hz);
     }
     if w[1] > 0.0 || w[2] > 0.0 {
         let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &x);
@@ -216,6 +222,44 @@ fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
             for i in 0..6 {
                 let row: Row = (0..=sp0.degree).map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s)).collect();
                 lsq.add_square(&row, 0.0, weight * dx);
+            }
+        }
+    }
+}
+
+/// Minimum-jerk smoothing of C1, the PSTF problem's part of `smoothing_hz`: the joint jerk along
+/// the motion, `d^3 q_hat_1 / dt^3 = k v` and
+/// `d^3 f_i / dt^3 = f_i''' v^3 + 3 f_i'' v (k x + c) + f_i' k v` (splines fixed), is linear in
+/// (k, c) once the phase speed v is taken from `timing` (the previous iterate). C1 fits
+/// `2 E_1 - Qd'^2 ~ 2 v dv`, about `4 mean(Qd'^2) f_s integral dv^2 dt`, so the weight
+/// `w1 4 mean(Qd'^2) f_s / omega_c^4` makes it a smoothing of the phase speed in time with gain
+/// `1 / (1 + (omega / omega_c)^4)`, the speed's part of the spline problem's filter.
+fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, timing: &Pstf, w1: f64, hz: f64) {
+    let x = sub.x();
+    let duration = sub.t[sub.t.len() - 1] - sub.t[0];
+    if duration <= 0.0 {
+        return;
+    }
+    let rate = (x.len() - 1) as f64 / duration;
+    let weight = w1 * 4.0 * rate / (2.0 * std::f64::consts::PI * hz).powi(4);
+    for pair in x.windows(2) {
+        let dx = (pair[1] - pair[0]) / SMOOTHING_POINTS as f64;
+        for k in 0..SMOOTHING_POINTS {
+            let xp = pair[0] + (k as f64 + 0.5) * dx;
+            let v = timing.velocity(xp);
+            if v <= 0.0 {
+                continue;
+            }
+            let r = segment(&sub.cuts, xp);
+            // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
+            let s = v.sqrt() / v;
+            lsq.add_square(&vec![(2 * r, v / s)], 0.0, weight * dx);
+            for i in 0..6 {
+                let [_, d1, d2] = sp.eval(i, xp);
+                let (rs, b3) = sp.basis(xp, 3);
+                let d3: f64 = b3.iter().enumerate().map(|(d, b)| b * sp.coef[sp.index(rs, i, d)]).sum();
+                let row: Row = vec![(2 * r, (3.0 * d2 * v * xp + d1 * v) / s), (2 * r + 1, 3.0 * d2 * v / s)];
+                lsq.add_square(&row, -d3 * v * v * v / s, weight * dx);
             }
         }
     }
