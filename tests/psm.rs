@@ -15,11 +15,12 @@ use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active};
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::fit::qp::Family;
-use psm::phase_space::policy::rollout::{demo_start, rms_by_time, rollout, StateJump};
+use psm::phase_space::policy::rollout::{demo_start, rollout, StateJump};
 use psm::phase_space::policy::spline::Splines;
 use psm::demo::synthetic::{HumanArm, Motion};
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::Data;
+use psm::closed_loop::metrics::distance_to_polyline;
 
 /// Joint-limit excess accepted at the samples [rad], where the limits are constraint rows: an
 /// active limit is met to the solver's feasibility, not to zero.
@@ -227,8 +228,9 @@ fn pour_preset_lowers_the_torque_objective() {
 }
 
 /// Every synthetic motion, both presets: learned, solved, constraints verified; with the
-/// imitation preset the offline closed loop reproduces the demonstration (RMS by time stated in
-/// docs/psm.md) and reaches the goal.
+/// imitation preset the offline closed loop follows the demonstrated path (time-free mean
+/// distance below 0.01 rad, a fifth of the bound; the timing is the PSTF's, and a dwell,
+/// which a phase portrait cannot hold, is shortened: docs/psm.md) and reaches the goal.
 #[test]
 fn every_synthetic_motion_is_learned_with_both_presets() {
     for motion in Motion::ALL {
@@ -244,8 +246,9 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
             let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
             assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{motion} {}: {:?} {}", cfg.name, r.time_to_goal_s, r.final_error_rad);
             if cfg.name == "scaption" {
-                let rms = rms_by_time(&r, &t, &q);
-                assert!(rms < 0.15, "{motion}: rollout RMS {rms} rad");
+                let demo: Vec<Vec7> = q.iter().map(|r| Vec7::from(*r)).collect();
+                let path = r.q.iter().map(|p| distance_to_polyline(&Vec7::from(*p), &demo)).sum::<f64>() / r.q.len() as f64;
+                assert!(path < 0.01, "{motion}: time-free path error {path} rad");
             }
         }
     }

@@ -228,11 +228,12 @@ impl PsmConfig {
         // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
         // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
         // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
-        // No acceleration-continuity rows: they take from the PSTF the timing freedom this preset
+        // No acceleration-continuity rows and no minimum-jerk smoothing (this preset has its own
+        // jerk term, C3, and roughness): they take from the PSTF the timing freedom this preset
         // optimises torque with (measured, docs/psm.md, section 3: with them m10 s01 e01 at 1 kg
         // under 16 N m turns infeasible and the synthetic pour slows from 6.0 to 9.4 s).
         let constraints = Constraints { accel_continuity: false, ..Constraints::default() };
-        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, ..Self::scaption() }
+        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, smoothing_hz: None, ..Self::scaption() }
     }
 
     /// A preset by name.

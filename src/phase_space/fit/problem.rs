@@ -231,9 +231,11 @@ fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
 /// the motion, `d^3 q_hat_1 / dt^3 = k v` and
 /// `d^3 f_i / dt^3 = f_i''' v^3 + 3 f_i'' v (k x + c) + f_i' k v` (splines fixed), is linear in
 /// (k, c) once the phase speed v is taken from `timing` (the previous iterate). C1 fits
-/// `2 E_1 - Qd'^2 ~ 2 v dv`, about `4 mean(Qd'^2) f_s integral dv^2 dt`, so the weight
-/// `w1 4 mean(Qd'^2) f_s / omega_c^4` makes it a smoothing of the phase speed in time with gain
-/// `1 / (1 + (omega / omega_c)^4)`, the speed's part of the spline problem's filter.
+/// `2 E_1 - Qd'^2 ~ 2 v dv`, locally `4 v^2 f_s integral dv^2 dt`, so the weight
+/// `w1 4 v^2 f_s / omega_c^4` at each point makes it a smoothing of the phase speed in time with
+/// gain `1 / (1 + (omega / omega_c)^4)`, the speed's part of the spline problem's filter, as
+/// strong where the motion is slow as where it is fast (a mean v^2 instead let the smoothing
+/// stretch slow starts into long dwells: docs/psm.md, section 3).
 fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, timing: &Pstf, w1: f64, hz: f64) {
     let x = sub.x();
     let duration = sub.t[sub.t.len() - 1] - sub.t[0];
