@@ -135,7 +135,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how
 /// many PSM runs are outside the bounds.
-fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(), String> {
+fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<Vec<CheckResult>, String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(payloads)?;
     out_dir(out)?;
@@ -146,7 +146,7 @@ fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(), String>
     if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
         println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
     }
-    Ok(())
+    Ok(corpus_run::corpus_checks(&rows))
 }
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
@@ -158,7 +158,7 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
-    corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    results.extend(corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?);
     Ok(results)
 }
 
@@ -166,7 +166,7 @@ fn main() -> ExitCode {
     let args = Args::parse();
     if !args.corpus.is_empty() {
         return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
-            Ok(()) => ExitCode::SUCCESS,
+            Ok(results) => finish(&args, results),
             Err(e) => {
                 eprintln!("validate: {e}");
                 ExitCode::FAILURE
@@ -193,8 +193,8 @@ fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
         let verdict = if r.passed { "pass" } else { "FAIL" };
-        println!("{:<72} {:>7} {:>10.2e} {:>10.1e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
-        md.push_str(&format!("| {} | {} | {:.2e} | {:.1e} | {} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail));
+        println!("{:<72} {:>7} {:>10.2e} {:>10.2e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
+        md.push_str(&format!("| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail));
     }
     let failed = results.iter().filter(|r| !r.passed).count();
     println!("{} passed, {} failed", results.len() - failed, failed);
