@@ -57,6 +57,12 @@ pub struct Constraints {
     /// at every cut point; docs/psm.md, section 3). Default true.
     #[serde(default = "default_true")]
     pub accel_continuity: bool,
+    /// The PSTF's acceleration at the first cut point non-negative, `k_0 P'_1 + c_0 >= 0`: the
+    /// motion leaves its start towards the goal instead of first braking (not in the paper; a
+    /// sub-movement that starts near rest would otherwise dip to the eq. 23 floor and stall there
+    /// for as long as epsilon lets it: docs/psm.md, section 3). Default true.
+    #[serde(default = "default_true")]
+    pub departure: bool,
     /// Eqs. 18-21: start and end position and path direction.
     pub boundary: bool,
     /// Eq. 22: E_1 at the goal = epsilon.
@@ -67,7 +73,7 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, boundary: true, final_energy: true, positive_energy: true }
     }
 }
 
@@ -228,11 +234,11 @@ impl PsmConfig {
         // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
         // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
         // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
-        // No acceleration-continuity rows and no minimum-jerk smoothing (this preset has its own
+        // No acceleration-continuity or departure rows and no minimum-jerk smoothing (this preset has its own
         // jerk term, C3, and roughness): they take from the PSTF the timing freedom this preset
         // optimises torque with (measured, docs/psm.md, section 3: with them m10 s01 e01 at 1 kg
         // under 16 N m turns infeasible and the synthetic pour slows from 6.0 to 9.4 s).
-        let constraints = Constraints { accel_continuity: false, ..Constraints::default() };
+        let constraints = Constraints { accel_continuity: false, departure: false, ..Constraints::default() };
         PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, smoothing_hz: None, ..Self::scaption() }
     }
 

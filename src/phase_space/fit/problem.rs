@@ -92,6 +92,11 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
             lsq.add_eq(vec![(2 * (r - 1), p), (2 * (r - 1) + 1, 1.0), (2 * r, -p), (2 * r + 1, -1.0)], 0.0, Family::AccelContinuity);
         }
     }
+    if cfg.constraints.departure {
+        // qdd'_1(P'_1) = k_0 P'_1 + c_0 >= 0: the motion leaves its start towards its goal.
+        let p0 = sub.cuts[0];
+        lsq.add_le(vec![(0, -p0), (1, -1.0)], 0.0, Family::Departure);
+    }
     if cfg.constraints.final_energy {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);

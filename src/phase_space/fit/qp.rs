@@ -27,6 +27,8 @@ pub enum Family {
     Continuity,
     /// qdd'_1 continuous at the cut points (our addition to eq. 3).
     AccelContinuity,
+    /// qdd'_1 >= 0 at the first cut point (our addition).
+    Departure,
     /// Eqs. 18-21.
     Boundary,
     /// Eq. 22.
@@ -43,6 +45,7 @@ impl Family {
             Family::TorqueLimits => "torque limits (eq. 14)",
             Family::Continuity => "continuity at the cut points (eqs. 15-17)",
             Family::AccelContinuity => "continuous phase acceleration k x + c at the cut points (added to eq. 3)",
+            Family::Departure => "departure qdd'_1 >= 0 at the start (added to eq. 3)",
             Family::Boundary => "start and end position and direction (eqs. 18-21)",
             Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
             Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",

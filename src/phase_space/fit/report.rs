@@ -152,6 +152,8 @@ pub struct Verification {
     /// Largest jump of the PSTF's acceleration k x + c at the cut points, relative to its size
     /// (0 when `accel_continuity` is off and not imposed: then it is not checked).
     pub accel_continuity: f64,
+    /// How far qdd'_1 at the first cut point is below 0 [rad/s^2] (0 when `departure` is off).
+    pub departure: f64,
     /// Largest error of eqs. 18-21.
     pub boundary: f64,
     /// |E_1(goal) - epsilon|.
@@ -166,7 +168,7 @@ impl Verification {
     /// boundary and final-energy errors, and 1 if E_1 is not positive somewhere.
     pub fn worst_residual(&self) -> f64 {
         let energy = if self.min_energy > 0.0 { 0.0 } else { 1.0 };
-        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.boundary).max(self.final_energy).max(energy)
+        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.boundary).max(self.final_energy).max(energy)
     }
 }
 

@@ -73,6 +73,9 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
             v.accel_continuity = v.accel_continuity.max((a - b).abs() / a.abs().max(1.0));
         }
     }
+    if cfg.constraints.departure {
+        v.departure = (-pstf.accel(sub.cuts[0])).max(0.0);
+    }
     let m = sub.qp.len() - 1;
     let (x0, x1) = (sub.cuts[0], sub.cuts[sub.cuts.len() - 1]);
     for i in 0..6 {
@@ -87,7 +90,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
 
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
-    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
     if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }
