@@ -135,7 +135,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how
 /// many PSM runs are outside the bounds.
-fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<Vec<CheckResult>, String> {
+fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String), String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(payloads)?;
     out_dir(out)?;
@@ -146,7 +146,7 @@ fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<Vec<CheckRe
     if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
         println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
     }
-    Ok(corpus_run::corpus_checks(&rows))
+    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows)))
 }
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
@@ -158,7 +158,12 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
-    results.extend(corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?);
+    let (checks, figures) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    results.extend(checks);
+    let root = psm::demo::corpus::repo_root();
+    if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
+        psm::io::replace_marked_block(&root.join("docs/results.md"), "corpus-figures", &figures)?;
+    }
     Ok(results)
 }
 
@@ -166,7 +171,7 @@ fn main() -> ExitCode {
     let args = Args::parse();
     if !args.corpus.is_empty() {
         return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
-            Ok(results) => finish(&args, results),
+            Ok((results, _)) => finish(&args, results),
             Err(e) => {
                 eprintln!("validate: {e}");
                 ExitCode::FAILURE

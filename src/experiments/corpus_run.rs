@@ -202,6 +202,14 @@ fn subject(recording: &str) -> String {
     recording.split('_').find(|p| p.len() == 3 && p.starts_with('s')).unwrap_or(recording).to_string()
 }
 
+/// The table of figures over every run (what `corpus.md` opens with, and `validate` writes into
+/// docs/results.md).
+pub fn corpus_figures(rows: &[CorpusRow]) -> String {
+    let all = pairs(rows);
+    let refs: Vec<&Pair> = all.iter().collect();
+    figures(&refs)
+}
+
 /// `corpus.md`: the figures over every run, the runs that break a bound with what they break,
 /// and the figures per subject.
 pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
