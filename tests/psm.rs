@@ -11,7 +11,7 @@ use psm::phase_space::config::{Constraints, PsmConfig};
 use psm::phase_space::policy::controller::Psm;
 use psm::phase_space::policy::phase::{split, Transform};
 use psm::robot::Vec7;
-use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active};
+use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::fit::qp::Family;
@@ -70,7 +70,7 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
         for (k, c) in sp.coef.iter_mut().enumerate() {
             *c = 0.01 * ((k % 7) as f64 - 3.0);
         }
-        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, &[], &[], None);
+        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, PstfRows::default());
         let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
         let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
         for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {
@@ -114,6 +114,10 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
             let (fp, fm) = (sp.eval(i, x + h), sp.eval(i, x - h));
             assert!(((fp[0] - fm[0]) / (2.0 * h) - df).abs() < 1e-6 * (1.0 + df.abs()), "f' at {x}");
             assert!(((fp[1] - fm[1]) / (2.0 * h) - ddf).abs() < 1e-5 * (1.0 + ddf.abs()), "f'' at {x}");
+            // f''' (the smoothing terms' row) against the difference of f''.
+            let (r3, b3) = sp.basis(x, 3);
+            let d3: f64 = b3.iter().enumerate().map(|(d, w)| w * sp.coef[sp.index(r3, i, d)]).sum();
+            assert!(((fp[2] - fm[2]) / (2.0 * h) - d3).abs() < 1e-4 * (1.0 + d3.abs()), "f''' at {x}");
             // The rows the QPs use give the same numbers as evaluation.
             for (deriv, want) in [(0, f), (1, df), (2, ddf)] {
                 let (r, b) = sp.basis(x, deriv);
@@ -440,4 +444,27 @@ fn sub_movement_starts_at_its_turning_point() {
     // At rest there: far below the backward speed's energy at the first frame.
     let backward = 0.5 * ((x[1] - x[0]) / (t[1] - t[0])).powi(2);
     assert!(sub.e0 < 0.1 * backward, "e0 {} vs {}", sub.e0, backward);
+}
+
+/// The minimum-jerk smoothing (`smoothing_hz`) against finite differences of the motion itself:
+/// on a real repetition whose first segment the unsmoothed pieces wiggle through (m10 s01 e02),
+/// the offline closed loop's jerk (third differences of q on a 10 ms grid, the corpus metric's
+/// grid) falls to less than a quarter, and the path stays within 0.01 rad of the demonstrated one.
+#[test]
+fn smoothing_lowers_the_learned_motions_jerk() {
+    let (m, t, q) = real("m10_s01_e02_positions.txt.gz");
+    let demo: Vec<Vec7> = q.iter().map(|r| Vec7::from(*r)).collect();
+    let jerk = |cfg: &PsmConfig| -> (f64, f64) {
+        let (psm, _) = fit(&m, &t, &q, cfg).unwrap();
+        let (q0, qd0) = psm.start_state();
+        let r = rollout(&psm, q0, qd0, 0.001, 2.0 * t[t.len() - 1], None);
+        let g: Vec<Vec7> = r.q.iter().step_by(10).map(|p| Vec7::from(*p)).collect();
+        let j: Vec<f64> = g.windows(4).map(|w| ((w[3] - w[2] * 3.0 + w[1] * 3.0 - w[0]) / 1e-6).norm_squared()).collect();
+        let path = r.q.iter().map(|p| distance_to_polyline(&Vec7::from(*p), &demo)).sum::<f64>() / r.q.len() as f64;
+        ((j.iter().sum::<f64>() / j.len() as f64).sqrt(), path)
+    };
+    let (rough, _) = jerk(&PsmConfig { smoothing_hz: None, ..PsmConfig::scaption() });
+    let (smooth, path) = jerk(&PsmConfig::scaption());
+    assert!(smooth < 0.25 * rough, "jerk RMS {smooth} rad/s^3 smoothed, {rough} without");
+    assert!(path < 0.01, "time-free path error {path} rad");
 }

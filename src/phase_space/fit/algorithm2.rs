@@ -14,7 +14,7 @@
 //! ([`super::verify`]).
 use std::time::Instant;
 
-use super::problem::{constraint_points, pstf_problem, spline_problem, Active, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{constraint_points, pstf_problem, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -153,7 +153,7 @@ impl SubFit<'_> {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, self.data, sub, sp, &c1, &[], &[], None).solve(c1.ridge);
+        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows::default()).solve(c1.ridge);
         let x = if out.ok { out.x } else { vec![0.0; Pstf::nvars(sub.cuts.len())] };
         Pstf::from_params(sub.cuts.clone(), sub.e0, &x)
     }
@@ -167,7 +167,7 @@ impl SubFit<'_> {
         let mut energy_points: Vec<f64> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, rows, &energy_points, Some(&self.timing));
+            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve(cfg.ridge);
             self.timer.solve += out.solve_s;
@@ -199,7 +199,7 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, &all, &constraint_points(sub, ENERGY_CHECK_POINTS), Some(&self.timing));
+        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))

@@ -57,13 +57,24 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
     g
 }
 
+/// What a PSTF problem is built with besides the sub-movement, the splines and the config.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PstfRows<'a> {
+    /// (constraint point, joint) pairs whose torque-limit rows are imposed (the learner adds them
+    /// as they come near the limit).
+    pub torque: &'a [(usize, usize)],
+    /// Points where eq. 23 is imposed besides [`energy_grid`].
+    pub energy_points: &'a [f64],
+    /// The PSTF whose phase speed linearises the smoothing term (the previous iterate); without
+    /// it there is none.
+    pub timing: Option<&'a Pstf>,
+}
+
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
 /// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `energy_points`). `torque_rows_for` lists the (constraint point, joint) pairs whose
 /// torque-limit rows are imposed (the learner adds them as they come near the limit).
-///
-/// `timing`, when given, is the PSTF whose phase speed linearises the smoothing term (the previous
-/// iterate); without it there is none.
-pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, torque_rows_for: &[(usize, usize)], energy_points: &[f64], timing: Option<&Pstf>) -> Lsq {
+pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
+    let PstfRows { torque: torque_rows_for, energy_points, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     let x = sub.x();
@@ -195,6 +206,37 @@ fn add_bending_energy(lsq: &mut Lsq, sub: &SubDemo, sp0: &Splines, roughness: f6
 /// Quadrature points per sample interval of the smoothing term (midpoint rule).
 const SMOOTHING_POINTS: usize = 4;
 
+/// A quadrature point of the smoothing terms: phase x [rad], phase speed v [rad/s], weight dx [rad].
+struct QuadPoint {
+    x: f64,
+    v: f64,
+    dx: f64,
+}
+
+/// The smoothing terms' quadrature along the motion `timing` gives: (x, v = qd'_1 > 0, dx) at
+/// [`SMOOTHING_POINTS`] midpoints per sample interval, and the frame rate f_s [1/s] (none for a
+/// sub-movement without duration).
+fn smoothing_quadrature(sub: &SubDemo, timing: &Pstf) -> Option<(f64, Vec<QuadPoint>)> {
+    let x = sub.x();
+    let duration = sub.t[sub.t.len() - 1] - sub.t[0];
+    if duration <= 0.0 {
+        return None;
+    }
+    let rate = (x.len() - 1) as f64 / duration;
+    let mut points = Vec::with_capacity(SMOOTHING_POINTS * x.len());
+    for pair in x.windows(2) {
+        let dx = (pair[1] - pair[0]) / SMOOTHING_POINTS as f64;
+        for k in 0..SMOOTHING_POINTS {
+            let xp = pair[0] + (k as f64 + 0.5) * dx;
+            let v = timing.velocity(xp);
+            if v > 0.0 {
+                points.push(QuadPoint { x: xp, v, dx });
+            }
+        }
+    }
+    Some((rate, points))
+}
+
 /// Minimum-jerk smoothing of C4: `w4 (f_s / omega_c^6) integral sum_i (d^3 q_hat_i / dt^3)^2 dt`
 /// along the motion the PSTF (k, c) gives, linear in A. With v = qd'_1 = sqrt(2 E_1(x)),
 /// a = qdd'_1 = k x + c and da/dt = k v:
@@ -202,32 +244,19 @@ const SMOOTHING_POINTS: usize = 4;
 /// samples at the frame rate f_s, about `f_s integral (f - Q')^2 dt`, so the pair is a
 /// smoothing spline in time with gain `1 / (1 + (omega / omega_c)^6)`.
 fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, w4: f64, hz: f64) {
-    let x = sub.x();
-    let duration = sub.t[sub.t.len() - 1] - sub.t[0];
-    if duration <= 0.0 {
-        return;
-    }
-    let rate = (x.len() - 1) as f64 / duration;
+    let Some((rate, points)) = smoothing_quadrature(sub, pstf) else { return };
     let weight = w4 * rate / (2.0 * std::f64::consts::PI * hz).powi(6);
-    for pair in x.windows(2) {
-        let dx = (pair[1] - pair[0]) / SMOOTHING_POINTS as f64;
-        for k in 0..SMOOTHING_POINTS {
-            let xp = pair[0] + (k as f64 + 0.5) * dx;
-            let v = pstf.velocity(xp);
-            if v <= 0.0 {
-                continue;
-            }
-            let a = pstf.accel(xp);
-            let da = pstf.k[segment(&pstf.cuts, xp)] * v;
-            let (r, b1) = sp0.basis(xp, 1);
-            let (_, b2) = sp0.basis(xp, 2);
-            let (_, b3) = sp0.basis(xp, 3);
-            // The jerk row divided by sqrt(v): its square weighted by dx is jerk^2 dt.
-            let s = v.sqrt();
-            for i in 0..6 {
-                let row: Row = (0..=sp0.degree).map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s)).collect();
-                lsq.add_square(&row, 0.0, weight * dx);
-            }
+    for QuadPoint { x: xp, v, dx } in points {
+        let a = pstf.accel(xp);
+        let da = pstf.k[segment(&pstf.cuts, xp)] * v;
+        let (r, b1) = sp0.basis(xp, 1);
+        let (_, b2) = sp0.basis(xp, 2);
+        let (_, b3) = sp0.basis(xp, 3);
+        // The jerk row divided by sqrt(v): its square weighted by dx is jerk^2 dt.
+        let s = v.sqrt();
+        for i in 0..6 {
+            let row: Row = (0..=sp0.degree).map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s)).collect();
+            lsq.add_square(&row, 0.0, weight * dx);
         }
     }
 }
@@ -240,34 +269,21 @@ fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
 /// `w1 4 v^2 f_s / omega_c^4` at each point makes it a smoothing of the phase speed in time with
 /// gain `1 / (1 + (omega / omega_c)^4)`, the speed's part of the spline problem's filter, as
 /// strong where the motion is slow as where it is fast (a mean v^2 instead let the smoothing
-/// stretch slow starts into long dwells: docs/psm.md, section 3).
+/// stretch slow starts into long dwells: docs/psm.md, section 5).
 fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, timing: &Pstf, w1: f64, hz: f64) {
-    let x = sub.x();
-    let duration = sub.t[sub.t.len() - 1] - sub.t[0];
-    if duration <= 0.0 {
-        return;
-    }
-    let rate = (x.len() - 1) as f64 / duration;
+    let Some((rate, points)) = smoothing_quadrature(sub, timing) else { return };
     let weight = w1 * 4.0 * rate / (2.0 * std::f64::consts::PI * hz).powi(4);
-    for pair in x.windows(2) {
-        let dx = (pair[1] - pair[0]) / SMOOTHING_POINTS as f64;
-        for k in 0..SMOOTHING_POINTS {
-            let xp = pair[0] + (k as f64 + 0.5) * dx;
-            let v = timing.velocity(xp);
-            if v <= 0.0 {
-                continue;
-            }
-            let r = segment(&sub.cuts, xp);
-            // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
-            let s = v.sqrt() / v;
-            lsq.add_square(&vec![(2 * r, v / s)], 0.0, weight * dx);
-            for i in 0..6 {
-                let [_, d1, d2] = sp.eval(i, xp);
-                let (rs, b3) = sp.basis(xp, 3);
-                let d3: f64 = b3.iter().enumerate().map(|(d, b)| b * sp.coef[sp.index(rs, i, d)]).sum();
-                let row: Row = vec![(2 * r, (3.0 * d2 * v * xp + d1 * v) / s), (2 * r + 1, 3.0 * d2 * v / s)];
-                lsq.add_square(&row, -d3 * v * v * v / s, weight * dx);
-            }
+    for QuadPoint { x: xp, v, dx } in points {
+        let r = segment(&sub.cuts, xp);
+        // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
+        let s = v.sqrt() / v;
+        lsq.add_square(&vec![(2 * r, v / s)], 0.0, weight * dx);
+        for i in 0..6 {
+            let [_, d1, d2] = sp.eval(i, xp);
+            let (rs, b3) = sp.basis(xp, 3);
+            let d3: f64 = b3.iter().enumerate().map(|(d, b)| b * sp.coef[sp.index(rs, i, d)]).sum();
+            let row: Row = vec![(2 * r, (3.0 * d2 * v * xp + d1 * v) / s), (2 * r + 1, 3.0 * d2 * v / s)];
+            lsq.add_square(&row, -d3 * v * v * v / s, weight * dx);
         }
     }
 }

@@ -40,7 +40,7 @@ impl Splines {
     }
 
     /// The weights of f_i^(deriv)(x) on the coefficients of its segment: (segment, weights for
-    /// d = 0..=p^o). deriv in 0..=2. x must lie within the cut points (the learner's samples do).
+    /// d = 0..=p^o). deriv in 0..=p^o (the smoothing terms use 3). x must lie within the cut points (the learner's samples do).
     pub fn basis(&self, x: f64, deriv: usize) -> (usize, Vec<f64>) {
         let r = segment(&self.cuts, x);
         (r, local_basis(self.degree, self.cuts[r + 1] - self.cuts[r], (x - self.cuts[r]) / (self.cuts[r + 1] - self.cuts[r]), deriv))
