@@ -51,8 +51,8 @@ pub struct Metrics {
     /// path (the polyline through FK of Q's frames), mean [m].
     pub ee_path_error_mean_m: f64,
     /// RMS over the motion of the commanded jerk [rad/s^3], the norm over the joints of the
-    /// finite-difference rate of the commanded accelerations sampled every [`JERK_GRID_S`] (a
-    /// fixed grid, so that the figure does not depend on the simulator's step).
+    /// finite-difference rate of the commanded accelerations averaged over bins of
+    /// [`JERK_GRID_S`] (a fixed grid, so that the figure does not depend on the simulator's step).
     pub jerk_rms: f64,
     /// Mean over the motion of ||tau_full - tau_eq11|| / ||tau_full||.
     pub coriolis_share: f64,
@@ -183,12 +183,14 @@ fn path_errors(q: &[[f64; 7]], q_demo: &[[f64; 7]], ee: &mut EndEffector) -> (f6
     (sum / n, max, ee_sum / n)
 }
 
-/// RMS of the commanded jerk: the accelerations `qdd` (one per step of `dt` [s]) sampled every
-/// [`JERK_GRID_S`], differenced, the norm over the joints.
+/// RMS of the commanded jerk: the accelerations `qdd` (one per step of `dt` [s]) averaged over
+/// each [`JERK_GRID_S`] bin, differenced, the norm over the joints. Averaging before decimating
+/// (instead of taking every n-th sample) keeps a transient of a few steps, a hand-over's, from
+/// being hit at one step rate and missed at another.
 fn jerk_rms(qdd: &[[f64; 7]], dt: f64) -> f64 {
     let stride = ((JERK_GRID_S / dt).round() as usize).max(1);
     let h = stride as f64 * dt;
-    let samples: Vec<Vec7> = qdd.iter().step_by(stride).map(|a| Vec7::from(*a)).collect();
+    let samples: Vec<Vec7> = qdd.chunks_exact(stride).map(|bin| bin.iter().fold(Vec7::zeros(), |s, a| s + Vec7::from(*a)) / stride as f64).collect();
     if samples.len() < 2 {
         return 0.0;
     }

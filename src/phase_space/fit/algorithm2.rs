@@ -107,8 +107,8 @@ struct SubFit<'a> {
     timer: &'a mut Timer,
     /// The motors' efforts are imposed in the spline problem too (not only the user's limit).
     efforts_move_path: bool,
-    /// The PSTF whose phase speed linearises the PSTF problem's smoothing term: the
-    /// demonstration's timing, then the last PSTF solved.
+    /// The PSTF whose phase speed linearises both smoothing terms: the demonstration's timing
+    /// (fixed, so that the alternation converges as fast as without them).
     timing: Pstf,
 }
 
@@ -146,14 +146,15 @@ impl SubFit<'_> {
         Ok(())
     }
 
-    /// The PSTF of C1 alone (w^p = (1, 0, 0), no torque rows): the timing of the demonstration.
-    /// Where that problem has no solution, the flat PSTF E_1 = e0 (it only weighs the first
-    /// spline problem's smoothing term; the fit's own PSTF problems report their outcome).
-    fn demonstrated_timing(&mut self, sp: &Splines) -> Pstf {
+    /// The timing of the demonstration: the PSTF of C1 alone (w^p = (1, 0, 0), no torque rows),
+    /// with its smoothing term taken along `along` and the splines `sp` when given. Where that
+    /// problem has no solution, the flat PSTF E_1 = e0 (it only sets the speed the smoothing terms
+    /// follow; the fit's own PSTF problems report their outcome).
+    fn demonstrated_timing(&mut self, sp: &Splines, along: Option<&Pstf>) -> Pstf {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows::default()).solve(c1.ridge);
+        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
         let x = if out.ok { out.x } else { vec![0.0; Pstf::nvars(sub.cuts.len())] };
         Pstf::from_params(sub.cuts.clone(), sub.e0, &x)
     }
@@ -275,15 +276,21 @@ impl SubFit<'_> {
         let mut imitate = cfg.clone();
         imitate.weights.ws = [0.0, 0.0, 1.0];
         imitate.constraints.torque_limit = None;
-        // Its smoothing term (`smoothing_hz`) is taken along the demonstration's own timing: the
-        // PSTF of C1 alone (the demonstrated energies, no torque terms or limits). The later
-        // spline problems blend into this start by theta, so a start smoothed at the wrong speed
-        // would leave its wiggles in the result (docs/psm.md, section 5).
-        let demo_timing = self.demonstrated_timing(&zero);
-        self.timing = demo_timing.clone();
+        // The smoothing terms (`smoothing_hz`) of every subproblem are taken along one timing,
+        // fixed before the alternation: the PSTF of C1 alone, smoothed once along itself with the
+        // imitation spline (the demonstrated energies, no torque terms or limits), and the start
+        // spline smoothed along it. The spline problems blend into this start by theta, so a
+        // start smoothed at the wrong speed would leave its wiggles in the result; linearised
+        // about each previous iterate instead, the alternation did not settle in 10 rounds
+        // (docs/psm.md, section 5).
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
-        let (mut sp, initial) = self.solve_splines(&demo_timing, &zero, &imitate, 0, &mut planes.spline)?;
+        let c1_timing = self.demonstrated_timing(&zero, None);
+        planes.spline.timing = Some(c1_timing.clone());
+        let (sp1, _) = self.solve_splines(&c1_timing, &zero, &imitate, 0, &mut planes.spline)?;
+        self.timing = self.demonstrated_timing(&sp1, Some(&c1_timing));
+        planes.spline.timing = Some(self.timing.clone());
+        let (mut sp, initial) = self.solve_splines(&self.timing.clone(), &zero, &imitate, 0, &mut planes.spline)?;
         planes.spline.torque_limits = self.spline_limits(cfg);
         let mut alternations = Vec::new();
         let mut statuses = vec![FitStatus::of(&initial)];
@@ -298,7 +305,6 @@ impl SubFit<'_> {
         for a in 1..=most {
             let t0 = Instant::now();
             let (pstf, out_p) = self.solve_pstf(&sp, false, a, &mut planes.pstf_torque)?;
-            self.timing = pstf.clone();
             relaxed_ever |= out_p.relaxed_from.is_some();
             let (sp_new, out_s) = self.solve_splines(&pstf, &sp, cfg, a, &mut planes.spline)?;
             let kc = pstf.params();
@@ -308,7 +314,7 @@ impl SubFit<'_> {
             }
             let change = relative_change(&sp.coef, &old).max(last_kc.as_ref().map_or(1.0, |p| relative_change(&kc, p)));
             last_kc = Some(kc);
-            let ver = verify(self.model, self.data, sub, &pstf, &sp, cfg);
+            let ver = verify(self.model, self.data, sub, &pstf, &sp, cfg, false);
             let (worst, fam) = worst_of(&ver, cfg);
             statuses.push(FitStatus::of(&out_p));
             statuses.push(FitStatus::of(&out_s));
@@ -340,7 +346,7 @@ impl SubFit<'_> {
             alternations,
             final_pstf,
             terms: terms(self.model, self.data, sub, &pstf, &sp, cfg.coriolis),
-            verification: verify(self.model, self.data, sub, &pstf, &sp, cfg),
+            verification: verify(self.model, self.data, sub, &pstf, &sp, cfg, true),
             status: FitStatus::worst(statuses),
         };
         let duration_s = sub.t[sub.t.len() - 1];

@@ -65,8 +65,8 @@ pub struct PstfRows<'a> {
     pub torque: &'a [(usize, usize)],
     /// Points where eq. 23 is imposed besides [`energy_grid`].
     pub energy_points: &'a [f64],
-    /// The PSTF whose phase speed linearises the smoothing term (the previous iterate); without
-    /// it there is none.
+    /// The PSTF whose phase speed linearises the smoothing term (the learner: the
+    /// demonstration's timing, the PSTF of C1 alone); without it there is none.
     pub timing: Option<&'a Pstf>,
 }
 
@@ -123,9 +123,10 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
     lsq
 }
 
-/// Which (constraint point, joint) pairs get rows for the joint-limit and torque-limit
-/// constraints of the spline problem (indices into [`constraint_points`] with [`JOINT_POINTS`]
-/// and [`TORQUE_POINTS`]).
+/// What the spline problem is built with besides the sub-movement, the PSTF and the config: which
+/// (constraint point, joint) pairs get rows for the joint-limit and torque-limit constraints
+/// (indices into [`constraint_points`] with [`JOINT_POINTS`] and [`TORQUE_POINTS`]), and the
+/// timing the smoothing term is taken along.
 #[derive(Debug, Clone, Default)]
 pub struct Active {
     /// (point, joint) with joint-limit rows.
@@ -134,6 +135,9 @@ pub struct Active {
     pub torque: Vec<(usize, usize)>,
     /// The torque limit of each joint those rows impose [N m] (no torque rows when `None`).
     pub torque_limits: Option<[f64; 7]>,
+    /// The PSTF whose motion the smoothing term follows (the learner: the demonstration's timing,
+    /// `PstfRows::timing` too); `None`: the problem's own (k, c).
+    pub timing: Option<Pstf>,
 }
 
 /// The spline subproblem: C^s = w^s_2 C2 + w^s_3 C3 + w^s_4 C4 (eq. 25) in A, (k, c) fixed, M and
@@ -160,7 +164,7 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
         add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
     }
     if let (Some(hz), true) = (cfg.smoothing_hz, w[2] > 0.0) {
-        add_jerk_smoothing(&mut lsq, sub, pstf, sp0, w[2], hz);
+        add_jerk_smoothing(&mut lsq, sub, active.timing.as_ref().unwrap_or(pstf), sp0, w[2], hz);
     }
     if cfg.roughness > 0.0 {
         add_bending_energy(&mut lsq, sub, sp0, cfg.roughness);
@@ -264,7 +268,7 @@ fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
 /// Minimum-jerk smoothing of C1, the PSTF problem's part of `smoothing_hz`: the joint jerk along
 /// the motion, `d^3 q_hat_1 / dt^3 = k v` and
 /// `d^3 f_i / dt^3 = f_i''' v^3 + 3 f_i'' v (k x + c) + f_i' k v` (splines fixed), is linear in
-/// (k, c) once the phase speed v is taken from `timing` (the previous iterate). C1 fits
+/// (k, c) once the phase speed v is taken from `timing` (the demonstration's). C1 fits
 /// `2 E_1 - Qd'^2 ~ 2 v dv`, locally `4 v^2 f_s integral dv^2 dt`, so the weight
 /// `w1 4 v^2 f_s / omega_c^4` at each point makes it a smoothing of the phase speed in time with
 /// gain `1 / (1 + (omega / omega_c)^4)`, the speed's part of the spline problem's filter, as

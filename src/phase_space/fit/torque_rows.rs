@@ -12,7 +12,7 @@ use crate::phase_space::policy::phase::{segment, Transform};
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
 use crate::robot::crba::mass_matrix;
-use crate::robot::rnea::{coriolis, gravity};
+use crate::robot::rnea::{coriolis, gravity, rnea, Terms};
 use crate::robot::{Data, Mat7, Model, Vec7};
 
 /// The robot's torque model at one point of the path: M V, g, dg/dq V, and the velocity-product
@@ -66,12 +66,24 @@ fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient
 
 /// Joint torques along the learned motion at phase x: the model torque a fit uses (eq. 11, plus
 /// Coriolis and centrifugal terms when `coriolis`).
+///
+/// One pass of our RNEA at the motion's state (q, qd = u sqrt(2 E_1), qdd = V qdd_hat), the same
+/// torque as the rows' `M V qdd_hat + g + 2 E_1 c(q, u)`; with joint damping (which the rows leave
+/// out, and the YuMi has none), or where an iterate's E_1 is negative (no motion has that state),
+/// the rows' form itself.
 pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64, coriolis: bool) -> Vec7 {
     let (qhat, qddhat) = path_point(pstf, sp, x);
     let q = tr.from_phase(&qhat);
+    let e2 = 2.0 * pstf.energy(x);
     let u = coriolis.then(|| unit_direction(&tr.v, &std::array::from_fn(|i| sp.eval(i, x)[1])));
-    let d = dynamics_at(model, data, &tr.v, &q, false, u.as_ref());
-    d.m_v * qddhat + d.g + d.coriolis_unit * (2.0 * pstf.energy(x))
+    if e2 < 0.0 || model.joints.iter().any(|j| j.damping != 0.0) {
+        let d = dynamics_at(model, data, &tr.v, &q, false, u.as_ref());
+        return d.m_v * qddhat + d.g + d.coriolis_unit * e2;
+    }
+    let qd = u.map_or(Vec7::zeros(), |u| u * e2.sqrt());
+    let qdd = tr.v * qddhat;
+    let terms = if coriolis { Terms::FULL } else { Terms::NO_VELOCITY };
+    Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), terms).expect("sized"))
 }
 
 pub(super) fn combine(terms: &[(f64, &Row)]) -> Row {

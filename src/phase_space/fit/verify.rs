@@ -23,14 +23,18 @@ pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Sp
     }
 }
 
-/// Checks every constraint of the result at the samples and on a dense grid.
-pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig) -> Verification {
+/// Checks every constraint of the result at the samples and, with `dense`, on a dense grid (10
+/// points per sample interval; without it the dense fields stay at -infinity: an alternation's
+/// record needs the samples only, `worst_of`).
+pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool) -> Verification {
     let x = sub.x();
     let mut dense = Vec::new();
-    for w in x.windows(2) {
-        dense.extend((0..10).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 10.0));
+    if dense_grid {
+        for w in x.windows(2) {
+            dense.extend((0..10).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 10.0));
+        }
+        dense.push(x[x.len() - 1]);
     }
-    dense.push(x[x.len() - 1]);
     let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     for (grid, samples) in [(&x, true), (&dense, false)] {
