@@ -51,7 +51,7 @@ fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
 }
 
 fn no_constraints() -> Constraints {
-    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, accel_continuity: false, departure: false, boundary: false, final_energy: false, positive_energy: false }
+    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, accel_continuity: false, departure: false, speed_floor: None, boundary: false, final_energy: false, positive_energy: false }
 }
 
 /// With no constraint active, each subproblem's Clarabel solution is the plain least-squares
@@ -185,7 +185,7 @@ fn imitation_within(m: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig, bound
         assert!(rms < bound, "spline RMS {rms} rad, smoothing {:?}", cfg.smoothing_hz);
         let v = &s.verification;
         assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL, "{v:?}");
-        assert!(v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{v:?}");
+        assert!(v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{v:?}");
         assert!(s.alternations.iter().all(|a| a.pstf.ok && a.spline.ok));
     }
 }
@@ -202,7 +202,7 @@ fn torque_limit_holds_at_samples_and_between_them() {
         assert!(v.torque_limit_samples <= 1e-6, "{v:?}");
         assert!(v.torque_limit_dense <= 0.05, "{v:?}");
         assert!(v.peak_torque <= 16.0 + 1e-6);
-        assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.boundary < EQ_TOL);
+        assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL);
     }
 }
 
@@ -244,7 +244,7 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
             assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{motion} {}", cfg.name);
             for s in &report.sub_movements {
                 let v = &s.verification;
-                assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.boundary < EQ_TOL && v.min_energy > 0.0, "{motion} {}: {v:?}", cfg.name);
+                assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.min_energy > 0.0, "{motion} {}: {v:?}", cfg.name);
             }
             let (q0, qd0) = demo_start(&t, &q);
             let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
@@ -269,7 +269,7 @@ fn every_real_scaption_repetition_is_learned_end_to_end() {
         assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{name}");
         for s in &report.sub_movements {
             let v = &s.verification;
-            assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
+            assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
         }
         // From the state the policy is defined to start from, as the harness starts it.
         let (q0, qd0) = psm.start_state();

@@ -1,9 +1,8 @@
 //! The PSM on the recordings where each failure kind of issue 12 was found, in MuJoCo at 0 and
 //! 1 kg against the DMP on the same file and loop (imitation preset), held to the corpus bounds
-//! (`experiments::corpus_run::bounds`): no motor clamp, the goal reached and held, peak |tau| and
-//! jerk RMS within their ratios of the DMP's, the time-free path error below its bound. The
-//! mean ||tau||^2 ratio is measured in results/corpus/corpus.md and not asserted (not yet met on
-//! every recording: docs/results.md).
+//! (`experiments::corpus_run::bounds`): no motor clamp, the goal reached and held, peak |tau|,
+//! jerk RMS and mean ||tau||^2 within their ratios of the DMP's, the time-free path error below
+//! its bound.
 use psm::closed_loop::metrics::peak;
 use psm::closed_loop::{RunOptions, GOAL_TOL_RAD};
 use psm::demo::corpus::vicon;
@@ -24,7 +23,8 @@ fn within_bounds(files: &[&str]) {
         let d = dmp.run.metrics.as_ref().unwrap();
         assert_eq!(p.saturations, 0, "{what}: motor clamps");
         assert!(p.time_to_goal_s.is_some() && p.final_error_rad < GOAL_TOL_RAD, "{what}: goal {:?}, final error {}", p.time_to_goal_s, p.final_error_rad);
-        let (pk, jk) = (peak(p) / peak(d), p.jerk_rms / d.jerk_rms);
+        let (pk, jk, ms) = (peak(p) / peak(d), p.jerk_rms / d.jerk_rms, p.mean_sq_torque_norm / d.mean_sq_torque_norm);
+        assert!(ms <= bounds::MEAN_SQ_TORQUE_RATIO, "{what}: mean ||tau||^2 {ms:.3}x the DMP's");
         assert!(pk <= bounds::PEAK_TORQUE_RATIO, "{what}: peak |tau| {pk:.3}x the DMP's");
         assert!(jk <= bounds::JERK_RATIO, "{what}: jerk RMS {jk:.2}x the DMP's");
         assert!(p.path_error_mean_rad <= bounds::PATH_ERROR_RAD, "{what}: path error {} rad", p.path_error_mean_rad);
@@ -61,6 +61,14 @@ fn hand_overs_without_ringing() {
 #[test]
 fn starts_without_a_torque_step() {
     within_bounds(&["m10_s04_e03_positions.txt.gz", "m10_s10_e03_positions.txt.gz"]);
+}
+
+/// Pauses: a lower that starts with a short move, a reversal and a pause at the top (subject s02),
+/// where the fit let the phase speed fall to eq. 23's floor and the arm stalled raised for longer
+/// than the demonstrator paused (mean ||tau||^2 up to 1.21x the DMP's before the speed floor).
+#[test]
+fn pauses_do_not_stall_the_arm() {
+    within_bounds(&["m10_s02_e01_positions.txt.gz", "m10_s02_e05_positions.txt.gz"]);
 }
 
 /// Steps of the commanded acceleration at cut points and on arrival, which clamped the wrist

@@ -217,7 +217,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     let refs: Vec<&Pair> = all.iter().collect();
     let recordings: std::collections::BTreeSet<&str> = all.iter().map(|p| p.recording).collect();
     let kg = payloads.iter().map(|k| format!("{k}")).collect::<Vec<_>>().join(", ");
-    let mut s = format!("# Corpus run (`cargo run --release --bin validate`)\n\nEvery recording ({} files) at {kg} kg, imitation preset (`scaption`), PSM and DMP in the same MuJoCo loop (docs/results.md). Bounds on a PSM run against the DMP on the same file: no motor clamp, goal reached, peak |tau| <= {}x, jerk RMS <= {}x, mean ||tau||^2 <= {}x, time-free path error <= {} rad; `validate` checks each but the mean ||tau||^2 (measured here, not yet met on every run: docs/results.md). All figures per run: `corpus.csv`.\n\n", recordings.len(), bounds::PEAK_TORQUE_RATIO, bounds::JERK_RATIO, bounds::MEAN_SQ_TORQUE_RATIO, bounds::PATH_ERROR_RAD);
+    let mut s = format!("# Corpus run (`cargo run --release --bin validate`)\n\nEvery recording ({} files) at {kg} kg, imitation preset (`scaption`), PSM and DMP in the same MuJoCo loop (docs/results.md). Bounds on a PSM run against the DMP on the same file: no motor clamp, goal reached, peak |tau| <= {}x, jerk RMS <= {}x, mean ||tau||^2 <= {}x, time-free path error <= {} rad; `validate` checks each. All figures per run: `corpus.csv`.\n\n", recordings.len(), bounds::PEAK_TORQUE_RATIO, bounds::JERK_RATIO, bounds::MEAN_SQ_TORQUE_RATIO, bounds::PATH_ERROR_RAD);
     s.push_str(&figures(&refs));
     let mut failing: Vec<(&Pair, Vec<String>)> = all.iter().map(|p| (p, p.failures())).filter(|(_, f)| !f.is_empty()).collect();
     failing.sort_by(|a, b| b.0.psm.map_or(usize::MAX, |m| m.saturations).cmp(&a.0.psm.map_or(usize::MAX, |m| m.saturations)).then(a.0.recording.cmp(b.0.recording)));
@@ -245,9 +245,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
 }
 
 /// The checks of a corpus run, one per bound, over every (recording, payload): each names the
-/// worst run. Mean ||tau||^2 against the DMP's is measured in `corpus.md` and not a check yet
-/// (docs/results.md, "Corpus": the runs above 1.05x are those whose demonstration hesitates at
-/// its start or dwells at the top, which a phase portrait does not reproduce in time).
+/// worst run.
 pub fn corpus_checks(rows: &[CorpusRow]) -> Vec<CheckResult> {
     let all = pairs(rows);
     let n = all.len();
@@ -271,6 +269,8 @@ pub fn corpus_checks(rows: &[CorpusRow]) -> Vec<CheckResult> {
     out.push(CheckResult::new("corpus: PSM peak |tau| / the DMP's", w, bounds::PEAK_TORQUE_RATIO, n, "ratio", at));
     let (w, at) = worst(&ratio(1));
     out.push(CheckResult::new("corpus: PSM jerk RMS / the DMP's", w, bounds::JERK_RATIO, n, "ratio", at));
+    let (w, at) = worst(&ratio(2));
+    out.push(CheckResult::new("corpus: PSM mean ||tau||^2 / the DMP's", w, bounds::MEAN_SQ_TORQUE_RATIO, n, "ratio", at));
     let (w, at) = worst(&|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.path_error_mean_rad));
     out.push(CheckResult::new("corpus: PSM time-free path error (mean)", w, bounds::PATH_ERROR_RAD, n, "rad", at));
     out

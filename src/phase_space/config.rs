@@ -63,6 +63,14 @@ pub struct Constraints {
     /// for as long as epsilon lets it: docs/psm.md, section 3). Default true.
     #[serde(default = "default_true")]
     pub departure: bool,
+    /// A floor under the learned phase speed, as a fraction of the demonstrated one: at every
+    /// sample after the first and before the last segment, `E_1(Q'_l1) >= 1/2 (fraction
+    /// Qd'_l1)^2` (not in the paper, whose eq. 23 only keeps E_1 > 0: C1, an error in energy,
+    /// barely weighs a slow stretch, and the fit let E_1 fall to eq. 23's floor where the
+    /// demonstrator paused, so the PSM stalled there for longer than the human did; docs/psm.md,
+    /// section 3). Default 0.5; `None`: off.
+    #[serde(default = "default_speed_floor")]
+    pub speed_floor: Option<f64>,
     /// Eqs. 18-21: start and end position and path direction.
     pub boundary: bool,
     /// Eq. 22: E_1 at the goal = epsilon.
@@ -73,7 +81,7 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, speed_floor: default_speed_floor(), boundary: true, final_energy: true, positive_energy: true }
     }
 }
 
@@ -83,6 +91,10 @@ fn default_margin() -> f64 {
 
 fn default_true() -> bool {
     true
+}
+
+fn default_speed_floor() -> Option<f64> {
+    Some(0.5)
 }
 
 fn default_smoothing_hz() -> Option<f64> {
@@ -234,11 +246,11 @@ impl PsmConfig {
         // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
         // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
         // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
-        // No acceleration-continuity or departure rows and no minimum-jerk smoothing (this preset has its own
+        // No acceleration-continuity, departure or speed-floor rows and no minimum-jerk smoothing (this preset has its own
         // jerk term, C3, and roughness): they take from the PSTF the timing freedom this preset
         // optimises torque with (measured, docs/psm.md, section 3: with them m10 s01 e01 at 1 kg
         // under 16 N m turns infeasible and the synthetic pour slows from 6.0 to 9.4 s).
-        let constraints = Constraints { accel_continuity: false, departure: false, ..Constraints::default() };
+        let constraints = Constraints { accel_continuity: false, departure: false, speed_floor: None, ..Constraints::default() };
         PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, smoothing_hz: None, ..Self::scaption() }
     }
 
@@ -339,6 +351,11 @@ impl PsmConfig {
         }
         if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
             return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");
+        }
+        if let Some(f) = self.constraints.speed_floor {
+            if !(f.is_finite() && f > 0.0 && f < 1.0) {
+                return Err(InputError::OutOfRange { name: "constraints.speed_floor", value: f, message: "must be above 0 and below 1 (a fraction of the demonstrated speed), or null: no floor".into() });
+            }
         }
         if let Some(hz) = self.smoothing_hz {
             if !(hz.is_finite() && hz > 0.0) {

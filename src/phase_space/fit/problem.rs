@@ -112,6 +112,14 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
     }
+    if let Some(fraction) = cfg.constraints.speed_floor {
+        // E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last segment (the first
+        // is e0, the last segment brakes to eq. 22's epsilon).
+        for (xl, floor) in speed_floor_points(sub, fraction, cfg.epsilon) {
+            let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
+            lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - floor, Family::SpeedFloor);
+        }
+    }
     if cfg.constraints.positive_energy {
         for xg in energy_grid(sub).into_iter().chain(energy_points.iter().copied()) {
             let (coef, e0) = energy_form(&sub.cuts, sub.e0, xg);
@@ -121,6 +129,14 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         }
     }
     lsq
+}
+
+/// The samples where the speed floor (`Constraints::speed_floor`) binds, with the energy it
+/// imposes: (Q'_l1, 1/2 (fraction Qd'_l1)^2) for every sample after the first and before the last
+/// segment whose floor is above eq. 23's epsilon / 2.
+pub fn speed_floor_points(sub: &SubDemo, fraction: f64, epsilon: f64) -> Vec<(f64, f64)> {
+    let last = sub.cuts[sub.cuts.len() - 2];
+    sub.qp.iter().zip(&sub.qpd).skip(1).filter(|(p, _)| p[0] < last).map(|(p, v)| (p[0], 0.5 * (fraction * v[0]).powi(2))).filter(|&(_, e)| e > 0.5 * epsilon).collect()
 }
 
 /// What the spline problem is built with besides the sub-movement, the PSTF and the config: which

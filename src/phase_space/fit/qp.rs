@@ -35,6 +35,8 @@ pub enum Family {
     FinalEnergy,
     /// Eq. 23.
     PositiveEnergy,
+    /// The PSTF's speed at least a fraction of the demonstrated one (our addition to eq. 23).
+    SpeedFloor,
 }
 
 impl Family {
@@ -49,6 +51,7 @@ impl Family {
             Family::Boundary => "start and end position and direction (eqs. 18-21)",
             Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
             Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",
+            Family::SpeedFloor => "speed floor: qd'_1 at least a fraction of the demonstrated speed (added to eq. 23)",
         }
     }
 }

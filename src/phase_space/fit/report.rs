@@ -160,6 +160,9 @@ pub struct Verification {
     pub final_energy: f64,
     /// Smallest E_1 at the samples and on the dense grid.
     pub min_energy: f64,
+    /// Largest shortfall of E_1 below the speed floor at its samples [rad^2/s^2] (0 when held or
+    /// off).
+    pub speed_floor: f64,
 }
 
 impl Verification {
@@ -168,7 +171,7 @@ impl Verification {
     /// boundary and final-energy errors, and 1 if E_1 is not positive somewhere.
     pub fn worst_residual(&self) -> f64 {
         let energy = if self.min_energy > 0.0 { 0.0 } else { 1.0 };
-        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.boundary).max(self.final_energy).max(energy)
+        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.speed_floor).max(self.boundary).max(self.final_energy).max(energy)
     }
 }
 

@@ -1,6 +1,6 @@
 //! The checks of a fit's result (every constraint at the samples and on a dense grid) and its
 //! objective terms C1-C4.
-use super::problem::energy_grid;
+use super::problem::{energy_grid, speed_floor_points};
 use super::qp::Family;
 use super::report::{ObjectiveTerms, Verification};
 use super::sub_demo::SubDemo;
@@ -77,6 +77,11 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
             v.accel_continuity = v.accel_continuity.max((a - b).abs() / a.abs().max(1.0));
         }
     }
+    if let Some(fraction) = cfg.constraints.speed_floor {
+        for (xl, floor) in speed_floor_points(sub, fraction, cfg.epsilon) {
+            v.speed_floor = v.speed_floor.max(floor - pstf.energy(xl));
+        }
+    }
     if cfg.constraints.departure {
         v.departure = (-pstf.accel(sub.cuts[0])).max(0.0);
     }
@@ -94,7 +99,7 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
 
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
-    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.speed_floor, Family::SpeedFloor), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
     if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }
