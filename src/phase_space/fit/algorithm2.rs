@@ -14,7 +14,7 @@
 //! ([`super::verify`]).
 use std::time::Instant;
 
-use super::problem::{constraint_points, pstf_problem, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{constraint_points, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -166,9 +166,12 @@ impl SubFit<'_> {
     fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, rows: &mut Vec<(usize, usize)>) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
         let mut energy_points: Vec<f64> = Vec::new();
+        // Speed-floor rows where the solution falls below (most samples keep it on their own).
+        let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
+        let mut floor: Vec<(f64, f64)> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, timing: Some(&self.timing) });
+            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve(cfg.ridge);
             self.timer.solve += out.solve_s;
@@ -190,6 +193,11 @@ impl SubFit<'_> {
                     continue;
                 }
             }
+            let below: Vec<(f64, f64)> = floor_all.iter().filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e))).copied().collect();
+            if !below.is_empty() {
+                floor.extend(below);
+                continue;
+            }
             let t0 = Instant::now();
             let near = self.torque_pairs_near_limit(&pstf, sp, cfg, cfg.constraints.fit_torque_limits(&self.model.effort()), rows);
             self.timer.assembly += t0.elapsed().as_secs_f64();
@@ -200,7 +208,7 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), timing: Some(&self.timing) });
+        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))

@@ -65,6 +65,9 @@ pub struct PstfRows<'a> {
     pub torque: &'a [(usize, usize)],
     /// Points where eq. 23 is imposed besides [`energy_grid`].
     pub energy_points: &'a [f64],
+    /// The speed-floor rows imposed, (Q'_l1, energy) (the learner adds them where the solution
+    /// falls below); `None`: every one of [`speed_floor_points`].
+    pub floor: Option<&'a [(f64, f64)]>,
     /// The PSTF whose phase speed linearises the smoothing term (the learner: the
     /// demonstration's timing, the PSTF of C1 alone); without it there is none.
     pub timing: Option<&'a Pstf>,
@@ -74,7 +77,7 @@ pub struct PstfRows<'a> {
 /// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `energy_points`). `torque_rows_for` lists the (constraint point, joint) pairs whose
 /// torque-limit rows are imposed (the learner adds them as they come near the limit).
 pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
-    let PstfRows { torque: torque_rows_for, energy_points, timing } = rows;
+    let PstfRows { torque: torque_rows_for, energy_points, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     let x = sub.x();
@@ -115,9 +118,17 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
     if let Some(fraction) = cfg.constraints.speed_floor {
         // E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last segment (the first
         // is e0, the last segment brakes to eq. 22's epsilon).
-        for (xl, floor) in speed_floor_points(sub, fraction, cfg.epsilon) {
+        let all;
+        let points = match floor {
+            Some(p) => p,
+            None => {
+                all = speed_floor_points(sub, fraction, cfg.epsilon);
+                &all
+            }
+        };
+        for &(xl, e) in points {
             let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
-            lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - floor, Family::SpeedFloor);
+            lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - e, Family::SpeedFloor);
         }
     }
     if cfg.constraints.positive_energy {
