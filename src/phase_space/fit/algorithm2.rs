@@ -107,8 +107,9 @@ struct SubFit<'a> {
     timer: &'a mut Timer,
     /// The motors' efforts are imposed in the spline problem too (not only the user's limit).
     efforts_move_path: bool,
-    /// The PSTF whose phase speed linearises both smoothing terms: the demonstration's timing
-    /// (fixed, so that the alternation converges as fast as without them).
+    /// The PSTF whose phase speed linearises both smoothing terms: the demonstration's timing,
+    /// set by `run` before the alternation and fixed, so that it converges as fast as without
+    /// them (the flat E_1 = e0 without smoothing).
     timing: Pstf,
 }
 
@@ -291,13 +292,18 @@ impl SubFit<'_> {
         // start smoothed at the wrong speed would leave its wiggles in the result; linearised
         // about each previous iterate instead, the alternation did not settle in 10 rounds
         // (docs/psm.md, section 5).
+        // Without smoothing the start spline is the imitation fit along the flat PSTF E_1 = e0
+        // (the PSTF matters to it only through torque rows, which it has with the efforts alone).
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
-        let c1_timing = self.demonstrated_timing(&zero, None);
-        planes.spline.timing = Some(c1_timing.clone());
-        let (sp1, _) = self.solve_splines(&c1_timing, &zero, &imitate, 0, &mut planes.spline)?;
-        self.timing = self.demonstrated_timing(&sp1, Some(&c1_timing));
-        planes.spline.timing = Some(self.timing.clone());
+        self.timing = Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]);
+        if cfg.smoothing_hz.is_some() {
+            let c1_timing = self.demonstrated_timing(&zero, None);
+            planes.spline.timing = Some(c1_timing.clone());
+            let (sp1, _) = self.solve_splines(&c1_timing, &zero, &imitate, 0, &mut planes.spline)?;
+            self.timing = self.demonstrated_timing(&sp1, Some(&c1_timing));
+            planes.spline.timing = Some(self.timing.clone());
+        }
         let (mut sp, initial) = self.solve_splines(&self.timing.clone(), &zero, &imitate, 0, &mut planes.spline)?;
         planes.spline.torque_limits = self.spline_limits(cfg);
         let mut alternations = Vec::new();
