@@ -382,6 +382,18 @@ fn config_is_validated_and_round_trips() {
     assert!(bad.validate().unwrap_err().to_string().contains("weights.ws"));
     let bad = PsmConfig::scaption().with_torque_limit(Some(-1.0));
     assert!(bad.validate().unwrap_err().to_string().contains("torque_limit"));
+    let mut bad = PsmConfig::scaption();
+    bad.constraints.speed_floor = Some(1.5);
+    assert!(bad.validate().unwrap_err().to_string().contains("constraints.speed_floor"));
+    let bad = PsmConfig { smoothing_hz: Some(0.0), ..PsmConfig::scaption() };
+    assert!(bad.validate().unwrap_err().to_string().contains("smoothing_hz"));
+    // A config file from before these fields reads with their defaults.
+    let mut old: serde_json::Value = serde_json::to_value(PsmConfig::scaption()).unwrap();
+    old.as_object_mut().unwrap().remove("smoothing_hz");
+    for f in ["accel_continuity", "departure", "speed_floor"] {
+        old["constraints"].as_object_mut().unwrap().remove(f);
+    }
+    assert_eq!(PsmConfig::from_json(&old.to_string()).unwrap(), PsmConfig::scaption());
     assert!(PsmConfig::preset("dance").unwrap_err().to_string().contains("dance"));
     // A payload mismatch between model and config is refused.
     let (m, t, q) = synthetic(Motion::LateralRaise);
