@@ -81,7 +81,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         // spline problem too, so that it can move the path (docs/psm.md, section 6). With a user
         // limit the spline problem already moves the path for torque, and an infeasible fit is
         // reported as it is.
-        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]) };
+        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0) };
         let (sm, rep) = match fitter.run() {
             Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
                 fitter.efforts_move_path = true;
@@ -156,8 +156,7 @@ impl SubFit<'_> {
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
         let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
-        let x = if out.ok { out.x } else { vec![0.0; Pstf::nvars(sub.cuts.len())] };
-        Pstf::from_params(sub.cuts.clone(), sub.e0, &x)
+        if out.ok { Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x) } else { Pstf::flat(sub.cuts.clone(), sub.e0) }
     }
 
     /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
@@ -296,7 +295,7 @@ impl SubFit<'_> {
         // (the PSTF matters to it only through torque rows, which it has with the efforts alone).
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
-        self.timing = Pstf::from_params(sub.cuts.clone(), sub.e0, &vec![0.0; Pstf::nvars(sub.cuts.len())]);
+        self.timing = Pstf::flat(sub.cuts.clone(), sub.e0);
         if cfg.smoothing_hz.is_some() {
             let c1_timing = self.demonstrated_timing(&zero, None);
             planes.spline.timing = Some(c1_timing.clone());

@@ -74,8 +74,8 @@ pub struct PstfRows<'a> {
 }
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
-/// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `energy_points`). `torque_rows_for` lists the (constraint point, joint) pairs whose
-/// torque-limit rows are imposed (the learner adds them as they come near the limit).
+/// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `rows.energy_points`; eq. 14 at
+/// `rows.torque`) and our continuity, departure and speed-floor rows.
 pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
     let PstfRows { torque: torque_rows_for, energy_points, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
@@ -309,9 +309,9 @@ fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, timing: &Pst
         // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
         let s = v.sqrt() / v;
         lsq.add_square(&vec![(2 * r, v / s)], 0.0, weight * dx);
+        let (rs, b3) = sp.basis(xp, 3);
         for i in 0..6 {
             let [_, d1, d2] = sp.eval(i, xp);
-            let (rs, b3) = sp.basis(xp, 3);
             let d3: f64 = b3.iter().enumerate().map(|(d, b)| b * sp.coef[sp.index(rs, i, d)]).sum();
             let row: Row = vec![(2 * r, (3.0 * d2 * v * xp + d1 * v) / s), (2 * r + 1, 3.0 * d2 * v / s)];
             lsq.add_square(&row, -d3 * v * v * v / s, weight * dx);

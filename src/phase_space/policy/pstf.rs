@@ -29,6 +29,12 @@ impl Pstf {
         2 * (cuts - 1)
     }
 
+    /// The flat PSTF of `cuts`: k = c = 0, so E_1 = e0 everywhere (a start before any fit).
+    pub fn flat(cuts: Vec<f64>, e0: f64) -> Pstf {
+        let n = Pstf::nvars(cuts.len()) / 2;
+        Pstf { cuts, k: vec![0.0; n], c: vec![0.0; n], e0 }
+    }
+
     /// The (k, c) vector.
     pub fn params(&self) -> Vec<f64> {
         self.k.iter().zip(&self.c).flat_map(|(k, c)| [*k, *c]).collect()
