@@ -14,7 +14,6 @@ use psm::robot::Vec7;
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::pstf::Pstf;
-use psm::phase_space::fit::qp::Family;
 use psm::phase_space::policy::rollout::{demo_start, rollout, StateJump};
 use psm::phase_space::policy::spline::Splines;
 use psm::demo::synthetic::{HumanArm, Motion};
@@ -206,16 +205,18 @@ fn torque_limit_holds_at_samples_and_between_them() {
     }
 }
 
+/// A limit below the gravity torque of the held start is the certificate's error, before any QP
+/// (the QP's own infeasibility, naming its families, is tested in closed_loop.rs at 16 N m).
 #[test]
 fn impossible_torque_limit_is_a_named_error() {
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
     let cfg = PsmConfig::scaption().with_torque_limit(Some(2.0));
     let err = fit(&m, &t, &q, &cfg).unwrap_err();
     match &err {
-        FitError::Infeasible { families, .. } => assert!(families.contains(&Family::TorqueLimits), "{err}"),
-        other => panic!("expected an infeasible fit, got {other}"),
+        FitError::StaticallyInfeasible(c) => assert!(c.infeasible() && c.limit_nm < 2.0, "{err}"),
+        other => panic!("expected the static certificate, got {other}"),
     }
-    assert!(err.to_string().contains("torque limits (eq. 14)"), "{err}");
+    assert!(err.to_string().contains("statically infeasible: at frame"), "{err}");
 }
 
 #[test]

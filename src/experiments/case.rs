@@ -96,6 +96,7 @@ impl FitOutcome {
     fn of(e: &FitError) -> Self {
         match e {
             FitError::Infeasible { families, .. } => Self::Infeasible { families: families.clone(), message: e.to_string() },
+            FitError::StaticallyInfeasible(_) => Self::Infeasible { families: vec![Family::TorqueLimits], message: e.to_string() },
             FitError::Solver { .. } => Self::SolverFailed { message: e.to_string() },
             _ => Self::BadInput { message: e.to_string() },
         }

@@ -14,6 +14,7 @@
 //! ([`super::verify`]).
 use std::time::Instant;
 
+use super::certificate::certify;
 use super::problem::{constraint_points, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
@@ -63,6 +64,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let mut data = Data::new(model);
     let mut subs = Vec::new();
     let mut reports = Vec::new();
+    let mut pieces = Vec::new();
     for (k, &range) in split(q, cfg.reversal_fraction).iter().enumerate() {
         let frames = range.1 - range.0 + 1;
         if frames < MIN_FRAMES {
@@ -75,24 +77,34 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         if sub.cuts.len() < 2 {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
         }
+        pieces.push((sub, sub_cfg));
+    }
+    // The poses the method fixes, against the limits, before any QP (`certificate`).
+    let demos: Vec<SubDemo> = pieces.iter().map(|(s, _)| s.clone()).collect();
+    let certificate = certify(model, &mut data, &demos, cfg);
+    if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {
+        return Err(FitError::StaticallyInfeasible(c.clone()));
+    }
+    for (k, (sub, sub_cfg)) in pieces.iter().enumerate() {
         // The spline problem imposes the user's limit only (the motors' efforts bind through the
         // PSTF problem's timing); without a user limit, where the PSTF problem then cannot meet
         // the efforts on the demonstrated path, the fit is made again with the efforts in the
         // spline problem too, so that it can move the path (docs/psm.md, section 6). With a user
         // limit the spline problem already moves the path for torque, and an infeasible fit is
         // reported as it is.
-        let mut fitter = SubFit { model, data: &mut data, sub: &sub, cfg: &sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0) };
+        let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0) };
         let (sm, rep) = match fitter.run() {
             Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
                 fitter.efforts_move_path = true;
                 fitter.run()?
             }
+            Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate }),
             other => other?,
         };
         subs.push(sm);
         reports.push(rep);
     }
-    let report = FitReport { config: cfg.clone(), sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
+    let report = FitReport { config: cfg.clone(), certificate, sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
     Ok((Psm { format: "psm-policy".into(), version: POLICY_VERSION, arm: None, gains: cfg.gains, sub_movements: subs }, report))
 }
 
@@ -139,7 +151,7 @@ impl SubFit<'_> {
             return Ok(());
         }
         if outcome.status.is_infeasible() {
-            return Err(FitError::Infeasible { sub_movement: self.index, alternation, subproblem, families: lsq.diagnose(self.cfg.ridge) });
+            return Err(FitError::Infeasible { sub_movement: self.index, alternation, subproblem, families: lsq.diagnose(self.cfg.ridge), certificate: None });
         }
         if outcome.x.iter().any(|v| !v.is_finite()) || outcome.status.is_failure() {
             return Err(FitError::Solver { sub_movement: self.index, subproblem, status: outcome.status });

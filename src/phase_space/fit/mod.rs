@@ -2,9 +2,11 @@
 //! the paper's `lsqlin`), [`sub_demo`] (a monotone piece in its phase coordinates), [`torque_rows`] (the torque along
 //! the path as rows), [`problem`] (C1-C4 and eqs. 13-23 as rows of the two subproblems),
 //! [`algorithm2`] (the alternation), [`report`] (its report, the typed status and errors),
-//! [`verify`] (the checks of a result). Uses `policy`, `robot`,
+//! [`verify`] (the checks of a result), [`certificate`] (the torque at the poses the method
+//! fixes, checked before Algorithm 2). Uses `policy`, `robot`,
 //! `phase_space::config`.
 pub mod algorithm2;
+pub mod certificate;
 pub mod problem;
 pub mod qp;
 pub mod report;

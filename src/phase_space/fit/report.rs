@@ -3,6 +3,7 @@
 //! of its result ([`Verification`]).
 use serde::{Deserialize, Serialize};
 
+use super::certificate::Certificate;
 use super::qp::{Family, SolveStatus, Solution};
 use crate::phase_space::config::PsmConfig;
 
@@ -11,7 +12,7 @@ use crate::phase_space::config::PsmConfig;
 #[non_exhaustive]
 pub enum FitError {
     /// A subproblem has no solution: the families named make it so.
-    #[error("sub-movement {sub_movement}, alternation {alternation}: the {subproblem} problem is infeasible because of {} (relax or switch off that constraint, e.g. a higher torque limit)", families.iter().map(|f| f.describe()).collect::<Vec<_>>().join(" and "))]
+    #[error("sub-movement {sub_movement}, alternation {alternation}: the {subproblem} problem is infeasible because of {} (relax or switch off that constraint, e.g. a higher torque limit){}", families.iter().map(|f| f.describe()).collect::<Vec<_>>().join(" and "), certificate.as_ref().map_or(String::new(), |c| format!("; not statically infeasible: {c}")))]
     Infeasible {
         /// Sub-movement (0-based).
         sub_movement: usize,
@@ -21,7 +22,13 @@ pub enum FitError {
         subproblem: &'static str,
         /// The families whose removal alone makes it feasible.
         families: Vec<Family>,
+        /// The fixed pose nearest to the torque limits (below them: `certificate`), if any.
+        certificate: Option<Certificate>,
     },
+    /// A pose the method fixes needs more torque than a limit of the fit allows (found before
+    /// Algorithm 2, `certificate`): no fit can meet the limit.
+    #[error("{0}")]
+    StaticallyInfeasible(Certificate),
     /// The solver broke down (no usable iterate).
     #[error("sub-movement {sub_movement}: the {subproblem} problem ended with status {status}")]
     Solver {
@@ -205,6 +212,8 @@ pub struct SubReport {
 pub struct FitReport {
     /// The configuration used.
     pub config: PsmConfig,
+    /// The fixed pose nearest to a torque limit (`certificate`; none without limits).
+    pub certificate: Option<Certificate>,
     /// One per sub-movement.
     pub sub_movements: Vec<SubReport>,
     /// Wall time of the whole fit [s].
