@@ -17,7 +17,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::experiments::{corpus_run, paper, report, run_case, summary_json, table_iii, Case, RunSummary};
+use psm::experiments::{corpus_run, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
@@ -135,7 +135,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how
 /// many PSM runs are outside the bounds.
-fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String), String> {
+fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String, String), String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(payloads)?;
     out_dir(out)?;
@@ -143,10 +143,14 @@ fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckR
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
     let md = corpus_run::corpus_md(&rows, payloads);
     write(&out.join("corpus.md"), &md)?;
+    let t3 = table3::table3(&rows);
+    write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
+    let t3_md = table3::table3_md(&t3);
+    write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
     if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
         println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
     }
-    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows)))
+    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md))
 }
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
@@ -158,11 +162,12 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
-    let (checks, figures) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    let (checks, figures, t3) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
     results.extend(checks);
     let root = psm::demo::corpus::repo_root();
     if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
         psm::io::replace_marked_block(&root.join("docs/results.md"), "corpus-figures", &figures)?;
+        psm::io::replace_marked_block(&root.join("docs/results.md"), "table3-corpus", &t3)?;
     }
     Ok(results)
 }
@@ -171,7 +176,7 @@ fn main() -> ExitCode {
     let args = Args::parse();
     if !args.corpus.is_empty() {
         return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
-            Ok((results, _)) => finish(&args, results),
+            Ok((results, _, _)) => finish(&args, results),
             Err(e) => {
                 eprintln!("validate: {e}");
                 ExitCode::FAILURE

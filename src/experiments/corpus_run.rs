@@ -198,7 +198,7 @@ fn figures(pairs: &[&Pair]) -> String {
 }
 
 /// The subject of a UI-PRMD file name (`m10_s04_e02_...` -> `s04`), or the whole name.
-fn subject(recording: &str) -> String {
+pub fn subject(recording: &str) -> String {
     recording.split('_').find(|p| p.len() == 3 && p.starts_with('s')).unwrap_or(recording).to_string()
 }
 

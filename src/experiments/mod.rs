@@ -1,7 +1,7 @@
 //! The paper's experiments in MuJoCo (section IV). A [`Case`] (demonstration, configuration,
 //! push) runs as a PSM and a DMP on one rig ([`run_case`]), each run a [`RunSummary`];
 //! [`paper`] lists the cases `validate` runs by default; [`report`] writes `report.md` and the
-//! Table III analogue; [`corpus_run`] every recording of a set against the DMP; [`checks`] the checks `validate` prints of fits and runs; [`output`] the trajectories, MCAP logs ([`mcap_log`]) and plots ([`plots`]).
+//! Table III analogue; [`corpus_run`] every recording of a set against the DMP; [`table3`] Table III over a corpus run with bootstrap intervals; [`checks`] the checks `validate` prints of fits and runs; [`output`] the trajectories, MCAP logs ([`mcap_log`]) and plots ([`plots`]).
 //!
 //! Owns: cases, their runs' rows and files. Uses every earlier stage.
 pub mod case;
@@ -12,6 +12,7 @@ pub mod output;
 pub mod paper;
 pub mod plots;
 pub mod report;
+pub mod table3;
 
 pub use case::{run_case, summary_json, Case, FitOutcome, RunSummary};
 pub use report::{report, table_iii};

@@ -1,0 +1,168 @@
+//! Table III at scale: over every recording of a corpus run, per movement and payload, PSM
+//! against the DMP on the same file: the mean and median of each metric, and the paired relative
+//! difference `rel_diff = mean(PSM) / mean(DMP) - 1` with a 95% percentile bootstrap interval
+//! (the recordings resampled with replacement, PSM and DMP of a recording kept together;
+//! [`BOOTSTRAP_RESAMPLES`], fixed seed [`BOOTSTRAP_SEED`], so a rerun gives the same figures),
+//! per subject and over all subjects. `table3.csv` and `table3.md` (docs/results.md).
+use std::collections::BTreeMap;
+
+use rand::{Rng, SeedableRng};
+
+use super::corpus_run::{subject, CorpusRow};
+use super::report::PAPER_TABLE_III;
+use crate::closed_loop::metrics::peak;
+use crate::closed_loop::Metrics;
+
+/// Bootstrap resamples per interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+/// Seed of the bootstrap's generator (ChaCha8).
+pub const BOOTSTRAP_SEED: u64 = 20_261_216;
+
+/// The metrics of the table: name (the CSV's `metric`), unit, and the value of a run (`None`:
+/// the run has none, e.g. a goal never reached).
+pub const METRICS: [(&str, &str, fn(&Metrics) -> Option<f64>); 4] = [
+    ("mean_sq_torque", "N^2 m^2", |m| Some(m.mean_sq_torque_norm)),
+    ("peak_torque", "N m", |m| Some(peak(m))),
+    ("path_error", "rad", |m| Some(m.path_error_mean_rad)),
+    ("time_to_goal", "s", |m| m.time_to_goal_s),
+];
+
+/// One row of table3.csv.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table3Row {
+    /// The movement (`scaption`, or the UI-PRMD movement code of the file name).
+    pub motion: String,
+    /// Payload [kg].
+    pub payload_kg: f64,
+    /// The metric (one of [`METRICS`]).
+    pub metric: &'static str,
+    /// The subject (`s01`, ...) or `all`.
+    pub subject: String,
+    /// Recordings with both runs and the metric.
+    pub n: usize,
+    /// Mean of the metric over the PSM runs.
+    pub psm_mean: f64,
+    /// Mean over the DMP runs.
+    pub dmp_mean: f64,
+    /// Medians of the same.
+    pub psm_median: f64,
+    /// See `psm_median`.
+    pub dmp_median: f64,
+    /// psm_mean / dmp_mean - 1.
+    pub rel_diff: f64,
+    /// 2.5% and 97.5% percentiles of rel_diff over the bootstrap resamples.
+    pub ci_low: f64,
+    /// See `ci_low`.
+    pub ci_high: f64,
+}
+
+/// The movement of a UI-PRMD file name (`m10_...` -> `scaption`, `m07` -> `abduction`, `m09` ->
+/// `rotation`), else `recording`.
+pub fn movement(recording: &str) -> &'static str {
+    match recording.split('_').next() {
+        Some("m10") => "scaption",
+        Some("m07") => "abduction",
+        Some("m09") => "rotation",
+        _ => "recording",
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) }
+}
+
+/// The paired bootstrap interval of mean(psm) / mean(dmp) - 1 (pairs resampled together).
+pub fn bootstrap_ci(psm: &[f64], dmp: &[f64], rng: &mut rand_chacha::ChaCha8Rng) -> (f64, f64) {
+    let n = psm.len();
+    let mut stats: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+        .map(|_| {
+            let (mut a, mut b) = (0.0, 0.0);
+            for _ in 0..n {
+                let i = rng.gen_range(0..n);
+                a += psm[i];
+                b += dmp[i];
+            }
+            a / b - 1.0
+        })
+        .collect();
+    stats.sort_by(f64::total_cmp);
+    let at = |p: f64| stats[((p * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)];
+    (at(0.025), at(0.975))
+}
+
+/// The rows: per movement, payload and metric, every subject then `all`.
+pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
+    // (movement, payload bits, subject) -> recording -> (psm, dmp)
+    let mut groups: BTreeMap<(&'static str, u64), BTreeMap<String, (Option<&Metrics>, Option<&Metrics>)>> = BTreeMap::new();
+    for r in rows {
+        let e = groups.entry((movement(&r.recording), r.run.payload_kg.to_bits())).or_default().entry(r.recording.clone()).or_default();
+        match r.run.controller.as_str() {
+            "psm" => e.0 = r.run.metrics.as_ref(),
+            "dmp" => e.1 = r.run.metrics.as_ref(),
+            _ => {}
+        }
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+    let mut out = Vec::new();
+    for ((motion, kg), recs) in &groups {
+        let payload_kg = f64::from_bits(*kg);
+        for (metric, _, value) in METRICS {
+            let mut by_subject: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+            for (rec, (p, d)) in recs {
+                if let (Some(p), Some(d)) = (p.and_then(|m| value(m)), d.and_then(|m| value(m))) {
+                    for key in [subject(rec), "all".to_string()] {
+                        let e = by_subject.entry(key).or_default();
+                        e.0.push(p);
+                        e.1.push(d);
+                    }
+                }
+            }
+            let mut keys: Vec<String> = by_subject.keys().filter(|k| *k != "all").cloned().collect();
+            keys.push("all".into());
+            for key in keys {
+                let Some((p, d)) = by_subject.get(&key) else { continue };
+                let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
+                let (pm, dm) = (mean(p), mean(d));
+                out.push(Table3Row { motion: motion.to_string(), payload_kg, metric, subject: key, n: p.len(), psm_mean: pm, dmp_mean: dm, psm_median: median(p), dmp_median: median(d), rel_diff: pm / dm - 1.0, ci_low, ci_high });
+            }
+        }
+    }
+    out
+}
+
+/// `table3.csv`: the columns first, then metric, subject and the medians.
+pub fn table3_csv(rows: &[Table3Row]) -> String {
+    let mut s = String::from("motion,payload_kg,n,psm_mean,dmp_mean,rel_diff,ci_low,ci_high,metric,subject,psm_median,dmp_median\n");
+    for r in rows {
+        s.push_str(&format!("{},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{},{:?},{:?}\n", r.motion, r.payload_kg, r.n, r.psm_mean, r.dmp_mean, r.rel_diff, r.ci_low, r.ci_high, r.metric, r.subject, r.psm_median, r.dmp_median));
+    }
+    s
+}
+
+fn pct(x: f64) -> String {
+    format!("{:+.1}%", 100.0 * x)
+}
+
+/// The overall table (every movement, payload and metric over all subjects, the paper's Table III
+/// beside the mean squared torque of scaption) and the per-subject table of the mean squared
+/// torque: what `table3.md` holds and `validate` writes into docs/results.md.
+pub fn table3_md(rows: &[Table3Row]) -> String {
+    let mut s = String::from("| motion | payload | metric | n | PSM mean | DMP mean | PSM median | DMP median | PSM vs DMP (95% CI) | paper PSM vs DMP |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows.iter().filter(|r| r.subject == "all") {
+        let unit = METRICS.iter().find(|m| m.0 == r.metric).map_or("", |m| m.1);
+        let paper = PAPER_TABLE_III.iter().find(|p| p.0 == r.motion && p.1 == r.payload_kg && r.metric == "mean_sq_torque").map_or("-".to_string(), |p| format!("{:.1} vs {:.1} ({})", p.2, p.3, pct(p.2 / p.3 - 1.0)));
+        s.push_str(&format!("| {} | {} kg | {} [{unit}] | {} | {:.4} | {:.4} | {:.4} | {:.4} | {} ({} .. {}) | {paper} |\n", r.motion, r.payload_kg, r.metric, r.n, r.psm_mean, r.dmp_mean, r.psm_median, r.dmp_median, pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high)));
+    }
+    s.push_str("\nPer subject, mean ||tau||^2 [N^2 m^2]:\n\n| motion | payload | subject | n | PSM mean | DMP mean | PSM vs DMP (95% CI) |\n|---|---|---|---|---|---|---|\n");
+    for r in rows.iter().filter(|r| r.metric == "mean_sq_torque") {
+        s.push_str(&format!("| {} | {} kg | {} | {} | {:.1} | {:.1} | {} ({} .. {}) |\n", r.motion, r.payload_kg, r.subject, r.n, r.psm_mean, r.dmp_mean, pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high)));
+    }
+    s
+}
