@@ -170,3 +170,20 @@ fn jerk_rms_does_not_depend_on_the_step() {
     assert!(steps[1] > steps[0] * 19 / 10, "the second run is at 2 kHz: {steps:?} steps");
     assert!((jerk[1] / jerk[0] - 1.0).abs() < 0.10, "jerk RMS {:.1} at 1 kHz, {:.1} at 2 kHz", jerk[0], jerk[1]);
 }
+
+/// The model-calibrated limit: scaption at 1 kg under the paper's fraction (16 / 19.5) of our DMP's
+/// peak on the same file. The PSM fitted under it stays under it at every MuJoCo step; the DMP,
+/// which knows no limit, goes over.
+#[test]
+fn calibrated_limit_is_held_by_the_psm_and_broken_by_the_dmp() {
+    use psm::experiments::limits::{calibrated, dmp_peak, PAPER_LIMIT_RATIO};
+    let opts = RunOptions::default();
+    let peak = dmp_peak(&scaption(), 1.0, &opts).unwrap();
+    let c = calibrated(&scaption(), 1.0, peak, &opts).unwrap();
+    assert!(c.paper_ratio_held && (c.limit_nm - PAPER_LIMIT_RATIO * peak).abs() < 0.01, "{:?}", c.probes);
+    let m = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.clone()).unwrap();
+    let (psm, dmp) = (m("psm"), m("dmp"));
+    assert_eq!(psm.limit_violations, 0);
+    assert!(psm.peak_abs_torque.iter().all(|&t| t <= c.limit_nm));
+    assert!(dmp.limit_violations > 0 && dmp.peak_abs_torque.iter().any(|&t| t > c.limit_nm));
+}

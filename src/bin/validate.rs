@@ -17,7 +17,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::experiments::{corpus_run, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
+use psm::experiments::{corpus_run, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
@@ -121,6 +121,8 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
         })
         .collect();
     bar.finish_and_clear();
+    let (rows, calibration) = calibrated_case(&cases, rows, &opts)?;
+    write(&out.join("calibrated_limit.json"), &serde_json::to_string_pretty(&calibration).expect("serialisable"))?;
     write(&out.join("summary.json"), &summary_json(&rows))?;
     write(&out.join("report.md"), &report(&rows, psm::demo::corpus::DEFAULT_SCAPTION))?;
     let root = psm::demo::corpus::repo_root();
@@ -130,7 +132,19 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
             psm::io::replace_marked_block(&root.join(doc), "table-iii", &table)?;
         }
     }
-    Ok(run_checks(&rows))
+    let mut checks = run_checks(&rows);
+    checks.push(limits::calibrated_check(&calibration));
+    Ok(checks)
+}
+
+/// The model-calibrated limit case: scaption at 1 kg under the paper's ratio of our DMP's peak
+/// (or the lowest limit held where that is not), its runs appended to `rows`.
+fn calibrated_case(cases: &[Case], mut rows: Vec<RunSummary>, opts: &RunOptions) -> Result<(Vec<RunSummary>, limits::Calibrated), String> {
+    let case = cases.iter().find(|c| c.motion == "scaption" && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none()).ok_or("no scaption case at 1 kg")?;
+    let dmp = rows.iter().find(|r| r.run == case.run_name("dmp")).and_then(|r| r.metrics.as_ref()).ok_or("the scaption DMP run at 1 kg failed")?;
+    let c = limits::calibrated(&case.demo, 1.0, psm::closed_loop::metrics::peak(dmp), opts)?;
+    rows.extend(c.runs.iter().cloned());
+    Ok((rows, c))
 }
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how

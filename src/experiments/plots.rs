@@ -121,7 +121,12 @@ pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
 /// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
 /// violations and tracking RMS, one line (with markers) per series.
 pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), String> {
-    const CAPTIONS: [&str; 4] = ["mean ||tau||^2 [N^2 m^2]", "peak |tau| [N m]", "torque-limit violations [steps]", "tracking RMS by time [rad]"];
+    panels4(path, title, x_label, ["mean ||tau||^2 [N^2 m^2]", "peak |tau| [N m]", "torque-limit violations [steps]", "tracking RMS by time [rad]"], series)
+}
+
+/// Four panels of `series` against `x_label`, captioned `captions` (the four values of a point
+/// in order), one line with markers per series.
+pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], series: &[SweepSeries]) -> Result<(), String> {
     let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(140, 86, 75)];
     let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     font();
@@ -135,7 +140,7 @@ pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) ->
             let (lo, hi) = range(series.iter().flat_map(|s| s.1.iter().map(move |p| p.1[m])).filter(|v| v.is_finite()));
             let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
             let mut chart = ChartBuilder::on(area)
-                .caption(CAPTIONS[m], ("sans-serif", 16))
+                .caption(captions[m], ("sans-serif", 16))
                 .margin(8)
                 .x_label_area_size(30)
                 .y_label_area_size(56)

@@ -18,9 +18,12 @@ pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
 /// Seed of the bootstrap's generator (ChaCha8).
 pub const BOOTSTRAP_SEED: u64 = 20_261_216;
 
+/// A metric of the table: name, unit, value of a run.
+pub type Metric = (&'static str, &'static str, fn(&Metrics) -> Option<f64>);
+
 /// The metrics of the table: name (the CSV's `metric`), unit, and the value of a run (`None`:
 /// the run has none, e.g. a goal never reached).
-pub const METRICS: [(&str, &str, fn(&Metrics) -> Option<f64>); 4] = [
+pub const METRICS: [Metric; 4] = [
     ("mean_sq_torque", "N^2 m^2", |m| Some(m.mean_sq_torque_norm)),
     ("peak_torque", "N m", |m| Some(peak(m))),
     ("path_error", "rad", |m| Some(m.path_error_mean_rad)),
@@ -97,10 +100,13 @@ pub fn bootstrap_ci(psm: &[f64], dmp: &[f64], rng: &mut rand_chacha::ChaCha8Rng)
     (at(0.025), at(0.975))
 }
 
+/// A recording's PSM and DMP metrics.
+type Pair<'a> = (Option<&'a Metrics>, Option<&'a Metrics>);
+
 /// The rows: per movement, payload and metric, every subject then `all`.
 pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
     // (movement, payload bits, subject) -> recording -> (psm, dmp)
-    let mut groups: BTreeMap<(&'static str, u64), BTreeMap<String, (Option<&Metrics>, Option<&Metrics>)>> = BTreeMap::new();
+    let mut groups: BTreeMap<(&'static str, u64), BTreeMap<String, Pair>> = BTreeMap::new();
     for r in rows {
         let e = groups.entry((movement(&r.recording), r.run.payload_kg.to_bits())).or_default().entry(r.recording.clone()).or_default();
         match r.run.controller.as_str() {
@@ -116,7 +122,7 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
         for (metric, _, value) in METRICS {
             let mut by_subject: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
             for (rec, (p, d)) in recs {
-                if let (Some(p), Some(d)) = (p.and_then(|m| value(m)), d.and_then(|m| value(m))) {
+                if let (Some(p), Some(d)) = (p.and_then(value), d.and_then(value)) {
                     for key in [subject(rec), "all".to_string()] {
                         let e = by_subject.entry(key).or_default();
                         e.0.push(p);

@@ -83,7 +83,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let demos: Vec<SubDemo> = pieces.iter().map(|(s, _)| s.clone()).collect();
     let certificate = certify(model, &mut data, &demos, cfg);
     if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {
-        return Err(FitError::StaticallyInfeasible(c.clone()));
+        return Err(FitError::StaticallyInfeasible(Box::new(c.clone())));
     }
     for (k, (sub, sub_cfg)) in pieces.iter().enumerate() {
         // The spline problem imposes the user's limit only (the motors' efforts bind through the
@@ -98,7 +98,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
                 fitter.efforts_move_path = true;
                 fitter.run()?
             }
-            Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate }),
+            Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate: certificate.map(Box::new) }),
             other => other?,
         };
         subs.push(sm);

@@ -14,6 +14,7 @@
 //!   is the least worst ratio |tau_j| / limit_j over every a (a 1-D minimax, solved exactly at the
 //!   crossings of its lines). The path's curvature term M q'' v^2 is left out: at v^2 = 2 epsilon
 //!   it is 2e-5 times M q''.
+//!
 //! The starts of later sub-movements are not certified: the demonstration's speed there (e0) is
 //! not zero, so the curvature term is not negligible.
 use serde::{Deserialize, Serialize};

@@ -23,12 +23,12 @@ pub enum FitError {
         /// The families whose removal alone makes it feasible.
         families: Vec<Family>,
         /// The fixed pose nearest to the torque limits (below them: `certificate`), if any.
-        certificate: Option<Certificate>,
+        certificate: Option<Box<Certificate>>,
     },
     /// A pose the method fixes needs more torque than a limit of the fit allows (found before
     /// Algorithm 2, `certificate`): no fit can meet the limit.
     #[error("{0}")]
-    StaticallyInfeasible(Certificate),
+    StaticallyInfeasible(Box<Certificate>),
     /// The solver broke down (no usable iterate).
     #[error("sub-movement {sub_movement}: the {subproblem} problem ended with status {status}")]
     Solver {

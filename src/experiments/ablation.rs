@@ -1,0 +1,151 @@
+//! The method as printed against each of our repairs: the imitation PSM fitted with the paper's
+//! choices (basis from Q Q^T, the eq. 11 torque model, no gravity gradient in the spline problem,
+//! no roughness term, eq. 9 with d = K_e = 0, none of the rows and smoothing issue 12 added), then
+//! with each repair switched on alone, then our preset (all of them), on every recording given,
+//! PSM and DMP in MuJoCo: fits solved, runs with motor clamps, goal reached, mean ||tau||^2
+//! against the DMP on the same file, path error. `ablation.csv`, `ablation.md` (docs/results.md).
+use rayon::prelude::*;
+
+use super::case::{run_case, Case, RunSummary};
+use crate::closed_loop::RunOptions;
+use crate::demo::Demonstration;
+use crate::phase_space::config::{Basis, PsmConfig};
+
+/// The variants: name, what it changes, the config.
+pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
+    let ours = PsmConfig::scaption();
+    let mut printed = ours.clone();
+    printed.basis = Basis::Uncentred;
+    printed.coriolis = false;
+    printed.gravity_gradient = false;
+    printed.roughness = 0.0;
+    printed.gains.d = 0.0;
+    printed.gains.portrait = 0.0;
+    printed.smoothing_hz = None;
+    printed.constraints.accel_continuity = false;
+    printed.constraints.departure = false;
+    printed.constraints.speed_floor = None;
+    let with = |f: &dyn Fn(&mut PsmConfig)| {
+        let mut c = printed.clone();
+        f(&mut c);
+        c
+    };
+    vec![
+        ("as printed", "the paper's choices", printed.clone()),
+        ("+ basis about the goal", "basis: eigenvectors about Q_m, not Q Q^T", with(&|c| c.basis = ours.basis)),
+        ("+ Coriolis in the fit", "full torque model instead of eq. 11", with(&|c| c.coriolis = true)),
+        ("+ gravity gradient", "dg/dq in the spline problem's torque rows", with(&|c| c.gravity_gradient = true)),
+        ("+ roughness", "bending-energy term on the splines", with(&|c| c.roughness = ours.roughness)),
+        ("+ damping d", "eq. 9 with d = 2 sqrt(p)", with(&|c| c.gains.d = ours.gains.d)),
+        ("+ energy pull K_e", "eq. 9 with the portrait pull", with(&|c| c.gains.portrait = ours.gains.portrait)),
+        ("+ issue-12 rows", "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor", with(&|c| {
+            c.smoothing_hz = ours.smoothing_hz;
+            c.constraints.accel_continuity = true;
+            c.constraints.departure = true;
+            c.constraints.speed_floor = ours.constraints.speed_floor;
+        })),
+        ("ours (all)", "the imitation preset", ours.clone()),
+    ]
+}
+
+/// One variant on one recording: the PSM and DMP rows.
+#[derive(Debug, Clone)]
+pub struct AblationRun {
+    /// The variant's name.
+    pub variant: &'static str,
+    /// The recording's file name.
+    pub recording: String,
+    /// The PSM row.
+    pub psm: RunSummary,
+    /// The DMP row (the same for every variant).
+    pub dmp: RunSummary,
+}
+
+/// Every variant on every recording (`name`, demonstration) at `payload_kg`, in parallel.
+pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOptions) -> Vec<AblationRun> {
+    let vs = variants();
+    let jobs: Vec<(usize, usize)> = (0..demos.len()).flat_map(|d| (0..vs.len()).map(move |v| (d, v))).collect();
+    jobs.par_iter()
+        .filter_map(|&(d, v)| {
+            let (name, demo) = &demos[d];
+            let (variant, _, cfg) = &vs[v];
+            let case = Case { motion: "scaption".into(), preset: Some(variant.replace(' ', "")), demo: demo.clone(), config: cfg.clone().with_payload(payload_kg), push: None };
+            let rows = run_case(&case, opts, None);
+            let psm = rows.iter().find(|r| r.controller == "psm")?.clone();
+            let dmp = rows.iter().find(|r| r.controller == "dmp")?.clone();
+            Some(AblationRun { variant, recording: name.clone(), psm, dmp })
+        })
+        .collect()
+}
+
+/// One variant's figures over the recordings.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct VariantFigures {
+    /// The variant.
+    pub variant: String,
+    /// What it changes.
+    pub change: String,
+    /// Recordings.
+    pub n: usize,
+    /// Fits that returned a policy.
+    pub fitted: usize,
+    /// PSM runs with motor clamps.
+    pub clamped: usize,
+    /// PSM runs that reach the goal.
+    pub reached: usize,
+    /// Median of PSM / DMP mean ||tau||^2 over the fitted runs.
+    pub msq_ratio_median: Option<f64>,
+    /// Median time-free path error of the fitted runs [rad].
+    pub path_error_median_rad: Option<f64>,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// The figures of each variant, in the order of [`variants`].
+pub fn figures(runs: &[AblationRun]) -> Vec<VariantFigures> {
+    variants()
+        .into_iter()
+        .map(|(variant, change, _)| {
+            let mine: Vec<&AblationRun> = runs.iter().filter(|r| r.variant == variant).collect();
+            let fitted: Vec<(&crate::closed_loop::Metrics, Option<&crate::closed_loop::Metrics>)> = mine.iter().filter_map(|r| r.psm.metrics.as_ref().map(|m| (m, r.dmp.metrics.as_ref()))).collect();
+            VariantFigures {
+                variant: variant.into(),
+                change: change.into(),
+                n: mine.len(),
+                fitted: fitted.len(),
+                clamped: fitted.iter().filter(|(m, _)| m.saturations > 0).count(),
+                reached: fitted.iter().filter(|(m, _)| m.time_to_goal_s.is_some()).count(),
+                msq_ratio_median: median(fitted.iter().filter_map(|(m, d)| d.map(|d| m.mean_sq_torque_norm / d.mean_sq_torque_norm)).collect()),
+                path_error_median_rad: median(fitted.iter().map(|(m, _)| m.path_error_mean_rad).collect()),
+            }
+        })
+        .collect()
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+/// `ablation.csv`.
+pub fn ablation_csv(f: &[VariantFigures]) -> String {
+    let mut s = String::from("variant,change,n,fitted,clamped,reached,msq_ratio_median,path_error_median_rad\n");
+    for v in f {
+        s.push_str(&format!("{},{},{},{},{},{},{},{}\n", crate::io::csv_text(&v.variant), crate::io::csv_text(&v.change), v.n, v.fitted, v.clamped, v.reached, v.msq_ratio_median.map_or(String::new(), |x| format!("{x:?}")), v.path_error_median_rad.map_or(String::new(), |x| format!("{x:?}"))));
+    }
+    s
+}
+
+/// The ablation table (Markdown).
+pub fn ablation_md(f: &[VariantFigures]) -> String {
+    let mut s = String::from("| variant | what it changes | recordings | fits usable | runs with clamps | goal reached | mean ||tau||^2 / DMP, median | path error, median [rad] |\n|---|---|---|---|---|---|---|---|\n");
+    for v in f {
+        s.push_str(&format!("| {} | {} | {} | {} | {} | {} | {} | {} |\n", v.variant, v.change, v.n, v.fitted, v.clamped, v.reached, opt(v.msq_ratio_median, 3), opt(v.path_error_median_rad, 4)));
+    }
+    s
+}

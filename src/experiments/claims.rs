@@ -1,0 +1,355 @@
+//! The paper's claims, each with a verdict from a rule on measured figures, and the files the
+//! figures come from: Table III over the corpus (`corpus/table3.csv`, from `validate`), the default
+//! experiments (`summary.json`, `calibrated_limit.json`, from `validate`), and what the `claims`
+//! command measures (`limits/lowest_limits.csv`, `coriolis_speed.csv`, `perturbation.csv`).
+//! `claims.json` and `claims.md` (docs/results.md). The rules are in [`judge`]; each states its
+//! threshold in the claim's `rule`.
+use serde::Serialize;
+
+use super::coriolis_speed::{breaks_at, SpeedRow};
+use super::limits::{LowestLimit, PAPER_LIMIT_RATIO};
+use super::perturbation::PushRow;
+
+/// One figure behind a verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evidence {
+    /// The file under results/ it comes from.
+    pub file: String,
+    /// What it is.
+    pub figure: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// A verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The figures meet the claim.
+    Reproduced,
+    /// They meet part of it.
+    Partly,
+    /// They contradict it.
+    Refuted,
+    /// No figure measures it.
+    NotTested,
+}
+
+impl Verdict {
+    fn word(self) -> &'static str {
+        match self {
+            Self::Reproduced => "reproduced",
+            Self::Partly => "partly",
+            Self::Refuted => "refuted",
+            Self::NotTested => "not tested",
+        }
+    }
+}
+
+/// One claim of the paper.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// Short key.
+    pub id: &'static str,
+    /// The claim, in the paper's terms.
+    pub claim: &'static str,
+    /// The paper's own figure.
+    pub paper: &'static str,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The rule that gave it.
+    pub rule: &'static str,
+    /// What the figures say, in words.
+    pub finding: String,
+    /// The figures.
+    pub evidence: Vec<Evidence>,
+}
+
+/// One row of `corpus/table3.csv` as the claims read it.
+#[derive(Debug, Clone)]
+pub struct T3 {
+    /// Movement.
+    pub motion: String,
+    /// Payload [kg].
+    pub payload_kg: f64,
+    /// Metric.
+    pub metric: String,
+    /// Subject or `all`.
+    pub subject: String,
+    /// Recordings.
+    pub n: usize,
+    /// Means.
+    pub psm_mean: f64,
+    /// See `psm_mean`.
+    pub dmp_mean: f64,
+    /// PSM / DMP - 1 and its interval.
+    pub rel_diff: f64,
+    /// See `rel_diff`.
+    pub ci_low: f64,
+    /// See `rel_diff`.
+    pub ci_high: f64,
+}
+
+/// Reads `table3.csv` text (the columns of `table3::table3_csv`); the error names the line.
+pub fn read_table3(text: &str, file: &str) -> Result<Vec<T3>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| -> Result<f64, String> { c.get(k).and_then(|v| v.parse().ok()).ok_or_else(|| format!("{file}: line {}: column {} is not a number", i + 1, k + 1)) };
+        if c.len() < 10 {
+            return Err(format!("{file}: line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)", i + 1, c.len()));
+        }
+        out.push(T3 { motion: c[0].into(), payload_kg: num(1)?, n: num(2)? as usize, psm_mean: num(3)?, dmp_mean: num(4)?, rel_diff: num(5)?, ci_low: num(6)?, ci_high: num(7)?, metric: c[8].into(), subject: c[9].into() });
+    }
+    Ok(out)
+}
+
+/// What the claims are judged on.
+pub struct Inputs<'a> {
+    /// `corpus/table3.csv`.
+    pub table3: &'a [T3],
+    /// `summary.json` (validate's default experiments).
+    pub summary: &'a serde_json::Value,
+    /// `calibrated_limit.json`.
+    pub calibrated: &'a serde_json::Value,
+    /// The lowest feasible limits, one per recording (recording name, result).
+    pub lowest: &'a [(String, LowestLimit)],
+    /// `coriolis_speed.csv`'s rows.
+    pub coriolis: &'a [SpeedRow],
+    /// `perturbation.csv`'s rows.
+    pub pushes: &'a [PushRow],
+}
+
+const T3_FILE: &str = "corpus/table3.csv";
+
+fn ev(file: &str, figure: impl Into<String>, value: f64) -> Evidence {
+    Evidence { file: file.into(), figure: figure.into(), value }
+}
+
+fn t3<'a>(rows: &'a [T3], metric: &str, kg: f64) -> Option<&'a T3> {
+    rows.iter().find(|r| r.motion == "scaption" && r.metric == metric && r.subject == "all" && r.payload_kg == kg)
+}
+
+fn run<'a>(summary: &'a serde_json::Value, name: &str) -> Option<&'a serde_json::Value> {
+    summary["runs"].as_array()?.iter().find(|r| r["run"] == name)
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// Every claim, judged.
+pub fn judge(i: &Inputs) -> Vec<Claim> {
+    let mut out = Vec::new();
+    let pct = |x: f64| format!("{:+.1}%", 100.0 * x);
+    let rel = |r: &T3| format!("{} ({} .. {})", pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high));
+
+    // 1. Imitation accuracy.
+    {
+        let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "path_error", kg)).collect();
+        let verdict = if rows.is_empty() {
+            Verdict::NotTested
+        } else if rows.iter().all(|r| r.ci_high <= 0.1) {
+            Verdict::Reproduced
+        } else if rows.iter().any(|r| r.ci_low > 0.1) {
+            Verdict::Refuted
+        } else {
+            Verdict::Partly
+        };
+        let finding = rows.iter().map(|r| format!("{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}", r.payload_kg, r.psm_mean, r.dmp_mean, r.n, rel(r))).collect::<Vec<_>>().join("; ");
+        let evidence = rows.iter().flat_map(|r| [ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean), ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean), ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high)]).collect();
+        out.push(Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "Figs. 4-5: PSM and DMP on the demonstrated joint paths", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence });
+    }
+    // 2. Torque equal when imitating.
+    {
+        let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "mean_sq_torque", kg)).collect();
+        let verdict = if rows.is_empty() {
+            Verdict::NotTested
+        } else if rows.iter().all(|r| r.ci_low >= -0.1 && r.ci_high <= 0.1) {
+            Verdict::Reproduced
+        } else if rows.iter().all(|r| r.rel_diff.abs() <= 0.1) {
+            Verdict::Partly
+        } else {
+            Verdict::Refuted
+        };
+        let finding = rows.iter().map(|r| format!("{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}", r.payload_kg, r.psm_mean, r.dmp_mean, r.n, rel(r))).collect::<Vec<_>>().join("; ");
+        let evidence = rows.iter().flat_map(|r| [ev(T3_FILE, format!("scaption {} kg mean_sq_torque rel_diff", r.payload_kg), r.rel_diff), ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_low", r.payload_kg), r.ci_low), ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_high", r.payload_kg), r.ci_high)]).collect();
+        out.push(Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence });
+    }
+    // 3. Less torque when optimising.
+    {
+        let mut evidence = Vec::new();
+        let mut less = Vec::new();
+        let mut tracking = Vec::new();
+        for kg in ["0", "1"] {
+            let (p, d) = (run(i.summary, &format!("pour-{kg}kg-psm")), run(i.summary, &format!("pour-{kg}kg-dmp")));
+            if let (Some(p), Some(d)) = (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64())) {
+                less.push(p / d - 1.0);
+                evidence.push(ev("summary.json", format!("pour-{kg}kg-psm mean_sq_torque_norm [N^2 m^2]"), p));
+                evidence.push(ev("summary.json", format!("pour-{kg}kg-dmp mean_sq_torque_norm [N^2 m^2]"), d));
+            }
+            if let Some(t) = run(i.summary, &format!("pour-{kg}kg-psm")).and_then(|r| r["tracking_rms_rad"].as_f64()) {
+                tracking.push(t);
+                evidence.push(ev("summary.json", format!("pour-{kg}kg-psm tracking_rms_rad"), t));
+            }
+        }
+        let verdict = if less.is_empty() {
+            Verdict::NotTested
+        } else if less.iter().any(|&x| x >= 0.0) {
+            Verdict::Refuted
+        } else if tracking.iter().all(|&t| t <= 0.1) {
+            Verdict::Reproduced
+        } else {
+            Verdict::Partly
+        };
+        let finding = format!("PSM vs DMP mean squared torque on the synthetic pour: {}; the PSM's tracking RMS against the demonstration {} rad: the optimised path is not the human's (issue 14)", less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), tracking.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "));
+        out.push(Claim { id: "less-torque-optimising", claim: "Optimised, the PSM keeps the human's motion and needs less torque than the DMP", paper: "Table III, pouring: 31.4 vs 38.2 (0 kg, -18%), 84.6 vs 110.6 (1 kg, -24%)", verdict, rule: "refuted when the PSM needs as much or more; reproduced when it needs less with a tracking RMS against the demonstration of at most 0.1 rad; partly when it needs less on another path", finding, evidence });
+    }
+    // 4. Limits respected.
+    {
+        let c = i.calibrated;
+        let limit = c["limit_nm"].as_f64();
+        let paper_held = c["paper_ratio_held"].as_bool();
+        let over = |ctl: &str| c["runs"].as_array().and_then(|rs| rs.iter().find(|r| r["controller"] == ctl)).and_then(|r| r["metrics"]["limit_violations"].as_f64());
+        let (psm_over, dmp_over) = (over("psm"), over("dmp"));
+        let ratios: Vec<f64> = i.lowest.iter().filter_map(|(_, l)| l.ratio).collect();
+        let med = median(ratios.clone());
+        let mut evidence = Vec::new();
+        for (k, v) in [("limit_nm", limit), ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()), ("PSM steps over", psm_over), ("DMP steps over", dmp_over)] {
+            if let Some(v) = v {
+                evidence.push(ev("calibrated_limit.json", k, v));
+            }
+        }
+        if let Some(m) = med {
+            evidence.push(ev("limits/lowest_limits.csv", "median lowest feasible limit / DMP peak", m));
+            evidence.push(ev("limits/lowest_limits.csv", "recordings with a feasible limit", ratios.len() as f64));
+        }
+        let held = psm_over == Some(0.0) && dmp_over.is_some_and(|d| d > 0.0);
+        let verdict = match (held, paper_held) {
+            (true, Some(true)) if med.is_none_or(|m| m <= PAPER_LIMIT_RATIO) => Verdict::Reproduced,
+            (true, _) => Verdict::Partly,
+            (false, _) if limit.is_none() => Verdict::NotTested,
+            _ => Verdict::Refuted,
+        };
+        let finding = format!(
+            "scaption 1 kg (m10 s01 e01) under {} N m ({}): PSM {} steps over, DMP {}; the lowest limit the PSM holds, as a fraction of the DMP's peak on the same file: median {} over {} of {} recordings (the paper's ratio {:.3})",
+            limit.map_or("-".into(), |l| format!("{l:.2}")),
+            if paper_held == Some(true) { "the paper's ratio of our DMP's peak" } else { "the lowest feasible limit: the paper's ratio is not" },
+            psm_over.map_or("-".into(), |v| format!("{v}")),
+            dmp_over.map_or("-".into(), |v| format!("{v}")),
+            med.map_or("-".into(), |m| format!("{m:.3}")),
+            ratios.len(),
+            i.lowest.len(),
+            PAPER_LIMIT_RATIO
+        );
+        out.push(Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "Fig. 6: PSM 16 N m, DMP 19.5 N m peak (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit", finding, evidence });
+    }
+    // 5. Payload adaptation.
+    {
+        let (m0, m1, g1) = (t3(i.table3, "mean_sq_torque", 0.0), t3(i.table3, "mean_sq_torque", 1.0), t3(i.table3, "time_to_goal", 1.0));
+        let (verdict, finding, evidence) = match (m0, m1, g1) {
+            (Some(m0), Some(m1), Some(g1)) => {
+                let (fp, fd) = (m1.psm_mean / m0.psm_mean, m1.dmp_mean / m0.dmp_mean);
+                let all = g1.n == m1.n;
+                let v = if all && (fp / fd - 1.0).abs() <= 0.1 { Verdict::Reproduced } else if all { Verdict::Partly } else { Verdict::Refuted };
+                (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x1.75, x1.73)", g1.n, m1.n), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
+            }
+            _ => (Verdict::NotTested, "no corpus table".into(), vec![]),
+        };
+        out.push(Claim { id: "payload-adaptation", claim: "The PSM adapts to a payload", paper: "Table III: the 1 kg payload raises both controllers' torque by about the same factor (1.75, 1.73)", verdict, rule: "reproduced when every PSM refitted at 1 kg reaches its goal and its torque grows by the DMP's factor within 10%", finding, evidence });
+    }
+    // 6. Time invariance and perturbation recovery.
+    {
+        let psm: Vec<&PushRow> = i.pushes.iter().filter(|r| r.controller == "psm" && r.force_n > 0.0 && r.saturations == 0).collect();
+        let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == "dmp" && r.force_n == f);
+        let verdict = if psm.is_empty() {
+            Verdict::NotTested
+        } else if psm.iter().all(|r| r.time_to_goal_s.is_some()) {
+            Verdict::Reproduced
+        } else {
+            Verdict::Refuted
+        };
+        let mut evidence = Vec::new();
+        for r in &psm {
+            evidence.push(ev("perturbation.csv", format!("{} N push, PSM path_error_max_rad (unpushed {:.4})", r.force_n, r.unpushed_path_error_max_rad), r.path_error_max_rad));
+            if let Some(d) = dmp(r.force_n) {
+                evidence.push(ev("perturbation.csv", format!("{} N push, DMP path_error_max_rad", r.force_n), d.path_error_max_rad));
+            }
+        }
+        let largest = psm.iter().map(|r| r.force_n).fold(0.0, f64::max);
+        let finding = format!(
+            "pushes below motor saturation up to {largest} N: the PSM reaches the goal after {} of {}; largest time-free distance to the demonstrated path {}",
+            psm.iter().filter(|r| r.time_to_goal_s.is_some()).count(),
+            psm.len(),
+            psm.iter().map(|r| format!("{} N: PSM {:.3} rad, DMP {}", r.force_n, r.path_error_max_rad, dmp(r.force_n).map_or("-".into(), |d| format!("{:.3} rad", d.path_error_max_rad)))).collect::<Vec<_>>().join("; ")
+        );
+        out.push(Claim { id: "perturbation-recovery", claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal", paper: "section IV: a perturbed PSM returns to its phase portrait", verdict, rule: "reproduced when the PSM reaches its goal after every push that saturates no motor (time-free: distance to the path, not to a clock)", finding, evidence });
+    }
+    // 7. Coriolis small.
+    {
+        let margin = crate::phase_space::config::Constraints::default().torque_margin;
+        let (strict, beyond, full) = (breaks_at(i.coriolis, "eq11", 0.0), breaks_at(i.coriolis, "eq11", margin), breaks_at(i.coriolis, "full", 0.0));
+        let at1 = |model: &str| i.coriolis.iter().find(|r| r.model == model && r.speed == 1.0);
+        let verdict = match (i.coriolis.is_empty(), strict, beyond) {
+            (true, _, _) => Verdict::NotTested,
+            (false, None, _) => Verdict::Reproduced,
+            (false, Some(_), b) if b.is_none_or(|b| b > 1.0) => Verdict::Partly,
+            _ => Verdict::Refuted,
+        };
+        let mut evidence: Vec<Evidence> = Vec::new();
+        for r in i.coriolis {
+            if let (Some(s), Some(e)) = (r.steps_over, r.worst_excess_nm) {
+                evidence.push(ev("coriolis_speed.csv", format!("{}x speed, {} fit under {:.2} N m: steps over", r.speed, r.model, r.limit_nm), s as f64));
+                evidence.push(ev("coriolis_speed.csv", format!("{}x speed, {} fit: worst excess [N m]", r.speed, r.model), e));
+            }
+        }
+        evidence.extend(i.coriolis.iter().filter(|r| r.model == "full").filter_map(|r| r.coriolis_share.map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share", r.speed), c))));
+        let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
+        let finding = format!(
+            "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
+            speed(strict),
+            at1("eq11").and_then(|r| r.steps_over).map_or("-".into(), |v| v.to_string()),
+            at1("eq11").and_then(|r| r.worst_excess_nm).map_or("-".into(), |v| format!("{v:.2}")),
+            at1("eq11").map_or("-".into(), |r| format!("{:.2}", r.limit_nm)),
+            at1("full").and_then(|r| r.coriolis_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
+            100.0 * margin,
+            speed(beyond),
+            speed(full)
+        );
+        out.push(Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III: the velocity terms are neglected", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence });
+    }
+    out
+}
+
+/// `claims.json`.
+pub fn claims_json(claims: &[Claim]) -> String {
+    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-claims", "version": 1, "claims": claims })).expect("serialisable")
+}
+
+/// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
+pub fn claims_table(claims: &[Claim]) -> String {
+    let mut s = String::from("| claim | paper | verdict | what we measured |\n|---|---|---|---|\n");
+    for c in claims {
+        s.push_str(&format!("| {} | {} | **{}** | {} |\n", c.claim, c.paper, c.verdict.word(), c.finding));
+    }
+    s
+}
+
+/// `claims.md`.
+pub fn claims_md(claims: &[Claim]) -> String {
+    let mut s = String::from("# The paper's claims, measured (`cargo run --release --bin claims`)\n\nEach verdict follows from its rule on the figures named, which come from the files under `results/` (`validate` writes `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`; `claims` the rest). Method and discussion: docs/results.md.\n\n");
+    s.push_str(&claims_table(claims));
+    s.push_str("\n## Rules and figures\n\n");
+    for c in claims {
+        s.push_str(&format!("### {} (`{}`): {}\n\nRule: {}.\n\n| file | figure | value |\n|---|---|---|\n", c.claim, c.id, c.verdict.word(), c.rule));
+        for e in &c.evidence {
+            s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));
+        }
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,132 @@
+//! Coriolis against speed: the paper drops the velocity terms from the fit's torque model
+//! (eq. 11) because they are small. Here a recording is time-scaled (each speed factor divides its
+//! time stamps), the imitation PSM is fitted under a binding limit once with eq. 11
+//! (`coriolis: false`) and once with the full model, and both run in MuJoCo (full dynamics):
+//! steps over the limit, the worst excess, the Coriolis share of the torque and the tracking.
+//! The limit at each speed is [`BINDING_FRACTION`] of the peak |tau| of the unconstrained full-model
+//! PSM at that speed in MuJoCo, so that it binds at every speed. `coriolis_speed.csv`,
+//! `coriolis_speed.svg` (docs/results.md).
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::case::{run_case, Case};
+use super::plots::{panels4, SweepSeries};
+use crate::closed_loop::metrics::peak;
+use crate::closed_loop::RunOptions;
+use crate::demo::Demonstration;
+
+/// The speed factors of the default run.
+pub const SPEEDS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];
+/// The limit as a fraction of the unconstrained PSM's peak at the same speed.
+pub const BINDING_FRACTION: f64 = 0.9;
+
+/// One fit-and-run at one speed with one torque model.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpeedRow {
+    /// Speed factor (2 = twice as fast as demonstrated).
+    pub speed: f64,
+    /// `eq11` (no velocity terms in the fit) or `full`.
+    pub model: &'static str,
+    /// The limit imposed in the fit [N m].
+    pub limit_nm: f64,
+    /// The fit's outcome, as text.
+    pub fit: String,
+    /// Steps over the limit in MuJoCo (none: no run).
+    pub steps_over: Option<usize>,
+    /// Largest excess over the limit [N m] (0 when held; none: no run).
+    pub worst_excess_nm: Option<f64>,
+    /// Mean ||tau_full - tau_eq11|| / ||tau_full|| along the run.
+    pub coriolis_share: Option<f64>,
+    /// Tracking RMS by time against the (time-scaled) demonstration [rad].
+    pub tracking_rms_rad: Option<f64>,
+    /// Time-free path error, mean [rad].
+    pub path_error_rad: Option<f64>,
+}
+
+/// `demo` with every time stamp divided by `speed`.
+pub fn time_scaled(demo: &Demonstration, speed: f64) -> Demonstration {
+    let mut d = demo.clone();
+    d.t = demo.t.iter().map(|t| t / speed).collect();
+    d
+}
+
+/// The rows of `demo` at `payload_kg` for each of `speeds`: per speed, the unconstrained full-model
+/// PSM's peak sets the limit, then eq. 11 and the full model are fitted under it and run.
+pub fn coriolis_speed(demo: &Demonstration, payload_kg: f64, speeds: &[f64], opts: &RunOptions) -> Result<Vec<SpeedRow>, String> {
+    let per_speed: Vec<Result<Vec<SpeedRow>, String>> = speeds
+        .par_iter()
+        .map(|&speed| {
+            let d = time_scaled(demo, speed);
+            let free = Case::new("scaption", d.clone(), payload_kg, None).map_err(|e| e.to_string())?;
+            let rows = run_case(&free, opts, None);
+            let psm = rows.iter().find(|r| r.controller == "psm").and_then(|r| r.metrics.as_ref()).ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
+            let limit_nm = (BINDING_FRACTION * peak(psm) * 100.0).round() / 100.0;
+            let mut out = Vec::new();
+            for (model, coriolis) in [("eq11", false), ("full", true)] {
+                let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
+                case.config.coriolis = coriolis;
+                let rows = run_case(&case, opts, None);
+                let r = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
+                let m = r.metrics.as_ref();
+                out.push(SpeedRow {
+                    speed,
+                    model,
+                    limit_nm,
+                    fit: r.fit.to_string(),
+                    steps_over: m.map(|m| m.limit_violations),
+                    worst_excess_nm: m.map(|m| m.worst_violation.map_or(0.0, |w| w.0)),
+                    coriolis_share: m.map(|m| m.coriolis_share),
+                    tracking_rms_rad: m.map(|m| m.tracking_rms_rad),
+                    path_error_rad: m.map(|m| m.path_error_mean_rad),
+                });
+            }
+            Ok(out)
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for r in per_speed {
+        rows.extend(r?);
+    }
+    Ok(rows)
+}
+
+fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {
+    v.map_or(String::new(), |v| format!("{v:?}"))
+}
+
+/// `coriolis_speed.csv`: the columns, then the fit, tracking and path error.
+pub fn coriolis_speed_csv(rows: &[SpeedRow]) -> String {
+    let mut s = String::from("speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,tracking_rms_rad,path_error_rad,fit\n");
+    for r in rows {
+        s.push_str(&format!("{:?},{},{:?},{},{},{},{},{},{}\n", r.speed, r.model, r.limit_nm, cell(r.steps_over), cell(r.worst_excess_nm), cell(r.coriolis_share), cell(r.tracking_rms_rad), cell(r.path_error_rad), crate::io::csv_text(&r.fit)));
+    }
+    s
+}
+
+/// The lowest speed at which the `model` fit goes over its limit in MuJoCo by more than
+/// `fraction` of it (0: by anything; none: never).
+pub fn breaks_at(rows: &[SpeedRow], model: &str, fraction: f64) -> Option<f64> {
+    rows.iter().filter(|r| r.model == model && r.steps_over.is_some_and(|s| s > 0) && r.worst_excess_nm.is_some_and(|e| e > fraction * r.limit_nm)).map(|r| r.speed).fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))
+}
+
+/// `coriolis_speed.svg`: steps over, worst excess, Coriolis share and tracking against speed, per model.
+pub fn coriolis_speed_plot(path: &std::path::Path, rows: &[SpeedRow]) -> Result<(), String> {
+    let series: Vec<SweepSeries> = ["eq11", "full"]
+        .iter()
+        .map(|model| {
+            let pts = rows.iter().filter(|r| r.model == *model).map(|r| (r.speed, [r.steps_over.map_or(f64::NAN, |v| v as f64), r.worst_excess_nm.unwrap_or(f64::NAN), r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v), r.tracking_rms_rad.unwrap_or(f64::NAN)])).collect();
+            (format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" }), pts)
+        })
+        .collect();
+    panels4(path, "Coriolis against speed: the PSM under a binding limit in MuJoCo", "speed factor", ["steps over the limit", "worst excess [N m]", "Coriolis share of the torque [%]", "tracking RMS by time [rad]"], &series)
+}
+
+/// The table of `coriolis_speed.csv` (docs/results.md).
+pub fn coriolis_speed_md(rows: &[SpeedRow]) -> String {
+    let mut s = String::from("| speed | fit model | limit [N m] | steps over | worst excess [N m] | Coriolis share | tracking RMS [rad] | path error [rad] |\n|---|---|---|---|---|---|---|---|\n");
+    let f = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
+    for r in rows {
+        s.push_str(&format!("| {}x | {} | {:.2} | {} | {} | {} | {} | {} |\n", r.speed, if r.model == "eq11" { "eq. 11" } else { "full" }, r.limit_nm, r.steps_over.map_or("-".into(), |v| v.to_string()), f(r.worst_excess_nm, 2), r.coriolis_share.map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)), f(r.tracking_rms_rad, 3), f(r.path_error_rad, 4)));
+    }
+    s
+}

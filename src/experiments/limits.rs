@@ -1,0 +1,183 @@
+//! Torque limits calibrated to our model: the lowest limit under which the imitation PSM of a
+//! recording is fitted and held in MuJoCo (0 steps over), found by bisection, as a fraction of the
+//! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
+//! and the calibrated case of `validate`: the paper's ratio of our DMP's peak, or the lowest
+//! feasible limit where that ratio is infeasible.
+use serde::Serialize;
+
+use super::case::{run_case, Case, RunSummary};
+use crate::closed_loop::metrics::peak;
+use crate::closed_loop::RunOptions;
+use crate::demo::Demonstration;
+use crate::mujoco::checks::CheckResult;
+
+/// The paper's limit over its DMP's peak on scaption at 1 kg (16 N m / 19.5 N m).
+pub const PAPER_LIMIT_RATIO: f64 = 16.0 / 19.5;
+/// The bisection stops when the bracket is narrower than this [N m].
+pub const BISECTION_RESOLUTION_NM: f64 = 0.25;
+/// The bracket's lower end as a fraction of the DMP's peak.
+pub const BRACKET_LOW: f64 = 0.5;
+
+/// One limit tried.
+#[derive(Debug, Clone, Serialize)]
+pub struct Probe {
+    /// The limit [N m].
+    pub limit_nm: f64,
+    /// The PSM was fitted under it and held it at every MuJoCo step.
+    pub held: bool,
+    /// The fit's outcome, as text.
+    pub fit: String,
+    /// Steps over the limit in MuJoCo (none when the fit failed).
+    pub steps_over: Option<usize>,
+}
+
+/// The lowest feasible limit of one recording and payload.
+#[derive(Debug, Clone, Serialize)]
+pub struct LowestLimit {
+    /// The DMP's peak |tau| on the recording, no limit [N m].
+    pub dmp_peak_nm: f64,
+    /// The lowest limit held [N m] (within [`BISECTION_RESOLUTION_NM`]); `None`: not even the
+    /// DMP's peak.
+    pub lowest_nm: Option<f64>,
+    /// lowest_nm / dmp_peak_nm.
+    pub ratio: Option<f64>,
+    /// The bracket's lower end was held: the lowest limit is at most `lowest_nm`.
+    pub at_bracket_low: bool,
+    /// The PSM and DMP runs at the lowest limit.
+    pub runs: Vec<RunSummary>,
+    /// Every limit tried, in order.
+    pub probes: Vec<Probe>,
+}
+
+/// Runs the imitation case of `demo` at `payload_kg` under `limit_nm`: the PSM held it, and the rows.
+pub fn probe(demo: &Demonstration, payload_kg: f64, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, Vec<RunSummary>), String> {
+    // To 0.01 N m, so that run names stay readable.
+    let limit_nm = (limit_nm * 100.0).round() / 100.0;
+    let case = Case::new("scaption", demo.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
+    let rows = run_case(&case, opts, None);
+    let psm = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
+    let steps_over = psm.metrics.as_ref().map(|m| m.limit_violations);
+    Ok((Probe { limit_nm, held: steps_over == Some(0), fit: psm.fit.to_string(), steps_over }, rows))
+}
+
+/// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
+pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
+    let case = Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())?;
+    let rows = run_case(&case, opts, None);
+    rows.iter().find(|r| r.controller == "dmp").and_then(|r| r.metrics.as_ref()).map(peak).ok_or_else(|| "the DMP run failed".to_string())
+}
+
+/// The lowest limit held, by bisection between [`BRACKET_LOW`] and 1 times the DMP's peak `dmp_peak_nm`
+/// (held is assumed monotone in the limit; the probes show where it is not).
+pub fn lowest_feasible_limit(demo: &Demonstration, payload_kg: f64, dmp_peak_nm: f64, opts: &RunOptions) -> Result<LowestLimit, String> {
+    let mut probes = Vec::new();
+    let (p, rows_hi) = probe(demo, payload_kg, dmp_peak_nm, opts)?;
+    let (held_hi, hi) = (p.held, p.limit_nm);
+    probes.push(p);
+    if !held_hi {
+        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: None, ratio: None, at_bracket_low: false, runs: rows_hi, probes });
+    }
+    let (p, rows_lo) = probe(demo, payload_kg, BRACKET_LOW * dmp_peak_nm, opts)?;
+    let (held_lo, lo) = (p.held, p.limit_nm);
+    probes.push(p);
+    if held_lo {
+        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(lo), ratio: Some(lo / dmp_peak_nm), at_bracket_low: true, runs: rows_lo, probes });
+    }
+    let (hi, best) = bisect(demo, payload_kg, (lo, hi), rows_hi, opts, &mut probes)?;
+    Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(hi), ratio: Some(hi / dmp_peak_nm), at_bracket_low: false, runs: best, probes })
+}
+
+/// Bisection on (lo not held, hi held, with `best` its rows) down to [`BISECTION_RESOLUTION_NM`]:
+/// the lowest limit held and its rows; each probe appended to `probes`.
+fn bisect(demo: &Demonstration, payload_kg: f64, (mut lo, mut hi): (f64, f64), mut best: Vec<RunSummary>, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, Vec<RunSummary>), String> {
+    while hi - lo > BISECTION_RESOLUTION_NM {
+        let mid = 0.5 * (lo + hi);
+        let (p, rows) = probe(demo, payload_kg, mid, opts)?;
+        // The limit as run (to 0.01 N m).
+        if p.held {
+            hi = p.limit_nm;
+            best = rows;
+        } else {
+            lo = p.limit_nm;
+        }
+        probes.push(p);
+    }
+    Ok((hi, best))
+}
+
+/// The calibrated case: the limit the paper's ratio gives on our DMP's peak, held or not.
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibrated {
+    /// The DMP's peak, no limit [N m].
+    pub dmp_peak_nm: f64,
+    /// PAPER_LIMIT_RATIO x dmp_peak_nm [N m].
+    pub paper_ratio_limit_nm: f64,
+    /// The limit of the runs [N m]: the paper's ratio if held, else the lowest held.
+    pub limit_nm: f64,
+    /// The paper's ratio was held (else `limit_nm` is the lowest feasible limit).
+    pub paper_ratio_held: bool,
+    /// The PSM and DMP runs at `limit_nm`.
+    pub runs: Vec<RunSummary>,
+    /// Every limit tried.
+    pub probes: Vec<Probe>,
+}
+
+/// The calibrated case of `demo` at `payload_kg` given its DMP's peak.
+pub fn calibrated(demo: &Demonstration, payload_kg: f64, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, String> {
+    let paper_ratio_limit_nm = PAPER_LIMIT_RATIO * dmp_peak_nm;
+    let (p, rows) = probe(demo, payload_kg, paper_ratio_limit_nm, opts)?;
+    if p.held {
+        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: p.limit_nm, paper_ratio_held: true, runs: rows, probes: vec![p] });
+    }
+    let mut probes = vec![p];
+    let lo = probes[0].limit_nm;
+    let (ph, rows_hi) = probe(demo, payload_kg, dmp_peak_nm, opts)?;
+    let (held_hi, hi) = (ph.held, ph.limit_nm);
+    probes.push(ph);
+    if !held_hi {
+        return Err(format!("the imitation PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m"));
+    }
+    let (hi, best) = bisect(demo, payload_kg, (lo, hi), rows_hi, opts, &mut probes)?;
+    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best, probes })
+}
+
+/// The check of the calibrated case: the PSM held its limit at every MuJoCo step and the DMP,
+/// which knows no limit, went over it.
+pub fn calibrated_check(c: &Calibrated) -> CheckResult {
+    let over = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
+    let (psm, dmp) = (over("psm"), over("dmp"));
+    let how = if c.paper_ratio_held { format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm) } else { format!("the lowest limit held: the paper's ratio ({:.2} N m) is not", c.paper_ratio_limit_nm) };
+    let mut check = CheckResult::new(&format!("calibrated limit {:.2} N m, scaption 1 kg: PSM 0 steps over, DMP over", c.limit_nm), psm.map_or(f64::INFINITY, |v| v as f64), 0.0, 1, "PSM steps over", format!("{how}; DMP steps over: {dmp:?}"));
+    check.passed &= dmp.is_some_and(|d| d > 0);
+    check
+}
+
+/// `lowest_limits.csv`: per recording, the DMP's peak, the lowest limit held and their ratio, and
+/// every limit tried (`limit:held` joined by `;`).
+pub fn lowest_limits_csv(rows: &[(String, LowestLimit)]) -> String {
+    let mut s = String::from("recording,payload_kg,dmp_peak_nm,lowest_nm,ratio,at_bracket_low,probes\n");
+    for (name, l) in rows {
+        let probes = l.probes.iter().map(|p| format!("{:.2}:{}", p.limit_nm, if p.held { "held" } else { "not" })).collect::<Vec<_>>().join(";");
+        let kg = l.runs.first().map_or(f64::NAN, |r| r.payload_kg);
+        s.push_str(&format!("{},{kg:?},{:?},{},{},{},{probes}\n", crate::io::csv_text(name), l.dmp_peak_nm, l.lowest_nm.map_or(String::new(), |v| format!("{v:?}")), l.ratio.map_or(String::new(), |v| format!("{v:?}")), l.at_bracket_low));
+    }
+    s
+}
+
+/// The distribution of the lowest feasible limits (docs/results.md): quartiles of the ratio to the
+/// DMP's peak, how many recordings hold the paper's ratio, and every recording.
+pub fn lowest_limits_md(rows: &[(String, LowestLimit)]) -> String {
+    let mut r: Vec<f64> = rows.iter().filter_map(|(_, l)| l.ratio).collect();
+    r.sort_by(f64::total_cmp);
+    let q = |p: f64| if r.is_empty() { "-".to_string() } else { format!("{:.3}", r[((p * (r.len() - 1) as f64).round()) as usize]) };
+    let at_paper = r.iter().filter(|&&x| x <= PAPER_LIMIT_RATIO).count();
+    let mut s = format!(
+        "Lowest limit held / the DMP's peak over {} of {} recordings with one: min {}, quartiles {} / {} / {}, max {}; at or below the paper's {:.3}: {} recordings.\n\n| recording | DMP peak [N m] | lowest limit held [N m] | ratio |\n|---|---|---|---|\n",
+        r.len(), rows.len(), q(0.0), q(0.25), q(0.5), q(0.75), q(1.0), PAPER_LIMIT_RATIO, at_paper
+    );
+    for (name, l) in rows {
+        let at_most = if l.at_bracket_low { "<= " } else { "" };
+        s.push_str(&format!("| {name} | {:.2} | {} | {} |\n", l.dmp_peak_nm, l.lowest_nm.map_or("none up to the DMP's peak".into(), |v| format!("{at_most}{v:.2}")), l.ratio.map_or("-".into(), |v| format!("{at_most}{v:.3}"))));
+    }
+    s
+}

@@ -1,0 +1,69 @@
+//! The claims' machinery against closed forms and its own stated rules: the paired bootstrap of
+//! Table III at scale (a constant PSM/DMP ratio has a zero-width interval at that ratio), the CSV
+//! read back, and each verdict rule on figures just inside and just outside its threshold.
+use psm::experiments::claims::{judge, read_table3, Inputs, Verdict, T3};
+use psm::experiments::coriolis_speed::SpeedRow;
+use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
+use rand::SeedableRng;
+
+#[test]
+fn bootstrap_of_a_constant_ratio_is_that_ratio() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let dmp: Vec<f64> = (0..20).map(|i| 100.0 + 7.0 * i as f64).collect();
+    let psm: Vec<f64> = dmp.iter().map(|d| 0.95 * d).collect();
+    let (lo, hi) = bootstrap_ci(&psm, &dmp, &mut rng);
+    assert!((lo + 0.05).abs() < 1e-12 && (hi + 0.05).abs() < 1e-12, "{lo} {hi}");
+    // A varying ratio: the interval holds the estimate and has a width.
+    let psm: Vec<f64> = dmp.iter().enumerate().map(|(i, d)| d * if i % 2 == 0 { 0.9 } else { 1.1 }).collect();
+    let est = psm.iter().sum::<f64>() / dmp.iter().sum::<f64>() - 1.0;
+    let (lo, hi) = bootstrap_ci(&psm, &dmp, &mut rng);
+    assert!(lo < est && est < hi && hi - lo > 0.01 && hi - lo < 0.2, "{lo} {est} {hi}");
+}
+
+fn row(metric: &'static str, kg: f64, rel: f64, lo: f64, hi: f64) -> Table3Row {
+    Table3Row { motion: "scaption".into(), payload_kg: kg, metric, subject: "all".into(), n: 38, psm_mean: 1.0 + rel, dmp_mean: 1.0, psm_median: 1.0, dmp_median: 1.0, rel_diff: rel, ci_low: lo, ci_high: hi }
+}
+
+fn read(rows: &[Table3Row]) -> Vec<T3> {
+    read_table3(&table3_csv(rows), "table3.csv").unwrap()
+}
+
+fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
+    let summary = serde_json::json!({ "runs": [] });
+    let calibrated = serde_json::json!({});
+    judge(&Inputs { table3: table, summary: &summary, calibrated: &calibrated, lowest: &[], coriolis, pushes: &[] }).into_iter().find(|c| c.id == id).unwrap().verdict
+}
+
+#[test]
+fn table3_reads_back_and_its_rules_hold_at_their_thresholds() {
+    let rows = vec![row("path_error", 0.0, -0.5, -0.6, 0.09), row("path_error", 1.0, -0.5, -0.6, 0.09), row("mean_sq_torque", 0.0, -0.05, -0.09, 0.02), row("mean_sq_torque", 1.0, -0.05, -0.09, 0.02)];
+    let t = read(&rows);
+    assert_eq!(t.len(), 4);
+    assert!((t[2].ci_low + 0.09).abs() < 1e-15 && t[2].metric == "mean_sq_torque" && t[2].n == 38);
+    assert_eq!(verdict_of(&t, &[], "imitation-accuracy"), Verdict::Reproduced);
+    assert_eq!(verdict_of(&t, &[], "torque-equal-imitating"), Verdict::Reproduced);
+    let worse = read(&[row("path_error", 0.0, 0.05, -0.02, 0.11), row("path_error", 1.0, -0.5, -0.6, 0.09)]);
+    assert_eq!(verdict_of(&worse, &[], "imitation-accuracy"), Verdict::Partly);
+    let refuted = read(&[row("path_error", 0.0, 0.2, 0.11, 0.3)]);
+    assert_eq!(verdict_of(&refuted, &[], "imitation-accuracy"), Verdict::Refuted);
+    let wide = read(&[row("mean_sq_torque", 0.0, -0.08, -0.12, -0.03)]);
+    assert_eq!(verdict_of(&wide, &[], "torque-equal-imitating"), Verdict::Partly);
+    assert_eq!(verdict_of(&[], &[], "torque-equal-imitating"), Verdict::NotTested);
+}
+
+fn speed(speed: f64, model: &'static str, steps: usize, excess: f64) -> SpeedRow {
+    SpeedRow { speed, model, limit_nm: 20.0, fit: "Solved".into(), steps_over: Some(steps), worst_excess_nm: Some(excess), coriolis_share: Some(0.1), tracking_rms_rad: Some(0.01), path_error_rad: Some(0.001) }
+}
+
+#[test]
+fn coriolis_rule_separates_small_and_large_excess() {
+    // Never over: reproduced. Over by less than the fit's 1% margin at 1x, more at 3x: partly.
+    // Over by more than the margin at 1x: refuted.
+    let held = [speed(1.0, "eq11", 0, 0.0), speed(3.0, "eq11", 0, 0.0)];
+    assert_eq!(verdict_of(&[], &held, "coriolis-small"), Verdict::Reproduced);
+    let small = [speed(1.0, "eq11", 50, 0.19), speed(3.0, "eq11", 50, 3.0)];
+    assert_eq!(verdict_of(&[], &small, "coriolis-small"), Verdict::Partly);
+    let large = [speed(1.0, "eq11", 50, 0.21), speed(3.0, "eq11", 50, 3.0)];
+    assert_eq!(verdict_of(&[], &large, "coriolis-small"), Verdict::Refuted);
+    assert_eq!(verdict_of(&[], &[], "coriolis-small"), Verdict::NotTested);
+}
