@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::coriolis_speed::{breaks_at, SpeedRow};
 use super::limits::{LowestLimit, PAPER_LIMIT_RATIO};
 use super::perturbation::PushRow;
+use super::report::PAPER_TABLE_III;
 
 /// One figure behind a verdict.
 #[derive(Debug, Clone, Serialize)]
@@ -162,7 +163,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         };
         let finding = rows.iter().map(|r| format!("{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}", r.payload_kg, r.psm_mean, r.dmp_mean, r.n, rel(r))).collect::<Vec<_>>().join("; ");
         let evidence = rows.iter().flat_map(|r| [ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean), ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean), ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high)]).collect();
-        out.push(Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "Figs. 4-5: PSM and DMP on the demonstrated joint paths", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence });
+        out.push(Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence });
     }
     // 2. Torque equal when imitating.
     {
@@ -185,7 +186,14 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         let mut evidence = Vec::new();
         let mut less = Vec::new();
         let mut tracking = Vec::new();
+        let mut times = Vec::new();
+        let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
         for kg in ["0", "1"] {
+            let goal = |ctl: &str| run(i.summary, &format!("pour-{kg}kg-{ctl}")).and_then(|r| r["time_to_goal_s"].as_f64());
+            if let (Some(p), Some(d)) = (goal("psm"), goal("dmp")) {
+                times.push(p / d);
+                evidence.push(ev("summary.json", format!("pour-{kg}kg time_to_goal_s PSM / DMP"), p / d));
+            }
             let (p, d) = (run(i.summary, &format!("pour-{kg}kg-psm")), run(i.summary, &format!("pour-{kg}kg-dmp")));
             if let (Some(p), Some(d)) = (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64())) {
                 less.push(p / d - 1.0);
@@ -201,13 +209,13 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             Verdict::NotTested
         } else if less.iter().any(|&x| x >= 0.0) {
             Verdict::Refuted
-        } else if tracking.iter().all(|&t| t <= 0.1) {
+        } else if times.len() == less.len() && times.iter().all(|&t| t <= 1.25) {
             Verdict::Reproduced
         } else {
             Verdict::Partly
         };
-        let finding = format!("PSM vs DMP mean squared torque on the synthetic pour: {}; the PSM's tracking RMS against the demonstration {} rad: the optimised path is not the human's (issue 14)", less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), tracking.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "));
-        out.push(Claim { id: "less-torque-optimising", claim: "Optimised, the PSM keeps the human's motion and needs less torque than the DMP", paper: "Table III, pouring: 31.4 vs 38.2 (0 kg, -18%), 84.6 vs 110.6 (1 kg, -24%)", verdict, rule: "refuted when the PSM needs as much or more; reproduced when it needs less with a tracking RMS against the demonstration of at most 0.1 rad; partly when it needs less on another path", finding, evidence });
+        let finding = format!("PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); time to goal PSM / DMP {}; the PSM's tracking RMS against the demonstration {} rad: another path, as the paper says of its own", less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), paper_pour.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), times.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "), tracking.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "));
+        out.push(Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque or more; reproduced when it needs less and reaches its goal within 1.25 times the DMP's time; partly when it needs less but takes longer (the pour is synthetic: no public recording)", finding, evidence });
     }
     // 4. Limits respected.
     {
@@ -246,7 +254,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             i.lowest.len(),
             PAPER_LIMIT_RATIO
         );
-        out.push(Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "Fig. 6: PSM 16 N m, DMP 19.5 N m peak (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit", finding, evidence });
+        out.push(Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit", finding, evidence });
     }
     // 5. Payload adaptation.
     {
@@ -256,11 +264,12 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
                 let (fp, fd) = (m1.psm_mean / m0.psm_mean, m1.dmp_mean / m0.dmp_mean);
                 let all = g1.n == m1.n;
                 let v = if all && (fp / fd - 1.0).abs() <= 0.1 { Verdict::Reproduced } else if all { Verdict::Partly } else { Verdict::Refuted };
-                (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x1.75, x1.73)", g1.n, m1.n), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
+                let paper = |c: usize| PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 1.0).zip(PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 0.0)).map_or(f64::NAN, |(a, b)| if c == 0 { a.2 / b.2 } else { a.3 / b.3 });
+                (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x{:.2}, x{:.2}, its PSM at 1 kg under its 16 N m limit)", g1.n, m1.n, paper(0), paper(1)), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
             }
             _ => (Verdict::NotTested, "no corpus table".into(), vec![]),
         };
-        out.push(Claim { id: "payload-adaptation", claim: "The PSM adapts to a payload", paper: "Table III: the 1 kg payload raises both controllers' torque by about the same factor (1.75, 1.73)", verdict, rule: "reproduced when every PSM refitted at 1 kg reaches its goal and its torque grows by the DMP's factor within 10%", finding, evidence });
+        out.push(Claim { id: "payload-adaptation", claim: "The PSM adapts to a payload", paper: "section IV-C, Table III: the PSM refitted with 1 kg added; both controllers' torque rises by about the same factor", verdict, rule: "reproduced when every PSM refitted at 1 kg reaches its goal and its torque grows by the DMP's factor within 10%", finding, evidence });
     }
     // 6. Time invariance and perturbation recovery.
     {
@@ -287,7 +296,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             psm.len(),
             psm.iter().map(|r| format!("{} N: PSM {:.3} rad, DMP {}", r.force_n, r.path_error_max_rad, dmp(r.force_n).map_or("-".into(), |d| format!("{:.3} rad", d.path_error_max_rad)))).collect::<Vec<_>>().join("; ")
         );
-        out.push(Claim { id: "perturbation-recovery", claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal", paper: "section IV: a perturbed PSM returns to its phase portrait", verdict, rule: "reproduced when the PSM reaches its goal after every push that saturates no motor (time-free: distance to the path, not to a clock)", finding, evidence });
+        out.push(Claim { id: "perturbation-recovery", claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal", paper: "sections I-III: small perturbations are handled by the time-invariant dynamic system (not measured in the paper)", verdict, rule: "reproduced when the PSM reaches its goal after every push that saturates no motor (time-free: distance to the path, not to a clock)", finding, evidence });
     }
     // 7. Coriolis small.
     {
@@ -320,7 +329,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             speed(beyond),
             speed(full)
         );
-        out.push(Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III: the velocity terms are neglected", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence });
+        out.push(Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence });
     }
     out
 }
