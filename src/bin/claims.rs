@@ -7,7 +7,7 @@
 //! every scaption recording at 1 kg (`ablation.csv`, `ablation.md`). Then judges every claim on
 //! those and on `validate`'s `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`
 //! (read from `--out`; run `validate` first): `claims.json`, `claims.md`; for the repository's
-//! own results/, the tables in docs/results.md's marked blocks. About 15 minutes on the
+//! own results/, the tables in docs/results.md's marked blocks. About 20 minutes on the
 //! 2-core machine (docs/results.md).
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
