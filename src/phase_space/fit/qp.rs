@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
+use rayon::prelude::*;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT};
 use serde::{Deserialize, Serialize};
 
@@ -318,7 +319,8 @@ impl Lsq {
         let mut present: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
         present.sort();
         present.dedup();
-        let alone: Vec<Family> = present.iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect();
+        // One solve per family, in parallel (each independent; the order of `present` is kept).
+        let alone: Vec<Family> = present.par_iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect();
         if alone.is_empty() { present } else { alone }
     }
 }
