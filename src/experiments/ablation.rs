@@ -7,6 +7,7 @@
 use rayon::prelude::*;
 
 use super::case::{run_case, Case, RunSummary};
+use super::stats::median;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::phase_space::config::{Basis, PsmConfig};
@@ -99,14 +100,6 @@ pub struct VariantFigures {
     pub path_error_median_rad: Option<f64>,
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
-}
-
 /// The figures of each variant, in the order of [`variants`].
 pub fn figures(runs: &[AblationRun]) -> Vec<VariantFigures> {
     variants()
@@ -121,8 +114,8 @@ pub fn figures(runs: &[AblationRun]) -> Vec<VariantFigures> {
                 fitted: fitted.len(),
                 clamped: fitted.iter().filter(|(m, _)| m.saturations > 0).count(),
                 reached: fitted.iter().filter(|(m, _)| m.time_to_goal_s.is_some()).count(),
-                msq_ratio_median: median(fitted.iter().filter_map(|(m, d)| d.map(|d| m.mean_sq_torque_norm / d.mean_sq_torque_norm)).collect()),
-                path_error_median_rad: median(fitted.iter().map(|(m, _)| m.path_error_mean_rad).collect()),
+                msq_ratio_median: median(&fitted.iter().filter_map(|(m, d)| d.map(|d| m.mean_sq_torque_norm / d.mean_sq_torque_norm)).collect::<Vec<_>>()),
+                path_error_median_rad: median(&fitted.iter().map(|(m, _)| m.path_error_mean_rad).collect::<Vec<_>>()),
             }
         })
         .collect()

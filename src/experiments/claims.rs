@@ -10,6 +10,7 @@ use super::coriolis_speed::{breaks_at, SpeedRow};
 use super::limits::{LowestLimit, PAPER_LIMIT_RATIO};
 use super::perturbation::PushRow;
 use super::report::PAPER_TABLE_III;
+use super::stats::median;
 
 /// One figure behind a verdict.
 #[derive(Debug, Clone, Serialize)]
@@ -135,14 +136,6 @@ fn run<'a>(summary: &'a serde_json::Value, name: &str) -> Option<&'a serde_json:
     summary["runs"].as_array()?.iter().find(|r| r["run"] == name)
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
-}
-
 /// Every claim, judged.
 pub fn judge(i: &Inputs) -> Vec<Claim> {
     let mut out = Vec::new();
@@ -225,7 +218,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         let over = |ctl: &str| c["runs"].as_array().and_then(|rs| rs.iter().find(|r| r["controller"] == ctl)).and_then(|r| r["metrics"]["limit_violations"].as_f64());
         let (psm_over, dmp_over) = (over("psm"), over("dmp"));
         let ratios: Vec<f64> = i.lowest.iter().filter_map(|(_, l)| l.ratio).collect();
-        let med = median(ratios.clone());
+        let med = median(&ratios);
         let mut evidence = Vec::new();
         for (k, v) in [("limit_nm", limit), ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()), ("PSM steps over", psm_over), ("DMP steps over", dmp_over)] {
             if let Some(v) = v {

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::case::{run_case, Case, RunSummary};
+use super::stats::median;
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::uiprmd::{read_any, ReadOptions};
@@ -170,12 +171,11 @@ fn pairs(rows: &[CorpusRow]) -> Vec<Pair<'_>> {
 }
 
 /// Median and largest of `v` ("-" when empty).
-fn median_max(mut v: Vec<f64>, digits: usize) -> String {
-    if v.is_empty() {
-        return "-".into();
+fn median_max(v: Vec<f64>, digits: usize) -> String {
+    match median(&v) {
+        None => "-".into(),
+        Some(m) => format!("{m:.digits$} ({:.digits$})", v.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
     }
-    v.sort_by(f64::total_cmp);
-    format!("{:.digits$} ({:.digits$})", v[v.len() / 2], v[v.len() - 1])
 }
 
 /// The table of figures over `pairs`.

@@ -10,6 +10,7 @@ use rand::{Rng, SeedableRng};
 
 use super::corpus_run::{subject, CorpusRow};
 use super::report::PAPER_TABLE_III;
+use super::stats::{mean, median};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::Metrics;
 
@@ -70,17 +71,6 @@ pub fn movement(recording: &str) -> &'static str {
     }
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) }
-}
-
 /// The paired bootstrap interval of mean(psm) / mean(dmp) - 1 (pairs resampled together).
 pub fn bootstrap_ci(psm: &[f64], dmp: &[f64], rng: &mut rand_chacha::ChaCha8Rng) -> (f64, f64) {
     let n = psm.len();
@@ -136,7 +126,7 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
                 let Some((p, d)) = by_subject.get(&key) else { continue };
                 let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
                 let (pm, dm) = (mean(p), mean(d));
-                out.push(Table3Row { motion: motion.to_string(), payload_kg, metric, subject: key, n: p.len(), psm_mean: pm, dmp_mean: dm, psm_median: median(p), dmp_median: median(d), rel_diff: pm / dm - 1.0, ci_low, ci_high });
+                out.push(Table3Row { motion: motion.to_string(), payload_kg, metric, subject: key, n: p.len(), psm_mean: pm, dmp_mean: dm, psm_median: median(p).unwrap_or(f64::NAN), dmp_median: median(d).unwrap_or(f64::NAN), rel_diff: pm / dm - 1.0, ci_low, ci_high });
             }
         }
     }

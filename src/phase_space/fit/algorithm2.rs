@@ -64,7 +64,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let mut data = Data::new(model);
     let mut subs = Vec::new();
     let mut reports = Vec::new();
-    let mut pieces = Vec::new();
+    let (mut demos, mut sub_cfgs) = (Vec::new(), Vec::new());
     for (k, &range) in split(q, cfg.reversal_fraction).iter().enumerate() {
         let frames = range.1 - range.0 + 1;
         if frames < MIN_FRAMES {
@@ -77,15 +77,15 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         if sub.cuts.len() < 2 {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
         }
-        pieces.push((sub, sub_cfg));
+        demos.push(sub);
+        sub_cfgs.push(sub_cfg);
     }
     // The poses the method fixes, against the limits, before any QP (`certificate`).
-    let demos: Vec<SubDemo> = pieces.iter().map(|(s, _)| s.clone()).collect();
     let certificate = certify(model, &mut data, &demos, cfg);
     if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {
         return Err(FitError::StaticallyInfeasible(Box::new(c.clone())));
     }
-    for (k, (sub, sub_cfg)) in pieces.iter().enumerate() {
+    for (k, (sub, sub_cfg)) in demos.iter().zip(&sub_cfgs).enumerate() {
         // The spline problem imposes the user's limit only (the motors' efforts bind through the
         // PSTF problem's timing); without a user limit, where the PSTF problem then cannot meet
         // the efforts on the demonstrated path, the fit is made again with the efforts in the
