@@ -147,8 +147,9 @@ fn calibrated_case(cases: &[Case], mut rows: Vec<RunSummary>, opts: &RunOptions)
     Ok((rows, c))
 }
 
-/// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`; prints how
-/// many PSM runs are outside the bounds.
+/// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`,
+/// `out/table3.csv`, `out/table3.md`; prints how many PSM runs are outside the bounds. Returns the
+/// checks, the corpus figures and Table III at scale (the tables of docs/results.md's blocks).
 fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String, String), String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(payloads)?;

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::case::{run_case, Case};
+use super::limits::round_limit;
 use super::plots::{panels4, SweepSeries};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
@@ -60,7 +61,7 @@ pub fn coriolis_speed(demo: &Demonstration, payload_kg: f64, speeds: &[f64], opt
             let free = Case::new("scaption", d.clone(), payload_kg, None).map_err(|e| e.to_string())?;
             let rows = run_case(&free, opts, None);
             let psm = rows.iter().find(|r| r.controller == "psm").and_then(|r| r.metrics.as_ref()).ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
-            let limit_nm = (BINDING_FRACTION * peak(psm) * 100.0).round() / 100.0;
+            let limit_nm = round_limit(BINDING_FRACTION * peak(psm));
             let mut out = Vec::new();
             for (model, coriolis) in [("eq11", false), ("full", true)] {
                 let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;

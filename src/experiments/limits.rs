@@ -49,10 +49,15 @@ pub struct LowestLimit {
     pub probes: Vec<Probe>,
 }
 
-/// Runs the imitation case of `demo` at `payload_kg` under `limit_nm`: the PSM held it, and the rows.
+/// A limit [N m] to 0.01 N m, as the experiments impose it (so that run names stay readable).
+pub fn round_limit(limit_nm: f64) -> f64 {
+    (limit_nm * 100.0).round() / 100.0
+}
+
+/// Runs the imitation case of `demo` at `payload_kg` under `limit_nm` (rounded, [`round_limit`]):
+/// the PSM held it, and the rows.
 pub fn probe(demo: &Demonstration, payload_kg: f64, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, Vec<RunSummary>), String> {
-    // To 0.01 N m, so that run names stay readable.
-    let limit_nm = (limit_nm * 100.0).round() / 100.0;
+    let limit_nm = round_limit(limit_nm);
     let case = Case::new("scaption", demo.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
     let rows = run_case(&case, opts, None);
     let psm = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
