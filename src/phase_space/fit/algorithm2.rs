@@ -151,7 +151,7 @@ impl SubFit<'_> {
             return Ok(());
         }
         if outcome.status.is_infeasible() {
-            return Err(FitError::Infeasible { sub_movement: self.index, alternation, subproblem, families: lsq.diagnose(self.cfg.ridge), certificate: None });
+            return Err(FitError::Infeasible { sub_movement: self.index, alternation, subproblem, families: lsq.diagnose(self.cfg.ridge, outcome), certificate: None });
         }
         if outcome.x.iter().any(|v| !v.is_finite()) || outcome.status.is_failure() {
             return Err(FitError::Solver { sub_movement: self.index, subproblem, status: outcome.status });

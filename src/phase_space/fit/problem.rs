@@ -80,6 +80,11 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
     let PstfRows { torque: torque_rows_for, energy_points, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
+    // Feasibility tolerance 1e-10 (Clarabel's default 1e-8): eq. 22's E_1 = epsilon (1e-5) is
+    // then met to ~1e-9 rather than ~1e-7. The problem is small (3 unknowns a cut point), so the
+    // tighter tolerance costs a few iterations; the spline problem keeps the default
+    // (docs/psm.md, section 7).
+    lsq.feasibility_tol = 1e-10;
     let x = sub.x();
     let w = cfg.weights.wp;
     // C1: 2 E_1(Q'_l) - Qd'_l1^2.

@@ -148,7 +148,17 @@ pub struct Lsq {
     pub eq: Vec<(Row, f64, Family)>,
     /// Inequalities row . x <= rhs.
     pub le: Vec<(Row, f64, Family)>,
+    /// Clarabel's feasibility tolerance `tol_feas` for this problem (relative, on the scaled
+    /// rows); [`DEFAULT_FEASIBILITY_TOL`] unless the problem's builder sets another.
+    pub feasibility_tol: f64,
 }
+
+/// A constraint row counts in a certificate of infeasibility above this fraction of its
+/// largest row weight ([`Lsq::diagnose`]).
+pub const CERTIFICATE_SHARE: f64 = 1e-6;
+
+/// Clarabel's default feasibility tolerance (`tol_feas`).
+pub const DEFAULT_FEASIBILITY_TOL: f64 = 1e-8;
 
 /// The outcome of one solve.
 #[derive(Debug, Clone, Serialize)]
@@ -168,6 +178,11 @@ pub struct Solution {
     /// The solution.
     #[serde(skip)]
     pub x: Vec<f64>,
+    /// For an infeasible status, the weight of each constraint row (equalities, then
+    /// inequalities, in the order of the problem's rows; families left out of the solve count 0)
+    /// in Clarabel's certificate of infeasibility, |z_k| on the unit-length rows; empty otherwise.
+    #[serde(skip)]
+    pub certificate: Vec<f64>,
     /// Weighted sum of squares at x (ridge excluded).
     pub objective: f64,
     /// Variables, equality rows, inequality rows.
@@ -177,7 +192,7 @@ pub struct Solution {
 impl Lsq {
     /// An empty problem in `n` variables.
     pub fn new(n: usize) -> Self {
-        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], ..Default::default() }
+        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, ..Default::default() }
     }
 
     /// Adds the term w (a . x - t)^2.
@@ -293,19 +308,24 @@ impl Lsq {
         // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
         // spline problems fail with NumericalError (docs/psm.md, section 7).
         let mut sb = DefaultSettingsBuilder::default();
-        // Feasibility tolerance 1e-10 (default 1e-8): the equality constraints (eq. 22's epsilon
-        // is 1e-5) are then met to ~1e-9 rather than ~1e-7.
-        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_feas(1e-10);
+        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_feas(self.feasibility_tol);
         let settings = sb.build().expect("valid settings");
         let size = (n, eq.len(), le.len());
         let mut solver = match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
             Ok(s) => s,
-            Err(_) => return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], objective: f64::NAN, size },
+            Err(_) => return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], certificate: Vec::new(), objective: f64::NAN, size },
         };
         solver.solve();
         let status = SolveStatus::from_clarabel(solver.solution.status);
         let x: Vec<f64> = solver.solution.x.iter().zip(&dscale).map(|(y, d)| y * d).collect();
-        Solution { status, ok: status.is_ok(), relaxed_from: None, iterations: solver.solution.iterations, solve_s: start.elapsed().as_secs_f64(), objective: self.objective(&x), x, size }
+        let certificate = if status.is_infeasible() {
+            // Back to every row of the problem, the skipped families at 0.
+            let mut z = solver.solution.z.iter();
+            self.eq.iter().chain(&self.le).map(|c| if skip.contains(&c.2) { 0.0 } else { z.next().map_or(0.0, |v| v.abs()) }).collect()
+        } else {
+            Vec::new()
+        };
+        Solution { status, ok: status.is_ok(), relaxed_from: None, iterations: solver.solution.iterations, solve_s: start.elapsed().as_secs_f64(), objective: self.objective(&x), x, certificate, size }
     }
 
     /// Solves with every family.
@@ -313,15 +333,40 @@ impl Lsq {
         self.solve_without(ridge, &[])
     }
 
-    /// For an infeasible problem: the families whose removal alone makes it feasible, tried in
-    /// order; if none alone does, all families present.
-    pub fn diagnose(&self, ridge: f64) -> Vec<Family> {
-        let mut present: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
+    /// For an infeasible problem whose solve ended as `infeasible`: the families whose removal
+    /// alone makes it feasible; if none alone does, the families of the certificate (or all
+    /// present).
+    ///
+    /// A family without weight in the certificate of infeasibility (Farkas: z with A^T z = 0,
+    /// b^T z < 0, z in the dual cone) cannot be one whose removal alone makes the problem
+    /// feasible, since z proves the problem without it infeasible too. So the families of the
+    /// certificate are tried first (those with a row above [`CERTIFICATE_SHARE`] of its largest
+    /// weight), one solve each, in parallel; only if none of them alone does are the others
+    /// tried, in case the certificate's small weights were not numerical noise.
+    pub fn diagnose(&self, ridge: f64, infeasible: &Solution) -> Vec<Family> {
+        let rows: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
+        let mut present = rows.clone();
         present.sort();
         present.dedup();
-        // One solve per family, in parallel (each independent; the order of `present` is kept).
-        let alone: Vec<Family> = present.par_iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect();
-        if alone.is_empty() { present } else { alone }
+        let top = infeasible.certificate.iter().copied().fold(0.0, f64::max);
+        let mut in_certificate: Vec<Family> = rows.iter().zip(&infeasible.certificate).filter(|&(_, &z)| top > 0.0 && z > CERTIFICATE_SHARE * top).map(|(f, _)| *f).collect();
+        in_certificate.sort();
+        in_certificate.dedup();
+        let rest: Vec<Family> = present.iter().copied().filter(|f| !in_certificate.contains(f)).collect();
+        // One solve per family, in parallel (each independent; the order of the families is kept).
+        let alone = |families: &[Family]| -> Vec<Family> { families.par_iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect() };
+        let first = alone(&in_certificate);
+        if !first.is_empty() {
+            return first;
+        }
+        let second = alone(&rest);
+        if !second.is_empty() {
+            second
+        } else if !in_certificate.is_empty() {
+            in_certificate
+        } else {
+            present
+        }
     }
 }
 

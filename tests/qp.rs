@@ -1,0 +1,84 @@
+//! The constrained least squares of the learner (`phase_space::fit::qp`, the paper's `lsqlin` on
+//! Clarabel) against closed forms on problems small enough to solve by hand: a projection onto a
+//! line, an active inequality, and the diagnosis of an infeasible problem (which families are to
+//! blame, read from Clarabel's certificate of infeasibility and checked by removal).
+use psm::phase_space::fit::qp::{Family, Lsq, Row};
+
+fn row(entries: &[(usize, f64)]) -> Row {
+    entries.to_vec()
+}
+
+/// min |x - (3, 1)|^2 s.t. x0 + x1 = 2: the projection of (3, 1) onto the line, (2, 0).
+#[test]
+fn equality_constrained_least_squares_is_the_projection() {
+    let mut lsq = Lsq::new(2);
+    lsq.add_square(&row(&[(0, 1.0)]), 3.0, 1.0);
+    lsq.add_square(&row(&[(1, 1.0)]), 1.0, 1.0);
+    lsq.add_eq(row(&[(0, 1.0), (1, 1.0)]), 2.0, Family::Boundary);
+    let out = lsq.solve(0.0);
+    assert!(out.ok, "{:?}", out.status);
+    assert!((out.x[0] - 2.0).abs() < 1e-7 && out.x[1].abs() < 1e-7, "{:?}", out.x);
+    // The objective at (2, 0): 1 + 1.
+    assert!((out.objective - 2.0).abs() < 1e-6, "{}", out.objective);
+    assert!(out.certificate.is_empty());
+}
+
+/// min (x - 3)^2 s.t. x <= 1: the bound is active, x = 1, objective 4.
+#[test]
+fn an_active_inequality_holds_at_its_bound() {
+    let mut lsq = Lsq::new(1);
+    lsq.add_square(&row(&[(0, 1.0)]), 3.0, 1.0);
+    lsq.add_le(row(&[(0, 1.0)]), 1.0, Family::TorqueLimits);
+    let out = lsq.solve(0.0);
+    assert!(out.ok, "{:?}", out.status);
+    assert!((out.x[0] - 1.0).abs() < 1e-6, "{:?}", out.x);
+    assert!((out.objective - 4.0).abs() < 1e-5, "{}", out.objective);
+}
+
+/// x0 = 1 (boundary) against x0 <= 0 (torque limit) contradict each other; x1 = x2 (continuity)
+/// and x2 <= 5 (joint limit) are beside the point. Removing either of the first two alone makes
+/// the problem feasible: those two families, and no other, are named. A certificate of
+/// infeasibility z (A^T z = 0, b^T z < 0) may weigh rows beside the point where they balance each
+/// other (an interior-point certificate is not the sparsest); here they cannot, and carry none.
+#[test]
+fn diagnosis_names_the_families_that_contradict_each_other() {
+    let mut lsq = Lsq::new(3);
+    for i in 0..3 {
+        lsq.add_square(&row(&[(i, 1.0)]), 0.5, 1.0);
+    }
+    lsq.add_eq(row(&[(0, 1.0)]), 1.0, Family::Boundary);
+    lsq.add_eq(row(&[(1, 1.0), (2, -1.0)]), 0.0, Family::Continuity);
+    lsq.add_le(row(&[(0, 1.0)]), 0.0, Family::TorqueLimits);
+    lsq.add_le(row(&[(2, 1.0)]), 5.0, Family::JointLimits);
+    let out = lsq.solve(1e-9);
+    assert!(out.status.is_infeasible(), "{:?}", out.status);
+    // Rows in order: Boundary, Continuity (equalities), TorqueLimits, JointLimits.
+    let z = &out.certificate;
+    assert_eq!(z.len(), 4);
+    let top = z.iter().copied().fold(0.0, f64::max);
+    assert!(top > 0.0 && (z[0] - top).abs() < 1e-6 * top && (z[2] - top).abs() < 1e-6 * top, "{z:?}");
+    // x1 appears in the continuity row alone, so A^T z = 0 leaves it no weight, nor the joint
+    // limit on x2 that it alone balances: those families are not tried by removal.
+    assert!(z[1] < 1e-6 * top && z[3] < 1e-6 * top, "{z:?}");
+    assert_eq!(lsq.diagnose(1e-9, &out), vec![Family::TorqueLimits, Family::Boundary]);
+}
+
+/// Two contradictions at once (x0 = 1 against x0 <= 0, x1 = 1 against x1 <= 0): no single family's
+/// removal makes the problem feasible, so the diagnosis names the families of the certificate.
+#[test]
+fn diagnosis_without_a_single_culprit_names_the_certificates_families() {
+    let mut lsq = Lsq::new(2);
+    lsq.add_square(&row(&[(0, 1.0)]), 0.0, 1.0);
+    lsq.add_square(&row(&[(1, 1.0)]), 0.0, 1.0);
+    lsq.add_eq(row(&[(0, 1.0)]), 1.0, Family::Boundary);
+    lsq.add_le(row(&[(0, 1.0)]), 0.0, Family::TorqueLimits);
+    lsq.add_eq(row(&[(1, 1.0)]), 1.0, Family::Continuity);
+    lsq.add_le(row(&[(1, 1.0)]), 0.0, Family::JointLimits);
+    let out = lsq.solve(1e-9);
+    assert!(out.status.is_infeasible(), "{:?}", out.status);
+    let named = lsq.diagnose(1e-9, &out);
+    for f in &named {
+        assert!(lsq.solve_without(1e-9, &[*f]).status.is_infeasible(), "{f:?} alone would not be named");
+    }
+    assert!(!named.is_empty() && named.len() <= 4, "{named:?}");
+}
