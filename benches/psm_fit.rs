@@ -1,6 +1,7 @@
 //! Algorithm 2, whole fits on one core: a real scaption repetition (UI-PRMD m10 s01 e01, 162
 //! frames, imitation preset) and synthetic milk pouring (721 frames, pour preset), plus the
-//! pour preset on the real repetition. The fit report's assembly/solve split and QP sizes are
+//! pour preset on the real repetition, and the verdict on the repetition at 1 kg under the paper's
+//! 16 N m (infeasible, decided by the spline problem with its constraint families named). The fit report's assembly/solve split and QP sizes are
 //! printed once beside the timings. Figures: docs/psm.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
@@ -29,6 +30,12 @@ fn bench(c: &mut Criterion) {
     for (name, m, q, cfg) in &cases {
         g.bench_function(*name, |b| b.iter(|| black_box(fit(m, &q.t, &q.q, cfg).unwrap().0.sub_movements.len())));
     }
+    // The paper's 16 N m at 1 kg: not statically infeasible, so Algorithm 2 decides (docs/results.md).
+    let loaded = Model::yumi(demo.arm).unwrap().with_payload(psm::robot::model::Payload::new(1.0)).unwrap();
+    let loaded_q = correspond(&loaded, &demo, &Options::default());
+    let limited = PsmConfig::scaption().with_flags(Some(1.0), Some(16.0)).unwrap();
+    assert!(fit(&loaded, &loaded_q.t, &loaded_q.q, &limited).is_err(), "the 16 N m fit at 1 kg is expected infeasible");
+    g.bench_function("scaption repetition at 1 kg under 16 N m, infeasible verdict", |b| b.iter(|| black_box(fit(&loaded, &loaded_q.t, &loaded_q.q, &limited).is_err())));
     g.finish();
 }
 

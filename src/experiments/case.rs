@@ -243,8 +243,10 @@ const DMP_REFERENCE_MARGIN_S: f64 = 0.01;
 /// each run's trajectory CSV, MCAP log and the case's plots under it (`output`).
 pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
     let opts = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
-    let mut rig = match Rig::yumi(case.demo.arm, Payload::new(case.payload_kg())) {
-        Ok(rig) => rig,
+    // The two controllers are independent: each runs on its own rig, at once.
+    let rig = || Rig::yumi(case.demo.arm, Payload::new(case.payload_kg()));
+    let (mut rig, mut dmp_rig) = match rig().and_then(|a| rig().map(|b| (a, b))) {
+        Ok(rigs) => rigs,
         Err(e) => {
             let bad = || FitOutcome::BadInput { message: e.to_string() };
             return vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)];
@@ -253,8 +255,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
     let c = correspond(&rig.model, &case.demo, &Options::default());
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
-    let (psm_row, psm_rec) = psm_run(case, &mut rig, &target, &opts);
-    let (dmp_row, dmp_rec) = dmp_run(case, &mut rig, &target, &opts);
+    let ((psm_row, psm_rec), (dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
     if let Some(out) = out {
         let mut runs: Vec<output::Ran> = Vec::new();
         if let (Some(rec), Some(m)) = (&psm_rec, &psm_row.metrics) {

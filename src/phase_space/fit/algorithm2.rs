@@ -195,6 +195,10 @@ impl SubFit<'_> {
                     return Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out));
                 }
             }
+            // As in the spline problem: a breakdown with some of the rows goes to every row.
+            if out.status.is_failure() {
+                break;
+            }
             self.check(&out, &lsq, alt, "PSTF (k, c)")?;
             let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
             // Eq. 23 between the points imposed: add the verification-grid points where E_1 dips.
@@ -257,13 +261,16 @@ impl SubFit<'_> {
     }
 
     /// The spline problem under `cfg` (the sub-fit's own, or the imitation one), cutting planes
-    /// added until no limit is approached or every row is in.
+    /// added until no limit is approached or every row is in; a breakdown with some of the rows
+    /// goes straight to every row.
     fn solve_splines(&mut self, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, alt: usize, active: &mut Active) -> Result<(Splines, Solution), FitError> {
         let sub = self.sub;
         let (xj, xt) = (constraint_points(sub, JOINT_POINTS).len(), constraint_points(sub, TORQUE_POINTS).len());
         let pairs = |n: usize| -> Vec<(usize, usize)> { (0..n).flat_map(|l| (0..7).map(move |j| (l, j))).collect() };
-        for round in 0..=CUT_ROUNDS {
-            if round == CUT_ROUNDS {
+        let mut round = 0;
+        loop {
+            let every_row = round == CUT_ROUNDS;
+            if every_row {
                 active.joint = pairs(xj);
                 active.torque = if active.torque_limits.is_some() { pairs(xt) } else { vec![] };
             }
@@ -272,6 +279,12 @@ impl SubFit<'_> {
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve(cfg.ridge);
             self.timer.solve += out.solve_s;
+            // The cutting planes only speed the solve up: where a solve with some of the rows
+            // breaks down, the problem with every row (where the loop would end) decides.
+            if out.status.is_failure() && !every_row {
+                round = CUT_ROUNDS;
+                continue;
+            }
             self.check(&out, &lsq, alt, "spline (A)")?;
             let sp = Splines { coef: out.x.clone(), ..sp0.clone() };
             let t0 = Instant::now();
@@ -281,11 +294,11 @@ impl SubFit<'_> {
             let added = !joint.is_empty() || !torque.is_empty();
             active.joint.extend(joint);
             active.torque.extend(torque);
-            if !added || round == CUT_ROUNDS {
+            if !added || every_row {
                 return Ok((sp, out));
             }
+            round += 1;
         }
-        unreachable!("the last round returns")
     }
 
     /// Algorithm 2 on this sub-movement.
