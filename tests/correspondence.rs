@@ -1,10 +1,11 @@
-//! The correspondence (eq. 1, Algorithm 1) against its oracles: the robot's own axes (round
-//! trip), the real UI-PRMD recordings, and the two solvers against each other.
+//! The correspondence (eq. 1, Algorithm 1, and the hand's frame) against its oracles: the robot's
+//! own axes and hand frame (round trip), the real UI-PRMD recordings, and the two solvers against
+//! each other.
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use psm::correspondence::{correspond, paper_step, targets, Options, Solver};
-use psm::demo::Demonstration;
+use psm::correspondence::{correspond, paper_step, robot_hand_axes, targets, Mapping, Options, Solver};
+use psm::demo::{Demonstration, HandMarkers};
 use psm::robot::fk::forward_kinematics;
 use psm::robot::model::{Arm, Model};
 use psm::demo::synthetic::{HumanArm, Motion};
@@ -64,6 +65,104 @@ fn round_trip_robot_axes_are_recovered() {
                 assert!(q[i] >= j.lower && q[i] <= j.upper, "{arm} frame {l}: joint {i} out of range");
             }
         }
+    }
+}
+
+/// A smooth motion of all seven joints inside the limits -> the robot's arm axes and its hand
+/// frame as a demonstration with hand markers (wrist bar 6 cm wide, finger marker 8 cm beyond)
+/// -> the hand mapping recovers the hand frame to 1e-5 rad at every frame on both arms (the motion
+/// passes within 0.006 rad of the wrist's singularity, where the step weight that keeps the two
+/// rolls from drifting costs ~2e-6 rad there), and the
+/// paper's mapping leaves exactly the rotation between the rest wrist's hand and the true one
+/// (nalgebra's rotation angle, independent of the code's own).
+#[test]
+fn round_trip_robot_hand_frame_is_recovered() {
+    for arm in Arm::BOTH {
+        let model = Model::yumi(arm).unwrap();
+        let mut data = Data::new(&model);
+        let (mut t, mut s, mut e, mut w) = (vec![], vec![], vec![], vec![]);
+        let mut hand = HandMarkers { radial: vec![], ulnar: vec![], finger: vec![] };
+        let (mut truth, mut rest_error) = (vec![], vec![]);
+        for l in 0..200 {
+            let time = l as f64 / 100.0;
+            let mut q = [0.0; 7];
+            for (i, qi) in q.iter_mut().enumerate() {
+                let j = &model.joints[i];
+                let (mid, half) = ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0);
+                *qi = mid + 0.4 * half * ((0.3 + 0.1 * i as f64) * time + i as f64).sin();
+            }
+            forward_kinematics(&model, &mut data, &q).unwrap();
+            let ae = data.link_pose[2].rot * model.axis[2];
+            let aw = data.link_pose[4].rot * model.axis[4];
+            let h = robot_hand_axes(&data);
+            let true_rot = data.link_pose[6].rot;
+            let mut rest = q;
+            rest[4..7].copy_from_slice(&[0.0; 3]);
+            forward_kinematics(&model, &mut data, &rest).unwrap();
+            let rest_rot = data.link_pose[6].rot;
+            rest_error.push(nalgebra::Rotation3::from_matrix(&(rest_rot.transpose() * true_rot)).angle());
+            truth.push(true_rot);
+            t.push(time);
+            s.push(Vector3::zeros());
+            e.push(ae * 0.3);
+            let wrist = ae * 0.3 + aw * 0.25;
+            w.push(wrist);
+            hand.radial.push(wrist + h.across * 0.03);
+            hand.ulnar.push(wrist - h.across * 0.03);
+            hand.finger.push(wrist + h.long * 0.08);
+        }
+        let demo = Demonstration::new("round-trip".into(), arm, "body", t, s, e, w).unwrap().with_hand(hand).unwrap();
+        let c = correspond(&model, &demo, &Options { mapping: Mapping::Hand, ..Default::default() });
+        assert_eq!(c.mapping, Mapping::Hand);
+        for (l, q) in c.q.iter().enumerate() {
+            forward_kinematics(&model, &mut data, q).unwrap();
+            let err = nalgebra::Rotation3::from_matrix(&(data.link_pose[6].rot.transpose() * truth[l])).angle();
+            assert!(err < 1e-5, "{arm} frame {l}: hand frame off by {err:e} rad");
+            assert!(c.frames[l].hand_error_deg.unwrap() < 1e-3, "{arm} frame {l}: reported {:?} deg", c.frames[l].hand_error_deg);
+            for (i, j) in model.joints.iter().enumerate() {
+                assert!(q[i] >= j.lower && q[i] <= j.upper, "{arm} frame {l}: joint {i} out of range");
+            }
+        }
+        let paper = correspond(&model, &demo, &Options::default());
+        assert_eq!(paper.mapping, Mapping::Paper, "the paper's mapping is the default");
+        for (l, f) in paper.frames.iter().enumerate() {
+            let want = rest_error[l].to_degrees();
+            assert!((f.hand_error_deg.unwrap() - want).abs() < 1e-3, "{arm} frame {l}: paper mapping reports {:?} deg, the rest wrist is {want} deg off", f.hand_error_deg);
+        }
+    }
+}
+
+/// On every real recording (three exercises, seven subjects, both arms) the hand mapping matches
+/// the hand's frame (three wrist joints for three rotational degrees of freedom) to 0.01 deg at
+/// every frame where no wrist joint moves at its velocity limit, never steps a joint past what
+/// its velocity limit reaches in a frame, stays within the joint limits, keeps eq. 1's joints 1-4
+/// as the paper's mapping sets them, and leaves far less of the hand's orientation than the paper's
+/// three-marker mapping (which holds the wrist at rest).
+#[test]
+fn every_recording_maps_the_hand() {
+    for path in files("m07_").into_iter().chain(files("m09_")).chain(files("m10_")) {
+        let demo = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        assert!(demo.hand.is_some(), "{}: no hand markers read", path.display());
+        let model = Model::yumi(demo.arm).unwrap();
+        let c = correspond(&model, &demo, &Options { mapping: Mapping::Hand, ..Default::default() });
+        let s = c.summary(demo.arm, Solver::Fast, 0.0);
+        assert_eq!(s.mapping, Mapping::Hand);
+        assert!(s.mean_axis_error_deg < 0.1 && s.limit_violations == 0, "{}: {s:?}", path.display());
+        for l in 1..c.q.len() {
+            let dt = demo.t[l] - demo.t[l - 1];
+            let mut at_speed_limit = false;
+            for j in 4..7 {
+                let (step, reach) = ((c.q[l][j] - c.q[l - 1][j]).abs(), model.joints[j].velocity * dt);
+                assert!(step <= reach * (1.0 + 1e-12), "{} frame {l}: joint {} steps {step} rad, its velocity limit reaches {reach}", path.display(), model.joints[j].name);
+                at_speed_limit |= step >= reach * (1.0 - 1e-9);
+            }
+            let err = c.frames[l].hand_error_deg.unwrap();
+            assert!(at_speed_limit || err < 0.01, "{} frame {l}: hand error {err} deg with no wrist joint at its velocity limit", path.display());
+        }
+        let paper = correspond(&model, &demo, &Options::default());
+        let ps = paper.summary(demo.arm, Solver::Fast, 0.0);
+        assert!(ps.hand_error_mean_deg.unwrap() > 10.0 && s.hand_error_mean_deg.unwrap() < 0.25 * ps.hand_error_mean_deg.unwrap(), "{}: hand error mean {:?} deg (hand) against {:?} (paper)", path.display(), s.hand_error_mean_deg, ps.hand_error_mean_deg);
+        assert!(c.q.iter().zip(&paper.q).all(|(a, b)| (0..4).all(|i| a[i] == b[i])), "{}: joints 1-4 differ between mappings", path.display());
     }
 }
 

@@ -145,8 +145,17 @@ fn csv_round_trip_is_exact_and_keeps_the_arm() {
     d.write_csv(&path).unwrap();
     let back = read_csv(&path, None).unwrap();
     assert_eq!(back.arm, Arm::Left);
-    assert_eq!((back.t.clone(), back.shoulder.clone(), back.elbow.clone(), back.wrist.clone()), (d.t, d.shoulder, d.elbow, d.wrist));
+    assert_eq!((back.t.clone(), back.shoulder.clone(), back.elbow.clone(), back.wrist.clone()), (d.t.clone(), d.shoulder.clone(), d.elbow.clone(), d.wrist.clone()));
+    // The hand's markers come back too, to the bit, under the optional columns.
+    assert!(d.hand.is_some(), "the recording has WRA, WRB and FIN");
+    assert_eq!(back.hand, d.hand);
+    assert!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap().ends_with(psm::demo::CSV_HAND_COLUMNS));
     assert_eq!(read_csv(&path, Some(Arm::Right)).unwrap().arm, Arm::Right);
+    // Without the hand, the file has the ten columns of old and reads without a hand.
+    let arm_only = Demonstration { hand: None, ..d };
+    arm_only.write_csv(&path).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap(), psm::demo::CSV_HEADER);
+    assert_eq!(read_csv(&path, None).unwrap().hand, None);
 }
 
 #[test]
@@ -271,6 +280,20 @@ fn bad_csv_files_are_clear_errors() {
     bad_file("nan.csv", &format!("{h}\n{}\n0.5,NaN,0,0,0,0,0,0,0,0", good.join("\n")), &["line 14", "shoulder_x", "NaN"]);
     bad_file("cols.csv", &format!("{h}\n{}\n0.5,1,2", good.join("\n")), &["line 14", "3 columns"]);
     bad_file("arm.csv", &format!("# arm: middle\n{h}\n{}", good.join("\n")), &["line 1", "middle"]);
+    // The hand's columns: all nine or none; a wrist bar of no width is named with its frame.
+    let hh = format!("{h},{}", psm::demo::CSV_HAND_COLUMNS);
+    let hand_row = |t: f64, width: f64| format!("{},0.03,{width},0.9,0.03,0,0.9,0.1,0.03,0.88", row(t));
+    let with_hand: Vec<String> = (0..12).map(|i| hand_row(i as f64 * 0.01, 0.06)).collect();
+    bad_file("hand-cols.csv", &format!("{hh}\n{}", good.join("\n")), &["line 2", "10 columns, expected 19"]);
+    let mut narrow = with_hand.clone();
+    narrow[4] = hand_row(0.04, 0.0);
+    bad_file("hand-narrow.csv", &format!("{hh}\n{}", narrow.join("\n")), &["frame 4", "wrist bar"]);
+    let d = parse_csv(&format!("{hh}\n{}", with_hand.join("\n")), Path::new("hand.csv"), None).unwrap();
+    let axes = d.hand_axes().unwrap();
+    // Wrist bar along +y (ulnar at y = 0, radial at y = 0.06), finger 0.07 m along +x off the bar's
+    // middle and 0.02 m below it: across = +y, long = the finger's direction in the x-z plane.
+    let long = Vector3::new(0.07, 0.0, -0.02).normalize();
+    assert!((axes[0].across - Vector3::y()).norm() < 1e-12 && (axes[0].long - long).norm() < 1e-12, "{:?}", axes[0]);
     // And a good one is read.
     let d = parse_csv(&format!("# arm: left\n{h}\n{}", good.join("\n")), Path::new("ok.csv"), None).unwrap();
     assert_eq!((d.arm, d.len()), (Arm::Left, 12));

@@ -2,19 +2,19 @@
 //! correspondence, eq. 1 / Algorithm 1).
 //!
 //! ```text
-//! cargo run --release --bin correspond -- --demo PATH --out DIR [--arm left|right] [--solver fast|paper]
+//! cargo run --release --bin correspond -- --demo PATH --out DIR [--arm left|right] [--solver fast|paper] [--mapping hand|paper]
 //! cargo run --release --bin correspond -- --motion scaption --out DIR      (synthetic)
 //! ```
 //!
 //! Writes `DIR/q.csv` (`t,q1,...,q7`, rad, kinematic order), `DIR/frames.csv` (per-frame axis
-//! errors, iterations, limit contacts), `DIR/summary.json`, and with `--export-csv FILE` the
+//! errors, hand orientation error, iterations, limit contacts), `DIR/summary.json`, and with `--export-csv FILE` the
 //! demonstration itself in the documented CSV. Everything is computed before anything is written;
 //! each file is written through a temporary file and a rename.
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::correspondence::{correspond, Options, Solver};
+use psm::correspondence::{correspond, Mapping, Options, Solver};
 use psm::demo::filter::LowPass;
 use psm::io::write_atomic;
 use psm::demo::input::DemoArgs;
@@ -37,6 +37,10 @@ struct Args {
     /// The solver.
     #[arg(long, value_enum, default_value_t = Solver::Fast)]
     solver: Solver,
+    /// What is mapped: `paper` (the paper's three markers; wrist joints at rest) or `hand` (the
+    /// arm, then the wrist joints from the hand's markers where the recording has them).
+    #[arg(long, value_enum, default_value_t = Mapping::Paper)]
+    mapping: Mapping,
     /// Frame of the human vectors for UI-PRMD files.
     #[arg(long, value_enum, default_value_t = BodyFrame::Torso)]
     frame: BodyFrame,
@@ -71,7 +75,7 @@ fn run(args: &Args) -> Result<(), String> {
     let demo = args.input.load(opts, &human).map_err(|e| e.to_string())?;
     let demo = if args.mirror { demo.mirrored() } else { demo };
     let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
-    let opts = Options { solver: args.solver, ..Default::default() };
+    let opts = Options { solver: args.solver, mapping: args.mapping, ..Default::default() };
     let start = std::time::Instant::now();
     let c = correspond(&model, &demo, &opts);
     let seconds = start.elapsed().as_secs_f64();
@@ -80,6 +84,9 @@ fn run(args: &Args) -> Result<(), String> {
         "frames": summary.frames,
         "arm": summary.arm,
         "solver": summary.solver,
+        "mapping": summary.mapping,
+        "hand_error_mean_deg": summary.hand_error_mean_deg,
+        "hand_error_max_deg": summary.hand_error_max_deg,
         "mean_axis_error_deg": summary.mean_axis_error_deg,
         "max_axis_error_deg": summary.max_axis_error_deg,
         "limit_contacts": summary.limit_contacts,
@@ -105,8 +112,10 @@ fn run(args: &Args) -> Result<(), String> {
     }
     let synthetic = if demo.synthetic { " (synthetic)" } else { "" };
     println!(
-        "{}{synthetic}: {} frames, {} arm, {:?} solver: axis error mean {:.4} deg, max {:.4} deg; {} frames at a joint limit, {} beyond; {:.3} s",
-        demo.source.display(), summary.frames, summary.arm, summary.solver, summary.mean_axis_error_deg, summary.max_axis_error_deg, summary.limit_contacts, summary.limit_violations, seconds
+        "{}{synthetic}: {} frames, {} arm, {:?} solver, {:?} mapping: axis error mean {:.4} deg, max {:.4} deg; hand error {}; {} frames at a joint limit, {} beyond; {:.3} s",
+        demo.source.display(), summary.frames, summary.arm, summary.solver, summary.mapping, summary.mean_axis_error_deg, summary.max_axis_error_deg,
+        match (summary.hand_error_mean_deg, summary.hand_error_max_deg) { (Some(m), Some(x)) => format!("mean {m:.2} deg, max {x:.2} deg"), _ => "not recorded (no hand markers)".into() },
+        summary.limit_contacts, summary.limit_violations, seconds
     );
     Ok(())
 }

@@ -17,7 +17,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::experiments::{corpus_run, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
+use psm::experiments::{corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
@@ -148,12 +148,18 @@ fn calibrated_case(cases: &[Case], mut rows: Vec<RunSummary>, opts: &RunOptions)
 }
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`,
-/// `out/table3.csv`, `out/table3.md`; prints how many PSM runs are outside the bounds. Returns the
-/// checks, the corpus figures and Table III at scale (the tables of docs/results.md's blocks).
-fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String, String), String> {
+/// `out/table3.csv`, `out/table3.md`, and the hand's orientation under both mappings of the
+/// correspondence (`out/hand_error.csv`, `out/hand_error.md`); prints how many PSM runs are
+/// outside the bounds. Returns the checks, the corpus figures, Table III at scale and the
+/// per-subject hand errors (the tables of the docs' blocks).
+fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String, String, String), String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(payloads)?;
     out_dir(out)?;
+    let hands = hand_error::hand_errors(&files)?;
+    let hand_md = hand_error::hand_error_md(&hands);
+    write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
+    write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
     let rows = corpus_run::run_corpus(&files, payloads, &RunOptions::default())?;
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
     let md = corpus_run::corpus_md(&rows, payloads);
@@ -165,7 +171,7 @@ fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckR
     if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
         println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
     }
-    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md))
+    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md, hand_md))
 }
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
@@ -177,12 +183,13 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
-    let (checks, figures, t3) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
     results.extend(checks);
     let root = psm::demo::corpus::repo_root();
     if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
         psm::io::replace_marked_block(&root.join("docs/results.md"), "corpus-figures", &figures)?;
         psm::io::replace_marked_block(&root.join("docs/results.md"), "table3-corpus", &t3)?;
+        psm::io::replace_marked_block(&root.join("docs/correspondence.md"), "hand-error", &hands)?;
     }
     Ok(results)
 }
@@ -191,7 +198,7 @@ fn main() -> ExitCode {
     let args = Args::parse();
     if !args.corpus.is_empty() {
         return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
-            Ok((results, _, _)) => finish(&args, results),
+            Ok((results, ..)) => finish(&args, results),
             Err(e) => {
                 eprintln!("validate: {e}");
                 ExitCode::FAILURE

@@ -30,6 +30,40 @@ pub const MIN_FRAMES: usize = 10;
 /// swapped or wrong markers (adult upper arms are ~0.3 m, forearms ~0.25 m).
 pub const MIN_LIMB: f64 = 0.05;
 
+/// The narrowest wrist bar (radial to ulnar marker) and the shortest wrist-centre to finger
+/// distance accepted [m]: adult wrists are ~0.06 m wide, the finger marker ~0.08 m beyond them.
+pub const MIN_HAND: f64 = 0.02;
+
+/// The hand's markers (Plug-in-Gait: the wrist bar's thumb-side end WRA, its little-finger-side
+/// end WRB, and FIN on the back of the hand below the second knuckle) [m], one per frame, in the
+/// demonstration's frame. The hand frame built from them: [`Demonstration::hand_axes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandMarkers {
+    /// Radial (thumb-side) wrist marker [m] (`m`).
+    pub radial: Vec<Vector3<f64>>,
+    /// Ulnar (little-finger-side) wrist marker [m] (`m`).
+    pub ulnar: Vec<Vector3<f64>>,
+    /// Finger marker [m] (`m`).
+    pub finger: Vec<Vector3<f64>>,
+}
+
+impl HandMarkers {
+    fn map(&self, f: impl Fn(&Vec<Vector3<f64>>) -> Result<Vec<Vector3<f64>>, DemoError>) -> Result<HandMarkers, DemoError> {
+        Ok(HandMarkers { radial: f(&self.radial)?, ulnar: f(&self.ulnar)?, finger: f(&self.finger)? })
+    }
+}
+
+/// The hand's direction at one frame (unit vectors in the demonstration's frame): `long` from the
+/// wrist centre towards the finger marker, `across` from the ulnar to the radial wrist marker,
+/// `long` made orthogonal to `across`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandAxes {
+    /// Along the hand, wrist to fingers (unit).
+    pub long: Vector3<f64>,
+    /// Across the wrist, little-finger side to thumb side (unit, orthogonal to `long`).
+    pub across: Vector3<f64>,
+}
+
 /// A lost-marker gap that was filled.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Gap {
@@ -62,6 +96,9 @@ pub struct Demonstration {
     pub elbow: Vec<Vector3<f64>>,
     /// Wrist positions [m] (`m`).
     pub wrist: Vec<Vector3<f64>>,
+    /// The hand's markers, where the recording has them (`None`: shoulder, elbow and wrist
+    /// only; the correspondence then holds the robot's wrist joints at rest).
+    pub hand: Option<HandMarkers>,
     /// Lost-marker gaps that the reader filled.
     pub gaps: Vec<Gap>,
     /// True for generated motions, which no recording backs.
@@ -74,7 +111,14 @@ impl Demonstration {
     /// Builds and validates a demonstration.
     #[allow(clippy::too_many_arguments)]
     pub fn new(source: PathBuf, arm: Arm, frame: &str, t: Vec<f64>, shoulder: Vec<Vector3<f64>>, elbow: Vec<Vector3<f64>>, wrist: Vec<Vector3<f64>>) -> Result<Self, DemoError> {
-        let d = Demonstration { source, arm, frame: frame.into(), t, shoulder, elbow, wrist, gaps: Vec::new(), synthetic: false, notes: Vec::new() };
+        let d = Demonstration { source, arm, frame: frame.into(), t, shoulder, elbow, wrist, hand: None, gaps: Vec::new(), synthetic: false, notes: Vec::new() };
+        d.validate()?;
+        Ok(d)
+    }
+
+    /// The same demonstration with the hand's markers, validated.
+    pub fn with_hand(self, hand: HandMarkers) -> Result<Self, DemoError> {
+        let d = Demonstration { hand: Some(hand), ..self };
         d.validate()?;
         Ok(d)
     }
@@ -107,7 +151,41 @@ impl Demonstration {
                 return bad(format!("frame {l}: upper arm {ue:.3} m, forearm {fw:.3} m; each must be at least {MIN_LIMB} m (wrong or swapped markers?)"));
             }
         }
+        if let Some(h) = &self.hand {
+            if h.radial.len() != m || h.ulnar.len() != m || h.finger.len() != m {
+                return bad(format!("{m} time stamps but {} radial, {} ulnar, {} finger marker positions", h.radial.len(), h.ulnar.len(), h.finger.len()));
+            }
+            for l in 0..m {
+                for (name, p) in [("radial wrist marker", &h.radial[l]), ("ulnar wrist marker", &h.ulnar[l]), ("finger marker", &h.finger[l])] {
+                    if p.iter().any(|x| !x.is_finite()) {
+                        return bad(format!("frame {l}: {name} position {p:?} is not finite"));
+                    }
+                }
+                let across = h.radial[l] - h.ulnar[l];
+                let centre = (h.radial[l] + h.ulnar[l]) / 2.0;
+                let to_finger = h.finger[l] - centre;
+                let off_bar = (to_finger - across * (to_finger.dot(&across) / across.norm_squared().max(1e-300))).norm();
+                if across.norm() < MIN_HAND || off_bar < MIN_HAND {
+                    return bad(format!("frame {l}: wrist bar {:.3} m wide, finger marker {off_bar:.3} m off its line; each must be at least {MIN_HAND} m (wrong or swapped hand markers?)", across.norm()));
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// The hand's axes at every frame (`None` without hand markers).
+    pub fn hand_axes(&self) -> Option<Vec<HandAxes>> {
+        let h = self.hand.as_ref()?;
+        Some(
+            (0..self.len())
+                .map(|l| {
+                    let across = (h.radial[l] - h.ulnar[l]).normalize();
+                    let to_finger = h.finger[l] - (h.radial[l] + h.ulnar[l]) / 2.0;
+                    let long = (to_finger - across * to_finger.dot(&across)).normalize();
+                    HandAxes { long, across }
+                })
+                .collect(),
+        )
     }
 
     /// Number of frames `m`.
@@ -140,6 +218,7 @@ impl Demonstration {
     pub fn mirrored(&self) -> Demonstration {
         let flip = |v: &Vec<Vector3<f64>>| v.iter().map(|p| Vector3::new(p.x, -p.y, p.z)).collect();
         Demonstration {
+            hand: self.hand.as_ref().map(|h| HandMarkers { radial: flip(&h.radial), ulnar: flip(&h.ulnar), finger: flip(&h.finger) }),
             arm: match self.arm {
                 Arm::Left => Arm::Right,
                 Arm::Right => Arm::Left,
@@ -172,18 +251,30 @@ impl Demonstration {
             }
             Ok(out)
         };
-        let d = Demonstration { shoulder: run(&self.shoulder)?, elbow: run(&self.elbow)?, wrist: run(&self.wrist)?, ..self.clone() };
+        let hand = match &self.hand {
+            Some(h) => Some(h.map(run)?),
+            None => None,
+        };
+        let d = Demonstration { shoulder: run(&self.shoulder)?, elbow: run(&self.elbow)?, wrist: run(&self.wrist)?, hand, ..self.clone() };
         d.validate()?;
         Ok(d)
     }
 
-    /// Writes the documented CSV (README, "Demonstration CSV"): a `# arm:` line, the header,
-    /// one row per frame, seconds and metres.
+    /// Writes the documented CSV (README, "Demonstration CSV"): a `# arm:` line, the header
+    /// (with the hand's columns [`CSV_HAND_COLUMNS`] when it has hand markers), one row per frame,
+    /// seconds and metres.
     pub fn to_csv(&self) -> String {
-        let mut s = format!("# arm: {}\n{CSV_HEADER}\n", self.arm);
+        let header = if self.hand.is_some() { format!("{CSV_HEADER},{CSV_HAND_COLUMNS}") } else { CSV_HEADER.to_string() };
+        let mut s = format!("# arm: {}\n{header}\n", self.arm);
         for l in 0..self.len() {
             let (a, b, c) = (self.shoulder[l], self.elbow[l], self.wrist[l]);
-            writeln!(s, "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}", self.t[l], a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z).unwrap();
+            write!(s, "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}", self.t[l], a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z).unwrap();
+            if let Some(h) = &self.hand {
+                for p in [h.radial[l], h.ulnar[l], h.finger[l]] {
+                    write!(s, ",{:?},{:?},{:?}", p.x, p.y, p.z).unwrap();
+                }
+            }
+            s.push('\n');
         }
         s
     }
@@ -196,6 +287,9 @@ impl Demonstration {
 
 /// The CSV header, exactly.
 pub const CSV_HEADER: &str = "t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y,elbow_z,wrist_x,wrist_y,wrist_z";
+/// The optional hand columns that may follow [`CSV_HEADER`] (all nine or none): the radial and
+/// ulnar wrist markers and the finger marker ([`HandMarkers`]) [m].
+pub const CSV_HAND_COLUMNS: &str = "radial_x,radial_y,radial_z,ulnar_x,ulnar_y,ulnar_z,finger_x,finger_y,finger_z";
 
 /// Reads the documented demonstration CSV. `arm` overrides the file's `# arm:` line; without
 /// either, the arm is `right`. The frame is taken to be the robot's body frame (x forward,
@@ -226,36 +320,47 @@ pub fn parse_csv(text: &str, path: &Path, arm: Option<Arm>) -> Result<Demonstrat
         });
         (n, first) = lines.next().ok_or_else(|| perr(n + 1, format!("no header; expected `{CSV_HEADER}`")))?;
     }
-    if first.trim() != CSV_HEADER {
+    let with_hand = format!("{CSV_HEADER},{CSV_HAND_COLUMNS}");
+    let has_hand = first.trim() == with_hand;
+    if first.trim() != CSV_HEADER && !has_hand {
         let got: Vec<&str> = first.split(',').map(str::trim).collect();
         let want: Vec<&str> = CSV_HEADER.split(',').collect();
         let missing: Vec<&str> = want.iter().filter(|w| !got.contains(w)).copied().collect();
         let hint = if missing.is_empty() { String::new() } else { format!(" (missing: {})", missing.join(", ")) };
-        return Err(perr(n, format!("header is `{first}`, expected exactly `{CSV_HEADER}`{hint}")));
+        return Err(perr(n, format!("header is `{first}`, expected exactly `{CSV_HEADER}`, optionally followed by the hand's `,{CSV_HAND_COLUMNS}`{hint}")));
     }
+    let names: Vec<&str> = if has_hand { with_hand.split(',').collect() } else { CSV_HEADER.split(',').collect() };
     let (mut t, mut s, mut e, mut w) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut hand = HandMarkers { radial: Vec::new(), ulnar: Vec::new(), finger: Vec::new() };
     for (n, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
         let cols: Vec<&str> = line.split(',').collect();
-        if cols.len() != 10 {
-            return Err(perr(n, format!("{} columns, expected 10 ({CSV_HEADER})", cols.len())));
+        if cols.len() != names.len() {
+            return Err(perr(n, format!("{} columns, expected {} ({})", cols.len(), names.len(), names.join(","))));
         }
-        let mut v = [0.0; 10];
+        let mut v = [0.0; 19];
         for (k, c) in cols.iter().enumerate() {
-            v[k] = c.trim().parse::<f64>().map_err(|_| perr(n, format!("column {} (`{}`) is `{c}`, not a number", k + 1, CSV_HEADER.split(',').nth(k).unwrap())))?;
+            v[k] = c.trim().parse::<f64>().map_err(|_| perr(n, format!("column {} (`{}`) is `{c}`, not a number", k + 1, names[k])))?;
             if !v[k].is_finite() {
-                return Err(perr(n, format!("column {} (`{}`) is {}; every value must be finite", k + 1, CSV_HEADER.split(',').nth(k).unwrap(), v[k])));
+                return Err(perr(n, format!("column {} (`{}`) is {}; every value must be finite", k + 1, names[k], v[k])));
             }
         }
+        let at = |k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
         t.push(v[0]);
-        s.push(Vector3::new(v[1], v[2], v[3]));
-        e.push(Vector3::new(v[4], v[5], v[6]));
-        w.push(Vector3::new(v[7], v[8], v[9]));
+        s.push(at(1));
+        e.push(at(4));
+        w.push(at(7));
+        if has_hand {
+            hand.radial.push(at(10));
+            hand.ulnar.push(at(13));
+            hand.finger.push(at(16));
+        }
     }
     if t.is_empty() {
         return Err(perr(n + 1, "no data rows after the header".into()));
     }
-    Demonstration::new(path.into(), arm.or(file_arm).unwrap_or(Arm::Right), "csv", t, s, e, w)
+    let d = Demonstration::new(path.into(), arm.or(file_arm).unwrap_or(Arm::Right), "csv", t, s, e, w)?;
+    if has_hand { d.with_hand(hand) } else { Ok(d) }
 }

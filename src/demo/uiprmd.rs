@@ -6,14 +6,15 @@
 //! From a file to a [`Demonstration`]: pick the moving arm (the wrist that travels most, or the
 //! one asked for); fill short marker gaps (reported) and refuse long ones; low-pass the markers
 //! ([`LowPass`], zero phase); express shoulder (SHO), elbow (ELB) and wrist centre (midpoint of
-//! WRA and WRB) in the torso frame ([`torso_frames`]) or leave them in the lab frame.
+//! WRA and WRB), and the hand's markers (WRA, WRB, FIN) where FIN can be filled, in the torso
+//! frame ([`torso_frames`]) or leave them in the lab frame.
 use std::io::Read;
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::demo::{Demonstration, Gap};
+use crate::demo::{Demonstration, Gap, HandMarkers};
 use crate::error::DemoError;
 use crate::demo::filter::LowPass;
 use crate::robot::model::Arm;
@@ -213,8 +214,19 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     let wra = take(&format!("{p}WRA"))?;
     let wrb = take(&format!("{p}WRB"))?;
     let wrist: Vec<Vector3<f64>> = wra.iter().zip(&wrb).map(|(a, b)| (a + b) / 2.0).collect();
-    let (shoulder, elbow, wrist, frame) = match opts.frame {
-        BodyFrame::Lab => (sho, elb, wrist, "lab"),
+    // The finger marker, for the hand's orientation; lost too long, the hand is left out (the
+    // correspondence then holds the robot's wrist at rest) and the note says so.
+    let fin = match take(&format!("{p}FIN")) {
+        Ok(f) => Some(f),
+        Err(e) => {
+            notes.push(format!("{p}FIN unusable ({e}): no hand orientation"));
+            None
+        }
+    };
+    type Transform<'a> = &'a dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>>;
+    let hand_of = |to: Transform| fin.as_ref().map(|f| HandMarkers { radial: to(&wra), ulnar: to(&wrb), finger: to(f) });
+    let (shoulder, elbow, wrist, hand, frame) = match opts.frame {
+        BodyFrame::Lab => (sho.clone(), elb.clone(), wrist.clone(), hand_of(&|v| v.to_vec()), "lab"),
         BodyFrame::Torso => {
             let thorax_hint = "the thorax frame needs C7 and T10 and one of CLAV, STRN; read with --frame lab to skip it";
             let c7 = take("C7").map_err(|e| with_hint(e, thorax_hint))?;
@@ -231,11 +243,14 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
             }
             let frames = torso_frames(clav.as_deref(), &c7, strn.as_deref(), &t10);
             let to_torso = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> { v.iter().zip(&frames).map(|(p, (r, o))| r.transpose() * (p - o)).collect() };
-            (to_torso(&sho), to_torso(&elb), to_torso(&wrist), "torso")
+            (to_torso(&sho), to_torso(&elb), to_torso(&wrist), hand_of(&to_torso), "torso")
         }
     };
     let t = (0..m.frames()).map(|l| l as f64 / opts.rate_hz).collect();
     let mut d = Demonstration::new(path.into(), arm, frame, t, shoulder, elbow, wrist)?;
+    if let Some(h) = hand {
+        d = d.with_hand(h)?;
+    }
     d.source = crate::demo::corpus::relative_to_repo(path);
     d.gaps = gaps;
     d.notes = notes;

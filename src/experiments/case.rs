@@ -139,6 +139,13 @@ pub struct RunSummary {
     pub torque_limit_nm: Option<f64>,
     /// The learning step's outcome.
     pub fit: FitOutcome,
+    /// Mean hand orientation error of the case's correspondence [deg] (null without hand
+    /// markers; docs/correspondence.md).
+    #[serde(default)]
+    pub hand_error_mean_deg: Option<f64>,
+    /// Largest hand orientation error of the correspondence [deg] (null without hand markers).
+    #[serde(default)]
+    pub hand_error_max_deg: Option<f64>,
     /// The metrics (null when there was no run).
     pub metrics: Option<Metrics>,
 }
@@ -155,6 +162,8 @@ struct SummaryRow<'a> {
     payload_kg: f64,
     torque_limit_nm: Option<f64>,
     fit_status: String,
+    hand_error_mean_deg: Option<f64>,
+    hand_error_max_deg: Option<f64>,
     #[serde(flatten)]
     metrics: &'a Option<Metrics>,
 }
@@ -171,6 +180,8 @@ impl RunSummary {
             payload_kg: self.payload_kg,
             torque_limit_nm: self.torque_limit_nm,
             fit_status: self.fit.to_string(),
+            hand_error_mean_deg: self.hand_error_mean_deg,
+            hand_error_max_deg: self.hand_error_max_deg,
             metrics: &self.metrics,
         };
         serde_json::to_value(row).expect("serialisable")
@@ -199,6 +210,8 @@ fn row(case: &Case, controller: &str, fit: FitOutcome, metrics: Option<Metrics>)
         payload_kg: case.payload_kg(),
         torque_limit_nm: case.torque_limit_nm(),
         fit,
+        hand_error_mean_deg: None,
+        hand_error_max_deg: None,
         metrics,
     }
 }
@@ -255,7 +268,11 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
     let c = correspond(&rig.model, &case.demo, &Options::default());
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
-    let ((psm_row, psm_rec), (dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
+    let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
+    let hand = target.c.summary(case.demo.arm, Options::default().solver, 0.0);
+    for r in [&mut psm_row, &mut dmp_row] {
+        (r.hand_error_mean_deg, r.hand_error_max_deg) = (hand.hand_error_mean_deg, hand.hand_error_max_deg);
+    }
     if let Some(out) = out {
         let mut runs: Vec<output::Ran> = Vec::new();
         if let (Some(rec), Some(m)) = (&psm_rec, &psm_row.metrics) {
