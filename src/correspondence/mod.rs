@@ -187,14 +187,14 @@ impl Correspondence {
     pub fn summary(&self, arm: crate::robot::model::Arm, solver: Solver, seconds: f64) -> Summary {
         let n = self.frames.len() as f64;
         let errs = self.frames.iter().flat_map(|f| [f.elbow_axis_error_deg, f.wrist_axis_error_deg]);
-        let hand: Vec<f64> = self.frames.iter().filter_map(|f| f.hand_error_deg).collect();
+        let (hand_error_mean_deg, hand_error_max_deg) = self.hand_error_deg().unzip();
         Summary {
             frames: self.frames.len(),
             arm,
             solver,
             mapping: self.mapping,
-            hand_error_mean_deg: (!hand.is_empty()).then(|| hand.iter().sum::<f64>() / hand.len() as f64),
-            hand_error_max_deg: (!hand.is_empty()).then(|| hand.iter().copied().fold(0.0, f64::max)),
+            hand_error_mean_deg,
+            hand_error_max_deg,
             mean_axis_error_deg: errs.clone().sum::<f64>() / (2.0 * n),
             max_axis_error_deg: errs.fold(0.0, f64::max),
             limit_contacts: self.frames.iter().filter(|f| !f.limit_contacts.is_empty()).count(),
@@ -203,6 +203,13 @@ impl Correspondence {
             mean_iterations: self.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / n,
             seconds,
         }
+    }
+
+    /// The hand's orientation error over the frames, (mean, largest) [deg]; `None` without hand
+    /// markers.
+    pub fn hand_error_deg(&self) -> Option<(f64, f64)> {
+        let hand: Vec<f64> = self.frames.iter().filter_map(|f| f.hand_error_deg).collect();
+        (!hand.is_empty()).then(|| (hand.iter().sum::<f64>() / hand.len() as f64, hand.iter().copied().fold(0.0, f64::max)))
     }
 
     /// Per-frame report CSV.
@@ -389,15 +396,15 @@ pub fn solve_hand(model: &Model, data: &mut Data, hand: &HandAxes, dt: Option<f6
 /// Levenberg-Marquardt on r(q) = [a_1(q) - d_1; a_2(q) - d_2] over the joints `joints`, where
 /// a_i is the unit vector `axes[i].1` fixed in link `axes[i].0` (world coordinates after FK) and
 /// d_i the target; the exact Jacobian column of joint j is z_j x a_i for a joint before or at
-/// that link (0 after it). Steps are projected onto the joint limits, the damping raised until
-/// the cost falls; each joint is kept within `bounds` [rad] by projection. With `prior` (the
+/// that link (0 after it). The damping is raised until a step lowers the cost; each step is
+/// projected onto `bounds` [rad] (the joint limits, or tighter). With `prior` (the
 /// previous frame's answer) the cost gains [`STEP_WEIGHT`] |q_J - prior_J|^2. Stops when both
 /// angles are below `opts.tolerance_rad`, the gradient vanishes, or no step descends.
 #[allow(clippy::too_many_arguments)]
 fn solve_axes<const K: usize>(model: &Model, data: &mut Data, joints: [usize; K], axes: &[(usize, Vector3<f64>); 2], targets: &[Vector3<f64>; 2], bounds: &[(f64, f64); 7], prior: Option<&[f64; 7]>, q: &mut [f64; 7], opts: &Options) -> (usize, bool) {
     let current = |data: &Data| -> [Vector3<f64>; 2] { [data.link_pose[axes[0].0].rot * axes[0].1, data.link_pose[axes[1].0].rot * axes[1].1] };
     let (q0, rho) = prior.map_or((*q, 0.0), |p| (*p, STEP_WEIGHT));
-    let pull = |q: &[f64; 7]| if rho > 0.0 { rho * joints.iter().map(|&j| (q[j] - q0[j]).powi(2)).sum::<f64>() } else { 0.0 };
+    let pull = |q: &[f64; 7]| rho * joints.iter().map(|&j| (q[j] - q0[j]).powi(2)).sum::<f64>();
     let axes_cost = |a: &[Vector3<f64>; 2]| (a[0] - targets[0]).norm_squared() + (a[1] - targets[1]).norm_squared();
     let mut mu = 1e-6;
     forward_kinematics_unchecked(model, data, q);

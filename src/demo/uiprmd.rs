@@ -226,7 +226,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
     type Transform<'a> = &'a dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>>;
     let hand_of = |to: Transform| fin.as_ref().map(|f| HandMarkers { radial: to(&wra), ulnar: to(&wrb), finger: to(f) });
     let (shoulder, elbow, wrist, hand, frame) = match opts.frame {
-        BodyFrame::Lab => (sho.clone(), elb.clone(), wrist.clone(), hand_of(&|v| v.to_vec()), "lab"),
+        BodyFrame::Lab => (sho, elb, wrist, hand_of(&|v| v.to_vec()), "lab"),
         BodyFrame::Torso => {
             let thorax_hint = "the thorax frame needs C7 and T10 and one of CLAV, STRN; read with --frame lab to skip it";
             let c7 = take("C7").map_err(|e| with_hint(e, thorax_hint))?;

@@ -269,9 +269,9 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
     let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
-    let hand = target.c.summary(case.demo.arm, Options::default().solver, 0.0);
+    let hand = target.c.hand_error_deg().unzip();
     for r in [&mut psm_row, &mut dmp_row] {
-        (r.hand_error_mean_deg, r.hand_error_max_deg) = (hand.hand_error_mean_deg, hand.hand_error_max_deg);
+        (r.hand_error_mean_deg, r.hand_error_max_deg) = hand;
     }
     if let Some(out) = out {
         let mut runs: Vec<output::Ran> = Vec::new();

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use super::corpus_run::subject;
 use super::stats::mean;
 use super::table3::movement;
-use crate::correspondence::{correspond, Mapping, Options, Solver};
+use crate::correspondence::{correspond, Mapping, Options};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::io::csv_text;
 use crate::robot::model::Model;
@@ -38,10 +38,8 @@ pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, String> {
             continue;
         }
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
-        let of = |mapping: Mapping| {
-            let s = correspond(&model, &demo, &Options { mapping, ..Default::default() }).summary(demo.arm, Solver::Fast, 0.0);
-            (s.hand_error_mean_deg.unwrap_or(f64::NAN), s.hand_error_max_deg.unwrap_or(f64::NAN))
-        };
+        // The demonstration has hand markers, so either mapping reports the error.
+        let of = |mapping: Mapping| correspond(&model, &demo, &Options { mapping, ..Default::default() }).hand_error_deg().expect("hand markers");
         let ((paper_mean_deg, paper_max_deg), (hand_mean_deg, hand_max_deg)) = (of(Mapping::Paper), of(Mapping::Hand));
         let recording = f.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
         rows.push(HandRow { recording, paper_mean_deg, paper_max_deg, hand_mean_deg, hand_max_deg });
