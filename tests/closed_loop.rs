@@ -59,20 +59,26 @@ fn psm_recovers_from_a_push_in_mujoco() {
 }
 
 /// A PSM fitted with a torque limit, its torque model including Coriolis, is run in MuJoCo with
-/// full dynamics: the limit holds at every step (the synthetic pouring motion at 1 kg, 16 N m),
-/// while the unconstrained DMP breaks it. Where no fit meets the limit, the error names the
-/// constraint family instead.
+/// full dynamics: the limit holds at every step (validate's calibrated pour at 1 kg: the paper's
+/// ratio 16 / 19.5 of the DMP's peak, or the lowest limit held above it), while the
+/// unconstrained DMP breaks it. Where no fit meets
+/// the limit, the error names the constraint family instead.
 #[test]
 fn fitted_torque_limit_holds_in_the_physics() {
-    let pour = psm::demo::input::load(None, Some(psm::demo::synthetic::Motion::Pour), &Default::default(), &Default::default()).unwrap();
-    let case = Case::new("pour", pour, 1.0, Some(16.0)).unwrap();
-    let rows = run_case(&case, &RunOptions::default(), None);
+    use psm::experiments::limits::{calibrated, PAPER_LIMIT_RATIO};
+    let cases = psm::experiments::paper::paper_cases().unwrap();
+    let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
+    let dmp = run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap();
+    let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
+    let c = calibrated(plain, dmp_peak, &RunOptions::default()).unwrap();
+    let (rows, limit) = (c.runs.clone(), c.limit_nm);
+    assert!(limit >= PAPER_LIMIT_RATIO * dmp_peak - 0.01 && limit < dmp_peak, "{:?}", c.probes);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));
     assert_eq!(m.limit_held, Some(true), "fitted 16 N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
     assert_eq!(m.limit_violations, 0);
     let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
-    assert!(peak <= 16.0 && peak > 14.0, "peak {peak} N m: the limit should bind");
+    assert!(peak <= limit && peak > 0.9 * limit, "peak {peak} N m under {limit} N m: the limit should bind");
     assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2);
     let dmp = rows.iter().find(|r| r.controller == "dmp").unwrap().metrics.as_ref().unwrap();
     assert!(dmp.limit_violations > 0 && dmp.limit_held == Some(false));
@@ -179,7 +185,7 @@ fn calibrated_limit_is_held_by_the_psm_and_broken_by_the_dmp() {
     use psm::experiments::limits::{calibrated, dmp_peak, PAPER_LIMIT_RATIO};
     let opts = RunOptions::default();
     let peak = dmp_peak(&scaption(), 1.0, &opts).unwrap();
-    let c = calibrated(&scaption(), 1.0, peak, &opts).unwrap();
+    let c = calibrated(&Case::new("scaption", scaption(), 1.0, None).unwrap(), peak, &opts).unwrap();
     assert!(c.paper_ratio_held && (c.limit_nm - PAPER_LIMIT_RATIO * peak).abs() < 0.01, "{:?}", c.probes);
     let m = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.clone()).unwrap();
     let (psm, dmp) = (m("psm"), m("dmp"));

@@ -9,7 +9,7 @@ use psm::correspondence::{correspond, Options};
 use psm::demo::{parse_csv, read_csv, Demonstration};
 use psm::demo::filter::{gradient, LowPass};
 use psm::robot::model::{Arm, Model};
-use psm::demo::synthetic::{min_jerk, ArmAngles, HumanArm, Motion};
+use psm::demo::synthetic::{min_jerk, ArmAngles, HumanArm, Motion, POUR_DWELL_S, POUR_TILT_DEG};
 use psm::demo::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
 
 fn vicon(name: &str) -> PathBuf {
@@ -162,7 +162,7 @@ fn csv_round_trip_is_exact_and_keeps_the_arm() {
 fn synthetic_arm_vs_closed_form() {
     let arm = HumanArm::default();
     let s = Vector3::from(arm.shoulder);
-    let pose = |plane, elevation, rotation, flexion| arm.pose(&ArmAngles { plane, elevation, rotation, flexion });
+    let pose = |plane, elevation, rotation, flexion| arm.pose(&ArmAngles { plane, elevation, rotation, flexion, pronation: 0.0 });
     // Straight arm out to the right side at shoulder height.
     let (_, e, w) = pose(0.0, 90.0, 0.0, 0.0);
     assert!((e - (s + Vector3::new(0.0, -0.30, 0.0))).norm() < 1e-12 && (w - (s + Vector3::new(0.0, -0.55, 0.0))).norm() < 1e-12);
@@ -198,6 +198,41 @@ fn synthetic_arm_vs_closed_form() {
     assert!((var.sqrt() - 0.003).abs() < 0.0003, "noise sd {}", var.sqrt());
     assert_eq!(clean.arm, Arm::Left);
     assert!(clean.wrist.iter().all(|w| w.y > -0.1), "left arm is on the left");
+}
+
+#[test]
+fn synthetic_hand_vs_closed_form() {
+    let arm = HumanArm::default();
+    let at = |rotation, flexion, pronation| {
+        let a = ArmAngles { plane: 0.0, elevation: 0.0, rotation, flexion, pronation };
+        let (_, _, w) = arm.pose(&a);
+        let [radial, ulnar, finger] = arm.hand(&a);
+        (w, radial, ulnar, finger)
+    };
+    // Hanging, elbow at 90 deg: forearm forward, neutral thumb up; the bar 6 cm across, the finger
+    // marker 8 cm down the hand.
+    let (w, radial, ulnar, finger) = at(0.0, 90.0, 0.0);
+    assert!((radial - w - Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12 && (ulnar - w + Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12);
+    assert!((finger - w - Vector3::new(0.08, 0.0, 0.0)).norm() < 1e-12);
+    // Pronation 90 deg turns the right thumb in (to the left, +y); 180: down.
+    let (w, radial, _, _) = at(0.0, 90.0, 90.0);
+    assert!((radial - w - Vector3::new(0.0, 0.03, 0.0)).norm() < 1e-12);
+    let (w, radial, _, _) = at(0.0, 90.0, 180.0);
+    assert!((radial - w - Vector3::new(0.0, 0.0, -0.03)).norm() < 1e-12);
+    // Straight hanging arm: the neutral thumb points forward.
+    let (w, radial, _, finger) = at(0.0, 0.0, 0.0);
+    assert!((radial - w - Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12 && (finger - w - Vector3::new(0.0, 0.0, -0.08)).norm() < 1e-12);
+    // The pour: between the end of the reach and the end of the tilt the hand turns by exactly the
+    // tilt, about the forearm (nothing else moves), and it is still for the whole dwell.
+    let d = arm.demonstrate(Motion::Pour, Arm::Right).unwrap();
+    let axes = d.hand_axes().expect("the synthetic arm has a hand");
+    let keys = Motion::Pour.keyframes();
+    let frame = |key: usize| (keys[1..=key].iter().map(|k| k.1).sum::<f64>() * arm.rate_hz).round() as usize;
+    let angle = |a: usize, b: usize| psm::correspondence::hand_angle(&axes[a], &axes[b]).to_degrees();
+    assert!((angle(frame(1), frame(2)) - POUR_TILT_DEG).abs() < 1e-9, "tilt {}", angle(frame(1), frame(2)));
+    assert!((keys[3].1 - POUR_DWELL_S).abs() < 1e-12 && angle(frame(2), frame(3)) < 1e-9);
+    assert!((POUR_TILT_DEG - 90.0) * (120.0 - POUR_TILT_DEG) >= 0.0, "the issue's 90-120 deg");
+    assert!(d.synthetic && (d.wrist[frame(5)] - d.wrist[0]).norm() < 1e-12, "returns to rest");
 }
 
 // ---- bad input: each a clear error, and the CLI writes nothing ----

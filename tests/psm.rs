@@ -331,7 +331,7 @@ fn b_branch_and_braking() {
     }
     let mut qdp = Vec7::zeros();
     qdp[0] = -0.3;
-    let a = s.transform.v.transpose() * c.command(&s.transform.from_phase(&qp), &(s.transform.v * qdp));
+    let a = s.transform.v.transpose() * c.command(0.0, &s.transform.from_phase(&qp), &(s.transform.v * qdp));
     assert!((a[0] - psm.gains.b).abs() < 1e-12, "qdd'_1 = {} with qd'_1 < 0", a[0]);
     // CD = 1: brake to stop at q_ob; the motion halts before it.
     let q_ob = 0.3 * s.pstf.cuts[0];
@@ -340,7 +340,7 @@ fn b_branch_and_braking() {
     let (mut qq, mut qd) = demo_start(&t, &q);
     let mut reached = f64::NEG_INFINITY;
     for _ in 0..4000 {
-        let a = c.command(&qq, &qd);
+        let a = c.command(0.0, &qq, &qd);
         qd += a * 0.001;
         qq += qd * 0.001;
         reached = reached.max(s.transform.to_phase(&qq)[0]);
@@ -361,7 +361,7 @@ fn policy_round_trip_gives_bit_identical_commands() {
     for (l, row) in q.iter().enumerate().step_by(7) {
         let qq = Vec7::from(*row);
         let qd = Vec7::from_fn(|i, _| 0.1 * ((l + i) as f64).sin());
-        let (x, y) = (a.command(&qq, &qd), b.command(&qq, &qd));
+        let (x, y) = (a.command(0.0, &qq, &qd), b.command(0.0, &qq, &qd));
         assert!(x.iter().zip(y.iter()).all(|(u, v)| u.to_bits() == v.to_bits()));
     }
     // Wrong format or version: a clear error naming the file.

@@ -17,6 +17,8 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
+use psm::correspondence::Mapping;
+use psm::experiments::task::Task;
 use psm::experiments::{corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
@@ -61,6 +63,11 @@ struct Args {
     /// One case: the human arm to take from the recording.
     #[arg(long, value_enum)]
     arm: Option<Arm>,
+    /// One case: judge the runs on this task too (`pour`: reach the demonstration's pour pose
+    /// within 3 cm and 10 deg, dwell, return; maps the hand, so the recording needs hand
+    /// markers). Default: `pour` for the synthetic pour, none otherwise.
+    #[arg(long, value_enum)]
+    task: Option<Task>,
 }
 
 /// The folder for the outputs, created; the error names it.
@@ -91,7 +98,15 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     };
     let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
-    Ok(Case { motion: preset, preset: None, demo, config, push: None })
+    let case = Case { motion: preset, preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None };
+    let task = args.task.or(if synthetic == Some(psm::demo::synthetic::Motion::Pour) { Some(Task::Pour) } else { None });
+    if let (Some(Task::Pour), None) = (task, &case.demo.hand) {
+        return Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", case.demo.source.display()));
+    }
+    Ok(match task {
+        Some(t) => case.with_task(t),
+        None => case,
+    })
 }
 
 /// One case on any input: fit, both controllers in MuJoCo, reports.
@@ -112,7 +127,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     let opts = RunOptions::default();
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
-    let rows: Vec<RunSummary> = cases
+    let mut rows: Vec<RunSummary> = cases
         .iter()
         .flat_map(|c| {
             let r = run_case(c, &opts, Some(out));
@@ -121,8 +136,13 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
         })
         .collect();
     bar.finish_and_clear();
-    let (rows, calibration) = calibrated_case(&cases, rows, &opts)?;
-    write(&out.join("calibrated_limit.json"), &serde_json::to_string_pretty(&calibration).expect("serialisable"))?;
+    let mut calibrations = Vec::new();
+    for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
+        let c = calibrated_case(paper::plain_1kg(&cases, motion)?, &rows, &opts)?;
+        write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
+        rows.extend(c.runs.iter().cloned());
+        calibrations.push(c);
+    }
     write(&out.join("summary.json"), &summary_json(&rows))?;
     write(&out.join("report.md"), &report(&rows, psm::demo::corpus::DEFAULT_SCAPTION))?;
     let root = psm::demo::corpus::repo_root();
@@ -131,20 +151,18 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
         for doc in ["README.md", "docs/results.md"] {
             psm::io::replace_marked_block(&root.join(doc), "table-iii", &table)?;
         }
+        psm::io::replace_marked_block(&root.join("docs/results.md"), "experiment-2", &report::experiment_2(&rows))?;
     }
     let mut checks = run_checks(&rows);
-    checks.push(limits::calibrated_check(&calibration));
+    checks.extend(calibrations.iter().map(limits::calibrated_check));
     Ok(checks)
 }
 
-/// The model-calibrated limit case: scaption at 1 kg under the paper's ratio of our DMP's peak
-/// (or the lowest limit held where that is not), its runs appended to `rows`.
-fn calibrated_case(cases: &[Case], mut rows: Vec<RunSummary>, opts: &RunOptions) -> Result<(Vec<RunSummary>, limits::Calibrated), String> {
-    let case = cases.iter().find(|c| c.motion == "scaption" && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none()).ok_or("no scaption case at 1 kg")?;
-    let dmp = rows.iter().find(|r| r.run == case.run_name("dmp")).and_then(|r| r.metrics.as_ref()).ok_or("the scaption DMP run at 1 kg failed")?;
-    let c = limits::calibrated(&case.demo, 1.0, psm::closed_loop::metrics::peak(dmp), opts)?;
-    rows.extend(c.runs.iter().cloned());
-    Ok((rows, c))
+/// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
+/// DMP's peak in `rows` (or the lowest limit held where that is not).
+fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
+    let dmp = rows.iter().find(|r| r.run == case.run_name("dmp")).and_then(|r| r.metrics.as_ref()).ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
+    limits::calibrated(case, psm::closed_loop::metrics::peak(dmp), opts)
 }
 
 /// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`,

@@ -23,8 +23,8 @@ pub struct PsmPolicy<'a> {
 }
 
 impl Policy for PsmPolicy<'_> {
-    fn command(&mut self, _t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7) {
-        let a = self.controller.command(q, qd);
+    fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7) {
+        let a = self.controller.command(t, q, qd);
         (a, self.controller.reference(q))
     }
     fn nominal_end(&self) -> f64 {

@@ -70,7 +70,7 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
         .filter_map(|&(d, v)| {
             let (name, demo) = &demos[d];
             let (variant, _, cfg) = &vs[v];
-            let case = Case { motion: "scaption".into(), preset: Some(variant.replace(' ', "")), demo: demo.clone(), config: cfg.clone().with_payload(payload_kg), push: None };
+            let case = Case { motion: "scaption".into(), preset: Some(variant.replace(' ', "")), demo: demo.clone(), config: cfg.clone().with_payload(payload_kg), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
             let rows = run_case(&case, opts, None);
             let psm = rows.iter().find(|r| r.controller == "psm")?.clone();
             let dmp = rows.iter().find(|r| r.controller == "dmp")?.clone();

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::output;
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
-use crate::correspondence::{correspond, Correspondence, Options};
+use super::task::{self, PourOutcome, Task};
+use crate::correspondence::{correspond, Correspondence, Mapping, Options};
 use crate::demo::Demonstration;
 use crate::dmp::{Dmp, DmpConfig};
 use crate::error::InputError;
@@ -32,6 +33,10 @@ pub struct Case {
     pub config: PsmConfig,
     /// A push during the runs, if any.
     pub push: Option<Push>,
+    /// How the demonstration is mapped onto the robot (the paper's three markers by default).
+    pub mapping: Mapping,
+    /// The task the runs are judged on beside the imitation, if any.
+    pub task: Option<Task>,
 }
 
 impl Case {
@@ -40,7 +45,16 @@ impl Case {
     pub fn new(motion: &str, demo: Demonstration, payload_kg: f64, torque_limit_nm: Option<f64>) -> Result<Case, InputError> {
         let config = PsmConfig::preset(motion)?.with_payload(payload_kg).with_torque_limit(torque_limit_nm);
         config.validate()?;
-        Ok(Case { motion: motion.into(), preset: None, demo, config, push: None })
+        Ok(Case { motion: motion.into(), preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None })
+    }
+
+    /// The case judged on `task` too. A task on the hand (pouring) maps the hand
+    /// ([`Mapping::Hand`]): the paper's mapping holds the wrist still, so no run could tilt.
+    pub fn with_task(self, task: Task) -> Case {
+        let mapping = match task {
+            Task::Pour => Mapping::Hand,
+        };
+        Case { task: Some(task), mapping, ..self }
     }
 
     /// Payload [kg].
@@ -146,6 +160,9 @@ pub struct RunSummary {
     /// Largest hand orientation error of the correspondence [deg] (null without hand markers).
     #[serde(default)]
     pub hand_error_max_deg: Option<f64>,
+    /// The task measure of the run (null when the case has no task or there was no run).
+    #[serde(default)]
+    pub task: Option<PourOutcome>,
     /// The metrics (null when there was no run).
     pub metrics: Option<Metrics>,
 }
@@ -164,6 +181,8 @@ struct SummaryRow<'a> {
     fit_status: String,
     hand_error_mean_deg: Option<f64>,
     hand_error_max_deg: Option<f64>,
+    task_success: Option<bool>,
+    task: &'a Option<PourOutcome>,
     #[serde(flatten)]
     metrics: &'a Option<Metrics>,
 }
@@ -182,6 +201,8 @@ impl RunSummary {
             fit_status: self.fit.to_string(),
             hand_error_mean_deg: self.hand_error_mean_deg,
             hand_error_max_deg: self.hand_error_max_deg,
+            task_success: self.task.as_ref().map(|t| t.success),
+            task: &self.task,
             metrics: &self.metrics,
         };
         serde_json::to_value(row).expect("serialisable")
@@ -212,6 +233,7 @@ fn row(case: &Case, controller: &str, fit: FitOutcome, metrics: Option<Metrics>)
         fit,
         hand_error_mean_deg: None,
         hand_error_max_deg: None,
+        task: None,
         metrics,
     }
 }
@@ -265,13 +287,16 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
             return vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)];
         }
     };
-    let c = correspond(&rig.model, &case.demo, &Options::default());
+    let c = correspond(&rig.model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
     let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
     let hand = target.c.hand_error_deg().unzip();
-    for r in [&mut psm_row, &mut dmp_row] {
+    for (r, rec) in [(&mut psm_row, psm_rec.as_ref()), (&mut dmp_row, Some(&dmp_rec))] {
         (r.hand_error_mean_deg, r.hand_error_max_deg) = hand;
+        if let (Some(Task::Pour), Some(rec), Some(hand)) = (case.task, rec, case.demo.hand_axes()) {
+            r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, &hand));
+        }
     }
     if let Some(out) = out {
         let mut runs: Vec<output::Ran> = Vec::new();

@@ -1,8 +1,8 @@
 //! Torque limits calibrated to our model: the lowest limit under which the imitation PSM of a
 //! recording is fitted and held in MuJoCo (0 steps over), found by bisection, as a fraction of the
 //! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
-//! and the calibrated case of `validate`: the paper's ratio of our DMP's peak, or the lowest
-//! feasible limit where that ratio is infeasible.
+//! and the calibrated cases of `validate` (scaption and pour at 1 kg): the paper's ratio of our
+//! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
 use serde::Serialize;
 
 use super::case::{run_case, Case, RunSummary};
@@ -54,11 +54,16 @@ pub fn round_limit(limit_nm: f64) -> f64 {
     (limit_nm * 100.0).round() / 100.0
 }
 
-/// Runs the imitation case of `demo` at `payload_kg` under `limit_nm` (rounded, [`round_limit`]):
-/// the PSM held it, and the rows.
-pub fn probe(demo: &Demonstration, payload_kg: f64, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, Vec<RunSummary>), String> {
+/// The imitation case of `demo` at `payload_kg`, no limit: what the corpus's limits are probed on.
+pub fn imitation(demo: &Demonstration, payload_kg: f64) -> Result<Case, String> {
+    Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())
+}
+
+/// Runs `template` (a case, its limit replaced) under `limit_nm` (rounded, [`round_limit`]): the
+/// PSM held it, and the rows.
+pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, Vec<RunSummary>), String> {
     let limit_nm = round_limit(limit_nm);
-    let case = Case::new("scaption", demo.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
+    let case = Case { config: template.config.clone().with_torque_limit(Some(limit_nm)), ..template.clone() };
     let rows = run_case(&case, opts, None);
     let psm = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
     let steps_over = psm.metrics.as_ref().map(|m| m.limit_violations);
@@ -67,37 +72,37 @@ pub fn probe(demo: &Demonstration, payload_kg: f64, limit_nm: f64, opts: &RunOpt
 
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
 pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
-    let case = Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())?;
-    let rows = run_case(&case, opts, None);
+    let rows = run_case(&imitation(demo, payload_kg)?, opts, None);
     rows.iter().find(|r| r.controller == "dmp").and_then(|r| r.metrics.as_ref()).map(peak).ok_or_else(|| "the DMP run failed".to_string())
 }
 
 /// The lowest limit held, by bisection between [`BRACKET_LOW`] and 1 times the DMP's peak `dmp_peak_nm`
 /// (held is assumed monotone in the limit; the probes show where it is not).
 pub fn lowest_feasible_limit(demo: &Demonstration, payload_kg: f64, dmp_peak_nm: f64, opts: &RunOptions) -> Result<LowestLimit, String> {
+    let template = imitation(demo, payload_kg)?;
     let mut probes = Vec::new();
-    let (p, rows_hi) = probe(demo, payload_kg, dmp_peak_nm, opts)?;
+    let (p, rows_hi) = probe(&template, dmp_peak_nm, opts)?;
     let (held_hi, hi) = (p.held, p.limit_nm);
     probes.push(p);
     if !held_hi {
         return Ok(LowestLimit { dmp_peak_nm, lowest_nm: None, ratio: None, at_bracket_low: false, runs: rows_hi, probes });
     }
-    let (p, rows_lo) = probe(demo, payload_kg, BRACKET_LOW * dmp_peak_nm, opts)?;
+    let (p, rows_lo) = probe(&template, BRACKET_LOW * dmp_peak_nm, opts)?;
     let (held_lo, lo) = (p.held, p.limit_nm);
     probes.push(p);
     if held_lo {
         return Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(lo), ratio: Some(lo / dmp_peak_nm), at_bracket_low: true, runs: rows_lo, probes });
     }
-    let (hi, best) = bisect(demo, payload_kg, (lo, hi), rows_hi, opts, &mut probes)?;
+    let (hi, best) = bisect(&template, (lo, hi), rows_hi, opts, &mut probes)?;
     Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(hi), ratio: Some(hi / dmp_peak_nm), at_bracket_low: false, runs: best, probes })
 }
 
 /// Bisection on (lo not held, hi held, with `best` its rows) down to [`BISECTION_RESOLUTION_NM`]:
 /// the lowest limit held and its rows; each probe appended to `probes`.
-fn bisect(demo: &Demonstration, payload_kg: f64, (mut lo, mut hi): (f64, f64), mut best: Vec<RunSummary>, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, Vec<RunSummary>), String> {
+fn bisect(template: &Case, (mut lo, mut hi): (f64, f64), mut best: Vec<RunSummary>, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, Vec<RunSummary>), String> {
     while hi - lo > BISECTION_RESOLUTION_NM {
         let mid = 0.5 * (lo + hi);
-        let (p, rows) = probe(demo, payload_kg, mid, opts)?;
+        let (p, rows) = probe(template, mid, opts)?;
         // The limit as run (to 0.01 N m).
         if p.held {
             hi = p.limit_nm;
@@ -127,32 +132,33 @@ pub struct Calibrated {
     pub probes: Vec<Probe>,
 }
 
-/// The calibrated case of `demo` at `payload_kg` given its DMP's peak.
-pub fn calibrated(demo: &Demonstration, payload_kg: f64, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, String> {
+/// The calibrated case of `template` (its limit replaced) given its DMP's peak.
+pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, String> {
     let paper_ratio_limit_nm = PAPER_LIMIT_RATIO * dmp_peak_nm;
-    let (p, rows) = probe(demo, payload_kg, paper_ratio_limit_nm, opts)?;
+    let (p, rows) = probe(template, paper_ratio_limit_nm, opts)?;
     if p.held {
         return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: p.limit_nm, paper_ratio_held: true, runs: rows, probes: vec![p] });
     }
     let mut probes = vec![p];
     let lo = probes[0].limit_nm;
-    let (ph, rows_hi) = probe(demo, payload_kg, dmp_peak_nm, opts)?;
+    let (ph, rows_hi) = probe(template, dmp_peak_nm, opts)?;
     let (held_hi, hi) = (ph.held, ph.limit_nm);
     probes.push(ph);
     if !held_hi {
-        return Err(format!("the imitation PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m"));
+        return Err(format!("the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m", template.config.name));
     }
-    let (hi, best) = bisect(demo, payload_kg, (lo, hi), rows_hi, opts, &mut probes)?;
+    let (hi, best) = bisect(template, (lo, hi), rows_hi, opts, &mut probes)?;
     Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best, probes })
 }
 
 /// The check of the calibrated case: the PSM held its limit at every MuJoCo step and the DMP,
 /// which knows no limit, went over it.
 pub fn calibrated_check(c: &Calibrated) -> CheckResult {
+    let case = c.runs.first().map_or("?".to_string(), |r| format!("{} {} kg", r.motion, r.payload_kg));
     let over = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
     let (psm, dmp) = (over("psm"), over("dmp"));
     let how = if c.paper_ratio_held { format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm) } else { format!("the lowest limit held: the paper's ratio ({:.2} N m) is not", c.paper_ratio_limit_nm) };
-    let mut check = CheckResult::new(&format!("calibrated limit {:.2} N m, scaption 1 kg: PSM 0 steps over, DMP over", c.limit_nm), psm.map_or(f64::INFINITY, |v| v as f64), 0.0, 1, "PSM steps over", format!("{how}; DMP steps over: {dmp:?}"));
+    let mut check = CheckResult::new(&format!("calibrated limit {:.2} N m, {case}: PSM 0 steps over, DMP over", c.limit_nm), psm.map_or(f64::INFINITY, |v| v as f64), 0.0, 1, "PSM steps over", format!("{how}; DMP steps over: {dmp:?}"));
     check.passed &= dmp.is_some_and(|d| d > 0);
     check
 }

@@ -1,8 +1,12 @@
 //! The paper's experiments (section IV) as `validate` runs them by default: scaption from the
 //! real UI-PRMD repetition [`corpus::DEFAULT_SCAPTION`] and **synthetic** milk pouring (no public
-//! recording exists), each at 0 and 1 kg; scaption at 0 kg with a push; scaption at 1 kg with the
-//! paper's 16 N m torque limit; pouring at 1 kg with 16 N m (a fitted limit checked in the physics).
+//! recording exists; its hand mapped and its runs judged on the pour, [`Task::Pour`]), each at 0
+//! and 1 kg; scaption at 0 kg with a push; scaption at 1 kg with the paper's 16 N m torque limit;
+//! and, after these, scaption and pouring at 1 kg under the paper's ratio of limit to DMP peak
+//! (the calibrated cases: a fitted limit checked in the physics; the paper's 16 N m does not bind
+//! on our pour, which needs less than our scaption).
 use super::case::Case;
+use super::task::Task;
 use crate::closed_loop::Push;
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
@@ -26,7 +30,7 @@ pub fn paper_cases() -> Result<Vec<Case>, String> {
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
         cases.push(case("scaption", &scaption, kg, None)?);
-        cases.push(case("pour", &pour, kg, None)?);
+        cases.push(case("pour", &pour, kg, None)?.with_task(Task::Pour));
     }
     // Perturbation: both controllers must still reach the goal.
     let mut pushed = case("scaption", &scaption, 0.0, None)?;
@@ -35,8 +39,12 @@ pub fn paper_cases() -> Result<Vec<Case>, String> {
     // The paper's 16 N m case. With the imitation preset our Algorithm 2 finds no feasible fit
     // (docs/results.md): the fit's error is reported.
     cases.push(case("scaption", &scaption, 1.0, Some(PAPER_TORQUE_LIMIT_NM))?);
-    // A fitted limit in the physics: the torque-minimising pouring PSM fitted to 16 N m at 1 kg
-    // (the learner's model with Coriolis) must hold 16 N m in MuJoCo; the DMP breaks it.
-    cases.push(case("pour", &pour, 1.0, Some(PAPER_TORQUE_LIMIT_NM))?);
+    // The calibrated cases (the paper's ratio of limit to DMP peak, scaption and pour at 1 kg)
+    // depend on the DMP's runs: `validate` builds them from [`plain_1kg`] and `limits::calibrated`.
     Ok(cases)
+}
+
+/// The plain case of `motion` at 1 kg (no limit, no push): the template of its calibrated case.
+pub fn plain_1kg<'a>(cases: &'a [Case], motion: &str) -> Result<&'a Case, String> {
+    cases.iter().find(|c| c.motion == motion && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none()).ok_or_else(|| format!("no plain {motion} case at 1 kg"))
 }

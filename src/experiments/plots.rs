@@ -165,3 +165,44 @@ pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], ser
     }
     crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
+
+/// Saving against deviation: one line with markers per series of trade-off rows, the PSM's
+/// saving in mean ||tau||^2 against the DMP [%] over its time-free end-effector path error [m],
+/// each point labelled with its weight; the 3 cm bound of the pour preset's choice dashed.
+pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[super::tradeoff::Row])]) -> Result<(), String> {
+    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+    let pts = |rows: &[super::tradeoff::Row]| -> Vec<(f64, f64, f64)> { rows.iter().filter(|r| r.psm_msq.is_finite()).map(|r| (r.ee_path_error_mean_m, 100.0 * r.saving(), r.weight)).collect() };
+    let all: Vec<(f64, f64, f64)> = series.iter().flat_map(|s| pts(s.1)).collect();
+    let (x_lo, x_hi) = range(all.iter().map(|p| p.0).chain([0.0, super::tradeoff::MAX_EE_PATH_ERROR_M]));
+    let (y_lo, y_hi) = range(all.iter().map(|p| p.1).chain([0.0]));
+    font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 750)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("time-free end-effector path error, mean [m]").y_desc("saving in mean ||tau||^2 vs the DMP [%]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        let bound = super::tradeoff::MAX_EE_PATH_ERROR_M;
+        chart.draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1))).map_err(|e| e.to_string())?;
+        for (k, (label, rows)) in series.iter().enumerate() {
+            let c = palette[k % palette.len()];
+            let p = pts(rows);
+            chart
+                .draw_series(LineSeries::new(p.iter().map(|q| (q.0, q.1)), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+            chart.draw_series(p.iter().map(|q| Circle::new((q.0, q.1), 4, c.filled()))).map_err(|e| e.to_string())?;
+            chart.draw_series(p.iter().map(|q| Text::new(format!("{}", q.2), (q.0, q.1), ("sans-serif", 11).into_font().color(&c)))).map_err(|e| e.to_string())?;
+        }
+        chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

@@ -17,12 +17,35 @@ pub fn table_iii(rows: &[RunSummary]) -> String {
     s
 }
 
+/// Experiment 2 (optimised pouring) as a Markdown table: per payload, the PSM's saving in mean
+/// ||tau||^2 against the DMP beside the paper's, the deviation from the demonstration (time-free
+/// end-effector path error, tracking by time), jerk and the pour task (`experiments::task`).
+pub fn experiment_2(rows: &[RunSummary]) -> String {
+    let mut s = String::from("| payload | PSM / DMP mean ||tau||^2 | saving (ours) | saving (paper) | PSM ee path error [m] | PSM tracking RMS [rad] | jerk RMS PSM / DMP [rad/s^3] | pour: PSM (dwell [s]) | pour: DMP (dwell [s]) |\n|---|---|---|---|---|---|---|---|---|\n");
+    let find = |kg: f64, c: &str| rows.iter().find(|r| r.motion == "pour" && r.payload_kg == kg && r.controller == c && r.torque_limit_nm.is_none() && !r.run.contains("-preset") && !r.run.contains("-push"));
+    let task = |r: &RunSummary| r.task.as_ref().map_or("-".to_string(), |t| format!("{} ({:.2} of {:.2})", if t.success { "done" } else { "failed" }, t.dwell_s, t.demo_dwell_s));
+    for (_, kg, pp, pd) in PAPER_TABLE_III.iter().filter(|p| p.0 == "pour") {
+        let (Some(p), Some(d)) = (find(*kg, "psm"), find(*kg, "dmp")) else { continue };
+        let (Some(pm), Some(dm)) = (&p.metrics, &d.metrics) else {
+            s.push_str(&format!("| {kg} kg | no PSM run: {} | - | {:.0}% | - | - | - | - | {} |\n", p.fit, 100.0 * (1.0 - pp / pd), task(d)));
+            continue;
+        };
+        s.push_str(&format!(
+            "| {kg} kg | {:.1} / {:.1} | {:.1}% | {:.0}% | {:.4} | {:.3} | {:.1} / {:.1} | {} | {} |\n",
+            pm.mean_sq_torque_norm, dm.mean_sq_torque_norm, 100.0 * (1.0 - pm.mean_sq_torque_norm / dm.mean_sq_torque_norm), 100.0 * (1.0 - pp / pd), pm.ee_path_error_mean_m, pm.tracking_rms_rad, pm.jerk_rms, dm.jerk_rms, task(p), task(d)
+        ));
+    }
+    s
+}
+
 /// `report.md` for the runs.
 pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
     let mut s = String::from("# Experiments in MuJoCo (`cargo run --release --bin validate`)\n\n");
     s.push_str(&format!("Scaption: the real UI-PRMD repetition `{scaption_demo}`. Pouring: **synthetic** (no public recording exists). YuMi in MuJoCo 3.17 at 1 kHz, computed torque with our full inverse dynamics (Coriolis included); PSM and DMP under the same law. Schema and method: docs/results.md.\n\n"));
     s.push_str("## Table III analogue: mean of ||tau||^2 over the motion [N^2 m^2]\n\n");
     s.push_str(&table_iii(rows));
+    s.push_str(&format!("\n## Experiment 2: optimised pouring (synthetic), saving and deviation\n\nThe pour preset is the trade-off's choice (weight {}, `cargo run --release --bin tradeoff`, results/tradeoff/): the largest saving whose end-effector path error stays within 3 cm and whose pour succeeds (the hand within 3 cm and 10 deg of the demonstration's pour pose for at least 80% of its dwell, then back).\n\n", crate::phase_space::config::POUR_WEIGHT));
+    s.push_str(&experiment_2(rows));
     s.push_str("\n## Every run\n\n| run | fit | mean ||tau||^2 | peak |tau| [N m] | limit violations | saturations | tracking RMS / max [rad] | EE RMS [m] | time to goal [s] | final error [rad] | Coriolis share |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         match &r.metrics {

@@ -164,6 +164,15 @@ fn yes() -> bool {
     true
 }
 
+/// The optimising weights of [`PsmConfig::trade_off`] at weight 1: (w^p_2, w^p_3) of the PSTF
+/// problem and (w^s_2, w^s_3) of the spline problem (C2 torque, C3 torque change).
+pub const TORQUE_WEIGHTS: ([f64; 2], [f64; 2]) = ([1e-4, 1e-3], [1.0, 10.0]);
+
+/// The weight of the pour preset in [`PsmConfig::trade_off`]: the largest saving whose
+/// end-effector path error stays within 3 cm and whose pour succeeds, at 0 and 1 kg
+/// (`experiments::tradeoff::choose`; the `tradeoff` command checks it).
+pub const POUR_WEIGHT: f64 = 5e-4;
+
 /// The whole configuration of a PSM fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PsmConfig {
@@ -212,6 +221,12 @@ pub struct PsmConfig {
     pub smoothing_hz: Option<f64>,
     /// Ridge of each least-squares problem, relative to its scale (a last guard of uniqueness).
     pub ridge: f64,
+    /// A demonstrated rest between two sub-movements becomes a pause of the controller: the
+    /// frames about the turning point in which q'_1 did not advance (a hold, a drift backwards),
+    /// which the two fits drop (`SubMovement::pause_s`).
+    /// Default true; false: no pauses (the paper's PSM, which has no time).
+    #[serde(default = "default_true")]
+    pub pauses: bool,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -237,21 +252,29 @@ impl PsmConfig {
             ridge: 1e-9,
             roughness: 1e-8,
             smoothing_hz: default_smoothing_hz(),
+            pauses: true,
             gains: Gains::default(),
         }
     }
 
-    /// Experiment 2 of the paper: minimise torque and jerk (every weight but w^s_4), 6 cut points.
+    /// Experiment 2 of the paper: minimise torque and jerk while imitating, 6 cut points; the
+    /// member [`POUR_WEIGHT`] of [`PsmConfig::trade_off`], chosen from the measured trade-off
+    /// (`cargo run --release --bin tradeoff`, docs/results.md).
     pub fn pour() -> Self {
-        // Roughness 1e-3: with no imitation term the spline's shape where qd'_1 is small is left
-        // to the regulariser; smaller weights let the path curve so hard there that MuJoCo's
-        // motors saturate (measured: docs/psm.md, section 5, `--example roughness_study`).
-        // No acceleration-continuity, departure or speed-floor rows and no minimum-jerk smoothing (this preset has its own
-        // jerk term, C3, and roughness): they take from the PSTF the timing freedom this preset
-        // optimises torque with (measured, docs/psm.md, section 3: with them m10 s01 e01 at 1 kg
-        // under 16 N m turns infeasible and the synthetic pour slows from 6.0 to 9.4 s).
+        PsmConfig { name: "pour".into(), ..Self::trade_off(POUR_WEIGHT) }
+    }
+
+    /// The family from pure imitation (`weight` 0) to torque-dominant of the paper's experiment
+    /// 2: C1 and C4 at weight 1, C2 and C3 of both subproblems at `weight` times
+    /// [`TORQUE_WEIGHTS`]. The roughness term (relative to the spline problem's scale, so it would
+    /// grow with `weight`) stays at the imitation preset's guard 1e-8; C4 keeps its minimum-jerk
+    /// smoothing (3 Hz), which shapes the path where qd'_1 is small. No acceleration-continuity,
+    /// departure or speed-floor rows: they take from the PSTF the timing freedom the optimising
+    /// terms use (measured, docs/psm.md, section 3).
+    pub fn trade_off(weight: f64) -> Self {
+        let ([p2, p3], [s2, s3]) = TORQUE_WEIGHTS;
         let constraints = Constraints { accel_continuity: false, departure: false, speed_floor: None, ..Constraints::default() };
-        PsmConfig { name: "pour".into(), cut_points: 6, weights: Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] }, roughness: 1e-3, constraints, smoothing_hz: None, ..Self::scaption() }
+        PsmConfig { name: format!("trade-off-{weight}"), cut_points: 6, weights: Weights { wp: [1.0, weight * p2, weight * p3], ws: [weight * s2, weight * s3, 1.0] }, constraints, ..Self::scaption() }
     }
 
     /// A preset by name.

@@ -196,7 +196,7 @@ fn read_case(path: &Path, sweep: &str, key: &str) -> Option<CaseFile> {
 /// Runs one case: fit under its config, PSM and DMP in MuJoCo.
 fn run_one(spec: &Spec, demo: &Demonstration, case: &CaseSpec) -> CaseFile {
     let cfg = &case.config;
-    let c = Case { motion: spec.motion.clone(), preset: None, demo: demo.clone(), config: cfg.clone(), push: None };
+    let c = Case { motion: spec.motion.clone(), preset: None, demo: demo.clone(), config: cfg.clone(), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
     let rows = run_case(&c, &options(spec), None);
     CaseFile {
         format: CASE_FORMAT.into(),

@@ -65,7 +65,8 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let mut subs = Vec::new();
     let mut reports = Vec::new();
     let (mut demos, mut sub_cfgs) = (Vec::new(), Vec::new());
-    for (k, &range) in split(q, cfg.reversal_fraction).iter().enumerate() {
+    let ranges = split(q, cfg.reversal_fraction);
+    for (k, &range) in ranges.iter().enumerate() {
         let frames = range.1 - range.0 + 1;
         if frames < MIN_FRAMES {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) has {frames} frames; a sub-movement needs at least {MIN_FRAMES}", range.0, range.1)));
@@ -101,7 +102,11 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
             Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate: certificate.map(Box::new) }),
             other => other?,
         };
-        subs.push(sm);
+        // The frames about the turning point that the fits dropped (q'_1 not advancing): the
+        // previous sub-movement's after its last advancing sample, this one's before its start.
+        // The demonstration rested (or drifted back) there for this long.
+        let pause_s = if cfg.pauses && k > 0 { demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0]) } else { 0.0 };
+        subs.push(SubMovement { pause_s, ..sm });
         reports.push(rep);
     }
     let report = FitReport { config: cfg.clone(), certificate, sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
@@ -388,7 +393,7 @@ impl SubFit<'_> {
             status: FitStatus::worst(statuses),
         };
         let duration_s = sub.t[sub.t.len() - 1];
-        Ok((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp }, report))
+        Ok((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp, pause_s: 0.0 }, report))
     }
 }
 

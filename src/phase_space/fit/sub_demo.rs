@@ -33,6 +33,10 @@ pub struct SubDemo {
     pub dir_start: Vec<f64>,
     /// See `dir_start`.
     pub dir_end: Vec<f64>,
+    /// The time of the frames dropped just before the goal [s]: from the last advancing sample to
+    /// the frame before the goal, where q'_1 stopped short of the goal (a hold at it); 0 when
+    /// none was dropped there.
+    pub rest_at_goal_s: f64,
 }
 
 impl SubDemo {
@@ -92,7 +96,8 @@ impl SubDemo {
         let k1 = (0..m - 1).rev().find(|&l| x[m - 1] - x[l] >= 0.02 * range).unwrap_or(0);
         let dir_start = (1..7).map(|i| (qp[k0][i] - qp[0][i]) / (x[k0] - x[0])).collect();
         let dir_end = (1..7).map(|i| (qp[m - 1][i] - qp[k1][i]) / (x[m - 1] - x[k1])).collect();
-        SubDemo { frames: (a + s0, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end }
+        let rest_at_goal_s = if n >= 2 && keep.len() >= 2 { t_all[n - 2] - t_all[keep[keep.len() - 2]] } else { 0.0 };
+        SubDemo { frames: (a + s0, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end, rest_at_goal_s }
     }
 
     /// q'_1 of each sample.

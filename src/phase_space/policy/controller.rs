@@ -20,7 +20,10 @@
 //! speed). Below 0.05 rad/s the division uses 0.05. When q'_1 enters the goal region (the last `goal_region` fraction of the
 //! phase range before 0) the next sub-movement takes over with the same state; after the last, a
 //! PD law holds Q_m: the PSM reaches its goal in finite time instead of creeping towards it
-//! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there).
+//! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there). Where the demonstration rested
+//! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
+//! sub-movement's start for as long (`SubMovement::pause_s`; not in the paper, whose PSM has no
+//! time: docs/psm.md, section 8).
 use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::Gains;
@@ -52,6 +55,10 @@ pub struct SubMovement {
     pub pstf: Pstf,
     /// The splines A.
     pub splines: Splines,
+    /// How long the demonstration rested at this sub-movement's start before it left [s] (the
+    /// frames its fit dropped; 0 for the first): the controller holds the start that long.
+    #[serde(default)]
+    pub pause_s: f64,
 }
 
 /// A learned PSM: the policy, as data.
@@ -137,7 +144,7 @@ impl Psm {
 
     /// A controller running this policy from its first sub-movement.
     pub fn controller(&self) -> Controller<'_> {
-        Controller { psm: self, current: 0, obstacle: None, done: false }
+        Controller { psm: self, current: 0, obstacle: None, done: false, hold: None }
     }
 }
 
@@ -148,6 +155,8 @@ pub struct Controller<'a> {
     current: usize,
     obstacle: Option<f64>,
     done: bool,
+    /// A pause at the start of the current sub-movement: its start [rad] held until this time [s].
+    hold: Option<(Vec7, f64)>,
 }
 
 /// Where the controller is.
@@ -188,19 +197,30 @@ impl Controller<'_> {
         if self.done {
             return self.psm.goal();
         }
+        if let Some((at, _)) = self.hold {
+            return at;
+        }
         let s = &self.psm.sub_movements[self.current];
         let x = s.transform.to_phase(q)[0].clamp(s.pstf.cuts[0], 0.0);
         let (qhat, _) = crate::phase_space::policy::path::path_point(&s.pstf, &s.splines, x);
         s.transform.from_phase(&qhat)
     }
 
-    /// Joint accelerations [rad/s^2] for the state q [rad], qd [rad/s]. Allocates nothing.
-    pub fn command(&mut self, q: &Vec7, qd: &Vec7) -> Vec7 {
+    /// Joint accelerations [rad/s^2] for the state q [rad], qd [rad/s] at time t [s] (the time
+    /// only times the pauses). Allocates nothing.
+    pub fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> Vec7 {
         let g = self.psm.gains;
         loop {
             if self.done {
                 let goal = self.psm.goal();
                 return (goal - q) * g.goal_p - qd * g.goal_d;
+            }
+            // A demonstrated rest between sub-movements: the goal PD holds the next start, then
+            // the next sub-movement leaves it from rest, as the demonstration did.
+            match self.hold {
+                Some((at, until)) if t < until => return (at - q) * g.goal_p - qd * g.goal_d,
+                Some(_) => self.hold = None,
+                None => {}
             }
             let s = &self.psm.sub_movements[self.current];
             let qp = s.transform.to_phase(q);
@@ -218,6 +238,11 @@ impl Controller<'_> {
                 if self.current + 1 < self.psm.sub_movements.len() {
                     self.current += 1;
                     self.obstacle = None;
+                    let next = &self.psm.sub_movements[self.current];
+                    if next.pause_s > 0.0 {
+                        let (start, _) = crate::phase_space::policy::path::path_point(&next.pstf, &next.splines, next.pstf.cuts[0]);
+                        self.hold = Some((next.transform.from_phase(&start), t + next.pause_s));
+                    }
                 } else {
                     self.done = true;
                 }

@@ -70,11 +70,12 @@ pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option
             pushed = true;
         }
         // RK4 on (q, qd); the controller's sub-movement switch happens on the first stage.
-        let k1v = c.command(&q, &qd);
+        let t0 = t - dt;
+        let k1v = c.command(t0, &q, &qd);
         let mut c2 = c.clone();
-        let k2v = c2.command(&(q + qd * (dt / 2.0)), &(qd + k1v * (dt / 2.0)));
-        let k3v = c2.command(&(q + (qd + k1v * (dt / 2.0)) * (dt / 2.0)), &(qd + k2v * (dt / 2.0)));
-        let k4v = c2.command(&(q + (qd + k2v * (dt / 2.0)) * dt), &(qd + k3v * dt));
+        let k2v = c2.command(t0 + dt / 2.0, &(q + qd * (dt / 2.0)), &(qd + k1v * (dt / 2.0)));
+        let k3v = c2.command(t0 + dt / 2.0, &(q + (qd + k1v * (dt / 2.0)) * (dt / 2.0)), &(qd + k2v * (dt / 2.0)));
+        let k4v = c2.command(t, &(q + (qd + k2v * (dt / 2.0)) * dt), &(qd + k3v * dt));
         let qd1 = qd + k1v * (dt / 2.0);
         let qd2 = qd + k2v * (dt / 2.0);
         let qd3 = qd + k3v * dt;

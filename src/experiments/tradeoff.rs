@@ -1,0 +1,138 @@
+//! The trade-off between imitation and torque (the paper's experiment 2, measured): the PSM
+//! fitted under a family of configurations from pure imitation to torque-dominant, each run
+//! against the DMP; the pour preset is chosen from the curve ([`choose`]).
+//!
+//! The family is [`PsmConfig::trade_off`]: C2 and C3 of both subproblems at `weight` times
+//! `config::TORQUE_WEIGHTS` against C1 and C4 at 1; `weight` 0 is pure imitation, a large one
+//! torque-dominant.
+use std::path::Path;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::case::{run_case, Case, RunSummary};
+use super::task::Task;
+use crate::closed_loop::{Metrics, RunOptions};
+use crate::demo::Demonstration;
+use crate::phase_space::config::PsmConfig;
+
+/// The weights swept, from pure imitation (0) to torque-dominant.
+pub const WEIGHTS: [f64; 11] = [0.0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 0.1, 1.0, 10.0];
+
+/// One row of a trade-off table: a weight, over one or more recordings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// The weight of the optimising terms (module docs).
+    pub weight: f64,
+    /// PSM mean ||tau||^2 [N^2 m^2] (the mean over the recordings).
+    pub psm_msq: f64,
+    /// DMP mean ||tau||^2 [N^2 m^2] (the same recordings).
+    pub dmp_msq: f64,
+    /// PSM time-free end-effector path error, mean [m].
+    pub ee_path_error_mean_m: f64,
+    /// PSM commanded jerk RMS [rad/s^3].
+    pub jerk_rms: f64,
+    /// The share of the recordings whose PSM run did the task: the pour measure
+    /// (`experiments::task`) on the pour; reaching the goal on scaption, which has no task beyond
+    /// its path. Fits that fail count as failures.
+    pub task_success: f64,
+    /// Recordings whose fit failed (no run).
+    pub failed: usize,
+}
+
+impl Row {
+    /// The PSM's saving in mean squared torque against the DMP, 1 - psm / dmp.
+    pub fn saving(&self) -> f64 {
+        1.0 - self.psm_msq / self.dmp_msq
+    }
+}
+
+/// The runs of one weight on `demos` at `payload_kg`, `task` judged where given.
+fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option<Task>, motion: &str) -> Row {
+    let runs: Vec<Vec<RunSummary>> = demos
+        .par_iter()
+        .map(|d| {
+            let case = Case { motion: motion.into(), preset: Some(format!("tradeoff-{weight}")), demo: d.clone(), config: PsmConfig::trade_off(weight).with_payload(payload_kg), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
+            let case = match task {
+                Some(t) => case.with_task(t),
+                None => case,
+            };
+            run_case(&case, &RunOptions::default(), None)
+        })
+        .collect();
+    let metric = |rows: &[RunSummary], c: &str| rows.iter().find(|r| r.controller == c).and_then(|r| r.metrics.clone());
+    let pairs: Vec<(Option<Metrics>, Metrics, bool)> = runs
+        .iter()
+        .map(|rows| {
+            let psm = rows.iter().find(|r| r.controller == "psm");
+            let done = match (task, psm) {
+                (Some(_), Some(r)) => r.task.as_ref().is_some_and(|t| t.success),
+                (None, Some(r)) => r.metrics.as_ref().is_some_and(|m| m.time_to_goal_s.is_some()),
+                _ => false,
+            };
+            (metric(rows, "psm"), metric(rows, "dmp").expect("the DMP always runs"), done)
+        })
+        .collect();
+    let ran: Vec<(&Metrics, &Metrics)> = pairs.iter().filter_map(|(p, d, _)| p.as_ref().map(|p| (p, d))).collect();
+    let mean = |f: &dyn Fn(&(&Metrics, &Metrics)) -> f64| if ran.is_empty() { f64::NAN } else { ran.iter().map(f).sum::<f64>() / ran.len() as f64 };
+    Row {
+        weight,
+        psm_msq: mean(&|(p, _)| p.mean_sq_torque_norm),
+        dmp_msq: mean(&|(_, d)| d.mean_sq_torque_norm),
+        ee_path_error_mean_m: mean(&|(p, _)| p.ee_path_error_mean_m),
+        jerk_rms: mean(&|(p, _)| p.jerk_rms),
+        task_success: pairs.iter().filter(|p| p.2).count() as f64 / pairs.len() as f64,
+        failed: pairs.len() - ran.len(),
+    }
+}
+
+/// The trade-off on `demos` (one row per weight of [`WEIGHTS`]), judged on `task` where given.
+pub fn sweep(demos: &[Demonstration], payload_kg: f64, task: Option<Task>, motion: &str, progress: &dyn Fn(usize, usize)) -> Vec<Row> {
+    WEIGHTS
+        .iter()
+        .enumerate()
+        .map(|(k, &w)| {
+            let row = at_weight(w, demos, payload_kg, task, motion);
+            progress(k + 1, WEIGHTS.len());
+            row
+        })
+        .collect()
+}
+
+/// The largest end-effector path error of the chosen weight [m].
+pub const MAX_EE_PATH_ERROR_M: f64 = 0.03;
+
+/// The chosen weight: the largest saving among the weights whose rows in every table of `tables`
+/// (one per payload) keep the end-effector path error within [`MAX_EE_PATH_ERROR_M`] and do the
+/// task on every recording; the saving counted as its smallest over the tables. `None` if no
+/// weight qualifies.
+pub fn choose(tables: &[&[Row]]) -> Option<f64> {
+    let ok = |w: f64| tables.iter().all(|t| t.iter().find(|r| r.weight == w).is_some_and(|r| r.ee_path_error_mean_m <= MAX_EE_PATH_ERROR_M && r.task_success == 1.0 && r.failed == 0));
+    let saving = |w: f64| tables.iter().filter_map(|t| t.iter().find(|r| r.weight == w)).map(Row::saving).fold(f64::INFINITY, f64::min);
+    WEIGHTS.iter().copied().filter(|&w| ok(w)).max_by(|&a, &b| saving(a).total_cmp(&saving(b)))
+}
+
+/// A table as CSV: `weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success`.
+pub fn csv(rows: &[Row]) -> String {
+    let mut s = String::from("weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success\n");
+    for r in rows {
+        s.push_str(&format!("{:?},{:?},{:?},{:?},{:?},{:?}\n", r.weight, r.psm_msq, r.dmp_msq, r.ee_path_error_mean_m, r.jerk_rms, r.task_success));
+    }
+    s
+}
+
+/// A table as markdown, with the saving and the fits that failed.
+pub fn markdown(title: &str, rows: &[Row], chosen: Option<f64>) -> String {
+    let mut s = format!("### {title}\n\n| weight | PSM mean ||tau||^2 | DMP | saving | ee path error [m] | jerk RMS [rad/s^3] | task success | failed fits |\n|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let mark = if Some(r.weight) == chosen { " (chosen)" } else { "" };
+        s.push_str(&format!("| {}{mark} | {:.1} | {:.1} | {:.1}% | {:.4} | {:.1} | {:.0}% | {} |\n", r.weight, r.psm_msq, r.dmp_msq, 100.0 * r.saving(), r.ee_path_error_mean_m, r.jerk_rms, 100.0 * r.task_success, r.failed));
+    }
+    s
+}
+
+/// Writes `name.csv` under `out`.
+pub fn write_csv(out: &Path, name: &str, rows: &[Row]) -> Result<(), String> {
+    let path = out.join(format!("{name}.csv"));
+    crate::io::write_atomic(&path, csv(rows).as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

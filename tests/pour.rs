@@ -1,0 +1,149 @@
+//! Experiment 2 (the synthetic pour): the task measure against hand-made runs whose answer is
+//! known, the controller's pause against the synthetic dwell, the trade-off's choice at its
+//! thresholds, and the validate pour cases in MuJoCo against the issue's bounds.
+use psm::closed_loop::Record;
+use psm::correspondence::{correspond, Mapping, Options};
+use psm::demo::synthetic::{HumanArm, Motion, POUR_DWELL_S};
+use psm::demo::Demonstration;
+use psm::experiments::task::{self, Task, POUR_DWELL_FRACTION};
+use psm::experiments::tradeoff::{choose, Row, WEIGHTS};
+use psm::experiments::{run_case, Case};
+use psm::phase_space::config::{PsmConfig, POUR_WEIGHT};
+use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::policy::rollout::rollout;
+use psm::robot::model::Model;
+use psm::robot::Vec7;
+use psm::Arm;
+
+fn pour() -> Demonstration {
+    HumanArm::default().demonstrate(Motion::Pour, Arm::Right).unwrap()
+}
+
+fn model() -> Model {
+    Model::yumi(Arm::Right).unwrap()
+}
+
+/// A record that executes the joint angles `q` at step `dt`.
+fn record(q: Vec<[f64; 7]>, dt: f64) -> Record {
+    let n = q.len();
+    Record { t: (0..n).map(|k| k as f64 * dt).collect(), q_ref: q.clone(), q, tau: vec![[0.0; 7]; n], qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n] }
+}
+
+#[test]
+fn pour_measure_on_runs_whose_answer_is_known() {
+    let m = model();
+    let c = correspond(&m, &pour(), &Options { mapping: Mapping::Hand, ..Options::default() });
+    let hand = pour().hand_axes().unwrap();
+    // The demonstration itself: at the pose, for the whole dwell, and back.
+    let same = task::pour(&record(c.q.clone(), 0.01), &m, &c.t, &c.q, &hand);
+    assert!(same.success && same.reached && same.returned, "{same:?}");
+    assert!((same.dwell_s - same.demo_dwell_s).abs() < 1e-9 && same.pour_position_error_m < 1e-12 && same.pour_tilt_error_deg < 1e-4);
+    // The synthetic dwell is inside the measured one (the tolerances add the slow ends of the
+    // tilt and untilt); the hand turns well beyond the tolerance on the way.
+    assert!(same.demo_dwell_s >= POUR_DWELL_S && same.demo_dwell_s < POUR_DWELL_S + 1.0, "{}", same.demo_dwell_s);
+    assert!(same.demo_tilt_deg > 90.0);
+    // The dwell cut short: 0.6 s of the synthetic dwell's frames dropped, so the measured dwell
+    // loses 0.6 s and falls under 80% of the demonstration's.
+    let keys = Motion::Pour.keyframes();
+    let dwell_start = (keys[1..=2].iter().map(|k| k.1).sum::<f64>() * 100.0).round() as usize;
+    let short: Vec<[f64; 7]> = (0..c.q.len()).filter(|l| !(dwell_start..dwell_start + 60).contains(l)).map(|l| c.q[l]).collect();
+    let cut = task::pour(&record(short, 0.01), &m, &c.t, &c.q, &hand);
+    assert!(cut.reached && cut.returned && !cut.success && (cut.dwell_s - (same.demo_dwell_s - 0.6)).abs() < 1e-9 && cut.dwell_s < POUR_DWELL_FRACTION * cut.demo_dwell_s, "{cut:?}");
+    // Never tilting: the wrist held at its first frame's angles.
+    let flat: Vec<[f64; 7]> = c.q.iter().map(|q| [q[0], q[1], q[2], q[3], c.q[0][4], c.q[0][5], c.q[0][6]]).collect();
+    let no_tilt = task::pour(&record(flat, 0.01), &m, &c.t, &c.q, &hand);
+    assert!(!no_tilt.reached && !no_tilt.success && no_tilt.pour_tilt_error_deg > 10.0, "{no_tilt:?}");
+    // Stopping at the pour pose: no return.
+    let stay: Vec<[f64; 7]> = c.q[..c.q.len() / 2].to_vec();
+    let stuck = task::pour(&record(stay, 0.01), &m, &c.t, &c.q, &hand);
+    assert!(stuck.reached && !stuck.returned && !stuck.success && stuck.return_error_m > 0.03, "{stuck:?}");
+}
+
+#[test]
+fn controller_pauses_for_the_demonstrated_dwell() {
+    let m = model();
+    let c = correspond(&m, &pour(), &Options { mapping: Mapping::Hand, ..Options::default() });
+    let cfg = PsmConfig::pour();
+    let (psm, _) = fit(&m, &c.t, &c.q, &cfg).unwrap();
+    let pauses: Vec<f64> = psm.sub_movements.iter().map(|s| s.pause_s).collect();
+    // Out (rest -> tilted pour pose) and back: one pause, the synthetic dwell within a frame or
+    // two (the correspondence's tiny drift at the pose decides which frame is the turn).
+    assert_eq!(pauses.len(), 2, "{pauses:?}");
+    assert!(pauses[0] == 0.0 && (pauses[1] - POUR_DWELL_S).abs() <= 0.021, "{pauses:?}");
+    // The offline closed loop stays at the turn for the pause: the time within 10 mrad of it.
+    let (q0, qd0) = psm.start_state();
+    let turn = psm.sub_movements[1].transform.from_phase(&psm::phase_space::policy::path::path_point(&psm.sub_movements[1].pstf, &psm.sub_movements[1].splines, psm.sub_movements[1].pstf.cuts[0]).0);
+    let r = rollout(&psm, q0, qd0, 0.001, 15.0, None);
+    let held = r.q.iter().filter(|q| (Vec7::from(**q) - turn).norm() < 1e-2).count() as f64 * 0.001;
+    assert!(held >= pauses[1] && held < pauses[1] + 0.5, "held {held} s for a pause of {} s", pauses[1]);
+    assert!(r.time_to_goal_s.is_some());
+    // Without pauses (the paper's PSM) it turns at once.
+    let (nopause, _) = fit(&m, &c.t, &c.q, &PsmConfig { pauses: false, ..cfg }).unwrap();
+    assert!(nopause.sub_movements.iter().all(|s| s.pause_s == 0.0));
+    let r = rollout(&nopause, q0, qd0, 0.001, 15.0, None);
+    let held = r.q.iter().filter(|q| (Vec7::from(**q) - turn).norm() < 1e-2).count() as f64 * 0.001;
+    assert!(held < 0.5 * pauses[1], "held {held} s without a pause");
+}
+
+#[test]
+fn policy_files_without_pauses_still_read() {
+    let m = model();
+    let d = HumanArm::default().demonstrate(Motion::Scaption, Arm::Right).unwrap();
+    let c = correspond(&m, &d, &Options::default());
+    let (psm, _) = fit(&m, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&psm.to_json()).unwrap();
+    for s in json["sub_movements"].as_array_mut().unwrap() {
+        s.as_object_mut().unwrap().remove("pause_s");
+    }
+    let back = psm::phase_space::policy::controller::Psm::from_json(&json.to_string(), "old.json").unwrap();
+    assert!(back.sub_movements.iter().all(|s| s.pause_s == 0.0));
+    let mut cfg = serde_json::to_value(PsmConfig::scaption()).unwrap();
+    cfg.as_object_mut().unwrap().remove("pauses");
+    assert!(PsmConfig::from_json(&cfg.to_string()).unwrap().pauses, "a config without `pauses` pauses (the default)");
+}
+
+fn row(weight: f64, saving: f64, ee: f64, task: f64) -> Row {
+    Row { weight, psm_msq: 100.0 * (1.0 - saving), dmp_msq: 100.0, ee_path_error_mean_m: ee, jerk_rms: 1.0, task_success: task, failed: 0 }
+}
+
+#[test]
+fn trade_off_choice_at_its_thresholds() {
+    let [a, b, c] = [WEIGHTS[1], WEIGHTS[2], WEIGHTS[3]];
+    // The largest saving within 3 cm wins; 3 cm itself is within, a hair more is not.
+    let t = [row(a, 0.1, 0.01, 1.0), row(b, 0.2, 0.03, 1.0), row(c, 0.3, 0.030001, 1.0)];
+    assert_eq!(choose(&[&t]), Some(b));
+    // A failed task disqualifies; so does a bound broken at the other payload.
+    let t2 = [row(a, 0.1, 0.01, 1.0), row(b, 0.2, 0.02, 0.0), row(c, 0.3, 0.02, 1.0)];
+    assert_eq!(choose(&[&t2]), Some(c));
+    let other = [row(a, 0.1, 0.01, 1.0), row(b, 0.2, 0.01, 1.0), row(c, 0.3, 0.04, 1.0)];
+    assert_eq!(choose(&[&t2, &other]), Some(a));
+    // The saving counted is the smaller of the payloads.
+    let low = [row(a, 0.5, 0.01, 1.0), row(b, 0.2, 0.01, 1.0), row(c, 0.1, 0.01, 1.0)];
+    let high = [row(a, 0.1, 0.01, 1.0), row(b, 0.3, 0.01, 1.0), row(c, 0.9, 0.01, 1.0)];
+    assert_eq!(choose(&[&low, &high]), Some(b));
+    assert_eq!(choose(&[&[row(a, 0.1, 0.05, 1.0)]]), None);
+    assert!(WEIGHTS.contains(&POUR_WEIGHT), "the preset is a member of the swept family");
+}
+
+#[test]
+fn validate_pour_holds_the_issue_bounds_in_mujoco() {
+    // Experiment 2 as validate runs it, at 0 and 1 kg: the PSM pours (reaches the pose, dwells,
+    // returns), stays within 3 cm of the demonstrated end-effector path and needs less torque
+    // than the DMP.
+    let paper = psm::experiments::paper::paper_cases().unwrap();
+    for kg in [0.0, 1.0] {
+        let case = paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == kg && c.torque_limit_nm().is_none()).unwrap();
+        assert_eq!((case.task, case.mapping), (Some(Task::Pour), Mapping::Hand));
+        let rows = run_case(case, &Default::default(), None);
+        let (p, d) = (&rows[0], &rows[1]);
+        let (pm, dm) = (p.metrics.as_ref().unwrap(), d.metrics.as_ref().unwrap());
+        assert!(p.task.as_ref().unwrap().success, "{kg} kg: {:?}", p.task);
+        assert!(pm.ee_path_error_mean_m <= 0.03, "{kg} kg: {} m", pm.ee_path_error_mean_m);
+        assert!(pm.mean_sq_torque_norm < dm.mean_sq_torque_norm && pm.saturations == 0, "{kg} kg: {} vs {}", pm.mean_sq_torque_norm, dm.mean_sq_torque_norm);
+        assert!(d.task.as_ref().unwrap().success, "the DMP replays the demonstration");
+    }
+    // Without the hand mapping the wrist cannot tilt: the same PSM fails the pour.
+    let case = paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == 0.0).unwrap();
+    let rows = run_case(&Case { mapping: Mapping::Paper, ..case.clone() }, &Default::default(), None);
+    assert!(!rows[0].task.as_ref().unwrap().success);
+}
