@@ -12,7 +12,7 @@ fn bench(c: &mut Criterion) {
     let d = read(&p, &ReadOptions::default()).unwrap();
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1.5:0.5", &base).unwrap()];
-    let spec = Spec { motion: "scaption".into(), demo_name: "m10_s01_e01".into(), demo_sha256: demo_sha256(&d), arm: d.arm.to_string(), base, axes, settle_s: 3.0 };
+    let spec = Spec { motion: "scaption".into(), demo_name: "m10_s01_e01".into(), demo_sha256: demo_sha256(&d), arm: d.arm.to_string(), base, axes, settle_s: 3.0, task: None };
     let out = std::env::temp_dir().join(format!("psm-sweep-bench-{}", std::process::id()));
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);

@@ -229,9 +229,9 @@ fn synthetic_hand_vs_closed_form() {
     let keys = Motion::Pour.keyframes();
     let frame = |key: usize| (keys[1..=key].iter().map(|k| k.1).sum::<f64>() * arm.rate_hz).round() as usize;
     let angle = |a: usize, b: usize| psm::correspondence::hand_angle(&axes[a], &axes[b]).to_degrees();
-    assert!((angle(frame(1), frame(2)) - POUR_TILT_DEG).abs() < 1e-9, "tilt {}", angle(frame(1), frame(2)));
+    let tilt = angle(frame(1), frame(2));
+    assert!((tilt - POUR_TILT_DEG).abs() < 1e-9 && (90.0..=120.0).contains(&tilt), "tilt {tilt} deg (the issue: 90-120)");
     assert!((keys[3].1 - POUR_DWELL_S).abs() < 1e-12 && angle(frame(2), frame(3)) < 1e-9);
-    assert!((POUR_TILT_DEG - 90.0) * (120.0 - POUR_TILT_DEG) >= 0.0, "the issue's 90-120 deg");
     assert!(d.synthetic && (d.wrist[frame(5)] - d.wrist[0]).norm() < 1e-12, "returns to rest");
 }
 

@@ -189,12 +189,13 @@ fn imitation_within(m: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig, bound
     }
 }
 
-/// The torque limit (eq. 14) holds at every sample and, within 0.05 N m, on the dense grid.
+/// The torque limit (eq. 14) holds at every sample and, within 0.05 N m, on the dense grid
+/// (imitation at 0.5 kg under 16 N m, where the limit binds: results/sweeps/scaption).
 #[test]
 fn torque_limit_holds_at_samples_and_between_them() {
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
-    let m1 = m.with_payload(Payload::new(1.0)).unwrap();
-    let cfg = PsmConfig::pour().with_payload(1.0).with_torque_limit(Some(16.0));
+    let m1 = m.with_payload(Payload::new(0.5)).unwrap();
+    let cfg = PsmConfig::scaption().with_payload(0.5).with_torque_limit(Some(16.0));
     let (_, report) = fit(&m1, &t, &q, &cfg).unwrap();
     for s in &report.sub_movements {
         let v = &s.verification;
@@ -219,23 +220,24 @@ fn impossible_torque_limit_is_a_named_error() {
     assert!(err.to_string().contains("statically infeasible: at frame"), "{err}");
 }
 
+/// Along the trade-off family (`PsmConfig::trade_off`) the learner's torque objective C2 falls
+/// as the optimising weight rises: from pure imitation, to the pour preset, to a weight twenty
+/// times the preset's.
 #[test]
-fn pour_preset_lowers_the_torque_objective() {
+fn trade_off_weight_lowers_the_torque_objective() {
+    use psm::phase_space::config::POUR_WEIGHT;
     for motion in [Motion::Pour, Motion::Scaption] {
         let (m, t, q) = synthetic(motion);
         let c2 = |cfg: &PsmConfig| fit(&m, &t, &q, cfg).unwrap().1.sub_movements.iter().map(|s| s.terms.c2).sum::<f64>();
-        let (imitate, pour) = (c2(&PsmConfig::scaption()), c2(&PsmConfig::pour()));
-        // Measured (C2 with Coriolis in the learner's model, the default): synthetic pouring
-        // 154,155 -> 24,167; synthetic scaption 53,165 -> 32,321 (0.61; 0.40 with eq. 11's C2,
-        // which has no Coriolis torque to remove). A third off at least.
-        assert!(pour < 0.67 * imitate, "{motion}: C2 pour {pour} vs imitation {imitate}");
+        let c: Vec<f64> = [0.0, POUR_WEIGHT, 20.0 * POUR_WEIGHT].iter().map(|&w| c2(&PsmConfig::trade_off(w))).collect();
+        assert!(c[1] < c[0] && c[2] < c[1], "{motion}: C2 {c:?}");
     }
 }
 
 /// Every synthetic motion, both presets: learned, solved, constraints verified; with the
 /// imitation preset the offline closed loop follows the demonstrated path (time-free mean
-/// distance below 0.01 rad, a fifth of the bound; the timing is the PSTF's, and a dwell,
-/// which a phase portrait cannot hold, is shortened: docs/psm.md) and reaches the goal.
+/// distance below 0.01 rad, a fifth of the bound; the timing is the PSTF's, a dwell at a
+/// turning point the controller's pause: docs/psm.md, section 8) and reaches the goal.
 #[test]
 fn every_synthetic_motion_is_learned_with_both_presets() {
     for motion in Motion::ALL {

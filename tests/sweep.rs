@@ -15,7 +15,7 @@ fn demo() -> psm::demo::Demonstration {
 fn spec(d: &psm::demo::Demonstration) -> Spec {
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1:0.5", &base).unwrap()];
-    Spec { motion: "scaption".into(), demo_name: "m10_s01_e01_positions.txt.gz".into(), demo_sha256: demo_sha256(d), arm: d.arm.to_string(), base, axes, settle_s: 3.0 }
+    Spec { motion: "scaption".into(), demo_name: "m10_s01_e01_positions.txt.gz".into(), demo_sha256: demo_sha256(d), arm: d.arm.to_string(), base, axes, settle_s: 3.0, task: None }
 }
 
 fn dir(name: &str) -> PathBuf {

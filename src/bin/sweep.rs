@@ -78,6 +78,10 @@ struct RunArgs {
     /// Output directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Judge the runs on this task too (`pour`: maps the hand; the recording needs hand markers).
+    /// Default: `pour` for the synthetic pour, none otherwise.
+    #[arg(long, value_enum)]
+    task: Option<psm::experiments::task::Task>,
 }
 
 fn run_sweep(a: &RunArgs) -> Result<(), String> {
@@ -108,7 +112,11 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         Some(p) => p.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(),
         None => format!("synthetic:{}", a.motion),
     };
-    let spec = Spec { motion: a.motion.clone(), demo_name, demo_sha256: psm::sweep::demo_sha256(&demo), arm: demo.arm.to_string(), base, axes, settle_s: a.settle };
+    let task = a.task.or(if synthetic == Some(psm::demo::synthetic::Motion::Pour) { Some(psm::experiments::task::Task::Pour) } else { None });
+    if let (Some(_), None) = (task, &demo.hand) {
+        return Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt)", demo.source.display()));
+    }
+    let spec = Spec { motion: a.motion.clone(), demo_name, demo_sha256: psm::sweep::demo_sha256(&demo), arm: demo.arm.to_string(), base, axes, settle_s: a.settle, task };
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let t0 = std::time::Instant::now();
     let o = run(&spec, &demo, &out, threads, shard).map_err(|e| e.to_string())?;

@@ -74,6 +74,10 @@ fn run(args: &Args) -> Result<bool, String> {
     };
     md.push_str(&format!("\nChosen: the largest saving (the smaller of 0 and 1 kg) whose end-effector path error is within {} m and whose pour succeeds at both. {verdict}\n", tradeoff::MAX_EE_PATH_ERROR_M));
     psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes()).map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
+    let root = psm::demo::corpus::repo_root();
+    if !args.pour_only && args.out.canonicalize().ok() == root.join("results/tradeoff").canonicalize().ok() {
+        psm::io::replace_marked_block(&root.join("docs/results.md"), "tradeoff", md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n"))?;
+    }
     println!("{md}");
     Ok(chosen == Some(POUR_WEIGHT))
 }

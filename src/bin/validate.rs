@@ -17,7 +17,6 @@ use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::correspondence::Mapping;
 use psm::experiments::task::Task;
 use psm::experiments::{corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
@@ -98,7 +97,7 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     };
     let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
-    let case = Case { motion: preset, preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None };
+    let case = Case::with_config(&preset, demo, config);
     let task = args.task.or(if synthetic == Some(psm::demo::synthetic::Motion::Pour) { Some(Task::Pour) } else { None });
     if let (Some(Task::Pour), None) = (task, &case.demo.hand) {
         return Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", case.demo.source.display()));

@@ -26,6 +26,7 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
     printed.constraints.accel_continuity = false;
     printed.constraints.departure = false;
     printed.constraints.speed_floor = None;
+    printed.pauses = false;
     let with = |f: &dyn Fn(&mut PsmConfig)| {
         let mut c = printed.clone();
         f(&mut c);
@@ -45,6 +46,7 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
             c.constraints.departure = true;
             c.constraints.speed_floor = ours.constraints.speed_floor;
         })),
+        ("+ pauses", "the demonstrated rest at a turning point held", with(&|c| c.pauses = true)),
         ("ours (all)", "the imitation preset", ours.clone()),
     ]
 }
@@ -70,7 +72,7 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
         .filter_map(|&(d, v)| {
             let (name, demo) = &demos[d];
             let (variant, _, cfg) = &vs[v];
-            let case = Case { motion: "scaption".into(), preset: Some(variant.replace(' ', "")), demo: demo.clone(), config: cfg.clone().with_payload(payload_kg), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
+            let case = Case { preset: Some(variant.replace(' ', "")), ..Case::with_config("scaption", demo.clone(), cfg.clone().with_payload(payload_kg)) };
             let rows = run_case(&case, opts, None);
             let psm = rows.iter().find(|r| r.controller == "psm")?.clone();
             let dmp = rows.iter().find(|r| r.controller == "dmp")?.clone();

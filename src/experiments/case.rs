@@ -45,7 +45,13 @@ impl Case {
     pub fn new(motion: &str, demo: Demonstration, payload_kg: f64, torque_limit_nm: Option<f64>) -> Result<Case, InputError> {
         let config = PsmConfig::preset(motion)?.with_payload(payload_kg).with_torque_limit(torque_limit_nm);
         config.validate()?;
-        Ok(Case { motion: motion.into(), preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None })
+        Ok(Self::with_config(motion, demo, config))
+    }
+
+    /// A case learned under `config` as it is (not checked here: the fit reports a bad one), named
+    /// `motion`, no push, the paper's mapping and no task.
+    pub fn with_config(motion: &str, demo: Demonstration, config: PsmConfig) -> Case {
+        Case { motion: motion.into(), preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None }
     }
 
     /// The case judged on `task` too. A task on the hand (pouring) maps the hand

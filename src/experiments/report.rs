@@ -35,6 +35,14 @@ pub fn experiment_2(rows: &[RunSummary]) -> String {
             pm.mean_sq_torque_norm, dm.mean_sq_torque_norm, 100.0 * (1.0 - pm.mean_sq_torque_norm / dm.mean_sq_torque_norm), 100.0 * (1.0 - pp / pd), pm.ee_path_error_mean_m, pm.tracking_rms_rad, pm.jerk_rms, dm.jerk_rms, task(p), task(d)
         ));
     }
+    // How heavy the pour is beside scaption, for the DMP (which replays each demonstration).
+    let dmp = |m: &str, kg: f64| rows.iter().find(|r| r.motion == m && r.payload_kg == kg && r.controller == "dmp" && r.torque_limit_nm.is_none() && !r.run.contains("-preset") && !r.run.contains("-push")).and_then(|r| r.metrics.as_ref()).map(|m| m.mean_sq_torque_norm);
+    let paper = |m: &str, kg: f64| PAPER_TABLE_III.iter().find(|p| p.0 == m && p.1 == kg).map(|p| p.3);
+    let ratios: Vec<String> = [0.0, 1.0]
+        .iter()
+        .filter_map(|&kg| Some(format!("{kg} kg {:.2} (the paper's {:.2})", dmp("pour", kg)? / dmp("scaption", kg)?, paper("pour", kg)? / paper("scaption", kg)?)))
+        .collect();
+    s.push_str(&format!("\nDMP mean ||tau||^2, pour over scaption: {}.\n", ratios.join(", ")));
     s
 }
 

@@ -52,7 +52,7 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
     let runs: Vec<Vec<RunSummary>> = demos
         .par_iter()
         .map(|d| {
-            let case = Case { motion: motion.into(), preset: Some(format!("tradeoff-{weight}")), demo: d.clone(), config: PsmConfig::trade_off(weight).with_payload(payload_kg), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
+            let case = Case { preset: Some(format!("tradeoff-{weight}")), ..Case::with_config(motion, d.clone(), PsmConfig::trade_off(weight).with_payload(payload_kg)) };
             let case = match task {
                 Some(t) => case.with_task(t),
                 None => case,

@@ -151,7 +151,7 @@ pub fn cases(spec: &Spec) -> Result<Vec<CaseSpec>, SweepError> {
             for (axis, v) in spec.axes.iter().zip(&values) {
                 cfg = apply(&cfg, &axis.key, v).map_err(|e| SweepError::BadCase { values: describe(&spec.axes, &values), message: e.to_string() })?;
             }
-            let identity = serde_json::json!({ "motion": spec.motion, "demo": spec.demo_sha256, "arm": spec.arm, "config": cfg, "settle_s": opts.settle_s, "coriolis": opts.coriolis });
+            let identity = serde_json::json!({ "motion": spec.motion, "demo": spec.demo_sha256, "arm": spec.arm, "config": cfg, "settle_s": opts.settle_s, "coriolis": opts.coriolis, "task": spec.task });
             let key = sha256_hex(identity.to_string().as_bytes());
             Ok(CaseSpec { index, values, config: cfg, key })
         })

@@ -23,6 +23,7 @@ pub use outputs::write_outputs;
 
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
+use crate::experiments::task::Task;
 use crate::experiments::{run_case, Case, RunSummary};
 use crate::io::write_atomic;
 use crate::phase_space::config::PsmConfig;
@@ -101,6 +102,9 @@ pub struct Spec {
     pub axes: Vec<Axis>,
     /// Seconds run after the nominal end of each motion.
     pub settle_s: f64,
+    /// The task the runs are judged on (the pour maps the hand), if any.
+    #[serde(default)]
+    pub task: Option<Task>,
 }
 
 /// One case of the grid.
@@ -154,12 +158,13 @@ fn hex(digest: &[u8]) -> String {
     digest.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// SHA-256 of a demonstration's samples (t and the three markers, as f64 bits).
+/// SHA-256 of a demonstration's samples (t, the three markers and the hand's, as f64 bits).
 pub fn demo_sha256(d: &Demonstration) -> String {
     let mut h = Sha256::new();
     for (k, t) in d.t.iter().enumerate() {
         h.update(t.to_le_bytes());
-        for p in [&d.shoulder[k], &d.elbow[k], &d.wrist[k]] {
+        let hand = d.hand.as_ref().map(|m| [&m.radial[k], &m.ulnar[k], &m.finger[k]]);
+        for p in [&d.shoulder[k], &d.elbow[k], &d.wrist[k]].into_iter().chain(hand.into_iter().flatten()) {
             for v in p.iter() {
                 h.update(v.to_le_bytes());
             }
@@ -196,7 +201,11 @@ fn read_case(path: &Path, sweep: &str, key: &str) -> Option<CaseFile> {
 /// Runs one case: fit under its config, PSM and DMP in MuJoCo.
 fn run_one(spec: &Spec, demo: &Demonstration, case: &CaseSpec) -> CaseFile {
     let cfg = &case.config;
-    let c = Case { motion: spec.motion.clone(), preset: None, demo: demo.clone(), config: cfg.clone(), push: None, mapping: crate::correspondence::Mapping::Paper, task: None };
+    let c = Case::with_config(&spec.motion, demo.clone(), cfg.clone());
+    let c = match spec.task {
+        Some(t) => c.with_task(t),
+        None => c,
+    };
     let rows = run_case(&c, &options(spec), None);
     CaseFile {
         format: CASE_FORMAT.into(),

@@ -14,7 +14,7 @@
 //! ([`super::verify`]).
 use std::time::Instant;
 
-use super::certificate::certify;
+use super::certificate::{certify, holdable};
 use super::problem::{constraint_points, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
@@ -105,7 +105,10 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         // The frames about the turning point that the fits dropped (q'_1 not advancing): the
         // previous sub-movement's after its last advancing sample, this one's before its start.
         // The demonstration rested (or drifted back) there for this long.
-        let pause_s = if cfg.pauses && k > 0 { demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0]) } else { 0.0 };
+        // No pause where holding the turning pose at rest needs more torque than the fit allows
+        // (the motion then passes it, as the paper's PSM does).
+        let turn = sub.transform.from_phase(&sub.qp[0]);
+        let pause_s = if cfg.pauses && k > 0 && holdable(model, &mut data, &turn, cfg) { demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0]) } else { 0.0 };
         subs.push(SubMovement { pause_s, ..sm });
         reports.push(rep);
     }

@@ -124,6 +124,17 @@ pub fn certify(model: &Model, data: &mut Data, subs: &[SubDemo], cfg: &PsmConfig
     worst
 }
 
+/// Whether the pose `q` can be held at rest within `cfg`'s limits (its gravity torque against
+/// the fit's limit of each joint; true without limits): a pause of the controller there
+/// (`SubMovement::pause_s`) would otherwise ask for more than the fit allows.
+pub fn holdable(model: &Model, data: &mut Data, q: &Vec7, cfg: &PsmConfig) -> bool {
+    match (cfg.constraints.fit_torque_limits(&model.effort()), held(model, data, q)) {
+        (Some(lim), Some(tau)) => tau.iter().zip(&lim).all(|(t, l)| t.abs() <= *l),
+        (None, _) => true,
+        (_, None) => false,
+    }
+}
+
 /// The gravity torque at a pose held at rest.
 fn held(model: &Model, data: &mut Data, q: &Vec7) -> Option<Vec<f64>> {
     Some(gravity(model, data, q.as_slice()).ok()?.to_vec())
