@@ -67,3 +67,19 @@ fn coriolis_rule_separates_small_and_large_excess() {
     assert_eq!(verdict_of(&[], &large, "coriolis-small"), Verdict::Refuted);
     assert_eq!(verdict_of(&[], &[], "coriolis-small"), Verdict::NotTested);
 }
+
+/// The optimising claim at its thresholds: less torque, the pour done and the time within 1.25x
+/// reproduce it; a failed pour or a slower run make it partly; as much torque refutes it.
+#[test]
+fn optimising_rule_needs_less_torque_the_pour_and_the_time() {
+    let judge_with = |psm_msq: f64, task: bool, psm_time: f64| {
+        let row = |ctl: &str, kg: u8, msq: f64, t: f64, task: Option<bool>| serde_json::json!({ "run": format!("pour-{kg}kg-{ctl}"), "mean_sq_torque_norm": msq, "time_to_goal_s": t, "ee_path_error_mean_m": 0.01, "task_success": task });
+        let summary = serde_json::json!({ "runs": [row("psm", 0, psm_msq, psm_time, Some(task)), row("dmp", 0, 100.0, 4.0, Some(true)), row("psm", 1, psm_msq, psm_time, Some(true)), row("dmp", 1, 100.0, 4.0, Some(true))] });
+        let calibrated = serde_json::json!({});
+        judge(&Inputs { table3: &[], summary: &summary, calibrated: &calibrated, lowest: &[], coriolis: &[], pushes: &[] }).into_iter().find(|c| c.id == "less-torque-optimising").unwrap().verdict
+    };
+    assert_eq!(judge_with(90.0, true, 5.0), Verdict::Reproduced);
+    assert_eq!(judge_with(90.0, true, 5.01), Verdict::Partly);
+    assert_eq!(judge_with(90.0, false, 4.0), Verdict::Partly);
+    assert_eq!(judge_with(100.0, true, 4.0), Verdict::Refuted);
+}

@@ -178,7 +178,8 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     {
         let mut evidence = Vec::new();
         let mut less = Vec::new();
-        let mut tracking = Vec::new();
+        let mut deviation = Vec::new();
+        let mut poured = Vec::new();
         let mut times = Vec::new();
         let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
         for kg in ["0", "1"] {
@@ -193,22 +194,30 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
                 evidence.push(ev("summary.json", format!("pour-{kg}kg-psm mean_sq_torque_norm [N^2 m^2]"), p));
                 evidence.push(ev("summary.json", format!("pour-{kg}kg-dmp mean_sq_torque_norm [N^2 m^2]"), d));
             }
-            if let Some(t) = run(i.summary, &format!("pour-{kg}kg-psm")).and_then(|r| r["tracking_rms_rad"].as_f64()) {
-                tracking.push(t);
-                evidence.push(ev("summary.json", format!("pour-{kg}kg-psm tracking_rms_rad"), t));
+            if let Some(e) = p.and_then(|r| r["ee_path_error_mean_m"].as_f64()) {
+                deviation.push(e);
+                evidence.push(ev("summary.json", format!("pour-{kg}kg-psm ee_path_error_mean_m"), e));
             }
+            poured.push(p.and_then(|r| r["task_success"].as_bool()) == Some(true));
         }
         let verdict = if less.is_empty() {
             Verdict::NotTested
         } else if less.iter().any(|&x| x >= 0.0) {
             Verdict::Refuted
-        } else if times.len() == less.len() && times.iter().all(|&t| t <= 1.25) {
+        } else if times.len() == less.len() && times.iter().all(|&t| t <= 1.25) && poured.iter().all(|&p| p) {
             Verdict::Reproduced
         } else {
             Verdict::Partly
         };
-        let finding = format!("PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); time to goal PSM / DMP {}; the PSM's tracking RMS against the demonstration {} rad: another path, as the paper says of its own", less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), paper_pour.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "), times.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "), tracking.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "));
-        out.push(Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque or more; reproduced when it needs less and reaches its goal within 1.25 times the DMP's time; partly when it needs less but takes longer (the pour is synthetic: no public recording)", finding, evidence });
+        let finding = format!(
+            "PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); time to goal PSM / DMP {}; the PSM's end-effector path error {} m, the pour {}: the demonstrated motion within 3 cm, where the paper's path differed significantly",
+            less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
+            paper_pour.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
+            times.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "),
+            deviation.iter().map(|e| format!("{e:.3}")).collect::<Vec<_>>().join(", "),
+            poured.iter().map(|&p| if p { "done" } else { "failed" }).collect::<Vec<_>>().join(", ")
+        );
+        out.push(Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque or more; reproduced when it needs less, does the pour (experiments::task) and reaches its goal within 1.25 times the DMP's time; partly when it needs less but takes longer or fails the pour (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence });
     }
     // 4. Limits respected.
     {
