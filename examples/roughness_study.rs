@@ -1,12 +1,13 @@
-//! The measurement behind the pour preset's roughness weight (docs/psm.md, section 5): synthetic
-//! pouring at 0 and 1 kg, fitted with the pour preset at several roughness weights, each PSM run
-//! in MuJoCo from its own start (`Psm::start_state`, as the harness runs it).
+//! The measurement behind the roughness weight of a fit without imitation (docs/psm.md, section
+//! 5): synthetic pouring at 0 and 1 kg, fitted with the torque-only weights the pour preset had
+//! before it imitated (C4 = 0, no smoothing) at several roughness weights, each PSM run in MuJoCo
+//! from its own start (`Psm::start_state`, as the harness runs it).
 //!
 //! `cargo run --release --example roughness_study`
 use psm::closed_loop::{metrics, run, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::phase_space::config::PsmConfig;
+use psm::phase_space::config::{PsmConfig, Weights};
 use psm::phase_space::fit::algorithm2::fit;
 use psm::robot::Vec7;
 use psm::{Arm, Payload};
@@ -18,7 +19,8 @@ fn main() -> Result<(), String> {
         let c = correspond(&rig.model, &demo, &Options::default());
         let goal = Vec7::from(c.q[c.q.len() - 1]);
         for roughness in [1e-8, 1e-6, 1e-5, 1e-4, 1e-3] {
-            let cfg = PsmConfig { roughness, ..PsmConfig::pour() }.with_payload(mass);
+            let torque_only = Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] };
+            let cfg = PsmConfig { roughness, weights: torque_only, smoothing_hz: None, ..PsmConfig::pour() }.with_payload(mass);
             let started = std::time::Instant::now();
             let (policy, report) = fit(&rig.model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
             let fit_s = started.elapsed().as_secs_f64();

@@ -297,11 +297,12 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
     let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
-    let hand = target.c.hand_error_deg().unzip();
+    let hand_error = target.c.hand_error_deg().unzip();
+    let hand = case.task.and(case.demo.hand_axes());
     for (r, rec) in [(&mut psm_row, psm_rec.as_ref()), (&mut dmp_row, Some(&dmp_rec))] {
-        (r.hand_error_mean_deg, r.hand_error_max_deg) = hand;
-        if let (Some(Task::Pour), Some(rec), Some(hand)) = (case.task, rec, case.demo.hand_axes()) {
-            r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, &hand));
+        (r.hand_error_mean_deg, r.hand_error_max_deg) = hand_error;
+        if let (Some(Task::Pour), Some(rec), Some(hand)) = (case.task, rec, &hand) {
+            r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, hand));
         }
     }
     if let Some(out) = out {
