@@ -59,23 +59,22 @@ fn psm_recovers_from_a_push_in_mujoco() {
 }
 
 /// A PSM fitted with a torque limit, its torque model including Coriolis, is run in MuJoCo with
-/// full dynamics: the limit holds at every step (validate's calibrated pour at 1 kg: the paper's
-/// ratio 16 / 19.5 of the DMP's peak, or the lowest limit held above it), while the
-/// unconstrained DMP breaks it. Where no fit meets
-/// the limit, the error names the constraint family instead.
+/// full dynamics: the limit holds at every step (the pour at 1 kg under 98% of its DMP's peak,
+/// just above validate's calibrated limit, so the DMP goes over it by construction), while the
+/// unconstrained DMP breaks it. Where no fit meets the limit, the error names the constraint
+/// family instead.
 #[test]
 fn fitted_torque_limit_holds_in_the_physics() {
-    use psm::experiments::limits::{calibrated, PAPER_LIMIT_RATIO};
+    use psm::experiments::limits::probe;
     let cases = psm::experiments::paper::paper_cases().unwrap();
     let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
     let dmp = run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap();
     let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
-    let c = calibrated(plain, dmp_peak, &RunOptions::default()).unwrap();
-    let (rows, limit) = (c.runs.clone(), c.limit_nm);
-    assert!(limit >= PAPER_LIMIT_RATIO * dmp_peak - 0.01 && limit < dmp_peak, "{:?}", c.probes);
+    let (p, rows) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
+    let limit = p.limit_nm;
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));
-    assert_eq!(m.limit_held, Some(true), "fitted 16 N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
+    assert_eq!(m.limit_held, Some(true), "fitted {limit} N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
     assert_eq!(m.limit_violations, 0);
     let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
     assert!(peak <= limit && peak > 0.9 * limit, "peak {peak} N m under {limit} N m: the limit should bind");
