@@ -1,4 +1,4 @@
-//! The DMP baseline's fit and rollout, and a whole closed-loop run in MuJoCo (PSM and DMP on
+//! A whole closed-loop run in MuJoCo (PSM and DMP on
 //! the real scaption repetition m10 s01 e01 at 1 kg: 4.61 s of motion + 3 s settling at 1 kHz),
 //! whose real-time factor is simulated time over wall time. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -23,8 +23,6 @@ fn bench(c: &mut Criterion) {
     eprintln!("simulated time per closed-loop run: {simulated:.2} s ({} steps)", (simulated / 0.001).round());
 
     let mut g = c.benchmark_group("closed_loop");
-    g.bench_function("DMP fit (7 joints, 50 basis functions, 162 frames)", |b| b.iter(|| black_box(Dmp::fit(&cc.t, black_box(&q), DmpConfig::default()).tau)));
-    g.bench_function("DMP rollout (7.6 s at 1 ms)", |b| b.iter(|| black_box(dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01).y.len())));
     g.sample_size(10);
     g.bench_function("closed loop in MuJoCo: PSM, whole run (7.6 s simulated)", |b| {
         b.iter(|| {

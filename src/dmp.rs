@@ -75,17 +75,50 @@ pub struct Dmp {
     pub weights: Vec<Vec<f64>>,
 }
 
-/// A DMP's reference trajectory.
+/// A DMP's reference trajectory: samples at `t`, each of `n` joints, stored flat (sample-major).
 #[derive(Debug, Clone)]
 pub struct Trajectory {
+    /// Joints per sample.
+    pub n: usize,
     /// Time [s].
     pub t: Vec<f64>,
-    /// Positions [rad], per sample, per joint.
-    pub y: Vec<Vec<f64>>,
-    /// Velocities [rad/s].
-    pub yd: Vec<Vec<f64>>,
-    /// Accelerations [rad/s^2].
-    pub ydd: Vec<Vec<f64>>,
+    /// Positions [rad], `n` per sample ([`Trajectory::y`]).
+    pub y_flat: Vec<f64>,
+    /// Velocities [rad/s], `n` per sample.
+    pub yd_flat: Vec<f64>,
+    /// Accelerations [rad/s^2], `n` per sample.
+    pub ydd_flat: Vec<f64>,
+}
+
+impl Trajectory {
+    fn with_capacity(n: usize, samples: usize) -> Self {
+        Trajectory { n, t: Vec::with_capacity(samples), y_flat: Vec::with_capacity(n * samples), yd_flat: Vec::with_capacity(n * samples), ydd_flat: Vec::with_capacity(n * samples) }
+    }
+
+    /// Positions of sample k [rad].
+    pub fn y(&self, k: usize) -> &[f64] {
+        &self.y_flat[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Velocities of sample k [rad/s].
+    pub fn yd(&self, k: usize) -> &[f64] {
+        &self.yd_flat[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Accelerations of sample k [rad/s^2].
+    pub fn ydd(&self, k: usize) -> &[f64] {
+        &self.ydd_flat[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True without samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
 }
 
 impl Dmp {
@@ -97,14 +130,19 @@ impl Dmp {
         let ts: Vec<f64> = t.iter().map(|v| v - t[0]).collect();
         let (cx, hx) = basis(&config);
         let xs: Vec<f64> = ts.iter().map(|&tt| (-config.alpha_x * tt / tau).exp()).collect();
-        // Phi: normalised basis activations times x.
-        let phi: Vec<Vec<f64>> = xs.iter().map(|&x| activations(&cx, &hx, x)).collect();
-        let k = config.basis;
+        // Phi (frames x basis, flat): the normalised activations times x, shared by every joint.
+        let k = cx.len();
+        let mut phi = vec![0.0; m * k];
+        for (l, &x) in xs.iter().enumerate() {
+            activations_into(&cx, &hx, x, &mut phi[l * k..(l + 1) * k]);
+        }
+        let row = |l: usize| &phi[l * k..(l + 1) * k];
         let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
-        for row in &phi {
+        for l in 0..m {
+            let r = row(l);
             for i in 0..k {
                 for j in 0..k {
-                    ata[(i, j)] += row[i] * row[j];
+                    ata[(i, j)] += r[i] * r[j];
                 }
             }
         }
@@ -120,7 +158,7 @@ impl Dmp {
             let ydd = gradient(&yd, &ts);
             let (s, g) = (scale_of(&config, y[0], y[m - 1]), y[m - 1]);
             let target: Vec<f64> = (0..m).map(|l| (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l])) / (s * gate(&config, ts[l], tau))).collect();
-            let atb = nalgebra::DVector::from_fn(k, |i, _| phi.iter().zip(&target).map(|(r, f)| r[i] * f).sum::<f64>());
+            let atb = nalgebra::DVector::from_fn(k, |i, _| (0..m).map(|l| row(l)[i] * target[l]).sum::<f64>());
             weights.push(chol.solve(&atb).iter().copied().collect());
             y0.push(y[0]);
             yd0.push(yd[0]);
@@ -131,43 +169,64 @@ impl Dmp {
 
     /// The forcing term of joint j at phase x.
     pub fn forcing(&self, j: usize, x: f64) -> f64 {
-        let a = activations(&self.centres, &self.widths, x);
-        a.iter().zip(&self.weights[j]).map(|(p, w)| p * w).sum()
+        let mut a = vec![0.0; self.centres.len()];
+        activations_into(&self.centres, &self.widths, x, &mut a);
+        dot(&a, &self.weights[j])
     }
 
     /// Integrates the DMP from `y0`, `yd0` towards `goal` (each per joint; the learned ones by
-    /// default) with duration `tau`, for `t_end` seconds at step `dt`.
+    /// default) with duration `tau`, for `t_end` seconds at step `dt`: RK4 on (y, z). The phase
+    /// x(t) = exp(-alpha_x t / tau) is exact at every stage, and the basis activations are
+    /// evaluated once per stage time for all joints (the forcing depends on time alone); nothing
+    /// is allocated per step.
     pub fn rollout(&self, y0: &[f64], yd0: &[f64], goal: &[f64], tau: f64, dt: f64, t_end: f64) -> Trajectory {
         let n = y0.len();
         let c = &self.config;
         let steps = (t_end / dt).round() as usize;
-        let mut out = Trajectory { t: Vec::with_capacity(steps + 1), y: Vec::new(), yd: Vec::new(), ydd: Vec::new() };
+        let mut out = Trajectory::with_capacity(n, steps + 1);
         let mut y = y0.to_vec();
         let mut z: Vec<f64> = yd0.iter().map(|v| v * tau).collect();
         let s: Vec<f64> = (0..n).map(|j| scale_of(c, y0[j], goal[j])).collect();
-        // dz/dt and dy/dt for one joint at time tt.
-        let deriv = |j: usize, tt: f64, y: f64, z: f64| -> (f64, f64) {
-            let x = (-c.alpha_x * tt / tau).exp();
-            ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + s[j] * gate(c, tt, tau) * self.forcing(j, x)) / tau, z / tau)
+        let k = self.centres.len();
+        let mut a = vec![0.0; k];
+        // The weights basis-major (w[i n + j]), so that the joints' sums over the basis run side by
+        // side (each joint's in the same order as a dot product: the same bits).
+        let w: Vec<f64> = (0..k).flat_map(|i| self.weights.iter().map(move |wj| wj[i])).collect();
+        let mut sums = vec![0.0; n];
+        // s_j gate(t) f_j(x(t)) of every joint at a stage time.
+        let mut forcing_at = |tt: f64, f: &mut [f64]| {
+            activations_into(&self.centres, &self.widths, (-c.alpha_x * tt / tau).exp(), &mut a);
+            let g = gate(c, tt, tau);
+            sums.iter_mut().for_each(|v| *v = 0.0);
+            for (ai, wi) in a.iter().zip(w.chunks_exact(n)) {
+                for (v, wij) in sums.iter_mut().zip(wi) {
+                    *v += ai * wij;
+                }
+            }
+            for (j, fj) in f.iter_mut().enumerate() {
+                *fj = s[j] * g * sums[j];
+            }
         };
+        // dz/dt and dy/dt of joint j given its forcing.
+        let deriv = |j: usize, f: f64, y: f64, z: f64| -> (f64, f64) { ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + f) / tau, z / tau) };
+        let (mut f0, mut fh, mut f1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for k in 0..=steps {
             let tt = k as f64 * dt;
-            let mut ydd = vec![0.0; n];
-            for j in 0..n {
-                ydd[j] = deriv(j, tt, y[j], z[j]).0 / tau;
-            }
+            forcing_at(tt, &mut f0);
             out.t.push(tt);
-            out.y.push(y.clone());
-            out.yd.push(z.iter().map(|v| v / tau).collect());
-            out.ydd.push(ydd);
+            out.y_flat.extend_from_slice(&y);
+            out.yd_flat.extend(z.iter().map(|v| v / tau));
+            out.ydd_flat.extend((0..n).map(|j| deriv(j, f0[j], y[j], z[j]).0 / tau));
             if k == steps {
                 break;
             }
+            forcing_at(tt + dt / 2.0, &mut fh);
+            forcing_at(tt + dt, &mut f1);
             for j in 0..n {
-                let (z1, y1) = deriv(j, tt, y[j], z[j]);
-                let (z2, y2) = deriv(j, tt + dt / 2.0, y[j] + y1 * dt / 2.0, z[j] + z1 * dt / 2.0);
-                let (z3, y3) = deriv(j, tt + dt / 2.0, y[j] + y2 * dt / 2.0, z[j] + z2 * dt / 2.0);
-                let (z4, y4) = deriv(j, tt + dt, y[j] + y3 * dt, z[j] + z3 * dt);
+                let (z1, y1) = deriv(j, f0[j], y[j], z[j]);
+                let (z2, y2) = deriv(j, fh[j], y[j] + y1 * dt / 2.0, z[j] + z1 * dt / 2.0);
+                let (z3, y3) = deriv(j, fh[j], y[j] + y2 * dt / 2.0, z[j] + z2 * dt / 2.0);
+                let (z4, y4) = deriv(j, f1[j], y[j] + y3 * dt, z[j] + z3 * dt);
                 y[j] += dt / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
                 z[j] += dt / 6.0 * (z1 + 2.0 * z2 + 2.0 * z3 + z4);
             }
@@ -201,8 +260,22 @@ fn basis(c: &DmpConfig) -> (Vec<f64>, Vec<f64>) {
     (cx, hx)
 }
 
-fn activations(cx: &[f64], hx: &[f64], x: f64) -> Vec<f64> {
-    let psi: Vec<f64> = cx.iter().zip(hx).map(|(c, h)| (-h * (x - c).powi(2)).exp()).collect();
-    let sum: f64 = psi.iter().sum::<f64>().max(1e-300);
-    psi.iter().map(|p| p / sum * x).collect()
+/// Below this, `f64::exp` returns exactly 0 (its smallest subnormal is exp(-745.13)).
+const EXP_UNDERFLOW: f64 = -746.0;
+
+/// The normalised basis activations times x at phase x, psi_i(x) / sum_k psi_k(x) * x, into `out`.
+fn activations_into(cx: &[f64], hx: &[f64], x: f64, out: &mut [f64]) {
+    for ((o, c), h) in out.iter_mut().zip(cx).zip(hx) {
+        let e = -h * (x - c).powi(2);
+        // exp underflows to exactly 0 below -745.2: skipping it there changes no bit.
+        *o = if e < EXP_UNDERFLOW { 0.0 } else { e.exp() };
+    }
+    let sum: f64 = out.iter().sum::<f64>().max(1e-300);
+    for o in out.iter_mut() {
+        *o = *o / sum * x;
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, w)| p * w).sum()
 }

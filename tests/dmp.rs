@@ -16,7 +16,7 @@ fn rms(traj: &psm::dmp::Trajectory, t: &[f64], q: &[Vec<f64>], dt: f64) -> f64 {
     let mut se = 0.0;
     for (l, tl) in t.iter().enumerate() {
         let k = (tl / dt).round() as usize;
-        se += (0..7).map(|j| (traj.y[k][j] - q[l][j]).powi(2)).sum::<f64>();
+        se += (0..7).map(|j| (traj.y(k)[j] - q[l][j]).powi(2)).sum::<f64>();
     }
     (se / (7 * t.len()) as f64).sqrt()
 }
@@ -38,13 +38,13 @@ fn converges_to_its_goal_and_to_a_changed_goal() {
     let (t, q) = demo();
     let dmp = Dmp::fit(&t, &q, DmpConfig::default());
     let traj = dmp.reproduce(0.001, 3.0 * dmp.tau);
-    let last = traj.y.last().unwrap();
+    let last = traj.y(traj.len() - 1);
     for (j, (y, g)) in last.iter().zip(&dmp.goal).enumerate() {
         assert!((y - g).abs() < 1e-3, "joint {j}: {y} vs goal {g}");
     }
     let goal: Vec<f64> = dmp.goal.iter().map(|g| g + 0.2).collect();
     let moved = dmp.rollout(&dmp.y0, &dmp.yd0, &goal, dmp.tau, 0.001, 3.0 * dmp.tau);
-    let last = moved.y.last().unwrap();
+    let last = moved.y(moved.len() - 1);
     for j in 0..7 {
         assert!((last[j] - goal[j]).abs() < 2e-3, "joint {j}: {} vs changed goal {}", last[j], goal[j]);
     }
@@ -57,14 +57,14 @@ fn honours_a_start_velocity() {
     let yd0 = vec![0.5, -0.3, 0.2, 0.0, 0.1, 0.0, 0.0];
     let traj = dmp.rollout(&dmp.y0, &yd0, &dmp.goal, dmp.tau, 0.001, 3.0 * dmp.tau);
     for (j, v0) in yd0.iter().enumerate() {
-        assert!((traj.yd[0][j] - v0).abs() < 1e-12);
-        assert!((traj.y.last().unwrap()[j] - dmp.goal[j]).abs() < 1e-3);
+        assert!((traj.yd(0)[j] - v0).abs() < 1e-12);
+        assert!((traj.y(traj.len() - 1)[j] - dmp.goal[j]).abs() < 1e-3);
     }
     // Velocity and acceleration are consistent with the positions (no one-step lead).
     let k = 500;
     for j in 0..7 {
-        let fd = (traj.y[k + 1][j] - traj.y[k - 1][j]) / 0.002;
-        assert!((fd - traj.yd[k][j]).abs() < 1e-4, "joint {j}: {fd} vs {}", traj.yd[k][j]);
+        let fd = (traj.y(k + 1)[j] - traj.y(k - 1)[j]) / 0.002;
+        assert!((fd - traj.yd(k)[j]).abs() < 1e-4, "joint {j}: {fd} vs {}", traj.yd(k)[j]);
     }
 }
 
@@ -74,6 +74,6 @@ fn scaled_form_matches_the_unscaled_one_on_its_own_demonstration() {
     let a = Dmp::fit(&t, &q, DmpConfig::default());
     let b = Dmp::fit(&t, &q, DmpConfig { scaled: true, ..Default::default() });
     let (ta, tb) = (a.reproduce(0.001, a.tau), b.reproduce(0.001, b.tau));
-    let d = ta.y.iter().zip(&tb.y).flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (u - v).abs())).fold(0.0, f64::max);
+    let d = ta.y_flat.iter().zip(&tb.y_flat).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
     assert!(d < 1e-3, "scaled and unscaled reproductions differ by {d} rad");
 }

@@ -46,10 +46,10 @@ pub struct DmpPolicy {
 
 impl Policy for DmpPolicy {
     fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7) {
-        let k = ((t / self.dt).round() as usize).min(self.reference.t.len() - 1);
-        let y = Vec7::from_column_slice(&self.reference.y[k]);
-        let yd = Vec7::from_column_slice(&self.reference.yd[k]);
-        let ydd = Vec7::from_column_slice(&self.reference.ydd[k]);
+        let k = ((t / self.dt).round() as usize).min(self.reference.len() - 1);
+        let y = Vec7::from_column_slice(self.reference.y(k));
+        let yd = Vec7::from_column_slice(self.reference.yd(k));
+        let ydd = Vec7::from_column_slice(self.reference.ydd(k));
         (ydd + (yd - qd) * self.gains.1 + (y - q) * self.gains.0, y)
     }
     fn nominal_end(&self) -> f64 {
