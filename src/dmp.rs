@@ -210,9 +210,16 @@ impl Dmp {
         // dz/dt and dy/dt of joint j given its forcing.
         let deriv = |j: usize, f: f64, y: f64, z: f64| -> (f64, f64) { ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + f) / tau, z / tau) };
         let (mut f0, mut fh, mut f1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        // The last stage time of a step is often, to the bit, the next step's first: then its
+        // forcing is reused (the same bits as evaluating it again).
+        let mut f1_at = f64::NAN;
         for k in 0..=steps {
             let tt = k as f64 * dt;
-            forcing_at(tt, &mut f0);
+            if tt == f1_at {
+                std::mem::swap(&mut f0, &mut f1);
+            } else {
+                forcing_at(tt, &mut f0);
+            }
             out.t.push(tt);
             out.y_flat.extend_from_slice(&y);
             out.yd_flat.extend(z.iter().map(|v| v / tau));
@@ -221,7 +228,8 @@ impl Dmp {
                 break;
             }
             forcing_at(tt + dt / 2.0, &mut fh);
-            forcing_at(tt + dt, &mut f1);
+            f1_at = tt + dt;
+            forcing_at(f1_at, &mut f1);
             for j in 0..n {
                 let (z1, y1) = deriv(j, f0[j], y[j], z[j]);
                 let (z2, y2) = deriv(j, fh[j], y[j] + y1 * dt / 2.0, z[j] + z1 * dt / 2.0);
