@@ -112,10 +112,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         Some(p) => p.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(),
         None => format!("synthetic:{}", a.motion),
     };
-    let task = a.task.or(if synthetic == Some(psm::demo::synthetic::Motion::Pour) { Some(psm::experiments::task::Task::Pour) } else { None });
-    if let (Some(_), None) = (task, &demo.hand) {
-        return Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt)", demo.source.display()));
-    }
+    let task = psm::experiments::task::Task::of_input(a.task, synthetic, &demo)?;
     let spec = Spec { motion: a.motion.clone(), demo_name, demo_sha256: psm::sweep::demo_sha256(&demo), arm: demo.arm.to_string(), base, axes, settle_s: a.settle, task };
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let t0 = std::time::Instant::now();

@@ -98,11 +98,7 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
     let case = Case::with_config(&preset, demo, config);
-    let task = args.task.or(if synthetic == Some(psm::demo::synthetic::Motion::Pour) { Some(Task::Pour) } else { None });
-    if let (Some(Task::Pour), None) = (task, &case.demo.hand) {
-        return Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", case.demo.source.display()));
-    }
-    Ok(match task {
+    Ok(match Task::of_input(args.task, synthetic, &case.demo)? {
         Some(t) => case.with_task(t),
         None => case,
     })

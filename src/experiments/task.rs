@@ -33,6 +33,19 @@ pub enum Task {
     Pour,
 }
 
+impl Task {
+    /// The task of a command's case: `flag` if given, else the pour for the synthetic pour
+    /// (`synthetic`, the motion generated when no recording is read), else none. An error, naming
+    /// the recording, when the task needs hand markers that `demo` does not have.
+    pub fn of_input(flag: Option<Task>, synthetic: Option<crate::demo::synthetic::Motion>, demo: &crate::demo::Demonstration) -> Result<Option<Task>, String> {
+        let task = flag.or((synthetic == Some(crate::demo::synthetic::Motion::Pour)).then_some(Task::Pour));
+        match (task, &demo.hand) {
+            (Some(Task::Pour), None) => Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", demo.source.display())),
+            _ => Ok(task),
+        }
+    }
+}
+
 /// How a run did at the pour.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PourOutcome {
