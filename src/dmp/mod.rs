@@ -28,6 +28,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::demo::filter::gradient;
 
+mod exp;
+
 /// DMP settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DmpConfig {
@@ -137,13 +139,21 @@ impl Dmp {
             activations_into(&cx, &hx, x, &mut phi[l * k..(l + 1) * k]);
         }
         let row = |l: usize| &phi[l * k..(l + 1) * k];
+        // Phi^T Phi, its upper triangle summed over the frames in order and mirrored (the same
+        // bits as the full double loop, half the work).
         let mut ata = nalgebra::DMatrix::<f64>::zeros(k, k);
         for l in 0..m {
             let r = row(l);
-            for i in 0..k {
-                for j in 0..k {
-                    ata[(i, j)] += r[i] * r[j];
+            for j in 0..k {
+                let col = &mut ata.as_mut_slice()[j * k..j * k + j + 1];
+                for (a, ri) in col.iter_mut().zip(r) {
+                    *a += ri * r[j];
                 }
+            }
+        }
+        for j in 0..k {
+            for i in j + 1..k {
+                ata[(i, j)] = ata[(j, i)];
             }
         }
         let scale = (0..k).map(|i| ata[(i, i)]).fold(0.0f64, f64::max);
@@ -189,22 +199,36 @@ impl Dmp {
         let s: Vec<f64> = (0..n).map(|j| scale_of(c, y0[j], goal[j])).collect();
         let k = self.centres.len();
         let mut a = vec![0.0; k];
-        // The weights basis-major (w[i n + j]), so that the joints' sums over the basis run side by
-        // side (each joint's in the same order as a dot product: the same bits).
-        let w: Vec<f64> = (0..k).flat_map(|i| self.weights.iter().map(move |wj| wj[i])).collect();
-        let mut sums = vec![0.0; n];
+        // The weights in blocks of LANES joints, basis-major within a block (padded with zeros),
+        // so that a block's sums over the basis stay in registers and run side by side.
+        let blocks = n.div_ceil(LANES);
+        let mut w = vec![0.0; blocks * k * LANES];
+        for (j, wj) in self.weights.iter().enumerate() {
+            for (i, wji) in wj.iter().enumerate() {
+                w[((j / LANES) * k + i) * LANES + j % LANES] = *wji;
+            }
+        }
+        // The largest |s_j w_ji|: with the activations times x summing to x <= 1, it bounds every
+        // |s_j f_j|, and so the gated forcing by gate(t) times it.
+        let bound = self.weights.iter().zip(&s).flat_map(|(wj, sj)| wj.iter().map(move |v| (v * sj).abs())).fold(0.0, f64::max);
         // s_j gate(t) f_j(x(t)) of every joint at a stage time.
         let mut forcing_at = |tt: f64, f: &mut [f64]| {
-            activations_into(&self.centres, &self.widths, (-c.alpha_x * tt / tau).exp(), &mut a);
             let g = gate(c, tt, tau);
-            sums.iter_mut().for_each(|v| *v = 0.0);
-            for (ai, wi) in a.iter().zip(w.chunks_exact(n)) {
-                for (v, wij) in sums.iter_mut().zip(wi) {
-                    *v += ai * wij;
-                }
+            if g * bound < NEGLIGIBLE_FORCING {
+                f.iter_mut().for_each(|v| *v = 0.0);
+                return;
             }
-            for (j, fj) in f.iter_mut().enumerate() {
-                *fj = s[j] * g * sums[j];
+            activations_into(&self.centres, &self.widths, (-c.alpha_x * tt / tau).exp(), &mut a);
+            for (b, fb) in f.chunks_mut(LANES).enumerate() {
+                let mut acc = [0.0; LANES];
+                for (ai, wi) in a.iter().zip(w[b * k * LANES..(b + 1) * k * LANES].chunks_exact(LANES)) {
+                    for (v, wij) in acc.iter_mut().zip(wi) {
+                        *v += ai * wij;
+                    }
+                }
+                for (l, fj) in fb.iter_mut().enumerate() {
+                    *fj = s[b * LANES + l] * g * acc[l];
+                }
             }
         };
         // dz/dt and dy/dt of joint j given its forcing.
@@ -268,16 +292,28 @@ fn basis(c: &DmpConfig) -> (Vec<f64>, Vec<f64>) {
     (cx, hx)
 }
 
-/// Below this, `f64::exp` returns exactly 0 (its smallest subnormal is exp(-745.13)).
-const EXP_UNDERFLOW: f64 = -746.0;
+/// Joints whose forcing sums run side by side in the rollout (registers of one block).
+const LANES: usize = 8;
+
+/// A gated forcing term bounded by this [rad] is taken as 0 and the basis is not evaluated: it
+/// acts as a goal offset of at most 1e-16 / (alpha_y beta_y) rad (6e-19 rad with the defaults),
+/// far below the 1e-12 the rollout is held to (tests/dmp.rs, against a plain transcription). The
+/// gate falls below it about 1.9 tau after the start, so the settling after tau runs without it.
+const NEGLIGIBLE_FORCING: f64 = 1e-16;
 
 /// The normalised basis activations times x at phase x, psi_i(x) / sum_k psi_k(x) * x, into `out`.
+/// exp is evaluated only over the run of exponents above the vectorised exp's floor (the
+/// exponent -h_i (x - c_i)^2 is unimodal over the sorted centres, so the run is contiguous;
+/// outside it the activation is 0 either way).
 fn activations_into(cx: &[f64], hx: &[f64], x: f64, out: &mut [f64]) {
     for ((o, c), h) in out.iter_mut().zip(cx).zip(hx) {
-        let e = -h * (x - c).powi(2);
-        // exp underflows to exactly 0 below -745.2: skipping it there changes no bit.
-        *o = if e < EXP_UNDERFLOW { 0.0 } else { e.exp() };
+        *o = -h * (x - c).powi(2);
     }
+    let lo = out.iter().position(|e| *e >= exp::LOW).unwrap_or(out.len());
+    let hi = out.iter().rposition(|e| *e >= exp::LOW).map_or(lo, |i| i + 1);
+    out[..lo].iter_mut().for_each(|v| *v = 0.0);
+    out[hi..].iter_mut().for_each(|v| *v = 0.0);
+    exp::exp_nonpositive(&mut out[lo..hi]);
     let sum: f64 = out.iter().sum::<f64>().max(1e-300);
     for o in out.iter_mut() {
         *o = *o / sum * x;
