@@ -122,3 +122,41 @@ fn planar_two_link_vs_closed_form() {
         assert!((elbow - nalgebra::Vector3::new(l1 * q[0].cos(), 0.0, l1 * q[0].sin())).norm() < 1e-14);
     }
 }
+
+/// The closed-form gravity Jacobian (robot::at_pose) against central differences of RNEA's
+/// gravity torques, at random poses of both arms with and without payload; and the one-pass
+/// terms at a pose against M, g and c computed one by one (the same bits).
+#[test]
+fn gravity_jacobian_and_pose_terms_vs_rnea() {
+    use psm::robot::at_pose::terms_at_pose;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for arm in Arm::BOTH {
+        for mass in [0.0, 1.0] {
+            let m = Model::yumi(arm).unwrap().with_payload(Payload::new(mass)).unwrap();
+            let mut data = Data::new(&m);
+            for _ in 0..20 {
+                let q: Vec<f64> = m.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
+                let qds: Vec<f64> = (0..14).map(|_| rng.gen_range(-2.0..2.0)).collect();
+                let (mut g, mut c, mut dg) = (vec![0.0; 7], vec![0.0; 14], vec![0.0; 49]);
+                let mass_matrix_once = terms_at_pose(&m, &mut data, &q, &qds, &mut g, &mut c, Some(&mut dg)).unwrap().clone();
+                assert_eq!(mass_matrix_once, *mass_matrix(&m, &mut data, &q).unwrap());
+                assert_eq!(g, gravity(&m, &mut data, &q).unwrap());
+                assert_eq!(&c[..7], coriolis(&m, &mut data, &q, &qds[..7]).unwrap());
+                assert_eq!(&c[7..], coriolis(&m, &mut data, &q, &qds[7..]).unwrap());
+                let h = 1e-6;
+                let scale = g.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+                for j in 0..7 {
+                    let (mut a, mut b) = (q.clone(), q.clone());
+                    a[j] += h;
+                    b[j] -= h;
+                    let ga = gravity(&m, &mut data, &a).unwrap().to_vec();
+                    let gb = gravity(&m, &mut data, &b).unwrap().to_vec();
+                    for i in 0..7 {
+                        let fd = (ga[i] - gb[i]) / (2.0 * h);
+                        assert!((dg[i * 7 + j] - fd).abs() < 1e-6 * scale, "{arm:?} {mass} kg: dg{i}/dq{j} {} vs {fd}", dg[i * 7 + j]);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -82,3 +82,73 @@ fn diagnosis_without_a_single_culprit_names_the_certificates_families() {
     }
     assert!(!named.is_empty() && named.len() <= 4, "{named:?}");
 }
+
+/// A random least-squares problem with equalities and inequalities in `n` variables, its values
+/// drawn from `seed` (the same pattern for every seed).
+fn random_problem(n: usize, seed: u64) -> Lsq {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut lsq = Lsq::new(n);
+    for k in 0..3 * n {
+        let r: Row = (0..4).map(|d| ((k + 3 * d) % n, rng.gen_range(-1.0..1.0))).collect();
+        lsq.add_square(&r, rng.gen_range(-1.0..1.0), rng.gen_range(0.5..2.0));
+    }
+    lsq.add_eq((0..n).map(|i| (i, 1.0 + rng.gen_range(0.0..0.1))).collect(), 1.0, Family::Boundary);
+    for i in 0..n / 2 {
+        lsq.add_le(vec![(i, 1.0)], 0.05 + rng.gen_range(0.0..0.01), Family::JointLimits);
+    }
+    lsq
+}
+
+/// A solver kept for the next problem of the same pattern (Algorithm 2's alternations) gives
+/// the solution a new solver gives, to the bit; a changed pattern gets a new solver.
+#[test]
+fn a_kept_solver_solves_as_a_new_one() {
+    use psm::phase_space::fit::qp::SolverCache;
+    let mut cache = SolverCache::default();
+    for seed in 0..4 {
+        let lsq = random_problem(12, seed);
+        let (kept, fresh) = (lsq.solve_cached(0.0, &mut cache), lsq.solve(0.0));
+        assert!(fresh.ok && kept.ok, "{:?} {:?}", fresh.status, kept.status);
+        assert_eq!(kept.x, fresh.x, "seed {seed}");
+        assert_eq!(kept.iterations, fresh.iterations);
+    }
+    let other = random_problem(9, 0);
+    assert_eq!(other.solve_cached(0.0, &mut cache).x, other.solve(0.0).x);
+}
+
+/// Many squares summed block by block (`Lsq::squares`) give the problem row by row
+/// (`Lsq::add_square`) gives: the same normal equations to rounding.
+#[test]
+fn squares_in_blocks_sum_as_row_by_row() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let n = 30;
+    let rows: Vec<(Row, f64, f64)> = (0..200)
+        .map(|k| {
+            // Runs of rows on the same 8 variables, as a spline segment's, sometimes spanning two.
+            let start = (k / 25) * 3;
+            let len = if k % 7 == 0 { 11 } else { 8 };
+            ((start..start + len).map(|i| (i % n, rng.gen_range(-1.0..1.0))).collect(), rng.gen_range(-1.0..1.0), rng.gen_range(0.0..2.0))
+        })
+        .collect();
+    let (mut by_row, mut by_block) = (Lsq::new(n), Lsq::new(n));
+    for (r, t, w) in &rows {
+        by_row.add_square(r, *t, *w);
+    }
+    {
+        let mut sq = by_block.squares();
+        for (k, (r, t, w)) in rows.iter().enumerate() {
+            if k % 5 == 0 {
+                // As a combination: r = 2 r - r.
+                sq.add_combination(&[(2.0, r), (-1.0, r)], *t, *w);
+            } else {
+                sq.add(r, *t, *w);
+            }
+        }
+    }
+    let ((ha, ga), (hb, gb)) = (by_row.normal_equations(0.0), by_block.normal_equations(0.0));
+    assert!((&ha - &hb).amax() < 1e-12 * ha.amax() && (&ga - &gb).amax() < 1e-12 * ga.amax(), "{} {}", (&ha - &hb).amax(), (&ga - &gb).amax());
+    assert!((by_row.objective(&[0.1; 30]) - by_block.objective(&[0.1; 30])).abs() < 1e-12 * by_row.objective(&[0.1; 30]));
+    assert!((by_row.scale() - by_block.scale()).abs() < 1e-12 * by_row.scale());
+}

@@ -5,6 +5,7 @@
 //!
 //! Owns: everything about one serial arm's kinematics and dynamics. Uses: `error` only; nothing
 //! here knows MuJoCo, demonstrations or controllers.
+pub mod at_pose;
 pub mod crba;
 pub mod data;
 pub mod fk;

@@ -14,9 +14,11 @@
 //! ([`super::verify`]).
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use super::certificate::{certify, holdable};
 use super::problem::{constraint_points, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
-use super::qp::{Family, Lsq, Solution};
+use super::qp::{Family, Lsq, Solution, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::torque_rows::model_torque;
@@ -42,7 +44,8 @@ const CUT_ROUNDS: usize = 8;
 /// Verification-grid points per sample interval where eq. 23 is checked between its rows.
 const ENERGY_CHECK_POINTS: usize = 10;
 
-/// Wall time of a fit's parts [s].
+/// Wall time of a fit's parts [s] (summed over sub-movements fitted side by side, so it can
+/// exceed the fit's own wall time).
 #[derive(Default)]
 struct Timer {
     assembly: f64,
@@ -86,22 +89,39 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {
         return Err(FitError::StaticallyInfeasible(Box::new(c.clone())));
     }
-    for (k, (sub, sub_cfg)) in demos.iter().zip(&sub_cfgs).enumerate() {
-        // The spline problem imposes the user's limit only (the motors' efforts bind through the
-        // PSTF problem's timing); without a user limit, where the PSTF problem then cannot meet
-        // the efforts on the demonstrated path, the fit is made again with the efforts in the
-        // spline problem too, so that it can move the path (docs/psm.md, section 6). With a user
-        // limit the spline problem already moves the path for torque, and an infeasible fit is
-        // reported as it is.
-        let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0) };
-        let (sm, rep) = match fitter.run() {
-            Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
-                fitter.efforts_move_path = true;
-                fitter.run()?
-            }
+    // The sub-movements are independent problems: fitted side by side (each with its own
+    // workspace; the same bits as one after another), reported in order.
+    let outcomes: Vec<_> = demos
+        .par_iter()
+        .zip(&sub_cfgs)
+        .enumerate()
+        .map(|(k, (sub, sub_cfg))| {
+            let mut data = Data::new(model);
+            let mut timer = Timer::default();
+            // The spline problem imposes the user's limit only (the motors' efforts bind through
+            // the PSTF problem's timing); without a user limit, where the PSTF problem then cannot
+            // meet the efforts on the demonstrated path, the fit is made again with the efforts in
+            // the spline problem too, so that it can move the path (docs/psm.md, section 6). With
+            // a user limit the spline problem already moves the path for torque, and an
+            // infeasible fit is reported as it is.
+            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default() };
+            let outcome = match fitter.run() {
+                Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
+                    fitter.efforts_move_path = true;
+                    fitter.run()
+                }
+                other => other,
+            };
+            outcome.map(|done| (done, timer))
+        })
+        .collect();
+    for (k, (outcome, sub)) in outcomes.into_iter().zip(&demos).enumerate() {
+        let ((sm, rep), sub_timer) = match outcome {
             Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate: certificate.map(Box::new) }),
             other => other?,
         };
+        timer.assembly += sub_timer.assembly;
+        timer.solve += sub_timer.solve;
         // The frames about the turning point that the fits dropped (q'_1 not advancing): the
         // previous sub-movement's after its last advancing sample, this one's before its start.
         // The demonstration rested (or drifted back) there for this long.
@@ -131,6 +151,10 @@ struct SubFit<'a> {
     /// set by `run` before the alternation and fixed, so that it converges as fast as without
     /// them (the flat E_1 = e0 without smoothing).
     timing: Pstf,
+    /// Clarabel's solvers of the last PSTF and spline problems, reused while the rows keep their
+    /// pattern (from one alternation to the next).
+    pstf_qp: SolverCache,
+    spline_qp: SolverCache,
 }
 
 /// The rows the cutting-plane loops have added, carried from one alternation to the next.
@@ -175,7 +199,7 @@ impl SubFit<'_> {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
+        let out = pstf_problem(self.model, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
         if out.ok { Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x) } else { Pstf::flat(sub.cuts.clone(), sub.e0) }
     }
 
@@ -191,9 +215,9 @@ impl SubFit<'_> {
         let mut floor: Vec<(f64, f64)> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
+            let lsq = pstf_problem(self.model, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve(cfg.ridge);
+            let out = lsq.solve_cached(cfg.ridge, &mut self.pstf_qp);
             self.timer.solve += out.solve_s;
             if !final_solve && out.status.is_infeasible() && !rows.is_empty() {
                 let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
@@ -232,7 +256,7 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
+        let lsq = pstf_problem(self.model, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -242,12 +266,21 @@ impl SubFit<'_> {
     /// within [`TORQUE_MARGIN`] of the limits `lim` (none without limits).
     fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, lim: Option<[f64; 7]>, have: &[(usize, usize)]) -> Vec<(usize, usize)> {
         let Some(lim) = lim else { return Vec::new() };
-        let mut near = Vec::new();
-        for (l, &x) in constraint_points(self.sub, TORQUE_POINTS).iter().enumerate() {
-            let tau = model_torque(self.model, self.data, &self.sub.transform, pstf, sp, x, cfg.coriolis);
-            near.extend((0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j] && !have.contains(&(l, j))).map(|j| (l, j)));
-        }
-        near
+        let (model, sub) = (self.model, self.sub);
+        // The points are independent: evaluated in parallel (a workspace per task), kept in order.
+        let points = constraint_points(sub, TORQUE_POINTS);
+        let over: Vec<Vec<(usize, usize)>> = points
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Data::new(model),
+                |data, (l, &x)| {
+                    let tau = model_torque(model, data, &sub.transform, pstf, sp, x, cfg.coriolis);
+                    (0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j] && !have.contains(&(l, j))).map(|j| (l, j)).collect()
+                },
+            )
+            .collect();
+        over.into_iter().flatten().collect()
     }
 
     /// The (joint point, joint) pairs not yet active where the path of (pstf, sp) comes within
@@ -283,9 +316,9 @@ impl SubFit<'_> {
                 active.torque = if active.torque_limits.is_some() { pairs(xt) } else { vec![] };
             }
             let t0 = Instant::now();
-            let lsq = spline_problem(self.model, self.data, sub, pstf, sp0, cfg, active);
+            let lsq = spline_problem(self.model, sub, pstf, sp0, cfg, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve(cfg.ridge);
+            let out = lsq.solve_cached(cfg.ridge, &mut self.spline_qp);
             self.timer.solve += out.solve_s;
             // The cutting planes only speed the solve up: where a solve with some of the rows
             // breaks down, the problem with every row (where the loop would end) decides.

@@ -8,7 +8,6 @@
 //! Rows are sparse. Each constraint row carries the family it belongs to, so that an infeasible
 //! problem can be traced to the family responsible (by dropping families one at a time). The
 //! solver's outcome is a status, returned with iterations and time (docs/conventions.md, item 4).
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
@@ -151,6 +150,29 @@ pub struct Lsq {
     /// Clarabel's feasibility tolerance `tol_feas` for this problem (relative, on the scaled
     /// rows); [`DEFAULT_FEASIBILITY_TOL`] unless the problem's builder sets another.
     pub feasibility_tol: f64,
+    /// Clarabel's LDL^T backend for the KKT systems.
+    pub ldl: Ldl,
+}
+
+/// Clarabel's direct LDL^T backends (its `direct_solve_method`). The default is QDLDL: on the
+/// learner's problems faer's supernodal LDL^T was no faster (criterion group `qp_backend`,
+/// results/benchmarks.md), so it is kept only for that measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ldl {
+    /// QDLDL, Clarabel's own (default).
+    #[default]
+    Qdldl,
+    /// faer's sparse LDL^T (Clarabel's `faer-sparse` feature).
+    Faer,
+}
+
+impl Ldl {
+    fn clarabel_name(self) -> &'static str {
+        match self {
+            Ldl::Qdldl => "qdldl",
+            Ldl::Faer => "faer",
+        }
+    }
 }
 
 /// A constraint row counts in a certificate of infeasibility above this fraction of its
@@ -214,6 +236,15 @@ impl Lsq {
         }
     }
 
+    /// An accumulator of many terms w (a . x - t)^2 ([`Squares::add`]), the same sum as
+    /// [`Lsq::add_square`] row by row: consecutive rows over the same few variables (the rows of a
+    /// sample or of neighbouring samples share a spline segment's coefficients) are summed in a
+    /// dense local block and scattered into the Hessian once per block.
+    pub fn squares(&mut self) -> Squares<'_> {
+        let n = self.n;
+        Squares { lsq: self, pos: vec![usize::MAX; n], idx: Vec::new(), g: Vec::new(), dense: Vec::new(), pending: 0 }
+    }
+
     /// The largest diagonal entry of the Hessian so far (the problem's scale).
     pub fn scale(&self) -> f64 {
         self.scale
@@ -270,6 +301,18 @@ impl Lsq {
     /// spline problems span ten orders of magnitude, beyond Clarabel's own equilibration); the
     /// solution is scaled back.
     pub fn solve_without(&self, ridge: f64, skip: &[Family]) -> Solution {
+        self.solve_in(ridge, skip, &mut SolverCache::default())
+    }
+
+    /// As [`Lsq::solve`], keeping Clarabel's solver in `cache` for the next problem of the same
+    /// sparsity pattern: then only the values are updated, and the fill-reducing ordering and
+    /// symbolic factorisation of the KKT system are reused (the same solution as a new solver:
+    /// Clarabel starts every solve afresh from its default initial point).
+    pub fn solve_cached(&self, ridge: f64, cache: &mut SolverCache) -> Solution {
+        self.solve_in(ridge, &[], cache)
+    }
+
+    fn solve_in(&self, ridge: f64, skip: &[Family], cache: &mut SolverCache) -> Solution {
         let start = Instant::now();
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
@@ -280,10 +323,20 @@ impl Lsq {
         // x = D y with D_i = 1/sqrt(H_ii): the scaled Hessian has a unit diagonal (the objective is
         // divided by nothing else; its minimiser does not change under this change of variables).
         let dscale: Vec<f64> = diag.iter().map(|&d| if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 / typical.sqrt() }).collect();
-        let p = csc(n, n, (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).filter_map(|(i, j)| {
-            let v = hess[i * n + j] + if i == j { r } else { 0.0 };
-            (v != 0.0).then(|| (i, j, v * dscale[i] * dscale[j]))
-        }));
+        // P: the upper triangle of the scaled Hessian, column by column, its nonzeros.
+        let (mut colptr, mut rowval, mut nzval) = (Vec::with_capacity(n + 1), Vec::new(), Vec::new());
+        colptr.push(0);
+        for j in 0..n {
+            for i in 0..=j {
+                let v = hess[i * n + j] + if i == j { r } else { 0.0 };
+                if v != 0.0 {
+                    rowval.push(i);
+                    nzval.push(v * dscale[i] * dscale[j]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let p = CscMatrix::new(n, n, colptr, rowval, nzval);
         let lin: Vec<f64> = self.lin.iter().zip(&dscale).map(|(l, d)| l * d).collect();
         let eq: Vec<_> = self.eq.iter().filter(|c| !skip.contains(&c.2)).collect();
         let le: Vec<_> = self.le.iter().filter(|c| !skip.contains(&c.2)).collect();
@@ -298,23 +351,40 @@ impl Lsq {
             b.push(*rhs / norm);
         }
         let a = csc(eq.len() + le.len(), n, trip.into_iter());
-        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
-        if !eq.is_empty() {
-            cones.push(ZeroConeT(eq.len()));
-        }
-        if !le.is_empty() {
-            cones.push(NonnegativeConeT(le.len()));
-        }
-        // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
-        // spline problems fail with NumericalError (docs/psm.md, section 7).
-        let mut sb = DefaultSettingsBuilder::default();
-        sb.verbose(false).max_iter(200).equilibrate_enable(false).tol_feas(self.feasibility_tol);
-        let settings = sb.build().expect("valid settings");
         let size = (n, eq.len(), le.len());
-        let mut solver = match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
-            Ok(s) => s,
-            Err(_) => return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], certificate: Vec::new(), objective: f64::NAN, size },
-        };
+        let pattern = Pattern { size, tol_feas: self.feasibility_tol, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
+        let reuse = matches!(&cache.solver, Some((kept, solver)) if *kept == pattern && solver.is_data_update_allowed());
+        if reuse {
+            let (_, solver) = cache.solver.as_mut().expect("matched above");
+            let updated = solver.update_P(&p.nzval).and_then(|_| solver.update_q(&lin)).and_then(|_| solver.update_A(&a.nzval)).and_then(|_| solver.update_b(&b));
+            if updated.is_err() {
+                cache.solver = None;
+            }
+        }
+        if cache.solver.as_ref().is_none_or(|(kept, _)| *kept != pattern) {
+            let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+            if !eq.is_empty() {
+                cones.push(ZeroConeT(eq.len()));
+            }
+            if !le.is_empty() {
+                cones.push(NonnegativeConeT(le.len()));
+            }
+            // Clarabel's own Ruiz equilibration is off: on top of the scaling above it made the
+            // spline problems fail with NumericalError (docs/psm.md, section 7). Presolve (it
+            // drops rows with infinite right-hand sides, which these problems do not have) is off
+            // so that the solver can be kept for the next problem.
+            let mut sb = DefaultSettingsBuilder::default();
+            sb.verbose(false).max_iter(200).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
+            let settings = sb.build().expect("valid settings");
+            match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
+                Ok(s) => cache.solver = Some((pattern, s)),
+                Err(_) => {
+                    cache.solver = None;
+                    return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], certificate: Vec::new(), objective: f64::NAN, size };
+                }
+            }
+        }
+        let (_, solver) = cache.solver.as_mut().expect("set above");
         solver.solve();
         let status = SolveStatus::from_clarabel(solver.solution.status);
         let x: Vec<f64> = solver.solution.x.iter().zip(&dscale).map(|(y, d)| y * d).collect();
@@ -370,21 +440,187 @@ impl Lsq {
     }
 }
 
-/// A CSC matrix from (row, col, value) triplets (duplicates summed).
-fn csc(m: usize, n: usize, trip: impl Iterator<Item = (usize, usize, f64)>) -> CscMatrix<f64> {
-    let mut cols: Vec<BTreeMap<usize, f64>> = vec![BTreeMap::new(); n];
-    for (i, j, v) in trip {
-        *cols[j].entry(i).or_insert(0.0) += v;
+/// The sparsity pattern and solver settings of a problem as Clarabel sees it.
+#[derive(PartialEq)]
+struct Pattern {
+    size: (usize, usize, usize),
+    tol_feas: f64,
+    ldl: Ldl,
+    /// P's column pointers and row indices.
+    p: (Vec<usize>, Vec<usize>),
+    /// A's column pointers and row indices.
+    a: (Vec<usize>, Vec<usize>),
+}
+
+/// A Clarabel solver kept for the next problem of the same pattern ([`Lsq::solve_cached`]).
+#[derive(Default)]
+pub struct SolverCache {
+    solver: Option<(Pattern, DefaultSolver<f64>)>,
+}
+
+/// Terms w (a . x - t)^2 summed block by block into an [`Lsq`] ([`Lsq::squares`]); the last block
+/// is scattered when it is dropped.
+pub struct Squares<'a> {
+    lsq: &'a mut Lsq,
+    /// Position of each variable in the block (usize::MAX: not in it).
+    pos: Vec<usize>,
+    /// The block's variables.
+    idx: Vec<usize>,
+    /// The upper triangle of the block's Hessian part, idx.len() squared, row-major.
+    g: Vec<f64>,
+    /// Up to [`BATCH`] rows spread over the block, each scaled by sqrt(2 w) (row-major).
+    dense: Vec<f64>,
+    /// Rows in `dense` not yet added to `g`.
+    pending: usize,
+}
+
+/// Rows added to a block's Hessian at once: each entry of the block is loaded and stored once per
+/// batch instead of once per row.
+const BATCH: usize = 4;
+
+impl Squares<'_> {
+    /// Adds w (a . x - t)^2.
+    pub fn add(&mut self, a: &[(usize, f64)], t: f64, w: f64) {
+        self.add_combination(&[(1.0, a)], t, w);
     }
-    let mut colptr = Vec::with_capacity(n + 1);
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    colptr.push(0);
-    for c in cols {
-        for (i, v) in c {
-            rowval.push(i);
-            nzval.push(v);
+
+    /// Adds w (a . x - t)^2 with a = sum_k c_k row_k (`rows`: (c_k, row_k)).
+    pub fn add_combination(&mut self, rows: &[(f64, &[(usize, f64)])], t: f64, w: f64) {
+        if w == 0.0 {
+            return;
         }
-        colptr.push(rowval.len());
+        // A row outside the block, or much smaller than it, starts a new block (its own variables).
+        let entries = || rows.iter().flat_map(|(_, r)| r.iter());
+        let len: usize = rows.iter().map(|(_, r)| r.len()).sum();
+        let outside = entries().any(|&(i, _)| self.pos[i] == usize::MAX);
+        if outside || 2 * len < self.idx.len() {
+            self.flush();
+            for &(i, _) in entries() {
+                if self.pos[i] == usize::MAX {
+                    self.pos[i] = self.idx.len();
+                    self.idx.push(i);
+                }
+            }
+            let m = self.idx.len();
+            self.g.clear();
+            self.g.resize(m * m, 0.0);
+            self.dense.clear();
+            self.dense.resize(BATCH * m, 0.0);
+        }
+        let m = self.idx.len();
+        let row = &mut self.dense[self.pending * m..(self.pending + 1) * m];
+        row.iter_mut().for_each(|v| *v = 0.0);
+        for (c, r) in rows {
+            for &(i, v) in *r {
+                row[self.pos[i]] += c * v;
+            }
+        }
+        let lsq = &mut *self.lsq;
+        for (p, &dp) in row.iter().enumerate() {
+            lsq.lin[self.idx[p]] -= 2.0 * w * t * dp;
+        }
+        lsq.constant += w * t * t;
+        // 2 w a a^T = (sqrt(2 w) a)(sqrt(2 w) a)^T.
+        let s = (2.0 * w).sqrt();
+        row.iter_mut().for_each(|v| *v *= s);
+        self.pending += 1;
+        if self.pending == BATCH {
+            self.apply();
+        }
+    }
+
+    /// Adds the pending rows' outer products to the block's upper triangle.
+    fn apply(&mut self) {
+        let m = self.idx.len();
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            unsafe { rank_update_avx2(&mut self.g, &self.dense, m, self.pending) };
+            self.pending = 0;
+            return;
+        }
+        rank_update(&mut self.g, &self.dense, m, self.pending);
+        self.pending = 0;
+    }
+
+    /// Scatters the block into the Hessian and empties it.
+    fn flush(&mut self) {
+        self.apply();
+        let (n, m) = (self.lsq.n, self.idx.len());
+        for (p, &i) in self.idx.iter().enumerate() {
+            for (q, &j) in self.idx.iter().enumerate() {
+                self.lsq.hess[i * n + j] += self.g[p.min(q) * m + p.max(q)];
+            }
+            self.lsq.scale = self.lsq.scale.max(self.lsq.hess[i * n + i]);
+            self.pos[i] = usize::MAX;
+        }
+        self.idx.clear();
+    }
+}
+
+/// g (m x m, upper triangle) += sum over the first `rows` rows r of `dense` (m each) of r r^T.
+/// Without FMA (not enabled in either version) both give the same bits.
+#[inline(always)]
+fn rank_update(g: &mut [f64], dense: &[f64], m: usize, rows: usize) {
+    let row = |r: usize| &dense[r * m..(r + 1) * m];
+    match rows {
+        0 => {}
+        BATCH => {
+            let (a, b, c, d) = (row(0), row(1), row(2), row(3));
+            for p in 0..m {
+                let (sa, sb, sc, sd) = (a[p], b[p], c[p], d[p]);
+                for (q, gq) in g[p * m + p..(p + 1) * m].iter_mut().enumerate() {
+                    let q = p + q;
+                    *gq += sa * a[q] + sb * b[q] + sc * c[q] + sd * d[q];
+                }
+            }
+        }
+        _ => {
+            for r in 0..rows {
+                let a = row(r);
+                for p in 0..m {
+                    let sa = a[p];
+                    for (gq, aq) in g[p * m + p..(p + 1) * m].iter_mut().zip(&a[p..]) {
+                        *gq += sa * aq;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rank_update_avx2(g: &mut [f64], dense: &[f64], m: usize, rows: usize) {
+    rank_update(g, dense, m, rows);
+}
+
+impl Drop for Squares<'_> {
+    fn drop(&mut self) {
+        self.flush();
+    }
+}
+
+/// A CSC matrix from (row, col, value) triplets (duplicates summed in the order given).
+fn csc(m: usize, n: usize, trip: impl Iterator<Item = (usize, usize, f64)>) -> CscMatrix<f64> {
+    let mut trip: Vec<(usize, usize, f64)> = trip.collect();
+    // Stable: the duplicates of an entry stay in the order given.
+    trip.sort_by_key(|&(i, j, _)| (j, i));
+    let mut colptr = vec![0; n + 1];
+    let (mut rowval, mut nzval): (Vec<usize>, Vec<f64>) = (Vec::with_capacity(trip.len()), Vec::with_capacity(trip.len()));
+    let mut last: Option<(usize, usize)> = None;
+    for (i, j, v) in trip {
+        if last == Some((i, j)) {
+            *nzval.last_mut().expect("an entry before") += v;
+            continue;
+        }
+        last = Some((i, j));
+        rowval.push(i);
+        nzval.push(v);
+        colptr[j + 1] += 1;
+    }
+    for j in 0..n {
+        colptr[j + 1] += colptr[j];
     }
     CscMatrix::new(m, n, colptr, rowval, nzval)
 }

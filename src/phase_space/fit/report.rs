@@ -218,9 +218,10 @@ pub struct FitReport {
     pub sub_movements: Vec<SubReport>,
     /// Wall time of the whole fit [s].
     pub seconds: f64,
-    /// Of which building the QPs (dynamics, rows) [s].
+    /// Building the QPs (dynamics, rows) [s], summed over the sub-movements (fitted side by side,
+    /// so with several threads the sum can exceed `seconds`).
     pub assembly_s: f64,
-    /// Of which in Clarabel [s].
+    /// In Clarabel [s], summed as `assembly_s`.
     pub solve_s: f64,
 }
 

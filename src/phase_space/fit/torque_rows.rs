@@ -11,8 +11,8 @@ use crate::phase_space::policy::path::path_point;
 use crate::phase_space::policy::phase::{segment, Transform};
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
-use crate::robot::crba::mass_matrix;
-use crate::robot::rnea::{coriolis, gravity, rnea, Terms};
+use crate::robot::at_pose::terms_at_pose;
+use crate::robot::rnea::{rnea, Terms};
 use crate::robot::{Data, Mat7, Model, Vec7};
 
 /// The robot's torque model at one point of the path: M V, g, dg/dq V, and the velocity-product
@@ -39,29 +39,31 @@ fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
     v * d
 }
 
-/// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q.
-fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>) -> PathDynamics {
+/// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q; with
+/// `slopes` too, the derivative of c(q, u) along each V e_{i+1} (i = 0..6): c is quadratic in u,
+/// so the central difference (c(u + V e_{i+1}) - c(u - V e_{i+1})) / 2 is exact.
+fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>, slopes: bool) -> (PathDynamics, Vec<Vec7>) {
     let qs: [f64; 7] = (*q).into();
-    let cu = match u {
-        Some(u) => Vec7::from_column_slice(coriolis(model, data, &qs, u.as_slice()).expect("sized")),
-        None => Vec7::zeros(),
-    };
-    let full = mass_matrix(model, data, &qs).expect("sized");
-    let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
-    let g = Vec7::from_column_slice(gravity(model, data, &qs).expect("sized"));
-    let mut gq = Mat7::zeros();
-    if with_gradient {
-        let h = 1e-6;
-        for j in 0..7 {
-            let mut a = qs;
-            a[j] += h;
-            let ga = Vec7::from_column_slice(gravity(model, data, &a).expect("sized"));
-            a[j] -= 2.0 * h;
-            let gb = Vec7::from_column_slice(gravity(model, data, &a).expect("sized"));
-            gq.set_column(j, &((ga - gb) / (2.0 * h)));
+    // The velocities c is wanted at: u, then u + V e_{i+1} and u - V e_{i+1} for each i.
+    let mut vel: Vec<f64> = Vec::with_capacity(7 * 13);
+    if let Some(u) = u {
+        vel.extend_from_slice(u.as_slice());
+        if slopes {
+            for i in 0..6 {
+                let col = v.column(i + 1).into_owned();
+                vel.extend_from_slice((u + col).as_slice());
+                vel.extend_from_slice((u - col).as_slice());
+            }
         }
     }
-    PathDynamics { m_v: m * v, g, dg_v: gq * v, coriolis_unit: cu }
+    let (mut g, mut c, mut dg) = ([0.0; 7], vec![0.0; vel.len()], [0.0; 49]);
+    let full = terms_at_pose(model, data, &qs, &vel, &mut g, &mut c, with_gradient.then_some(&mut dg[..])).expect("sized");
+    let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
+    let cu = if u.is_some() { Vec7::from_column_slice(&c[..7]) } else { Vec7::zeros() };
+    let dc = if u.is_some() && slopes { (0..6).map(|i| (Vec7::from_column_slice(&c[7 + 14 * i..14 + 14 * i]) - Vec7::from_column_slice(&c[14 + 14 * i..21 + 14 * i])) / 2.0).collect() } else { vec![Vec7::zeros(); 6] };
+    // dg/dq in closed form (zero unless asked for).
+    let gq = Mat7::from_row_slice(&dg);
+    (PathDynamics { m_v: m * v, g: Vec7::from(g), dg_v: gq * v, coriolis_unit: cu }, dc)
 }
 
 /// Joint torques along the learned motion at phase x: the model torque a fit uses (eq. 11, plus
@@ -77,7 +79,7 @@ pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf,
     let e2 = 2.0 * pstf.energy(x);
     let u = coriolis.then(|| unit_direction(&tr.v, &std::array::from_fn(|i| sp.eval(i, x)[1])));
     if e2 < 0.0 || model.joints.iter().any(|j| j.damping != 0.0) {
-        let d = dynamics_at(model, data, &tr.v, &q, false, u.as_ref());
+        let (d, _) = dynamics_at(model, data, &tr.v, &q, false, u.as_ref(), false);
         return d.m_v * qddhat + d.g + d.coriolis_unit * e2;
     }
     let qd = u.map_or(Vec7::zeros(), |u| u * e2.sqrt());
@@ -86,19 +88,19 @@ pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf,
     Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), terms).expect("sized"))
 }
 
+/// sum_k w_k row_k as one row, by variable (entries of a variable summed in the order of
+/// `terms`; terms of weight 0 left out).
 pub(super) fn combine(terms: &[(f64, &Row)]) -> Row {
-    let mut out: Row = Vec::new();
-    for (w, row) in terms {
-        if *w == 0.0 {
-            continue;
+    let mut out: Row = terms.iter().filter(|(w, _)| *w != 0.0).flat_map(|(w, row)| row.iter().map(move |&(i, v)| (i, w * v))).collect();
+    // A stable sort keeps each variable's entries in the order of the terms.
+    out.sort_by_key(|e| e.0);
+    out.dedup_by(|next, kept| {
+        let same = next.0 == kept.0;
+        if same {
+            kept.1 += next.1;
         }
-        for &(i, v) in *row {
-            match out.iter_mut().find(|(j, _)| *j == i) {
-                Some(e) => e.1 += w * v,
-                None => out.push((i, w * v)),
-            }
-        }
-    }
+        same
+    });
     out
 }
 
@@ -107,13 +109,13 @@ pub(super) type TorqueRows = Vec<[(Row, f64); 7]>;
 
 /// C2 and C3 (eq. 12) from torque rows: w2 sum ||tau||^2 and w3 sum ||tau_{l+1} - tau_l||^2.
 pub(super) fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f64) {
+    let mut squares = lsq.squares();
     for (l, r) in rows.iter().enumerate() {
         for j in 0..7 {
-            lsq.add_square(&r[j].0, -r[j].1, w2);
-            if l + 1 < rows.len() {
+            squares.add(&r[j].0, -r[j].1, w2);
+            if l + 1 < rows.len() && w3 != 0.0 {
                 let next = &rows[l + 1][j];
-                let diff = combine(&[(1.0, &next.0), (-1.0, &r[j].0)]);
-                lsq.add_square(&diff, -(next.1 - r[j].1), w3);
+                squares.add_combination(&[(1.0, &next.0), (-1.0, &r[j].0)], -(next.1 - r[j].1), w3);
             }
         }
     }
@@ -147,7 +149,11 @@ pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], pairs: &[(u
 
 /// Torque rows of the PSTF problem at the phases `xs`: tau_j = row_j . (k, c) + const_j, exact for
 /// the fixed splines `sp` (Coriolis enters through E_1, which is linear in (k, c)).
-pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
+///
+/// The samples are independent: their rows are built in parallel (a workspace per task), in order.
+pub(super) fn pstf_torque_rows(model: &Model, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
+    let mut data = Data::new(model);
+    let data = &mut data;
     xs.iter()
         .map(|&xl| {
             let r = segment(&sub.cuts, xl);
@@ -166,7 +172,7 @@ pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp
             }
             let q = sub.transform.from_phase(&qhat);
             let u = with_coriolis.then(|| unit_direction(&sub.transform.v, &slope));
-            let d = dynamics_at(model, data, &sub.transform.v, &q, false, u.as_ref());
+            let (d, _) = dynamics_at(model, data, &sub.transform.v, &q, false, u.as_ref(), false);
             std::array::from_fn(|j| {
                 let mut terms: Vec<(f64, &Row)> = (0..7).map(|i| (d.m_v[(j, i)], &qdd[i].0)).collect();
                 // C(q, qd) qd = 2 E_1 c(q, u): on the energy row.
@@ -181,9 +187,13 @@ pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp
 /// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
 /// at the current splines `sp0` (g to first order with `gravity_gradient`), and the Coriolis and
 /// centrifugal torques `2 E_1 c(q, u)` there to first order in the slopes f'.
-pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
+///
+/// The samples are independent: their rows are built in parallel (a workspace per task), in order.
+pub(super) fn spline_torque_rows(model: &Model, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
     let grad = cfg.gravity_gradient;
     let v = &sub.transform.v;
+    let mut data = Data::new(model);
+    let data = &mut data;
     xs.iter()
         .map(|&xl| {
             let e = pstf.energy(xl);
@@ -192,37 +202,32 @@ pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, 
             let slope0: [f64; 6] = std::array::from_fn(|i| sp0.eval(i, xl)[1]);
             let u = cfg.coriolis.then(|| unit_direction(v, &slope0));
             let q0 = sub.transform.from_phase(&qhat0);
-            let d = dynamics_at(model, data, v, &q0, grad, u.as_ref());
-            // c(q, u) is quadratic in u = V [1, f']: its derivative along V e_{i+1} is exact by a
-            // central difference, so `c ~ c(u0) + sum_i dc_i (f'_i - f'_i0)` (first order in the
-            // slopes; the spline problem otherwise cannot see that a steeper path costs Coriolis).
-            let qs: [f64; 7] = q0.into();
-            let dc: Vec<Vec7> = match &u {
-                Some(u0) => (0..6)
-                    .map(|i| {
-                        let col = v.column(i + 1).into_owned();
-                        let a = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 + col).as_slice()).expect("sized"));
-                        let b = Vec7::from_column_slice(coriolis(model, data, &qs, (u0 - col).as_slice()).expect("sized"));
-                        (a - b) / 2.0
-                    })
-                    .collect(),
-                None => vec![Vec7::zeros(); 6],
-            };
-            let df: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 1)).collect();
-            let f: Vec<Row> = (0..6).map(|i| spline_row(sp0, i, xl, 0)).collect();
-            let qdd: Vec<Row> = (0..6).map(|i| combine(&[(2.0 * e, &spline_row(sp0, i, xl, 2)), (a1, &df[i])])).collect();
+            // c(q, u) is quadratic in u = V [1, f']: with its exact derivative along each slope,
+            // `c ~ c(u0) + sum_i dc_i (f'_i - f'_i0)` (first order in the slopes; the spline
+            // problem otherwise cannot see that a steeper path costs Coriolis).
+            let (d, dc) = dynamics_at(model, data, v, &q0, grad, u.as_ref(), true);
+            // Every row lies on the coefficients of x's segment, f_i's at sp0.index(r, i, d): the
+            // weights of f_i, f_i' and f_i'' there are the same for every i.
+            let (r, b0) = sp0.basis(xl, 0);
+            let (_, b1) = sp0.basis(xl, 1);
+            let (_, b2) = sp0.basis(xl, 2);
+            let (b0, b1, b2) = (&b0, &b1, &b2);
             std::array::from_fn(|j| {
-                let mut terms: Vec<(f64, &Row)> = (0..6).map(|i| (d.m_v[(j, i + 1)], &qdd[i])).collect();
+                // tau_j = sum_i [M V]_{j,i+1} qdd_hat_i (+ 2 E_1 dc_ij f_i') (+ [dg/dq V]_{j,i+1} f_i).
+                let mut row: Row = Vec::with_capacity(6 * b0.len());
+                for (i, dci) in dc.iter().enumerate() {
+                    let (m, cor) = (d.m_v[(j, i + 1)], if u.is_some() { 2.0 * e * dci[j] } else { 0.0 });
+                    let dg = if grad { d.dg_v[(j, i + 1)] } else { 0.0 };
+                    row.extend((0..b0.len()).map(|k| (sp0.index(r, i, k), m * (2.0 * e * b2[k] + a1 * b1[k]) + cor * b1[k] + dg * b0[k])));
+                }
                 let mut c = d.m_v[(j, 0)] * a1 + d.g[j] + 2.0 * e * d.coriolis_unit[j];
                 if u.is_some() {
-                    terms.extend((0..6).map(|i| (2.0 * e * dc[i][j], &df[i])));
                     c -= (0..6).map(|i| 2.0 * e * dc[i][j] * slope0[i]).sum::<f64>();
                 }
                 if grad {
-                    terms.extend((0..6).map(|i| (d.dg_v[(j, i + 1)], &f[i])));
                     c -= (0..6).map(|i| d.dg_v[(j, i + 1)] * qhat0[i + 1]).sum::<f64>();
                 }
-                (combine(&terms), c)
+                (row, c)
             })
         })
         .collect()

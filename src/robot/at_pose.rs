@@ -1,0 +1,98 @@
+//! The dynamics terms at one pose with one forward-kinematics pass: the mass matrix M(q), the
+//! gravity torques g(q) and the velocity-product torques c(q, qd_k) for several velocities,
+//! what a learner evaluates at every sample of a path, and the gravity torques' Jacobian dg/dq in
+//! closed form. M, g and c are the same values as
+//! [`crate::robot::crba::mass_matrix`], [`crate::robot::rnea::gravity`] and
+//! [`crate::robot::rnea::coriolis`] called one by one (each of which runs FK again), to the bit.
+use nalgebra::{DMatrix, Vector3};
+
+use crate::error::{check_vector, InputError};
+use crate::robot::crba::crba_after_fk;
+use crate::robot::data::Data;
+use crate::robot::fk::forward_kinematics_unchecked;
+use crate::robot::model::Model;
+use crate::robot::rnea::{rnea_after_fk, Terms};
+
+/// At joint angles `q` [rad] (`nv`): M(q) [kg m^2] (returned; also in `data.mass_matrix`), g(q)
+/// [N m] into `g` (`nv`), and c(q, qd_k) = C(q, qd_k) qd_k [N m], damping excluded, for each
+/// velocity qd_k [rad/s] of `velocities` (`nv` each, one after another) into `c` (the same
+/// layout); with `dg` (`nv x nv`, row-major), dg_i/dq_j ([`gravity_jacobian_after_fk`]).
+pub fn terms_at_pose<'d>(model: &Model, data: &'d mut Data, q: &[f64], velocities: &[f64], g: &mut [f64], c: &mut [f64], dg: Option<&mut [f64]>) -> Result<&'d DMatrix<f64>, InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    if g.len() != nv {
+        return Err(InputError::LengthMismatch { name: "g", expected: nv, got: g.len() });
+    }
+    if !velocities.len().is_multiple_of(nv) {
+        return Err(InputError::LengthMismatch { name: "velocities", expected: nv * (velocities.len() / nv + 1), got: velocities.len() });
+    }
+    if c.len() != velocities.len() {
+        return Err(InputError::LengthMismatch { name: "c", expected: velocities.len(), got: c.len() });
+    }
+    for qd in velocities.chunks_exact(nv) {
+        check_vector("velocities", qd, nv)?;
+    }
+    if let Some(dg) = &dg {
+        if dg.len() != nv * nv {
+            return Err(InputError::LengthMismatch { name: "dg", expected: nv * nv, got: dg.len() });
+        }
+    }
+    forward_kinematics_unchecked(model, data, q);
+    if let Some(dg) = dg {
+        gravity_jacobian_after_fk(model, data, dg);
+    }
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea_after_fk(model, data, &zeros, &zeros, Terms { velocity: false, gravity: true });
+    g.copy_from_slice(&data.tau);
+    for (qd, out) in velocities.chunks_exact(nv).zip(c.chunks_exact_mut(nv)) {
+        rnea_after_fk(model, data, qd, &zeros, Terms { velocity: true, gravity: false });
+        for (((o, tau), joint), v) in out.iter_mut().zip(&data.tau).zip(&model.joints).zip(qd) {
+            *o = tau - joint.damping * v;
+        }
+    }
+    data.zeros = zeros;
+    crba_after_fk(model, data);
+    Ok(&data.mass_matrix)
+}
+
+/// dg/dq [N m / rad] (`nv x nv`, row-major, symmetric) at the pose FK has put in `data`, in closed
+/// form for revolute joints. With the potential U = -sum_k m_k g . c_k (g the world's gravity,
+/// c_k body k's centre of mass), g_i = dU/dq_i = -g . (z_i x S_i), where z_i is joint i's axis
+/// and S_i = sum over the bodies k moved by joint i of m_k (c_k - o_i), o_i a point of the axis.
+/// Joint j moves z_i and S_i rigidly when it is i or an ancestor (d/dq_j (z_i x S_i) =
+/// z_j x (z_i x S_i)), and moves S_i by z_j x S_j when it is a descendant; other joints do not
+/// act. Checked against central differences of [`crate::robot::rnea::gravity`] (tests).
+pub fn gravity_jacobian_after_fk(model: &Model, data: &Data, dg: &mut [f64]) {
+    let nv = model.nv();
+    // First moments and masses of each subtree, world frame.
+    let mut moment: Vec<Vector3<f64>> = Vec::with_capacity(nv);
+    let mut mass: Vec<f64> = Vec::with_capacity(nv);
+    for i in 0..nv {
+        let b = model.body_inertia(i);
+        let pose = &data.link_pose[i];
+        moment.push((pose.rot * b.com + pose.pos) * b.mass);
+        mass.push(b.mass);
+    }
+    for i in (0..nv).rev() {
+        if let Some(p) = model.parent[i] {
+            let (m, f) = (mass[i], moment[i]);
+            mass[p] += m;
+            moment[p] += f;
+        }
+    }
+    let z: Vec<Vector3<f64>> = (0..nv).map(|i| data.link_pose[i].rot * model.axis[i]).collect();
+    let s: Vec<Vector3<f64>> = (0..nv).map(|i| moment[i] - data.link_pose[i].pos * mass[i]).collect();
+    dg.iter_mut().for_each(|v| *v = 0.0);
+    let gw = model.gravity;
+    for i in 0..nv {
+        let zs = z[i].cross(&s[i]);
+        // j = i and its ancestors.
+        let mut j = Some(i);
+        while let Some(a) = j {
+            let h = -gw.dot(&z[a].cross(&zs));
+            dg[i * nv + a] = h;
+            dg[a * nv + i] = h;
+            j = model.parent[a];
+        }
+    }
+}
