@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
+use rayon::prelude::*;
 use psm::closed_loop::RunOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
@@ -122,14 +123,16 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     let opts = RunOptions::default();
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
     bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
-    let mut rows: Vec<RunSummary> = cases
-        .iter()
-        .flat_map(|c| {
+    // The cases are independent (each writes its own files): run side by side, kept in order.
+    let per_case: Vec<Vec<RunSummary>> = cases
+        .par_iter()
+        .map(|c| {
             let r = run_case(c, &opts, Some(out));
             bar.inc(1);
             r
         })
         .collect();
+    let mut rows: Vec<RunSummary> = per_case.into_iter().flatten().collect();
     bar.finish_and_clear();
     let mut calibrations = Vec::new();
     for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {

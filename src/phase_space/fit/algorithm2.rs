@@ -12,12 +12,13 @@
 //! current solution comes near a limit and the problem re-solved (a cutting-plane loop), so that
 //! the QPs stay small; the result is checked against every sample and a dense grid
 //! ([`super::verify`]).
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
-use super::problem::{constraint_points, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{constraint_points, every_torque_cut, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -90,7 +91,9 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         return Err(FitError::StaticallyInfeasible(Box::new(c.clone())));
     }
     // The sub-movements are independent problems: fitted side by side (each with its own
-    // workspace; the same bits as one after another), reported in order.
+    // workspace; the same bits as one after another), reported in order. As one after another,
+    // the first failure is the fit's: a sub-movement after a failed one is abandoned.
+    let first_failure = AtomicUsize::new(usize::MAX);
     let outcomes: Vec<_> = demos
         .par_iter()
         .zip(&sub_cfgs)
@@ -104,7 +107,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
             // the spline problem too, so that it can move the path (docs/psm.md, section 6). With
             // a user limit the spline problem already moves the path for torque, and an
             // infeasible fit is reported as it is.
-            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default() };
+            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default() };
             let outcome = match fitter.run() {
                 Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
                     fitter.efforts_move_path = true;
@@ -112,13 +115,16 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
                 }
                 other => other,
             };
-            outcome.map(|done| (done, timer))
+            if outcome.is_err() {
+                first_failure.fetch_min(k, Ordering::Relaxed);
+            }
+            outcome.map(|done| done.map(|d| (d, timer)))
         })
         .collect();
     for (k, (outcome, sub)) in outcomes.into_iter().zip(&demos).enumerate() {
         let ((sm, rep), sub_timer) = match outcome {
             Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate: certificate.map(Box::new) }),
-            other => other?,
+            other => other?.expect("a sub-movement is abandoned only after an earlier one failed, and that error is returned first"),
         };
         timer.assembly += sub_timer.assembly;
         timer.solve += sub_timer.solve;
@@ -147,6 +153,8 @@ struct SubFit<'a> {
     timer: &'a mut Timer,
     /// The motors' efforts are imposed in the spline problem too (not only the user's limit).
     efforts_move_path: bool,
+    /// The lowest index of a sub-movement whose fit failed (usize::MAX: none).
+    first_failure: &'a AtomicUsize,
     /// The PSTF whose phase speed linearises both smoothing terms: the demonstration's timing,
     /// set by `run` before the alternation and fixed, so that it converges as fast as without
     /// them (the flat E_1 = e0 without smoothing).
@@ -162,8 +170,8 @@ struct SubFit<'a> {
 struct CuttingPlanes {
     /// Spline problem: (point, joint) pairs with joint- and torque-limit rows.
     spline: Active,
-    /// PSTF problem: (point, joint) pairs with torque-limit rows.
-    pstf_torque: Vec<(usize, usize)>,
+    /// PSTF problem: its torque-limit rows.
+    pstf_torque: Vec<TorqueCut>,
 }
 
 impl SubFit<'_> {
@@ -207,7 +215,7 @@ impl SubFit<'_> {
     /// alternation) a problem infeasible only because of the torque limits is solved without
     /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
     /// timing may meet the limit, and it is the spline problem's part to move the path.
-    fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, rows: &mut Vec<(usize, usize)>) -> Result<(Pstf, Solution), FitError> {
+    fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, rows: &mut Vec<TorqueCut>) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
         let mut energy_points: Vec<f64> = Vec::new();
         // Speed-floor rows where the solution falls below (most samples keep it on their own).
@@ -255,28 +263,29 @@ impl SubFit<'_> {
             rows.extend(near);
         }
         // The loop did not settle: every row at once.
-        let all: Vec<(usize, usize)> = (0..constraint_points(sub, TORQUE_POINTS).len()).flat_map(|l| (0..7).map(move |j| (l, j))).collect();
+        let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
         let lsq = pstf_problem(self.model, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
     }
 
-    /// The (torque point, joint) pairs not in `have` where the model torque of (pstf, sp) comes
-    /// within [`TORQUE_MARGIN`] of the limits `lim` (none without limits).
-    fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, lim: Option<[f64; 7]>, have: &[(usize, usize)]) -> Vec<(usize, usize)> {
+    /// The torque-limit rows not in `have` where the model torque of (pstf, sp) comes within
+    /// [`TORQUE_MARGIN`] of the limits `lim` (none without limits): the side it approaches.
+    fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, lim: Option<[f64; 7]>, have: &[TorqueCut]) -> Vec<TorqueCut> {
         let Some(lim) = lim else { return Vec::new() };
         let (model, sub) = (self.model, self.sub);
+        let have: std::collections::HashSet<TorqueCut> = have.iter().copied().collect();
         // The points are independent: evaluated in parallel (a workspace per task), kept in order.
         let points = constraint_points(sub, TORQUE_POINTS);
-        let over: Vec<Vec<(usize, usize)>> = points
+        let over: Vec<Vec<TorqueCut>> = points
             .par_iter()
             .enumerate()
             .map_init(
                 || Data::new(model),
                 |data, (l, &x)| {
                     let tau = model_torque(model, data, &sub.transform, pstf, sp, x, cfg.coriolis);
-                    (0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j] && !have.contains(&(l, j))).map(|j| (l, j)).collect()
+                    (0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j]).map(|j| (l, j, tau[j] > 0.0)).filter(|cut| !have.contains(cut)).collect()
                 },
             )
             .collect();
@@ -313,7 +322,7 @@ impl SubFit<'_> {
             let every_row = round == CUT_ROUNDS;
             if every_row {
                 active.joint = pairs(xj);
-                active.torque = if active.torque_limits.is_some() { pairs(xt) } else { vec![] };
+                active.torque = if active.torque_limits.is_some() { every_torque_cut(xt) } else { vec![] };
             }
             let t0 = Instant::now();
             let lsq = spline_problem(self.model, sub, pstf, sp0, cfg, active);
@@ -343,7 +352,8 @@ impl SubFit<'_> {
     }
 
     /// Algorithm 2 on this sub-movement.
-    fn run(&mut self) -> Result<(SubMovement, SubReport), FitError> {
+    /// `Ok(None)`: abandoned, because an earlier sub-movement's fit failed (its error is the fit's).
+    fn run(&mut self) -> Result<Option<(SubMovement, SubReport)>, FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
         let zero = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
         // The imitation spline (C4 only) to start from.
@@ -382,6 +392,9 @@ impl SubFit<'_> {
         let mut relaxed_ever = false;
         let mut finished = None;
         for a in 1..=most {
+            if self.first_failure.load(Ordering::Relaxed) < self.index {
+                return Ok(None);
+            }
             let t0 = Instant::now();
             let (pstf, out_p) = self.solve_pstf(&sp, false, a, &mut planes.pstf_torque)?;
             relaxed_ever |= out_p.relaxed_from.is_some();
@@ -429,7 +442,7 @@ impl SubFit<'_> {
             status: FitStatus::worst(statuses),
         };
         let duration_s = sub.t[sub.t.len() - 1];
-        Ok((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp, pause_s: 0.0 }, report))
+        Ok(Some((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp, pause_s: 0.0 }, report)))
     }
 }
 

@@ -40,6 +40,17 @@ pub fn constraint_points(sub: &SubDemo, per_interval: usize) -> Vec<f64> {
     p
 }
 
+/// A row of eq. 14 at a constraint point: (index into [`constraint_points`] with
+/// [`TORQUE_POINTS`], joint, side), the side `true` for tau_j <= limit_j and `false` for
+/// -tau_j <= limit_j. The learner adds the side the torque approaches; the other is two limits
+/// away, and is added only if the torque goes there (the check after every solve covers both).
+pub type TorqueCut = (usize, usize, bool);
+
+/// Both sides of eq. 14 at every (point, joint) of `points` constraint points.
+pub fn every_torque_cut(points: usize) -> Vec<TorqueCut> {
+    (0..points).flat_map(|l| (0..7).flat_map(move |j| [(l, j, true), (l, j, false)])).collect()
+}
+
 /// Constraint points per sample interval for joint limits.
 pub const JOINT_POINTS: usize = 2;
 /// Constraint points per sample interval for torque limits: as dense as the verification grid
@@ -60,9 +71,8 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 /// What a PSTF problem is built with besides the sub-movement, the splines and the config.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PstfRows<'a> {
-    /// (constraint point, joint) pairs whose torque-limit rows are imposed (the learner adds them
-    /// as they come near the limit).
-    pub torque: &'a [(usize, usize)],
+    /// The torque-limit rows imposed (the learner adds them as the torque comes near the limit).
+    pub torque: &'a [TorqueCut],
     /// Points where eq. 23 is imposed besides [`energy_grid`].
     pub energy_points: &'a [f64],
     /// The speed-floor rows imposed, (Q'_l1, energy) (the learner adds them where the solution
@@ -163,8 +173,8 @@ pub fn speed_floor_points(sub: &SubDemo, fraction: f64, epsilon: f64) -> Vec<(f6
 pub struct Active {
     /// (point, joint) with joint-limit rows.
     pub joint: Vec<(usize, usize)>,
-    /// (point, joint) with torque-limit rows.
-    pub torque: Vec<(usize, usize)>,
+    /// The torque-limit rows.
+    pub torque: Vec<TorqueCut>,
     /// The torque limit of each joint those rows impose [N m] (no torque rows when `None`).
     pub torque_limits: Option<[f64; 7]>,
     /// The PSTF whose motion the smoothing term follows (the learner: the demonstration's timing,

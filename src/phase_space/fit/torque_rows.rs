@@ -4,6 +4,7 @@
 //! [`super::problem`] for the derivation). Also C2/C3 (eq. 12) from those rows and eq. 14's limit rows.
 use nalgebra::SMatrix;
 
+use super::problem::TorqueCut;
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use crate::phase_space::config::PsmConfig;
@@ -121,12 +122,12 @@ pub(super) fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f6
     }
 }
 
-/// The distinct constraint points named by `pairs` (point index, joint): a map from point index
-/// to its position in the returned list of phases.
-fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::HashMap<usize, usize>, Vec<f64>) {
+/// The distinct constraint points named by `cuts`: a map from point index to its position in the
+/// returned list of phases.
+fn distinct_points(cuts: &[TorqueCut], pts: &[f64]) -> (std::collections::HashMap<usize, usize>, Vec<f64>) {
     let mut which = std::collections::HashMap::new();
     let mut at = Vec::new();
-    for &(p, _) in pairs {
+    for &(p, _, _) in cuts {
         which.entry(p).or_insert_with(|| {
             at.push(pts[p]);
             at.len() - 1
@@ -135,15 +136,18 @@ fn distinct_points(pairs: &[(usize, usize)], pts: &[f64]) -> (std::collections::
     (which, at)
 }
 
-/// Eq. 14 at the (constraint point, joint) pairs `pairs`: |tau_j| <= `limit[j]` as two rows
-/// each, the torque rows given by `rows_at` at the distinct points of `pairs` among `points`.
-pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], pairs: &[(usize, usize)], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
-    let (which, at) = distinct_points(pairs, points);
+/// Eq. 14's rows `cuts` (one side each: tau_j <= `limit[j]` or -tau_j <= `limit[j]`), the
+/// torque rows given by `rows_at` at the distinct points of `cuts` among `points`.
+pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], cuts: &[TorqueCut], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
+    let (which, at) = distinct_points(cuts, points);
     let rows = rows_at(&at);
-    for &(p, j) in pairs {
+    for &(p, j, upper) in cuts {
         let (row, c) = &rows[which[&p]][j];
-        lsq.add_le(row.clone(), limit[j] - c, Family::TorqueLimits);
-        lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit[j] + c, Family::TorqueLimits);
+        if upper {
+            lsq.add_le(row.clone(), limit[j] - c, Family::TorqueLimits);
+        } else {
+            lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit[j] + c, Family::TorqueLimits);
+        }
     }
 }
 
