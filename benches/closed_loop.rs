@@ -1,13 +1,17 @@
-//! A whole closed-loop run in MuJoCo (PSM and DMP on
-//! the real scaption repetition m10 s01 e01 at 1 kg: 4.61 s of motion + 3 s settling at 1 kHz),
-//! whose real-time factor is simulated time over wall time. Figures: results/benchmarks.md.
+//! A whole closed-loop run in MuJoCo (PSM and DMP on the real scaption repetition m10 s01 e01 at
+//! 1 kg, the motion then 3 s of settling at 1 kHz) against its physical limit measured in the
+//! same run: a bare loop of as many `mj_step`s on the same rig, the run's recorded torques
+//! replayed as the controls (the same motion, nothing of ours). The run's simulated time and
+//! step count, from the run's own record, are written to
+//! `target/criterion/closed_loop/simulated.json` for `cargo run --release --bin benchmarks`.
+//! Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use psm::closed_loop::{run, DmpPolicy, PsmPolicy, RunOptions};
+use psm::closed_loop::{run, DmpPolicy, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::dmp::{Dmp, DmpConfig};
-use psm::robot::model::{Model, Payload};
-use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig, policy::rollout::demo_start};
 use psm::demo::uiprmd::{read, ReadOptions};
+use psm::dmp::{Dmp, DmpConfig};
+use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
+use psm::robot::model::{Model, Payload};
 
 fn bench(c: &mut Criterion) {
     let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
@@ -19,24 +23,39 @@ fn bench(c: &mut Criterion) {
     let (psm, _) = fit(&model, &cc.t, &cc.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
     let opts = RunOptions::default();
     let dmp = Dmp::fit(&cc.t, &q, DmpConfig::default());
-    let simulated = d.duration() + opts.settle_s;
-    eprintln!("simulated time per closed-loop run: {simulated:.2} s ({} steps)", (simulated / 0.001).round());
+    let mut rig = Rig::yumi(d.arm, payload).unwrap();
+    let (q0, qd0) = psm.start_state();
+    let psm_policy = || PsmPolicy { controller: psm.controller(), duration: d.duration() };
+    // The run measured below, once: its record gives the simulated time and the controls.
+    let rec = run(&mut rig, &mut psm_policy(), &q0, &qd0, &opts);
+    let steps = rec.t.len() - 1;
+    let simulated = rec.t[steps];
+    eprintln!("simulated time per closed-loop run: {simulated:.3} s ({steps} steps)");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/criterion/closed_loop");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("simulated.json"), format!("{{\"simulated_s\": {simulated}, \"steps\": {steps}}}\n")).unwrap();
 
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10);
-    g.bench_function("closed loop in MuJoCo: PSM, whole run (7.6 s simulated)", |b| {
-        b.iter(|| {
-            let (q0, qd0) = psm.start_state();
-            let mut pol = PsmPolicy { controller: psm.controller(), duration: d.duration() };
-            black_box(run(&mut psm::closed_loop::Rig::yumi(d.arm, payload).unwrap(), &mut pol, &q0, &qd0, &opts).t.len())
-        })
-    });
-    g.bench_function("closed loop in MuJoCo: DMP, whole run (7.6 s simulated)", |b| {
-        let (q0, qd0) = demo_start(&cc.t, &cc.q);
-        let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
+    g.bench_function("psm_run", |b| b.iter(|| black_box(run(&mut rig, &mut psm_policy(), &q0, &qd0, &opts).t.len())));
+    let (dq0, dqd0) = demo_start(&cc.t, &cc.q);
+    let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
+    g.bench_function("dmp_run", |b| {
         b.iter(|| {
             let mut pol = DmpPolicy { reference: reference.clone(), dt: 0.001, gains: (100.0, 20.0), tau: dmp.tau };
-            black_box(run(&mut psm::closed_loop::Rig::yumi(d.arm, payload).unwrap(), &mut pol, &q0, &qd0, &opts).t.len())
+            black_box(run(&mut rig, &mut pol, &dq0, &dqd0, &opts).t.len())
+        })
+    });
+    let arm = rig.arm;
+    g.bench_function("bare_mj_step_loop", |b| {
+        b.iter(|| {
+            rig.sim.data.reset_keyframe(0).unwrap();
+            rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
+            for tau in &rec.tau[..steps] {
+                rig.sim.set_arm_ctrl(arm, tau).unwrap();
+                rig.sim.data.step();
+            }
+            black_box(rig.sim.data.qpos()[0])
         })
     });
     g.finish();
