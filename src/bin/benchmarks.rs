@@ -117,8 +117,8 @@ impl Report {
         if let (Some(e), Some(b)) = (self.get(id, bench), self.get(base, bench)) {
             let r = e.median / b.median;
             let (g, reached) = match goal {
-                Some((v, true)) => (format!("<= {v}"), yes(r <= v)),
-                Some((v, false)) => (format!(">= {v}"), yes(r >= v)),
+                Some((v, true)) => (format!("<= {v:.3}"), yes(r <= v)),
+                Some((v, false)) => (format!(">= {v:.3}"), yes(r >= v)),
                 None => (String::new(), String::new()),
             };
             self.row([format!("`{id}`: {what}"), with_interval(&e), format!("`{base}`: {}", with_interval(&b)), format!("{r:.3}"), g, reached]);
