@@ -23,7 +23,8 @@ fn bench(c: &mut Criterion) {
     let sub = SubDemo::new(&q.t, &q.q, split(&q.q, cfg.reversal_fraction)[0], &cfg);
     let sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
     let flat = Pstf::flat(sub.cuts.clone(), sub.e0);
-    let problems = [("spline", spline_problem(&model, &sub, &flat, &sp, &cfg, &Active::default())), ("pstf", pstf_problem(&model, &sub, &sp, &cfg, PstfRows::default()))];
+    let mut data = psm::Data::new(&model);
+    let problems = [("spline", spline_problem(&model, &mut data, &sub, &flat, &sp, &cfg, &Active::default())), ("pstf", pstf_problem(&model, &mut data, &sub, &sp, &cfg, PstfRows::default()))];
     let mut g = c.benchmark_group("qp_backend");
     for (name, lsq) in &problems {
         for (backend, ldl) in [("qdldl", Ldl::Qdldl), ("faer", Ldl::Faer)] {

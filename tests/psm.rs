@@ -58,6 +58,7 @@ fn no_constraints() -> Constraints {
 #[test]
 fn unconstrained_subproblems_equal_plain_least_squares() {
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
+    let mut data = Data::new(&m);
     // Four cut points: every piece then has far more samples than coefficients, so the plain
     // solution is unique and well conditioned, and the comparison is of the solutions themselves.
     for preset in [PsmConfig::scaption(), PsmConfig::pour()] {
@@ -68,9 +69,9 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
         for (k, c) in sp.coef.iter_mut().enumerate() {
             *c = 0.01 * ((k % 7) as f64 - 3.0);
         }
-        let pstf_lsq = pstf_problem(&m, &sub, &sp, &cfg, PstfRows::default());
+        let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, PstfRows::default());
         let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
-        let spline_lsq = spline_problem(&m, &sub, &pstf, &sp, &cfg, &Active::default());
+        let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
         for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {
             assert!(lsq.eq.is_empty() && lsq.le.is_empty());
             let out = lsq.solve(cfg.ridge);

@@ -207,7 +207,7 @@ impl SubFit<'_> {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
+        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
         if out.ok { Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x) } else { Pstf::flat(sub.cuts.clone(), sub.e0) }
     }
 
@@ -223,7 +223,7 @@ impl SubFit<'_> {
         let mut floor: Vec<(f64, f64)> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
+            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, &mut self.pstf_qp);
             self.timer.solve += out.solve_s;
@@ -264,7 +264,7 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
-        let lsq = pstf_problem(self.model, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
+        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -325,7 +325,7 @@ impl SubFit<'_> {
                 active.torque = if active.torque_limits.is_some() { every_torque_cut(xt) } else { vec![] };
             }
             let t0 = Instant::now();
-            let lsq = spline_problem(self.model, sub, pstf, sp0, cfg, active);
+            let lsq = spline_problem(self.model, self.data, sub, pstf, sp0, cfg, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, &mut self.spline_qp);
             self.timer.solve += out.solve_s;

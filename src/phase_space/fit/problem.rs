@@ -24,7 +24,7 @@ use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::phase::segment;
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::{local_basis, Splines};
-use crate::robot::Model;
+use crate::robot::{Data, Model};
 
 /// Points where the limits are imposed, so that they hold between samples too: every sample and
 /// `per_interval - 1` evenly spaced points inside each interval between samples. Joint limits
@@ -86,7 +86,7 @@ pub struct PstfRows<'a> {
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
 /// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `rows.energy_points`; eq. 14 at
 /// `rows.torque`) and our continuity, departure and speed-floor rows.
-pub fn pstf_problem(model: &Model, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
+pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
     let PstfRows { torque: torque_rows_for, energy_points, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
@@ -107,12 +107,12 @@ pub fn pstf_problem(model: &Model, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig,
         add_timing_smoothing(&mut lsq, sub, sp, timing, w[0], hz);
     }
     if w[1] > 0.0 || w[2] > 0.0 {
-        let rows = pstf_torque_rows(model, sub, sp, cfg.coriolis, &x);
+        let rows = pstf_torque_rows(model, data, sub, sp, cfg.coriolis, &x);
         add_torque_terms(&mut lsq, &rows, w[1], w[2]);
     }
     if let (Some(lim), false) = (cfg.constraints.fit_torque_limits(&model.effort()), torque_rows_for.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, sub, sp, cfg.coriolis, at));
+        add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at));
     }
     if cfg.constraints.accel_continuity {
         // qdd'_1 = k x + c continuous at each interior cut point P_r (E_1 then C2 in x).
@@ -185,7 +185,7 @@ pub struct Active {
 /// The spline subproblem: C^s = w^s_2 C2 + w^s_3 C3 + w^s_4 C4 (eq. 25) in A, (k, c) fixed, M and
 /// g at the current splines `sp0`, with eqs. 13 (at the `active.joint` samples), 14 (at
 /// `active.torque`), 15-17, 18-21.
-pub fn spline_problem(model: &Model, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
+pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
     let mut lsq = Lsq::new(sp0.nvars());
     let x = sub.x();
     let w = cfg.weights.ws;
@@ -198,12 +198,12 @@ pub fn spline_problem(model: &Model, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
         }
     }
     if w[0] > 0.0 || w[1] > 0.0 {
-        let rows = spline_torque_rows(model, sub, pstf, sp0, cfg, &x);
+        let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
     }
     if let (Some(lim), false) = (active.torque_limits, active.torque.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, sub, pstf, sp0, cfg, at));
+        add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
     }
     if let (Some(hz), true) = (cfg.smoothing_hz, w[2] > 0.0) {
         add_jerk_smoothing(&mut lsq, sub, active.timing.as_ref().unwrap_or(pstf), sp0, w[2], hz);

@@ -153,11 +153,7 @@ pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], cuts: &[Tor
 
 /// Torque rows of the PSTF problem at the phases `xs`: tau_j = row_j . (k, c) + const_j, exact for
 /// the fixed splines `sp` (Coriolis enters through E_1, which is linear in (k, c)).
-///
-/// The samples are independent: their rows are built in parallel (a workspace per task), in order.
-pub(super) fn pstf_torque_rows(model: &Model, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
-    let mut data = Data::new(model);
-    let data = &mut data;
+pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
     xs.iter()
         .map(|&xl| {
             let r = segment(&sub.cuts, xl);
@@ -191,13 +187,9 @@ pub(super) fn pstf_torque_rows(model: &Model, sub: &SubDemo, sp: &Splines, with_
 /// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
 /// at the current splines `sp0` (g to first order with `gravity_gradient`), and the Coriolis and
 /// centrifugal torques `2 E_1 c(q, u)` there to first order in the slopes f'.
-///
-/// The samples are independent: their rows are built in parallel (a workspace per task), in order.
-pub(super) fn spline_torque_rows(model: &Model, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
+pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
     let grad = cfg.gravity_gradient;
     let v = &sub.transform.v;
-    let mut data = Data::new(model);
-    let data = &mut data;
     xs.iter()
         .map(|&xl| {
             let e = pstf.energy(xl);
