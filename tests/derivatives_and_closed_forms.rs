@@ -160,3 +160,40 @@ fn gravity_jacobian_and_pose_terms_vs_rnea() {
         }
     }
 }
+
+/// The bilinear RNEA pass against the exact central difference of a quadratic,
+/// (c(u + w) - c(u - w)) / 2, with c from RNEA itself, on both arms with and without a payload,
+/// and against a small central difference of c in the velocity (the derivative's definition).
+#[test]
+fn coriolis_derivatives_vs_central_differences() {
+    use psm::robot::at_pose::coriolis_derivatives;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for arm in Arm::BOTH {
+        for mass in [0.0, 1.0] {
+            let m = Model::yumi(arm).unwrap().with_payload(Payload::new(mass)).unwrap();
+            let mut data = Data::new(&m);
+            for _ in 0..20 {
+                let q: Vec<f64> = m.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
+                let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
+                let dirs: Vec<f64> = (0..21).map(|_| rng.gen_range(-2.0..2.0)).collect();
+                let mut dc = vec![0.0; 21];
+                coriolis_derivatives(&m, &mut data, &q, &u, &dirs, &mut dc).unwrap();
+                for (w, d) in dirs.chunks(7).zip(dc.chunks(7)) {
+                    let mut at = |s: f64| -> Vec<f64> {
+                        let qd: Vec<f64> = u.iter().zip(w).map(|(a, b)| a + s * b).collect();
+                        coriolis(&m, &mut data, &q, &qd).unwrap().to_vec()
+                    };
+                    let (plus, minus) = (at(1.0), at(-1.0));
+                    let (hp, hm) = (at(1e-5), at(-1e-5));
+                    let scale = plus.iter().chain(&minus).fold(1.0f64, |a, v| a.max(v.abs()));
+                    for i in 0..7 {
+                        let exact = (plus[i] - minus[i]) / 2.0;
+                        assert!((d[i] - exact).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: {} vs {exact}", d[i]);
+                        let fd = (hp[i] - hm[i]) / 2e-5;
+                        assert!((d[i] - fd).abs() < 1e-7 * scale, "{arm:?} {mass} kg joint {i}: {} vs finite difference {fd}", d[i]);
+                    }
+                }
+            }
+        }
+    }
+}

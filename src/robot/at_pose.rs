@@ -11,7 +11,7 @@ use crate::robot::crba::crba_after_fk;
 use crate::robot::data::Data;
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
-use crate::robot::rnea::{rnea_after_fk, Terms};
+use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea_after_fk, Terms};
 
 /// At joint angles `q` [rad] (`nv`): M(q) [kg m^2] (returned; also in `data.mass_matrix`), g(q)
 /// [N m] into `g` (`nv`), and c(q, qd_k) = C(q, qd_k) qd_k [N m], damping excluded, for each
@@ -53,6 +53,26 @@ pub fn terms_at_pose<'d>(model: &Model, data: &'d mut Data, q: &[f64], velocitie
     data.zeros = zeros;
     crba_after_fk(model, data);
     Ok(&data.mass_matrix)
+}
+
+/// At joint angles `q` [rad] and velocity `u` [rad/s] (each `nv`): the derivative of the
+/// velocity-product torques c(q, qd) = C(q, qd) qd (damping excluded) with respect to qd at u,
+/// along each direction of `directions` (`nv` each, one after another), into `out` (the same
+/// layout) [N m s / rad]; one RNEA pass per direction (c is quadratic in qd, so this is
+/// `(c(u + w) - c(u - w)) / 2` exactly; checked against it in the tests).
+pub fn coriolis_derivatives(model: &Model, data: &mut Data, q: &[f64], u: &[f64], directions: &[f64], out: &mut [f64]) -> Result<(), InputError> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("u", u, nv)?;
+    if !directions.len().is_multiple_of(nv) || out.len() != directions.len() {
+        return Err(InputError::LengthMismatch { name: "directions and out", expected: nv * (directions.len() / nv), got: out.len() });
+    }
+    for w in directions.chunks_exact(nv) {
+        check_vector("directions", w, nv)?;
+    }
+    forward_kinematics_unchecked(model, data, q);
+    coriolis_derivatives_after_fk(model, data, u, directions, out);
+    Ok(())
 }
 
 /// dg/dq [N m / rad] (`nv x nv`, row-major, symmetric) at the pose FK has put in `data`, in closed

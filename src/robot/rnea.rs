@@ -127,3 +127,43 @@ pub(crate) fn rnea_after_fk(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f
         }
     }
 }
+
+/// The derivatives of the velocity-product torques `c(q, qd) = C(q, qd) qd` (damping excluded)
+/// at velocity `u` [rad/s] along each direction of `directions` (`nv` each, one after another),
+/// into `out` (the same layout) [N m per rad/s], on poses FK has already put in `data`.
+///
+/// c is quadratic in the velocity, `c(u) = B(u, u)` with the symmetric bilinear form of RNEA's
+/// velocity terms, so its derivative along w is `2 B(u, w)`: one RNEA pass with both velocities,
+/// the bias acceleration `v_u x vj_w + v_w x vj_u` and the bias force
+/// `v_u x* I v_w + v_w x* I v_u` (Featherstone 2008, table 5.1, differentiated). The same as
+/// `(c(u + w) - c(u - w)) / 2`, which is exact for a quadratic, in one pass instead of two.
+pub(crate) fn coriolis_derivatives_after_fk(model: &Model, data: &mut Data, u: &[f64], directions: &[f64], out: &mut [f64]) {
+    let nv = model.nv();
+    let joint_motion = |i: usize, rate: f64| MotionVector { ang: model.axis[i] * rate, lin: nalgebra::Vector3::zeros() };
+    // The bodies' velocities at u (kept for every direction), then per direction w: their
+    // velocities at w and the bilinear bias accelerations.
+    let mut vu = vec![MotionVector::zero(); nv];
+    let (mut vw, mut acc) = (vec![MotionVector::zero(); nv], vec![MotionVector::zero(); nv]);
+    for i in 0..nv {
+        let v_parent = model.parent[i].map_or(MotionVector::zero(), |p| vu[p]);
+        vu[i] = data.rel_pose[i].motion_to_child(&v_parent).add(&joint_motion(i, u[i]));
+    }
+    for (w, dc) in directions.chunks_exact(nv).zip(out.chunks_exact_mut(nv)) {
+        for i in 0..nv {
+            let x = &data.rel_pose[i];
+            let (vw_parent, a_parent) = model.parent[i].map_or((MotionVector::zero(), MotionVector::zero()), |p| (vw[p], acc[p]));
+            let (vju, vjw) = (joint_motion(i, u[i]), joint_motion(i, w[i]));
+            vw[i] = x.motion_to_child(&vw_parent).add(&vjw);
+            acc[i] = x.motion_to_child(&a_parent).add(&vu[i].cross_motion(&vjw)).add(&vw[i].cross_motion(&vju));
+            let inertia = model.body_inertia(i);
+            data.f[i] = inertia.apply(&acc[i]).add(&vu[i].cross_force(&inertia.apply(&vw[i]))).add(&vw[i].cross_force(&inertia.apply(&vu[i])));
+        }
+        for i in (0..nv).rev() {
+            dc[i] = model.axis[i].dot(&data.f[i].ang);
+            if let Some(p) = model.parent[i] {
+                let fp = data.rel_pose[i].force_to_parent(&data.f[i]);
+                data.f[p] = data.f[p].add(&fp);
+            }
+        }
+    }
+}

@@ -18,7 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
-use super::problem::{constraint_points, every_torque_cut, pstf_problem, speed_floor_points, spline_problem, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{constraint_points, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -107,7 +107,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
             // the spline problem too, so that it can move the path (docs/psm.md, section 6). With
             // a user limit the spline problem already moves the path for torque, and an
             // infeasible fit is reported as it is.
-            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default() };
+            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default(), imitation_terms: None };
             let outcome = match fitter.run() {
                 Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
                     fitter.efforts_move_path = true;
@@ -163,7 +163,14 @@ struct SubFit<'a> {
     /// pattern (from one alternation to the next).
     pstf_qp: SolverCache,
     spline_qp: SolverCache,
+    /// The spline problem's terms that do not depend on the iterate (C4 and its smoothing), for
+    /// the C4 weight and the smoothing's timing (k, c) they were built with.
+    imitation_terms: Option<(ImitationKey, Lsq)>,
 }
+
+/// What the spline problem's iterate-free terms depend on within a sub-movement: the C4 weight
+/// and, with smoothing, the (k, c) of the timing it follows.
+type ImitationKey = (f64, Option<Vec<f64>>);
 
 /// The rows the cutting-plane loops have added, carried from one alternation to the next.
 #[derive(Default)]
@@ -325,7 +332,13 @@ impl SubFit<'_> {
                 active.torque = if active.torque_limits.is_some() { every_torque_cut(xt) } else { vec![] };
             }
             let t0 = Instant::now();
-            let lsq = spline_problem(self.model, self.data, sub, pstf, sp0, cfg, active);
+            let timing = active.timing.as_ref().unwrap_or(pstf);
+            let key: ImitationKey = (cfg.weights.ws[2], cfg.smoothing_hz.map(|_| timing.params()));
+            if self.imitation_terms.as_ref().is_none_or(|(k, _)| *k != key) {
+                self.imitation_terms = Some((key, spline_imitation_terms(sub, sp0, cfg, timing)));
+            }
+            let base = self.imitation_terms.as_ref().expect("set above").1.clone();
+            let lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, &mut self.spline_qp);
             self.timer.solve += out.solve_s;

@@ -186,17 +186,38 @@ pub struct Active {
 /// g at the current splines `sp0`, with eqs. 13 (at the `active.joint` samples), 14 (at
 /// `active.torque`), 15-17, 18-21.
 pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
+    let base = spline_imitation_terms(sub, sp0, cfg, active.timing.as_ref().unwrap_or(pstf));
+    spline_problem_from(base, model, data, sub, pstf, sp0, cfg, active)
+}
+
+/// The terms of the spline problem that do not depend on the iterate: C4 and its minimum-jerk
+/// smoothing along `timing` (the timing [`Active::timing`] fixes, else the PSTF). Algorithm 2
+/// builds them once per timing and starts every spline problem from a copy
+/// ([`spline_problem_from`]).
+pub fn spline_imitation_terms(sub: &SubDemo, sp0: &Splines, cfg: &PsmConfig, timing: &Pstf) -> Lsq {
     let mut lsq = Lsq::new(sp0.nvars());
-    let x = sub.x();
-    let w = cfg.weights.ws;
-    // C4: f_i(Q'_l) - Q'_li.
-    if w[2] > 0.0 {
-        for (l, &xl) in x.iter().enumerate() {
+    let w4 = cfg.weights.ws[2];
+    if w4 > 0.0 {
+        // C4: f_i(Q'_l) - Q'_li.
+        for (l, &xl) in sub.x().iter().enumerate() {
             for i in 0..6 {
-                lsq.add_square(&spline_row(sp0, i, xl, 0), sub.qp[l][i + 1], w[2]);
+                lsq.add_square(&spline_row(sp0, i, xl, 0), sub.qp[l][i + 1], w4);
             }
         }
+        if let Some(hz) = cfg.smoothing_hz {
+            add_jerk_smoothing(&mut lsq, sub, timing, sp0, w4, hz);
+        }
     }
+    lsq
+}
+
+/// The spline problem on top of `base`, its [`spline_imitation_terms`] for the same
+/// sub-movement, splines layout and config.
+#[allow(clippy::too_many_arguments)]
+pub fn spline_problem_from(base: Lsq, model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
+    let mut lsq = base;
+    let x = sub.x();
+    let w = cfg.weights.ws;
     if w[0] > 0.0 || w[1] > 0.0 {
         let rows = spline_torque_rows(model, data, sub, pstf, sp0, cfg, &x);
         add_torque_terms(&mut lsq, &rows, w[0], w[1]);
@@ -204,9 +225,6 @@ pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf
     if let (Some(lim), false) = (active.torque_limits, active.torque.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
         add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
-    }
-    if let (Some(hz), true) = (cfg.smoothing_hz, w[2] > 0.0) {
-        add_jerk_smoothing(&mut lsq, sub, active.timing.as_ref().unwrap_or(pstf), sp0, w[2], hz);
     }
     if cfg.roughness > 0.0 {
         add_bending_energy(&mut lsq, sub, sp0, cfg.roughness);

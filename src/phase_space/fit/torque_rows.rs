@@ -13,7 +13,7 @@ use crate::phase_space::policy::phase::{segment, Transform};
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
 use crate::robot::at_pose::terms_at_pose;
-use crate::robot::rnea::{rnea, Terms};
+use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea, Terms};
 use crate::robot::{Data, Mat7, Model, Vec7};
 
 /// The robot's torque model at one point of the path: M V, g, dg/dq V, and the velocity-product
@@ -41,27 +41,24 @@ fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
 }
 
 /// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q; with
-/// `slopes` too, the derivative of c(q, u) along each V e_{i+1} (i = 0..6): c is quadratic in u,
-/// so the central difference (c(u + V e_{i+1}) - c(u - V e_{i+1})) / 2 is exact.
+/// `slopes` too, the derivative of c(q, u) along each V e_{i+1} (i = 0..6), by the bilinear
+/// RNEA pass ([`coriolis_derivatives_after_fk`]: c is quadratic in u).
 fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>, slopes: bool) -> (PathDynamics, Vec<Vec7>) {
     let qs: [f64; 7] = (*q).into();
-    // The velocities c is wanted at: u, then u + V e_{i+1} and u - V e_{i+1} for each i.
-    let mut vel: Vec<f64> = Vec::with_capacity(7 * 13);
-    if let Some(u) = u {
-        vel.extend_from_slice(u.as_slice());
-        if slopes {
-            for i in 0..6 {
-                let col = v.column(i + 1).into_owned();
-                vel.extend_from_slice((u + col).as_slice());
-                vel.extend_from_slice((u - col).as_slice());
-            }
-        }
-    }
-    let (mut g, mut c, mut dg) = ([0.0; 7], vec![0.0; vel.len()], [0.0; 49]);
-    let full = terms_at_pose(model, data, &qs, &vel, &mut g, &mut c, with_gradient.then_some(&mut dg[..])).expect("sized");
+    let (mut g, mut c, mut dg) = ([0.0; 7], [0.0; 7], [0.0; 49]);
+    let vel: &[f64] = u.map_or(&[], |u| u.as_slice());
+    let full = terms_at_pose(model, data, &qs, vel, &mut g, &mut c[..vel.len()], with_gradient.then_some(&mut dg[..])).expect("sized");
     let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
-    let cu = if u.is_some() { Vec7::from_column_slice(&c[..7]) } else { Vec7::zeros() };
-    let dc = if u.is_some() && slopes { (0..6).map(|i| (Vec7::from_column_slice(&c[7 + 14 * i..14 + 14 * i]) - Vec7::from_column_slice(&c[14 + 14 * i..21 + 14 * i])) / 2.0).collect() } else { vec![Vec7::zeros(); 6] };
+    let cu = Vec7::from(c);
+    let dc = match (u, slopes) {
+        (Some(u), true) => {
+            // The directions V e_{i+1}: the columns 1..7 of V (column-major storage).
+            let mut out = [0.0; 42];
+            coriolis_derivatives_after_fk(model, data, u.as_slice(), &v.as_slice()[7..], &mut out);
+            out.chunks_exact(7).map(Vec7::from_column_slice).collect()
+        }
+        _ => vec![Vec7::zeros(); 6],
+    };
     // dg/dq in closed form (zero unless asked for).
     let gq = Mat7::from_row_slice(&dg);
     (PathDynamics { m_v: m * v, g: Vec7::from(g), dg_v: gq * v, coriolis_unit: cu }, dc)
@@ -89,20 +86,24 @@ pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf,
     Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), terms).expect("sized"))
 }
 
-/// sum_k w_k row_k as one row, by variable (entries of a variable summed in the order of
-/// `terms`; terms of weight 0 left out).
+/// sum_k w_k row_k as one row, by variable in ascending order (entries of a variable summed in
+/// the order of `terms`; terms of weight 0 left out). The rows of a sample lie on a short range
+/// of variables, so they are summed in a dense buffer over that range.
 pub(super) fn combine(terms: &[(f64, &Row)]) -> Row {
-    let mut out: Row = terms.iter().filter(|(w, _)| *w != 0.0).flat_map(|(w, row)| row.iter().map(move |&(i, v)| (i, w * v))).collect();
-    // A stable sort keeps each variable's entries in the order of the terms.
-    out.sort_by_key(|e| e.0);
-    out.dedup_by(|next, kept| {
-        let same = next.0 == kept.0;
-        if same {
-            kept.1 += next.1;
+    let kept = || terms.iter().filter(|(w, _)| *w != 0.0);
+    let Some((lo, hi)) = kept().flat_map(|(_, row)| row.iter().map(|e| e.0)).fold(None, |r: Option<(usize, usize)>, i| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i))))) else {
+        return Row::new();
+    };
+    // The first entry of a variable is taken as it is, the next ones added (so the sum is the
+    // same, bit for bit, as adding them one by one in order).
+    let mut sum: Vec<Option<f64>> = vec![None; hi - lo + 1];
+    for (w, row) in kept() {
+        for &(i, v) in row.iter() {
+            let s = &mut sum[i - lo];
+            *s = Some(s.map_or(w * v, |acc| acc + w * v));
         }
-        same
-    });
-    out
+    }
+    sum.into_iter().enumerate().filter_map(|(k, s)| s.map(|v| (lo + k, v))).collect()
 }
 
 /// The torque rows (tau_j = row_j . vars + const_j) of each sample.
