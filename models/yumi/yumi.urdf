@@ -32,9 +32,10 @@
   <joint name="yumi_link_7_r_to_gripper_r_base" type="fixed"><parent link="yumi_link_7_r"/><child link="gripper_r_base"/><origin xyz="0 0 0.007" rpy="0 0 3.141592653589793"/></joint>
   <!-- ABB tooldata, servo gripper only: 0.230 kg, COG (8.2, 11.7, 52.0) mm, principal inertia in the mount frame -->
   <link name="gripper_r_base"><inertial><origin xyz="0.0082 0.0117 0.052" rpy="0 0 0"/><mass value="0.23"/><inertia ixx="0.00021" iyy="0.00024" izz="0.00009" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <!-- Held payload, between the fingers (0.0837 m above the gripper base). Mass 0 here; set at run time. -->
+  <!-- Held payload, between the fingers (0.0837 m above the gripper base). Mass 0 here; set at run time.
+       Its visual box (edge 0.06 m, the default payload sphere's diameter) is drawn only, never collides. -->
   <joint name="gripper_r_to_payload_r" type="fixed"><parent link="gripper_r_base"/><child link="payload_r"/><origin xyz="0 0 0.0837" rpy="0 0 0"/></joint>
-  <link name="payload_r"/>
+  <link name="payload_r"><visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.06 0.06 0.06"/></geometry><material name="payload"><color rgba="0.85 0.55 0.2 1"/></material></visual></link>
   <!-- Left arm: kinematic order joint_1, 2, 7, 3, 4, 5, 6 -->
   <joint name="yumi_joint_1_l" type="revolute"><parent link="yumi_body"/><child link="yumi_link_1_l"/><origin xyz="0.05355 0.0725 0.41492" rpy="0.9781 -0.5716 2.318"/><axis xyz="0 0 1"/><limit lower="-2.94088" upper="2.94088" effort="45.5" velocity="3.141593"/><dynamics damping="0" friction="0"/></joint>
   <link name="yumi_link_1_l"><inertial><origin xyz="0.013084 -0.01797 0.050973" rpy="0 0 0"/><mass value="1.68707"/><inertia ixx="0.0054996" iyy="0.0054622" izz="0.0034168" ixy="0.0003215" ixz="-0.0008365" iyz="0.001115"/></inertial></link>
@@ -53,7 +54,8 @@
   <joint name="yumi_link_7_l_to_gripper_l_base" type="fixed"><parent link="yumi_link_7_l"/><child link="gripper_l_base"/><origin xyz="0 0 0.007" rpy="0 0 3.141592653589793"/></joint>
   <!-- ABB tooldata, servo gripper only: 0.230 kg, COG (8.2, 11.7, 52.0) mm, principal inertia in the mount frame -->
   <link name="gripper_l_base"><inertial><origin xyz="0.0082 0.0117 0.052" rpy="0 0 0"/><mass value="0.23"/><inertia ixx="0.00021" iyy="0.00024" izz="0.00009" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <!-- Held payload, between the fingers (0.0837 m above the gripper base). Mass 0 here; set at run time. -->
+  <!-- Held payload, between the fingers (0.0837 m above the gripper base). Mass 0 here; set at run time.
+       Its visual box (edge 0.06 m, the default payload sphere's diameter) is drawn only, never collides. -->
   <joint name="gripper_l_to_payload_l" type="fixed"><parent link="gripper_l_base"/><child link="payload_l"/><origin xyz="0 0 0.0837" rpy="0 0 0"/></joint>
-  <link name="payload_l"/>
+  <link name="payload_l"><visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.06 0.06 0.06"/></geometry><material name="payload"><color rgba="0.85 0.55 0.2 1"/></material></visual></link>
 </robot>

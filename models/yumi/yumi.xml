@@ -44,6 +44,7 @@
                         <inertial pos="0.0082 0.0117 0.052" mass="0.23" fullinertia="0.00021 0.00024 9e-5 0.0 0.0 0.0"/>
                         <geom name="gripper_r_base_capsule0" type="capsule" fromto="0 0 0 0.0 0.0 0.0837" size="0.035" contype="2" conaffinity="2147483645"/>
                         <body name="payload_r" pos="0.0 0.0 0.0837" quat="1.0 0.0 0.0 0.0">
+                          <geom name="payload_r_visual0" type="box" size="0.03 0.03 0.03" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0" rgba="0.85 0.55 0.2 1.0" group="1" contype="0" conaffinity="0"/>
                         </body>
                       </body>
                     </body>
@@ -84,6 +85,7 @@
                         <inertial pos="0.0082 0.0117 0.052" mass="0.23" fullinertia="0.00021 0.00024 9e-5 0.0 0.0 0.0"/>
                         <geom name="gripper_l_base_capsule0" type="capsule" fromto="0 0 0 0.0 0.0 0.0837" size="0.035" contype="4" conaffinity="2147483643"/>
                         <body name="payload_l" pos="0.0 0.0 0.0837" quat="1.0 0.0 0.0 0.0">
+                          <geom name="payload_l_visual0" type="box" size="0.03 0.03 0.03" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0" rgba="0.85 0.55 0.2 1.0" group="1" contype="0" conaffinity="0"/>
                         </body>
                       </body>
                     </body>

@@ -7,6 +7,7 @@
 //! What the URDF does not hold is set here and documented in `models/yumi/README.md`:
 //! - a torque motor (gear 1) on every movable joint, control and force range +-`effort`;
 //! - timestep, integrator, rotor armature;
+//! - the URDF's visual boxes, spheres and cylinders as visual-only geoms (group 1, no contact);
 //! - collision capsules along each link (link origin to each child joint origin). Each arm (each
 //!   movable tree below the fixed base) collides with the base and with other arms, never with
 //!   itself; links whose joint sits on the base do not collide with the base.
@@ -214,6 +215,21 @@ impl Writer<'_> {
             if to.norm() > 0.01 {
                 writeln!(self.out, "{pad}  <geom name=\"{}_capsule{k}\" type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{:?}\" contype=\"{bit}\" conaffinity=\"{affinity}\"/>", esc(name), v3(&to), self.opts.capsule_radius).unwrap();
             }
+        }
+        // Visual geoms (boxes, spheres, cylinders): drawn only (group 1), no contact, no mass
+        // (inertiafromgeom is off).
+        for (k, vis) in link.visual.iter().enumerate() {
+            let size = match &vis.geometry {
+                urdf_rs::Geometry::Box { size } => format!("type=\"box\" size=\"{:?} {:?} {:?}\"", size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                urdf_rs::Geometry::Sphere { radius } => format!("type=\"sphere\" size=\"{radius:?}\""),
+                urdf_rs::Geometry::Cylinder { radius, length } => format!("type=\"cylinder\" size=\"{radius:?} {:?}\"", length / 2.0),
+                other => return Err(ModelError::BadChain { path: self.path.into(), message: format!("link `{name}`: visual geometry {other:?} is not supported (box, sphere, cylinder)") }),
+            };
+            let at = Pose::from_xyz_rpy(vis.origin.xyz.0, vis.origin.rpy.0);
+            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(at.rot));
+            let qv = q.quaternion();
+            let rgba = vis.material.as_ref().and_then(|m| m.color.as_ref()).map_or(String::new(), |c| format!(" rgba=\"{:?} {:?} {:?} {:?}\"", c.rgba[0], c.rgba[1], c.rgba[2], c.rgba[3]));
+            writeln!(self.out, "{pad}  <geom name=\"{}_visual{k}\" {size} pos=\"{}\" quat=\"{:?} {:?} {:?} {:?}\"{rgba} group=\"1\" contype=\"0\" conaffinity=\"0\"/>", esc(name), v3(&at.pos), qv.w, qv.i, qv.j, qv.k).unwrap();
         }
         self.children_of(name, depth + 1, tree)?;
         writeln!(self.out, "{pad}</body>").unwrap();
