@@ -70,7 +70,8 @@ fn fitted_torque_limit_holds_in_the_physics() {
     let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
     let dmp = run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap();
     let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
-    let (p, rows) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
+    let (p, runs) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
+    let rows = runs.rows;
     let limit = p.limit_nm;
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));

@@ -26,7 +26,7 @@ fn model() -> Model {
 /// A record that executes the joint angles `q` at step `dt`.
 fn record(q: Vec<[f64; 7]>, dt: f64) -> Record {
     let n = q.len();
-    Record { t: (0..n).map(|k| k as f64 * dt).collect(), q_ref: q.clone(), q, tau: vec![[0.0; 7]; n], qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n] }
+    Record { t: (0..n).map(|k| k as f64 * dt).collect(), q_ref: q.clone(), q, tau: vec![[0.0; 7]; n], qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n], other_q: vec![[0.0; 7]; n] }
 }
 
 #[test]

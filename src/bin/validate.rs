@@ -138,6 +138,8 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
         let c = calibrated_case(paper::plain_1kg(&cases, motion)?, &rows, &opts)?;
         write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
+        // The files of the runs at the calibrated limit (the probes write none).
+        c.write(out);
         rows.extend(c.runs.iter().cloned());
         calibrations.push(c);
     }

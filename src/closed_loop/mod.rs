@@ -68,6 +68,9 @@ pub struct Record {
     pub coriolis_share: Vec<f64>,
     /// Motor clamps at each step (joints clamped).
     pub clamps: Vec<u8>,
+    /// The held (other) arm's joint angles [rad] (MuJoCo), so that every body's pose can be
+    /// replayed (`mujoco::scene`).
+    pub other_q: Vec<[f64; 7]>,
 }
 
 /// What a run needs, built once per case and reused by every run on it: MuJoCo's YuMi holding
@@ -107,6 +110,8 @@ pub struct Sample {
     pub qdd: Vec7,
     /// The computed-torque step (applied torques after the clamp, full and eq. 11 torques).
     pub torque: TorqueStep,
+    /// The held arm's measured joint angles [rad].
+    pub other_q: [f64; 7],
 }
 
 /// A run in progress on a rig: the workspaces and the held arm's state, made once so that a
@@ -145,11 +150,12 @@ impl Loop {
         let (qdd, q_ref) = policy.command(t, &q, &qd);
         let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort);
         sim.set_arm_ctrl(arm, torque.tau.as_slice()).expect("sized");
-        let hold = hold_torque(&self.g_home, &sim.arm_q(other), &sim.arm_qd(other), &self.home);
+        let other_q = sim.arm_q(other);
+        let hold = hold_torque(&self.g_home, &other_q, &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
-        Sample { q, q_ref, qdd, torque }
+        Sample { q, q_ref, qdd, torque, other_q }
     }
 }
 
@@ -162,6 +168,7 @@ impl Record {
         self.qdd_des.push(s.qdd.into());
         self.coriolis_share.push((s.torque.full - s.torque.no_coriolis).norm() / s.torque.full.norm().max(1e-12));
         self.clamps.push(s.torque.clamps);
+        self.other_q.push(s.other_q);
     }
 }
 

@@ -43,8 +43,12 @@
 //! default) holds joints 5-7 at [`Options::rest`] (default 0: the gripper in line with the
 //! forearm). Either way the hand's orientation error is reported where the demonstration has
 //! hand markers.
+//!
+//! [`overlay`]: the human's markers placed on the robot, for pictures and 3D views.
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+pub mod overlay;
 
 use crate::robot::data::Data;
 use crate::demo::{Demonstration, HandAxes};

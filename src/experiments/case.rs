@@ -222,6 +222,7 @@ pub fn summary_json(rows: &[RunSummary]) -> String {
 }
 
 /// The demonstration mapped onto the robot, and its goal (the last frame).
+#[derive(Debug, Clone)]
 struct Target {
     c: Correspondence,
     goal: Vec7,
@@ -280,9 +281,46 @@ const DMP_SAMPLE_S: f64 = 0.001;
 /// How far the DMP's reference runs past the run's end [s], so the last step has a sample.
 const DMP_REFERENCE_MARGIN_S: f64 = 0.01;
 
+/// A case's two runs: their rows, and what their files are written from ([`CaseRuns::write`]).
+#[derive(Debug, Clone)]
+pub struct CaseRuns {
+    /// The PSM's and the DMP's rows.
+    pub rows: Vec<RunSummary>,
+    /// The PSM's record (none when its fit failed), the DMP's; empty when no rig could be built.
+    records: Vec<Option<Record>>,
+    /// The demonstration on the robot.
+    target: Option<Target>,
+    /// The moving arm with the case's payload.
+    model: Option<crate::robot::Model>,
+}
+
+impl CaseRuns {
+    /// Writes each run's trajectory CSV, MCAP log and the case's plots and strip under `out`
+    /// (`output`).
+    pub fn write(&self, case: &Case, out: &Path) {
+        let (Some(target), Some(model)) = (&self.target, &self.model) else { return };
+        let mut runs: Vec<output::Ran> = Vec::new();
+        for ((label, row), rec) in ["PSM", "DMP"].iter().zip(&self.rows).zip(&self.records) {
+            if let (Some(rec), Some(m)) = (rec, &row.metrics) {
+                runs.push((label, row, m, rec));
+            }
+        }
+        output::write_case(out, case, &target.c, model, &runs);
+    }
+}
+
 /// Runs PSM and DMP on `case` on one rig (MuJoCo and our model, built once). With `out`, writes
 /// each run's trajectory CSV, MCAP log and the case's plots under it (`output`).
 pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
+    let runs = run_case_kept(case, opts);
+    if let Some(out) = out {
+        runs.write(case, out);
+    }
+    runs.rows
+}
+
+/// As [`run_case`], keeping what the files are written from, to write them later (or not).
+pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
     let opts = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
     // The two controllers are independent: each runs on its own rig, at once.
     let rig = || Rig::yumi(case.demo.arm, Payload::new(case.payload_kg()));
@@ -290,7 +328,7 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
         Ok(rigs) => rigs,
         Err(e) => {
             let bad = || FitOutcome::BadInput { message: e.to_string() };
-            return vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)];
+            return CaseRuns { rows: vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)], records: Vec::new(), target: None, model: None };
         }
     };
     let c = correspond(&rig.model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
@@ -305,15 +343,5 @@ pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSu
             r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, hand));
         }
     }
-    if let Some(out) = out {
-        let mut runs: Vec<output::Ran> = Vec::new();
-        if let (Some(rec), Some(m)) = (&psm_rec, &psm_row.metrics) {
-            runs.push(("PSM", &psm_row, m, rec));
-        }
-        if let Some(m) = &dmp_row.metrics {
-            runs.push(("DMP", &dmp_row, m, &dmp_rec));
-        }
-        output::write_case(out, case, &target.c, &runs);
-    }
-    vec![psm_row, dmp_row]
+    CaseRuns { rows: vec![psm_row, dmp_row], records: vec![psm_rec, Some(dmp_rec)], target: Some(target), model: Some(rig.model) }
 }

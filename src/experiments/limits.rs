@@ -5,7 +5,7 @@
 //! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
 use serde::Serialize;
 
-use super::case::{run_case, Case, RunSummary};
+use super::case::{run_case, run_case_kept, Case, CaseRuns, RunSummary};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
@@ -59,15 +59,19 @@ pub fn imitation(demo: &Demonstration, payload_kg: f64) -> Result<Case, String> 
     Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())
 }
 
+/// `template` (a case) with its limit replaced by `limit_nm` [N m].
+pub fn limited(template: &Case, limit_nm: f64) -> Case {
+    Case { config: template.config.clone().with_torque_limit(Some(limit_nm)), ..template.clone() }
+}
+
 /// Runs `template` (a case, its limit replaced) under `limit_nm` (rounded, [`round_limit`]): the
-/// PSM held it, and the rows.
-pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, Vec<RunSummary>), String> {
+/// PSM held it, and the runs (their files not written).
+pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, CaseRuns), String> {
     let limit_nm = round_limit(limit_nm);
-    let case = Case { config: template.config.clone().with_torque_limit(Some(limit_nm)), ..template.clone() };
-    let rows = run_case(&case, opts, None);
-    let psm = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
+    let runs = run_case_kept(&limited(template, limit_nm), opts);
+    let psm = runs.rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
     let steps_over = psm.metrics.as_ref().map(|m| m.limit_violations);
-    Ok((Probe { limit_nm, held: steps_over == Some(0), fit: psm.fit.to_string(), steps_over }, rows))
+    Ok((Probe { limit_nm, held: steps_over == Some(0), fit: psm.fit.to_string(), steps_over }, runs))
 }
 
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
@@ -85,21 +89,21 @@ pub fn lowest_feasible_limit(demo: &Demonstration, payload_kg: f64, dmp_peak_nm:
     let (held_hi, hi) = (p.held, p.limit_nm);
     probes.push(p);
     if !held_hi {
-        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: None, ratio: None, at_bracket_low: false, runs: rows_hi, probes });
+        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: None, ratio: None, at_bracket_low: false, runs: rows_hi.rows, probes });
     }
     let (p, rows_lo) = probe(&template, BRACKET_LOW * dmp_peak_nm, opts)?;
     let (held_lo, lo) = (p.held, p.limit_nm);
     probes.push(p);
     if held_lo {
-        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(lo), ratio: Some(lo / dmp_peak_nm), at_bracket_low: true, runs: rows_lo, probes });
+        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(lo), ratio: Some(lo / dmp_peak_nm), at_bracket_low: true, runs: rows_lo.rows, probes });
     }
     let (hi, best) = bisect(&template, (lo, hi), rows_hi, opts, &mut probes)?;
-    Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(hi), ratio: Some(hi / dmp_peak_nm), at_bracket_low: false, runs: best, probes })
+    Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(hi), ratio: Some(hi / dmp_peak_nm), at_bracket_low: false, runs: best.rows, probes })
 }
 
 /// Bisection on (lo not held, hi held, with `best` its rows) down to [`BISECTION_RESOLUTION_NM`]:
 /// the lowest limit held and its rows; each probe appended to `probes`.
-fn bisect(template: &Case, (mut lo, mut hi): (f64, f64), mut best: Vec<RunSummary>, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, Vec<RunSummary>), String> {
+fn bisect(template: &Case, (mut lo, mut hi): (f64, f64), mut best: CaseRuns, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, CaseRuns), String> {
     while hi - lo > BISECTION_RESOLUTION_NM {
         let mid = 0.5 * (lo + hi);
         let (p, rows) = probe(template, mid, opts)?;
@@ -130,14 +134,28 @@ pub struct Calibrated {
     pub runs: Vec<RunSummary>,
     /// Every limit tried.
     pub probes: Vec<Probe>,
+    /// The runs at `limit_nm` with what their files are written from ([`Calibrated::write`]).
+    #[serde(skip)]
+    kept: CaseRuns,
+    /// The case at `limit_nm`.
+    #[serde(skip)]
+    case: Case,
+}
+
+impl Calibrated {
+    /// Writes the files of the runs at `limit_nm` (trajectories, logs, plots, strip) under `out`.
+    pub fn write(&self, out: &std::path::Path) {
+        self.kept.write(&self.case, out);
+    }
 }
 
 /// The calibrated case of `template` (its limit replaced) given its DMP's peak.
 pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, String> {
     let paper_ratio_limit_nm = PAPER_LIMIT_RATIO * dmp_peak_nm;
-    let (p, rows) = probe(template, paper_ratio_limit_nm, opts)?;
+    let (p, runs) = probe(template, paper_ratio_limit_nm, opts)?;
     if p.held {
-        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: p.limit_nm, paper_ratio_held: true, runs: rows, probes: vec![p] });
+        let limit_nm = p.limit_nm;
+        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm, paper_ratio_held: true, runs: runs.rows.clone(), probes: vec![p], kept: runs, case: limited(template, limit_nm) });
     }
     let mut probes = vec![p];
     let lo = probes[0].limit_nm;
@@ -148,7 +166,7 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
         return Err(format!("the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m", template.config.name));
     }
     let (hi, best) = bisect(template, (lo, hi), rows_hi, opts, &mut probes)?;
-    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best, probes })
+    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best.rows.clone(), probes, kept: best, case: limited(template, hi) })
 }
 
 /// The check of the calibrated case: the PSM held its limit at every MuJoCo step and the DMP,

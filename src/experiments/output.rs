@@ -1,15 +1,22 @@
 //! What a case leaves on disk besides its rows: each run's trajectory
 //! (`trajectories/<run>.csv`: `t,qref1..qref7,q1..q7,tau1..tau7` at 1 kHz), its MCAP log
-//! (`mcap/<run>.mcap`) and the case's plots (`plots/<case>-joints.svg`, `-torques.svg`). A file
-//! that cannot be written is reported on stderr with its path; the rows stand.
+//! (`mcap/<run>.mcap`, for Foxglove: [`super::mcap_log`]) and the case's plots
+//! (`plots/<case>-joints.svg`, `-torques.svg`, and `-strip.svg`, the human and the robot side by
+//! side: [`super::strips`]). A file that cannot be written is reported on stderr with its path;
+//! the rows stand.
 use std::path::Path;
 
 use plotters::style::RGBColor;
 
 use super::case::{Case, RunSummary};
+use super::mcap_log::{self, Demonstrated, RobotScene};
+use super::strips;
 use crate::closed_loop::{Metrics, Record};
+use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
 use crate::correspondence::Correspondence;
 use crate::io::write_atomic;
+use crate::mujoco::sim::Sim;
+use crate::robot::{Data, Model};
 
 /// The colours of the runs in a case's plots, in order (PSM, DMP).
 const RUN_COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
@@ -39,24 +46,44 @@ pub fn trajectory_csv(rec: &Record) -> String {
 pub type Ran<'a> = (&'a str, &'a RunSummary, &'a Metrics, &'a Record);
 
 /// Writes every file of one case under `out`: per run, its trajectory and log; then the case's
-/// plots of the runs.
-pub fn write_case(out: &Path, case: &Case, c: &Correspondence, runs: &[Ran]) {
+/// plots of the runs and its strip of the human and the robot (`plots/<case>-strip.svg`).
+/// `model` is the moving arm with the case's payload.
+pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, runs: &[Ran]) {
+    let human = human_on_robot(model, &case.demo, &c.q);
+    let demo = Demonstrated { t: &c.t, q: &c.q, human: &human };
+    let mut sim = Sim::yumi();
     for (_, row, metrics, rec) in runs {
         let path = out.join("trajectories").join(format!("{}.csv", row.run));
         if let Err(e) = write_atomic(&path, trajectory_csv(rec).as_bytes()) {
             eprintln!("validate: cannot write {}: {e}", path.display());
         }
-        if let Err(e) = super::mcap_log::write(&out.join("mcap").join(format!("{}.mcap", row.run)), rec, metrics) {
-            eprintln!("validate: mcap: {e}");
+        let path = out.join("mcap").join(format!("{}.mcap", row.run));
+        let logged = sim.as_mut().map_err(|e| e.to_string()).and_then(|sim| RobotScene::of_run(sim, case.demo.arm, rec)).and_then(|scene| mcap_log::write(&path, rec, metrics, &scene, model, &demo));
+        if let Err(e) = logged {
+            eprintln!("validate: mcap {}: {e}", path.display());
         }
     }
     let series: Vec<super::plots::Series> = runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
     let stem = case.run_name("").trim_end_matches('-').to_string();
+    // The human beside each run, at a few instants on the run's clock.
+    let frames = strips::instants(c.t.len());
+    let times: Vec<f64> = frames.iter().map(|&l| c.t[l] - c.t[0]).collect();
+    let mut data = Data::new(model);
+    let rows: Vec<strips::RobotRow> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, (label, _, _, rec))| {
+            let dt = if rec.t.len() > 1 { rec.t[1] - rec.t[0] } else { 1.0 };
+            (*label, RUN_COLOURS[k % 2], times.iter().map(|t| robot_arm(model, &mut data, &rec.q[((t / dt).round() as usize).min(rec.q.len() - 1)])).collect())
+        })
+        .collect();
+    let shown: Vec<HumanArm> = frames.iter().map(|&l| human[l]).collect();
     let d = &case.demo;
     let synthetic = if d.synthetic { " (synthetic)" } else { "" };
     let source = d.source.file_name().and_then(|n| n.to_str()).map_or_else(|| d.source.display().to_string(), str::to_string);
     let title = format!("{}{synthetic}, {} kg{}: {source}", case.motion, case.payload_kg(), case.torque_limit_nm().map_or(String::new(), |l| format!(", {l} N m limit")));
     for result in [
+        strips::strip(&out.join("plots").join(format!("{stem}-strip.svg")), &format!("{title}: the human and the robot"), &times, &shown, &rows),
         super::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series),
         super::plots::torques(&out.join("plots").join(format!("{stem}-torques.svg")), &title, &series, case.torque_limit_nm()),
     ] {

@@ -10,7 +10,8 @@ use crate::closed_loop::Record;
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-fn font() {
+/// Registers the shipped font as `sans-serif` (once).
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -33,7 +34,7 @@ fn draw<F>(path: &Path, title: &str, panels: usize, body: F) -> Result<(), Strin
 where
     F: Fn(usize, &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
 {
-    font();
+    register_font();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1400, 1000)).into_drawing_area();
@@ -129,7 +130,7 @@ pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) ->
 pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], series: &[SweepSeries]) -> Result<(), String> {
     let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(140, 86, 75)];
     let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
-    font();
+    register_font();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
@@ -175,7 +176,7 @@ pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[super::tradeoff::
     let all: Vec<(f64, f64, f64)> = series.iter().flat_map(|s| pts(s.1)).collect();
     let (x_lo, x_hi) = range(all.iter().map(|p| p.0).chain([0.0, super::tradeoff::MAX_EE_PATH_ERROR_M]));
     let (y_lo, y_hi) = range(all.iter().map(|p| p.1).chain([0.0]));
-    font();
+    register_font();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1100, 750)).into_drawing_area();

@@ -72,7 +72,29 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
             None => s.push_str(&format!("| {} | {} | - | - | - | - | - | - | - | - | - |\n", r.run, r.fit)),
         }
     }
+    s.push_str(&strips_section(rows));
     s.push_str("\nRuns named `-push` get a downward push of 60 N on the payload for 50 ms at 40% of the motion (MuJoCo xfrc_applied); their time to goal and final error show the recovery.\n");
     s.push_str("\nTracking is compared by time against the demonstration's Q (the PSM is time-invariant, so part of its error is timing).\n\nThe cases with a limit (`-16nm`, and those with two decimals): the limit is imposed in the PSM fit, whose torque model includes the Coriolis terms (docs/psm.md), and checked at every MuJoCo step; `limit violations` counts the steps over it. The DMP has no limit; its violations show what imitation without one costs. The paper's PSM peaked at 16 N m on scaption at 1 kg, its DMP at 19.5 N m; why our imitation fit finds no 16 N m solution: docs/results.md. The cases with a limit of two decimals are the model-calibrated ones, scaption and pour at 1 kg: the paper's fraction 16 / 19.5 of our DMP's peak on the same motion, or the lowest limit held where that fraction is infeasible (`calibrated_limit.json`, `calibrated_limit_pour.json`; the paper's 16 N m does not bind on our pour).\n\nThe same comparison over every recording of the corpus, with 95% bootstrap intervals: `corpus/table3.md`; each of the paper's claims with its verdict: `claims.md` (`cargo run --release --bin claims`).\n");
+    s
+}
+
+/// The cases of `rows` in order (a run's name without its controller).
+fn cases(rows: &[RunSummary]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in rows {
+        let stem = r.run.strip_suffix(&format!("-{}", r.controller)).unwrap_or(&r.run).to_string();
+        if !out.contains(&stem) {
+            out.push(stem);
+        }
+    }
+    out
+}
+
+/// The strip of every case (`plots/<case>-strip.svg`, written with the case: `strips`).
+pub fn strips_section(rows: &[RunSummary]) -> String {
+    let mut s = String::from("\n## The human and the robot, side by side\n\nEach case at five instants of the demonstration (the run's clock starts at its first frame): the human's shoulder, elbow, wrist and finger markers mapped onto the robot's shoulder (top row, scaled to the robot's arm length; `correspondence::overlay`), and the robot's joint origins, gripper and payload in each run, with the human's arm in grey behind them; every panel in the same projection, the plane of the motion's two main directions. The 3D view of each run: its MCAP log in Foxglove (docs/results.md).\n\n");
+    for case in cases(rows) {
+        s.push_str(&format!("**{case}**\n\n![{case}: the human and the robot](plots/{case}-strip.svg)\n\n"));
+    }
     s
 }
