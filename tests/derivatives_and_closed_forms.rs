@@ -126,39 +126,47 @@ fn planar_two_link_vs_closed_form() {
 /// The closed-form gravity Jacobian (robot::at_pose) against central differences of RNEA's
 /// gravity torques, at random poses of both arms with and without payload; and the one-pass
 /// terms at a pose against M, g and c computed one by one (the same bits).
-#[test]
-fn gravity_jacobian_and_pose_terms_vs_rnea() {
-    use psm::robot::at_pose::terms_at_pose;
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+/// `check(arm, payload, model, data, q, rng)` at 20 random poses within the joint limits of each
+/// arm, with and without a 1 kg payload.
+fn at_random_poses(seed: u64, mut check: impl FnMut(Arm, f64, &Model, &mut Data, &[f64], &mut ChaCha8Rng)) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for arm in Arm::BOTH {
         for mass in [0.0, 1.0] {
             let m = Model::yumi(arm).unwrap().with_payload(Payload::new(mass)).unwrap();
             let mut data = Data::new(&m);
             for _ in 0..20 {
                 let q: Vec<f64> = m.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
-                let qds: Vec<f64> = (0..14).map(|_| rng.gen_range(-2.0..2.0)).collect();
-                let (mut g, mut c, mut dg) = (vec![0.0; 7], vec![0.0; 14], vec![0.0; 49]);
-                let mass_matrix_once = terms_at_pose(&m, &mut data, &q, &qds, &mut g, &mut c, Some(&mut dg)).unwrap().clone();
-                assert_eq!(mass_matrix_once, *mass_matrix(&m, &mut data, &q).unwrap());
-                assert_eq!(g, gravity(&m, &mut data, &q).unwrap());
-                assert_eq!(&c[..7], coriolis(&m, &mut data, &q, &qds[..7]).unwrap());
-                assert_eq!(&c[7..], coriolis(&m, &mut data, &q, &qds[7..]).unwrap());
-                let h = 1e-6;
-                let scale = g.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-                for j in 0..7 {
-                    let (mut a, mut b) = (q.clone(), q.clone());
-                    a[j] += h;
-                    b[j] -= h;
-                    let ga = gravity(&m, &mut data, &a).unwrap().to_vec();
-                    let gb = gravity(&m, &mut data, &b).unwrap().to_vec();
-                    for i in 0..7 {
-                        let fd = (ga[i] - gb[i]) / (2.0 * h);
-                        assert!((dg[i * 7 + j] - fd).abs() < 1e-6 * scale, "{arm:?} {mass} kg: dg{i}/dq{j} {} vs {fd}", dg[i * 7 + j]);
-                    }
-                }
+                check(arm, mass, &m, &mut data, &q, &mut rng);
             }
         }
     }
+}
+
+#[test]
+fn gravity_jacobian_and_pose_terms_vs_rnea() {
+    use psm::robot::at_pose::terms_at_pose;
+    at_random_poses(7, |arm, mass, m, data, q, rng| {
+        let qds: Vec<f64> = (0..14).map(|_| rng.gen_range(-2.0..2.0)).collect();
+        let (mut g, mut c, mut dg) = (vec![0.0; 7], vec![0.0; 14], vec![0.0; 49]);
+        let mass_matrix_once = terms_at_pose(m, data, q, &qds, &mut g, &mut c, Some(&mut dg)).unwrap().clone();
+        assert_eq!(mass_matrix_once, *mass_matrix(m, data, q).unwrap());
+        assert_eq!(g, gravity(m, data, q).unwrap());
+        assert_eq!(&c[..7], coriolis(m, data, q, &qds[..7]).unwrap());
+        assert_eq!(&c[7..], coriolis(m, data, q, &qds[7..]).unwrap());
+        let h = 1e-6;
+        let scale = g.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        for j in 0..7 {
+            let (mut a, mut b) = (q.to_vec(), q.to_vec());
+            a[j] += h;
+            b[j] -= h;
+            let ga = gravity(m, data, &a).unwrap().to_vec();
+            let gb = gravity(m, data, &b).unwrap().to_vec();
+            for i in 0..7 {
+                let fd = (ga[i] - gb[i]) / (2.0 * h);
+                assert!((dg[i * 7 + j] - fd).abs() < 1e-6 * scale, "{arm:?} {mass} kg: dg{i}/dq{j} {} vs {fd}", dg[i * 7 + j]);
+            }
+        }
+    });
 }
 
 /// The bilinear RNEA pass against the exact central difference of a quadratic,
@@ -167,33 +175,25 @@ fn gravity_jacobian_and_pose_terms_vs_rnea() {
 #[test]
 fn coriolis_derivatives_vs_central_differences() {
     use psm::robot::at_pose::coriolis_derivatives;
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    for arm in Arm::BOTH {
-        for mass in [0.0, 1.0] {
-            let m = Model::yumi(arm).unwrap().with_payload(Payload::new(mass)).unwrap();
-            let mut data = Data::new(&m);
-            for _ in 0..20 {
-                let q: Vec<f64> = m.joints.iter().map(|j| rng.gen_range(j.lower..j.upper)).collect();
-                let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
-                let dirs: Vec<f64> = (0..21).map(|_| rng.gen_range(-2.0..2.0)).collect();
-                let mut dc = vec![0.0; 21];
-                coriolis_derivatives(&m, &mut data, &q, &u, &dirs, &mut dc).unwrap();
-                for (w, d) in dirs.chunks(7).zip(dc.chunks(7)) {
-                    let mut at = |s: f64| -> Vec<f64> {
-                        let qd: Vec<f64> = u.iter().zip(w).map(|(a, b)| a + s * b).collect();
-                        coriolis(&m, &mut data, &q, &qd).unwrap().to_vec()
-                    };
-                    let (plus, minus) = (at(1.0), at(-1.0));
-                    let (hp, hm) = (at(1e-5), at(-1e-5));
-                    let scale = plus.iter().chain(&minus).fold(1.0f64, |a, v| a.max(v.abs()));
-                    for i in 0..7 {
-                        let exact = (plus[i] - minus[i]) / 2.0;
-                        assert!((d[i] - exact).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: {} vs {exact}", d[i]);
-                        let fd = (hp[i] - hm[i]) / 2e-5;
-                        assert!((d[i] - fd).abs() < 1e-7 * scale, "{arm:?} {mass} kg joint {i}: {} vs finite difference {fd}", d[i]);
-                    }
-                }
+    at_random_poses(11, |arm, mass, m, data, q, rng| {
+        let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
+        let dirs: Vec<f64> = (0..21).map(|_| rng.gen_range(-2.0..2.0)).collect();
+        let mut dc = vec![0.0; 21];
+        coriolis_derivatives(m, data, q, &u, &dirs, &mut dc).unwrap();
+        for (w, d) in dirs.chunks(7).zip(dc.chunks(7)) {
+            let mut at = |s: f64| -> Vec<f64> {
+                let qd: Vec<f64> = u.iter().zip(w).map(|(a, b)| a + s * b).collect();
+                coriolis(m, data, q, &qd).unwrap().to_vec()
+            };
+            let (plus, minus) = (at(1.0), at(-1.0));
+            let (hp, hm) = (at(1e-5), at(-1e-5));
+            let scale = plus.iter().chain(&minus).fold(1.0f64, |a, v| a.max(v.abs()));
+            for i in 0..7 {
+                let exact = (plus[i] - minus[i]) / 2.0;
+                assert!((d[i] - exact).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: {} vs {exact}", d[i]);
+                let fd = (hp[i] - hm[i]) / 2e-5;
+                assert!((d[i] - fd).abs() < 1e-7 * scale, "{arm:?} {mass} kg joint {i}: {} vs finite difference {fd}", d[i]);
             }
         }
-    }
+    });
 }
