@@ -187,7 +187,7 @@ fn calibrated_limit_is_held_by_the_psm_and_broken_by_the_dmp() {
     let peak = dmp_peak(&scaption(), 1.0, &opts).unwrap();
     let c = calibrated(&Case::new("scaption", scaption(), 1.0, None).unwrap(), peak, &opts).unwrap();
     assert!(c.paper_ratio_held && (c.limit_nm - PAPER_LIMIT_RATIO * peak).abs() < 0.01, "{:?}", c.probes);
-    let m = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.clone()).unwrap();
+    let m = |ctl: &str| c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.clone()).unwrap();
     let (psm, dmp) = (m("psm"), m("dmp"));
     assert_eq!(psm.limit_violations, 0);
     assert!(psm.peak_abs_torque.iter().all(|&t| t <= c.limit_nm));

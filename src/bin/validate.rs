@@ -140,7 +140,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
         write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
         // The files of the runs at the calibrated limit (the probes write none).
         c.write(out);
-        rows.extend(c.runs.iter().cloned());
+        rows.extend(c.runs.rows.iter().cloned());
         calibrations.push(c);
     }
     write(&out.join("summary.json"), &summary_json(&rows))?;

@@ -130,22 +130,26 @@ pub struct Calibrated {
     pub limit_nm: f64,
     /// The paper's ratio was held (else `limit_nm` is the lowest feasible limit).
     pub paper_ratio_held: bool,
-    /// The PSM and DMP runs at `limit_nm`.
-    pub runs: Vec<RunSummary>,
+    /// The PSM and DMP runs at `limit_nm` (their rows; also what their files are written from,
+    /// [`Calibrated::write`]).
+    #[serde(serialize_with = "rows_of")]
+    pub runs: CaseRuns,
     /// Every limit tried.
     pub probes: Vec<Probe>,
-    /// The runs at `limit_nm` with what their files are written from ([`Calibrated::write`]).
-    #[serde(skip)]
-    kept: CaseRuns,
     /// The case at `limit_nm`.
     #[serde(skip)]
     case: Case,
 }
 
+/// The rows of `runs`, as `runs` is serialised.
+fn rows_of<S: serde::Serializer>(runs: &CaseRuns, s: S) -> Result<S::Ok, S::Error> {
+    runs.rows.serialize(s)
+}
+
 impl Calibrated {
     /// Writes the files of the runs at `limit_nm` (trajectories, logs, plots, strip) under `out`.
     pub fn write(&self, out: &std::path::Path) {
-        self.kept.write(&self.case, out);
+        self.runs.write(&self.case, out);
     }
 }
 
@@ -155,7 +159,7 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
     let (p, runs) = probe(template, paper_ratio_limit_nm, opts)?;
     if p.held {
         let limit_nm = p.limit_nm;
-        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm, paper_ratio_held: true, runs: runs.rows.clone(), probes: vec![p], kept: runs, case: limited(template, limit_nm) });
+        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm, paper_ratio_held: true, runs, probes: vec![p], case: limited(template, limit_nm) });
     }
     let mut probes = vec![p];
     let lo = probes[0].limit_nm;
@@ -166,14 +170,14 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
         return Err(format!("the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m", template.config.name));
     }
     let (hi, best) = bisect(template, (lo, hi), rows_hi, opts, &mut probes)?;
-    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best.rows.clone(), probes, kept: best, case: limited(template, hi) })
+    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best, probes, case: limited(template, hi) })
 }
 
 /// The check of the calibrated case: the PSM held its limit at every MuJoCo step and the DMP,
 /// which knows no limit, went over it.
 pub fn calibrated_check(c: &Calibrated) -> CheckResult {
-    let case = c.runs.first().map_or("?".to_string(), |r| format!("{} {} kg", r.motion, r.payload_kg));
-    let over = |ctl: &str| c.runs.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
+    let case = c.runs.rows.first().map_or("?".to_string(), |r| format!("{} {} kg", r.motion, r.payload_kg));
+    let over = |ctl: &str| c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
     let (psm, dmp) = (over("psm"), over("dmp"));
     let how = if c.paper_ratio_held { format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm) } else { format!("the lowest limit held: the paper's ratio ({:.2} N m) is not", c.paper_ratio_limit_nm) };
     let mut check = CheckResult::new(&format!("calibrated limit {:.2} N m, {case}: PSM 0 steps over, DMP over", c.limit_nm), psm.map_or(f64::INFINITY, |v| v as f64), 0.0, 1, "PSM steps over", format!("{how}; DMP steps over: {dmp:?}"));
