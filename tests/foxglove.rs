@@ -288,7 +288,8 @@ fn killed_writer_child() {
     let metrics = psm::closed_loop::metrics(&rec, &model, &[0.0, 1.0], &[home, home], &psm::robot::Vec7::from(home), None);
     let mut sim = Sim::yumi().unwrap();
     let scene = psm::experiments::mcap_log::RobotScene::of_run(&mut sim, Arm::Right, &rec).unwrap();
-    let demo = psm::experiments::mcap_log::Demonstrated { t: &[0.0, 1.0], q: &[home, home], human: &[] };
+    let end_effector = psm::experiments::mcap_log::end_effector_path(&model, &[home, home]);
+    let demo = psm::experiments::mcap_log::Demonstrated { t: &[0.0, 1.0], human: &[], end_effector: &end_effector };
     psm::io::write_atomic_with(&target, |f| psm::experiments::mcap_log::write_log(Stalling(f, 0), &rec, &metrics, &scene, &model, &demo).map_err(std::io::Error::other)).unwrap();
 }
 

@@ -287,15 +287,19 @@ pub struct SceneUpdate {
     pub entities: Vec<SceneEntity>,
 }
 
+/// A unit quaternion from MuJoCo's (w, x, y, z).
+fn unit_wxyz(q: [f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(NQuaternion::new(q[0], q[1], q[2], q[3]))
+}
+
 /// The transform of each body other than the world in its parent's frame, from the world poses
 /// `poses` of all bodies (MuJoCo's order, the world first) and their parents and names:
 /// `translation = R_p^T (x_c - x_p)`, `rotation = q_p^-1 q_c`.
 pub fn body_transforms(timestamp: Time, names: &[String], parents: &[Option<usize>], poses: &[BodyPose]) -> FrameTransforms {
-    let unit = |q: [f64; 4]| UnitQuaternion::from_quaternion(NQuaternion::new(q[0], q[1], q[2], q[3]));
     let transforms = (0..poses.len())
         .filter_map(|b| {
             let p = parents[b]?;
-            let (qp, qc) = (unit(poses[p].quat), unit(poses[b].quat));
+            let (qp, qc) = (unit_wxyz(poses[p].quat), unit_wxyz(poses[b].quat));
             let d = NVector3::from(poses[b].pos) - NVector3::from(poses[p].pos);
             let rel = qp.inverse() * qc;
             let t = qp.inverse_transform_vector(&d);
@@ -318,7 +322,7 @@ pub fn add_geom(entity: &mut SceneEntity, geom: &Geom) {
         Shape::Cylinder { radius, half_length } => entity.cylinders.push(rod(radius, half_length)),
         Shape::Capsule { radius, half_length } => {
             entity.cylinders.push(rod(radius, half_length));
-            let q = UnitQuaternion::from_quaternion(NQuaternion::new(geom.quat[0], geom.quat[1], geom.quat[2], geom.quat[3]));
+            let q = unit_wxyz(geom.quat);
             for sign in [-1.0, 1.0] {
                 let end = NVector3::from(geom.pos) + q * NVector3::new(0.0, 0.0, sign * half_length);
                 entity.spheres.push(ball(Pose { position: (&end).into(), orientation: pose.orientation }, radius));

@@ -42,10 +42,23 @@ const EXECUTED: [f64; 4] = [0.12, 0.47, 0.71, 1.0];
 pub struct Demonstrated<'a> {
     /// Time stamps of the demonstration's frames [s] (its first frame is the run's t = 0).
     pub t: &'a [f64],
-    /// The correspondence Q, one row per frame [rad].
-    pub q: &'a [[f64; 7]],
     /// The human's markers on the robot, one per frame.
     pub human: &'a [HumanArm],
+    /// The end effector (payload frame) along the correspondence Q [m], one per frame
+    /// ([`end_effector_path`]).
+    pub end_effector: &'a [Vector3<f64>],
+}
+
+/// The payload frame's world position [m] along the joint angles `q`, by our FK.
+pub fn end_effector_path(model: &Model, q: &[[f64; 7]]) -> Vec<Vector3<f64>> {
+    let mut data = Data::new(model);
+    let payload = model.payload_frame().expect("the YuMi has a payload frame");
+    q.iter()
+        .map(|q| {
+            crate::robot::fk::forward_kinematics(model, &mut data, q).expect("finite joint angles");
+            crate::robot::fk::frame_pose(model, &data, payload).pos
+        })
+        .collect()
 }
 
 /// The YuMi as MuJoCo has it, for a log's frames and scene: its bodies, geoms, and every body's
@@ -162,16 +175,8 @@ pub fn robot_scene(scene: &RobotScene) -> SceneUpdate {
 /// The demonstrated end-effector path (our FK of the correspondence Q at the payload frame) and
 /// the executed one (MuJoCo's payload body at the logged steps), as lines in `world`.
 pub fn path_scene(scene: &RobotScene, model: &Model, demo: &Demonstrated) -> SceneUpdate {
-    let mut data = Data::new(model);
     let payload = model.payload_frame().expect("the YuMi has a payload frame");
-    let demonstrated: Vec<foxglove::Vector3> = demo
-        .q
-        .iter()
-        .map(|q| {
-            crate::robot::fk::forward_kinematics(model, &mut data, q).expect("finite joint angles");
-            (&crate::robot::fk::frame_pose(model, &data, payload).pos).into()
-        })
-        .collect();
+    let demonstrated: Vec<foxglove::Vector3> = demo.end_effector.iter().map(|p| p.into()).collect();
     let body = scene.body(&model.frames[payload].name).expect("the MJCF has the payload body");
     let executed: Vec<foxglove::Vector3> = scene.poses.iter().map(|p| p[body].pos.into()).collect();
     let line = |id: &str, what: &str, points, colour| {

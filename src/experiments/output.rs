@@ -50,7 +50,8 @@ pub type Ran<'a> = (&'a str, &'a RunSummary, &'a Metrics, &'a Record);
 /// `model` is the moving arm with the case's payload.
 pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, runs: &[Ran]) {
     let human = human_on_robot(model, &case.demo, &c.q);
-    let demo = Demonstrated { t: &c.t, q: &c.q, human: &human };
+    let end_effector = mcap_log::end_effector_path(model, &c.q);
+    let demo = Demonstrated { t: &c.t, human: &human, end_effector: &end_effector };
     let mut sim = Sim::yumi();
     for (_, row, metrics, rec) in runs {
         let path = out.join("trajectories").join(format!("{}.csv", row.run));

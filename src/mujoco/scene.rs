@@ -6,7 +6,7 @@
 use mujoco_rs::wrappers::mj_model::{MjtGeomBase, MjtObjBase};
 
 use super::sim::Sim;
-use crate::error::{check_vector, InputError};
+use crate::error::InputError;
 use crate::robot::Arm;
 
 /// A body of the MuJoCo model.
@@ -108,11 +108,7 @@ impl Sim {
     /// qpos written, then `mj_kinematics`. Velocities and the simulation's time are not touched.
     pub fn body_poses(&mut self, arms: &[(Arm, &[f64; 7])]) -> Result<Vec<BodyPose>, InputError> {
         for (arm, q) in arms {
-            check_vector("q", &q[..], 7)?;
-            let idx = self.arm(*arm).qpos.clone();
-            for (k, &a) in idx.iter().enumerate() {
-                self.data.qpos_mut()[a] = q[k];
-            }
+            self.set_arm_q(*arm, &q[..])?;
         }
         self.data.kinematics();
         Ok(self.data.xpos().iter().zip(self.data.xquat()).map(|(p, q)| BodyPose { pos: *p, quat: *q }).collect())

@@ -111,10 +111,20 @@ impl Sim {
     pub fn set_arm_state(&mut self, arm: Arm, q: &[f64], qd: &[f64]) -> Result<(), InputError> {
         check_vector("q", q, 7)?;
         check_vector("qd", qd, 7)?;
-        let idx = self.arm(arm).clone();
-        for k in 0..7 {
-            self.data.qpos_mut()[idx.qpos[k]] = q[k];
-            self.data.qvel_mut()[idx.dof[k]] = qd[k];
+        self.set_arm_q(arm, q)?;
+        let dofs = self.arm(arm).dof.clone();
+        for (&d, &v) in dofs.iter().zip(qd) {
+            self.data.qvel_mut()[d] = v;
+        }
+        Ok(())
+    }
+
+    /// Writes `q` [rad] (7, kinematic order) of `arm` into qpos; velocities untouched.
+    pub fn set_arm_q(&mut self, arm: Arm, q: &[f64]) -> Result<(), InputError> {
+        check_vector("q", q, 7)?;
+        let idx = self.arm(arm).qpos.clone();
+        for (k, &a) in idx.iter().enumerate() {
+            self.data.qpos_mut()[a] = q[k];
         }
         Ok(())
     }
