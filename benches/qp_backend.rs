@@ -1,6 +1,7 @@
 //! Clarabel's two LDL^T backends on the learner's QPs (issue 15, item 2): the pour preset's
 //! spline problem and PSTF problem of the real scaption repetition m10 s01 e01's first
-//! sub-movement (zero splines, the flat PSTF: the sizes of the fit's own problems), solved with
+//! sub-movement (zero splines, the flat PSTF; the PSTF problem with eq. 23 at every point of its
+//! grid, which the fit imposes lazily), solved with
 //! QDLDL (the default) and with faer's sparse LDL^T, a new solver each time as the first
 //! alternation builds it. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

@@ -18,7 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
-use super::problem::{constraint_points, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -42,8 +42,12 @@ const TORQUE_MARGIN: f64 = 0.98;
 const JOINT_MARGIN_RAD: f64 = 0.005;
 /// Rounds of the cutting-plane loop.
 const CUT_ROUNDS: usize = 8;
-/// Verification-grid points per sample interval where eq. 23 is checked between its rows.
+/// Verification-grid points per sample interval where eq. 23 is checked (besides
+/// [`energy_grid`]).
 const ENERGY_CHECK_POINTS: usize = 10;
+/// Eq. 23's rows are added where E_1 is below this multiple of its bound epsilon / 2 (twice the
+/// bound: eq. 22's final energy epsilon).
+const ENERGY_MARGIN: f64 = 2.0;
 
 /// Wall time of a fit's parts [s] (summed over sub-movements fitted side by side, so it can
 /// exceed the fit's own wall time).
@@ -177,8 +181,17 @@ type ImitationKey = (f64, Option<Vec<f64>>);
 struct CuttingPlanes {
     /// Spline problem: (point, joint) pairs with joint- and torque-limit rows.
     spline: Active,
-    /// PSTF problem: its torque-limit rows.
-    pstf_torque: Vec<TorqueCut>,
+    /// PSTF problem: its torque-limit rows and eq. 23's points.
+    pstf: PstfPlanes,
+}
+
+/// The rows the PSTF problem's cutting-plane loop has added.
+#[derive(Default)]
+struct PstfPlanes {
+    /// Torque-limit rows.
+    torque: Vec<TorqueCut>,
+    /// Phases where eq. 23 is imposed [rad].
+    energy: Vec<f64>,
 }
 
 impl SubFit<'_> {
@@ -222,19 +235,26 @@ impl SubFit<'_> {
     /// alternation) a problem infeasible only because of the torque limits is solved without
     /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
     /// timing may meet the limit, and it is the spline problem's part to move the path.
-    fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, rows: &mut Vec<TorqueCut>) -> Result<(Pstf, Solution), FitError> {
+    ///
+    /// Eq. 23 is imposed lazily, as the limits are: the rows of the inactive points would make up
+    /// most of the problem and of its interior-point work (a strictly convex problem whose
+    /// solution meets the rows left out has the same solution with them). After every solve E_1
+    /// is checked at [`energy_grid`] and the verification grid; where it falls below the bound,
+    /// rows are added where it is within [`ENERGY_MARGIN`] of it and the problem is solved again.
+    /// The rows stay for the next alternations.
+    fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, planes: &mut PstfPlanes) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
-        let mut energy_points: Vec<f64> = Vec::new();
+        let energy_checked: Vec<f64> = if cfg.constraints.positive_energy { energy_grid(sub).into_iter().chain(constraint_points(sub, ENERGY_CHECK_POINTS)).filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
         // Speed-floor rows where the solution falls below (most samples keep it on their own).
         let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
         let mut floor: Vec<(f64, f64)> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: rows, energy_points: &energy_points, floor: Some(&floor), timing: Some(&self.timing) });
+            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &planes.torque, energy: Some(&planes.energy), floor: Some(&floor), timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, &mut self.pstf_qp);
             self.timer.solve += out.solve_s;
-            if !final_solve && out.status.is_infeasible() && !rows.is_empty() {
+            if !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
                 let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
                 self.timer.solve += relaxed.solve_s;
                 if relaxed.ok {
@@ -248,13 +268,14 @@ impl SubFit<'_> {
             }
             self.check(&out, &lsq, alt, "PSTF (k, c)")?;
             let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
-            // Eq. 23 between the points imposed: add the verification-grid points where E_1 dips.
-            if cfg.constraints.positive_energy {
-                let dips: Vec<f64> = constraint_points(sub, ENERGY_CHECK_POINTS).into_iter().filter(|&x| x > sub.cuts[0] && pstf.energy(x) < 0.5 * cfg.epsilon * (1.0 - 1e-6) && !energy_points.contains(&x)).collect();
-                if !dips.is_empty() {
-                    energy_points.extend(dips);
-                    continue;
-                }
+            // Eq. 23 where it is not imposed: rows where E_1 comes near the bound, and a new solve
+            // if it falls below.
+            let bound = 0.5 * cfg.epsilon;
+            let near: Vec<f64> = energy_checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !planes.energy.contains(&x)).collect();
+            let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
+            planes.energy.extend(near);
+            if dips {
+                continue;
             }
             let below: Vec<(f64, f64)> = floor_all.iter().filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e))).copied().collect();
             if !below.is_empty() {
@@ -262,16 +283,16 @@ impl SubFit<'_> {
                 continue;
             }
             let t0 = Instant::now();
-            let near = self.torque_pairs_near_limit(&pstf, sp, cfg, cfg.constraints.fit_torque_limits(&self.model.effort()), rows);
+            let near = self.torque_pairs_near_limit(&pstf, sp, cfg, cfg.constraints.fit_torque_limits(&self.model.effort()), &planes.torque);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             if near.is_empty() {
                 return Ok((pstf, out));
             }
-            rows.extend(near);
+            planes.torque.extend(near);
         }
         // The loop did not settle: every row at once.
         let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy_points: &constraint_points(sub, ENERGY_CHECK_POINTS), floor: None, timing: Some(&self.timing) });
+        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy: Some(&energy_checked), floor: None, timing: Some(&self.timing) });
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -409,7 +430,7 @@ impl SubFit<'_> {
                 return Ok(None);
             }
             let t0 = Instant::now();
-            let (pstf, out_p) = self.solve_pstf(&sp, false, a, &mut planes.pstf_torque)?;
+            let (pstf, out_p) = self.solve_pstf(&sp, false, a, &mut planes.pstf)?;
             relaxed_ever |= out_p.relaxed_from.is_some();
             let (sp_new, out_s) = self.solve_splines(&pstf, &sp, cfg, a, &mut planes.spline)?;
             let kc = pstf.params();
@@ -428,7 +449,7 @@ impl SubFit<'_> {
             if change < cfg.tolerance || a >= cfg.alternations {
                 // The last PSTF problem, with the limit; if the limit is not met yet and alternations
                 // remain, go on.
-                match self.solve_pstf(&sp, true, a + 1, &mut planes.pstf_torque) {
+                match self.solve_pstf(&sp, true, a + 1, &mut planes.pstf) {
                     Ok(done) => {
                         finished = Some(done);
                         break;

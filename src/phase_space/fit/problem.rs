@@ -58,8 +58,10 @@ pub const JOINT_POINTS: usize = 2;
 /// exceeded between them: docs/psm.md, section 6).
 pub const TORQUE_POINTS: usize = 10;
 
-/// Points where eq. 23 is always imposed: every sample and 7 points inside each segment. The
-/// learner adds points of the verification grid (10 per sample interval) where E_1 dips below.
+/// Points where eq. 23 is imposed when a PSTF problem is not told otherwise
+/// ([`PstfRows::energy`]): every sample and 7 points inside each segment. The learner imposes it
+/// lazily instead, at the points of this grid and of the verification grid (10 per sample
+/// interval) where E_1 comes near the bound.
 pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
     let mut g = sub.x();
     for w in sub.cuts.windows(2) {
@@ -73,8 +75,8 @@ pub fn energy_grid(sub: &SubDemo) -> Vec<f64> {
 pub struct PstfRows<'a> {
     /// The torque-limit rows imposed (the learner adds them as the torque comes near the limit).
     pub torque: &'a [TorqueCut],
-    /// Points where eq. 23 is imposed besides [`energy_grid`].
-    pub energy_points: &'a [f64],
+    /// Points where eq. 23 is imposed; `None`: every point of [`energy_grid`].
+    pub energy: Option<&'a [f64]>,
     /// The speed-floor rows imposed, (Q'_l1, energy) (the learner adds them where the solution
     /// falls below); `None`: every one of [`speed_floor_points`].
     pub floor: Option<&'a [(f64, f64)]>,
@@ -84,10 +86,10 @@ pub struct PstfRows<'a> {
 }
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
-/// with eqs. 14, 22, 23 (eq. 23 at [`energy_grid`] and `rows.energy_points`; eq. 14 at
+/// with eqs. 14, 22, 23 (eq. 23 at `rows.energy`, else at [`energy_grid`]; eq. 14 at
 /// `rows.torque`) and our continuity, departure and speed-floor rows.
 pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
-    let PstfRows { torque: torque_rows_for, energy_points, floor, timing } = rows;
+    let PstfRows { torque: torque_rows_for, energy, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     // Feasibility tolerance 1e-10 (Clarabel's default 1e-8): eq. 22's E_1 = epsilon (1e-5) is
@@ -147,7 +149,15 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         }
     }
     if cfg.constraints.positive_energy {
-        for xg in energy_grid(sub).into_iter().chain(energy_points.iter().copied()) {
+        let grid;
+        let points = match energy {
+            Some(p) => p,
+            None => {
+                grid = energy_grid(sub);
+                &grid
+            }
+        };
+        for &xg in points {
             let (coef, e0) = energy_form(&sub.cuts, sub.e0, xg);
             if xg > sub.cuts[0] {
                 lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - 0.5 * cfg.epsilon, Family::PositiveEnergy);

@@ -237,12 +237,11 @@ impl Lsq {
     }
 
     /// An accumulator of many terms w (a . x - t)^2 ([`Squares::add`]), the same sum as
-    /// [`Lsq::add_square`] row by row: consecutive rows over the same few variables (the rows of a
-    /// sample or of neighbouring samples share a spline segment's coefficients) are summed in a
-    /// dense local block and scattered into the Hessian once per block.
+    /// [`Lsq::add_square`] row by row (to rounding): consecutive rows on the same range of
+    /// variables (the rows of a spline segment's samples share its coefficients) are kept as one
+    /// dense matrix R and added as R^T R by one matrix product (nalgebra's gemm).
     pub fn squares(&mut self) -> Squares<'_> {
-        let n = self.n;
-        Squares { lsq: self, pos: vec![usize::MAX; n], idx: Vec::new(), g: Vec::new(), dense: Vec::new(), pending: 0 }
+        Squares { lsq: self, lo: 0, m: 0, rows: Vec::new() }
     }
 
     /// The largest diagonal entry of the Hessian so far (the problem's scale).
@@ -459,24 +458,15 @@ pub struct SolverCache {
 }
 
 /// Terms w (a . x - t)^2 summed block by block into an [`Lsq`] ([`Lsq::squares`]); the last block
-/// is scattered when it is dropped.
+/// is added when it is dropped.
 pub struct Squares<'a> {
     lsq: &'a mut Lsq,
-    /// Position of each variable in the block (usize::MAX: not in it).
-    pos: Vec<usize>,
-    /// The block's variables.
-    idx: Vec<usize>,
-    /// The upper triangle of the block's Hessian part, idx.len() squared, row-major.
-    g: Vec<f64>,
-    /// Up to [`BATCH`] rows spread over the block, each scaled by sqrt(2 w) (row-major).
-    dense: Vec<f64>,
-    /// Rows in `dense` not yet added to `g`.
-    pending: usize,
+    /// The block's first variable and number of variables (the range lo..lo + m).
+    lo: usize,
+    m: usize,
+    /// The block's rows on lo..lo + m, each scaled by sqrt(2 w) (row-major, m each).
+    rows: Vec<f64>,
 }
-
-/// Rows added to a block's Hessian at once: each entry of the block is loaded and stored once per
-/// batch instead of once per row.
-const BATCH: usize = 4;
 
 impl Squares<'_> {
     /// Adds w (a . x - t)^2.
@@ -489,110 +479,54 @@ impl Squares<'_> {
         if w == 0.0 {
             return;
         }
-        // A row outside the block, or much smaller than it, starts a new block (its own variables).
-        let entries = || rows.iter().flat_map(|(_, r)| r.iter());
-        let len: usize = rows.iter().map(|(_, r)| r.len()).sum();
-        let outside = entries().any(|&(i, _)| self.pos[i] == usize::MAX);
-        if outside || 2 * len < self.idx.len() {
+        let entries = || rows.iter().flat_map(|(c, r)| r.iter().map(move |&(i, v)| (i, c * v)));
+        let Some((lo, hi)) = entries().fold(None, |r: Option<(usize, usize)>, (i, _)| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i))))) else {
+            self.lsq.constant += w * t * t;
+            return;
+        };
+        // A row on another range of variables starts a new block.
+        if (lo, hi + 1 - lo) != (self.lo, self.m) {
             self.flush();
-            for &(i, _) in entries() {
-                if self.pos[i] == usize::MAX {
-                    self.pos[i] = self.idx.len();
-                    self.idx.push(i);
-                }
-            }
-            let m = self.idx.len();
-            self.g.clear();
-            self.g.resize(m * m, 0.0);
-            self.dense.clear();
-            self.dense.resize(BATCH * m, 0.0);
+            (self.lo, self.m) = (lo, hi + 1 - lo);
         }
-        let m = self.idx.len();
-        let row = &mut self.dense[self.pending * m..(self.pending + 1) * m];
-        row.iter_mut().for_each(|v| *v = 0.0);
-        for (c, r) in rows {
-            for &(i, v) in *r {
-                row[self.pos[i]] += c * v;
-            }
+        let start = self.rows.len();
+        self.rows.resize(start + self.m, 0.0);
+        let row = &mut self.rows[start..];
+        for (i, v) in entries() {
+            row[i - lo] += v;
         }
         let lsq = &mut *self.lsq;
         for (p, &dp) in row.iter().enumerate() {
-            lsq.lin[self.idx[p]] -= 2.0 * w * t * dp;
+            lsq.lin[lo + p] -= 2.0 * w * t * dp;
         }
         lsq.constant += w * t * t;
         // 2 w a a^T = (sqrt(2 w) a)(sqrt(2 w) a)^T.
         let s = (2.0 * w).sqrt();
         row.iter_mut().for_each(|v| *v *= s);
-        self.pending += 1;
-        if self.pending == BATCH {
-            self.apply();
-        }
     }
 
-    /// Adds the pending rows' outer products to the block's upper triangle.
-    fn apply(&mut self) {
-        let m = self.idx.len();
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
-            unsafe { rank_update_avx2(&mut self.g, &self.dense, m, self.pending) };
-            self.pending = 0;
+    /// Adds the block's R^T R to the Hessian and empties it.
+    fn flush(&mut self) {
+        let (n, m, lo) = (self.lsq.n, self.m, self.lo);
+        if m == 0 || self.rows.is_empty() {
             return;
         }
-        rank_update(&mut self.g, &self.dense, m, self.pending);
-        self.pending = 0;
-    }
-
-    /// Scatters the block into the Hessian and empties it.
-    fn flush(&mut self) {
-        self.apply();
-        let (n, m) = (self.lsq.n, self.idx.len());
-        for (p, &i) in self.idx.iter().enumerate() {
-            for (q, &j) in self.idx.iter().enumerate() {
-                self.lsq.hess[i * n + j] += self.g[p.min(q) * m + p.max(q)];
-            }
-            self.lsq.scale = self.lsq.scale.max(self.lsq.hess[i * n + i]);
-            self.pos[i] = usize::MAX;
-        }
-        self.idx.clear();
-    }
-}
-
-/// g (m x m, upper triangle) += sum over the first `rows` rows r of `dense` (m each) of r r^T.
-/// Without FMA (not enabled in either version) both give the same bits.
-#[inline(always)]
-fn rank_update(g: &mut [f64], dense: &[f64], m: usize, rows: usize) {
-    let row = |r: usize| &dense[r * m..(r + 1) * m];
-    match rows {
-        0 => {}
-        BATCH => {
-            let (a, b, c, d) = (row(0), row(1), row(2), row(3));
+        let k = self.rows.len() / m;
+        // R^T as an m x k column-major matrix is R's row-major storage.
+        let rt = nalgebra::DMatrixView::from_slice(&self.rows, m, k);
+        let mut gram = nalgebra::DMatrix::<f64>::zeros(m, m);
+        gram.gemm(1.0, &rt, &rt.transpose(), 0.0);
+        let hess = &mut self.lsq.hess;
+        for q in 0..m {
             for p in 0..m {
-                let (sa, sb, sc, sd) = (a[p], b[p], c[p], d[p]);
-                for (q, gq) in g[p * m + p..(p + 1) * m].iter_mut().enumerate() {
-                    let q = p + q;
-                    *gq += sa * a[q] + sb * b[q] + sc * c[q] + sd * d[q];
-                }
+                hess[(lo + p) * n + lo + q] += gram[(p, q)];
             }
         }
-        _ => {
-            for r in 0..rows {
-                let a = row(r);
-                for p in 0..m {
-                    let sa = a[p];
-                    for (gq, aq) in g[p * m + p..(p + 1) * m].iter_mut().zip(&a[p..]) {
-                        *gq += sa * aq;
-                    }
-                }
-            }
+        for p in 0..m {
+            self.lsq.scale = self.lsq.scale.max(hess[(lo + p) * n + lo + p]);
         }
+        self.rows.clear();
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn rank_update_avx2(g: &mut [f64], dense: &[f64], m: usize, rows: usize) {
-    rank_update(g, dense, m, rows);
 }
 
 impl Drop for Squares<'_> {

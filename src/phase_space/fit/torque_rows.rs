@@ -111,13 +111,19 @@ pub(super) type TorqueRows = Vec<[(Row, f64); 7]>;
 
 /// C2 and C3 (eq. 12) from torque rows: w2 sum ||tau||^2 and w3 sum ||tau_{l+1} - tau_l||^2.
 pub(super) fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f64) {
+    // C2 sample by sample, then C3 pair by pair: consecutive rows on the same spline segment's
+    // coefficients (one block of `Squares`), the pairs across a cut point on two segments' (a
+    // block of their own).
     let mut squares = lsq.squares();
-    for (l, r) in rows.iter().enumerate() {
-        for j in 0..7 {
-            squares.add(&r[j].0, -r[j].1, w2);
-            if l + 1 < rows.len() && w3 != 0.0 {
-                let next = &rows[l + 1][j];
-                squares.add_combination(&[(1.0, &next.0), (-1.0, &r[j].0)], -(next.1 - r[j].1), w3);
+    for r in rows {
+        for (row, c) in r {
+            squares.add(row, -c, w2);
+        }
+    }
+    if w3 != 0.0 {
+        for pair in rows.windows(2) {
+            for (this, next) in pair[0].iter().zip(&pair[1]) {
+                squares.add_combination(&[(1.0, &next.0), (-1.0, &this.0)], -(next.1 - this.1), w3);
             }
         }
     }
