@@ -169,6 +169,32 @@ fn gravity_jacobian_and_pose_terms_vs_rnea() {
     });
 }
 
+/// The three-pass torque parts along a path (M u, M w + c(q, u), g) against M, c and g computed
+/// one by one, on both arms with and without a payload, with and without the velocity terms.
+#[test]
+fn path_torque_parts_vs_mass_matrix_and_rnea() {
+    use psm::robot::at_pose::path_torque_parts;
+    at_random_poses(13, |arm, mass, m, data, q, rng| {
+        let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
+        let w: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
+        let mm = mass_matrix(m, data, q).unwrap().clone();
+        let (mu_ref, mw_ref) = (&mm * nalgebra::DVector::from_column_slice(&u), &mm * nalgebra::DVector::from_column_slice(&w));
+        let c = coriolis(m, data, q, &u).unwrap().to_vec();
+        let g_ref = gravity(m, data, q).unwrap().to_vec();
+        for velocity in [true, false] {
+            let (mut mu, mut mwc, mut g) = (vec![0.0; 7], vec![0.0; 7], vec![0.0; 7]);
+            path_torque_parts(m, data, q, &u, &w, velocity, &mut mu, &mut mwc, &mut g).unwrap();
+            let scale = mu_ref.iter().chain(mw_ref.iter()).chain(&c).fold(1.0f64, |a, v| a.max(v.abs()));
+            for i in 0..7 {
+                let mwc_ref = mw_ref[i] + if velocity { c[i] } else { 0.0 };
+                assert!((mu[i] - mu_ref[i]).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: M u {} vs {}", mu[i], mu_ref[i]);
+                assert!((mwc[i] - mwc_ref).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: M w + c {} vs {mwc_ref} (velocity terms {velocity})", mwc[i]);
+                assert_eq!(g[i], g_ref[i], "{arm:?} {mass} kg joint {i}: g");
+            }
+        }
+    });
+}
+
 /// The bilinear RNEA pass against the exact central difference of a quadratic,
 /// (c(u + w) - c(u - w)) / 2, with c from RNEA itself, on both arms with and without a payload,
 /// and against a small central difference of c in the velocity (the derivative's definition).

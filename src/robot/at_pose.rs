@@ -55,6 +55,42 @@ pub fn terms_at_pose<'d>(model: &Model, data: &'d mut Data, q: &[f64], velocitie
     Ok(&data.mass_matrix)
 }
 
+/// The parts of the torque along a path at joint angles `q` [rad] (`nv`), for a motion whose
+/// velocity is `u s` and acceleration `u a + w s^2` (u, w per unit of a path speed s and
+/// acceleration a; `nv` each): `tau = a M(q) u + s^2 (M(q) w + c(q, u)) + g(q)`. Writes M u into
+/// `mu`, M w + c(q, u) (damping excluded; without `velocity_terms`, M w) into `mwc`, and g into
+/// `g` [N m each, `nv`]: three RNEA passes after one forward-kinematics pass, instead of M by
+/// CRBA and the products.
+#[allow(clippy::too_many_arguments)]
+pub fn path_torque_parts(model: &Model, data: &mut Data, q: &[f64], u: &[f64], w: &[f64], velocity_terms: bool, mu: &mut [f64], mwc: &mut [f64], g: &mut [f64]) -> Result<(), InputError> {
+    let nv = model.nv();
+    for (name, v) in [("q", q), ("u", u), ("w", w)] {
+        check_vector(name, v, nv)?;
+    }
+    for (name, v) in [("mu", &*mu), ("mwc", &*mwc), ("g", &*g)] {
+        if v.len() != nv {
+            return Err(InputError::LengthMismatch { name, expected: nv, got: v.len() });
+        }
+    }
+    forward_kinematics_unchecked(model, data, q);
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea_after_fk(model, data, &zeros, u, Terms { velocity: false, gravity: false });
+    mu.copy_from_slice(&data.tau);
+    if velocity_terms {
+        rnea_after_fk(model, data, u, w, Terms { velocity: true, gravity: false });
+        for (((o, tau), joint), v) in mwc.iter_mut().zip(&data.tau).zip(&model.joints).zip(u) {
+            *o = tau - joint.damping * v;
+        }
+    } else {
+        rnea_after_fk(model, data, &zeros, w, Terms { velocity: false, gravity: false });
+        mwc.copy_from_slice(&data.tau);
+    }
+    rnea_after_fk(model, data, &zeros, &zeros, Terms { velocity: false, gravity: true });
+    g.copy_from_slice(&data.tau);
+    data.zeros = zeros;
+    Ok(())
+}
+
 /// At joint angles `q` [rad] and velocity `u` [rad/s] (each `nv`): the derivative of the
 /// velocity-product torques c(q, qd) = C(q, qd) qd (damping excluded) with respect to qd at u,
 /// along each direction of `directions` (`nv` each, one after another), into `out` (the same

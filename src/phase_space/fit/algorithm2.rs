@@ -23,7 +23,7 @@ use super::qp::{Family, Lsq, Solution, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::torque_rows::model_torque;
-use super::verify::{terms, verify, worst_of};
+use super::verify::{verify_and_terms, worst_of};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::controller::{Psm, SubMovement, POLICY_VERSION};
 use crate::phase_space::policy::path::path_point;
@@ -227,8 +227,32 @@ impl SubFit<'_> {
         let sub = self.sub;
         let mut c1 = self.cfg.clone();
         c1.weights.wp = [1.0, 0.0, 0.0];
-        let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, ..PstfRows::default() }).solve(c1.ridge);
-        if out.ok { Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x) } else { Pstf::flat(sub.cuts.clone(), sub.e0) }
+        // Eq. 23 at [`energy_grid`], imposed lazily as in the fit's PSTF problems (the same
+        // solution): rows where E_1 comes within ENERGY_MARGIN of the bound, until it holds.
+        let grid: Vec<f64> = if c1.constraints.positive_energy { energy_grid(sub).into_iter().filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
+        let bound = 0.5 * c1.epsilon;
+        let mut imposed: Vec<f64> = Vec::new();
+        // A solve that fails with some of the rows goes to every row (where the loop would end).
+        let mut round = 0;
+        loop {
+            let every_row = round >= CUT_ROUNDS;
+            let energy = if every_row { None } else { Some(&imposed[..]) };
+            let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, energy, ..PstfRows::default() }).solve(c1.ridge);
+            if !out.ok {
+                if every_row {
+                    return Pstf::flat(sub.cuts.clone(), sub.e0);
+                }
+                round = CUT_ROUNDS;
+                continue;
+            }
+            let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
+            let near: Vec<f64> = grid.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
+            if every_row || !near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6)) {
+                return pstf;
+            }
+            imposed.extend(near);
+            round += 1;
+        }
     }
 
     /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
@@ -440,11 +464,10 @@ impl SubFit<'_> {
             }
             let change = relative_change(&sp.coef, &old).max(last_kc.as_ref().map_or(1.0, |p| relative_change(&kc, p)));
             last_kc = Some(kc);
-            let ver = verify(self.model, self.data, sub, &pstf, &sp, cfg, false);
+            let (ver, terms) = verify_and_terms(self.model, self.data, sub, &pstf, &sp, cfg, false);
             let (worst, fam) = worst_of(&ver, cfg);
             statuses.push(FitStatus::of(&out_p));
             statuses.push(FitStatus::of(&out_s));
-            let terms = terms(self.model, self.data, sub, &pstf, &sp, cfg.coriolis);
             alternations.push(Alternation { index: a, terms, worst_violation: worst, violation_family: fam, pstf: out_p, spline: out_s, change, seconds: t0.elapsed().as_secs_f64() });
             if change < cfg.tolerance || a >= cfg.alternations {
                 // The last PSTF problem, with the limit; if the limit is not met yet and alternations
@@ -463,6 +486,7 @@ impl SubFit<'_> {
         // either keeps it or returns its error at `most` (>= cfg.alternations >= 1).
         let (pstf, final_pstf) = finished.expect("the last alternation solves the last PSTF problem or returns");
         statuses.push(FitStatus::of(&final_pstf));
+        let (verification, terms) = verify_and_terms(self.model, self.data, sub, &pstf, &sp, cfg, true);
         let report = SubReport {
             frames: sub.frames,
             reversals: sub.reversals,
@@ -471,8 +495,8 @@ impl SubFit<'_> {
             initial_spline: initial,
             alternations,
             final_pstf,
-            terms: terms(self.model, self.data, sub, &pstf, &sp, cfg.coriolis),
-            verification: verify(self.model, self.data, sub, &pstf, &sp, cfg, true),
+            terms,
+            verification,
             status: FitStatus::worst(statuses),
         };
         let duration_s = sub.t[sub.t.len() - 1];

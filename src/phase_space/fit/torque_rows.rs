@@ -8,11 +8,11 @@ use super::problem::TorqueCut;
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use crate::phase_space::config::PsmConfig;
-use crate::phase_space::policy::path::path_point;
+use crate::phase_space::policy::path::{path_point, path_state};
 use crate::phase_space::policy::phase::{segment, Transform};
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
-use crate::robot::at_pose::terms_at_pose;
+use crate::robot::at_pose::{path_torque_parts, terms_at_pose};
 use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea, Terms};
 use crate::robot::{Data, Mat7, Model, Vec7};
 
@@ -72,10 +72,10 @@ fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient
 /// out, and the YuMi has none), or where an iterate's E_1 is negative (no motion has that state),
 /// the rows' form itself.
 pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64, coriolis: bool) -> Vec7 {
-    let (qhat, qddhat) = path_point(pstf, sp, x);
+    let (qhat, slopes, qddhat) = path_state(pstf, sp, x);
     let q = tr.from_phase(&qhat);
     let e2 = 2.0 * pstf.energy(x);
-    let u = coriolis.then(|| unit_direction(&tr.v, &std::array::from_fn(|i| sp.eval(i, x)[1])));
+    let u = coriolis.then(|| unit_direction(&tr.v, &slopes));
     if e2 < 0.0 || model.joints.iter().any(|j| j.damping != 0.0) {
         let (d, _) = dynamics_at(model, data, &tr.v, &q, false, u.as_ref(), false);
         return d.m_v * qddhat + d.g + d.coriolis_unit * e2;
@@ -166,27 +166,23 @@ pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp
             let r = segment(&sub.cuts, xl);
             let (ecoef, e0) = energy_form(&sub.cuts, sub.e0, xl);
             let a1: Row = vec![(2 * r, xl), (2 * r + 1, 1.0)];
-            // qdd_hat rows and constants.
-            let mut qdd: Vec<(Row, f64)> = vec![(a1.clone(), 0.0)];
             let mut qhat = Vec7::zeros();
-            let mut slope = [0.0; 6];
+            let (mut slope, mut curvature) = ([0.0; 6], [0.0; 6]);
             qhat[0] = xl;
             for i in 0..6 {
                 let [f, df, ddf] = sp.eval(i, xl);
                 qhat[i + 1] = f;
                 slope[i] = df;
-                qdd.push((combine(&[(2.0 * ddf, &ecoef), (df, &a1)]), 2.0 * ddf * e0));
+                curvature[i] = ddf;
             }
             let q = sub.transform.from_phase(&qhat);
-            let u = with_coriolis.then(|| unit_direction(&sub.transform.v, &slope));
-            let (d, _) = dynamics_at(model, data, &sub.transform.v, &q, false, u.as_ref(), false);
-            std::array::from_fn(|j| {
-                let mut terms: Vec<(f64, &Row)> = (0..7).map(|i| (d.m_v[(j, i)], &qdd[i].0)).collect();
-                // C(q, qd) qd = 2 E_1 c(q, u): on the energy row.
-                terms.push((2.0 * d.coriolis_unit[j], &ecoef));
-                let c: f64 = (0..7).map(|i| d.m_v[(j, i)] * qdd[i].1).sum::<f64>() + d.g[j] + 2.0 * d.coriolis_unit[j] * e0;
-                (combine(&terms), c)
-            })
+            // qdd = V qdd_hat = u qdd'_1 + 2 E_1 w with u = V [1, f'] and w = V [0, f''], and
+            // qd = u qd'_1 with qd'_1^2 = 2 E_1: tau = qdd'_1 M u + 2 E_1 (M w + c(q, u)) + g.
+            let u = unit_direction(&sub.transform.v, &slope);
+            let w = sub.transform.v * Vec7::from_iterator(std::iter::once(0.0).chain(curvature));
+            let (mut mu, mut mwc, mut g) = ([0.0; 7], [0.0; 7], [0.0; 7]);
+            path_torque_parts(model, data, q.as_slice(), u.as_slice(), w.as_slice(), with_coriolis, &mut mu, &mut mwc, &mut g).expect("sized");
+            std::array::from_fn(|j| (combine(&[(mu[j], &a1), (2.0 * mwc[j], &ecoef)]), 2.0 * mwc[j] * e0 + g[j]))
         })
         .collect()
 }

@@ -9,12 +9,25 @@ use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::path::path_point;
 use crate::phase_space::policy::pstf::Pstf;
 use crate::phase_space::policy::spline::Splines;
-use crate::robot::{Data, Model};
+use crate::robot::{Data, Model, Vec7};
 
-/// C1..C4 at (pstf, sp).
-pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, coriolis: bool) -> ObjectiveTerms {
+/// The checks of the result (every constraint at the samples and, with `dense_grid`, on a dense
+/// grid of 10 points per sample interval; without it the dense fields stay at -infinity: an
+/// alternation's record needs the samples only, `worst_of`) and its objective terms C1..C4, the
+/// model torque at the samples evaluated once for both.
+pub fn verify_and_terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool) -> (Verification, ObjectiveTerms) {
+    let tau = sample_torques(model, data, sub, pstf, sp, cfg.coriolis);
+    (verify_with(model, data, sub, pstf, sp, cfg, dense_grid, &tau), terms_with(sub, pstf, sp, &tau))
+}
+
+/// The model torque at every sample (`model_torque`).
+fn sample_torques(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, coriolis: bool) -> Vec<Vec7> {
+    sub.x().iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl, coriolis)).collect()
+}
+
+/// C1..C4 at (pstf, sp), with `tau` the model torque at the samples.
+fn terms_with(sub: &SubDemo, pstf: &Pstf, sp: &Splines, tau: &[Vec7]) -> ObjectiveTerms {
     let x = sub.x();
-    let tau: Vec<_> = x.iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl, coriolis)).collect();
     ObjectiveTerms {
         c1: x.iter().enumerate().map(|(l, &xl)| (2.0 * pstf.energy(xl) - sub.qpd[l][0].powi(2)).powi(2)).sum(),
         c2: tau.iter().map(|t| t.norm_squared()).sum(),
@@ -23,10 +36,9 @@ pub fn terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Sp
     }
 }
 
-/// Checks every constraint of the result at the samples and, with `dense`, on a dense grid (10
-/// points per sample interval; without it the dense fields stay at -infinity: an alternation's
-/// record needs the samples only, `worst_of`).
-pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool) -> Verification {
+/// The checks of [`verify_and_terms`] with `at_samples` the model torque at the samples.
+#[allow(clippy::too_many_arguments)]
+fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool, at_samples: &[Vec7]) -> Verification {
     let x = sub.x();
     let mut dense = Vec::new();
     if dense_grid {
@@ -38,11 +50,11 @@ pub fn verify(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &S
     let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     for (grid, samples) in [(&x, true), (&dense, false)] {
-        for &xl in grid.iter() {
+        for (l, &xl) in grid.iter().enumerate() {
             let (qhat, _) = path_point(pstf, sp, xl);
             let q = sub.transform.from_phase(&qhat);
             let excess = model.joints.iter().enumerate().map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j])).fold(f64::NEG_INFINITY, f64::max);
-            let torques = model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis);
+            let torques = if samples { at_samples[l] } else { model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis) };
             let tau = torques.amax();
             let over = torques.iter().zip(&lim).map(|(t, l)| t.abs() - l).fold(f64::NEG_INFINITY, f64::max);
             let e = pstf.energy(xl);

@@ -7,16 +7,24 @@ use crate::robot::Vec7;
 
 /// q_hat and qdd_hat at phase x (eqs. 5-7 along the learned portrait).
 pub fn path_point(pstf: &Pstf, sp: &Splines, x: f64) -> (Vec7, Vec7) {
+    let (qhat, _, qdd) = path_state(pstf, sp, x);
+    (qhat, qdd)
+}
+
+/// q_hat, the slopes f_i'(x) and qdd_hat at phase x, from one evaluation of the splines.
+pub fn path_state(pstf: &Pstf, sp: &Splines, x: f64) -> (Vec7, [f64; 6], Vec7) {
     let e = pstf.energy(x);
     let a1 = pstf.accel(x);
     let mut qhat = Vec7::zeros();
+    let mut slopes = [0.0; 6];
     let mut qdd = Vec7::zeros();
     qhat[0] = x;
     qdd[0] = a1;
     for i in 0..6 {
         let [f, df, ddf] = sp.eval(i, x);
         qhat[i + 1] = f;
+        slopes[i] = df;
         qdd[i + 1] = ddf * 2.0 * e + df * a1;
     }
-    (qhat, qdd)
+    (qhat, slopes, qdd)
 }
