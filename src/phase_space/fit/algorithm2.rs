@@ -268,7 +268,10 @@ impl SubFit<'_> {
     /// The rows stay for the next alternations.
     fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, planes: &mut PstfPlanes) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
-        let energy_checked: Vec<f64> = if cfg.constraints.positive_energy { energy_grid(sub).into_iter().chain(constraint_points(sub, ENERGY_CHECK_POINTS)).filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
+        // The two grids share the samples: each point once, so that no row is added twice.
+        let mut energy_checked: Vec<f64> = if cfg.constraints.positive_energy { energy_grid(sub).into_iter().chain(constraint_points(sub, ENERGY_CHECK_POINTS)).filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
+        energy_checked.sort_by(f64::total_cmp);
+        energy_checked.dedup();
         // Speed-floor rows where the solution falls below (most samples keep it on their own).
         let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
         let mut floor: Vec<(f64, f64)> = Vec::new();
