@@ -1,7 +1,8 @@
 //! The constrained least squares of the learner (`phase_space::fit::qp`, the paper's `lsqlin` on
 //! Clarabel) against closed forms on problems small enough to solve by hand: a projection onto a
 //! line, an active inequality, and the diagnosis of an infeasible problem (which families are to
-//! blame, read from Clarabel's certificate of infeasibility and checked by removal).
+//! blame, read from Clarabel's certificate of infeasibility and checked by removal), and the
+//! lazy inequalities against every row at once.
 use psm::phase_space::fit::qp::{Family, Lsq, Row};
 
 fn row(entries: &[(usize, f64)]) -> Row {
@@ -151,4 +152,42 @@ fn squares_in_blocks_sum_as_row_by_row() {
     assert!((&ha - &hb).amax() < 1e-12 * ha.amax() && (&ga - &gb).amax() < 1e-12 * ga.amax(), "{} {}", (&ha - &hb).amax(), (&ga - &gb).amax());
     assert!((by_row.objective(&[0.1; 30]) - by_block.objective(&[0.1; 30])).abs() < 1e-12 * by_row.objective(&[0.1; 30]));
     assert!((by_row.scale() - by_block.scale()).abs() < 1e-12 * by_row.scale());
+}
+
+/// The inequalities imposed lazily (`Lsq::solve_lazily`: from a few rows, then those the last
+/// solution violates) give the solution with every row at once, on problems where a few of many
+/// rows bind; an infeasible problem is found infeasible, whichever rows it starts from.
+#[test]
+fn lazy_rows_solve_as_every_row_at_once() {
+    use rand::{Rng, SeedableRng};
+    for seed in 0..4 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(10 + seed);
+        let n = 20;
+        let mut lsq = Lsq::new(n);
+        for i in 0..n {
+            lsq.add_square(&row(&[(i, 1.0)]), rng.gen_range(-1.0..1.0), 1.0);
+        }
+        // 300 random half-spaces a . x <= b, b drawn so that some cut the unconstrained optimum.
+        for _ in 0..300 {
+            let a: Row = (0..4).map(|_| (rng.gen_range(0..n), rng.gen_range(-1.0..1.0))).collect();
+            lsq.add_le(a, rng.gen_range(0.0..1.0), Family::TorqueLimits);
+        }
+        let every = lsq.solve(0.0);
+        let lazy = lsq.solve_lazily(0.0, &[], &[]);
+        assert!(every.ok && lazy.ok, "seed {seed}: {:?} {:?}", every.status, lazy.status);
+        let binding = lsq.le.iter().filter(|(a, b, _)| a.iter().map(|&(j, v)| v * every.x[j]).sum::<f64>() > b - 1e-6).count();
+        assert!(binding > 0 && binding < 30, "seed {seed}: {binding} binding rows (the test wants a few)");
+        let diff = every.x.iter().zip(&lazy.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(diff < 1e-6, "seed {seed}: lazy and every-row solutions differ by {diff}");
+        // x0 = 2 (boundary) against x0 <= 0.5 (a joint limit).
+        let mut infeasible = lsq.clone();
+        infeasible.add_le(row(&[(0, 1.0)]), 0.5, Family::JointLimits);
+        infeasible.add_eq(row(&[(0, 1.0)]), 2.0, Family::Boundary);
+        let k = infeasible.le.len() - 1;
+        for start in [vec![], vec![k]] {
+            let out = infeasible.solve_lazily(0.0, &[], &start);
+            assert!(out.status.is_infeasible(), "seed {seed}, start {start:?}: {:?}", out.status);
+        }
+        assert!(infeasible.solve_lazily(0.0, &[Family::JointLimits, Family::TorqueLimits], &[]).ok);
+    }
 }

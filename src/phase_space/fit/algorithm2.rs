@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
 use super::problem::{constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
-use super::qp::{Family, Lsq, Solution, SolverCache};
+use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::torque_rows::model_torque;
@@ -42,6 +42,11 @@ const TORQUE_MARGIN: f64 = 0.98;
 const JOINT_MARGIN_RAD: f64 = 0.005;
 /// Rounds of the cutting-plane loop.
 const CUT_ROUNDS: usize = 8;
+/// Interior-point iterations a cutting-plane round of the spline problem may take before the
+/// problem with every row decides. A round's problem converges in 10-40 iterations; one that
+/// needs more is at the edge of feasibility (a few rows short of infeasible), where the full
+/// problem settles the question faster (docs/psm.md, section 7).
+const ROUND_MAX_ITER: u32 = 60;
 /// Verification-grid points per sample interval where eq. 23 is checked (besides
 /// [`energy_grid`]).
 const ENERGY_CHECK_POINTS: usize = 10;
@@ -386,12 +391,16 @@ impl SubFit<'_> {
                 self.imitation_terms = Some((key, spline_imitation_terms(sub, sp0, cfg, timing)));
             }
             let base = self.imitation_terms.as_ref().expect("set above").1.clone();
-            let lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
+            let mut lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
+            if !every_row {
+                lsq.max_iter = ROUND_MAX_ITER;
+            }
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, &mut self.spline_qp);
             self.timer.solve += out.solve_s;
             // The cutting planes only speed the solve up: where a solve with some of the rows
-            // breaks down, the problem with every row (where the loop would end) decides.
+            // breaks down, the problem with every row (where the loop would end) decides. A round
+            // that meets its iteration cap still shows which rows its solution comes near.
             if out.status.is_failure() && !every_row {
                 round = CUT_ROUNDS;
                 continue;
@@ -405,10 +414,12 @@ impl SubFit<'_> {
             let added = !joint.is_empty() || !torque.is_empty();
             active.joint.extend(joint);
             active.torque.extend(torque);
-            if !added || every_row {
+            if every_row || (!added && out.status != SolveStatus::MaxIterations) {
                 return Ok((sp, out));
             }
-            round += 1;
+            // A capped round with no rows to add: the problem with every row and the full
+            // iteration cap decides.
+            round = if added { round + 1 } else { CUT_ROUNDS };
         }
     }
 

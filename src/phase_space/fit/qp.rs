@@ -152,6 +152,8 @@ pub struct Lsq {
     pub feasibility_tol: f64,
     /// Clarabel's LDL^T backend for the KKT systems.
     pub ldl: Ldl,
+    /// Clarabel's iteration cap `max_iter`; [`DEFAULT_MAX_ITER`] unless the caller sets another.
+    pub max_iter: u32,
 }
 
 /// Clarabel's direct LDL^T backends (its `direct_solve_method`). The default is QDLDL: on the
@@ -178,6 +180,22 @@ impl Ldl {
 /// A constraint row counts in a certificate of infeasibility above this fraction of its
 /// largest row weight ([`Lsq::diagnose`]).
 pub const CERTIFICATE_SHARE: f64 = 1e-6;
+
+/// [`Lsq::diagnose`]'s lazy solves start from the inequalities whose weight in the certificate is
+/// above this fraction of the largest: the few rows that carry it (the rest, often thousands with
+/// interior-point weights just above [`CERTIFICATE_SHARE`], come in where a solution violates
+/// them).
+pub const LAZY_START_SHARE: f64 = 1e-3;
+
+/// Rounds of [`Lsq::solve_lazily`] before the problem with every row decides.
+pub const LAZY_ROUNDS: usize = 8;
+
+/// A row left out of [`Lsq::solve_lazily`]'s round is added when the round's solution violates it
+/// by more than this fraction of the size of its terms (sum |a_j x_j| + |b|).
+pub const LAZY_VIOLATION: f64 = 1e-9;
+
+/// The iteration cap of a solve (`max_iter`) unless the caller sets another.
+pub const DEFAULT_MAX_ITER: u32 = 200;
 
 /// Clarabel's default feasibility tolerance (`tol_feas`).
 pub const DEFAULT_FEASIBILITY_TOL: f64 = 1e-8;
@@ -214,7 +232,7 @@ pub struct Solution {
 impl Lsq {
     /// An empty problem in `n` variables.
     pub fn new(n: usize) -> Self {
-        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, ..Default::default() }
+        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, max_iter: DEFAULT_MAX_ITER, ..Default::default() }
     }
 
     /// Adds the term w (a . x - t)^2.
@@ -300,7 +318,49 @@ impl Lsq {
     /// spline problems span ten orders of magnitude, beyond Clarabel's own equilibration); the
     /// solution is scaled back.
     pub fn solve_without(&self, ridge: f64, skip: &[Family]) -> Solution {
-        self.solve_in(ridge, skip, &mut SolverCache::default())
+        self.solve_in(ridge, skip, None, &mut SolverCache::default())
+    }
+
+    /// As [`Lsq::solve_without`], the inequalities imposed lazily: first the rows `start` (indices
+    /// into `le`), then, round after round, those the last solution violates, until it meets every
+    /// row (then it is the solution with every row: the problem is strictly convex) or a round is
+    /// infeasible (then so is the problem with every row, a superset). After [`LAZY_ROUNDS`]
+    /// rounds, or a breakdown, the problem with every row decides. Much faster than every row
+    /// where few of them bind, as in the torque-limit rows of a spline problem.
+    pub fn solve_lazily(&self, ridge: f64, skip: &[Family], start: &[usize]) -> Solution {
+        let mut keep = vec![false; self.le.len()];
+        for &k in start {
+            keep[k] = true;
+        }
+        let mut spent = 0.0;
+        let mut iterations = 0;
+        for _ in 0..LAZY_ROUNDS {
+            let out = self.solve_in(ridge, skip, Some(&keep), &mut SolverCache::default());
+            spent += out.solve_s;
+            iterations += out.iterations;
+            if out.status.is_infeasible() {
+                return Solution { solve_s: spent, iterations, ..out };
+            }
+            if !out.ok {
+                break;
+            }
+            let mut added = false;
+            for (k, (row, rhs, family)) in self.le.iter().enumerate() {
+                if !keep[k] && !skip.contains(family) {
+                    let ax: f64 = row.iter().map(|&(j, v)| v * out.x[j]).sum();
+                    let size = row.iter().map(|&(j, v)| (v * out.x[j]).abs()).sum::<f64>() + rhs.abs();
+                    if ax - rhs > LAZY_VIOLATION * size.max(f64::MIN_POSITIVE) {
+                        keep[k] = true;
+                        added = true;
+                    }
+                }
+            }
+            if !added {
+                return Solution { solve_s: spent, iterations, ..out };
+            }
+        }
+        let out = self.solve_without(ridge, skip);
+        Solution { solve_s: spent + out.solve_s, iterations: iterations + out.iterations, ..out }
     }
 
     /// As [`Lsq::solve`], keeping Clarabel's solver in `cache` for the next problem of the same
@@ -308,10 +368,12 @@ impl Lsq {
     /// symbolic factorisation of the KKT system are reused (the same solution as a new solver:
     /// Clarabel starts every solve afresh from its default initial point).
     pub fn solve_cached(&self, ridge: f64, cache: &mut SolverCache) -> Solution {
-        self.solve_in(ridge, &[], cache)
+        self.solve_in(ridge, &[], None, cache)
     }
 
-    fn solve_in(&self, ridge: f64, skip: &[Family], cache: &mut SolverCache) -> Solution {
+    /// The solve with the families in `skip` left out and, with `keep`, only the inequalities it
+    /// marks.
+    fn solve_in(&self, ridge: f64, skip: &[Family], keep: Option<&[bool]>, cache: &mut SolverCache) -> Solution {
         let start = Instant::now();
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
@@ -338,7 +400,8 @@ impl Lsq {
         let p = CscMatrix::new(n, n, colptr, rowval, nzval);
         let lin: Vec<f64> = self.lin.iter().zip(&dscale).map(|(l, d)| l * d).collect();
         let eq: Vec<_> = self.eq.iter().filter(|c| !skip.contains(&c.2)).collect();
-        let le: Vec<_> = self.le.iter().filter(|c| !skip.contains(&c.2)).collect();
+        let imposed_le = |k: usize, c: &(Row, f64, Family)| !skip.contains(&c.2) && keep.is_none_or(|keep| keep[k]);
+        let le: Vec<_> = self.le.iter().enumerate().filter(|&(k, c)| imposed_le(k, c)).map(|(_, c)| c).collect();
         let mut trip = Vec::new();
         let mut b = Vec::with_capacity(eq.len() + le.len());
         for (k, (row, rhs, _)) in eq.iter().chain(le.iter()).enumerate() {
@@ -351,7 +414,7 @@ impl Lsq {
         }
         let a = csc(eq.len() + le.len(), n, trip.into_iter());
         let size = (n, eq.len(), le.len());
-        let pattern = Pattern { size, tol_feas: self.feasibility_tol, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
+        let pattern = Pattern { size, tol_feas: self.feasibility_tol, max_iter: self.max_iter, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
         let reuse = matches!(&cache.solver, Some((kept, solver)) if *kept == pattern && solver.is_data_update_allowed());
         if reuse {
             let (_, solver) = cache.solver.as_mut().expect("matched above");
@@ -373,7 +436,7 @@ impl Lsq {
             // drops rows with infinite right-hand sides, which these problems do not have) is off
             // so that the solver can be kept for the next problem.
             let mut sb = DefaultSettingsBuilder::default();
-            sb.verbose(false).max_iter(200).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
+            sb.verbose(false).max_iter(self.max_iter).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
             let settings = sb.build().expect("valid settings");
             match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
                 Ok(s) => cache.solver = Some((pattern, s)),
@@ -390,7 +453,9 @@ impl Lsq {
         let certificate = if status.is_infeasible() {
             // Back to every row of the problem, the skipped families at 0.
             let mut z = solver.solution.z.iter();
-            self.eq.iter().chain(&self.le).map(|c| if skip.contains(&c.2) { 0.0 } else { z.next().map_or(0.0, |v| v.abs()) }).collect()
+            let eq = self.eq.iter().map(|c| !skip.contains(&c.2));
+            let le = self.le.iter().enumerate().map(|(k, c)| imposed_le(k, c));
+            eq.chain(le).map(|imposed| if imposed { z.next().map_or(0.0, |v| v.abs()) } else { 0.0 }).collect()
         } else {
             Vec::new()
         };
@@ -411,8 +476,15 @@ impl Lsq {
     /// feasible, since z proves the problem without it infeasible too. So the families of the
     /// certificate are tried first (those with a row above [`CERTIFICATE_SHARE`] of its largest
     /// weight), one solve each, in parallel; only if none of them alone does are the others
-    /// tried, in case the certificate's small weights were not numerical noise.
+    /// tried, in case the certificate's small weights were not numerical noise. Each solve
+    /// imposes the inequalities lazily ([`Lsq::solve_lazily`]) from the rows that carry the
+    /// certificate ([`LAZY_START_SHARE`]): the same answer as every row at once, and a problem
+    /// still infeasible shows it on a few hundred of its thousands of torque-limit rows.
     pub fn diagnose(&self, ridge: f64, infeasible: &Solution) -> Vec<Family> {
+        // The question is feasibility, whatever cap the problem's own solve had.
+        if self.max_iter != DEFAULT_MAX_ITER {
+            return Lsq { max_iter: DEFAULT_MAX_ITER, ..self.clone() }.diagnose(ridge, infeasible);
+        }
         let rows: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
         let mut present = rows.clone();
         present.sort();
@@ -423,7 +495,10 @@ impl Lsq {
         in_certificate.dedup();
         let rest: Vec<Family> = present.iter().copied().filter(|f| !in_certificate.contains(f)).collect();
         // One solve per family, in parallel (each independent; the order of the families is kept).
-        let alone = |families: &[Family]| -> Vec<Family> { families.par_iter().copied().filter(|f| self.solve_without(ridge, &[*f]).ok).collect() };
+        // Each solve with the inequalities imposed lazily, from those of the certificate: a
+        // subset that is already infeasible answers at once.
+        let support: Vec<usize> = (0..self.le.len()).filter(|&k| top > 0.0 && infeasible.certificate[self.eq.len() + k] > LAZY_START_SHARE * top).collect();
+        let alone = |families: &[Family]| -> Vec<Family> { families.par_iter().copied().filter(|f| self.solve_lazily(ridge, &[*f], &support).ok).collect() };
         let first = alone(&in_certificate);
         if !first.is_empty() {
             return first;
@@ -444,6 +519,7 @@ impl Lsq {
 struct Pattern {
     size: (usize, usize, usize),
     tol_feas: f64,
+    max_iter: u32,
     ldl: Ldl,
     /// P's column pointers and row indices.
     p: (Vec<usize>, Vec<usize>),
