@@ -105,17 +105,17 @@ fn random_problem(n: usize, seed: u64) -> Lsq {
 /// the solution a new solver gives, to the bit; a changed pattern gets a new solver.
 #[test]
 fn a_kept_solver_solves_as_a_new_one() {
-    use psm::phase_space::fit::qp::SolverCache;
+    use psm::phase_space::fit::qp::{SolverCache, DEFAULT_MAX_ITER};
     let mut cache = SolverCache::default();
     for seed in 0..4 {
         let lsq = random_problem(12, seed);
-        let (kept, fresh) = (lsq.solve_cached(0.0, &mut cache), lsq.solve(0.0));
+        let (kept, fresh) = (lsq.solve_cached(0.0, DEFAULT_MAX_ITER, &mut cache), lsq.solve(0.0));
         assert!(fresh.ok && kept.ok, "{:?} {:?}", fresh.status, kept.status);
         assert_eq!(kept.x, fresh.x, "seed {seed}");
         assert_eq!(kept.iterations, fresh.iterations);
     }
     let other = random_problem(9, 0);
-    assert_eq!(other.solve_cached(0.0, &mut cache).x, other.solve(0.0).x);
+    assert_eq!(other.solve_cached(0.0, DEFAULT_MAX_ITER, &mut cache).x, other.solve(0.0).x);
 }
 
 /// Many squares summed block by block (`Lsq::squares`) give the problem row by row

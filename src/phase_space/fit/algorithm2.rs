@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
 use super::problem::{constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
-use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache};
+use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache, DEFAULT_MAX_ITER};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::torque_rows::model_torque;
@@ -235,7 +235,6 @@ impl SubFit<'_> {
         // Eq. 23 at [`energy_grid`], imposed lazily as in the fit's PSTF problems (the same
         // solution): rows where E_1 comes within ENERGY_MARGIN of the bound, until it holds.
         let grid: Vec<f64> = if c1.constraints.positive_energy { energy_grid(sub).into_iter().filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
-        let bound = 0.5 * c1.epsilon;
         let mut imposed: Vec<f64> = Vec::new();
         // A solve that fails with some of the rows goes to every row (where the loop would end).
         let mut round = 0;
@@ -251,8 +250,8 @@ impl SubFit<'_> {
                 continue;
             }
             let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
-            let near: Vec<f64> = grid.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
-            if every_row || !near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6)) {
+            let (near, dips) = energy_rows_near(&pstf, &grid, &imposed, c1.epsilon);
+            if every_row || !dips {
                 return pstf;
             }
             imposed.extend(near);
@@ -284,7 +283,7 @@ impl SubFit<'_> {
             let t0 = Instant::now();
             let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &planes.torque, energy: Some(&planes.energy), floor: Some(&floor), timing: Some(&self.timing) });
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve_cached(cfg.ridge, &mut self.pstf_qp);
+            let out = lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp);
             self.timer.solve += out.solve_s;
             if !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
                 let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
@@ -302,9 +301,7 @@ impl SubFit<'_> {
             let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
             // Eq. 23 where it is not imposed: rows where E_1 comes near the bound, and a new solve
             // if it falls below.
-            let bound = 0.5 * cfg.epsilon;
-            let near: Vec<f64> = energy_checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !planes.energy.contains(&x)).collect();
-            let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
+            let (near, dips) = energy_rows_near(&pstf, &energy_checked, &planes.energy, cfg.epsilon);
             planes.energy.extend(near);
             if dips {
                 continue;
@@ -391,12 +388,9 @@ impl SubFit<'_> {
                 self.imitation_terms = Some((key, spline_imitation_terms(sub, sp0, cfg, timing)));
             }
             let base = self.imitation_terms.as_ref().expect("set above").1.clone();
-            let mut lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
-            if !every_row {
-                lsq.max_iter = ROUND_MAX_ITER;
-            }
+            let lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve_cached(cfg.ridge, &mut self.spline_qp);
+            let out = lsq.solve_cached(cfg.ridge, if every_row { DEFAULT_MAX_ITER } else { ROUND_MAX_ITER }, &mut self.spline_qp);
             self.timer.solve += out.solve_s;
             // The cutting planes only speed the solve up: where a solve with some of the rows
             // breaks down, the problem with every row (where the loop would end) decides. A round
@@ -516,6 +510,16 @@ impl SubFit<'_> {
         let duration_s = sub.t[sub.t.len() - 1];
         Ok(Some((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp, pause_s: 0.0 }, report)))
     }
+}
+
+/// Eq. 23's lazy rows: the points of `checked` not in `imposed` where E_1 of `pstf` is within
+/// [`ENERGY_MARGIN`] of the bound epsilon / 2, and whether it falls below the bound at any of them
+/// (then the problem is solved again with their rows).
+fn energy_rows_near(pstf: &Pstf, checked: &[f64], imposed: &[f64], epsilon: f64) -> (Vec<f64>, bool) {
+    let bound = 0.5 * epsilon;
+    let near: Vec<f64> = checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
+    let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
+    (near, dips)
 }
 
 /// |a - b| / |b| (b's norm at least 1e-12).

@@ -152,8 +152,6 @@ pub struct Lsq {
     pub feasibility_tol: f64,
     /// Clarabel's LDL^T backend for the KKT systems.
     pub ldl: Ldl,
-    /// Clarabel's iteration cap `max_iter`; [`DEFAULT_MAX_ITER`] unless the caller sets another.
-    pub max_iter: u32,
 }
 
 /// Clarabel's direct LDL^T backends (its `direct_solve_method`). The default is QDLDL: on the
@@ -194,7 +192,8 @@ pub const LAZY_ROUNDS: usize = 8;
 /// by more than this fraction of the size of its terms (sum |a_j x_j| + |b|).
 pub const LAZY_VIOLATION: f64 = 1e-9;
 
-/// The iteration cap of a solve (`max_iter`) unless the caller sets another.
+/// Clarabel's iteration cap (`max_iter`) of every solve but [`Lsq::solve_cached`]'s, which the
+/// caller sets.
 pub const DEFAULT_MAX_ITER: u32 = 200;
 
 /// Clarabel's default feasibility tolerance (`tol_feas`).
@@ -232,7 +231,7 @@ pub struct Solution {
 impl Lsq {
     /// An empty problem in `n` variables.
     pub fn new(n: usize) -> Self {
-        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, max_iter: DEFAULT_MAX_ITER, ..Default::default() }
+        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, ..Default::default() }
     }
 
     /// Adds the term w (a . x - t)^2.
@@ -318,7 +317,7 @@ impl Lsq {
     /// spline problems span ten orders of magnitude, beyond Clarabel's own equilibration); the
     /// solution is scaled back.
     pub fn solve_without(&self, ridge: f64, skip: &[Family]) -> Solution {
-        self.solve_in(ridge, skip, None, &mut SolverCache::default())
+        self.solve_in(ridge, skip, None, DEFAULT_MAX_ITER, &mut SolverCache::default())
     }
 
     /// As [`Lsq::solve_without`], the inequalities imposed lazily: first the rows `start` (indices
@@ -335,7 +334,7 @@ impl Lsq {
         let mut spent = 0.0;
         let mut iterations = 0;
         for _ in 0..LAZY_ROUNDS {
-            let out = self.solve_in(ridge, skip, Some(&keep), &mut SolverCache::default());
+            let out = self.solve_in(ridge, skip, Some(&keep), DEFAULT_MAX_ITER, &mut SolverCache::default());
             spent += out.solve_s;
             iterations += out.iterations;
             if out.status.is_infeasible() {
@@ -366,14 +365,15 @@ impl Lsq {
     /// As [`Lsq::solve`], keeping Clarabel's solver in `cache` for the next problem of the same
     /// sparsity pattern: then only the values are updated, and the fill-reducing ordering and
     /// symbolic factorisation of the KKT system are reused (the same solution as a new solver:
-    /// Clarabel starts every solve afresh from its default initial point).
-    pub fn solve_cached(&self, ridge: f64, cache: &mut SolverCache) -> Solution {
-        self.solve_in(ridge, &[], None, cache)
+    /// Clarabel starts every solve afresh from its default initial point), and stopping at
+    /// `max_iter` interior-point iterations (`MaxIterations`, the iterate kept).
+    pub fn solve_cached(&self, ridge: f64, max_iter: u32, cache: &mut SolverCache) -> Solution {
+        self.solve_in(ridge, &[], None, max_iter, cache)
     }
 
     /// The solve with the families in `skip` left out and, with `keep`, only the inequalities it
-    /// marks.
-    fn solve_in(&self, ridge: f64, skip: &[Family], keep: Option<&[bool]>, cache: &mut SolverCache) -> Solution {
+    /// marks, stopping at `max_iter` iterations.
+    fn solve_in(&self, ridge: f64, skip: &[Family], keep: Option<&[bool]>, max_iter: u32, cache: &mut SolverCache) -> Solution {
         let start = Instant::now();
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
@@ -414,7 +414,7 @@ impl Lsq {
         }
         let a = csc(eq.len() + le.len(), n, trip.into_iter());
         let size = (n, eq.len(), le.len());
-        let pattern = Pattern { size, tol_feas: self.feasibility_tol, max_iter: self.max_iter, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
+        let pattern = Pattern { size, tol_feas: self.feasibility_tol, max_iter, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
         let reuse = matches!(&cache.solver, Some((kept, solver)) if *kept == pattern && solver.is_data_update_allowed());
         if reuse {
             let (_, solver) = cache.solver.as_mut().expect("matched above");
@@ -436,7 +436,7 @@ impl Lsq {
             // drops rows with infinite right-hand sides, which these problems do not have) is off
             // so that the solver can be kept for the next problem.
             let mut sb = DefaultSettingsBuilder::default();
-            sb.verbose(false).max_iter(self.max_iter).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
+            sb.verbose(false).max_iter(max_iter).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
             let settings = sb.build().expect("valid settings");
             match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
                 Ok(s) => cache.solver = Some((pattern, s)),
@@ -481,10 +481,6 @@ impl Lsq {
     /// certificate ([`LAZY_START_SHARE`]): the same answer as every row at once, and a problem
     /// still infeasible shows it on a few hundred of its thousands of torque-limit rows.
     pub fn diagnose(&self, ridge: f64, infeasible: &Solution) -> Vec<Family> {
-        // The question is feasibility, whatever cap the problem's own solve had.
-        if self.max_iter != DEFAULT_MAX_ITER {
-            return Lsq { max_iter: DEFAULT_MAX_ITER, ..self.clone() }.diagnose(ridge, infeasible);
-        }
         let rows: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
         let mut present = rows.clone();
         present.sort();
