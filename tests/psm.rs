@@ -50,7 +50,7 @@ fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
 }
 
 fn no_constraints() -> Constraints {
-    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, accel_continuity: false, departure: false, speed_floor: None, boundary: false, final_energy: false, positive_energy: false }
+    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, accel_continuity: false, departure: false, speed_floor: None, arrival: false, boundary: false, final_energy: false, positive_energy: false }
 }
 
 /// With no constraint active, each subproblem's Clarabel solution is the plain least-squares
@@ -323,6 +323,8 @@ fn perturbation_recovery() {
 fn b_branch_and_braking() {
     let (m, t, q) = synthetic(Motion::LateralRaise);
     let (psm, _) = fit(&m, &t, &q, &PsmConfig::scaption()).unwrap();
+    // The portrait's law (eq. 3): without the entry from rest, which a fresh controller is in.
+    let psm = psm::phase_space::policy::controller::Psm { entry_s: 0.0, ..psm };
     let s = &psm.sub_movements[0];
     let mut c = psm.controller();
     // Moving backwards along q'_1: qdd'_1 = b.

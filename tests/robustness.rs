@@ -8,13 +8,13 @@ use psm::closed_loop::{RunOptions, GOAL_TOL_RAD};
 use psm::demo::corpus::vicon;
 use psm::correspondence::{correspond, Options};
 use psm::demo::uiprmd::{read, ReadOptions};
-use psm::experiments::corpus_run::{bounds, run_corpus};
+use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
 use psm::robot::Model;
 
 /// Runs `files` at 0 and 1 kg and asserts every bound on each PSM run.
 fn within_bounds(files: &[&str]) {
     let paths: Vec<_> = files.iter().map(|f| vicon(f)).collect();
-    let rows = run_corpus(&paths, &[0.0, 1.0], &RunOptions::default()).unwrap();
+    let rows = run_corpus(&paths, &CorpusSpec::new(&[0.0, 1.0]), &RunOptions::default()).unwrap();
     assert_eq!(rows.len(), 4 * files.len());
     for psm in rows.iter().filter(|r| r.run.controller == "psm") {
         let dmp = rows.iter().find(|r| r.run.controller == "dmp" && r.recording == psm.recording && r.run.payload_kg == psm.run.payload_kg).unwrap();

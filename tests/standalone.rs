@@ -109,3 +109,26 @@ fn no_file_outside_data_refers_beside_the_clone() {
     }
     assert!(offenders.is_empty(), "files refer to {needle} (the repository must stand alone; use data/ or cite the source):\n{}", offenders.join("\n"));
 }
+
+/// The declared split: the part column of data/ui-prmd/README.md's file table is what
+/// `demo::corpus::part_of` says of every file, and the tuning part is the 23 scaption recordings
+/// of subjects s01-s04.
+#[test]
+fn the_readme_split_is_the_code_split() {
+    use psm::demo::corpus::{part_of, vicon_files, Part};
+    let readme = std::fs::read_to_string(psm::demo::corpus::repo_root().join("data/ui-prmd/README.md")).unwrap();
+    let files = vicon_files(None).unwrap();
+    let mut tuning = 0;
+    for f in &files {
+        let name = f.file_name().unwrap().to_str().unwrap();
+        let row = readme.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).unwrap_or_else(|| panic!("{name}: no row in the README's table"));
+        let part = row.trim_end_matches('|').rsplit('|').next().unwrap().trim();
+        assert_eq!(part, part_of(name).to_string(), "{name}: the README says {part}");
+        tuning += usize::from(part_of(name) == Part::Tuning);
+    }
+    assert_eq!((tuning, files.len()), (23, 50));
+    // A researcher's own file, and a derived recording of a tuning file, by name.
+    assert_eq!(part_of("my_recording.csv"), Part::Evaluation);
+    assert_eq!(part_of("data/ui-prmd/vicon/m10_s02_e01_positions.txt.gz~cut10"), Part::Tuning);
+    assert_eq!(part_of("m10_s05_e01_positions.txt.gz"), Part::Evaluation);
+}

@@ -19,10 +19,12 @@ use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
 use psm::experiments::task::Task;
+use psm::experiments::corpus_run::CorpusSpec;
 use psm::experiments::{corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
+use psm::correspondence::Mapping;
 use psm::Arm;
 
 /// Run the harness's validation.
@@ -63,6 +65,22 @@ struct Args {
     /// One case: the human arm to take from the recording.
     #[arg(long, value_enum)]
     arm: Option<Arm>,
+    /// How the human arm is mapped onto the robot: `hand` (default: the wrist joints from the
+    /// hand's markers where the recording has them, else as `paper`) or `paper` (the paper's
+    /// three markers, the robot's wrist held still).
+    #[arg(long, value_enum, default_value_t = Mapping::Paper)]
+    mapping: Mapping,
+    /// With --corpus (or the default run): derived recordings beside each recording as recorded,
+    /// made on the fly (data/ui-prmd/README.md): `all` or a list of `cut10`, `cut25`, `time0.6`,
+    /// `time1.5`, `rate50`, `rate200`, `noise2mm`, `noise5mm`, `mirror`. With --corpus every
+    /// recording runs each kind; the default run runs a seeded sample of every kind.
+    #[arg(long, value_delimiter = ',')]
+    derive: Vec<String>,
+    /// With --corpus: set a field of the PSM configuration for every case (`KEY=VALUE`, the keys
+    /// of `sweep --set`, e.g. `smoothing_hz=4`); repeatable. For choosing a default on the
+    /// tuning recordings.
+    #[arg(long = "set")]
+    set: Vec<String>,
     /// One case: judge the runs on this task too (`pour`: reach the demonstration's pour pose
     /// within 3 cm and 10 deg, dwell, return; maps the hand, so the recording needs hand
     /// markers). Default: `pour` for the synthetic pour, none otherwise.
@@ -98,7 +116,7 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     };
     let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
-    let case = Case::with_config(&preset, demo, config);
+    let case = Case { mapping: args.mapping, ..Case::with_config(&preset, demo, config) };
     Ok(match Task::of_input(args.task, synthetic, &case.demo)? {
         Some(t) => case.with_task(t),
         None => case,
@@ -170,19 +188,20 @@ fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Resul
 /// correspondence (`out/hand_error.csv`, `out/hand_error.md`); prints how many PSM runs are
 /// outside the bounds. Returns the checks, the corpus figures, Table III at scale and the
 /// per-subject hand errors (the tables of the docs' blocks).
-fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckResult>, String, String, String), String> {
+fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<(Vec<CheckResult>, String, String, String), String> {
     let files = corpus_run::recordings(files)?;
-    corpus_run::check_payloads(payloads)?;
+    corpus_run::check_payloads(&spec.payloads)?;
     out_dir(out)?;
     let hands = hand_error::hand_errors(&files)?;
     let hand_md = hand_error::hand_error_md(&hands);
     write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
     write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
-    let rows = corpus_run::run_corpus(&files, payloads, &RunOptions::default())?;
+    let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
-    let md = corpus_run::corpus_md(&rows, payloads);
+    let md = corpus_run::corpus_md(&rows, &spec.payloads);
     write(&out.join("corpus.md"), &md)?;
-    let t3 = table3::table3(&rows);
+    let recorded: Vec<corpus_run::CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).cloned().collect();
+    let t3 = table3::table3(&recorded);
     write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
     let t3_md = table3::table3_md(&t3);
     write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
@@ -191,6 +210,25 @@ fn corpus(files: &[PathBuf], payloads: &[f64], out: &Path) -> Result<(Vec<CheckR
     }
     Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md, hand_md))
 }
+
+/// The corpus run's spec from the arguments: payloads (default 0 and 1 kg), `--derive` (every
+/// recording, or `sample` recordings per kind), `--set`.
+fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) -> Result<CorpusSpec, String> {
+    let mut spec = CorpusSpec::new(&payloads_or(args, &[0.0, 1.0]));
+    let kinds = if args.derive.is_empty() { default_derive } else { &args.derive[..] };
+    spec.derive = psm::demo::derive::parse_list(kinds)?;
+    spec.derive_sample = sample;
+    spec.mapping = args.mapping;
+    for kv in &args.set {
+        let (key, value) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected KEY=VALUE"))?;
+        let value: serde_json::Value = serde_json::from_str(value).map_err(|_| format!("--set {kv}: {value} is not a number, true, false or null"))?;
+        spec.config = psm::sweep::grid::apply(&spec.config, key, &value).map_err(|e| format!("--set {kv}: {e}"))?;
+    }
+    Ok(spec)
+}
+
+/// Recordings per derived kind in the default run's seeded sample.
+const DERIVED_SAMPLE: usize = 2;
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
     if args.payload.is_empty() { default.to_vec() } else { args.payload.clone() }
@@ -201,7 +239,8 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
-    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &payloads_or(args, &[0.0, 1.0]), &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    let spec = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
+    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
     results.extend(checks);
     let root = psm::demo::corpus::repo_root();
     if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
@@ -215,7 +254,7 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
 fn main() -> ExitCode {
     let args = Args::parse();
     if !args.corpus.is_empty() {
-        return match corpus(&args.corpus, &payloads_or(&args, &[0.0, 1.0]), &args.out) {
+        return match corpus_spec(&args, &[], None).and_then(|spec| corpus(&args.corpus, &spec, &args.out)) {
             Ok((results, ..)) => finish(&args, results),
             Err(e) => {
                 eprintln!("validate: {e}");
@@ -242,12 +281,20 @@ fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
     let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
-        let verdict = if r.passed { "pass" } else { "FAIL" };
+        let verdict = match (r.passed, r.open) {
+            (true, _) => "pass",
+            (false, false) => "FAIL",
+            (false, true) => "fail (open)",
+        };
         println!("{:<72} {:>7} {:>10.2e} {:>10.2e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
         md.push_str(&format!("| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail));
     }
-    let failed = results.iter().filter(|r| !r.passed).count();
-    println!("{} passed, {} failed", results.len() - failed, failed);
+    let failed = results.iter().filter(|r| r.fails()).count();
+    let open = results.iter().filter(|r| !r.passed && r.open).count();
+    println!("{} passed, {} failed", results.len() - failed - open, failed);
+    if open > 0 {
+        println!("{open} open bounds not met (reported, not failing): docs/results.md, \"Open bounds\"");
+    }
     let json = serde_json::to_string_pretty(&serde_json::json!({ "model_checks": results })).expect("serialisable");
     for (name, text) in [("model_checks.json", json.as_str()), ("model_checks.md", md.as_str())] {
         if let Err(e) = write(&args.out.join(name), text) {

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Record;
 use crate::robot::fk::{forward_kinematics, frame_pose};
+use crate::robot::rnea::gravity;
 use crate::robot::{Data, Model, Vec7};
 
 /// Distance to the goal [rad] (norm over the joints) within which a run has reached it.
@@ -15,6 +16,19 @@ pub const LIMIT_SLACK_NM: f64 = 1e-9;
 
 /// Sample step of the commanded accelerations for [`Metrics::jerk_rms`] [s].
 pub const JERK_GRID_S: f64 = 0.01;
+
+/// The start of a run for [`Metrics::start_peak_nm`] and [`Metrics::start_step_nm`] [s].
+pub const START_WINDOW_S: f64 = 0.1;
+/// The span over which a torque change counts as one step [s] ([`Metrics::start_step_nm`]).
+pub const STEP_SPAN_S: f64 = 0.02;
+/// Distance to the goal [rad] within which a run has arrived ([`Metrics::arrival_s`]): coarser
+/// than [`GOAL_TOL_RAD`], so that a slow settling at a small error is not the arrival.
+pub const ARRIVAL_TOL_RAD: f64 = 0.05;
+/// The end of a run for [`Metrics::end_peak_nm`] and [`Metrics::end_step_nm`]: this long before
+/// the arrival ... [s]
+pub const END_BEFORE_S: f64 = 0.2;
+/// ... to this long after it [s].
+pub const END_AFTER_S: f64 = 0.1;
 
 /// A run's figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,6 +72,35 @@ pub struct Metrics {
     pub coriolis_share: f64,
     /// Length of the run [s].
     pub duration_s: f64,
+    /// Length of the demonstration [s]: the window of the by-time and mean figures.
+    #[serde(default)]
+    pub demo_duration_s: f64,
+    /// When the demonstration itself came within [`GOAL_TOL_RAD`] of its last frame and stayed
+    /// [s] (a recording that holds still at its end has arrived before it ends).
+    #[serde(default)]
+    pub demo_time_to_goal_s: f64,
+    /// Peak |tau_j| over the first [`START_WINDOW_S`] [N m].
+    #[serde(default)]
+    pub start_peak_nm: f64,
+    /// Largest change of one joint's torque over [`STEP_SPAN_S`] within the first
+    /// [`START_WINDOW_S`], the robot held at rest at its start pose before t = 0 (torque g(q_0)
+    /// then) [N m]: a torque step at the start shows here.
+    #[serde(default)]
+    pub start_step_nm: f64,
+    /// When q came within [`ARRIVAL_TOL_RAD`] of the goal and stayed (null if never) [s].
+    #[serde(default)]
+    pub arrival_s: Option<f64>,
+    /// Peak |tau_j| from [`END_BEFORE_S`] before the arrival to [`END_AFTER_S`] after it (before
+    /// the run's end, when it never arrives) [N m].
+    #[serde(default)]
+    pub end_peak_nm: f64,
+    /// Largest change of one joint's torque over [`STEP_SPAN_S`] in that window [N m].
+    #[serde(default)]
+    pub end_step_nm: f64,
+    /// Largest change of one joint's torque over [`STEP_SPAN_S`] over the whole run, the robot at
+    /// rest before it [N m]: the sharpest torque change the controller makes anywhere.
+    #[serde(default)]
+    pub torque_change_nm: f64,
 }
 
 /// The figures of `rec` against the demonstration (t, Q) with goal `goal`, for the arm of
@@ -67,7 +110,9 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len();
     let err = |k: usize| (Vec7::from(rec.q[k]) - goal).norm();
-    let time_to_goal = (0..n).rev().take_while(|&k| err(k) < GOAL_TOL_RAD).last().filter(|&k| k + 1 < n || err(k) < GOAL_TOL_RAD).map(|k| rec.t[k]);
+    let settled_within = |tol: f64| (0..n).rev().take_while(|&k| err(k) < tol).last().map(|k| rec.t[k]);
+    let time_to_goal = settled_within(GOAL_TOL_RAD);
+    let arrival = settled_within(ARRIVAL_TOL_RAD);
     let motion_end = ((((t_demo[t_demo.len() - 1] - t_demo[0]) / dt).round() as usize) + 1).min(n);
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
     let (peak, violations, worst) = torque_peaks(rec, limit);
@@ -76,6 +121,14 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
     // The path errors over the motion, or until the goal is reached when that is later.
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
     let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) = path_errors(&rec.q[..path_end], q_demo, &mut ee);
+    let mut data = Data::new(model);
+    let held: [f64; 7] = gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
+    let step = |s_t: f64| ((s_t / dt).round() as usize).min(n - 1);
+    let start = window_torque(&rec.tau, &held, 0, step(START_WINDOW_S), step(STEP_SPAN_S));
+    let t_end = arrival.unwrap_or(rec.t[n - 1]);
+    let (a, b) = (step((t_end - END_BEFORE_S).max(0.0)), step(t_end + END_AFTER_S));
+    let end = window_torque(&rec.tau, &held, a, b, step(STEP_SPAN_S));
+    let whole = window_torque(&rec.tau, &held, 0, n - 1, step(STEP_SPAN_S));
     Metrics {
         mean_sq_torque_norm: sq[..motion_end].iter().sum::<f64>() / motion_end as f64,
         peak_abs_torque: peak,
@@ -94,7 +147,37 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
         jerk_rms: jerk_rms(&rec.qdd_des[..motion_end], dt),
         coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
         duration_s: rec.t[n - 1],
+        demo_duration_s: t_demo[t_demo.len() - 1] - t_demo[0],
+        demo_time_to_goal_s: demo_arrival(t_demo, q_demo, goal),
+        start_peak_nm: start.0,
+        start_step_nm: start.1,
+        arrival_s: arrival,
+        end_peak_nm: end.0,
+        end_step_nm: end.1,
+        torque_change_nm: whole.1,
     }
+}
+
+/// The first time [s] after which the demonstration (t, Q) stays within [`GOAL_TOL_RAD`] of
+/// `goal`.
+fn demo_arrival(t: &[f64], q: &[[f64; 7]], goal: &Vec7) -> f64 {
+    let k = (0..q.len()).rev().take_while(|&l| (Vec7::from(q[l]) - goal).norm() < GOAL_TOL_RAD).last().unwrap_or(q.len() - 1);
+    t[k] - t[0]
+}
+
+/// Over steps `a..=b` of `tau`: the peak |tau_j| and the largest |tau_j(k) - tau_j(k - span)|
+/// [N m], the torque before step 0 being `held` (the robot at rest before the run).
+fn window_torque(tau: &[[f64; 7]], held: &[f64; 7], a: usize, b: usize, span: usize) -> (f64, f64) {
+    let at = |k: isize| if k < 0 { held } else { &tau[k as usize] };
+    let (mut peak, mut change) = (0.0f64, 0.0f64);
+    for k in a..=b {
+        let (now, before) = (at(k as isize), at(k as isize - span.max(1) as isize));
+        for j in 0..7 {
+            peak = peak.max(now[j].abs());
+            change = change.max((now[j] - before[j]).abs());
+        }
+    }
+    (peak, change)
 }
 
 /// Peak |tau_j| per joint; steps over `limit` and the worst excess (N m, joint 1-based, time).
@@ -199,7 +282,7 @@ fn jerk_rms(qdd: &[[f64; 7]], dt: f64) -> f64 {
 }
 
 /// The metric columns of the CSV tables (`sweep.csv`, `corpus.csv`), in order.
-pub const METRIC_COLUMNS: [&str; 20] = [
+pub const METRIC_COLUMNS: [&str; 28] = [
     "mean_sq_torque_norm",
     "peak_abs_torque_max",
     "peak_abs_torque",
@@ -220,6 +303,14 @@ pub const METRIC_COLUMNS: [&str; 20] = [
     "jerk_rms",
     "coriolis_share",
     "duration_s",
+    "demo_duration_s",
+    "demo_time_to_goal_s",
+    "start_peak_nm",
+    "start_step_nm",
+    "arrival_s",
+    "end_peak_nm",
+    "end_step_nm",
+    "torque_change_nm",
 ];
 
 fn num(v: f64) -> String {
@@ -261,6 +352,14 @@ pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
         num(m.jerk_rms),
         num(m.coriolis_share),
         num(m.duration_s),
+        num(m.demo_duration_s),
+        num(m.demo_time_to_goal_s),
+        num(m.start_peak_nm),
+        num(m.start_step_nm),
+        opt_num(m.arrival_s),
+        num(m.end_peak_nm),
+        num(m.end_step_nm),
+        num(m.torque_change_nm),
     ]
 }
 

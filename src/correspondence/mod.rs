@@ -24,8 +24,8 @@
 //! 3rd joint (joint_7, humeral rotation) is seen only through a bent elbow: with a straight arm it
 //! is undetermined, and the damping keeps it at the previous frame's value.
 //!
-//! The hand ([`Mapping::Hand`], where the demonstration has hand markers; not yet the pipeline's
-//! default, docs/correspondence.md): after
+//! The hand ([`Mapping::Hand`], where the demonstration has hand markers; on request, not the
+//! pipeline's default: docs/correspondence.md gives the measurement): after
 //! eq. 1 has set joints 1-4, the wrist joints 5-7 are solved so that the robot's hand frame
 //! follows the human's, by the same Levenberg-Marquardt on two axes:
 //!

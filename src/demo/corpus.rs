@@ -148,3 +148,65 @@ pub fn verify_manifest(manifest: &Path, dir: &Path) -> Result<usize, Vec<Manifes
         Err(problems)
     }
 }
+
+/// A UI-PRMD file name's parts (`m10_s04_e02_positions_inc.txt.gz`: movement `m10`, subject
+/// `s04`, episode `e02`, performed incorrectly); `None` for a name not of that form.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UiPrmdName {
+    /// Movement (`m07`, `m09`, `m10`, ...).
+    pub movement: String,
+    /// Subject (`s01`, ...).
+    pub subject: String,
+    /// Episode (`e01`, ...).
+    pub episode: String,
+    /// The `_inc` files: the exercise performed incorrectly on purpose.
+    pub incorrect: bool,
+}
+
+impl UiPrmdName {
+    /// Parses a file name (a path's last component, or a derived recording's `name~kind`).
+    pub fn parse(name: &str) -> Option<UiPrmdName> {
+        let file = name.rsplit('/').next()?.split('~').next()?;
+        let mut parts = file.split('_');
+        let (m, s, e) = (parts.next()?, parts.next()?, parts.next()?);
+        let ok = |p: &str, c: char| p.len() == 3 && p.starts_with(c) && p[1..].chars().all(|d| d.is_ascii_digit());
+        if !(ok(m, 'm') && ok(s, 's') && ok(e, 'e')) {
+            return None;
+        }
+        Some(UiPrmdName { movement: m.into(), subject: s.into(), episode: e.into(), incorrect: file.contains("_inc") })
+    }
+}
+
+/// Which part of the declared split a recording is in (`data/ui-prmd/README.md`, "Tuning and
+/// evaluation"): the method's defaults are chosen on the tuning part only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Part {
+    /// Scaption (m10) of subjects s01-s04, correct and incorrect.
+    Tuning,
+    /// Everything else: scaption of s05, s06 and s10 (the left arm), the other movements, and any
+    /// recording not named as UI-PRMD (a researcher's own).
+    Evaluation,
+}
+
+impl std::fmt::Display for Part {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Part::Tuning => "tuning",
+            Part::Evaluation => "evaluation",
+        })
+    }
+}
+
+/// The subjects whose scaption recordings are the tuning part.
+pub const TUNING_SUBJECTS: [&str; 4] = ["s01", "s02", "s03", "s04"];
+/// The movement of the tuning part (scaption).
+pub const TUNING_MOVEMENT: &str = "m10";
+
+/// The part of the split the recording named `name` is in (see [`Part`]).
+pub fn part_of(name: &str) -> Part {
+    match UiPrmdName::parse(name) {
+        Some(n) if n.movement == TUNING_MOVEMENT && TUNING_SUBJECTS.contains(&n.subject.as_str()) => Part::Tuning,
+        _ => Part::Evaluation,
+    }
+}

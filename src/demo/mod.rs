@@ -10,6 +10,7 @@
 //! [`corpus`] (the recordings shipped in `data/`), [`input`] (the demonstration a command reads).
 //! Owns: human motion in SI units. Uses: `robot` (the arm names), `error`, `io`.
 pub mod corpus;
+pub mod derive;
 pub mod filter;
 pub mod input;
 pub mod synthetic;

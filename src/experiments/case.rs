@@ -254,8 +254,8 @@ fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     };
     let fitted = FitOutcome::Fitted { status: report.status() };
     let mut controller = PsmPolicy { controller: policy.controller(), duration: case.demo.duration() };
-    // The PSM starts on its learned portrait (`Psm::start_state`, docs/results.md); the DMP at
-    // the demonstration's raw state.
+    // The PSM starts at rest at the start of its path and enters its portrait (`Psm::start_state`,
+    // `Psm::entry_s`, docs/psm.md); the DMP at rest at the demonstration's first pose.
     let (q0, qd0) = policy.start_state();
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
@@ -268,9 +268,12 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     let c = &target.c;
     let q: Vec<Vec<f64>> = c.q.iter().map(|r| r.to_vec()).collect();
     let dmp = Dmp::fit(&c.t, &q, DmpConfig::default());
-    let reference = dmp.reproduce(DMP_SAMPLE_S, dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S);
+    // The robot starts at rest (a recording cut from a session does not): the DMP's rollout from
+    // the demonstration's first pose at rest, as for the PSM.
+    let (q0, _) = demo_start(&c.t, &c.q);
+    let qd0 = Vec7::zeros();
+    let reference = dmp.rollout(&dmp.y0, qd0.as_slice(), &dmp.goal, dmp.tau, DMP_SAMPLE_S, dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S);
     let mut controller = DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
-    let (q0, qd0) = demo_start(&c.t, &c.q);
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
     (row(case, "dmp", FitOutcome::LeastSquares, Some(m)), rec)

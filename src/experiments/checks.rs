@@ -106,6 +106,7 @@ fn fit_group_check(group: &str, preset: &str, mine: &[(&Demonstration, &Result<F
         samples: mine.len(),
         unit: "constraint residual".into(),
         detail: if failed.is_empty() { format!("offline closed loop RMS by time: median {median:.3} rad, worst {:.3} rad", rms.last().copied().unwrap_or(f64::NAN)) } else { failed.join("; ") },
+        open: false,
     }
 }
 
@@ -126,6 +127,7 @@ pub fn recordings_check(read_errors: Vec<String>) -> CheckResult {
         samples: checked,
         unit: "files".into(),
         detail: if problems.is_empty() { format!("{checked} files") } else { problems.join("; ") },
+        open: false,
     }
 }
 
@@ -136,14 +138,14 @@ pub fn run_checks(rows: &[RunSummary]) -> Vec<CheckResult> {
     for r in rows {
         let Some(m) = &r.metrics else {
             let named = matches!(&r.fit, FitOutcome::Infeasible { families, .. } if !families.is_empty());
-            checks.push(CheckResult { name: format!("{}: fit infeasible, constraint family named", r.run), worst: 0.0, tolerance: 0.0, passed: named, samples: 1, unit: "".into(), detail: r.fit.to_string() });
+            checks.push(CheckResult { name: format!("{}: fit infeasible, constraint family named", r.run), worst: 0.0, tolerance: 0.0, passed: named, samples: 1, unit: "".into(), detail: r.fit.to_string(), open: false });
             continue;
         };
         let reached = m.time_to_goal_s.is_some() && m.final_error_rad < GOAL_TOL_RAD;
-        checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: GOAL_TOL_RAD, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s) });
+        checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: GOAL_TOL_RAD, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s), open: false });
         if let (true, Some(held)) = (r.controller == "psm", m.limit_held) {
             let excess = m.worst_violation.map_or(0.0, |w| w.0);
-            checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation) });
+            checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation), open: false });
         }
     }
     checks

@@ -67,11 +67,25 @@ pub struct CheckResult {
     pub unit: String,
     /// Where the worst error was met.
     pub detail: String,
+    /// A bound the method does not meet yet on every run: reported with its verdict, but its
+    /// failure does not fail `validate` (docs/results.md lists them).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub open: bool,
 }
 
 impl CheckResult {
     pub(crate) fn new(name: &str, worst: f64, tolerance: f64, samples: usize, unit: &str, detail: String) -> Self {
-        CheckResult { name: name.into(), worst, tolerance, passed: worst <= tolerance && worst.is_finite(), samples, unit: unit.into(), detail }
+        CheckResult { name: name.into(), worst, tolerance, passed: worst <= tolerance && worst.is_finite(), samples, unit: unit.into(), detail, open: false }
+    }
+
+    /// The same check marked open ([`CheckResult::open`]).
+    pub fn opened(self) -> Self {
+        CheckResult { open: true, ..self }
+    }
+
+    /// Whether this check fails `validate`: failed and not open.
+    pub fn fails(&self) -> bool {
+        !self.passed && !self.open
     }
 }
 

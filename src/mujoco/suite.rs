@@ -36,6 +36,7 @@ fn per_payload(arm: Arm, mass: f64, n: usize, seed: u64) -> Result<Vec<CheckResu
         samples: 1,
         unit: "SI, abs".into(),
         detail: "names, order, axes, origins, limits, motors, masses, COMs, inertias".into(),
+        open: false,
     }];
     let seed = seed ^ (mass as u64) ^ ((arm == Arm::Left) as u64) << 8;
     all.push(checks::fk_vs_mujoco(arm, p, n, seed)?);
@@ -61,6 +62,7 @@ fn energy_checks(arm: Arm, seed: u64) -> Result<Vec<CheckResult>, ModelError> {
             samples: 5,
             unit: "order shortfall".into(),
             detail: format!("relative drift {:.2e} at 1 ms, {:.2e} at 0.5 ms", d.drift, d.drift_half_step),
+            open: false,
         });
     }
     Ok(all)

@@ -71,6 +71,11 @@ pub struct Constraints {
     /// section 3). Default 0.5; `None`: off.
     #[serde(default = "default_speed_floor")]
     pub speed_floor: Option<f64>,
+    /// Our addition to eq. 22: qdd'_1 = 0 at the final goal (the last sub-movement arrives with no
+    /// acceleration left, and the goal's PD law takes over without a torque step). Default on;
+    /// off in the `pour` preset.
+    #[serde(default = "default_true")]
+    pub arrival: bool,
     /// Eqs. 18-21: start and end position and path direction.
     pub boundary: bool,
     /// Eq. 22: E_1 at the goal = epsilon.
@@ -81,7 +86,7 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, speed_floor: default_speed_floor(), boundary: true, final_energy: true, positive_energy: true }
+        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, speed_floor: default_speed_floor(), arrival: true, boundary: true, final_energy: true, positive_energy: true }
     }
 }
 
@@ -227,8 +232,19 @@ pub struct PsmConfig {
     /// Default true; false: no pauses (the paper's PSM, which has no time).
     #[serde(default = "default_true")]
     pub pauses: bool,
+    /// The shortest entry from rest into the learned portrait [s] (`fit::entry`; the
+    /// controller's ramp). Default 0.2 s, measured on the tuning recordings (docs/psm.md, "Entry").
+    #[serde(default = "default_entry_min_s")]
+    pub entry_min_s: f64,
     /// Controller gains.
     pub gains: Gains,
+}
+
+/// The longest entry from rest [s] (`fit::entry` grows it no further).
+pub const MAX_ENTRY_S: f64 = 3.0;
+
+fn default_entry_min_s() -> f64 {
+    0.2
 }
 
 impl PsmConfig {
@@ -253,6 +269,7 @@ impl PsmConfig {
             roughness: 1e-8,
             smoothing_hz: default_smoothing_hz(),
             pauses: true,
+            entry_min_s: default_entry_min_s(),
             gains: Gains::default(),
         }
     }
@@ -273,7 +290,7 @@ impl PsmConfig {
     /// terms use (measured, docs/psm.md, section 3).
     pub fn trade_off(weight: f64) -> Self {
         let ([p2, p3], [s2, s3]) = TORQUE_WEIGHTS;
-        let constraints = Constraints { accel_continuity: false, departure: false, speed_floor: None, ..Constraints::default() };
+        let constraints = Constraints { accel_continuity: false, departure: false, speed_floor: None, arrival: false, ..Constraints::default() };
         PsmConfig { name: format!("trade-off-{weight}"), cut_points: 6, weights: Weights { wp: [1.0, weight * p2, weight * p3], ws: [weight * s2, weight * s3, 1.0] }, constraints, ..Self::scaption() }
     }
 
@@ -371,6 +388,9 @@ impl PsmConfig {
             if !(t > 0.0 && t.is_finite()) {
                 return bad("constraints.torque_limit", t, "must be > 0 N m");
             }
+        }
+        if !(self.entry_min_s.is_finite() && self.entry_min_s > 0.0 && self.entry_min_s <= MAX_ENTRY_S) {
+            return bad("entry_min_s", self.entry_min_s, "must be above 0 and at most 3 s");
         }
         if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
             return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");

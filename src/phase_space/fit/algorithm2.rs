@@ -18,6 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
+use super::entry;
 use super::problem::{constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
 use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache, DEFAULT_MAX_ITER};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
@@ -87,6 +88,8 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         // A short sub-movement gets fewer cut points (docs/psm.md).
         let mut sub_cfg = cfg.clone();
         sub_cfg.cut_points = cfg.cut_points.min((frames / MIN_FRAMES_PER_SEGMENT).max(2));
+        // The arrival row belongs to the final goal only (a turning point is passed, not arrived at).
+        sub_cfg.constraints.arrival &= k + 1 == ranges.len();
         let sub = SubDemo::new(t, q, range, &sub_cfg);
         if sub.cuts.len() < 2 {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
@@ -147,8 +150,12 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         subs.push(SubMovement { pause_s, ..sm });
         reports.push(rep);
     }
-    let report = FitReport { config: cfg.clone(), certificate, sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
-    Ok((Psm { format: "psm-policy".into(), version: POLICY_VERSION, arm: None, gains: cfg.gains, sub_movements: subs }, report))
+    let mut psm = Psm { format: "psm-policy".into(), version: POLICY_VERSION, arm: None, gains: cfg.gains, sub_movements: subs, entry_s: 0.0 };
+    // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
+    let entry = entry::entry(model, &mut data, &psm, cfg);
+    psm.entry_s = entry.seconds;
+    let report = FitReport { config: cfg.clone(), certificate, entry: Some(entry), sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
+    Ok((psm, report))
 }
 
 /// The fit of one sub-movement: what every subproblem of it shares.

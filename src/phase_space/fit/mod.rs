@@ -3,10 +3,12 @@
 //! the path as rows), [`problem`] (C1-C4 and eqs. 13-23 as rows of the two subproblems),
 //! [`algorithm2`] (the alternation), [`report`] (its report, the typed status and errors),
 //! [`verify`] (the checks of a result), [`certificate`] (the torque at the poses the method
-//! fixes, checked before Algorithm 2). Uses `policy`, `robot`,
+//! fixes, checked before Algorithm 2), [`entry`] (how long the policy takes to enter its portrait
+//! from rest). Uses `policy`, `robot`,
 //! `phase_space::config`.
 pub mod algorithm2;
 pub mod certificate;
+pub mod entry;
 pub mod problem;
 pub mod qp;
 pub mod report;

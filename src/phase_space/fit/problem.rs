@@ -128,6 +128,12 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         let p0 = sub.cuts[0];
         lsq.add_le(vec![(0, -p0), (1, -1.0)], 0.0, Family::Departure);
     }
+    if cfg.constraints.arrival {
+        // qdd'_1(goal) = k_L P'_s + c_L = 0: the motion arrives with no acceleration left, so the
+        // goal's PD law takes over without a step (set only for the last sub-movement).
+        let (r, p) = (sub.cuts.len() - 2, sub.cuts[sub.cuts.len() - 1]);
+        lsq.add_eq(vec![(2 * r, p), (2 * r + 1, 1.0)], 0.0, Family::Arrival);
+    }
     if cfg.constraints.final_energy {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);

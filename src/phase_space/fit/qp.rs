@@ -37,6 +37,8 @@ pub enum Family {
     PositiveEnergy,
     /// The PSTF's speed at least a fraction of the demonstrated one (our addition to eq. 23).
     SpeedFloor,
+    /// qdd'_1 = 0 at the final goal (our addition to eq. 22).
+    Arrival,
 }
 
 impl Family {
@@ -52,6 +54,7 @@ impl Family {
             Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
             Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",
             Family::SpeedFloor => "speed floor: qd'_1 at least a fraction of the demonstrated speed (added to eq. 23)",
+            Family::Arrival => "arrival qdd'_1 = 0 at the final goal (added to eq. 22)",
         }
     }
 }

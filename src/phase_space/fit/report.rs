@@ -161,6 +161,9 @@ pub struct Verification {
     pub accel_continuity: f64,
     /// How far qdd'_1 at the first cut point is below 0 [rad/s^2] (0 when `departure` is off).
     pub departure: f64,
+    /// |qdd'_1| at the final goal [rad/s^2] (0 when `arrival` is off or not the last sub-movement).
+    #[serde(default)]
+    pub arrival: f64,
     /// Largest error of eqs. 18-21.
     pub boundary: f64,
     /// |E_1(goal) - epsilon|.
@@ -178,7 +181,7 @@ impl Verification {
     /// boundary and final-energy errors, and 1 if E_1 is not positive somewhere.
     pub fn worst_residual(&self) -> f64 {
         let energy = if self.min_energy > 0.0 { 0.0 } else { 1.0 };
-        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.speed_floor).max(self.boundary).max(self.final_energy).max(energy)
+        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.arrival).max(self.speed_floor).max(self.boundary).max(self.final_energy).max(energy)
     }
 }
 
@@ -214,6 +217,9 @@ pub struct FitReport {
     pub config: PsmConfig,
     /// The fixed pose nearest to a torque limit (`certificate`; none without limits).
     pub certificate: Option<Certificate>,
+    /// How long the policy takes to enter its portrait from rest, and why (`fit::entry`).
+    #[serde(default)]
+    pub entry: Option<super::entry::Entry>,
     /// One per sub-movement.
     pub sub_movements: Vec<SubReport>,
     /// Wall time of the whole fit [s].

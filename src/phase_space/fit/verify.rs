@@ -97,6 +97,9 @@ fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &
     if cfg.constraints.departure {
         v.departure = (-pstf.accel(sub.cuts[0])).max(0.0);
     }
+    if cfg.constraints.arrival {
+        v.arrival = pstf.accel(sub.cuts[sub.cuts.len() - 1]).abs();
+    }
     let m = sub.qp.len() - 1;
     let (x0, x1) = (sub.cuts[0], sub.cuts[sub.cuts.len() - 1]);
     for i in 0..6 {
@@ -111,7 +114,7 @@ fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &
 
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
-    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.speed_floor, Family::SpeedFloor), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.arrival, Family::Arrival), (v.speed_floor, Family::SpeedFloor), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
     if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }

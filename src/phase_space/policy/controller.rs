@@ -74,6 +74,24 @@ pub struct Psm {
     pub gains: Gains,
     /// The sub-movements, run in sequence.
     pub sub_movements: Vec<SubMovement>,
+    /// The entry T_e [s]: the policy starts at rest at the start of its path and enters the learned
+    /// portrait over this long, its phase speed `sigma(t) sqrt(2 E_1)` with `sigma` the quintic
+    /// smoothstep from 0 to 1 ([`entry_ramp`]), so that the commanded acceleration starts at 0
+    /// and rises with bounded jerk (docs/psm.md, "Entry"). 0 (policies written before it): the
+    /// policy starts on its portrait, [`Psm::start_state`].
+    #[serde(default)]
+    pub entry_s: f64,
+}
+
+/// The entry's ramp at `s` = t / T_e: (sigma, d sigma / ds), the quintic smoothstep
+/// `10 s^3 - 15 s^4 + 6 s^5` (sigma and its first two derivatives 0 at s = 0, 1 and 0 at s = 1);
+/// (1, 0) from s = 1 on.
+pub fn entry_ramp(s: f64) -> (f64, f64) {
+    if s >= 1.0 {
+        return (1.0, 0.0);
+    }
+    let s = s.max(0.0);
+    (s * s * s * (10.0 - 15.0 * s + 6.0 * s * s), 30.0 * s * s * (1.0 - s) * (1.0 - s))
 }
 
 /// Why a policy file cannot be used.
@@ -119,13 +137,17 @@ impl Psm {
         s.transform.from_phase(&qhat)
     }
 
-    /// The state the policy is defined to start from: the start of its path (= the
-    /// demonstration's first frame, eqs. 18-19) at the learned portrait's phase speed
+    /// The state the policy is defined to start from: at rest at the start of its path (= the
+    /// demonstration's first frame, eqs. 18-19) when it has an entry ([`Psm::entry_s`] > 0);
+    /// otherwise (a policy without one) at the learned portrait's phase speed
     /// `sqrt(2 E_1(P'_1))` (= |Qd'_11|, or sqrt(2 epsilon) from rest), carried along the path's
     /// tangent, `qd = V [1, f'(P'_1)] qd'_1` (eq. 6). The fit's torque rows (eq. 14) hold along
     /// this motion; another start velocity is corrected by the d and K_e terms, with large
     /// accelerations at once (docs/results.md, "Start").
     pub fn start_state(&self) -> (Vec7, Vec7) {
+        if self.entry_s > 0.0 {
+            return (self.start(), Vec7::zeros());
+        }
         let s = &self.sub_movements[0];
         let x0 = s.pstf.cuts[0];
         let xd = s.pstf.velocity(x0);
@@ -144,7 +166,7 @@ impl Psm {
 
     /// A controller running this policy from its first sub-movement.
     pub fn controller(&self) -> Controller<'_> {
-        Controller { psm: self, current: 0, obstacle: None, done: false, hold: None }
+        Controller { psm: self, current: 0, obstacle: None, done: false, hold: None, started: None }
     }
 }
 
@@ -157,6 +179,8 @@ pub struct Controller<'a> {
     done: bool,
     /// A pause at the start of the current sub-movement: its start [rad] held until this time [s].
     hold: Option<(Vec7, f64)>,
+    /// The time of the first command [s]: the entry's t = 0.
+    started: Option<f64>,
 }
 
 /// Where the controller is.
@@ -210,6 +234,7 @@ impl Controller<'_> {
     /// only times the pauses). Allocates nothing.
     pub fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> Vec7 {
         let g = self.psm.gains;
+        let t_entry = t - *self.started.get_or_insert(t);
         loop {
             if self.done {
                 let goal = self.psm.goal();
@@ -254,8 +279,15 @@ impl Controller<'_> {
             // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
             // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
             let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() { s.pstf.cuts[0] } else { x };
+            // The entry (first sub-movement, t < T_e): the portrait's energy scaled by sigma^2, fed
+            // forward as d(sigma v)/dt = sigma' v + sigma^2 qdd'_1; at rest at t = 0 the command is 0.
+            let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 { entry_ramp(t_entry / self.psm.entry_s) } else { (1.0, 0.0) };
             let x1 = if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
                 -xd * xd.max(0.0) / (2.0 * (q_ob - x))
+            } else if sigma < 1.0 {
+                let xs = x.max(s.pstf.cuts[0]);
+                let e = sigma * sigma * s.pstf.energy(xs) - 0.5 * xd * xd.abs();
+                dsigma / self.psm.entry_s * s.pstf.velocity(xs) + sigma * sigma * s.pstf.accel(xs) + g.portrait * e / xd.abs().max(PORTRAIT_FLOOR)
             } else if xd < 0.0 {
                 g.b
             } else {

@@ -3,7 +3,7 @@
 //! physics; `closed_loop` runs it in MuJoCo.
 use serde::Serialize;
 
-use super::controller::Psm;
+use super::controller::{Controller, Psm};
 use crate::robot::Vec7;
 
 /// A sudden change of the state during a rollout (an idealised push: no physics to push).
@@ -54,6 +54,22 @@ pub fn rms_by_time(r: &Rollout, t: &[f64], q: &[[f64; 7]]) -> f64 {
 /// How long a rollout goes on after the goal is reached [s] (the goal PD settles).
 pub const SETTLE_S: f64 = 1.0;
 
+/// One RK4 step of qdd = command(t, q, qd) from `t0` over `dt` [s], (q, qd) advanced in place;
+/// returns the command at the step's start. The controller's sub-movement switch happens on the
+/// first stage (the other stages run on a copy).
+pub fn rk4_step(c: &mut Controller, t0: f64, q: &mut Vec7, qd: &mut Vec7, dt: f64) -> Vec7 {
+    let (q0, v0) = (*q, *qd);
+    let k1 = c.command(t0, &q0, &v0);
+    let mut c2 = c.clone();
+    let k2 = c2.command(t0 + dt / 2.0, &(q0 + v0 * (dt / 2.0)), &(v0 + k1 * (dt / 2.0)));
+    let k3 = c2.command(t0 + dt / 2.0, &(q0 + (v0 + k1 * (dt / 2.0)) * (dt / 2.0)), &(v0 + k2 * (dt / 2.0)));
+    let k4 = c2.command(t0 + dt, &(q0 + (v0 + k2 * (dt / 2.0)) * dt), &(v0 + k3 * dt));
+    let (v1, v2, v3) = (v0 + k1 * (dt / 2.0), v0 + k2 * (dt / 2.0), v0 + k3 * dt);
+    *q += (v0 + v1 * 2.0 + v2 * 2.0 + v3) * (dt / 6.0);
+    *qd += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    k1
+}
+
 /// Runs `psm` from (q0, qd0) for at most `t_max` seconds at step `dt` [s], stopping
 /// [`SETTLE_S`] after the goal is reached.
 pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option<StateJump>) -> Rollout {
@@ -69,18 +85,7 @@ pub fn rollout(psm: &Psm, q0: Vec7, qd0: Vec7, dt: f64, t_max: f64, push: Option
             qd += p.dqd;
             pushed = true;
         }
-        // RK4 on (q, qd); the controller's sub-movement switch happens on the first stage.
-        let t0 = t - dt;
-        let k1v = c.command(t0, &q, &qd);
-        let mut c2 = c.clone();
-        let k2v = c2.command(t0 + dt / 2.0, &(q + qd * (dt / 2.0)), &(qd + k1v * (dt / 2.0)));
-        let k3v = c2.command(t0 + dt / 2.0, &(q + (qd + k1v * (dt / 2.0)) * (dt / 2.0)), &(qd + k2v * (dt / 2.0)));
-        let k4v = c2.command(t, &(q + (qd + k2v * (dt / 2.0)) * dt), &(qd + k3v * dt));
-        let qd1 = qd + k1v * (dt / 2.0);
-        let qd2 = qd + k2v * (dt / 2.0);
-        let qd3 = qd + k3v * dt;
-        q += (qd + qd1 * 2.0 + qd2 * 2.0 + qd3) * (dt / 6.0);
-        qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+        rk4_step(&mut c, t - dt, &mut q, &mut qd, dt);
         out.t.push(t);
         out.q.push(q.into());
         if c.done() && out.time_to_goal_s.is_none() {

@@ -1,0 +1,173 @@
+//! Derived recordings (`demo::derive`): each kind against what it says it does, on a real
+//! UI-PRMD repetition as captured (the closed forms of a cut, a time scale, an interpolation that
+//! passes through its nodes, noise of a known spread, a mirror), and each kind in MuJoCo on the
+//! recordings the default `validate` samples for it, PSM against the DMP, held to the corpus's gate
+//! bounds (`experiments::corpus_run::bounds`).
+use psm::closed_loop::metrics::peak;
+use psm::closed_loop::RunOptions;
+use psm::demo::corpus::{vicon, vicon_files};
+use psm::demo::derive::{all, derived_recording, parse_list, raw_options, Derivation, NOISE_SEED};
+use psm::demo::uiprmd::{read, ReadOptions};
+use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+use psm::Arm;
+
+const FILE: &str = "m10_s01_e01_positions.txt.gz";
+
+fn raw() -> psm::demo::Demonstration {
+    read(&vicon(FILE), &raw_options(&ReadOptions::default())).unwrap()
+}
+
+#[test]
+fn a_cut_starts_and_ends_in_motion() {
+    let d = raw();
+    let c = Derivation::Cut { fraction: 0.25 }.apply(&d).unwrap();
+    let k = (0.25 * d.len() as f64).round() as usize;
+    assert_eq!(c.len(), d.len() - 2 * k);
+    assert_eq!(c.t[0], 0.0);
+    assert_eq!(c.wrist[0], d.wrist[k], "the cut's first frame is the original's frame {k}");
+    assert_eq!(c.wrist[c.len() - 1], d.wrist[d.len() - 1 - k]);
+    // In motion at both ends: the wrist moves at more than 0.3 m/s there (over 5 frames).
+    let speed = |w: &[nalgebra::Vector3<f64>], l: usize| (w[l + 5] - w[l]).norm() / 0.05;
+    let n = c.len();
+    assert!(speed(&c.wrist, 0) > 0.3 && speed(&c.wrist, n - 6) > 0.3, "start {} m/s, end {} m/s", speed(&c.wrist, 0), speed(&c.wrist, n - 6));
+    assert!(c.source.to_string_lossy().ends_with("~cut25"));
+}
+
+#[test]
+fn a_time_scale_stretches_the_time_stamps_only() {
+    let d = raw();
+    for factor in [0.6, 1.5] {
+        let s = Derivation::TimeScale { factor }.apply(&d).unwrap();
+        assert!((s.duration() - factor * d.duration()).abs() < 1e-12, "{factor}: {} s", s.duration());
+        assert_eq!(s.elbow, d.elbow);
+        assert!((s.uniform_rate().unwrap() - 100.0 / factor).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_resampling_keeps_the_frames_it_passes() {
+    let d = raw();
+    let up = Derivation::Resample { rate_hz: 200.0 }.apply(&d).unwrap();
+    assert!((up.uniform_rate().unwrap() - 200.0).abs() < 1e-9);
+    assert_eq!(up.len(), 2 * (d.len() - 1) + 1);
+    // Every second sample is an original frame: the cubic Hermite passes through its nodes.
+    for l in 0..d.len() {
+        assert!((up.wrist[2 * l] - d.wrist[l]).norm() < 1e-12, "frame {l}");
+    }
+    // Between two frames it stays within the neighbourhood of the chord (no overshoot of a
+    // wiggle): within 2 mm of the midpoint for a 100 Hz arm motion.
+    for l in 0..d.len() - 1 {
+        assert!((up.wrist[2 * l + 1] - (d.wrist[l] + d.wrist[l + 1]) / 2.0).norm() < 2e-3, "between {l} and {}", l + 1);
+    }
+    let down = Derivation::Resample { rate_hz: 50.0 }.apply(&d).unwrap();
+    assert!((down.uniform_rate().unwrap() - 50.0).abs() < 1e-9);
+    for l in 0..down.len() {
+        assert!((down.shoulder[l] - d.shoulder[2 * l]).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn noise_has_the_spread_it_names_and_its_seed() {
+    let d = raw();
+    let kind = Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED };
+    let n = kind.apply(&d).unwrap();
+    let diffs: Vec<f64> = n.wrist.iter().zip(&d.wrist).chain(n.elbow.iter().zip(&d.elbow)).flat_map(|(a, b)| (a - b).iter().copied().collect::<Vec<_>>()).collect();
+    let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
+    let sd = (diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / diffs.len() as f64).sqrt();
+    assert!((sd - 0.005).abs() < 0.0005, "spread {sd} m");
+    assert!(mean.abs() < 0.0005, "mean {mean} m");
+    // The same kind on the same recording: the same bits; on another recording: other noise.
+    assert_eq!(kind.apply(&d).unwrap().wrist, n.wrist);
+    let other = read(&vicon("m10_s01_e02_positions.txt.gz"), &raw_options(&ReadOptions::default())).unwrap();
+    let o = kind.apply(&other).unwrap();
+    assert_ne!(o.wrist[0] - other.wrist[0], n.wrist[0] - d.wrist[0]);
+}
+
+#[test]
+fn a_mirror_is_the_other_arm() {
+    let d = raw();
+    let m = Derivation::Mirror.apply(&d).unwrap();
+    assert_eq!(d.arm, Arm::Right);
+    assert_eq!(m.arm, Arm::Left);
+    for l in 0..d.len() {
+        assert_eq!((m.wrist[l].x, m.wrist[l].y, m.wrist[l].z), (d.wrist[l].x, -d.wrist[l].y, d.wrist[l].z));
+    }
+}
+
+#[test]
+fn kinds_by_name_and_bad_names() {
+    assert_eq!(parse_list(&["all".into()]).unwrap(), all());
+    assert_eq!(parse_list(&["cut10".into(), "mirror".into()]).unwrap(), vec![Derivation::Cut { fraction: 0.1 }, Derivation::Mirror]);
+    let e = parse_list(&["cut33".into()]).unwrap_err();
+    assert!(e.contains("--derive cut33") && e.contains("noise5mm") && e.contains("rate200"), "{e}");
+    // A cut of half the recording or more is an error naming the recording, not a panic.
+    let d = raw();
+    let short = Derivation::Cut { fraction: 0.6 }.apply(&d).unwrap_err().to_string();
+    assert!(short.contains(FILE) && short.contains("(0, 0.5)"), "{short}");
+}
+
+#[test]
+fn a_derived_recording_is_low_passed_as_the_reader_would() {
+    // Derived by a kind that changes nothing (a time scale of 1),
+    // the recording read raw, derived and low-passed is the reader's own within the filter's
+    // difference of frame (lab before the torso transform, torso after): a few tenths of a mm.
+    let path = vicon(FILE);
+    let read_as_is = read(&path, &ReadOptions::default()).unwrap();
+    let derived = derived_recording(&path, &ReadOptions::default(), Some(Derivation::TimeScale { factor: 1.0 })).unwrap();
+    let worst = read_as_is.wrist.iter().zip(&derived.wrist).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    assert!(worst < 2e-3, "{worst} m");
+}
+
+/// Each kind in MuJoCo on the recordings the default `validate` samples for it (2 per kind,
+/// seeded), at 0 and 1 kg: the gate bounds on every PSM run against the DMP on the same run.
+fn gate_bounds_hold(kind: &str) {
+    let files = vicon_files(None).unwrap();
+    let mut spec = CorpusSpec::new(&[0.0, 1.0]);
+    spec.derive = parse_list(&[kind.into()]).unwrap();
+    spec.derive_sample = Some(2);
+    // The derived runs only: the recordings as recorded are the corpus run's own.
+    spec.recorded = false;
+    let rows = run_corpus(&files, &spec, &RunOptions::default()).unwrap();
+    assert_eq!(rows.len(), 2 * 2 * 2);
+    for psm in rows.iter().filter(|r| r.run.controller == "psm") {
+        let dmp = rows.iter().find(|r| r.run.controller == "dmp" && r.recording == psm.recording && r.run.payload_kg == psm.run.payload_kg).unwrap();
+        let what = format!("{} ~{kind} at {} kg", psm.recording, psm.run.payload_kg);
+        let p = psm.run.metrics.as_ref().unwrap_or_else(|| panic!("{what}: {}", psm.run.fit));
+        let d = dmp.run.metrics.as_ref().unwrap();
+        assert_eq!(p.saturations, 0, "{what}: motor clamps");
+        assert!(p.time_to_goal_s.is_some(), "{what}: goal never reached");
+        assert!(peak(p) / peak(d) <= bounds::PEAK_TORQUE_RATIO, "{what}: peak {:.3}x", peak(p) / peak(d));
+        assert!(p.jerk_rms / d.jerk_rms <= bounds::JERK_RATIO, "{what}: jerk {:.3}x", p.jerk_rms / d.jerk_rms);
+        assert!(p.mean_sq_torque_norm / d.mean_sq_torque_norm <= bounds::MEAN_SQ_TORQUE_RATIO, "{what}: mean ||tau||^2 {:.3}x", p.mean_sq_torque_norm / d.mean_sq_torque_norm);
+        assert!(p.path_error_mean_rad <= bounds::PATH_ERROR_RAD, "{what}: path error {}", p.path_error_mean_rad);
+    }
+}
+
+#[test]
+fn cut_recordings_in_mujoco() {
+    gate_bounds_hold("cut10");
+    gate_bounds_hold("cut25");
+}
+
+#[test]
+fn time_scaled_recordings_in_mujoco() {
+    gate_bounds_hold("time0.6");
+    gate_bounds_hold("time1.5");
+}
+
+#[test]
+fn resampled_recordings_in_mujoco() {
+    gate_bounds_hold("rate50");
+    gate_bounds_hold("rate200");
+}
+
+#[test]
+fn noisy_recordings_in_mujoco() {
+    gate_bounds_hold("noise2mm");
+    gate_bounds_hold("noise5mm");
+}
+
+#[test]
+fn mirrored_recordings_in_mujoco() {
+    gate_bounds_hold("mirror");
+}

@@ -1,0 +1,144 @@
+//! The start, the end and the timing of a run: the measures against closed forms on hand-made
+//! records, the PSM's entry from rest and its arrival in MuJoCo on real recordings, each against
+//! a control that must fail it (the same policy without an entry; the fit without the arrival
+//! row), and the corpus's open bounds failing on a run that breaks them.
+use psm::closed_loop::metrics::{metrics, STEP_SPAN_S};
+use psm::closed_loop::{run, PsmPolicy, Record, Rig, RunOptions};
+use psm::correspondence::{correspond, Options};
+use psm::demo::corpus::vicon;
+use psm::demo::uiprmd::{read, ReadOptions};
+use psm::phase_space::config::PsmConfig;
+use psm::phase_space::fit::algorithm2::fit;
+use psm::robot::model::{Arm, Model, Payload};
+use psm::robot::rnea::gravity;
+use psm::robot::{Data, Vec7};
+
+/// A record of `n` steps of 1 ms at rest at `q`, with the torque `tau(k)`.
+fn record(q: [f64; 7], n: usize, tau: impl Fn(usize) -> [f64; 7]) -> Record {
+    Record { t: (0..n).map(|k| k as f64 * 0.001).collect(), q_ref: vec![q; n], q: vec![q; n], tau: (0..n).map(tau).collect(), qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n], other_q: vec![[0.0; 7]; n] }
+}
+
+#[test]
+fn start_and_end_measures_against_closed_forms() {
+    let model = Model::yumi(Arm::Right).unwrap();
+    let q = [0.3, -1.2, 0.4, 0.5, 0.2, 0.1, 0.0];
+    let g: [f64; 7] = gravity(&model, &mut Data::new(&model), &q).unwrap().try_into().unwrap();
+    let t_demo = [0.0, 1.0];
+    let q_demo = [q, q];
+    let goal = Vec7::from(q);
+    // Holding the pose with g(q) throughout: no step, the peak is g's largest.
+    let held = metrics(&record(q, 2000, |_| g), &model, &t_demo, &q_demo, &goal, None);
+    assert!(held.start_step_nm < 1e-12 && held.torque_change_nm < 1e-12, "{held:?}");
+    assert!((held.start_peak_nm - g.iter().fold(0.0f64, |a, b| a.max(b.abs()))).abs() < 1e-12);
+    // A step of 3 N m on joint 2 at the first control step: the start step is 3 exactly (the
+    // robot held g(q) before t = 0).
+    let stepped = metrics(&record(q, 2000, |_| std::array::from_fn(|j| g[j] + if j == 1 { 3.0 } else { 0.0 })), &model, &t_demo, &q_demo, &goal, None);
+    assert!((stepped.start_step_nm - 3.0).abs() < 1e-12, "{}", stepped.start_step_nm);
+    // A ramp of 100 N m/s from t = 0: over one span of 20 ms it changes by 2 N m.
+    let ramp = metrics(&record(q, 2000, |k| std::array::from_fn(|j| g[j] + if j == 0 { 100.0 * k as f64 * 0.001 } else { 0.0 })), &model, &t_demo, &q_demo, &goal, None);
+    assert!((ramp.start_step_nm - 100.0 * STEP_SPAN_S).abs() < 1e-9, "{}", ramp.start_step_nm);
+    // The demonstration's own time to goal: a demonstration that arrives at t = 0.5 s and holds.
+    let moving: Vec<[f64; 7]> = (0..=100).map(|l| std::array::from_fn(|j| q[j] + if j == 0 { 0.2 * (1.0 - (l as f64 / 50.0).min(1.0)) } else { 0.0 })).collect();
+    let t: Vec<f64> = (0..=100).map(|l| l as f64 * 0.01).collect();
+    let m = metrics(&record(q, 2000, |_| g), &model, &t, &moving, &goal, None);
+    assert!((m.demo_time_to_goal_s - 0.48).abs() < 0.011, "{}", m.demo_time_to_goal_s);
+    assert_eq!(m.demo_duration_s, 1.0);
+}
+
+/// m10 s01 e01 was cut while the arm rose (phase speed 2.6 rad/s at its first frame): the robot
+/// starts at rest, and the PSM's entry takes it onto its portrait without a torque step.
+#[test]
+fn the_entry_from_rest_has_no_torque_step() {
+    let d = read(&vicon("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let (policy, report) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let entry = report.entry.as_ref().unwrap();
+    assert!(entry.start_speed > 1.0, "the recording starts at {} rad/s", entry.start_speed);
+    assert!(policy.entry_s >= PsmConfig::scaption().entry_min_s && entry.worst_ratio <= 1.0, "{entry:?}");
+    let (q0, qd0) = policy.start_state();
+    assert_eq!(qd0, Vec7::zeros(), "the policy starts at rest");
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
+    let g0: Vec<f64> = gravity(&model, &mut Data::new(&model), q0.as_slice()).unwrap().to_vec();
+    let go = |p: &psm::phase_space::policy::controller::Psm, rig: &mut Rig| {
+        let mut controller = PsmPolicy { controller: p.controller(), duration: d.duration() };
+        let rec = run(rig, &mut controller, &q0, &qd0, &RunOptions::default());
+        // The torque step at the first control step, from the held g(q_0).
+        let first = rec.tau[0].iter().zip(&g0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        (metrics(&rec, &model, &c.t, &c.q, &goal, None), first)
+    };
+    let (m, first) = go(&policy, &mut rig);
+    assert!(m.time_to_goal_s.is_some() && m.saturations == 0, "{m:?}");
+    // At rest the entry commands no acceleration: the first torque is the held one.
+    assert!(first < 1e-9, "first step {first} N m");
+    // Over the first 0.1 s its sharpest 20 ms change stays within the corpus's bound of the DMP's
+    // sharpest change anywhere in its run on the same file (the DMP also starts at rest).
+    let dmp = psm::experiments::run_case(&psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(), &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap().metrics.unwrap();
+    assert!(m.start_step_nm <= psm::experiments::corpus_run::bounds::START_END_RATIO * dmp.torque_change_nm, "start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
+    // The control: the same policy without its entry, from rest. The portrait asks for its speed
+    // at once (the energy pull): a torque step of tens of N m at the first control step.
+    let no_entry = psm::phase_space::policy::controller::Psm { entry_s: 0.0, ..policy.clone() };
+    let (control, first) = go(&no_entry, &mut rig);
+    assert!(first > 10.0 && control.start_step_nm > 3.0 * m.start_step_nm, "without the entry: first step {first} N m, start step {} N m", control.start_step_nm);
+}
+
+/// The arrival row: the last sub-movement reaches its goal with no acceleration left, so the
+/// goal's PD law takes over without a step; without the row (the control) the PSTF still
+/// brakes there.
+#[test]
+fn the_arrival_leaves_no_acceleration_at_the_goal() {
+    for file in ["m10_s03_e02_positions.txt.gz", "m10_s02_e02_positions.txt.gz"] {
+        let d = read(&vicon(file), &ReadOptions::default()).unwrap();
+        let model = Model::yumi(d.arm).unwrap();
+        let c = correspond(&model, &d, &Options::default());
+        let at_goal = |cfg: &PsmConfig| {
+            let (p, r) = fit(&model, &c.t, &c.q, cfg).unwrap();
+            let last = p.sub_movements.last().unwrap();
+            (last.pstf.accel(*last.pstf.cuts.last().unwrap()), r.sub_movements.last().unwrap().verification.arrival)
+        };
+        let (a, residual) = at_goal(&PsmConfig::scaption());
+        assert!(a.abs() < 1e-8 && residual < 1e-8, "{file}: qdd'_1 at the goal {a}, verified {residual}");
+        let mut without = PsmConfig::scaption();
+        without.constraints.arrival = false;
+        let (a, _) = at_goal(&without);
+        assert!(a.abs() > 0.5, "{file}: without the arrival row qdd'_1 at the goal is {a} rad/s^2");
+    }
+}
+
+/// The corpus's checks on a real run, and on copies of it whose PSM breaks one bound each (the
+/// controls): every bound can fail, the gates fail `validate`, the open ones are reported.
+#[test]
+fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
+    use psm::experiments::corpus_run::{bounds, corpus_checks, run_corpus, CorpusSpec};
+    let rows = run_corpus(&[vicon("m10_s01_e01_positions.txt.gz")], &CorpusSpec::new(&[0.0]), &RunOptions::default()).unwrap();
+    let check = |rows: &[psm::experiments::corpus_run::CorpusRow], name: &str| corpus_checks(rows).into_iter().find(|c| c.name.contains(name)).unwrap_or_else(|| panic!("no check {name}"));
+    for name in ["motor clamps", "never reach", "peak |tau| / the DMP's", "mean ||tau||^2", "path error"] {
+        let c = check(&rows, name);
+        assert!(c.passed && !c.open, "{name}: {c:?}");
+    }
+    let broken = |f: &dyn Fn(&mut psm::closed_loop::Metrics)| {
+        let mut r = rows.clone();
+        let psm = r.iter_mut().find(|r| r.run.controller == "psm").unwrap();
+        f(psm.run.metrics.as_mut().unwrap());
+        r
+    };
+    let c = check(&broken(&|m| m.saturations = 3), "motor clamps");
+    assert!(!c.passed && c.fails(), "{c:?}");
+    let c = check(&broken(&|m| m.peak_abs_torque[1] *= 2.0), "corpus: PSM peak");
+    assert!(c.fails(), "{c:?}");
+    let c = check(&broken(&|m| m.mean_sq_torque_norm *= 2.0), "mean ||tau||^2");
+    assert!(c.fails(), "{c:?}");
+    for (name, f) in [
+        ("start torque change", &(|m: &mut psm::closed_loop::Metrics| m.start_step_nm = 1e3) as &dyn Fn(&mut psm::closed_loop::Metrics)),
+        ("end torque change", &|m| m.end_step_nm = 1e3),
+        ("start peak", &|m| m.start_peak_nm = 1e3),
+        ("end peak", &|m| m.end_peak_nm = 1e3),
+        ("by-time tracking", &|m| m.tracking_rms_rad = 2.0 * bounds::TRACKING_RMS_RAD),
+        ("time to goal outside", &|m| m.time_to_goal_s = Some(0.5 * m.demo_time_to_goal_s)),
+        ("time to goal outside", &|m| m.time_to_goal_s = Some(1.5 * m.demo_time_to_goal_s)),
+    ] {
+        let c = check(&broken(f), name);
+        assert!(!c.passed && c.open && !c.fails(), "{name}: {c:?}");
+    }
+}
