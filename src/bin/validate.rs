@@ -222,7 +222,7 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     for kv in &args.set {
         let (key, value) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected KEY=VALUE"))?;
         let value: serde_json::Value = serde_json::from_str(value).map_err(|_| format!("--set {kv}: {value} is not a number, true, false or null"))?;
-        spec.config = psm::sweep::grid::apply(&spec.config, key, &value).map_err(|e| format!("--set {kv}: {e}"))?;
+        spec.config = psm::sweep::grid::apply(&spec.config, key, &value).map_err(|e| e.to_string())?;
     }
     Ok(spec)
 }

@@ -23,7 +23,8 @@
 //! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there). Where the demonstration rested
 //! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
 //! sub-movement's start for as long (`SubMovement::pause_s`; not in the paper, whose PSM has no
-//! time: docs/psm.md, section 8).
+//! time: docs/psm.md, section 8). The policy starts at rest and enters its first portrait over
+//! `Psm::entry_s` ([`entry_ramp`]; docs/psm.md, section 8, "Entry").
 use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::Gains;
