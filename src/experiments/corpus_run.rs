@@ -120,11 +120,31 @@ pub struct CorpusRow {
 }
 
 impl CorpusRow {
-    /// The group a report gives figures for: `tuning`, `evaluation`, or the derived kind's name.
-    pub fn group(&self) -> String {
+    /// The group a report gives figures for: the part of a recording as recorded, or the
+    /// derived kind.
+    pub fn group(&self) -> Group {
         match &self.derived {
-            Some(k) => format!("derived: {k}"),
-            None => self.part.to_string(),
+            Some(k) => Group::Derived(k.clone()),
+            None => Group::Recorded(self.part),
+        }
+    }
+}
+
+/// What a report gives figures for, in report order: the tuning part, the evaluation part (runs
+/// as recorded), then each derived kind by name.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    /// Recordings as recorded, of this part of the split.
+    Recorded(Part),
+    /// Recordings derived by the kind of this name (`demo::derive::Derivation::name`).
+    Derived(String),
+}
+
+impl std::fmt::Display for Group {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Group::Recorded(part) => write!(f, "{part}"),
+            Group::Derived(kind) => write!(f, "derived: {kind}"),
         }
     }
 }
@@ -203,7 +223,7 @@ pub fn corpus_csv(rows: &[CorpusRow]) -> String {
 /// A PSM run beside the DMP run of the same recording (as recorded or derived) and payload.
 struct Pair<'a> {
     recording: &'a str,
-    group: String,
+    group: Group,
     payload_kg: f64,
     psm: Option<&'a Metrics>,
     psm_fit: String,
@@ -247,7 +267,10 @@ fn timing_of_duration(m: &Metrics) -> f64 {
 
 impl Pair<'_> {
     fn name(&self) -> String {
-        let derived = self.group.strip_prefix("derived: ").map_or(String::new(), |k| format!(" ~{k}"));
+        let derived = match &self.group {
+            Group::Derived(k) => format!(" ~{k}"),
+            Group::Recorded(_) => String::new(),
+        };
         format!("{}{derived} at {} kg", self.recording, self.payload_kg)
     }
 
@@ -353,40 +376,38 @@ pub fn subject(recording: &str) -> String {
     UiPrmdName::parse(recording).map_or_else(|| recording.to_string(), |n| n.subject)
 }
 
-/// The groups of `all` in report order: tuning, evaluation, then each derived kind.
-fn groups<'a, 'b>(all: &'b [Pair<'a>]) -> BTreeMap<(u8, String), Vec<&'b Pair<'a>>> {
-    let mut by: BTreeMap<(u8, String), Vec<&Pair>> = BTreeMap::new();
+/// The runs of `all` by group, in report order (tuning, evaluation, then each derived kind).
+fn groups<'a, 'b>(all: &'b [Pair<'a>]) -> BTreeMap<Group, Vec<&'b Pair<'a>>> {
+    let mut by: BTreeMap<Group, Vec<&Pair>> = BTreeMap::new();
     for p in all {
-        let order = match p.group.as_str() {
-            "tuning" => 0,
-            "evaluation" => 1,
-            _ => 2,
-        };
-        by.entry((order, p.group.clone())).or_default().push(p);
+        by.entry(p.group.clone()).or_default().push(p);
     }
     by
 }
 
-/// The table of figures over the runs as recorded, tuning and evaluation part side by side
-/// (what `validate` writes into docs/results.md), then the derived kinds' key figures.
+/// The table of figures for each part of the split, over its runs as recorded.
+fn part_figures(all: &[Pair]) -> String {
+    let mut s = String::new();
+    for (group, ps) in groups(all) {
+        if let Group::Recorded(_) = group {
+            s.push_str(&format!("**{group}** ({} recordings):\n\n{}\n", ps.iter().map(|p| p.recording).collect::<std::collections::BTreeSet<_>>().len(), figures(&ps)));
+        }
+    }
+    s
+}
+
+/// The tables of figures for the tuning and the evaluation part, then the row per group (what
+/// `validate` writes into docs/results.md).
 pub fn corpus_figures(rows: &[CorpusRow]) -> String {
     let all = pairs(rows);
-    let mut s = String::new();
-    for ((_, group), ps) in groups(&all) {
-        if group.starts_with("derived") {
-            continue;
-        }
-        s.push_str(&format!("**{group}** ({} recordings):\n\n{}\n", ps.iter().map(|p| p.recording).collect::<std::collections::BTreeSet<_>>().len(), figures(&ps)));
-    }
-    s.push_str(&derived_table(&all));
-    s
+    format!("{}{}", part_figures(&all), group_table(&all))
 }
 
 /// One row per group (tuning, evaluation, each derived kind): runs, runs outside a bound and the
 /// worst of each bounded figure.
-fn derived_table(all: &[Pair]) -> String {
+fn group_table(all: &[Pair]) -> String {
     let mut s = String::from("| group | runs | outside a bound | clamps | goal missed | peak ratio, median (worst) | mean ||tau||^2 ratio, median (worst) | start step ratio, median (worst) | end step ratio, median (worst) | time to goal / the demonstration's, least / median / most | by-time tracking, median (worst) [rad] | path error, median (worst) [rad] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for ((_, group), ps) in groups(all) {
+    for (group, ps) in groups(all) {
         let psm: Vec<&Metrics> = ps.iter().filter_map(|p| p.psm).collect();
         let r: Vec<Ratios> = ps.iter().filter_map(|p| p.psm.map(|m| ratios(m, p.dmp))).collect();
         let col = |f: fn(&Ratios) -> f64| r.iter().map(f).collect::<Vec<_>>();
@@ -427,9 +448,9 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
         bounds::TIME_TO_GOAL.1,
         bounds::TRACKING_RMS_RAD,
     );
-    s.push_str(&derived_table(&all));
+    s.push_str(&group_table(&all));
     s.push('\n');
-    s.push_str(&corpus_figures(rows));
+    s.push_str(&part_figures(&all));
     let mut failing: Vec<(&Pair, Vec<String>)> = all.iter().map(|p| (p, p.failures())).filter(|(_, f)| !f.is_empty()).collect();
     failing.sort_by(|a, b| b.0.psm.map_or(usize::MAX, |m| m.saturations).cmp(&a.0.psm.map_or(usize::MAX, |m| m.saturations)).then(a.0.name().cmp(&b.0.name())));
     s.push_str(&format!("\n## PSM runs outside the bounds: {} of {}\n\n", failing.len(), all.len()));
@@ -441,7 +462,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     }
     s.push_str("\n## Per subject (as recorded)\n\n");
     let mut by_subject: BTreeMap<String, Vec<&Pair>> = BTreeMap::new();
-    for p in all.iter().filter(|p| !p.group.starts_with("derived")) {
+    for p in all.iter().filter(|p| matches!(p.group, Group::Recorded(_))) {
         by_subject.entry(subject(p.recording)).or_default().push(p);
     }
     s.push_str("| subject | runs | PSM outside the bounds | PSM clamps | peak ratio, median (worst) | mean ||tau||^2 ratio, median (worst) | PSM path error, median (worst) [rad] | PSM by-time tracking, median (worst) [rad] |\n|---|---|---|---|---|---|---|---|\n");
@@ -464,7 +485,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
 /// and the by-time tracking over every run, which the method does not meet on every run yet.
 pub fn corpus_checks(rows: &[CorpusRow]) -> Vec<CheckResult> {
     let all = pairs(rows);
-    let (recorded, derived): (Vec<&Pair>, Vec<&Pair>) = all.iter().partition(|p| !p.group.starts_with("derived"));
+    let (recorded, derived): (Vec<&Pair>, Vec<&Pair>) = all.iter().partition(|p| matches!(p.group, Group::Recorded(_)));
     let every: Vec<&Pair> = all.iter().collect();
     let mut out = gate_checks(&recorded, "corpus");
     if !derived.is_empty() {
