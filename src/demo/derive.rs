@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::uiprmd::{read_any, ReadOptions};
-use super::{Demonstration, HandMarkers};
+use super::Demonstration;
 use crate::error::DemoError;
 
 /// One way of deriving a recording from another.
@@ -132,14 +132,7 @@ impl Derivation {
             Self::Noise { sigma_m, seed } => {
                 let normal = Normal::new(0.0, sigma_m).map_err(|e| invalid(format!("derive noise: {e}")))?;
                 let mut rng = ChaCha8Rng::seed_from_u64(seed ^ fnv1a(&demo.source.to_string_lossy()));
-                let mut noisy = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> { v.iter().map(|p| p + Vector3::from_fn(|_, _| normal.sample(&mut rng))).collect() };
-                Demonstration {
-                    shoulder: noisy(&demo.shoulder),
-                    elbow: noisy(&demo.elbow),
-                    wrist: noisy(&demo.wrist),
-                    hand: demo.hand.as_ref().map(|h| HandMarkers { radial: noisy(&h.radial), ulnar: noisy(&h.ulnar), finger: noisy(&h.finger) }),
-                    ..demo.clone()
-                }
+                demo.map_tracks(|v| v.iter().map(|p| p + Vector3::from_fn(|_, _| normal.sample(&mut rng))).collect())
             }
             Self::Mirror => demo.mirrored(),
         };
@@ -151,16 +144,11 @@ impl Derivation {
 
 /// Frames `a..b` of `demo`, time shifted to start at 0.
 fn frames(demo: &Demonstration, a: usize, b: usize) -> Result<Demonstration, DemoError> {
-    let cut = |v: &[Vector3<f64>]| v[a..b].to_vec();
     let d = Demonstration {
         t: demo.t[a..b].iter().map(|t| t - demo.t[a]).collect(),
-        shoulder: cut(&demo.shoulder),
-        elbow: cut(&demo.elbow),
-        wrist: cut(&demo.wrist),
-        hand: demo.hand.as_ref().map(|h| HandMarkers { radial: cut(&h.radial), ulnar: cut(&h.ulnar), finger: cut(&h.finger) }),
         // Gaps are indexed by frame of the original; they no longer line up.
         gaps: Vec::new(),
-        ..demo.clone()
+        ..demo.map_tracks(|v| v[a..b].to_vec())
     };
     d.validate()?;
     Ok(d)
@@ -172,16 +160,8 @@ fn resample(demo: &Demonstration, rate_hz: f64) -> Demonstration {
     let (t0, t1) = (demo.t[0], demo.t[demo.len() - 1]);
     let n = ((t1 - t0) * rate_hz).floor() as usize + 1;
     let t: Vec<f64> = (0..n).map(|k| t0 + k as f64 / rate_hz).collect();
-    let on = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> { t.iter().map(|&x| cubic_at(&demo.t, v, x)).collect() };
-    Demonstration {
-        shoulder: on(&demo.shoulder),
-        elbow: on(&demo.elbow),
-        wrist: on(&demo.wrist),
-        hand: demo.hand.as_ref().map(|h| HandMarkers { radial: on(&h.radial), ulnar: on(&h.ulnar), finger: on(&h.finger) }),
-        gaps: Vec::new(),
-        t: t.clone(),
-        ..demo.clone()
-    }
+    let moved = demo.map_tracks(|v| t.iter().map(|&x| cubic_at(&demo.t, v, x)).collect());
+    Demonstration { gaps: Vec::new(), t, ..moved }
 }
 
 /// The cubic Hermite interpolant of (`t`, `v`) at `x` (inside [t_0, t_last]), slopes by central

@@ -214,21 +214,23 @@ impl Demonstration {
         self.wrist.iter().zip(&self.elbow).map(|(w, e)| w - e).collect()
     }
 
+    /// The same demonstration with every marker track replaced by `f` of it, called on the
+    /// shoulder, elbow and wrist, then the hand's radial, ulnar and finger markers, in that order
+    /// (not validated: a caller that changes the frames sets `t` to match).
+    pub fn map_tracks(&self, mut f: impl FnMut(&[Vector3<f64>]) -> Vec<Vector3<f64>>) -> Demonstration {
+        let (shoulder, elbow, wrist) = (f(&self.shoulder), f(&self.elbow), f(&self.wrist));
+        let hand = self.hand.as_ref().map(|h| HandMarkers { radial: f(&h.radial), ulnar: f(&h.ulnar), finger: f(&h.finger) });
+        Demonstration { shoulder, elbow, wrist, hand, ..self.clone() }
+    }
+
     /// The mirror image through the frame's x-z plane (y -> -y): a left-arm motion becomes
     /// the same motion of the right arm, and the other way round.
     pub fn mirrored(&self) -> Demonstration {
-        let flip = |v: &Vec<Vector3<f64>>| v.iter().map(|p| Vector3::new(p.x, -p.y, p.z)).collect();
-        Demonstration {
-            hand: self.hand.as_ref().map(|h| HandMarkers { radial: flip(&h.radial), ulnar: flip(&h.ulnar), finger: flip(&h.finger) }),
-            arm: match self.arm {
-                Arm::Left => Arm::Right,
-                Arm::Right => Arm::Left,
-            },
-            shoulder: flip(&self.shoulder),
-            elbow: flip(&self.elbow),
-            wrist: flip(&self.wrist),
-            ..self.clone()
-        }
+        let arm = match self.arm {
+            Arm::Left => Arm::Right,
+            Arm::Right => Arm::Left,
+        };
+        Demonstration { arm, ..self.map_tracks(|v| v.iter().map(|p| Vector3::new(p.x, -p.y, p.z)).collect()) }
     }
 
     /// The sampling rate [Hz] if the time stamps are uniform (within 1% of the mean step).
