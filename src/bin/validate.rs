@@ -219,10 +219,11 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     spec.derive = psm::demo::derive::parse_list(kinds)?;
     spec.derive_sample = sample;
     spec.mapping = args.mapping;
+    // The sweep's grammar for a key and its values (each checked there); a corpus run takes one.
     for kv in &args.set {
-        let (key, value) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected KEY=VALUE"))?;
-        let value: serde_json::Value = serde_json::from_str(value).map_err(|_| format!("--set {kv}: {value} is not a number, true, false or null"))?;
-        spec.config = psm::sweep::grid::apply(&spec.config, key, &value).map_err(|e| e.to_string())?;
+        let axis = psm::sweep::grid::parse_set(kv, &spec.config).map_err(|e| e.to_string())?;
+        let [value] = &axis.values[..] else { return Err(format!("--set {kv}: one value for a corpus run (grids are `sweep`'s)")) };
+        spec.config = psm::sweep::grid::apply(&spec.config, &axis.key, value).map_err(|e| e.to_string())?;
     }
     Ok(spec)
 }
