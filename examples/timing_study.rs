@@ -29,7 +29,14 @@ fn main() -> Result<(), String> {
         let (k, v) = w[1].split_once('=').ok_or("--set KEY=VALUE")?;
         cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
     }
-    let files: Vec<_> = vicon_files(None)?.into_iter().filter(|f| part_of(&f.to_string_lossy()) == Part::Tuning).collect();
+    // The tuning part; with `--detail NAME`, the recordings whose name contains NAME, of either part.
+    let files: Vec<_> = vicon_files(None)?
+        .into_iter()
+        .filter(|f| match &detail {
+            Some(d) => f.to_string_lossy().contains(d.as_str()),
+            None => part_of(&f.to_string_lossy()) == Part::Tuning,
+        })
+        .collect();
     println!("recording,sub,demo_first_s,psm_first_s,demo_middle_s,psm_middle_s,demo_last_s,psm_last_s,pause_s,dropped_s");
     let (mut ratios, mut parts) = (Vec::new(), [0.0f64; 6]);
     for file in &files {

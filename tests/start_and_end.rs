@@ -125,7 +125,8 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
     };
     let c = check(&broken(&|m| m.saturations = 3), "motor clamps");
     assert!(!c.passed && c.fails(), "{c:?}");
-    let c = check(&broken(&|m| m.peak_abs_torque[1] *= 2.0), "corpus: PSM peak");
+    // (The DMP, started at rest on this fast start, peaks near 1.7x the PSM: the control needs more than 2x.)
+    let c = check(&broken(&|m| m.peak_abs_torque.iter_mut().for_each(|p| *p *= 4.0)), "corpus: PSM peak");
     assert!(c.fails(), "{c:?}");
     let c = check(&broken(&|m| m.mean_sq_torque_norm *= 2.0), "mean ||tau||^2");
     assert!(c.fails(), "{c:?}");
@@ -141,4 +142,73 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
         let c = check(&broken(f), name);
         assert!(!c.passed && c.open && !c.fails(), "{name}: {c:?}");
     }
+}
+
+/// The demonstration's sharpest torque change (the entry's bound) by central differences,
+/// against the same measure on the exact derivatives of a smooth motion from rest,
+/// `q(t) = q_0 + A (1 - cos w t)`, at 100 Hz: equal up to the differences' O(h^2).
+#[test]
+fn the_demonstrations_torque_change_against_exact_derivatives() {
+    use psm::phase_space::fit::entry::{demo_torque_change, RATE_SPAN_S};
+    use psm::robot::rnea::{rnea, Terms};
+    let model = Model::yumi(Arm::Right).unwrap();
+    let mut data = Data::new(&model);
+    let q0 = [0.3, -1.2, 0.4, 0.5, 0.2, 0.1, 0.0];
+    let a = [0.4, 0.5, -0.3, 0.2, 0.3, -0.2, 0.1];
+    let w = 4.0;
+    let h = 0.01;
+    let t: Vec<f64> = (0..=100).map(|l| l as f64 * h).collect();
+    let at = |t: f64, order: usize| -> [f64; 7] {
+        std::array::from_fn(|j| match order {
+            0 => q0[j] + a[j] * (1.0 - (w * t).cos()),
+            1 => a[j] * w * (w * t).sin(),
+            _ => a[j] * w * w * (w * t).cos(),
+        })
+    };
+    let q: Vec<[f64; 7]> = t.iter().map(|&s| at(s, 0)).collect();
+    let measured = demo_torque_change(&model, &mut data, &t, &q);
+    let mut exact: Vec<Vec<f64>> = vec![rnea(&model, &mut data, &q0, &[0.0; 7], &[0.0; 7], Terms::FULL).unwrap().to_vec()];
+    for &s in &t[1..t.len() - 1] {
+        exact.push(rnea(&model, &mut data, &at(s, 0), &at(s, 1), &at(s, 2), Terms::FULL).unwrap().to_vec());
+    }
+    let span = (RATE_SPAN_S / h).round() as usize;
+    let expected = exact.iter().zip(exact.iter().skip(span)).flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (v - u).abs())).fold(0.0, f64::max);
+    assert!(expected > 0.5, "the motion changes torque ({expected} N m)");
+    assert!((measured - expected).abs() <= 0.02 * expected, "central differences {measured} N m, exact derivatives {expected} N m");
+    // At rest throughout: no change at all.
+    assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()]) < 1e-9);
+}
+
+/// m10 s04 e03 starts almost at rest, but its first portrait asks for a large acceleration at
+/// once: the entry is lengthened until it changes torque no faster than twice the demonstration
+/// does (`entry_torque_change`), and in MuJoCo its start stays within the corpus's bound of the
+/// DMP's sharpest change. The control: the same fit with the bound off keeps the shortest entry
+/// and breaks both.
+#[test]
+fn the_entry_changes_torque_no_faster_than_the_demonstration() {
+    use psm::experiments::corpus_run::bounds::START_END_RATIO;
+    let d = read(&vicon("m10_s04_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let dmp = psm::experiments::run_case(&psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(), &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap().metrics.unwrap();
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let start = |cfg: &PsmConfig| {
+        let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
+        let entry = report.entry.unwrap();
+        let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
+        let (q0, qd0) = policy.start_state();
+        let rec = run(&mut rig, &mut PsmPolicy { controller: policy.controller(), duration: d.duration() }, &q0, &qd0, &RunOptions::default());
+        (entry, metrics(&rec, &model, &c.t, &c.q, &goal, None))
+    };
+    let factor = PsmConfig::scaption().entry_torque_change.expect("on by default");
+    let (entry, m) = start(&PsmConfig::scaption());
+    assert!(entry.seconds > PsmConfig::scaption().entry_min_s, "lengthened: {entry:?}");
+    assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm, "{entry:?}");
+    assert!(m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm, "start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
+    let mut off = PsmConfig::scaption();
+    off.entry_torque_change = None;
+    let (entry, m) = start(&off);
+    assert_eq!(entry.seconds, off.entry_min_s, "{entry:?}");
+    assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "{entry:?}");
+    assert!(m.start_step_nm > START_END_RATIO * dmp.torque_change_nm, "without the bound: start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
 }

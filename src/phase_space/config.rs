@@ -236,6 +236,11 @@ pub struct PsmConfig {
     /// controller's ramp). Default 0.2 s, measured on the tuning recordings (docs/psm.md, "Entry").
     #[serde(default = "default_entry_min_s")]
     pub entry_min_s: f64,
+    /// The entry's largest change of one joint's torque over 20 ms, at most this many times the
+    /// demonstration's own sharpest change (`fit::entry`; `None`: not bounded, only the torque
+    /// limits lengthen the entry).
+    #[serde(default)]
+    pub entry_torque_change: Option<f64>,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -270,6 +275,7 @@ impl PsmConfig {
             smoothing_hz: default_smoothing_hz(),
             pauses: true,
             entry_min_s: default_entry_min_s(),
+            entry_torque_change: Some(2.0),
             gains: Gains::default(),
         }
     }
@@ -388,6 +394,9 @@ impl PsmConfig {
             if !(t > 0.0 && t.is_finite()) {
                 return bad("constraints.torque_limit", t, "must be > 0 N m");
             }
+        }
+        if let Some(f) = self.entry_torque_change.filter(|f| !(f.is_finite() && *f > 0.0)) {
+            return bad("entry_torque_change", f, "must be above 0 (or none)");
         }
         if !(self.entry_min_s.is_finite() && self.entry_min_s > 0.0 && self.entry_min_s <= MAX_ENTRY_S) {
             return bad("entry_min_s", self.entry_min_s, "must be above 0 and at most 3 s");

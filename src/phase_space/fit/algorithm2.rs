@@ -152,7 +152,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     }
     let mut psm = Psm { format: "psm-policy".into(), version: POLICY_VERSION, arm: None, gains: cfg.gains, sub_movements: subs, entry_s: 0.0 };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
-    let entry = entry::entry(model, &mut data, &psm, cfg);
+    let entry = entry::entry(model, &mut data, &psm, cfg, t, q);
     psm.entry_s = entry.seconds;
     let report = FitReport { config: cfg.clone(), certificate, entry: Some(entry), sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
     Ok((psm, report))

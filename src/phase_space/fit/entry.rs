@@ -7,7 +7,11 @@
 //! command, RK4 at 1 ms) and its torque, by our RNEA with the payload, checked against the fit's
 //! torque limits (the motors' efforts and the user's limit, less their margins): while a joint
 //! goes over, T_e grows by [`GROWTH`] (at most to [`MAX_ENTRY_S`]), so a fit that could not meet
-//! the efforts on a fast start slows its entry instead of failing.
+//! the efforts on a fast start slows its entry instead of failing. T_e grows too while the entry
+//! changes a joint's torque over [`RATE_SPAN_S`] by more than [`PsmConfig::entry_torque_change`]
+//! times the sharpest change of the demonstration itself, started from rest
+//! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing): the robot leaves
+//! rest no more abruptly than the human moved.
 use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
@@ -20,6 +24,9 @@ use crate::robot::{Data, Model};
 pub const GROWTH: f64 = 1.5;
 /// Step of the entry's run on the path [s].
 const STEP_S: f64 = 0.001;
+/// The span over which a torque change counts as one step [s] (the closed loop's metrics use the
+/// same, `closed_loop::metrics::STEP_SPAN_S`).
+pub const RATE_SPAN_S: f64 = 0.02;
 
 /// How the entry was chosen (in the fit's report).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,43 +39,109 @@ pub struct Entry {
     pub worst_ratio: f64,
     /// The joint of that ratio (1-based).
     pub worst_joint: usize,
+    /// The entry's largest change of one joint's torque over [`RATE_SPAN_S`] at T_e, from the
+    /// held torque at rest [N m].
+    #[serde(default)]
+    pub torque_change_nm: f64,
+    /// The demonstration's largest such change along its own timing [N m] (the bound).
+    #[serde(default)]
+    pub demo_torque_change_nm: f64,
 }
 
-/// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included).
-pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig) -> Entry {
+/// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from the
+/// demonstration (t [s], Q [rad]).
+pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, t: &[f64], q: &[[f64; 7]]) -> Entry {
     let s = &psm.sub_movements[0];
     let v0 = s.pstf.velocity(s.pstf.cuts[0]);
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
+    let demo_change = demo_torque_change(model, data, t, q);
+    let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
-    loop {
-        let (ratio, joint) = worst_ratio(model, data, psm, seconds, &lim);
-        if ratio <= 1.0 || seconds >= MAX_ENTRY_S || !ratio.is_finite() {
-            return Entry { seconds, start_speed: v0, worst_ratio: ratio, worst_joint: joint };
-        }
-        seconds = (seconds * GROWTH).min(MAX_ENTRY_S);
+    let mut run = run_entry(model, data, psm, seconds, &lim);
+    let entry = |seconds: f64, run: &EntryRun| Entry { seconds, start_speed: v0, worst_ratio: run.ratio, worst_joint: run.joint, torque_change_nm: run.change, demo_torque_change_nm: demo_change };
+    while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || run.change > change_bound) {
+        let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
+        let next = run_entry(model, data, psm, longer, &lim);
+        (seconds, run) = (longer, next);
     }
+    entry(seconds, &run)
 }
 
-/// The largest |tau_j| / lim_j (and its joint, 1-based) while `psm` with an entry of
-/// `entry_s` [s] enters its portrait from rest, on its path.
-fn worst_ratio(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64; 7]) -> (f64, usize) {
+/// The largest change of one joint's torque over [`RATE_SPAN_S`] along the demonstration (t [s],
+/// Q [rad]) at its own timing, from rest at its first pose [N m]: our RNEA with the payload on
+/// central differences, the held torque at the first pose before them (0 for a demonstration
+/// too short to differentiate).
+pub fn demo_torque_change(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 7]]) -> f64 {
+    let n = t.len();
+    if n < 3 {
+        return 0.0;
+    }
+    // Frame 0 is the robot at rest at the first pose (its held torque): a demonstration that
+    // starts in motion starts with the step from rest to its first frame's torque, which the
+    // robot, at rest, has to make too.
+    let mut tau: Vec<[f64; 7]> = Vec::with_capacity(n - 1);
+    if let Ok(v) = rnea(model, data, &q[0], &[0.0; 7], &[0.0; 7], Terms::FULL) {
+        tau.push(v.try_into().expect("7 joints"));
+    }
+    for l in 1..n - 1 {
+        let (h0, h1) = (t[l] - t[l - 1], t[l + 1] - t[l]);
+        let (mut qd, mut qdd) = ([0.0; 7], [0.0; 7]);
+        for j in 0..7 {
+            let (d0, d1) = ((q[l][j] - q[l - 1][j]) / h0, (q[l + 1][j] - q[l][j]) / h1);
+            qd[j] = (d0 * h1 + d1 * h0) / (h0 + h1);
+            qdd[j] = 2.0 * (d1 - d0) / (h0 + h1);
+        }
+        if let Ok(v) = rnea(model, data, &q[l], &qd, &qdd, Terms::FULL) {
+            tau.push(v.try_into().expect("7 joints"));
+        }
+    }
+    let frame = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let span = ((RATE_SPAN_S / frame).round() as usize).max(1);
+    tau.iter().zip(tau.iter().skip(span)).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs())).fold(0.0, f64::max)
+}
+
+/// What the entry of a given T_e does on the path.
+struct EntryRun {
+    /// The largest |tau_j| / lim_j.
+    ratio: f64,
+    /// Its joint (1-based).
+    joint: usize,
+    /// The largest change of one joint's torque over [`RATE_SPAN_S`], from the held torque [N m].
+    change: f64,
+}
+
+/// The torque of `psm` with an entry of `entry_s` [s] while it enters its portrait from rest, on
+/// its path: against the limits `lim`, and its sharpest change.
+fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64; 7]) -> EntryRun {
     let policy = Psm { entry_s, ..psm.clone() };
     let mut c = policy.controller();
     let (mut q, mut qd) = policy.start_state();
     let steps = (entry_s / STEP_S).ceil() as usize;
-    let (mut worst, mut joint) = (0.0f64, 1);
+    let span = (RATE_SPAN_S / STEP_S).round() as usize;
+    // The torques of the last `span` steps (a ring), the held torque before the first.
+    let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL).map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
+    let mut ring = vec![held; span];
+    let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0 };
     for k in 0..=steps {
         let t = k as f64 * STEP_S;
         // The command of this step, without advancing the controller (the step below does).
-        let qdd = c.clone().command(t, &q, &qd);
+        let mut next = c.clone();
+        let qdd = next.command(t, &q, &qd);
+        // The entry is the first sub-movement's: after the hand-over the ramp is over.
+        if next.phase(&q, &qd).sub_movement > 0 {
+            break;
+        }
         if let Ok(tau) = rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL) {
+            let before = &mut ring[k % span];
             for (j, (v, l)) in tau.iter().zip(lim).enumerate() {
-                if v.abs() / l > worst {
-                    (worst, joint) = (v.abs() / l, j + 1);
+                if v.abs() / l > run.ratio {
+                    (run.ratio, run.joint) = (v.abs() / l, j + 1);
                 }
+                run.change = run.change.max((v - before[j]).abs());
+                before[j] = *v;
             }
         }
         rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
     }
-    (worst, joint)
+    run
 }
