@@ -16,12 +16,14 @@ use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::policy::spline::Splines;
 use psm::robot::model::Model;
 
+use psm::phase_space::policy::phase::RADIANS;
+
 fn bench(c: &mut Criterion) {
     let demo = read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let q = correspond(&model, &demo, &Options::default());
     let cfg = PsmConfig::pour();
-    let sub = SubDemo::new(&q.t, &q.q, split(&q.q, cfg.reversal_fraction)[0], &cfg);
+    let sub = SubDemo::new(&q.t, &q.q, split(&q.q, cfg.reversal_fraction, &RADIANS)[0], &cfg, &RADIANS);
     let sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
     let flat = Pstf::flat(sub.cuts.clone(), sub.e0);
     let mut data = psm::Data::new(&model);

@@ -7,7 +7,7 @@
 //! start and its first two cut points.
 //!
 //! `cargo run --release --example start_end_study [-- --set KEY=VALUE ... --only NAME --derive KIND
-//! --dump]` (`--dump`: every 10 ms of each run, its sub-movement, phase, torques and commands).
+//! --hand --dump]` (`--hand`: the hand mapping) (`--dump`: every 10 ms of each run, its sub-movement, phase, torques and commands).
 use psm::closed_loop::{metrics, run, DmpPolicy, PsmPolicy, Record, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::{part_of, vicon_files};
@@ -50,7 +50,8 @@ fn main() -> Result<(), String> {
         }
         let demo = psm::demo::derive::derived_recording(&file, &Default::default(), kind).map_err(|e| e.to_string())?;
         let mut rig = Rig::yumi(demo.arm, Payload::new(0.0)).map_err(|e| e.to_string())?;
-        let c = correspond(&rig.model, &demo, &Options::default());
+        let mapping = if args.iter().any(|a| a == "--hand") { psm::correspondence::Mapping::Hand } else { psm::correspondence::Mapping::Paper };
+        let c = correspond(&rig.model, &demo, &Options { mapping, ..Options::default() });
         let goal = Vec7::from(c.q[c.q.len() - 1]);
         let (policy, report) = match fit(&rig.model, &c.t, &c.q, &cfg) {
             Ok(f) => f,
@@ -59,6 +60,16 @@ fn main() -> Result<(), String> {
                 continue;
             }
         };
+        if args.iter().any(|a| a == "--subs") {
+            for (k, sm) in policy.sub_movements.iter().enumerate() {
+                println!("# sub {k}: frames {:?} ({:.2}-{:.2} s), pause {:.3} s, portrait {:.3} s, V_1 {:?}", sm.frames, c.t[sm.frames.0], c.t[sm.frames.1], sm.pause_s, {
+                    let n = 2000;
+                    let (a, b) = (sm.pstf.cuts[0], -policy.gains.goal_region * sm.pstf.cuts[0].abs());
+                    let h = (b - a) / n as f64;
+                    (0..n).map(|i| h / sm.pstf.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum::<f64>()
+                }, sm.transform.v.column(0).iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>());
+            }
+        }
         let opts = RunOptions::default();
         let mut pol = PsmPolicy { controller: policy.controller(), duration: demo.duration() };
         let (q0, qd0) = policy.start_state();

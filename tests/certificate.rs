@@ -13,6 +13,8 @@ use psm::robot::model::{Model, Payload};
 use psm::Data;
 use rand::{Rng, SeedableRng};
 
+use psm::phase_space::policy::phase::RADIANS;
+
 /// A limit just below the start pose's gravity torque (MuJoCo's, at rest) is reported before any
 /// QP as statically infeasible, naming the start's frame, the joint and that torque; 2% above the
 /// worst fixed pose the certificate passes.
@@ -23,7 +25,7 @@ fn held_start_needs_mujocos_gravity_torque() {
     let model = Model::yumi(demo.arm).unwrap().with_payload(payload).unwrap();
     let c = correspond(&model, &demo, &Options::default());
     let base = PsmConfig::scaption().with_payload(1.0);
-    let subs: Vec<SubDemo> = split(&c.q, base.reversal_fraction).iter().map(|&r| SubDemo::new(&c.t, &c.q, r, &base)).collect();
+    let subs: Vec<SubDemo> = split(&c.q, base.reversal_fraction, &RADIANS).iter().map(|&r| SubDemo::new(&c.t, &c.q, r, &base, &RADIANS)).collect();
     let start = subs[0].frames.0;
     let mut sim = Sim::yumi().unwrap();
     sim.set_payload(demo.arm, payload).unwrap();

@@ -21,6 +21,8 @@ use psm::demo::uiprmd::{read, ReadOptions};
 use psm::Data;
 use psm::closed_loop::metrics::distance_to_polyline;
 
+use psm::phase_space::policy::phase::RADIANS;
+
 /// Joint-limit excess accepted at the samples [rad], where the limits are constraint rows: an
 /// active limit is met to the solver's feasibility, not to zero.
 const JOINT_SAMPLE_TOL: f64 = 1e-9;
@@ -63,7 +65,7 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
     // solution is unique and well conditioned, and the comparison is of the solutions themselves.
     for preset in [PsmConfig::scaption(), PsmConfig::pour()] {
         let cfg = PsmConfig { constraints: no_constraints(), cut_points: 4, ..preset };
-        let sub = SubDemo::new(&t, &q, split(&q, cfg.reversal_fraction)[0], &cfg);
+        let sub = SubDemo::new(&t, &q, split(&q, cfg.reversal_fraction, &RADIANS)[0], &cfg, &RADIANS);
         let mut sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
         // Splines with some shape, so the torque terms of the PSTF problem are not trivial.
         for (k, c) in sp.coef.iter_mut().enumerate() {
@@ -140,13 +142,13 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
 #[test]
 fn phase_transform_sign_rule_and_split() {
     let (_, t, q) = synthetic(Motion::Scaption);
-    let pieces = split(&q, 0.05);
+    let pieces = split(&q, 0.05, &RADIANS);
     assert_eq!(pieces.len(), 2, "a raise and a lower");
     let peak = pieces[0].1;
     assert!((t[peak] - 1.6).abs() < 0.05, "turning point at the top of the raise: {} s", t[peak]);
     let cfg = PsmConfig::scaption();
     for &(a, b) in &pieces {
-        let tr = Transform::fit(&q[a..=b], cfg.basis);
+        let tr = Transform::fit(&q[a..=b], cfg.basis, &RADIANS);
         assert!(((tr.v.transpose() * tr.v) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12, "V orthogonal");
         let x0 = tr.to_phase(&Vec7::from(q[a]))[0];
         let x1 = tr.to_phase(&Vec7::from(q[b]))[0];
@@ -159,7 +161,7 @@ fn phase_transform_sign_rule_and_split() {
         let s = l as f64 / 199.0;
         std::array::from_fn(|i| (s + 0.01 * (40.0 * s).sin()) * (i as f64 + 1.0) * 0.1)
     }).collect();
-    assert_eq!(split(&wobbly, 0.05).len(), 1);
+    assert_eq!(split(&wobbly, 0.05, &RADIANS).len(), 1);
 }
 
 /// Imitation (only w^p_1 and w^s_4): the splines reproduce Q' at the samples (bounds stated in
@@ -448,8 +450,8 @@ fn fitted_torque_rows_match_full_inverse_dynamics() {
 fn sub_movement_starts_at_its_turning_point() {
     let (_, t, q) = real("m10_s10_e02_positions.txt.gz");
     let cfg = PsmConfig::scaption();
-    let piece = split(&q, cfg.reversal_fraction)[0];
-    let sub = SubDemo::new(&t, &q, piece, &cfg);
+    let piece = split(&q, cfg.reversal_fraction, &RADIANS)[0];
+    let sub = SubDemo::new(&t, &q, piece, &cfg, &RADIANS);
     let tr = &sub.transform;
     let x: Vec<f64> = (piece.0..=piece.1).map(|l| tr.to_phase(&Vec7::from(q[l]))[0]).collect();
     let lowest = x.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -484,4 +486,32 @@ fn smoothing_lowers_the_learned_motions_jerk() {
     let (smooth, path) = jerk(&PsmConfig::scaption());
     assert!(smooth < 0.25 * rough, "jerk RMS {smooth} rad/s^3 smoothed, {rough} without");
     assert!(path < 0.01, "time-free path error {path} rad");
+}
+
+/// The phase transform in inertia-scaled joint coordinates (`inertia_metric`): V V^-1 = I, unit
+/// columns, the sign rule, and round trips, on m09 s02 e03 with the hand mapped (its wrist rolls
+/// by radians where the shoulder moves less); the first direction then gives the wrist joints a
+/// smaller share than in radians (the control: the same frames with the paper's scale).
+#[test]
+fn inertia_scaled_transform_is_an_exact_inverse_and_weighs_the_wrist_less() {
+    use psm::phase_space::fit::algorithm2::phase_scale;
+    let d = read(&psm::demo::corpus::vicon("m09_s02_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options { mapping: psm::correspondence::Mapping::Hand, ..Options::default() });
+    let cfg = PsmConfig { inertia_metric: true, ..PsmConfig::scaption() };
+    let scale = phase_scale(&model, &mut Data::new(&model), &c.q, &cfg);
+    assert!(scale.iter().all(|&w| w > 0.0) && scale[0] > 5.0 * scale[6], "sqrt of the inertia's diagonal: {scale:?}");
+    let wrist_share = |tr: &Transform| (4..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>() / (0..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>();
+    let scaled = Transform::fit(&c.q, cfg.basis, &scale);
+    let radians = Transform::fit(&c.q, cfg.basis, &RADIANS);
+    assert!(((scaled.v * scaled.inverse()) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12);
+    for i in 0..7 {
+        assert!((scaled.v.column(i).norm() - 1.0).abs() < 1e-12, "column {i} of V is a unit vector");
+    }
+    let (x0, x1) = (scaled.to_phase(&Vec7::from(c.q[0]))[0], scaled.to_phase(&Vec7::from(c.q[c.q.len() - 1]))[0]);
+    assert!(x0 < 0.0 && x1.abs() < 1e-12, "q'_1 rises to 0: {x0} -> {x1}");
+    let mid = Vec7::from(c.q[c.q.len() / 2]);
+    assert!((scaled.from_phase(&scaled.to_phase(&mid)) - mid).norm() < 1e-12);
+    assert!(radians.inverse.is_none() && scaled.inverse.is_some());
+    assert!(wrist_share(&scaled) < 0.95 * wrist_share(&radians), "wrist share of the first direction: {} scaled, {} in radians", wrist_share(&scaled), wrist_share(&radians));
 }

@@ -211,6 +211,13 @@ pub struct PsmConfig {
     pub coriolis: bool,
     /// Transform basis of eq. 2.
     pub basis: Basis,
+    /// The transform of eq. 2 (and the split into sub-movements) in joint coordinates scaled by
+    /// the square roots of the joint-space inertia's diagonal at the demonstration's mean pose
+    /// (payload included): the direction of most motion in kinetic energy, so that a wrist roll
+    /// does not outweigh the shoulder (`false`: in radians, as the paper; docs/psm.md, "Phase
+    /// metric").
+    #[serde(default)]
+    pub inertia_metric: bool,
     /// A reversal of q'_1 shorter than this fraction of its range is noise, not a turning point.
     pub reversal_fraction: f64,
     /// Weight of the splines' bending energy sum_i integral f_i''^2 dq'_1, relative to the
@@ -269,6 +276,7 @@ impl PsmConfig {
             gravity_gradient: true,
             coriolis: true,
             basis: Basis::AboutGoal,
+            inertia_metric: false,
             reversal_fraction: 0.05,
             ridge: 1e-9,
             roughness: 1e-8,

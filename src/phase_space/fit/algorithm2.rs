@@ -79,7 +79,8 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let mut subs = Vec::new();
     let mut reports = Vec::new();
     let (mut demos, mut sub_cfgs) = (Vec::new(), Vec::new());
-    let ranges = split(q, cfg.reversal_fraction);
+    let scale = phase_scale(model, &mut data, q, cfg);
+    let ranges = split(q, cfg.reversal_fraction, &scale);
     for (k, &range) in ranges.iter().enumerate() {
         let frames = range.1 - range.0 + 1;
         if frames < MIN_FRAMES {
@@ -90,7 +91,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         sub_cfg.cut_points = cfg.cut_points.min((frames / MIN_FRAMES_PER_SEGMENT).max(2));
         // The arrival row belongs to the final goal only (a turning point is passed, not arrived at).
         sub_cfg.constraints.arrival &= k + 1 == ranges.len();
-        let sub = SubDemo::new(t, q, range, &sub_cfg);
+        let sub = SubDemo::new(t, q, range, &sub_cfg, &scale);
         if sub.cuts.len() < 2 {
             return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
         }
@@ -533,4 +534,19 @@ fn energy_rows_near(pstf: &Pstf, checked: &[f64], imposed: &[f64], epsilon: f64)
 fn relative_change(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
     d / b.iter().map(|y| y * y).sum::<f64>().sqrt().max(1e-12)
+}
+
+/// The joint coordinates' scale of the phase transform: all ones (radians), or with
+/// `inertia_metric` the square roots of the joint-space inertia's diagonal at the demonstration's
+/// mean pose [sqrt(kg) m].
+pub fn phase_scale(model: &Model, data: &mut Data, q: &[[f64; 7]], cfg: &PsmConfig) -> crate::robot::Vec7 {
+    use crate::robot::Vec7;
+    if !cfg.inertia_metric {
+        return crate::phase_space::policy::phase::RADIANS;
+    }
+    let mean: [f64; 7] = (q.iter().fold(Vec7::zeros(), |a, r| a + Vec7::from(*r)) / q.len() as f64).into();
+    match crate::robot::crba::mass_matrix(model, data, &mean) {
+        Ok(m) => Vec7::from_fn(|j, _| m[(j, j)].max(f64::MIN_POSITIVE).sqrt()),
+        Err(_) => crate::phase_space::policy::phase::RADIANS,
+    }
 }

@@ -48,10 +48,11 @@ impl SubDemo {
     /// always kept, frames before the start dropped. Dropped samples
     /// (small reversals, holds, overshoot past the goal) carry no phase information; they are
     /// counted in `reversals`. Velocities come from all frames before dropping.
-    pub fn new(t: &[f64], q: &[[f64; 7]], (a, b): (usize, usize), cfg: &PsmConfig) -> SubDemo {
+    /// `scale`: the joint coordinates' scale of the transform ([`Transform::fit`]).
+    pub fn new(t: &[f64], q: &[[f64; 7]], (a, b): (usize, usize), cfg: &PsmConfig, scale: &Vec7) -> SubDemo {
         let q = &q[a..=b];
         let t_all: Vec<f64> = t[a..=b].iter().map(|v| v - t[a]).collect();
-        let transform = Transform::fit(q, cfg.basis);
+        let transform = Transform::fit(q, cfg.basis, scale);
         let raw: Vec<Vec7> = q.iter().map(|r| transform.to_phase(&Vec7::from(*r))).collect();
         let n = raw.len();
         let mut qpd_all = vec![Vec7::zeros(); n];

@@ -213,7 +213,7 @@ impl Controller<'_> {
     /// Where the state (q, qd) is in the current sub-movement.
     pub fn phase(&self, q: &Vec7, qd: &Vec7) -> Phase {
         let s = &self.psm.sub_movements[self.current];
-        let (x, xd) = (s.transform.to_phase(q)[0], (s.transform.v.transpose() * qd)[0]);
+        let (x, xd) = (s.transform.to_phase(q)[0], s.transform.phase_velocity(qd)[0]);
         Phase { sub_movement: self.current, x, xd, portrait: s.pstf.velocity(x.min(0.0)), done: self.done }
     }
 
@@ -256,7 +256,7 @@ impl Controller<'_> {
             // the velocity this one still has (docs/psm.md, section 8). Only evaluated in the
             // goal region.
             let ready = || match self.psm.sub_movements.get(self.current + 1) {
-                Some(next) => qp[0] >= 0.0 || (next.transform.v.transpose() * qd)[0] >= -PORTRAIT_FLOOR,
+                Some(next) => qp[0] >= 0.0 || next.transform.phase_velocity(qd)[0] >= -PORTRAIT_FLOOR,
                 None => true,
             };
             if qp[0] >= -g.goal_region * s.pstf.cuts[0].abs() && ready() {
@@ -274,7 +274,7 @@ impl Controller<'_> {
                 }
                 continue;
             }
-            let qdp = s.transform.v.transpose() * qd;
+            let qdp = s.transform.phase_velocity(qd);
             let (x, xd) = (qp[0], qdp[0]);
             // A state at the path's start up to rounding is at its start: the splines continue
             // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
