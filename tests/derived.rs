@@ -171,3 +171,40 @@ fn noisy_recordings_in_mujoco() {
 fn mirrored_recordings_in_mujoco() {
     gate_bounds_hold("mirror");
 }
+
+/// m10 s02 e05 with 5 mm of marker noise splits off a short last sub-movement whose departure,
+/// final-energy and arrival rows cannot all hold: the fit drops the departure row (one of the
+/// rows this implementation adds to the paper's problem), says so in its status, and its policy
+/// reaches the goal in MuJoCo. The controls: with the departure row already off the same fit is
+/// plainly `Solved`; an infeasibility of the paper's own rows (torque limits with the boundary
+/// directions, m10 s03 e03 with the same noise at 1 kg) is still an error.
+#[test]
+fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
+    use psm::correspondence::{correspond, Options};
+    use psm::phase_space::config::PsmConfig;
+    use psm::phase_space::fit::algorithm2::{fit, FitError};
+    use psm::phase_space::fit::report::FitStatus;
+    let noisy = |file: &str| derived_recording(&vicon(file), &ReadOptions::default(), Some(Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED })).unwrap();
+    let d = noisy("m10_s02_e05_positions.txt.gz");
+    let model = psm::Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let (policy, report) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).expect("fitted without the departure row");
+    assert_eq!(report.status(), FitStatus::AddedRowsDropped { departure: true, arrival: false, speed_floor: false, accel_continuity: false });
+    assert!(report.status().to_string().contains("departure"), "{}", report.status());
+    assert!(policy.sub_movements.len() >= 3, "the noise split off a sub-movement: {}", policy.sub_movements.len());
+    let mut off = PsmConfig::scaption();
+    off.constraints.departure = false;
+    let (_, plain) = fit(&model, &c.t, &c.q, &off).unwrap();
+    assert!(plain.status().is_solved(), "{}", plain.status());
+    let rows = run_corpus(&[vicon("m10_s02_e05_positions.txt.gz")], &CorpusSpec { derive: vec![Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED }], recorded: false, ..CorpusSpec::new(&[0.0]) }, &RunOptions::default()).unwrap();
+    let psm = rows.iter().find(|r| r.run.controller == "psm").unwrap().run.metrics.as_ref().expect("a run");
+    assert!(psm.time_to_goal_s.is_some() && psm.saturations == 0, "{psm:?}");
+    let d = noisy("m10_s03_e03_positions.txt.gz");
+    let model = psm::Model::yumi(d.arm).unwrap().with_payload(psm::Payload::new(1.0)).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let cfg = PsmConfig { payload_kg: 1.0, ..PsmConfig::scaption() };
+    match fit(&model, &c.t, &c.q, &cfg) {
+        Err(FitError::Infeasible { families, .. }) => assert!(families.contains(&psm::phase_space::fit::qp::Family::Boundary), "{families:?}"),
+        other => panic!("the paper's rows are not relaxed: {:?}", other.map(|(_, r)| r.status())),
+    }
+}

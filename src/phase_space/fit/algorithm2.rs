@@ -120,14 +120,33 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
             // the spline problem too, so that it can move the path (docs/psm.md, section 6). With
             // a user limit the spline problem already moves the path for torque, and an
             // infeasible fit is reported as it is.
-            let mut fitter = SubFit { model, data: &mut data, sub, cfg: sub_cfg, index: k, timer: &mut timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default(), imitation_terms: None };
-            let outcome = match fitter.run() {
-                Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && sub_cfg.constraints.motor_efforts && sub_cfg.constraints.torque_limit.is_none() => {
-                    fitter.efforts_move_path = true;
-                    fitter.run()
+            let run_with = |cfg: &PsmConfig, data: &mut Data, timer: &mut Timer| {
+                let mut fitter = SubFit { model, data, sub, cfg, index: k, timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default(), imitation_terms: None };
+                match fitter.run() {
+                    Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && cfg.constraints.motor_efforts && cfg.constraints.torque_limit.is_none() => {
+                        fitter.efforts_move_path = true;
+                        fitter.run()
+                    }
+                    other => other,
                 }
-                other => other,
             };
+            let mut outcome = run_with(sub_cfg, &mut data, &mut timer);
+            // Infeasible because of rows this implementation adds to the paper's problem
+            // (departure, arrival, speed floor, acceleration continuity): fitted again without
+            // those named, the paper's constraints kept, and the status says so.
+            // One named row at a time first (the departure before the arrival), then all of them.
+            if let Err(FitError::Infeasible { families, .. }) = &outcome {
+                let named: Vec<Family> = ADDED_ROWS.iter().copied().filter(|f| families.contains(f)).collect();
+                let tries = named.iter().map(|f| vec![*f]).chain((named.len() > 1).then(|| named.clone()));
+                for drop in tries {
+                    let Some((relaxed, dropped)) = without_added_rows(sub_cfg, &drop) else { continue };
+                    if let Ok(Some((sm, mut rep))) = run_with(&relaxed, &mut data, &mut timer) {
+                        rep.status = dropped;
+                        outcome = Ok(Some((sm, rep)));
+                        break;
+                    }
+                }
+            }
             if outcome.is_err() {
                 first_failure.fetch_min(k, Ordering::Relaxed);
             }
@@ -549,4 +568,21 @@ pub fn phase_scale(model: &Model, data: &mut Data, q: &[[f64; 7]], cfg: &PsmConf
         Ok(m) => Vec7::from_fn(|j, _| m[(j, j)].max(f64::MIN_POSITIVE).sqrt()),
         Err(_) => crate::phase_space::policy::phase::RADIANS,
     }
+}
+
+/// The rows this implementation adds to the paper's problem, in the order a fit infeasible with
+/// them tries without each.
+const ADDED_ROWS: [Family; 4] = [Family::Departure, Family::SpeedFloor, Family::AccelContinuity, Family::Arrival];
+
+/// `cfg` without the rows this implementation adds to the paper's problem that are among
+/// `families`, and the status that reports it; none when no added row among them is on.
+fn without_added_rows(cfg: &PsmConfig, families: &[Family]) -> Option<(PsmConfig, FitStatus)> {
+    let mut relaxed = cfg.clone();
+    let c = &mut relaxed.constraints;
+    let named = |f: Family| families.contains(&f);
+    let departure = named(Family::Departure) && std::mem::take(&mut c.departure);
+    let arrival = named(Family::Arrival) && std::mem::take(&mut c.arrival);
+    let speed_floor = named(Family::SpeedFloor) && c.speed_floor.take().is_some();
+    let accel_continuity = named(Family::AccelContinuity) && std::mem::take(&mut c.accel_continuity);
+    (departure || arrival || speed_floor || accel_continuity).then_some((relaxed, FitStatus::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity }))
 }

@@ -70,6 +70,18 @@ pub enum FitStatus {
         /// How it ended.
         status: SolveStatus,
     },
+    /// A sub-movement was infeasible with rows this implementation adds to the paper's problem
+    /// and was fitted without those that the infeasibility named; the paper's constraints hold.
+    AddedRowsDropped {
+        /// Without the departure row (qdd'_1 >= 0 at the start).
+        departure: bool,
+        /// Without the arrival row (qdd'_1 = 0 at the final goal).
+        arrival: bool,
+        /// Without the speed floor.
+        speed_floor: bool,
+        /// Without the acceleration continuity at the cut points.
+        accel_continuity: bool,
+    },
 }
 
 impl FitStatus {
@@ -101,6 +113,10 @@ impl std::fmt::Display for FitStatus {
             Self::LimitsRelaxed { status, with_limits } => write!(f, "{status} (torque limits relaxed: {with_limits})"),
             Self::IterationCap => write!(f, "{}", SolveStatus::MaxIterations),
             Self::Inaccurate { status } => write!(f, "{status}"),
+            Self::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity } => {
+                let names: Vec<&str> = [(*departure, "departure"), (*arrival, "arrival"), (*speed_floor, "speed floor"), (*accel_continuity, "acceleration continuity")].iter().filter(|(on, _)| *on).map(|(_, n)| *n).collect();
+                write!(f, "Solved without the added rows that made it infeasible: {}", names.join(", "))
+            }
         }
     }
 }
