@@ -362,3 +362,30 @@ fn cli_writes_q_frames_and_summary() {
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("pour/summary.json")).unwrap()).unwrap();
     assert_eq!(s["synthetic"], true);
 }
+
+/// `learn --mapping hand` maps the hand (the policy's wrist joints move; `fit.json` says which
+/// mapping); the default is the paper's mapping, whose wrist is held at rest (the control); an
+/// unknown mapping is refused by name.
+#[test]
+fn learn_takes_the_mapping() {
+    let demo = psm::demo::corpus::vicon("m09_s02_e03_positions.txt.gz");
+    let dir = tmpdir("learn-mapping");
+    let learn = |extra: &[&str], out: &str| Command::new(env!("CARGO_BIN_EXE_learn")).args(["--demo", demo.to_str().unwrap(), "--out", dir.join(out).to_str().unwrap()]).args(extra).output().unwrap();
+    let wrist_travel = |out: &str| {
+        let p = psm::phase_space::policy::controller::Psm::from_json(&std::fs::read_to_string(dir.join(out).join("policy.json")).unwrap(), out).unwrap();
+        // From the start to each sub-movement's goal (a turning point, then the last frame).
+        let start = p.start();
+        p.sub_movements.iter().map(|s| (4..7).map(|j| (s.transform.goal[j] - start[j]).abs()).sum::<f64>()).fold(0.0, f64::max)
+    };
+    let mapping = |out: &str| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join(out).join("fit.json")).unwrap()).unwrap()["mapping"].clone();
+    let o = learn(&["--mapping", "hand"], "hand");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = learn(&[], "paper");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(mapping("hand"), "hand");
+    assert_eq!(mapping("paper"), "paper");
+    assert!(wrist_travel("paper") < 1e-9, "the paper's wrist is held: {}", wrist_travel("paper"));
+    assert!(wrist_travel("hand") > 0.1, "the hand's wrist turns: {} rad", wrist_travel("hand"));
+    let o = learn(&["--mapping", "elbow"], "bad");
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--mapping"), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::correspondence::{correspond, Options};
+use psm::correspondence::{correspond, Mapping, Options};
 use psm::io::write_atomic;
 use psm::demo::input::DemoArgs;
 use psm::robot::model::{Model, Payload};
@@ -45,13 +45,18 @@ struct Args {
     /// Torque limit on every joint [N m].
     #[arg(long)]
     torque_limit: Option<f64>,
+    /// How the human arm is mapped onto the robot: `paper` (default: the paper's three markers,
+    /// the robot's wrist held still) or `hand` (the wrist joints from the hand's markers where the
+    /// recording has them, else as `paper`; docs/correspondence.md).
+    #[arg(long, value_enum, default_value_t = Mapping::Paper)]
+    mapping: Mapping,
 }
 
 fn run(a: &Args) -> Result<(), String> {
     let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?.with_flags(a.payload, a.torque_limit)?;
     let demo = a.input.load(ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
     let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?.with_payload(Payload::new(cfg.payload_kg)).map_err(|e| e.to_string())?;
-    let c = correspond(&model, &demo, &Options::default());
+    let c = correspond(&model, &demo, &Options { mapping: a.mapping, ..Options::default() });
     let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
     policy.arm = Some(demo.arm);
     let (q0, qd0) = policy.start_state();
@@ -64,6 +69,7 @@ fn run(a: &Args) -> Result<(), String> {
         "demo": demo.source.display().to_string(),
         "synthetic": demo.synthetic,
         "arm": demo.arm,
+        "mapping": a.mapping,
         "status": report.status(),
         "report": report,
         "rollout": { "time_to_goal_s": r.time_to_goal_s, "final_error_rad": r.final_error_rad, "rms_by_time_rad": rms_by_time(&r, &c.t, &c.q), "demo_duration_s": demo.duration() },

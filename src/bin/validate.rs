@@ -65,9 +65,9 @@ struct Args {
     /// One case: the human arm to take from the recording.
     #[arg(long, value_enum)]
     arm: Option<Arm>,
-    /// How the human arm is mapped onto the robot: `hand` (default: the wrist joints from the
-    /// hand's markers where the recording has them, else as `paper`) or `paper` (the paper's
-    /// three markers, the robot's wrist held still).
+    /// How the human arm is mapped onto the robot: `paper` (default: the paper's three markers,
+    /// the robot's wrist held still) or `hand` (the wrist joints from the hand's markers where the
+    /// recording has them, else as `paper`; docs/correspondence.md).
     #[arg(long, value_enum, default_value_t = Mapping::Paper)]
     mapping: Mapping,
     /// With --corpus (or the default run): derived recordings beside each recording as recorded,
