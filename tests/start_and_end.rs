@@ -212,3 +212,36 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "{entry:?}");
     assert!(m.start_step_nm > START_END_RATIO * dmp.torque_change_nm, "without the bound: start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
 }
+
+/// The demonstration's timing on real recordings in MuJoCo: the PSM's time to goal within the
+/// corpus's bound of the demonstration's own, and its by-time tracking within its bound, on three
+/// tuning recordings. The control: the same policy with every energy doubled (its portrait runs
+/// sqrt 2 faster, a PSM told the wrong timing) breaks both.
+#[test]
+fn the_psm_keeps_the_demonstrations_timing() {
+    use psm::experiments::corpus_run::bounds::{TIME_TO_GOAL, TRACKING_RMS_RAD};
+    for file in ["m10_s01_e02_positions.txt.gz", "m10_s02_e01_positions.txt.gz", "m10_s03_e04_positions.txt.gz"] {
+        let d = read(&vicon(file), &ReadOptions::default()).unwrap();
+        let model = Model::yumi(d.arm).unwrap();
+        let c = correspond(&model, &d, &Options::default());
+        let goal = Vec7::from(c.q[c.q.len() - 1]);
+        let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+        let go = |p: &psm::phase_space::policy::controller::Psm| {
+            let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
+            let (q0, qd0) = p.start_state();
+            let rec = run(&mut rig, &mut PsmPolicy { controller: p.controller(), duration: d.duration() }, &q0, &qd0, &RunOptions::default());
+            let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+            (m.time_to_goal_s.expect("reaches the goal") / m.demo_time_to_goal_s, m.tracking_rms_rad)
+        };
+        let (ratio, tracking) = go(&policy);
+        assert!(ratio >= TIME_TO_GOAL.0 && ratio <= TIME_TO_GOAL.1, "{file}: time to goal {ratio:.3}x the demonstration's");
+        assert!(tracking <= TRACKING_RMS_RAD, "{file}: by-time tracking {tracking:.3} rad");
+        let mut fast = policy.clone();
+        for s in &mut fast.sub_movements {
+            s.pstf.k.iter_mut().chain(s.pstf.c.iter_mut()).for_each(|v| *v *= 2.0);
+            s.pstf.e0 *= 2.0;
+        }
+        let (ratio, tracking) = go(&fast);
+        assert!(ratio < TIME_TO_GOAL.0 && tracking > TRACKING_RMS_RAD, "{file}, energies doubled: time to goal {ratio:.3}x, tracking {tracking:.3} rad");
+    }
+}
