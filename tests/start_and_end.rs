@@ -180,10 +180,9 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
 }
 
 /// m10 s04 e03 starts almost at rest, but its first portrait asks for a large acceleration at
-/// once: the entry is lengthened until it changes torque no faster than the demonstration does
-/// (`entry_torque_change`), or to the cap on the first sub-movement's duration
-/// (`entry_max_fraction`), and in MuJoCo its start stays within the corpus's bound of the DMP's
-/// sharpest change. The control: the same fit with the bound off keeps the shortest entry
+/// once: the entry is lengthened until it changes torque no faster than twice the demonstration
+/// does (`entry_torque_change`), and in MuJoCo its start stays within the corpus's bound of the
+/// DMP's sharpest change. The control: the same fit with the bound off keeps the shortest entry
 /// and breaks both.
 #[test]
 fn the_entry_changes_torque_no_faster_than_the_demonstration() {
@@ -199,18 +198,16 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
         let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
         let (q0, qd0) = policy.start_state();
         let rec = run(&mut rig, &mut PsmPolicy { controller: policy.controller(), duration: d.duration() }, &q0, &qd0, &RunOptions::default());
-        (entry, metrics(&rec, &model, &c.t, &c.q, &goal, None), policy.sub_movements[0].duration_s)
+        (entry, metrics(&rec, &model, &c.t, &c.q, &goal, None))
     };
     let factor = PsmConfig::scaption().entry_torque_change.expect("on by default");
-    let (entry, m, first_s) = start(&PsmConfig::scaption());
+    let (entry, m) = start(&PsmConfig::scaption());
     assert!(entry.seconds > PsmConfig::scaption().entry_min_s, "lengthened: {entry:?}");
-    // Within the bound, or as long as the cap on the first sub-movement's duration lets it be.
-    let cap = PsmConfig::scaption().entry_max_fraction.map_or(f64::INFINITY, |f| f * first_s);
-    assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm || entry.seconds * psm::phase_space::fit::entry::GROWTH > cap, "{entry:?}, cap {cap} s");
+    assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm, "{entry:?}");
     assert!(m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm, "start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
     let mut off = PsmConfig::scaption();
     off.entry_torque_change = None;
-    let (entry, m, _) = start(&off);
+    let (entry, m) = start(&off);
     assert_eq!(entry.seconds, off.entry_min_s, "{entry:?}");
     assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "{entry:?}");
     assert!(m.start_step_nm > START_END_RATIO * dmp.torque_change_nm, "without the bound: start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);

@@ -248,12 +248,6 @@ pub struct PsmConfig {
     /// limits lengthen the entry).
     #[serde(default)]
     pub entry_torque_change: Option<f64>,
-    /// The entry is lengthened for its torque change (`entry_torque_change`) to at most this
-    /// fraction of the first sub-movement's demonstrated duration, so that a short first
-    /// sub-movement is not left far behind (`None`: up to `MAX_ENTRY_S`; the torque limits
-    /// lengthen it up to `MAX_ENTRY_S` either way).
-    #[serde(default)]
-    pub entry_max_fraction: Option<f64>,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -289,8 +283,7 @@ impl PsmConfig {
             smoothing_hz: default_smoothing_hz(),
             pauses: true,
             entry_min_s: default_entry_min_s(),
-            entry_torque_change: Some(1.0),
-            entry_max_fraction: Some(0.5),
+            entry_torque_change: Some(2.0),
             gains: Gains::default(),
         }
     }
@@ -409,9 +402,6 @@ impl PsmConfig {
             if !(t > 0.0 && t.is_finite()) {
                 return bad("constraints.torque_limit", t, "must be > 0 N m");
             }
-        }
-        if let Some(f) = self.entry_max_fraction.filter(|f| !(f.is_finite() && *f > 0.0)) {
-            return bad("entry_max_fraction", f, "must be above 0 (or none)");
         }
         if let Some(f) = self.entry_torque_change.filter(|f| !(f.is_finite() && *f > 0.0)) {
             return bad("entry_torque_change", f, "must be above 0 (or none)");

@@ -11,8 +11,7 @@
 //! changes a joint's torque over [`RATE_SPAN_S`] by more than [`PsmConfig::entry_torque_change`]
 //! times the sharpest change of the demonstration itself, started from rest
 //! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing): the robot leaves
-//! rest no more abruptly than the human moved; for that, only up to
-//! [`PsmConfig::entry_max_fraction`] of the first sub-movement's demonstrated duration.
+//! rest no more abruptly than the human moved.
 use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
@@ -60,9 +59,7 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, t: &[f6
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
     let mut run = run_entry(model, data, psm, seconds, &lim);
     let entry = |seconds: f64, run: &EntryRun| Entry { seconds, start_speed: v0, worst_ratio: run.ratio, worst_joint: run.joint, torque_change_nm: run.change, demo_torque_change_nm: demo_change };
-    // Lengthened for its torque change only up to `entry_max_fraction` of the first sub-movement.
-    let change_cap = cfg.entry_max_fraction.map_or(MAX_ENTRY_S, |f| f * s.duration_s);
-    while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || (run.change > change_bound && seconds * GROWTH <= change_cap)) {
+    while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || run.change > change_bound) {
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
         let next = run_entry(model, data, psm, longer, &lim);
         (seconds, run) = (longer, next);
