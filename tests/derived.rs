@@ -8,7 +8,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::corpus::{vicon, vicon_files};
 use psm::demo::derive::{all, derived_recording, parse_list, raw_options, Derivation, NOISE_SEED};
 use psm::demo::uiprmd::{read, ReadOptions};
-use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
 use psm::Arm;
 
 const FILE: &str = "m10_s01_e01_positions.txt.gz";
@@ -129,8 +129,9 @@ fn gate_bounds_hold(kind: &str) {
     spec.recorded = false;
     let rows = run_corpus(&files, &spec, &RunOptions::default()).unwrap();
     assert_eq!(rows.len(), 2 * 2 * 2);
-    for psm in rows.iter().filter(|r| r.run.controller == "psm") {
-        let dmp = rows.iter().find(|r| r.run.controller == "dmp" && r.recording == psm.recording && r.run.payload_kg == psm.run.payload_kg).unwrap();
+    let runs = psm_dmp_rows(&rows);
+    assert_eq!(runs.len(), rows.len() / 2, "every PSM run has its DMP run");
+    for (psm, dmp) in runs {
         let what = format!("{} ~{kind} at {} kg", psm.recording, psm.run.payload_kg);
         let p = psm.run.metrics.as_ref().unwrap_or_else(|| panic!("{what}: {}", psm.run.fit));
         let d = dmp.run.metrics.as_ref().unwrap();

@@ -8,7 +8,7 @@ use psm::closed_loop::{RunOptions, GOAL_TOL_RAD};
 use psm::demo::corpus::vicon;
 use psm::correspondence::{correspond, Options};
 use psm::demo::uiprmd::{read, ReadOptions};
-use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
 use psm::robot::Model;
 
 /// Runs `files` at 0 and 1 kg and asserts every bound on each PSM run.
@@ -16,8 +16,9 @@ fn within_bounds(files: &[&str]) {
     let paths: Vec<_> = files.iter().map(|f| vicon(f)).collect();
     let rows = run_corpus(&paths, &CorpusSpec::new(&[0.0, 1.0]), &RunOptions::default()).unwrap();
     assert_eq!(rows.len(), 4 * files.len());
-    for psm in rows.iter().filter(|r| r.run.controller == "psm") {
-        let dmp = rows.iter().find(|r| r.run.controller == "dmp" && r.recording == psm.recording && r.run.payload_kg == psm.run.payload_kg).unwrap();
+    let runs = psm_dmp_rows(&rows);
+    assert_eq!(runs.len(), rows.len() / 2, "every PSM run has its DMP run");
+    for (psm, dmp) in runs {
         let what = format!("{} at {} kg", psm.recording, psm.run.payload_kg);
         let p = psm.run.metrics.as_ref().unwrap_or_else(|| panic!("{what}: {}", psm.run.fit));
         let d = dmp.run.metrics.as_ref().unwrap();

@@ -313,16 +313,23 @@ impl Pair<'_> {
     }
 }
 
+/// Each run's PSM row with the DMP row of the same recording, derived kind and payload, in the
+/// order of the DMP rows: `(psm, dmp)`.
+pub fn psm_dmp_rows(rows: &[CorpusRow]) -> Vec<(&CorpusRow, &CorpusRow)> {
+    rows.iter()
+        .filter(|r| r.run.controller == "dmp")
+        .filter_map(|dmp| rows.iter().find(|r| r.run.controller == "psm" && r.recording == dmp.recording && r.derived == dmp.derived && r.run.payload_kg == dmp.run.payload_kg).map(|psm| (psm, dmp)))
+        .collect()
+}
+
 fn pairs(rows: &[CorpusRow]) -> Vec<Pair<'_>> {
-    let mut out = Vec::new();
-    for dmp in rows.iter().filter(|r| r.run.controller == "dmp") {
-        let Some(d) = dmp.run.metrics.as_ref() else { continue };
-        let psm = rows.iter().find(|r| r.run.controller == "psm" && r.recording == dmp.recording && r.derived == dmp.derived && r.run.payload_kg == dmp.run.payload_kg);
-        if let Some(psm) = psm {
-            out.push(Pair { recording: &dmp.recording, group: dmp.group(), payload_kg: dmp.run.payload_kg, psm: psm.run.metrics.as_ref(), psm_fit: psm.run.fit.to_string(), dmp: d });
-        }
-    }
-    out
+    psm_dmp_rows(rows)
+        .into_iter()
+        .filter_map(|(psm, dmp)| {
+            let d = dmp.run.metrics.as_ref()?;
+            Some(Pair { recording: &dmp.recording, group: dmp.group(), payload_kg: dmp.run.payload_kg, psm: psm.run.metrics.as_ref(), psm_fit: psm.run.fit.to_string(), dmp: d })
+        })
+        .collect()
 }
 
 /// Median and largest of `v` ("-" when empty).
