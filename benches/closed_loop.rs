@@ -33,7 +33,8 @@ fn bench(c: &mut Criterion) {
     eprintln!("simulated time per closed-loop run: {simulated:.3} s ({steps} steps)");
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/criterion/closed_loop");
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("simulated.json"), format!("{{\"simulated_s\": {simulated}, \"steps\": {steps}}}\n")).unwrap();
+    std::fs::write(dir.join("simulated.json"), format!("{{\"simulated_s\": {simulated}, \"steps\": {steps}}}\n"))
+        .unwrap();
 
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10);

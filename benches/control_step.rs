@@ -5,10 +5,11 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{computed_torque, Policy, PsmPolicy};
 use psm::correspondence::{correspond, Options};
-use psm::robot::model::{Arm, Model, Payload};
-use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig}; use psm::robot::Vec7;
-use psm::mujoco::sim::Sim;
 use psm::demo::synthetic::{HumanArm, Motion};
+use psm::mujoco::sim::Sim;
+use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit};
+use psm::robot::model::{Arm, Model, Payload};
+use psm::robot::Vec7;
 use psm::Data;
 
 fn bench(c: &mut Criterion) {

@@ -4,8 +4,8 @@
 //! previous frame's answer, the steady state of a long recording). Figures: docs/correspondence.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use psm::correspondence::{correspond, solve_fast, solve_paper, targets, Options, Solver};
-use psm::robot::model::Model;
 use psm::demo::uiprmd::{read, ReadOptions};
+use psm::robot::model::Model;
 use psm::Data;
 
 fn bench(c: &mut Criterion) {
@@ -22,28 +22,36 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("correspondence");
     g.throughput(Throughput::Elements(m));
-    g.bench_function("fast: whole repetition", |b| b.iter(|| black_box(correspond(&model, black_box(&demo), &fast).q.len())));
+    g.bench_function("fast: whole repetition", |b| {
+        b.iter(|| black_box(correspond(&model, black_box(&demo), &fast).q.len()))
+    });
     g.throughput(Throughput::Elements(m - 1));
     let mut data = Data::new(&model);
-    g.bench_function("fast: warm-started frames", |b| b.iter(|| {
-        let mut it = 0;
-        for l in 1..tg.len() {
-            let mut q = q_fast[l - 1];
-            it += solve_fast(&model, &mut data, &tg[l], &mut q, &fast).0;
-        }
-        black_box(it)
-    }));
+    g.bench_function("fast: warm-started frames", |b| {
+        b.iter(|| {
+            let mut it = 0;
+            for l in 1..tg.len() {
+                let mut q = q_fast[l - 1];
+                it += solve_fast(&model, &mut data, &tg[l], &mut q, &fast).0;
+            }
+            black_box(it)
+        })
+    });
     g.sample_size(10);
-    g.bench_function("paper: warm-started frames", |b| b.iter(|| {
-        let mut it = 0;
-        for l in 1..tg.len() {
-            let mut q = q_paper[l - 1];
-            it += solve_paper(&model, &mut data, &tg[l], &mut q, &paper).0;
-        }
-        black_box(it)
-    }));
+    g.bench_function("paper: warm-started frames", |b| {
+        b.iter(|| {
+            let mut it = 0;
+            for l in 1..tg.len() {
+                let mut q = q_paper[l - 1];
+                it += solve_paper(&model, &mut data, &tg[l], &mut q, &paper).0;
+            }
+            black_box(it)
+        })
+    });
     g.throughput(Throughput::Elements(m));
-    g.bench_function("paper: whole repetition", |b| b.iter(|| black_box(correspond(&model, black_box(&demo), &paper).q.len())));
+    g.bench_function("paper: whole repetition", |b| {
+        b.iter(|| black_box(correspond(&model, black_box(&demo), &paper).q.len()))
+    });
     g.finish();
 }
 

@@ -17,7 +17,12 @@ fn bench(c: &mut Criterion) {
     let q: Vec<Vec<f64>> = cc.q.iter().map(|r| r.to_vec()).collect();
     let dmp = Dmp::fit(&cc.t, &q, DmpConfig::default());
     let steps = ((dmp.tau + SETTLE_S) / 0.001).round() as usize;
-    eprintln!("dmp: {} frames, {} joints, rollout {:.3} s at 1 ms ({steps} steps)", q.len(), q[0].len(), dmp.tau + SETTLE_S);
+    eprintln!(
+        "dmp: {} frames, {} joints, rollout {:.3} s at 1 ms ({steps} steps)",
+        q.len(),
+        q[0].len(),
+        dmp.tau + SETTLE_S
+    );
     let mut g = c.benchmark_group("dmp");
     g.bench_function("fit", |b| b.iter(|| black_box(Dmp::fit(&cc.t, black_box(&q), DmpConfig::default()).tau)));
     g.bench_function("rollout", |b| b.iter(|| black_box(dmp.reproduce(0.001, black_box(dmp.tau + SETTLE_S)).len())));

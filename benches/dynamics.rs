@@ -4,13 +4,13 @@
 //! so the ratio is like for like. Results and machine: docs/dynamics-agreement.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::mujoco::checks::random_state;
+use psm::mujoco::mjcf::{mjcf_from_urdf, MjcfOptions};
+use psm::mujoco::sim::Sim;
 use psm::robot::crba::mass_matrix;
 use psm::robot::fk::forward_kinematics;
-use psm::mujoco::mjcf::{mjcf_from_urdf, MjcfOptions};
 use psm::robot::model::{Arm, Model, Payload, YUMI_URDF};
-use psm::robot::urdf::parse_urdf;
 use psm::robot::rnea::{gravity, rnea, Terms};
-use psm::mujoco::sim::Sim;
+use psm::robot::urdf::parse_urdf;
 use psm::Data;
 use rand::SeedableRng;
 
@@ -34,14 +34,24 @@ fn bench(c: &mut Criterion) {
     let (q, qd, qdd) = random_state(&model, &mut rng);
 
     let mut g = c.benchmark_group("dynamics");
-    g.bench_function("ours: RNEA full (7 dof)", |b| b.iter(|| black_box(rnea(&model, &mut data, black_box(&q), &qd, &qdd, Terms::FULL).unwrap()[0])));
-    g.bench_function("ours: RNEA eq. 11, no Coriolis (7 dof)", |b| b.iter(|| black_box(rnea(&model, &mut data, black_box(&q), &qd, &qdd, Terms::NO_VELOCITY).unwrap()[0])));
-    g.bench_function("ours: gravity g(q) (7 dof)", |b| b.iter(|| black_box(gravity(&model, &mut data, black_box(&q)).unwrap()[0])));
-    g.bench_function("ours: CRBA M(q) (7 dof)", |b| b.iter(|| black_box(mass_matrix(&model, &mut data, black_box(&q)).unwrap()[(0, 0)])));
-    g.bench_function("ours: FK (7 dof)", |b| b.iter(|| {
-        forward_kinematics(&model, &mut data, black_box(&q)).unwrap();
-        black_box(data.link_pose[6].pos.x)
-    }));
+    g.bench_function("ours: RNEA full (7 dof)", |b| {
+        b.iter(|| black_box(rnea(&model, &mut data, black_box(&q), &qd, &qdd, Terms::FULL).unwrap()[0]))
+    });
+    g.bench_function("ours: RNEA eq. 11, no Coriolis (7 dof)", |b| {
+        b.iter(|| black_box(rnea(&model, &mut data, black_box(&q), &qd, &qdd, Terms::NO_VELOCITY).unwrap()[0]))
+    });
+    g.bench_function("ours: gravity g(q) (7 dof)", |b| {
+        b.iter(|| black_box(gravity(&model, &mut data, black_box(&q)).unwrap()[0]))
+    });
+    g.bench_function("ours: CRBA M(q) (7 dof)", |b| {
+        b.iter(|| black_box(mass_matrix(&model, &mut data, black_box(&q)).unwrap()[(0, 0)]))
+    });
+    g.bench_function("ours: FK (7 dof)", |b| {
+        b.iter(|| {
+            forward_kinematics(&model, &mut data, black_box(&q)).unwrap();
+            black_box(data.link_pose[6].pos.x)
+        })
+    });
 
     for (label, mut sim) in [("YuMi 14 dof", Sim::yumi().unwrap()), ("one arm 7 dof", one_arm_sim())] {
         sim.set_payload(arm, Payload::new(1.0)).unwrap();
@@ -51,19 +61,25 @@ fn bench(c: &mut Criterion) {
         for (k, &d) in dofs.iter().enumerate() {
             sim.data.qacc_mut()[d] = qdd[k];
         }
-        g.bench_function(format!("MuJoCo: mj_inverse ({label})"), |b| b.iter(|| {
-            sim.data.inverse();
-            black_box(sim.data.qfrc_inverse()[0])
-        }));
-        g.bench_function(format!("MuJoCo: mj_forward ({label})"), |b| b.iter(|| {
-            sim.data.forward();
-            black_box(sim.data.qacc()[0])
-        }));
+        g.bench_function(format!("MuJoCo: mj_inverse ({label})"), |b| {
+            b.iter(|| {
+                sim.data.inverse();
+                black_box(sim.data.qfrc_inverse()[0])
+            })
+        });
+        g.bench_function(format!("MuJoCo: mj_forward ({label})"), |b| {
+            b.iter(|| {
+                sim.data.forward();
+                black_box(sim.data.qacc()[0])
+            })
+        });
         let state = (sim.arm_q(arm), sim.arm_qd(arm));
-        g.bench_function(format!("MuJoCo: mj_step ({label})"), |b| b.iter(|| {
-            sim.data.step();
-            black_box(sim.data.qpos()[0])
-        }));
+        g.bench_function(format!("MuJoCo: mj_step ({label})"), |b| {
+            b.iter(|| {
+                sim.data.step();
+                black_box(sim.data.qpos()[0])
+            })
+        });
         sim.set_arm_state(arm, &state.0, &state.1).unwrap();
     }
     g.finish();

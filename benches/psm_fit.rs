@@ -5,24 +5,33 @@
 //! printed once beside the timings. Figures: docs/psm.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
-use psm::robot::model::{Arm, Model};
-use psm::phase_space::fit::algorithm2::fit;
-use psm::phase_space::config::PsmConfig;
 use psm::demo::synthetic::{HumanArm, Motion};
 use psm::demo::uiprmd::{read, ReadOptions};
+use psm::phase_space::config::PsmConfig;
+use psm::phase_space::fit::algorithm2::fit;
+use psm::robot::model::{Arm, Model};
 
 fn bench(c: &mut Criterion) {
     let path = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let demo = read(&path, &ReadOptions::default()).unwrap();
     let model = Model::yumi(demo.arm).unwrap();
     let real = correspond(&model, &demo, &Options::default());
-    let pour_demo = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).unwrap().low_passed(&Default::default()).unwrap();
+    let pour_demo =
+        HumanArm::default().demonstrate(Motion::Pour, Arm::Right).unwrap().low_passed(&Default::default()).unwrap();
     let right = Model::yumi(Arm::Right).unwrap();
     let pour = correspond(&right, &pour_demo, &Options::default());
-    let cases = [("scaption repetition, scaption preset", &model, &real, PsmConfig::scaption()), ("scaption repetition, pour preset", &model, &real, PsmConfig::pour()), ("synthetic pouring, pour preset", &right, &pour, PsmConfig::pour())];
+    let cases = [
+        ("scaption repetition, scaption preset", &model, &real, PsmConfig::scaption()),
+        ("scaption repetition, pour preset", &model, &real, PsmConfig::pour()),
+        ("synthetic pouring, pour preset", &right, &pour, PsmConfig::pour()),
+    ];
     for (name, m, q, cfg) in &cases {
         let (_, r) = fit(m, &q.t, &q.q, cfg).unwrap();
-        let sizes: Vec<_> = r.sub_movements.iter().map(|s| (s.alternations.len(), s.alternations.last().map(|a| (a.pstf.size, a.spline.size)))).collect();
+        let sizes: Vec<_> = r
+            .sub_movements
+            .iter()
+            .map(|s| (s.alternations.len(), s.alternations.last().map(|a| (a.pstf.size, a.spline.size))))
+            .collect();
         eprintln!("{name}: {:.1} ms, assembly {:.0}%, Clarabel {:.0}%, (alternations, (PSTF QP, spline QP) sizes (vars, eq, ineq)) per sub-movement: {sizes:?}", r.seconds * 1e3, 100.0 * r.assembly_s / r.seconds, 100.0 * r.solve_s / r.seconds);
     }
     let mut g = c.benchmark_group("psm_fit");
@@ -35,7 +44,9 @@ fn bench(c: &mut Criterion) {
     let loaded_q = correspond(&loaded, &demo, &Options::default());
     let limited = PsmConfig::scaption().with_flags(Some(1.0), Some(16.0)).unwrap();
     assert!(fit(&loaded, &loaded_q.t, &loaded_q.q, &limited).is_err(), "the 16 N m fit at 1 kg is expected infeasible");
-    g.bench_function("scaption repetition at 1 kg under 16 N m, infeasible verdict", |b| b.iter(|| black_box(fit(&loaded, &loaded_q.t, &loaded_q.q, &limited).is_err())));
+    g.bench_function("scaption repetition at 1 kg under 16 N m, infeasible verdict", |b| {
+        b.iter(|| black_box(fit(&loaded, &loaded_q.t, &loaded_q.q, &limited).is_err()))
+    });
     g.finish();
 }
 

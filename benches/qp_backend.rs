@@ -27,7 +27,10 @@ fn bench(c: &mut Criterion) {
     let sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
     let flat = Pstf::flat(sub.cuts.clone(), sub.e0);
     let mut data = psm::Data::new(&model);
-    let problems = [("spline", spline_problem(&model, &mut data, &sub, &flat, &sp, &cfg, &Active::default())), ("pstf", pstf_problem(&model, &mut data, &sub, &sp, &cfg, PstfRows::default()))];
+    let problems = [
+        ("spline", spline_problem(&model, &mut data, &sub, &flat, &sp, &cfg, &Active::default())),
+        ("pstf", pstf_problem(&model, &mut data, &sub, &sp, &cfg, PstfRows::default())),
+    ];
     let mut g = c.benchmark_group("qp_backend");
     for (name, lsq) in &problems {
         for (backend, ldl) in [("qdldl", Ldl::Qdldl), ("faer", Ldl::Faer)] {

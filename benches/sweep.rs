@@ -3,16 +3,25 @@
 //! sweep would skip its cases). Goal (sweep issue): >= 1.8x faster on 2 cores than on 1.
 //! Figures: results/benchmarks.md.
 use criterion::{criterion_group, criterion_main, Criterion};
+use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, parse_set, run, Spec};
-use psm::demo::uiprmd::{read, ReadOptions};
 
 fn bench(c: &mut Criterion) {
     let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let d = read(&p, &ReadOptions::default()).unwrap();
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1.5:0.5", &base).unwrap()];
-    let spec = Spec { motion: "scaption".into(), demo_name: "m10_s01_e01".into(), demo_sha256: demo_sha256(&d), arm: d.arm.to_string(), base, axes, settle_s: 3.0, task: None };
+    let spec = Spec {
+        motion: "scaption".into(),
+        demo_name: "m10_s01_e01".into(),
+        demo_sha256: demo_sha256(&d),
+        arm: d.arm.to_string(),
+        base,
+        axes,
+        settle_s: 3.0,
+        task: None,
+    };
     let out = std::env::temp_dir().join(format!("psm-sweep-bench-{}", std::process::id()));
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);

@@ -2,9 +2,9 @@
 //! Coriolis terms (the paper's eq. 11), and MuJoCo's mj_inverse for the same state.
 //!
 //! `cargo run --release --example inverse_dynamics`
+use psm::mujoco::sim::Sim;
 use psm::robot::model::{Arm, Model, Payload};
 use psm::robot::rnea::{rnea, Terms};
-use psm::mujoco::sim::Sim;
 use psm::Data;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -13,14 +13,18 @@ use psm::robot::Vec7;
 use psm::{Arm, Payload};
 
 fn main() -> Result<(), String> {
-    let demo = HumanArm::default().demonstrate(Motion::Pour, Arm::Right).and_then(|d| d.low_passed(&Default::default())).map_err(|e| e.to_string())?;
+    let demo = HumanArm::default()
+        .demonstrate(Motion::Pour, Arm::Right)
+        .and_then(|d| d.low_passed(&Default::default()))
+        .map_err(|e| e.to_string())?;
     for mass in [0.0, 1.0] {
         let mut rig = Rig::yumi(Arm::Right, Payload::new(mass)).map_err(|e| e.to_string())?;
         let c = correspond(&rig.model, &demo, &Options::default());
         let goal = Vec7::from(c.q[c.q.len() - 1]);
         for roughness in [1e-8, 1e-6, 1e-5, 1e-4, 1e-3] {
             let torque_only = Weights { wp: [1.0, 1e-4, 1e-3], ws: [1.0, 10.0, 0.0] };
-            let cfg = PsmConfig { roughness, weights: torque_only, smoothing_hz: None, ..PsmConfig::pour() }.with_payload(mass);
+            let cfg = PsmConfig { roughness, weights: torque_only, smoothing_hz: None, ..PsmConfig::pour() }
+                .with_payload(mass);
             let started = std::time::Instant::now();
             let (policy, report) = fit(&rig.model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
             let fit_s = started.elapsed().as_secs_f64();

@@ -40,7 +40,8 @@ fn main() -> Result<(), String> {
     };
     for w in args.windows(2).filter(|w| w[0] == "--set") {
         let (k, v) = w[1].split_once('=').ok_or("--set KEY=VALUE")?;
-        cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+        cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())?;
     }
     println!("recording,part,entry_s,v0,start_nm,start_t,any_nm,any_t,any_joint,end_nm,end_t_rel,dmp_any_nm,dmp_any_t,time_to_goal_ratio,entry_change_nm,demo_change_nm,start_frame_s,tracking_rad,a0,demo_speed_at_0.1s_over_0.1s,cut1,cut2");
     for file in vicon_files(None)? {
@@ -50,7 +51,11 @@ fn main() -> Result<(), String> {
         }
         let demo = psm::demo::derive::derived_recording(&file, &Default::default(), kind).map_err(|e| e.to_string())?;
         let mut rig = Rig::yumi(demo.arm, Payload::new(0.0)).map_err(|e| e.to_string())?;
-        let mapping = if args.iter().any(|a| a == "--hand") { psm::correspondence::Mapping::Hand } else { psm::correspondence::Mapping::Paper };
+        let mapping = if args.iter().any(|a| a == "--hand") {
+            psm::correspondence::Mapping::Hand
+        } else {
+            psm::correspondence::Mapping::Paper
+        };
         let c = correspond(&rig.model, &demo, &Options { mapping, ..Options::default() });
         let goal = Vec7::from(c.q[c.q.len() - 1]);
         let (policy, report) = match fit(&rig.model, &c.t, &c.q, &cfg) {
@@ -62,12 +67,20 @@ fn main() -> Result<(), String> {
         };
         if args.iter().any(|a| a == "--subs") {
             for (k, sm) in policy.sub_movements.iter().enumerate() {
-                println!("# sub {k}: frames {:?} ({:.2}-{:.2} s), pause {:.3} s, portrait {:.3} s, V_1 {:?}", sm.frames, c.t[sm.frames.0], c.t[sm.frames.1], sm.pause_s, {
-                    let n = 2000;
-                    let (a, b) = (sm.pstf.cuts[0], -policy.gains.goal_region * sm.pstf.cuts[0].abs());
-                    let h = (b - a) / n as f64;
-                    (0..n).map(|i| h / sm.pstf.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum::<f64>()
-                }, sm.transform.v.column(0).iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>());
+                println!(
+                    "# sub {k}: frames {:?} ({:.2}-{:.2} s), pause {:.3} s, portrait {:.3} s, V_1 {:?}",
+                    sm.frames,
+                    c.t[sm.frames.0],
+                    c.t[sm.frames.1],
+                    sm.pause_s,
+                    {
+                        let n = 2000;
+                        let (a, b) = (sm.pstf.cuts[0], -policy.gains.goal_region * sm.pstf.cuts[0].abs());
+                        let h = (b - a) / n as f64;
+                        (0..n).map(|i| h / sm.pstf.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum::<f64>()
+                    },
+                    sm.transform.v.column(0).iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
+                );
             }
         }
         let opts = RunOptions::default();
@@ -97,7 +110,16 @@ fn main() -> Result<(), String> {
                 ctl.command(rec.t[k], &q, &qd);
                 let ph = ctl.phase(&q, &qd);
                 if k % 10 == 0 {
-                    println!("# {:.3} sub {} done {} x {:.4} xd {:.3} tau {:?} qdd {:?}", rec.t[k], ph.sub_movement, ph.done, ph.x, ph.xd, rec.tau[k].iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>(), rec.qdd_des[k].iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>());
+                    println!(
+                        "# {:.3} sub {} done {} x {:.4} xd {:.3} tau {:?} qdd {:?}",
+                        rec.t[k],
+                        ph.sub_movement,
+                        ph.done,
+                        ph.x,
+                        ph.xd,
+                        rec.tau[k].iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>(),
+                        rec.qdd_des[k].iter().map(|v| (v * 10.0).round() / 10.0).collect::<Vec<_>>()
+                    );
                 }
             }
         }

@@ -27,7 +27,8 @@ fn main() -> Result<(), String> {
     let detail = args.windows(2).find(|w| w[0] == "--detail").map(|w| w[1].clone());
     for w in args.windows(2).filter(|w| w[0] == "--set") {
         let (k, v) = w[1].split_once('=').ok_or("--set KEY=VALUE")?;
-        cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+        cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())?;
     }
     // The tuning part; with `--detail NAME`, the recordings whose name contains NAME, of either part.
     let files: Vec<_> = vicon_files(None)?
@@ -37,7 +38,9 @@ fn main() -> Result<(), String> {
             None => part_of(&f.to_string_lossy()) == Part::Tuning,
         })
         .collect();
-    println!("recording,sub,demo_first_s,psm_first_s,demo_middle_s,psm_middle_s,demo_last_s,psm_last_s,pause_s,dropped_s");
+    println!(
+        "recording,sub,demo_first_s,psm_first_s,demo_middle_s,psm_middle_s,demo_last_s,psm_last_s,pause_s,dropped_s"
+    );
     let (mut ratios, mut parts) = (Vec::new(), [0.0f64; 6]);
     for file in &files {
         let demo = uiprmd::read(file, &Default::default()).map_err(|e| e.to_string())?;
@@ -55,12 +58,20 @@ fn main() -> Result<(), String> {
             let t_at = |x: f64| -> f64 { xs.iter().position(|&v| v >= x).map_or(c.t[b], |i| c.t[a + i]) - c.t[a] };
             let t_end = c.t[b] - c.t[a];
             let demo_t = [t_at(p2) - t_at(p1), t_at(pl) - t_at(p2), t_at(end) - t_at(pl)];
-            let psm_t = [portrait_time(&s.pstf, p1, p2), portrait_time(&s.pstf, p2, pl), portrait_time(&s.pstf, pl, end)];
+            let psm_t =
+                [portrait_time(&s.pstf, p1, p2), portrait_time(&s.pstf, p2, pl), portrait_time(&s.pstf, pl, end)];
             let span = t_end - t_at(end);
             if detail.as_ref().is_some_and(|d| file.to_string_lossy().contains(d.as_str())) {
                 for j in 0..cuts.len() - 1 {
                     let b = if j + 2 == cuts.len() { end } else { cuts[j + 1] };
-                    println!("#   segment {j}: q'_1 {:.3}..{:.3}: demonstration {:.3} s, portrait {:.3} s, E_1(P_j) {:.4}", cuts[j], b, t_at(b) - t_at(cuts[j]), portrait_time(&s.pstf, cuts[j], b), s.pstf.energy(cuts[j]));
+                    println!(
+                        "#   segment {j}: q'_1 {:.3}..{:.3}: demonstration {:.3} s, portrait {:.3} s, E_1(P_j) {:.4}",
+                        cuts[j],
+                        b,
+                        t_at(b) - t_at(cuts[j]),
+                        portrait_time(&s.pstf, cuts[j], b),
+                        s.pstf.energy(cuts[j])
+                    );
                 }
             }
             for i in 0..3 {
@@ -69,13 +80,26 @@ fn main() -> Result<(), String> {
             }
             total += psm_t.iter().sum::<f64>() + s.pause_s;
             let name = file.file_name().unwrap().to_string_lossy();
-            println!("{name},{k},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{span:.3}", demo_t[0], psm_t[0], demo_t[1], psm_t[1], demo_t[2], psm_t[2], s.pause_s);
+            println!(
+                "{name},{k},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{span:.3}",
+                demo_t[0], psm_t[0], demo_t[1], psm_t[1], demo_t[2], psm_t[2], s.pause_s
+            );
         }
         ratios.push(total / demo.duration());
-        println!("# {}: portrait {total:.3} s of {:.3} s ({:.3})", file.file_name().unwrap().to_string_lossy(), demo.duration(), total / demo.duration());
+        println!(
+            "# {}: portrait {total:.3} s of {:.3} s ({:.3})",
+            file.file_name().unwrap().to_string_lossy(),
+            demo.duration(),
+            total / demo.duration()
+        );
     }
     ratios.sort_by(f64::total_cmp);
-    println!("# portrait time / demonstration: least {:.3}, median {:.3}, most {:.3}", ratios[0], ratios[ratios.len() / 2], ratios[ratios.len() - 1]);
+    println!(
+        "# portrait time / demonstration: least {:.3}, median {:.3}, most {:.3}",
+        ratios[0],
+        ratios[ratios.len() / 2],
+        ratios[ratios.len() - 1]
+    );
     println!("# summed over every sub-movement [s]: first segment demo {:.2} psm {:.2}; middle demo {:.2} psm {:.2}; last demo {:.2} psm {:.2}", parts[0], parts[1], parts[2], parts[3], parts[4], parts[5]);
     Ok(())
 }

@@ -13,7 +13,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// buffer is flushed, so a writer that fails or is killed midway never leaves a half-written file
 /// under `path` (a failed one removes its temporary file; a killed one leaves a hidden
 /// `.NAME.tmpPID`). No fsync: this guards against interrupted processes, not power loss.
-pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>) -> std::io::Result<()> {
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
             std::fs::create_dir_all(dir)?;
@@ -39,8 +42,10 @@ pub fn replace_marked_block(path: &Path, name: &str, content: &str) -> Result<()
     let begin = format!("<!-- {name}:begin");
     let end = format!("<!-- {name}:end -->");
     let start = text.find(&begin).ok_or_else(|| format!("{}: no line starting `{begin}`", path.display()))?;
-    let body = start + text[start..].find('\n').ok_or_else(|| format!("{}: `{begin}` ends the file", path.display()))? + 1;
-    let stop = body + text[body..].find(&end).ok_or_else(|| format!("{}: no `{end}` after `{begin}`", path.display()))?;
+    let body =
+        start + text[start..].find('\n').ok_or_else(|| format!("{}: `{begin}` ends the file", path.display()))? + 1;
+    let stop =
+        body + text[body..].find(&end).ok_or_else(|| format!("{}: no `{end}` after `{begin}`", path.display()))?;
     let new = format!("{}{}{}", &text[..body], content, &text[stop..]);
     if new != text {
         write_atomic(path, new.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;

@@ -2,9 +2,9 @@
 use std::path::Path;
 
 use psm::error::{InputError, ModelError};
+use psm::mujoco::sim::Sim;
 use psm::robot::model::{Arm, ChainSpec, Model, Payload};
 use psm::robot::rnea::{rnea, Terms};
-use psm::mujoco::sim::Sim;
 use psm::Data;
 
 fn yumi_urdf() -> String {
@@ -20,7 +20,8 @@ fn missing_urdf_names_the_file() {
 
 #[test]
 fn malformed_urdf_names_the_file() {
-    let e = Model::from_urdf_str("<robot name='x'><link name='a'>", Path::new("broken.urdf"), &Arm::Right.chain()).unwrap_err();
+    let e = Model::from_urdf_str("<robot name='x'><link name='a'>", Path::new("broken.urdf"), &Arm::Right.chain())
+        .unwrap_err();
     assert!(matches!(e, ModelError::UrdfParse { .. }), "{e:?}");
     assert!(e.to_string().contains("broken.urdf"), "{e}");
 }
@@ -34,7 +35,11 @@ fn missing_link_is_named() {
 
 #[test]
 fn unsupported_joint_type_is_named() {
-    let urdf = yumi_urdf().replacen(r#"name="yumi_joint_3_r" type="revolute""#, r#"name="yumi_joint_3_r" type="prismatic""#, 1);
+    let urdf = yumi_urdf().replacen(
+        r#"name="yumi_joint_3_r" type="revolute""#,
+        r#"name="yumi_joint_3_r" type="prismatic""#,
+        1,
+    );
     let e = Model::from_urdf_str(&urdf, Path::new("yumi.urdf"), &Arm::Right.chain()).unwrap_err();
     assert!(e.to_string().contains("yumi_joint_3_r"), "{e}");
 }
@@ -86,7 +91,8 @@ fn missing_or_malformed_mjcf_is_named() {
 
 #[test]
 fn mjcf_lacking_a_joint_names_it() {
-    let xml = std::fs::read_to_string(psm::robot::model::YUMI_MJCF).unwrap().replace("\"yumi_joint_5_l\"", "\"renamed\"");
+    let xml =
+        std::fs::read_to_string(psm::robot::model::YUMI_MJCF).unwrap().replace("\"yumi_joint_5_l\"", "\"renamed\"");
     let e = Sim::from_mjcf_str(&xml, "yumi.xml", &[Arm::Right, Arm::Left]).err().unwrap();
     assert!(matches!(e, ModelError::MjcfMissing { kind: "joint", .. }), "{e:?}");
     assert!(e.to_string().contains("yumi_joint_5_l"), "{e}");

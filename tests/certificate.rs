@@ -25,7 +25,10 @@ fn held_start_needs_mujocos_gravity_torque() {
     let model = Model::yumi(demo.arm).unwrap().with_payload(payload).unwrap();
     let c = correspond(&model, &demo, &Options::default());
     let base = PsmConfig::scaption().with_payload(1.0);
-    let subs: Vec<SubDemo> = split(&c.q, base.reversal_fraction, &RADIANS).iter().map(|&r| SubDemo::new(&c.t, &c.q, r, &base, &RADIANS)).collect();
+    let subs: Vec<SubDemo> = split(&c.q, base.reversal_fraction, &RADIANS)
+        .iter()
+        .map(|&r| SubDemo::new(&c.t, &c.q, r, &base, &RADIANS))
+        .collect();
     let start = subs[0].frames.0;
     let mut sim = Sim::yumi().unwrap();
     sim.set_payload(demo.arm, payload).unwrap();
@@ -43,7 +46,10 @@ fn held_start_needs_mujocos_gravity_torque() {
             assert_eq!(cert.joint, model.joints[j].name);
             assert!((cert.needed_nm - gmax).abs() < 1e-6 * gmax, "{} vs MuJoCo {gmax}", cert.needed_nm);
             let text = cert.to_string();
-            assert!(text.contains(&format!("frame {}", cert.frame)) && text.contains(&cert.joint) && text.contains("N m"), "{text}");
+            assert!(
+                text.contains(&format!("frame {}", cert.frame)) && text.contains(&cert.joint) && text.contains("N m"),
+                "{text}"
+            );
         }
         other => panic!("expected the certificate, got {other}"),
     }

@@ -21,7 +21,20 @@ fn bootstrap_of_a_constant_ratio_is_that_ratio() {
 }
 
 fn row(metric: &'static str, kg: f64, rel: f64, lo: f64, hi: f64) -> Table3Row {
-    Table3Row { motion: "scaption".into(), payload_kg: kg, metric, subject: "all".into(), n: 38, psm_mean: 1.0 + rel, dmp_mean: 1.0, psm_median: 1.0, dmp_median: 1.0, rel_diff: rel, ci_low: lo, ci_high: hi }
+    Table3Row {
+        motion: "scaption".into(),
+        payload_kg: kg,
+        metric,
+        subject: "all".into(),
+        n: 38,
+        psm_mean: 1.0 + rel,
+        dmp_mean: 1.0,
+        psm_median: 1.0,
+        dmp_median: 1.0,
+        rel_diff: rel,
+        ci_low: lo,
+        ci_high: hi,
+    }
 }
 
 fn read(rows: &[Table3Row]) -> Vec<T3> {
@@ -31,12 +44,21 @@ fn read(rows: &[Table3Row]) -> Vec<T3> {
 fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
     let summary = serde_json::json!({ "runs": [] });
     let calibrated = serde_json::json!({});
-    judge(&Inputs { table3: table, summary: &summary, calibrated: &calibrated, lowest: &[], coriolis, pushes: &[] }).into_iter().find(|c| c.id == id).unwrap().verdict
+    judge(&Inputs { table3: table, summary: &summary, calibrated: &calibrated, lowest: &[], coriolis, pushes: &[] })
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap()
+        .verdict
 }
 
 #[test]
 fn table3_reads_back_and_its_rules_hold_at_their_thresholds() {
-    let rows = vec![row("path_error", 0.0, -0.5, -0.6, 0.09), row("path_error", 1.0, -0.5, -0.6, 0.09), row("mean_sq_torque", 0.0, -0.05, -0.09, 0.02), row("mean_sq_torque", 1.0, -0.05, -0.09, 0.02)];
+    let rows = vec![
+        row("path_error", 0.0, -0.5, -0.6, 0.09),
+        row("path_error", 1.0, -0.5, -0.6, 0.09),
+        row("mean_sq_torque", 0.0, -0.05, -0.09, 0.02),
+        row("mean_sq_torque", 1.0, -0.05, -0.09, 0.02),
+    ];
     let t = read(&rows);
     assert_eq!(t.len(), 4);
     assert!((t[2].ci_low + 0.09).abs() < 1e-15 && t[2].metric == "mean_sq_torque" && t[2].n == 38);
@@ -52,7 +74,17 @@ fn table3_reads_back_and_its_rules_hold_at_their_thresholds() {
 }
 
 fn speed(speed: f64, model: &'static str, steps: usize, excess: f64) -> SpeedRow {
-    SpeedRow { speed, model, limit_nm: 20.0, fit: "Solved".into(), steps_over: Some(steps), worst_excess_nm: Some(excess), coriolis_share: Some(0.1), tracking_rms_rad: Some(0.01), path_error_rad: Some(0.001) }
+    SpeedRow {
+        speed,
+        model,
+        limit_nm: 20.0,
+        fit: "Solved".into(),
+        steps_over: Some(steps),
+        worst_excess_nm: Some(excess),
+        coriolis_share: Some(0.1),
+        tracking_rms_rad: Some(0.01),
+        path_error_rad: Some(0.001),
+    }
 }
 
 #[test]
@@ -76,7 +108,18 @@ fn optimising_rule_needs_less_torque_the_pour_and_the_time() {
         let row = |ctl: &str, kg: u8, msq: f64, t: f64, task: Option<bool>| serde_json::json!({ "run": format!("pour-{kg}kg-{ctl}"), "mean_sq_torque_norm": msq, "time_to_goal_s": t, "ee_path_error_mean_m": 0.01, "task_success": task });
         let summary = serde_json::json!({ "runs": [row("psm", 0, psm_msq, psm_time, Some(task)), row("dmp", 0, 100.0, 4.0, Some(true)), row("psm", 1, psm_msq, psm_time, Some(true)), row("dmp", 1, 100.0, 4.0, Some(true))] });
         let calibrated = serde_json::json!({});
-        judge(&Inputs { table3: &[], summary: &summary, calibrated: &calibrated, lowest: &[], coriolis: &[], pushes: &[] }).into_iter().find(|c| c.id == "less-torque-optimising").unwrap().verdict
+        judge(&Inputs {
+            table3: &[],
+            summary: &summary,
+            calibrated: &calibrated,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+        })
+        .into_iter()
+        .find(|c| c.id == "less-torque-optimising")
+        .unwrap()
+        .verdict
     };
     assert_eq!(judge_with(90.0, true, 5.0), Verdict::Reproduced);
     assert_eq!(judge_with(90.0, true, 5.01), Verdict::Partly);

@@ -1,13 +1,13 @@
 //! PSM and DMP executed in MuJoCo: both reach the goal at 0 and 1 kg, the PSM recovers from a
 //! push, a fitted torque limit is checked against the physics, and runs are deterministic.
 
-use psm::closed_loop::{metrics, run, Push, PsmPolicy, RunOptions};
+use psm::closed_loop::{metrics, run, PsmPolicy, Push, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::experiments::{run_case, Case};
-use psm::robot::model::{Model, Payload};
-use psm::phase_space::{fit::algorithm2::fit, config::PsmConfig, policy::rollout::demo_start};
-use psm::robot::Vec7;
 use psm::demo::uiprmd::{read, ReadOptions};
+use psm::experiments::{run_case, Case};
+use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
+use psm::robot::model::{Model, Payload};
+use psm::robot::Vec7;
 
 fn scaption() -> psm::demo::Demonstration {
     let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
@@ -23,7 +23,13 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
         assert_eq!(rows.len(), 2);
         for r in rows {
             let m = r.metrics.as_ref().unwrap_or_else(|| panic!("{}: {}", r.run, r.fit));
-            assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "{}: {:?} {}", r.run, m.time_to_goal_s, m.final_error_rad);
+            assert!(
+                m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2,
+                "{}: {:?} {}",
+                r.run,
+                m.time_to_goal_s,
+                m.final_error_rad
+            );
             // Both start at rest. This repetition was cut while the arm rose, so the DMP's spring
             // catches up from rest and saturates joint 2 at 1 kg (docs/results.md); the PSM's entry
             // keeps within the motors (its torque is checked along the entry in the fit).
@@ -52,15 +58,32 @@ fn psm_recovers_from_a_push_in_mujoco() {
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let push = Push { at_s: 0.4, duration_s: 0.05, force: [0.0, 0.0, -60.0] };
     let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-    let rec = run(&mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(), &mut p, &q0, &qd0, &RunOptions { push: Some(push), ..Default::default() });
+    let rec = run(
+        &mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(),
+        &mut p,
+        &q0,
+        &qd0,
+        &RunOptions { push: Some(push), ..Default::default() },
+    );
     let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
     // The push moved the arm (the run differs from the unpushed one) and it still reached the goal.
     let mut p2 = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-    let free = run(&mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(), &mut p2, &q0, &qd0, &RunOptions::default());
+    let free = run(
+        &mut psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap(),
+        &mut p2,
+        &q0,
+        &qd0,
+        &RunOptions::default(),
+    );
     let k = 450;
     let moved = (0..7).map(|j| (rec.q[k][j] - free.q[k][j]).abs()).fold(0.0, f64::max);
     assert!(moved > 0.01, "the push moved the arm by only {moved} rad");
-    assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2, "pushed PSM: {:?} {}", m.time_to_goal_s, m.final_error_rad);
+    assert!(
+        m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2,
+        "pushed PSM: {:?} {}",
+        m.time_to_goal_s,
+        m.final_error_rad
+    );
 }
 
 /// A PSM fitted with a torque limit, its torque model including Coriolis, is run in MuJoCo with
@@ -80,7 +103,13 @@ fn fitted_torque_limit_holds_in_the_physics() {
     let limit = p.limit_nm;
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));
-    assert_eq!(m.limit_held, Some(true), "fitted {limit} N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps", m.worst_violation, m.limit_violations);
+    assert_eq!(
+        m.limit_held,
+        Some(true),
+        "fitted {limit} N m exceeded in MuJoCo: {:?} (excess N m, joint, s), {} steps",
+        m.worst_violation,
+        m.limit_violations
+    );
     assert_eq!(m.limit_violations, 0);
     let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
     assert!(peak <= limit && peak > 0.9 * limit, "peak {peak} N m under {limit} N m: the limit should bind");
@@ -91,7 +120,12 @@ fn fitted_torque_limit_holds_in_the_physics() {
     let case = Case::new("scaption", scaption(), 1.0, Some(16.0)).unwrap();
     let rows = run_case(&case, &RunOptions::default(), None);
     let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
-    assert!(psm.metrics.is_none() && matches!(&psm.fit, psm::experiments::FitOutcome::Infeasible { families, .. } if families.contains(&psm::phase_space::fit::qp::Family::TorqueLimits)), "{}", psm.fit);
+    assert!(
+        psm.metrics.is_none()
+            && matches!(&psm.fit, psm::experiments::FitOutcome::Infeasible { families, .. } if families.contains(&psm::phase_space::fit::qp::Family::TorqueLimits)),
+        "{}",
+        psm.fit
+    );
     assert!(psm.fit.to_string().contains("torque limits (eq. 14)"), "{}", psm.fit);
 }
 
@@ -124,7 +158,10 @@ fn mcap_output_reads_back() {
         assert_eq!(last_metrics.unwrap()["mean_sq_torque_norm"].as_f64().unwrap(), m.mean_sq_torque_norm);
     }
     // The plots and trajectories are there too.
-    assert!(out.join("plots/scaption-0kg-joints.svg").is_file() && out.join("trajectories").join(format!("{}.csv", rows[0].run)).is_file());
+    assert!(
+        out.join("plots/scaption-0kg-joints.svg").is_file()
+            && out.join("trajectories").join(format!("{}.csv", rows[0].run)).is_file()
+    );
 }
 
 /// The time-free path error against closed forms: a point's distance to a polyline, and a run
@@ -132,16 +169,19 @@ fn mcap_output_reads_back() {
 /// interpolation between frames) while its error by time is not.
 #[test]
 fn path_error_is_time_free() {
+    use nalgebra::Vector2;
     use psm::closed_loop::metrics::distance_to_polyline;
     use psm::closed_loop::Record;
-    use nalgebra::Vector2;
     let square = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0)];
     assert!((distance_to_polyline(&Vector2::new(0.5, 0.3), &square) - 0.3).abs() < 1e-15);
     assert!((distance_to_polyline(&Vector2::new(1.4, 0.5), &square) - 0.4).abs() < 1e-15);
     assert!((distance_to_polyline(&Vector2::new(-3.0, -4.0), &square) - 5.0).abs() < 1e-15);
     // A demonstration of a joint path, and a run along it at half the speed (1 kHz).
     let t_demo: Vec<f64> = (0..101).map(|l| l as f64 * 0.01).collect();
-    let q_demo: Vec<[f64; 7]> = t_demo.iter().map(|t| std::array::from_fn(|j| (j as f64 + 1.0) * 0.1 * (1.0 - (std::f64::consts::PI * t).cos()))).collect();
+    let q_demo: Vec<[f64; 7]> = t_demo
+        .iter()
+        .map(|t| std::array::from_fn(|j| (j as f64 + 1.0) * 0.1 * (1.0 - (std::f64::consts::PI * t).cos())))
+        .collect();
     let n = 2001;
     let mut rec = Record::default();
     for k in 0..n {
@@ -157,7 +197,12 @@ fn path_error_is_time_free() {
     let model = Model::yumi(psm::Arm::Right).unwrap();
     let goal = Vec7::from(q_demo[100]);
     let m = metrics(&rec, &model, &t_demo, &q_demo, &goal, None);
-    assert!(m.path_error_max_rad < 1e-3 && m.ee_path_error_mean_m < 1e-3, "retimed path: {} rad, {} m", m.path_error_max_rad, m.ee_path_error_mean_m);
+    assert!(
+        m.path_error_max_rad < 1e-3 && m.ee_path_error_mean_m < 1e-3,
+        "retimed path: {} rad, {} m",
+        m.path_error_max_rad,
+        m.ee_path_error_mean_m
+    );
     assert!(m.tracking_rms_rad > 0.1, "by time the retimed run is off: {}", m.tracking_rms_rad);
 }
 

@@ -5,11 +5,11 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use psm::correspondence::{correspond, paper_step, robot_hand_axes, targets, Mapping, Options, Solver};
+use psm::demo::synthetic::{HumanArm, Motion};
+use psm::demo::uiprmd::{self, ReadOptions};
 use psm::demo::{Demonstration, HandMarkers};
 use psm::robot::fk::forward_kinematics;
 use psm::robot::model::{Arm, Model};
-use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{self, ReadOptions};
 use psm::Data;
 
 fn vicon() -> PathBuf {
@@ -118,7 +118,11 @@ fn round_trip_robot_hand_frame_is_recovered() {
             forward_kinematics(&model, &mut data, q).unwrap();
             let err = nalgebra::Rotation3::from_matrix(&(data.link_pose[6].rot.transpose() * truth[l])).angle();
             assert!(err < 1e-5, "{arm} frame {l}: hand frame off by {err:e} rad");
-            assert!(c.frames[l].hand_error_deg.unwrap() < 1e-3, "{arm} frame {l}: reported {:?} deg", c.frames[l].hand_error_deg);
+            assert!(
+                c.frames[l].hand_error_deg.unwrap() < 1e-3,
+                "{arm} frame {l}: reported {:?} deg",
+                c.frames[l].hand_error_deg
+            );
             for (i, j) in model.joints.iter().enumerate() {
                 assert!(q[i] >= j.lower && q[i] <= j.upper, "{arm} frame {l}: joint {i} out of range");
             }
@@ -127,7 +131,11 @@ fn round_trip_robot_hand_frame_is_recovered() {
         assert_eq!(paper.mapping, Mapping::Paper, "the paper's mapping is the default");
         for (l, f) in paper.frames.iter().enumerate() {
             let want = rest_error[l].to_degrees();
-            assert!((f.hand_error_deg.unwrap() - want).abs() < 1e-3, "{arm} frame {l}: paper mapping reports {:?} deg, the rest wrist is {want} deg off", f.hand_error_deg);
+            assert!(
+                (f.hand_error_deg.unwrap() - want).abs() < 1e-3,
+                "{arm} frame {l}: paper mapping reports {:?} deg, the rest wrist is {want} deg off",
+                f.hand_error_deg
+            );
         }
     }
 }
@@ -153,16 +161,36 @@ fn every_recording_maps_the_hand() {
             let mut at_speed_limit = false;
             for j in 4..7 {
                 let (step, reach) = ((c.q[l][j] - c.q[l - 1][j]).abs(), model.joints[j].velocity * dt);
-                assert!(step <= reach * (1.0 + 1e-12), "{} frame {l}: joint {} steps {step} rad, its velocity limit reaches {reach}", path.display(), model.joints[j].name);
+                assert!(
+                    step <= reach * (1.0 + 1e-12),
+                    "{} frame {l}: joint {} steps {step} rad, its velocity limit reaches {reach}",
+                    path.display(),
+                    model.joints[j].name
+                );
                 at_speed_limit |= step >= reach * (1.0 - 1e-9);
             }
             let err = c.frames[l].hand_error_deg.unwrap();
-            assert!(at_speed_limit || err < 0.01, "{} frame {l}: hand error {err} deg with no wrist joint at its velocity limit", path.display());
+            assert!(
+                at_speed_limit || err < 0.01,
+                "{} frame {l}: hand error {err} deg with no wrist joint at its velocity limit",
+                path.display()
+            );
         }
         let paper = correspond(&model, &demo, &Options::default());
         let ps = paper.summary(demo.arm, Solver::Fast, 0.0);
-        assert!(ps.hand_error_mean_deg.unwrap() > 10.0 && s.hand_error_mean_deg.unwrap() < 0.25 * ps.hand_error_mean_deg.unwrap(), "{}: hand error mean {:?} deg (hand) against {:?} (paper)", path.display(), s.hand_error_mean_deg, ps.hand_error_mean_deg);
-        assert!(c.q.iter().zip(&paper.q).all(|(a, b)| (0..4).all(|i| a[i] == b[i])), "{}: joints 1-4 differ between mappings", path.display());
+        assert!(
+            ps.hand_error_mean_deg.unwrap() > 10.0
+                && s.hand_error_mean_deg.unwrap() < 0.25 * ps.hand_error_mean_deg.unwrap(),
+            "{}: hand error mean {:?} deg (hand) against {:?} (paper)",
+            path.display(),
+            s.hand_error_mean_deg,
+            ps.hand_error_mean_deg
+        );
+        assert!(
+            c.q.iter().zip(&paper.q).all(|(a, b)| (0..4).all(|i| a[i] == b[i])),
+            "{}: joints 1-4 differ between mappings",
+            path.display()
+        );
     }
 }
 
@@ -184,7 +212,13 @@ fn every_scaption_recording_maps_within_bound_and_limits_on_both_arms() {
             let model = Model::yumi(d.arm).unwrap();
             let c = correspond(&model, &d, &Options::default());
             let s = c.summary(d.arm, Solver::Fast, 0.0);
-            assert!(s.mean_axis_error_deg < SCAPTION_MEAN_AXIS_ERROR_DEG, "{}: {} arm mean axis error {} deg", path.display(), d.arm, s.mean_axis_error_deg);
+            assert!(
+                s.mean_axis_error_deg < SCAPTION_MEAN_AXIS_ERROR_DEG,
+                "{}: {} arm mean axis error {} deg",
+                path.display(),
+                d.arm,
+                s.mean_axis_error_deg
+            );
             assert_eq!(s.limit_violations, 0, "{}", path.display());
             for (l, q) in c.q.iter().enumerate() {
                 for (i, j) in model.joints.iter().enumerate() {
@@ -230,7 +264,12 @@ fn fast_and_paper_reach_the_same_objective() {
     let u = Options::default().u;
     for (l, (f, p)) in fast.frames.iter().zip(&paper.frames).enumerate() {
         assert!(!p.capped, "frame {l}: paper solver hit its cap");
-        assert!(p.objective < u && (f.objective - p.objective).abs() < u, "frame {l}: fast {} paper {}", f.objective, p.objective);
+        assert!(
+            p.objective < u && (f.objective - p.objective).abs() < u,
+            "frame {l}: fast {} paper {}",
+            f.objective,
+            p.objective
+        );
     }
     // The paper knows no joint limits; its answers here leave them (reported, not hidden).
     assert!(paper.summary(d.arm, Solver::Paper, 0.0).limit_violations > 0);
@@ -248,7 +287,8 @@ fn algorithm_1_as_printed_does_not_converge() {
     let mut q = [0.0; 7];
     let objective = |q: &[f64; 7], data: &mut Data| {
         forward_kinematics(&model, data, q).unwrap();
-        (tg.elbow - data.link_pose[2].rot * model.axis[2]).norm() + (tg.wrist - data.link_pose[4].rot * model.axis[4]).norm()
+        (tg.elbow - data.link_pose[2].rot * model.axis[2]).norm()
+            + (tg.wrist - data.link_pose[4].rot * model.axis[4]).norm()
     };
     let start = objective(&q, &mut data);
     let mut best = start;

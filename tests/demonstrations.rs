@@ -6,11 +6,11 @@ use std::process::Command;
 
 use nalgebra::{Rotation3, Vector3};
 use psm::correspondence::{correspond, Options};
-use psm::demo::{parse_csv, read_csv, Demonstration};
 use psm::demo::filter::{gradient, LowPass};
-use psm::robot::model::{Arm, Model};
 use psm::demo::synthetic::{min_jerk, ArmAngles, HumanArm, Motion, POUR_DWELL_S, POUR_TILT_DEG};
 use psm::demo::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
+use psm::demo::{parse_csv, read_csv, Demonstration};
+use psm::robot::model::{Arm, Model};
 
 fn vicon(name: &str) -> PathBuf {
     psm::demo::corpus::vicon(name)
@@ -30,10 +30,13 @@ fn tmpdir(name: &str) -> PathBuf {
 fn write_uiprmd(path: &Path, tracks: &[Vec<Option<Vector3<f64>>>]) {
     let mut s = String::new();
     for l in 0..tracks[0].len() {
-        let row: Vec<String> = tracks.iter().flat_map(|tr| match tr[l] {
-            Some(p) => [p.x, p.y, p.z].map(|v| format!("{:?}", v * 1000.0)),
-            None => ["0".to_string(), "0".to_string(), "0".to_string()],
-        }).collect();
+        let row: Vec<String> = tracks
+            .iter()
+            .flat_map(|tr| match tr[l] {
+                Some(p) => [p.x, p.y, p.z].map(|v| format!("{:?}", v * 1000.0)),
+                None => ["0".to_string(), "0".to_string(), "0".to_string()],
+            })
+            .collect();
         s.push_str(&row.join(","));
         s.push('\n');
     }
@@ -110,14 +113,20 @@ fn torso_frame_removes_facing_and_leaning() {
     let base = uiprmd::read(&src, &ReadOptions::default()).unwrap();
     let model = Model::yumi(base.arm).unwrap();
     let q0 = correspond(&model, &base, &Options::default()).q;
-    for (k, rot) in [Rotation3::from_euler_angles(0.0, 0.0, 1.1), Rotation3::from_euler_angles(0.25, 0.0, -0.6)].iter().enumerate() {
+    for (k, rot) in
+        [Rotation3::from_euler_angles(0.0, 0.0, 1.1), Rotation3::from_euler_angles(0.25, 0.0, -0.6)].iter().enumerate()
+    {
         let shift = Vector3::new(0.4, -1.3, 0.02);
-        let moved: Vec<Vec<_>> = m.tracks.iter().map(|tr| tr.iter().map(|p| p.map(|p| rot * p + shift)).collect()).collect();
+        let moved: Vec<Vec<_>> =
+            m.tracks.iter().map(|tr| tr.iter().map(|p| p.map(|p| rot * p + shift)).collect()).collect();
         let path = dir.join(format!("moved{k}.txt"));
         write_uiprmd(&path, &moved);
         let d = uiprmd::read(&path, &ReadOptions::default()).unwrap();
         for l in 0..d.len() {
-            assert!((d.elbow[l] - base.elbow[l]).norm() < 1e-9 && (d.wrist[l] - base.wrist[l]).norm() < 1e-9, "frame {l}");
+            assert!(
+                (d.elbow[l] - base.elbow[l]).norm() < 1e-9 && (d.wrist[l] - base.wrist[l]).norm() < 1e-9,
+                "frame {l}"
+            );
         }
         let q = correspond(&model, &d, &Options::default()).q;
         let dq = q.iter().zip(&q0).flat_map(|(a, b)| (0..7).map(move |i| (a[i] - b[i]).abs())).fold(0.0, f64::max);
@@ -134,7 +143,12 @@ fn lost_markers_in_the_real_files_are_handled() {
     let d = uiprmd::read(&vicon("m10_s05_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     assert_eq!(d.arm, Arm::Right);
     // Taking the left arm there needs LWRB, lost throughout: a clear error.
-    let e = uiprmd::read(&vicon("m10_s05_e01_positions.txt.gz"), &ReadOptions { arm: Some(Arm::Left), ..Default::default() }).unwrap_err().to_string();
+    let e = uiprmd::read(
+        &vicon("m10_s05_e01_positions.txt.gz"),
+        &ReadOptions { arm: Some(Arm::Left), ..Default::default() },
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("LWRB") && e.contains("m10_s05_e01"), "{e}");
 }
 
@@ -145,7 +159,10 @@ fn csv_round_trip_is_exact_and_keeps_the_arm() {
     d.write_csv(&path).unwrap();
     let back = read_csv(&path, None).unwrap();
     assert_eq!(back.arm, Arm::Left);
-    assert_eq!((back.t.clone(), back.shoulder.clone(), back.elbow.clone(), back.wrist.clone()), (d.t.clone(), d.shoulder.clone(), d.elbow.clone(), d.wrist.clone()));
+    assert_eq!(
+        (back.t.clone(), back.shoulder.clone(), back.elbow.clone(), back.wrist.clone()),
+        (d.t.clone(), d.shoulder.clone(), d.elbow.clone(), d.wrist.clone())
+    );
     // The hand's markers come back too, to the bit, under the optional columns.
     assert!(d.hand.is_some(), "the recording has WRA, WRB and FIN");
     assert_eq!(back.hand, d.hand);
@@ -162,10 +179,15 @@ fn csv_round_trip_is_exact_and_keeps_the_arm() {
 fn synthetic_arm_vs_closed_form() {
     let arm = HumanArm::default();
     let s = Vector3::from(arm.shoulder);
-    let pose = |plane, elevation, rotation, flexion| arm.pose(&ArmAngles { plane, elevation, rotation, flexion, pronation: 0.0 });
+    let pose = |plane, elevation, rotation, flexion| {
+        arm.pose(&ArmAngles { plane, elevation, rotation, flexion, pronation: 0.0 })
+    };
     // Straight arm out to the right side at shoulder height.
     let (_, e, w) = pose(0.0, 90.0, 0.0, 0.0);
-    assert!((e - (s + Vector3::new(0.0, -0.30, 0.0))).norm() < 1e-12 && (w - (s + Vector3::new(0.0, -0.55, 0.0))).norm() < 1e-12);
+    assert!(
+        (e - (s + Vector3::new(0.0, -0.30, 0.0))).norm() < 1e-12
+            && (w - (s + Vector3::new(0.0, -0.55, 0.0))).norm() < 1e-12
+    );
     // Straight forward; straight up.
     let (_, _, w) = pose(90.0, 90.0, 0.0, 0.0);
     assert!((w - (s + Vector3::new(0.55, 0.0, 0.0))).norm() < 1e-12);
@@ -186,10 +208,14 @@ fn synthetic_arm_vs_closed_form() {
     for motion in Motion::ALL {
         let d = arm.demonstrate(motion, Arm::Right).unwrap();
         for l in 0..d.len() {
-            assert!(((d.elbow[l] - d.shoulder[l]).norm() - 0.30).abs() < 1e-12 && ((d.wrist[l] - d.elbow[l]).norm() - 0.25).abs() < 1e-12);
+            assert!(
+                ((d.elbow[l] - d.shoulder[l]).norm() - 0.30).abs() < 1e-12
+                    && ((d.wrist[l] - d.elbow[l]).norm() - 0.25).abs() < 1e-12
+            );
         }
     }
-    let noisy = |seed| HumanArm { noise_m: 0.003, seed, ..Default::default() }.demonstrate(Motion::Pour, Arm::Left).unwrap();
+    let noisy =
+        |seed| HumanArm { noise_m: 0.003, seed, ..Default::default() }.demonstrate(Motion::Pour, Arm::Left).unwrap();
     assert_eq!(noisy(7), noisy(7));
     assert_ne!(noisy(7), noisy(8));
     let clean = arm.demonstrate(Motion::Pour, Arm::Left).unwrap();
@@ -212,7 +238,10 @@ fn synthetic_hand_vs_closed_form() {
     // Hanging, elbow at 90 deg: forearm forward, neutral thumb up; the bar 6 cm across, the finger
     // marker 8 cm down the hand.
     let (w, radial, ulnar, finger) = at(0.0, 90.0, 0.0);
-    assert!((radial - w - Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12 && (ulnar - w + Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12);
+    assert!(
+        (radial - w - Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12
+            && (ulnar - w + Vector3::new(0.0, 0.0, 0.03)).norm() < 1e-12
+    );
     assert!((finger - w - Vector3::new(0.08, 0.0, 0.0)).norm() < 1e-12);
     // Pronation 90 deg turns the right thumb in (to the left, +y); 180: down.
     let (w, radial, _, _) = at(0.0, 90.0, 90.0);
@@ -221,7 +250,10 @@ fn synthetic_hand_vs_closed_form() {
     assert!((radial - w - Vector3::new(0.0, 0.0, -0.03)).norm() < 1e-12);
     // Straight hanging arm: the neutral thumb points forward.
     let (w, radial, _, finger) = at(0.0, 0.0, 0.0);
-    assert!((radial - w - Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12 && (finger - w - Vector3::new(0.0, 0.0, -0.08)).norm() < 1e-12);
+    assert!(
+        (radial - w - Vector3::new(0.03, 0.0, 0.0)).norm() < 1e-12
+            && (finger - w - Vector3::new(0.0, 0.0, -0.08)).norm() < 1e-12
+    );
     // The pour: between the end of the reach and the end of the tilt the hand turns by exactly the
     // tilt, about the forearm (nothing else moves), and it is still for the whole dwell.
     let d = arm.demonstrate(Motion::Pour, Arm::Right).unwrap();
@@ -230,7 +262,10 @@ fn synthetic_hand_vs_closed_form() {
     let frame = |key: usize| (keys[1..=key].iter().map(|k| k.1).sum::<f64>() * arm.rate_hz).round() as usize;
     let angle = |a: usize, b: usize| psm::correspondence::hand_angle(&axes[a], &axes[b]).to_degrees();
     let tilt = angle(frame(1), frame(2));
-    assert!((tilt - POUR_TILT_DEG).abs() < 1e-9 && (90.0..=120.0).contains(&tilt), "tilt {tilt} deg (the issue: 90-120)");
+    assert!(
+        (tilt - POUR_TILT_DEG).abs() < 1e-9 && (90.0..=120.0).contains(&tilt),
+        "tilt {tilt} deg (the issue: 90-120)"
+    );
     assert!((keys[3].1 - POUR_DWELL_S).abs() < 1e-12 && angle(frame(2), frame(3)) < 1e-9);
     assert!(d.synthetic && (d.wrist[frame(5)] - d.wrist[0]).norm() < 1e-12, "returns to rest");
 }
@@ -241,7 +276,9 @@ fn correspond_cli(args: &[&str]) -> (bool, String, Vec<String>) {
     let out = tmpdir("cli");
     let out_dir = out.join("result");
     let o = Command::new(env!("CARGO_BIN_EXE_correspond")).args(args).arg("--out").arg(&out_dir).output().unwrap();
-    let written = std::fs::read_dir(&out_dir).map(|r| r.map(|e| e.unwrap().file_name().into_string().unwrap()).collect()).unwrap_or_default();
+    let written = std::fs::read_dir(&out_dir)
+        .map(|r| r.map(|e| e.unwrap().file_name().into_string().unwrap()).collect())
+        .unwrap_or_default();
     (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned(), written)
 }
 
@@ -284,15 +321,19 @@ fn bad_uiprmd_files_are_clear_errors() {
     bad_file("columns.txt", &l.join("\n"), &["line 3", "114 columns"]);
     // The moving arm's wrist marker at 0,0,0 for one second.
     let k = MARKERS.iter().position(|m| *m == "RWRA").unwrap();
-    let lost: Vec<String> = lines.iter().enumerate().map(|(i, row)| {
-        let mut c: Vec<&str> = row.split(',').collect();
-        if (40..140.min(lines.len())).contains(&i) {
-            for j in 0..3 {
-                c[3 * k + j] = "0";
+    let lost: Vec<String> = lines
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let mut c: Vec<&str> = row.split(',').collect();
+            if (40..140.min(lines.len())).contains(&i) {
+                for j in 0..3 {
+                    c[3 * k + j] = "0";
+                }
             }
-        }
-        c.join(",")
-    }).collect();
+            c.join(",")
+        })
+        .collect();
     bad_file("lost.txt", &lost.join("\n"), &["RWRA", "frames 40..=139", "--max-gap"]);
     // NaN.
     let nan = text.replacen(&lines[5][..lines[5].find(',').unwrap()], "nan", 1);
@@ -307,12 +348,20 @@ fn bad_csv_files_are_clear_errors() {
     let row = |t: f64| format!("{t},0,-0.2,1.4,0,-0.2,1.1,0.1,-0.2,0.9");
     let good: Vec<String> = (0..12).map(|i| row(i as f64 * 0.01)).collect();
     bad_file("empty.csv", "", &["empty.csv", "empty"]);
-    bad_file("header.csv", &format!("t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y,elbow_z,wrist_x,wrist_y\n{}", good.join("\n")), &["line 1", "missing: wrist_z"]);
+    bad_file(
+        "header.csv",
+        &format!("t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y,elbow_z,wrist_x,wrist_y\n{}", good.join("\n")),
+        &["line 1", "missing: wrist_z"],
+    );
     let mut back = good.clone();
     back[6] = row(0.02);
     bad_file("backwards.csv", &format!("{h}\n{}", back.join("\n")), &["frame 6", "does not increase"]);
     bad_file("one.csv", &format!("{h}\n{}", good[0]), &["1 frames"]);
-    bad_file("nan.csv", &format!("{h}\n{}\n0.5,NaN,0,0,0,0,0,0,0,0", good.join("\n")), &["line 14", "shoulder_x", "NaN"]);
+    bad_file(
+        "nan.csv",
+        &format!("{h}\n{}\n0.5,NaN,0,0,0,0,0,0,0,0", good.join("\n")),
+        &["line 14", "shoulder_x", "NaN"],
+    );
     bad_file("cols.csv", &format!("{h}\n{}\n0.5,1,2", good.join("\n")), &["line 14", "3 columns"]);
     bad_file("arm.csv", &format!("# arm: middle\n{h}\n{}", good.join("\n")), &["line 1", "middle"]);
     // The hand's columns: all nine or none; a wrist bar of no width is named with its frame.
@@ -340,11 +389,19 @@ fn cli_writes_q_frames_and_summary() {
     let dir = tmpdir("cli-ok");
     let csv = dir.join("export.csv");
     let o = Command::new(env!("CARGO_BIN_EXE_correspond"))
-        .args(["--demo", vicon("m10_s10_e01_positions.txt.gz").to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "--export-csv", csv.to_str().unwrap()])
+        .args([
+            "--demo",
+            vicon("m10_s10_e01_positions.txt.gz").to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+            "--export-csv",
+            csv.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap()).unwrap();
     for key in ["frames", "arm", "mean_axis_error_deg", "max_axis_error_deg", "limit_contacts", "seconds"] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
@@ -353,13 +410,20 @@ fn cli_writes_q_frames_and_summary() {
     assert!(q.starts_with("t,q1,q2,q3,q4,q5,q6,q7\n"));
     assert_eq!(q.lines().count(), 1 + summary["frames"].as_u64().unwrap() as usize);
     // The exported CSV runs through the CLI again and gives the same Q (no second filtering).
-    let o = Command::new(env!("CARGO_BIN_EXE_correspond")).args(["--demo", csv.to_str().unwrap(), "--no-filter", "--out", dir.join("again").to_str().unwrap()]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_correspond"))
+        .args(["--demo", csv.to_str().unwrap(), "--no-filter", "--out", dir.join("again").to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(dir.join("again/q.csv")).unwrap(), q);
     // Synthetic motions say so.
-    let o = Command::new(env!("CARGO_BIN_EXE_correspond")).args(["--motion", "pour", "--out", dir.join("pour").to_str().unwrap()]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_correspond"))
+        .args(["--motion", "pour", "--out", dir.join("pour").to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("synthetic"));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("pour/summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("pour/summary.json")).unwrap()).unwrap();
     assert_eq!(s["synthetic"], true);
 }
 
@@ -370,14 +434,31 @@ fn cli_writes_q_frames_and_summary() {
 fn learn_takes_the_mapping() {
     let demo = psm::demo::corpus::vicon("m09_s02_e03_positions.txt.gz");
     let dir = tmpdir("learn-mapping");
-    let learn = |extra: &[&str], out: &str| Command::new(env!("CARGO_BIN_EXE_learn")).args(["--demo", demo.to_str().unwrap(), "--out", dir.join(out).to_str().unwrap()]).args(extra).output().unwrap();
+    let learn = |extra: &[&str], out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_learn"))
+            .args(["--demo", demo.to_str().unwrap(), "--out", dir.join(out).to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
     let wrist_travel = |out: &str| {
-        let p = psm::phase_space::policy::controller::Psm::from_json(&std::fs::read_to_string(dir.join(out).join("policy.json")).unwrap(), out).unwrap();
+        let p = psm::phase_space::policy::controller::Psm::from_json(
+            &std::fs::read_to_string(dir.join(out).join("policy.json")).unwrap(),
+            out,
+        )
+        .unwrap();
         // From the start to each sub-movement's goal (a turning point, then the last frame).
         let start = p.start();
-        p.sub_movements.iter().map(|s| (4..7).map(|j| (s.transform.goal[j] - start[j]).abs()).sum::<f64>()).fold(0.0, f64::max)
+        p.sub_movements
+            .iter()
+            .map(|s| (4..7).map(|j| (s.transform.goal[j] - start[j]).abs()).sum::<f64>())
+            .fold(0.0, f64::max)
     };
-    let mapping = |out: &str| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join(out).join("fit.json")).unwrap()).unwrap()["mapping"].clone();
+    let mapping = |out: &str| {
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join(out).join("fit.json")).unwrap())
+            .unwrap()["mapping"]
+            .clone()
+    };
     let o = learn(&["--mapping", "hand"], "hand");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = learn(&[], "paper");
@@ -387,5 +468,9 @@ fn learn_takes_the_mapping() {
     assert!(wrist_travel("paper") < 1e-9, "the paper's wrist is held: {}", wrist_travel("paper"));
     assert!(wrist_travel("hand") > 0.1, "the hand's wrist turns: {} rad", wrist_travel("hand"));
     let o = learn(&["--mapping", "elbow"], "bad");
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--mapping"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--mapping"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

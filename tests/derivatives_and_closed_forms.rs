@@ -108,7 +108,13 @@ fn planar_two_link_vs_closed_form() {
         let m12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
         let m22 = m2 * lc2 * lc2 + i2;
         let mm = mass_matrix(&model, &mut data, &q).unwrap().clone();
-        assert!((mm[(0, 0)] - m11).abs() < 1e-13 && (mm[(0, 1)] - m12).abs() < 1e-13 && (mm[(1, 0)] - m12).abs() < 1e-13 && (mm[(1, 1)] - m22).abs() < 1e-13, "{mm}");
+        assert!(
+            (mm[(0, 0)] - m11).abs() < 1e-13
+                && (mm[(0, 1)] - m12).abs() < 1e-13
+                && (mm[(1, 0)] - m12).abs() < 1e-13
+                && (mm[(1, 1)] - m22).abs() < 1e-13,
+            "{mm}"
+        );
         let h = -m2 * l1 * lc2 * s2;
         let c_ref = [h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), -h * qd[0] * qd[0]];
         let c = coriolis(&model, &mut data, &q, &qd).unwrap().to_vec();
@@ -163,7 +169,11 @@ fn gravity_jacobian_and_pose_terms_vs_rnea() {
             let gb = gravity(m, data, &b).unwrap().to_vec();
             for i in 0..7 {
                 let fd = (ga[i] - gb[i]) / (2.0 * h);
-                assert!((dg[i * 7 + j] - fd).abs() < 1e-6 * scale, "{arm:?} {mass} kg: dg{i}/dq{j} {} vs {fd}", dg[i * 7 + j]);
+                assert!(
+                    (dg[i * 7 + j] - fd).abs() < 1e-6 * scale,
+                    "{arm:?} {mass} kg: dg{i}/dq{j} {} vs {fd}",
+                    dg[i * 7 + j]
+                );
             }
         }
     });
@@ -178,7 +188,8 @@ fn path_torque_parts_vs_mass_matrix_and_rnea() {
         let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
         let w: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
         let mm = mass_matrix(m, data, q).unwrap().clone();
-        let (mu_ref, mw_ref) = (&mm * nalgebra::DVector::from_column_slice(&u), &mm * nalgebra::DVector::from_column_slice(&w));
+        let (mu_ref, mw_ref) =
+            (&mm * nalgebra::DVector::from_column_slice(&u), &mm * nalgebra::DVector::from_column_slice(&w));
         let c = coriolis(m, data, q, &u).unwrap().to_vec();
         let g_ref = gravity(m, data, q).unwrap().to_vec();
         for velocity in [true, false] {
@@ -187,8 +198,17 @@ fn path_torque_parts_vs_mass_matrix_and_rnea() {
             let scale = mu_ref.iter().chain(mw_ref.iter()).chain(&c).fold(1.0f64, |a, v| a.max(v.abs()));
             for i in 0..7 {
                 let mwc_ref = mw_ref[i] + if velocity { c[i] } else { 0.0 };
-                assert!((mu[i] - mu_ref[i]).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: M u {} vs {}", mu[i], mu_ref[i]);
-                assert!((mwc[i] - mwc_ref).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: M w + c {} vs {mwc_ref} (velocity terms {velocity})", mwc[i]);
+                assert!(
+                    (mu[i] - mu_ref[i]).abs() < 1e-12 * scale,
+                    "{arm:?} {mass} kg joint {i}: M u {} vs {}",
+                    mu[i],
+                    mu_ref[i]
+                );
+                assert!(
+                    (mwc[i] - mwc_ref).abs() < 1e-12 * scale,
+                    "{arm:?} {mass} kg joint {i}: M w + c {} vs {mwc_ref} (velocity terms {velocity})",
+                    mwc[i]
+                );
                 assert_eq!(g[i], g_ref[i], "{arm:?} {mass} kg joint {i}: g");
             }
         }
@@ -218,7 +238,11 @@ fn coriolis_derivatives_vs_central_differences() {
                 let exact = (plus[i] - minus[i]) / 2.0;
                 assert!((d[i] - exact).abs() < 1e-12 * scale, "{arm:?} {mass} kg joint {i}: {} vs {exact}", d[i]);
                 let fd = (hp[i] - hm[i]) / 2e-5;
-                assert!((d[i] - fd).abs() < 1e-7 * scale, "{arm:?} {mass} kg joint {i}: {} vs finite difference {fd}", d[i]);
+                assert!(
+                    (d[i] - fd).abs() < 1e-7 * scale,
+                    "{arm:?} {mass} kg joint {i}: {} vs finite difference {fd}",
+                    d[i]
+                );
             }
         }
     });

@@ -29,7 +29,12 @@ fn a_cut_starts_and_ends_in_motion() {
     // In motion at both ends: the wrist moves at more than 0.3 m/s there (over 5 frames).
     let speed = |w: &[nalgebra::Vector3<f64>], l: usize| (w[l + 5] - w[l]).norm() / 0.05;
     let n = c.len();
-    assert!(speed(&c.wrist, 0) > 0.3 && speed(&c.wrist, n - 6) > 0.3, "start {} m/s, end {} m/s", speed(&c.wrist, 0), speed(&c.wrist, n - 6));
+    assert!(
+        speed(&c.wrist, 0) > 0.3 && speed(&c.wrist, n - 6) > 0.3,
+        "start {} m/s, end {} m/s",
+        speed(&c.wrist, 0),
+        speed(&c.wrist, n - 6)
+    );
     assert!(c.source.to_string_lossy().ends_with("~cut25"));
 }
 
@@ -71,7 +76,13 @@ fn noise_has_the_spread_it_names_and_its_seed() {
     let d = raw();
     let kind = Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED };
     let n = kind.apply(&d).unwrap();
-    let diffs: Vec<f64> = n.wrist.iter().zip(&d.wrist).chain(n.elbow.iter().zip(&d.elbow)).flat_map(|(a, b)| (a - b).iter().copied().collect::<Vec<_>>()).collect();
+    let diffs: Vec<f64> = n
+        .wrist
+        .iter()
+        .zip(&d.wrist)
+        .chain(n.elbow.iter().zip(&d.elbow))
+        .flat_map(|(a, b)| (a - b).iter().copied().collect::<Vec<_>>())
+        .collect();
     let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
     let sd = (diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / diffs.len() as f64).sqrt();
     assert!((sd - 0.005).abs() < 0.0005, "spread {sd} m");
@@ -97,7 +108,10 @@ fn a_mirror_is_the_other_arm() {
 #[test]
 fn kinds_by_name_and_bad_names() {
     assert_eq!(parse_list(&["all".into()]).unwrap(), all());
-    assert_eq!(parse_list(&["cut10".into(), "mirror".into()]).unwrap(), vec![Derivation::Cut { fraction: 0.1 }, Derivation::Mirror]);
+    assert_eq!(
+        parse_list(&["cut10".into(), "mirror".into()]).unwrap(),
+        vec![Derivation::Cut { fraction: 0.1 }, Derivation::Mirror]
+    );
     let e = parse_list(&["cut33".into()]).unwrap_err();
     assert!(e.contains("--derive cut33") && e.contains("noise5mm") && e.contains("rate200"), "{e}");
     // A cut of half the recording or more is an error naming the recording, not a panic.
@@ -113,7 +127,8 @@ fn a_derived_recording_is_low_passed_as_the_reader_would() {
     // difference of frame (lab before the torso transform, torso after): a few tenths of a mm.
     let path = vicon(FILE);
     let read_as_is = read(&path, &ReadOptions::default()).unwrap();
-    let derived = derived_recording(&path, &ReadOptions::default(), Some(Derivation::TimeScale { factor: 1.0 })).unwrap();
+    let derived =
+        derived_recording(&path, &ReadOptions::default(), Some(Derivation::TimeScale { factor: 1.0 })).unwrap();
     let worst = read_as_is.wrist.iter().zip(&derived.wrist).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
     assert!(worst < 2e-3, "{worst} m");
 }
@@ -139,7 +154,11 @@ fn gate_bounds_hold(kind: &str) {
         assert!(p.time_to_goal_s.is_some(), "{what}: goal never reached");
         assert!(peak(p) / peak(d) <= bounds::PEAK_TORQUE_RATIO, "{what}: peak {:.3}x", peak(p) / peak(d));
         assert!(p.jerk_rms / d.jerk_rms <= bounds::JERK_RATIO, "{what}: jerk {:.3}x", p.jerk_rms / d.jerk_rms);
-        assert!(p.mean_sq_torque_norm / d.mean_sq_torque_norm <= bounds::MEAN_SQ_TORQUE_RATIO, "{what}: mean ||tau||^2 {:.3}x", p.mean_sq_torque_norm / d.mean_sq_torque_norm);
+        assert!(
+            p.mean_sq_torque_norm / d.mean_sq_torque_norm <= bounds::MEAN_SQ_TORQUE_RATIO,
+            "{what}: mean ||tau||^2 {:.3}x",
+            p.mean_sq_torque_norm / d.mean_sq_torque_norm
+        );
         assert!(p.path_error_mean_rad <= bounds::PATH_ERROR_RAD, "{what}: path error {}", p.path_error_mean_rad);
     }
 }
@@ -185,19 +204,38 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
     use psm::phase_space::config::PsmConfig;
     use psm::phase_space::fit::algorithm2::{fit, FitError};
     use psm::phase_space::fit::report::FitStatus;
-    let noisy = |file: &str| derived_recording(&vicon(file), &ReadOptions::default(), Some(Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED })).unwrap();
+    let noisy = |file: &str| {
+        derived_recording(
+            &vicon(file),
+            &ReadOptions::default(),
+            Some(Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED }),
+        )
+        .unwrap()
+    };
     let d = noisy("m10_s02_e05_positions.txt.gz");
     let model = psm::Model::yumi(d.arm).unwrap();
     let c = correspond(&model, &d, &Options::default());
     let (policy, report) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).expect("fitted without the departure row");
-    assert_eq!(report.status(), FitStatus::AddedRowsDropped { departure: true, arrival: false, speed_floor: false, accel_continuity: false });
+    assert_eq!(
+        report.status(),
+        FitStatus::AddedRowsDropped { departure: true, arrival: false, speed_floor: false, accel_continuity: false }
+    );
     assert!(report.status().to_string().contains("departure"), "{}", report.status());
     assert!(policy.sub_movements.len() >= 3, "the noise split off a sub-movement: {}", policy.sub_movements.len());
     let mut off = PsmConfig::scaption();
     off.constraints.departure = false;
     let (_, plain) = fit(&model, &c.t, &c.q, &off).unwrap();
     assert!(plain.status().is_solved(), "{}", plain.status());
-    let rows = run_corpus(&[vicon("m10_s02_e05_positions.txt.gz")], &CorpusSpec { derive: vec![Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED }], recorded: false, ..CorpusSpec::new(&[0.0]) }, &RunOptions::default()).unwrap();
+    let rows = run_corpus(
+        &[vicon("m10_s02_e05_positions.txt.gz")],
+        &CorpusSpec {
+            derive: vec![Derivation::Noise { sigma_m: 0.005, seed: NOISE_SEED }],
+            recorded: false,
+            ..CorpusSpec::new(&[0.0])
+        },
+        &RunOptions::default(),
+    )
+    .unwrap();
     let psm = rows.iter().find(|r| r.run.controller == "psm").unwrap().run.metrics.as_ref().expect("a run");
     assert!(psm.time_to_goal_s.is_some() && psm.saturations == 0, "{psm:?}");
     let d = noisy("m10_s03_e03_positions.txt.gz");
@@ -205,7 +243,9 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
     let c = correspond(&model, &d, &Options::default());
     let cfg = PsmConfig { payload_kg: 1.0, ..PsmConfig::scaption() };
     match fit(&model, &c.t, &c.q, &cfg) {
-        Err(FitError::Infeasible { families, .. }) => assert!(families.contains(&psm::phase_space::fit::qp::Family::Boundary), "{families:?}"),
+        Err(FitError::Infeasible { families, .. }) => {
+            assert!(families.contains(&psm::phase_space::fit::qp::Family::Boundary), "{families:?}")
+        }
         other => panic!("the paper's rows are not relaxed: {:?}", other.map(|(_, r)| r.status())),
     }
 }

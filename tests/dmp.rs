@@ -1,9 +1,9 @@
 //! The DMP baseline against its defining properties: it reproduces a smooth demonstration, it
 //! converges to its goal, a changed goal is reached, a start velocity is honoured.
 use psm::correspondence::{correspond, Options};
+use psm::demo::synthetic::{HumanArm, Motion};
 use psm::dmp::{Dmp, DmpConfig};
 use psm::robot::model::{Arm, Model};
-use psm::demo::synthetic::{HumanArm, Motion};
 
 fn demo() -> (Vec<f64>, Vec<Vec<f64>>) {
     let d = HumanArm::default().demonstrate(Motion::LateralRaise, Arm::Right).unwrap();
@@ -94,7 +94,8 @@ fn plain_rollout(d: &Dmp, dt: f64, t_end: f64) -> Vec<Vec<f64>> {
     let mut out = vec![Vec::new(); steps + 1];
     for j in 0..d.y0.len() {
         let (mut y, mut z, g) = (d.y0[j], d.yd0[j] * d.tau, d.goal[j]);
-        let deriv = |t: f64, y: f64, z: f64| ((c.alpha_y * (c.beta_y * (g - y) - z) + forcing(j, t)) / d.tau, z / d.tau);
+        let deriv =
+            |t: f64, y: f64, z: f64| ((c.alpha_y * (c.beta_y * (g - y) - z) + forcing(j, t)) / d.tau, z / d.tau);
         for (k, row) in out.iter_mut().enumerate() {
             row.push(y);
             let t = k as f64 * dt;
@@ -122,9 +123,15 @@ fn fast_rollout_matches_the_plain_equations_on_a_real_repetition() {
     let fast = dmp.reproduce(0.001, t_end);
     let plain = plain_rollout(&dmp, 0.001, t_end);
     assert_eq!(fast.len(), plain.len());
-    let worst = (0..fast.len()).flat_map(|k| fast.y(k).iter().zip(&plain[k]).map(|(a, b)| (a - b).abs()).collect::<Vec<_>>()).fold(0.0, f64::max);
+    let worst = (0..fast.len())
+        .flat_map(|k| fast.y(k).iter().zip(&plain[k]).map(|(a, b)| (a - b).abs()).collect::<Vec<_>>())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-12, "fast and plain rollouts differ by {worst:e} rad");
     // The reference moves: a comparison of two constants would prove nothing.
-    let travel = (0..7).map(|j| plain.iter().map(|r| r[j]).fold(f64::MIN, f64::max) - plain.iter().map(|r| r[j]).fold(f64::MAX, f64::min)).fold(0.0, f64::max);
+    let travel = (0..7)
+        .map(|j| {
+            plain.iter().map(|r| r[j]).fold(f64::MIN, f64::max) - plain.iter().map(|r| r[j]).fold(f64::MAX, f64::min)
+        })
+        .fold(0.0, f64::max);
     assert!(travel > 0.5, "largest joint travel {travel} rad");
 }

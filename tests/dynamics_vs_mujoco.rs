@@ -3,10 +3,10 @@
 //! approximation, payload changes, armature and damping. 1,000 random states inside the
 //! joint limits per case, both arms, payload 0 and 1 kg.
 use psm::mujoco::checks::{self, tol};
+use psm::mujoco::sim::Sim;
 use psm::robot::crba::mass_matrix;
 use psm::robot::model::{Arm, Model, Payload};
 use psm::robot::rnea::{coriolis, gravity, rnea, Terms};
-use psm::mujoco::sim::Sim;
 use psm::Data;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -111,13 +111,15 @@ fn payload_change_moves_both_models_identically() {
 /// the generated MJCF: our M and RNEA still equal MuJoCo's.
 #[test]
 fn armature_and_damping_vs_mujoco() {
-    let urdf = std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
+    let urdf =
+        std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
     let path = std::path::Path::new("damped.urdf");
     let robot = psm::robot::urdf::parse_urdf(&urdf, path).unwrap();
     let xml = psm::mujoco::mjcf::mjcf_from_urdf(&robot, path, &Default::default()).unwrap();
     let armature = [0.04, 0.04, 0.03, 0.03, 0.02, 0.01, 0.01];
     for arm in Arm::BOTH {
-        let mut model = Model::from_urdf_str(&urdf, path, &arm.chain()).unwrap().with_payload(Payload::new(1.0)).unwrap();
+        let mut model =
+            Model::from_urdf_str(&urdf, path, &arm.chain()).unwrap().with_payload(Payload::new(1.0)).unwrap();
         model.set_armature(&armature).unwrap();
         assert!(model.joints.iter().all(|j| j.damping == 0.3));
         let mut sim = Sim::from_mjcf_str(&xml, "damped.xml", &[arm]).unwrap();

@@ -23,10 +23,15 @@ fn shared_case() -> &'static (PathBuf, Vec<RunSummary>) {
     CASE.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("foxglove-case");
         let _ = std::fs::remove_dir_all(&dir);
-        let demo = read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
+        let demo =
+            read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
         let case = Case::new("scaption", demo, 0.0, None).unwrap();
         let rows = run_case(&case, &RunOptions::default(), Some(&dir));
-        assert!(rows.iter().all(|r| r.metrics.is_some()), "both runs ran: {:?}", rows.iter().map(|r| r.fit.to_string()).collect::<Vec<_>>());
+        assert!(
+            rows.iter().all(|r| r.metrics.is_some()),
+            "both runs ran: {:?}",
+            rows.iter().map(|r| r.fit.to_string()).collect::<Vec<_>>()
+        );
         (dir, rows)
     })
 }
@@ -50,7 +55,12 @@ fn messages(path: &Path) -> Vec<(String, String, u64, Value)> {
 }
 
 fn logs() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(case_dir().join("mcap")).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "mcap")).collect();
+    let mut v: Vec<PathBuf> = std::fs::read_dir(case_dir().join("mcap"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
     v.sort();
     v
 }
@@ -69,7 +79,11 @@ fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
     for path in &logs {
         let bytes = std::fs::read(path).unwrap();
         let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
-        let channels: BTreeMap<String, String> = summary.channels.values().map(|c| (c.topic.clone(), c.schema.as_ref().map_or(String::new(), |s| s.name.clone()))).collect();
+        let channels: BTreeMap<String, String> = summary
+            .channels
+            .values()
+            .map(|c| (c.topic.clone(), c.schema.as_ref().map_or(String::new(), |s| s.name.clone())))
+            .collect();
         assert_eq!(channels["/tf"], "foxglove.FrameTransforms");
         for topic in ["/scene/robot", "/scene/human", "/scene/paths"] {
             assert_eq!(channels[topic], "foxglove.SceneUpdate", "{topic}");
@@ -94,25 +108,40 @@ fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
                 "foxglove.SceneUpdate" => &scene,
                 _ => continue,
             };
-            let errors: Vec<String> = validator.iter_errors(&msg).map(|e| format!("{} at {}", e, e.instance_path())).collect();
+            let errors: Vec<String> =
+                validator.iter_errors(&msg).map(|e| format!("{} at {}", e, e.instance_path())).collect();
             assert!(errors.is_empty(), "{} {topic}: {errors:?}", path.display());
             match topic.as_str() {
                 "/tf" => {
-                    let named: BTreeSet<String> = msg["transforms"].as_array().unwrap().iter().map(|t| t["child_frame_id"].as_str().unwrap().to_string()).collect();
+                    let named: BTreeSet<String> = msg["transforms"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|t| t["child_frame_id"].as_str().unwrap().to_string())
+                        .collect();
                     assert_eq!(named, bodies, "/tf names every body but the world");
                 }
                 "/scene/human" => markers += msg["entities"][0]["spheres"].as_array().unwrap().len(),
-                "/scene/paths" => lines.extend(msg["entities"].as_array().unwrap().iter().map(|e| (e["id"].as_str().unwrap().to_string(), e["lines"][0]["points"].as_array().unwrap().len()))),
-                "/scene/robot" => robot_entities.extend(msg["entities"].as_array().unwrap().iter().map(|e| e["frame_id"].as_str().unwrap().to_string())),
+                "/scene/paths" => lines.extend(msg["entities"].as_array().unwrap().iter().map(|e| {
+                    (e["id"].as_str().unwrap().to_string(), e["lines"][0]["points"].as_array().unwrap().len())
+                })),
+                "/scene/robot" => robot_entities.extend(
+                    msg["entities"].as_array().unwrap().iter().map(|e| e["frame_id"].as_str().unwrap().to_string()),
+                ),
                 _ => {}
             }
         }
         // 200 Hz over the run (4.6 s here), the demonstration's 162 frames of 3 markers each.
         assert!(counts["/tf"] > 900, "{counts:?}");
         assert_eq!(counts["/tf"], counts["/joint_states"]);
-        let demo = read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
+        let demo =
+            read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
         let per_frame = if demo.hand.is_some() { 4 } else { 3 };
-        assert_eq!(markers, per_frame * demo.len(), "shoulder, elbow, wrist (and finger) at every frame of the demonstration");
+        assert_eq!(
+            markers,
+            per_frame * demo.len(),
+            "shoulder, elbow, wrist (and finger) at every frame of the demonstration"
+        );
         assert_eq!(lines.len(), 2);
         assert!(lines.iter().any(|(id, n)| id == "paths/demonstrated" && *n == 162), "{lines:?}");
         assert!(lines.iter().any(|(id, n)| id == "paths/executed" && *n == counts["/tf"]), "{lines:?}");
@@ -128,7 +157,14 @@ fn world_poses(msg: &Value) -> BTreeMap<String, (Vector3<f64>, UnitQuaternion<f6
     for t in msg["transforms"].as_array().unwrap() {
         let v = |k: &str| t["translation"][k].as_f64().unwrap();
         let r = |k: &str| t["rotation"][k].as_f64().unwrap();
-        rel.insert(t["child_frame_id"].as_str().unwrap().into(), (t["parent_frame_id"].as_str().unwrap().into(), Vector3::new(v("x"), v("y"), v("z")), UnitQuaternion::new_unchecked(Quaternion::new(r("w"), r("x"), r("y"), r("z")))));
+        rel.insert(
+            t["child_frame_id"].as_str().unwrap().into(),
+            (
+                t["parent_frame_id"].as_str().unwrap().into(),
+                Vector3::new(v("x"), v("y"), v("z")),
+                UnitQuaternion::new_unchecked(Quaternion::new(r("w"), r("x"), r("y"), r("z"))),
+            ),
+        );
     }
     rel.keys()
         .map(|name| {
@@ -148,7 +184,11 @@ fn world_poses(msg: &Value) -> BTreeMap<String, (Vector3<f64>, UnitQuaternion<f6
 fn transforms_equal_mujoco_body_poses_and_our_fk() {
     let path = logs().into_iter().find(|p| p.to_string_lossy().ends_with("-psm.mcap")).expect("the PSM's log");
     let msgs = messages(&path);
-    let q_at: BTreeMap<u64, Vec<f64>> = msgs.iter().filter(|m| m.0 == "/joint_states").map(|m| (m.2, m.3["values"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect())).collect();
+    let q_at: BTreeMap<u64, Vec<f64>> = msgs
+        .iter()
+        .filter(|m| m.0 == "/joint_states")
+        .map(|m| (m.2, m.3["values"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()))
+        .collect();
     let model = Model::yumi(Arm::Right).unwrap();
     let mut data = Data::new(&model);
     let mut sim = Sim::yumi().unwrap();
@@ -159,10 +199,16 @@ fn transforms_equal_mujoco_body_poses_and_our_fk() {
         let world = world_poses(&m.3);
         let q: [f64; 7] = q_at[&m.2].clone().try_into().unwrap();
         forward_kinematics(&model, &mut data, &q).unwrap();
-        let ours: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = model.joints.iter().enumerate().map(|(i, j)| (j.link.clone(), data.link_pose[i].pos, data.link_pose[i].rot)).chain(model.frames.iter().enumerate().map(|(f, fr)| {
-            let p = frame_pose(&model, &data, f);
-            (fr.name.clone(), p.pos, p.rot)
-        })).collect();
+        let ours: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = model
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.link.clone(), data.link_pose[i].pos, data.link_pose[i].rot))
+            .chain(model.frames.iter().enumerate().map(|(f, fr)| {
+                let p = frame_pose(&model, &data, f);
+                (fr.name.clone(), p.pos, p.rot)
+            }))
+            .collect();
         for (name, pos, rot) in &ours {
             let (p, r) = world[name];
             worst = worst.max((p - pos).norm()).max((r.to_rotation_matrix().matrix() - rot).abs().max());
@@ -212,7 +258,10 @@ fn the_case_strip_is_drawn_and_in_the_report() {
     }
     // report.md shows it.
     let text = report(&shared_case().1, "m10_s01_e01");
-    assert!(text.contains("![scaption-0kg: the human and the robot](plots/scaption-0kg-strip.svg)"), "report.md links the strip");
+    assert!(
+        text.contains("![scaption-0kg: the human and the robot](plots/scaption-0kg-strip.svg)"),
+        "report.md links the strip"
+    );
 }
 
 /// A writer killed midway leaves no file under the log's name: a child process (this test
@@ -233,7 +282,10 @@ fn a_killed_writer_leaves_no_mcap_under_its_name() {
         .unwrap();
     let start = std::time::Instant::now();
     let tmp = loop {
-        let found = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).find(|p| p.file_name().unwrap().to_string_lossy().starts_with(".run.mcap.tmp") && std::fs::metadata(p).map(|m| m.len() > STALL_AFTER as u64).unwrap_or(false));
+        let found = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).find(|p| {
+            p.file_name().unwrap().to_string_lossy().starts_with(".run.mcap.tmp")
+                && std::fs::metadata(p).map(|m| m.len() > STALL_AFTER as u64).unwrap_or(false)
+        });
         if let Some(p) = found {
             break p;
         }
@@ -247,7 +299,11 @@ fn a_killed_writer_leaves_no_mcap_under_its_name() {
     // What it left is an MCAP that was begun and not finished (no closing magic).
     let partial = std::fs::read(&tmp).unwrap();
     let magic = b"\x89MCAP0\r\n";
-    assert!(partial.starts_with(magic) && !partial.ends_with(magic), "the temporary file is an unfinished MCAP ({} bytes)", partial.len());
+    assert!(
+        partial.starts_with(magic) && !partial.ends_with(magic),
+        "the temporary file is an unfinished MCAP ({} bytes)",
+        partial.len()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -260,7 +316,9 @@ const STALL_AFTER: usize = 100;
 #[test]
 #[ignore = "the child process of a_killed_writer_leaves_no_mcap_under_its_name, which runs it"]
 fn killed_writer_child() {
-    let target = PathBuf::from(std::env::var("PSM_KILLED_WRITER_TARGET").expect("run by a_killed_writer_leaves_no_mcap_under_its_name"));
+    let target = PathBuf::from(
+        std::env::var("PSM_KILLED_WRITER_TARGET").expect("run by a_killed_writer_leaves_no_mcap_under_its_name"),
+    );
     struct Stalling<W>(W, usize);
     impl<W: std::io::Write> std::io::Write for Stalling<W> {
         fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
@@ -283,14 +341,28 @@ fn killed_writer_child() {
     }
     let n = 2000;
     let home = psm::mujoco::mjcf::YUMI_HOME_RIGHT;
-    let rec = Record { t: (0..n).map(|k| k as f64 * 1e-3).collect(), q_ref: vec![home; n], q: vec![home; n], tau: vec![[0.0; 7]; n], qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n], other_q: vec![[0.0; 7]; n] };
+    let rec = Record {
+        t: (0..n).map(|k| k as f64 * 1e-3).collect(),
+        q_ref: vec![home; n],
+        q: vec![home; n],
+        tau: vec![[0.0; 7]; n],
+        qdd_des: vec![[0.0; 7]; n],
+        coriolis_share: vec![0.0; n],
+        clamps: vec![0; n],
+        other_q: vec![[0.0; 7]; n],
+    };
     let model = Model::yumi(Arm::Right).unwrap();
-    let metrics = psm::closed_loop::metrics(&rec, &model, &[0.0, 1.0], &[home, home], &psm::robot::Vec7::from(home), None);
+    let metrics =
+        psm::closed_loop::metrics(&rec, &model, &[0.0, 1.0], &[home, home], &psm::robot::Vec7::from(home), None);
     let mut sim = Sim::yumi().unwrap();
     let scene = psm::experiments::mcap_log::RobotScene::of_run(&mut sim, Arm::Right, &rec).unwrap();
     let end_effector = psm::experiments::mcap_log::end_effector_path(&model, &[home, home]);
     let demo = psm::experiments::mcap_log::Demonstrated { t: &[0.0, 1.0], human: &[], end_effector: &end_effector };
-    psm::io::write_atomic_with(&target, |f| psm::experiments::mcap_log::write_log(Stalling(f, 0), &rec, &metrics, &scene, &model, &demo).map_err(std::io::Error::other)).unwrap();
+    psm::io::write_atomic_with(&target, |f| {
+        psm::experiments::mcap_log::write_log(Stalling(f, 0), &rec, &metrics, &scene, &model, &demo)
+            .map_err(std::io::Error::other)
+    })
+    .unwrap();
 }
 
 /// docs/foxglove-layout.json opens what the logs hold: every topic its panels name is a channel
@@ -298,7 +370,10 @@ fn killed_writer_child() {
 /// places is configured.
 #[test]
 fn the_layout_names_only_what_the_logs_hold() {
-    let layout: Value = serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/foxglove-layout.json")).unwrap()).unwrap();
+    let layout: Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/foxglove-layout.json")).unwrap(),
+    )
+    .unwrap();
     let path = &logs()[0];
     let bytes = std::fs::read(path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
@@ -309,7 +384,13 @@ fn the_layout_names_only_what_the_logs_hold() {
             named.extend(cfg["topics"].as_object().unwrap().keys().cloned());
             assert_eq!(cfg["followTf"], "world");
         } else if id.starts_with("Plot!") {
-            named.extend(cfg["paths"].as_array().unwrap().iter().map(|p| p["value"].as_str().unwrap().split('.').next().unwrap().to_string()));
+            named.extend(
+                cfg["paths"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|p| p["value"].as_str().unwrap().split('.').next().unwrap().to_string()),
+            );
         } else if id.starts_with("RawMessages!") {
             named.insert(cfg["topicPath"].as_str().unwrap().to_string());
         }

@@ -39,7 +39,10 @@ fn crate_paths(text: &str) -> Vec<(usize, String)> {
             let tail = &rest[i + 7..];
             let name: String = tail.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
             let after = &tail[name.len()..];
-            let sub: String = after.strip_prefix("::").map(|s| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect()).unwrap_or_default();
+            let sub: String = after
+                .strip_prefix("::")
+                .map(|s| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect())
+                .unwrap_or_default();
             found.push((k + 1, if sub.is_empty() { name } else { format!("{name}::{sub}") }));
             rest = tail;
         }
@@ -60,7 +63,11 @@ fn imports_point_from_later_stages_to_earlier_ones() {
             continue;
         }
         let stage = rel.split(['/', '.']).next().unwrap().to_string();
-        let allowed = STAGES.iter().find(|(s, _)| *s == stage).unwrap_or_else(|| panic!("{rel}: stage `{stage}` is not in the table of this test")).1;
+        let allowed = STAGES
+            .iter()
+            .find(|(s, _)| *s == stage)
+            .unwrap_or_else(|| panic!("{rel}: stage `{stage}` is not in the table of this test"))
+            .1;
         let text = std::fs::read_to_string(&file).unwrap();
         for (line, path) in crate_paths(&text) {
             checked += 1;

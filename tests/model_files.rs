@@ -4,10 +4,10 @@
 use nalgebra::Vector3;
 use psm::mujoco::agreement::mjcf_agreement;
 use psm::mujoco::checks::tol;
-use psm::robot::fk::forward_kinematics;
 use psm::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
-use psm::robot::model::{Arm, Model, Payload, YUMI_MJCF, YUMI_URDF};
 use psm::mujoco::sim::Sim;
+use psm::robot::fk::forward_kinematics;
+use psm::robot::model::{Arm, Model, Payload, YUMI_MJCF, YUMI_URDF};
 use psm::Data;
 
 #[test]
@@ -49,7 +49,18 @@ fn motors_and_timestep_as_documented() {
     let model = Model::yumi(Arm::Right).unwrap();
     assert_eq!(model.effort(), vec![45.5, 47.0, 21.0, 17.0, 3.5, 2.5, 1.0]);
     let names: Vec<_> = model.joints.iter().map(|j| j.name.as_str()).collect();
-    assert_eq!(names, ["yumi_joint_1_r", "yumi_joint_2_r", "yumi_joint_7_r", "yumi_joint_3_r", "yumi_joint_4_r", "yumi_joint_5_r", "yumi_joint_6_r"]);
+    assert_eq!(
+        names,
+        [
+            "yumi_joint_1_r",
+            "yumi_joint_2_r",
+            "yumi_joint_7_r",
+            "yumi_joint_3_r",
+            "yumi_joint_4_r",
+            "yumi_joint_5_r",
+            "yumi_joint_6_r"
+        ]
+    );
 }
 
 /// docs/yumi-model.md, "Checks you can run against your FK at q = 0 (yumi_body frame, right arm)",
@@ -84,7 +95,9 @@ fn left_arm_mirrors_right_at_home() {
     let l = Model::yumi(Arm::Left).unwrap();
     let (mut dr, mut dl) = (Data::new(&r), Data::new(&l));
     let home = psm::mujoco::mjcf::yumi_home();
-    let q = |arm: Arm| -> Vec<f64> { arm.joint_names().iter().map(|n| home.iter().find(|(h, _)| h == n).unwrap().1).collect() };
+    let q = |arm: Arm| -> Vec<f64> {
+        arm.joint_names().iter().map(|n| home.iter().find(|(h, _)| h == n).unwrap().1).collect()
+    };
     forward_kinematics(&r, &mut dr, &q(Arm::Right)).unwrap();
     forward_kinematics(&l, &mut dl, &q(Arm::Left)).unwrap();
     for k in 0..7 {

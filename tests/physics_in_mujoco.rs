@@ -3,17 +3,19 @@
 //! the home pose and small motions about it have no self-collision.
 use mujoco_rs::mujoco_c::mjtIntegrator;
 use psm::mujoco::checks::{self, tol};
-use psm::robot::model::{Arm, Payload};
 use psm::mujoco::sim::Sim;
+use psm::robot::model::{Arm, Payload};
 
 #[test]
 fn energy_drift_shrinks_at_the_integrators_order() {
     for arm in Arm::BOTH {
-        let rk4 = psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_RK4, 3, 1.0, 21).unwrap();
+        let rk4 =
+            psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_RK4, 3, 1.0, 21).unwrap();
         assert!(rk4.order >= tol::ENERGY_ORDER_RK4, "{arm}: RK4 {rk4:?}");
         // Stated figure (docs/dynamics-agreement.md): ~1e-6 of the largest kinetic energy at 1 ms.
         assert!(rk4.drift < 1e-5, "{arm}: RK4 drift {rk4:?}");
-        let euler = psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_EULER, 3, 1.0, 22).unwrap();
+        let euler =
+            psm::mujoco::physics::energy_drift(arm, Payload::new(1.0), mjtIntegrator::mjINT_EULER, 3, 1.0, 22).unwrap();
         assert!(euler.order >= tol::ENERGY_ORDER_EULER, "{arm}: Euler {euler:?}");
     }
 }

@@ -26,7 +26,16 @@ fn model() -> Model {
 /// A record that executes the joint angles `q` at step `dt`.
 fn record(q: Vec<[f64; 7]>, dt: f64) -> Record {
     let n = q.len();
-    Record { t: (0..n).map(|k| k as f64 * dt).collect(), q_ref: q.clone(), q, tau: vec![[0.0; 7]; n], qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n], other_q: vec![[0.0; 7]; n] }
+    Record {
+        t: (0..n).map(|k| k as f64 * dt).collect(),
+        q_ref: q.clone(),
+        q,
+        tau: vec![[0.0; 7]; n],
+        qdd_des: vec![[0.0; 7]; n],
+        coriolis_share: vec![0.0; n],
+        clamps: vec![0; n],
+        other_q: vec![[0.0; 7]; n],
+    }
 }
 
 #[test]
@@ -37,7 +46,11 @@ fn pour_measure_on_runs_whose_answer_is_known() {
     // The demonstration itself: at the pose, for the whole dwell, and back.
     let same = task::pour(&record(c.q.clone(), 0.01), &m, &c.t, &c.q, &hand);
     assert!(same.success && same.reached && same.returned, "{same:?}");
-    assert!((same.dwell_s - same.demo_dwell_s).abs() < 1e-9 && same.pour_position_error_m < 1e-12 && same.pour_tilt_error_deg < 1e-4);
+    assert!(
+        (same.dwell_s - same.demo_dwell_s).abs() < 1e-9
+            && same.pour_position_error_m < 1e-12
+            && same.pour_tilt_error_deg < 1e-4
+    );
     // The synthetic dwell is inside the measured one (the tolerances add the slow ends of the
     // tilt and untilt); the hand turns well beyond the tolerance on the way.
     assert!(same.demo_dwell_s >= POUR_DWELL_S && same.demo_dwell_s < POUR_DWELL_S + 1.0, "{}", same.demo_dwell_s);
@@ -46,9 +59,17 @@ fn pour_measure_on_runs_whose_answer_is_known() {
     // loses 0.6 s and falls under 80% of the demonstration's.
     let keys = Motion::Pour.keyframes();
     let dwell_start = (keys[1..=2].iter().map(|k| k.1).sum::<f64>() * 100.0).round() as usize;
-    let short: Vec<[f64; 7]> = (0..c.q.len()).filter(|l| !(dwell_start..dwell_start + 60).contains(l)).map(|l| c.q[l]).collect();
+    let short: Vec<[f64; 7]> =
+        (0..c.q.len()).filter(|l| !(dwell_start..dwell_start + 60).contains(l)).map(|l| c.q[l]).collect();
     let cut = task::pour(&record(short, 0.01), &m, &c.t, &c.q, &hand);
-    assert!(cut.reached && cut.returned && !cut.success && (cut.dwell_s - (same.demo_dwell_s - 0.6)).abs() < 1e-9 && cut.dwell_s < POUR_DWELL_FRACTION * cut.demo_dwell_s, "{cut:?}");
+    assert!(
+        cut.reached
+            && cut.returned
+            && !cut.success
+            && (cut.dwell_s - (same.demo_dwell_s - 0.6)).abs() < 1e-9
+            && cut.dwell_s < POUR_DWELL_FRACTION * cut.demo_dwell_s,
+        "{cut:?}"
+    );
     // Never tilting: the wrist held at its first frame's angles.
     let flat: Vec<[f64; 7]> = c.q.iter().map(|q| [q[0], q[1], q[2], q[3], c.q[0][4], c.q[0][5], c.q[0][6]]).collect();
     let no_tilt = task::pour(&record(flat, 0.01), &m, &c.t, &c.q, &hand);
@@ -72,7 +93,14 @@ fn controller_pauses_for_the_demonstrated_dwell() {
     assert!(pauses[0] == 0.0 && (pauses[1] - POUR_DWELL_S).abs() <= 0.021, "{pauses:?}");
     // The offline closed loop stays at the turn for the pause: the time within 10 mrad of it.
     let (q0, qd0) = psm.start_state();
-    let turn = psm.sub_movements[1].transform.from_phase(&psm::phase_space::policy::path::path_point(&psm.sub_movements[1].pstf, &psm.sub_movements[1].splines, psm.sub_movements[1].pstf.cuts[0]).0);
+    let turn = psm.sub_movements[1].transform.from_phase(
+        &psm::phase_space::policy::path::path_point(
+            &psm.sub_movements[1].pstf,
+            &psm.sub_movements[1].splines,
+            psm.sub_movements[1].pstf.cuts[0],
+        )
+        .0,
+    );
     let r = rollout(&psm, q0, qd0, 0.001, 15.0, None);
     let held = r.q.iter().filter(|q| (Vec7::from(**q) - turn).norm() < 1e-2).count() as f64 * 0.001;
     assert!(held >= pauses[1] && held < pauses[1] + 0.5, "held {held} s for a pause of {} s", pauses[1]);
@@ -103,7 +131,15 @@ fn policy_files_without_pauses_still_read() {
 }
 
 fn row(weight: f64, saving: f64, ee: f64, task: f64) -> Row {
-    Row { weight, psm_msq: 100.0 * (1.0 - saving), dmp_msq: 100.0, ee_path_error_mean_m: ee, jerk_rms: 1.0, task_success: task, failed: 0 }
+    Row {
+        weight,
+        psm_msq: 100.0 * (1.0 - saving),
+        dmp_msq: 100.0,
+        ee_path_error_mean_m: ee,
+        jerk_rms: 1.0,
+        task_success: task,
+        failed: 0,
+    }
 }
 
 #[test]
@@ -132,14 +168,20 @@ fn validate_pour_holds_the_issue_bounds_in_mujoco() {
     // than the DMP.
     let paper = psm::experiments::paper::paper_cases().unwrap();
     for kg in [0.0, 1.0] {
-        let case = paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == kg && c.torque_limit_nm().is_none()).unwrap();
+        let case =
+            paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == kg && c.torque_limit_nm().is_none()).unwrap();
         assert_eq!((case.task, case.mapping), (Some(Task::Pour), Mapping::Hand));
         let rows = run_case(case, &Default::default(), None);
         let (p, d) = (&rows[0], &rows[1]);
         let (pm, dm) = (p.metrics.as_ref().unwrap(), d.metrics.as_ref().unwrap());
         assert!(p.task.as_ref().unwrap().success, "{kg} kg: {:?}", p.task);
         assert!(pm.ee_path_error_mean_m <= 0.03, "{kg} kg: {} m", pm.ee_path_error_mean_m);
-        assert!(pm.mean_sq_torque_norm < dm.mean_sq_torque_norm && pm.saturations == 0, "{kg} kg: {} vs {}", pm.mean_sq_torque_norm, dm.mean_sq_torque_norm);
+        assert!(
+            pm.mean_sq_torque_norm < dm.mean_sq_torque_norm && pm.saturations == 0,
+            "{kg} kg: {} vs {}",
+            pm.mean_sq_torque_norm,
+            dm.mean_sq_torque_norm
+        );
         assert!(d.task.as_ref().unwrap().success, "the DMP replays the demonstration");
     }
     // Without the hand mapping the wrist cannot tilt: the same PSM fails the pour.

@@ -4,22 +4,22 @@
 //! properties of the controller (recovery, braking, serialisation).
 
 use nalgebra::SVector;
+use psm::closed_loop::metrics::distance_to_polyline;
 use psm::correspondence::{correspond, Options};
-use psm::robot::model::{Arm, Model, Payload};
-use psm::phase_space::fit::algorithm2::{fit, FitError};
+use psm::demo::synthetic::{HumanArm, Motion};
+use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::{Constraints, PsmConfig};
-use psm::phase_space::policy::controller::Psm;
-use psm::phase_space::policy::phase::{split, Transform};
-use psm::robot::Vec7;
+use psm::phase_space::fit::algorithm2::{fit, FitError};
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::sub_demo::SubDemo;
+use psm::phase_space::policy::controller::Psm;
+use psm::phase_space::policy::phase::{split, Transform};
 use psm::phase_space::policy::pstf::Pstf;
 use psm::phase_space::policy::rollout::{demo_start, rollout, StateJump};
 use psm::phase_space::policy::spline::Splines;
-use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::robot::model::{Arm, Model, Payload};
+use psm::robot::Vec7;
 use psm::Data;
-use psm::closed_loop::metrics::distance_to_polyline;
 
 use psm::phase_space::policy::phase::RADIANS;
 
@@ -52,7 +52,21 @@ fn synthetic(motion: Motion) -> (Model, Vec<f64>, Vec<[f64; 7]>) {
 }
 
 fn no_constraints() -> Constraints {
-    Constraints { joint_limits: false, torque_limit: None, motor_efforts: false, effort_margin: 0.0, torque_margin: 0.0, continuity: false, accel_continuity: false, departure: false, speed_floor: None, arrival: false, boundary: false, final_energy: false, positive_energy: false }
+    Constraints {
+        joint_limits: false,
+        torque_limit: None,
+        motor_efforts: false,
+        effort_margin: 0.0,
+        torque_margin: 0.0,
+        continuity: false,
+        accel_continuity: false,
+        departure: false,
+        speed_floor: None,
+        arrival: false,
+        boundary: false,
+        final_energy: false,
+        positive_energy: false,
+    }
 }
 
 /// With no constraint active, each subproblem's Clarabel solution is the plain least-squares
@@ -87,13 +101,25 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
             // is that of the constant term sum w t^2 (the objective at x = 0).
             let (fc, fl) = (lsq.objective(&out.x), lsq.objective(x.as_slice()));
             let scale = lsq.objective(&vec![0.0; lsq.n]);
-            assert!((fc - fl).abs() <= 1e-8 * scale, "{} {name}: objective {fc:e} vs {fl:e} (scale {scale:e})", cfg.name);
+            assert!(
+                (fc - fl).abs() <= 1e-8 * scale,
+                "{} {name}: objective {fc:e} vs {fl:e} (scale {scale:e})",
+                cfg.name
+            );
             if name == "PSTF" {
                 let dx = (nalgebra::DVector::from_vec(out.x.clone()) - &x).norm() / x.norm();
                 assert!(dx < 1e-6, "{} PSTF: |dx|/|x| = {dx:e}", cfg.name);
             } else {
-                let (a, b) = (Splines { coef: out.x.clone(), ..sp.clone() }, Splines { coef: x.as_slice().to_vec(), ..sp.clone() });
-                let worst = sub.x().iter().flat_map(|&xl| (0..6).map(move |i| (i, xl))).map(|(i, xl)| (a.eval(i, xl)[0] - b.eval(i, xl)[0]).abs()).fold(0.0, f64::max);
+                let (a, b) = (
+                    Splines { coef: out.x.clone(), ..sp.clone() },
+                    Splines { coef: x.as_slice().to_vec(), ..sp.clone() },
+                );
+                let worst = sub
+                    .x()
+                    .iter()
+                    .flat_map(|&xl| (0..6).map(move |i| (i, xl)))
+                    .map(|(i, xl)| (a.eval(i, xl)[0] - b.eval(i, xl)[0]).abs())
+                    .fold(0.0, f64::max);
                 assert!(worst < 1e-6, "{} spline: fitted functions differ by {worst:e} rad", cfg.name);
             }
         }
@@ -149,7 +175,10 @@ fn phase_transform_sign_rule_and_split() {
     let cfg = PsmConfig::scaption();
     for &(a, b) in &pieces {
         let tr = Transform::fit(&q[a..=b], cfg.basis, &RADIANS);
-        assert!(((tr.v.transpose() * tr.v) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12, "V orthogonal");
+        assert!(
+            ((tr.v.transpose() * tr.v) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12,
+            "V orthogonal"
+        );
         let x0 = tr.to_phase(&Vec7::from(q[a]))[0];
         let x1 = tr.to_phase(&Vec7::from(q[b]))[0];
         assert!(x0 < 0.0 && x1.abs() < 1e-12, "q'_1 rises to 0: {x0} -> {x1}");
@@ -157,10 +186,12 @@ fn phase_transform_sign_rule_and_split() {
         assert!((back - Vec7::from(q[(a + b) / 2])).norm() < 1e-12);
     }
     // A wobble smaller than the threshold is not a turning point.
-    let wobbly: Vec<[f64; 7]> = (0..200).map(|l| {
-        let s = l as f64 / 199.0;
-        std::array::from_fn(|i| (s + 0.01 * (40.0 * s).sin()) * (i as f64 + 1.0) * 0.1)
-    }).collect();
+    let wobbly: Vec<[f64; 7]> = (0..200)
+        .map(|l| {
+            let s = l as f64 / 199.0;
+            std::array::from_fn(|i| (s + 0.01 * (40.0 * s).sin()) * (i as f64 + 1.0) * 0.1)
+        })
+        .collect();
     assert_eq!(split(&wobbly, 0.05, &RADIANS).len(), 1);
 }
 
@@ -171,7 +202,9 @@ fn phase_transform_sign_rule_and_split() {
 #[test]
 fn imitation_reproduces_q_prime_and_holds_every_constraint() {
     let (m, t, q) = real("m10_s01_e01_positions.txt.gz");
-    for (cfg, bound) in [(PsmConfig { smoothing_hz: None, ..PsmConfig::scaption() }, 1e-3), (PsmConfig::scaption(), 5e-3)] {
+    for (cfg, bound) in
+        [(PsmConfig { smoothing_hz: None, ..PsmConfig::scaption() }, 1e-3), (PsmConfig::scaption(), 5e-3)]
+    {
         imitation_within(&m, &t, &q, &cfg, bound);
     }
 }
@@ -186,7 +219,16 @@ fn imitation_within(m: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig, bound
         assert!(rms < bound, "spline RMS {rms} rad, smoothing {:?}", cfg.smoothing_hz);
         let v = &s.verification;
         assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL, "{v:?}");
-        assert!(v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{v:?}");
+        assert!(
+            v.continuity < EQ_TOL
+                && v.accel_continuity < EQ_TOL
+                && v.departure < EQ_TOL
+                && v.speed_floor < EQ_TOL
+                && v.boundary < EQ_TOL
+                && v.final_energy < EQ_TOL
+                && v.min_energy > 0.0,
+            "{v:?}"
+        );
         assert!(s.alternations.iter().all(|a| a.pstf.ok && a.spline.ok));
     }
 }
@@ -204,7 +246,14 @@ fn torque_limit_holds_at_samples_and_between_them() {
         assert!(v.torque_limit_samples <= 1e-6, "{v:?}");
         assert!(v.torque_limit_dense <= 0.05, "{v:?}");
         assert!(v.peak_torque <= 16.0 + 1e-6);
-        assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL);
+        assert!(
+            v.joint_limit_samples <= JOINT_SAMPLE_TOL
+                && v.continuity < EQ_TOL
+                && v.accel_continuity < EQ_TOL
+                && v.departure < EQ_TOL
+                && v.speed_floor < EQ_TOL
+                && v.boundary < EQ_TOL
+        );
     }
 }
 
@@ -230,8 +279,10 @@ fn trade_off_weight_lowers_the_torque_objective() {
     use psm::phase_space::config::POUR_WEIGHT;
     for motion in [Motion::Pour, Motion::Scaption] {
         let (m, t, q) = synthetic(motion);
-        let c2 = |cfg: &PsmConfig| fit(&m, &t, &q, cfg).unwrap().1.sub_movements.iter().map(|s| s.terms.c2).sum::<f64>();
-        let c: Vec<f64> = [0.0, POUR_WEIGHT, 20.0 * POUR_WEIGHT].iter().map(|&w| c2(&PsmConfig::trade_off(w))).collect();
+        let c2 =
+            |cfg: &PsmConfig| fit(&m, &t, &q, cfg).unwrap().1.sub_movements.iter().map(|s| s.terms.c2).sum::<f64>();
+        let c: Vec<f64> =
+            [0.0, POUR_WEIGHT, 20.0 * POUR_WEIGHT].iter().map(|&w| c2(&PsmConfig::trade_off(w))).collect();
         assert!(c[1] < c[0] && c[2] < c[1], "{motion}: C2 {c:?}");
     }
 }
@@ -249,14 +300,32 @@ fn every_synthetic_motion_is_learned_with_both_presets() {
             assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{motion} {}", cfg.name);
             for s in &report.sub_movements {
                 let v = &s.verification;
-                assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.joint_limit_dense <= JOINT_DENSE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.min_energy > 0.0, "{motion} {}: {v:?}", cfg.name);
+                assert!(
+                    v.joint_limit_samples <= JOINT_SAMPLE_TOL
+                        && v.joint_limit_dense <= JOINT_DENSE_TOL
+                        && v.continuity < EQ_TOL
+                        && v.accel_continuity < EQ_TOL
+                        && v.departure < EQ_TOL
+                        && v.speed_floor < EQ_TOL
+                        && v.boundary < EQ_TOL
+                        && v.min_energy > 0.0,
+                    "{motion} {}: {v:?}",
+                    cfg.name
+                );
             }
             let (q0, qd0) = demo_start(&t, &q);
             let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
-            assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{motion} {}: {:?} {}", cfg.name, r.time_to_goal_s, r.final_error_rad);
+            assert!(
+                r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2,
+                "{motion} {}: {:?} {}",
+                cfg.name,
+                r.time_to_goal_s,
+                r.final_error_rad
+            );
             if cfg.name == "scaption" {
                 let demo: Vec<Vec7> = q.iter().map(|r| Vec7::from(*r)).collect();
-                let path = r.q.iter().map(|p| distance_to_polyline(&Vec7::from(*p), &demo)).sum::<f64>() / r.q.len() as f64;
+                let path =
+                    r.q.iter().map(|p| distance_to_polyline(&Vec7::from(*p), &demo)).sum::<f64>() / r.q.len() as f64;
                 assert!(path < 0.01, "{motion}: time-free path error {path} rad");
             }
         }
@@ -274,12 +343,27 @@ fn every_real_scaption_repetition_is_learned_end_to_end() {
         assert_eq!(report.status(), psm::phase_space::fit::algorithm2::FitStatus::Solved, "{name}");
         for s in &report.sub_movements {
             let v = &s.verification;
-            assert!(v.joint_limit_samples <= JOINT_SAMPLE_TOL && v.continuity < EQ_TOL && v.accel_continuity < EQ_TOL && v.departure < EQ_TOL && v.speed_floor < EQ_TOL && v.boundary < EQ_TOL && v.final_energy < EQ_TOL && v.min_energy > 0.0, "{name}: {v:?}");
+            assert!(
+                v.joint_limit_samples <= JOINT_SAMPLE_TOL
+                    && v.continuity < EQ_TOL
+                    && v.accel_continuity < EQ_TOL
+                    && v.departure < EQ_TOL
+                    && v.speed_floor < EQ_TOL
+                    && v.boundary < EQ_TOL
+                    && v.final_energy < EQ_TOL
+                    && v.min_energy > 0.0,
+                "{name}: {v:?}"
+            );
         }
         // From the state the policy is defined to start from, as the harness starts it.
         let (q0, qd0) = psm.start_state();
         let r = rollout(&psm, q0, qd0, 0.001, 3.0 * t[t.len() - 1], None);
-        assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "{name}: goal {:?}, final error {}", r.time_to_goal_s, r.final_error_rad);
+        assert!(
+            r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2,
+            "{name}: goal {:?}, final error {}",
+            r.time_to_goal_s,
+            r.final_error_rad
+        );
     }
 }
 
@@ -298,14 +382,24 @@ fn perturbation_recovery() {
     dqd[3] = 0.6;
     let push = StateJump { at_s: 0.8, dq, dqd };
     let r = rollout(&psm, q0, qd0, 0.001, 10.0, Some(push));
-    assert!(r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2, "pushed: {:?} {}", r.time_to_goal_s, r.final_error_rad);
+    assert!(
+        r.time_to_goal_s.is_some() && r.final_error_rad < 1e-2,
+        "pushed: {:?} {}",
+        r.time_to_goal_s,
+        r.final_error_rad
+    );
     // Back on the portrait and on the path 0.5 s after the push.
     let k = (1.3 / 0.001) as usize;
     let qk = SVector::from(r.q[k]);
     let qdk = (SVector::from(r.q[k + 1]) - SVector::from(r.q[k - 1])) / 0.002;
     let c = psm.controller();
     let ph = c.phase(&qk, &qdk);
-    assert!((ph.xd - ph.portrait).abs() < 0.05 * ph.portrait.max(0.1), "phase velocity {} vs portrait {}", ph.xd, ph.portrait);
+    assert!(
+        (ph.xd - ph.portrait).abs() < 0.05 * ph.portrait.max(0.1),
+        "phase velocity {} vs portrait {}",
+        ph.xd,
+        ph.portrait
+    );
     let s = &psm.sub_movements[0];
     let qp = s.transform.to_phase(&qk);
     let off = (1..7).map(|i| (s.splines.eval(i - 1, qp[0])[0] - qp[i]).abs()).fold(0.0, f64::max);
@@ -436,7 +530,9 @@ fn fitted_torque_rows_match_full_inverse_dynamics() {
             let qdd = s.transform.v * qddhat;
             for (coriolis, terms) in [(true, Terms::FULL), (false, Terms::NO_VELOCITY)] {
                 let ours = model_torque(&m1, &mut data, &s.transform, &s.pstf, &s.splines, x, coriolis);
-                let oracle = Vec7::from_column_slice(rnea(&m1, &mut data, qj.as_slice(), qd.as_slice(), qdd.as_slice(), terms).unwrap());
+                let oracle = Vec7::from_column_slice(
+                    rnea(&m1, &mut data, qj.as_slice(), qd.as_slice(), qdd.as_slice(), terms).unwrap(),
+                );
                 worst = worst.max((ours - oracle).amax() / oracle.amax().max(1.0));
             }
         }
@@ -478,7 +574,8 @@ fn smoothing_lowers_the_learned_motions_jerk() {
         let (q0, qd0) = psm.start_state();
         let r = rollout(&psm, q0, qd0, 0.001, 2.0 * t[t.len() - 1], None);
         let g: Vec<Vec7> = r.q.iter().step_by(10).map(|p| Vec7::from(*p)).collect();
-        let j: Vec<f64> = g.windows(4).map(|w| ((w[3] - w[2] * 3.0 + w[1] * 3.0 - w[0]) / 1e-6).norm_squared()).collect();
+        let j: Vec<f64> =
+            g.windows(4).map(|w| ((w[3] - w[2] * 3.0 + w[1] * 3.0 - w[0]) / 1e-6).norm_squared()).collect();
         let path = r.q.iter().map(|p| distance_to_polyline(&Vec7::from(*p), &demo)).sum::<f64>() / r.q.len() as f64;
         ((j.iter().sum::<f64>() / j.len() as f64).sqrt(), path)
     };
@@ -501,7 +598,9 @@ fn inertia_scaled_transform_is_an_exact_inverse_and_weighs_the_wrist_less() {
     let cfg = PsmConfig { inertia_metric: true, ..PsmConfig::scaption() };
     let scale = phase_scale(&model, &mut Data::new(&model), &c.q, &cfg);
     assert!(scale.iter().all(|&w| w > 0.0) && scale[0] > 5.0 * scale[6], "sqrt of the inertia's diagonal: {scale:?}");
-    let wrist_share = |tr: &Transform| (4..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>() / (0..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>();
+    let wrist_share = |tr: &Transform| {
+        (4..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>() / (0..7).map(|j| tr.v[(j, 0)].abs()).sum::<f64>()
+    };
     let scaled = Transform::fit(&c.q, cfg.basis, &scale);
     let radians = Transform::fit(&c.q, cfg.basis, &RADIANS);
     assert!(((scaled.v * scaled.inverse()) - nalgebra::SMatrix::<f64, 7, 7>::identity()).norm() < 1e-12);
@@ -513,5 +612,10 @@ fn inertia_scaled_transform_is_an_exact_inverse_and_weighs_the_wrist_less() {
     let mid = Vec7::from(c.q[c.q.len() / 2]);
     assert!((scaled.from_phase(&scaled.to_phase(&mid)) - mid).norm() < 1e-12);
     assert!(radians.inverse.is_none() && scaled.inverse.is_some());
-    assert!(wrist_share(&scaled) < 0.95 * wrist_share(&radians), "wrist share of the first direction: {} scaled, {} in radians", wrist_share(&scaled), wrist_share(&radians));
+    assert!(
+        wrist_share(&scaled) < 0.95 * wrist_share(&radians),
+        "wrist share of the first direction: {} scaled, {} in radians",
+        wrist_share(&scaled),
+        wrist_share(&radians)
+    );
 }

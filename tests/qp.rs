@@ -130,7 +130,11 @@ fn squares_in_blocks_sum_as_row_by_row() {
             // Runs of rows on the same 8 variables, as a spline segment's, sometimes spanning two.
             let start = (k / 25) * 3;
             let len = if k % 7 == 0 { 11 } else { 8 };
-            ((start..start + len).map(|i| (i % n, rng.gen_range(-1.0..1.0))).collect(), rng.gen_range(-1.0..1.0), rng.gen_range(0.0..2.0))
+            (
+                (start..start + len).map(|i| (i % n, rng.gen_range(-1.0..1.0))).collect(),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(0.0..2.0),
+            )
         })
         .collect();
     let (mut by_row, mut by_block) = (Lsq::new(n), Lsq::new(n));
@@ -149,8 +153,15 @@ fn squares_in_blocks_sum_as_row_by_row() {
         }
     }
     let ((ha, ga), (hb, gb)) = (by_row.normal_equations(0.0), by_block.normal_equations(0.0));
-    assert!((&ha - &hb).amax() < 1e-12 * ha.amax() && (&ga - &gb).amax() < 1e-12 * ga.amax(), "{} {}", (&ha - &hb).amax(), (&ga - &gb).amax());
-    assert!((by_row.objective(&[0.1; 30]) - by_block.objective(&[0.1; 30])).abs() < 1e-12 * by_row.objective(&[0.1; 30]));
+    assert!(
+        (&ha - &hb).amax() < 1e-12 * ha.amax() && (&ga - &gb).amax() < 1e-12 * ga.amax(),
+        "{} {}",
+        (&ha - &hb).amax(),
+        (&ga - &gb).amax()
+    );
+    assert!(
+        (by_row.objective(&[0.1; 30]) - by_block.objective(&[0.1; 30])).abs() < 1e-12 * by_row.objective(&[0.1; 30])
+    );
     assert!((by_row.scale() - by_block.scale()).abs() < 1e-12 * by_row.scale());
 }
 
@@ -175,7 +186,8 @@ fn lazy_rows_solve_as_every_row_at_once() {
         let every = lsq.solve(0.0);
         let lazy = lsq.solve_lazily(0.0, &[], &[]);
         assert!(every.ok && lazy.ok, "seed {seed}: {:?} {:?}", every.status, lazy.status);
-        let binding = lsq.le.iter().filter(|(a, b, _)| a.iter().map(|&(j, v)| v * every.x[j]).sum::<f64>() > b - 1e-6).count();
+        let binding =
+            lsq.le.iter().filter(|(a, b, _)| a.iter().map(|&(j, v)| v * every.x[j]).sum::<f64>() > b - 1e-6).count();
         assert!(binding > 0 && binding < 30, "seed {seed}: {binding} binding rows (the test wants a few)");
         let diff = every.x.iter().zip(&lazy.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(diff < 1e-6, "seed {seed}: lazy and every-row solutions differ by {diff}");

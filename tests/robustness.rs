@@ -5,8 +5,8 @@
 //! its bound.
 use psm::closed_loop::metrics::peak;
 use psm::closed_loop::{RunOptions, GOAL_TOL_RAD};
-use psm::demo::corpus::vicon;
 use psm::correspondence::{correspond, Options};
+use psm::demo::corpus::vicon;
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
 use psm::robot::Model;
@@ -23,7 +23,12 @@ fn within_bounds(files: &[&str]) {
         let p = psm.run.metrics.as_ref().unwrap_or_else(|| panic!("{what}: {}", psm.run.fit));
         let d = dmp.run.metrics.as_ref().unwrap();
         assert_eq!(p.saturations, 0, "{what}: motor clamps");
-        assert!(p.time_to_goal_s.is_some() && p.final_error_rad < GOAL_TOL_RAD, "{what}: goal {:?}, final error {}", p.time_to_goal_s, p.final_error_rad);
+        assert!(
+            p.time_to_goal_s.is_some() && p.final_error_rad < GOAL_TOL_RAD,
+            "{what}: goal {:?}, final error {}",
+            p.time_to_goal_s,
+            p.final_error_rad
+        );
         let (pk, jk, ms) = (peak(p) / peak(d), p.jerk_rms / d.jerk_rms, p.mean_sq_torque_norm / d.mean_sq_torque_norm);
         assert!(ms <= bounds::MEAN_SQ_TORQUE_RATIO, "{what}: mean ||tau||^2 {ms:.3}x the DMP's");
         assert!(pk <= bounds::PEAK_TORQUE_RATIO, "{what}: peak |tau| {pk:.3}x the DMP's");
@@ -45,7 +50,8 @@ fn repetitions_ending_in_motion_settle_at_their_goal() {
         let d = read(&vicon(f), &ReadOptions::default()).unwrap();
         let c = correspond(&Model::yumi(d.arm).unwrap(), &d, &Options::default());
         let n = c.q.len();
-        let speed = (0..7).map(|j| ((c.q[n - 1][j] - c.q[n - 2][j]) / (c.t[n - 1] - c.t[n - 2])).powi(2)).sum::<f64>().sqrt();
+        let speed =
+            (0..7).map(|j| ((c.q[n - 1][j] - c.q[n - 2][j]) / (c.t[n - 1] - c.t[n - 2])).powi(2)).sum::<f64>().sqrt();
         assert!(speed > 0.2, "{f}: ends at {speed} rad/s");
     }
     within_bounds(&files);

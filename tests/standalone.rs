@@ -14,8 +14,14 @@ fn tmpdir(name: &str) -> PathBuf {
 
 #[test]
 fn every_recording_matches_the_manifest() {
-    let n = verify_manifest(&repo_root().join(UI_PRMD_MANIFEST), &repo_root().join(UI_PRMD_VICON))
-        .unwrap_or_else(|problems| panic!("data/ui-prmd does not match its manifest:\n{}", problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("\n")));
+    let n = verify_manifest(&repo_root().join(UI_PRMD_MANIFEST), &repo_root().join(UI_PRMD_VICON)).unwrap_or_else(
+        |problems| {
+            panic!(
+                "data/ui-prmd does not match its manifest:\n{}",
+                problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("\n")
+            )
+        },
+    );
     assert_eq!(n, 50, "the manifest lists {n} recordings; the repository ships 50");
 }
 
@@ -28,9 +34,16 @@ fn a_damaged_missing_or_unlisted_copy_is_found_by_name() {
     for name in ["m10_s01_e01_positions.txt.gz", "m10_s01_e02_positions.txt.gz", "m07_s01_e01_positions.txt.gz"] {
         std::fs::copy(src.join(name), dir.join(name)).unwrap();
     }
-    let manifest: String = std::fs::read_to_string(repo_root().join(UI_PRMD_MANIFEST)).unwrap()
-        .lines().filter(|l| l.ends_with("m10_s01_e01_positions.txt.gz") || l.ends_with("m10_s01_e02_positions.txt.gz") || l.ends_with("m09_s01_e01_positions.txt.gz"))
-        .map(|l| format!("{l}\n")).collect();
+    let manifest: String = std::fs::read_to_string(repo_root().join(UI_PRMD_MANIFEST))
+        .unwrap()
+        .lines()
+        .filter(|l| {
+            l.ends_with("m10_s01_e01_positions.txt.gz")
+                || l.ends_with("m10_s01_e02_positions.txt.gz")
+                || l.ends_with("m09_s01_e01_positions.txt.gz")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
     let manifest_path = root.join("SHA256SUMS");
     std::fs::write(&manifest_path, &manifest).unwrap();
     // One flipped byte in the middle of a listed file.
@@ -40,15 +53,32 @@ fn a_damaged_missing_or_unlisted_copy_is_found_by_name() {
     bytes[mid] ^= 0x01;
     std::fs::write(&damaged, bytes).unwrap();
     let problems = verify_manifest(&manifest_path, &dir).unwrap_err();
-    assert!(problems.iter().any(|p| matches!(p, ManifestProblem::Damaged { file, .. } if file == "m10_s01_e02_positions.txt.gz")), "{problems:?}");
-    assert!(problems.iter().any(|p| matches!(p, ManifestProblem::Missing { file, .. } if file == "m09_s01_e01_positions.txt.gz")), "{problems:?}");
-    assert!(problems.iter().any(|p| matches!(p, ManifestProblem::Unlisted { file } if file == "m07_s01_e01_positions.txt.gz")), "{problems:?}");
+    assert!(
+        problems
+            .iter()
+            .any(|p| matches!(p, ManifestProblem::Damaged { file, .. } if file == "m10_s01_e02_positions.txt.gz")),
+        "{problems:?}"
+    );
+    assert!(
+        problems
+            .iter()
+            .any(|p| matches!(p, ManifestProblem::Missing { file, .. } if file == "m09_s01_e01_positions.txt.gz")),
+        "{problems:?}"
+    );
+    assert!(
+        problems
+            .iter()
+            .any(|p| matches!(p, ManifestProblem::Unlisted { file } if file == "m07_s01_e01_positions.txt.gz")),
+        "{problems:?}"
+    );
     // The intact file raises nothing, and every message names its file.
     assert!(!problems.iter().any(|p| p.to_string().contains("m10_s01_e01")), "{problems:?}");
     assert_eq!(problems.len(), 3, "{problems:?}");
     for p in &problems {
         let named = match p {
-            ManifestProblem::Damaged { file, .. } | ManifestProblem::Missing { file, .. } | ManifestProblem::Unlisted { file } => file.clone(),
+            ManifestProblem::Damaged { file, .. }
+            | ManifestProblem::Missing { file, .. }
+            | ManifestProblem::Unlisted { file } => file.clone(),
             ManifestProblem::BadLine { .. } => unreachable!("{p}"),
         };
         assert!(p.to_string().contains(&named), "{p}");
@@ -63,7 +93,12 @@ fn a_damaged_missing_or_unlisted_copy_is_found_by_name() {
 fn repository_files(root: &Path) -> Vec<PathBuf> {
     if let Ok(out) = std::process::Command::new("git").arg("-C").arg(root).args(["ls-files", "-z"]).output() {
         if out.status.success() && !out.stdout.is_empty() {
-            return out.stdout.split(|&b| b == 0).filter(|s| !s.is_empty()).map(|s| root.join(String::from_utf8_lossy(s).as_ref())).collect();
+            return out
+                .stdout
+                .split(|&b| b == 0)
+                .filter(|s| !s.is_empty())
+                .map(|s| root.join(String::from_utf8_lossy(s).as_ref()))
+                .collect();
         }
     }
     let ignored = ["target", ".mujoco", ".mujoco.partial", ".git", "results/trajectories", "results/mcap"];
@@ -107,7 +142,11 @@ fn no_file_outside_data_refers_beside_the_clone() {
             }
         }
     }
-    assert!(offenders.is_empty(), "files refer to {needle} (the repository must stand alone; use data/ or cite the source):\n{}", offenders.join("\n"));
+    assert!(
+        offenders.is_empty(),
+        "files refer to {needle} (the repository must stand alone; use data/ or cite the source):\n{}",
+        offenders.join("\n")
+    );
 }
 
 /// The declared split: the part column of data/ui-prmd/README.md's file table is what
@@ -121,7 +160,10 @@ fn the_readme_split_is_the_code_split() {
     let mut tuning = 0;
     for f in &files {
         let name = f.file_name().unwrap().to_str().unwrap();
-        let row = readme.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).unwrap_or_else(|| panic!("{name}: no row in the README's table"));
+        let row = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{name}` |")))
+            .unwrap_or_else(|| panic!("{name}: no row in the README's table"));
         let part = row.trim_end_matches('|').rsplit('|').next().unwrap().trim();
         assert_eq!(part, part_of(name).to_string(), "{name}: the README says {part}");
         tuning += usize::from(part_of(name) == Part::Tuning);

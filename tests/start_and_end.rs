@@ -15,7 +15,16 @@ use psm::robot::{Data, Vec7};
 
 /// A record of `n` steps of 1 ms at rest at `q`, with the torque `tau(k)`.
 fn record(q: [f64; 7], n: usize, tau: impl Fn(usize) -> [f64; 7]) -> Record {
-    Record { t: (0..n).map(|k| k as f64 * 0.001).collect(), q_ref: vec![q; n], q: vec![q; n], tau: (0..n).map(tau).collect(), qdd_des: vec![[0.0; 7]; n], coriolis_share: vec![0.0; n], clamps: vec![0; n], other_q: vec![[0.0; 7]; n] }
+    Record {
+        t: (0..n).map(|k| k as f64 * 0.001).collect(),
+        q_ref: vec![q; n],
+        q: vec![q; n],
+        tau: (0..n).map(tau).collect(),
+        qdd_des: vec![[0.0; 7]; n],
+        coriolis_share: vec![0.0; n],
+        clamps: vec![0; n],
+        other_q: vec![[0.0; 7]; n],
+    }
 }
 
 #[test]
@@ -32,13 +41,29 @@ fn start_and_end_measures_against_closed_forms() {
     assert!((held.start_peak_nm - g.iter().fold(0.0f64, |a, b| a.max(b.abs()))).abs() < 1e-12);
     // A step of 3 N m on joint 2 at the first control step: the start step is 3 exactly (the
     // robot held g(q) before t = 0).
-    let stepped = metrics(&record(q, 2000, |_| std::array::from_fn(|j| g[j] + if j == 1 { 3.0 } else { 0.0 })), &model, &t_demo, &q_demo, &goal, None);
+    let stepped = metrics(
+        &record(q, 2000, |_| std::array::from_fn(|j| g[j] + if j == 1 { 3.0 } else { 0.0 })),
+        &model,
+        &t_demo,
+        &q_demo,
+        &goal,
+        None,
+    );
     assert!((stepped.start_step_nm - 3.0).abs() < 1e-12, "{}", stepped.start_step_nm);
     // A ramp of 100 N m/s from t = 0: over one span of 20 ms it changes by 2 N m.
-    let ramp = metrics(&record(q, 2000, |k| std::array::from_fn(|j| g[j] + if j == 0 { 100.0 * k as f64 * 0.001 } else { 0.0 })), &model, &t_demo, &q_demo, &goal, None);
+    let ramp = metrics(
+        &record(q, 2000, |k| std::array::from_fn(|j| g[j] + if j == 0 { 100.0 * k as f64 * 0.001 } else { 0.0 })),
+        &model,
+        &t_demo,
+        &q_demo,
+        &goal,
+        None,
+    );
     assert!((ramp.start_step_nm - 100.0 * STEP_SPAN_S).abs() < 1e-9, "{}", ramp.start_step_nm);
     // The demonstration's own time to goal: a demonstration that arrives at t = 0.5 s and holds.
-    let moving: Vec<[f64; 7]> = (0..=100).map(|l| std::array::from_fn(|j| q[j] + if j == 0 { 0.2 * (1.0 - (l as f64 / 50.0).min(1.0)) } else { 0.0 })).collect();
+    let moving: Vec<[f64; 7]> = (0..=100)
+        .map(|l| std::array::from_fn(|j| q[j] + if j == 0 { 0.2 * (1.0 - (l as f64 / 50.0).min(1.0)) } else { 0.0 }))
+        .collect();
     let t: Vec<f64> = (0..=100).map(|l| l as f64 * 0.01).collect();
     let m = metrics(&record(q, 2000, |_| g), &model, &t, &moving, &goal, None);
     assert!((m.demo_time_to_goal_s - 0.48).abs() < 0.011, "{}", m.demo_time_to_goal_s);
@@ -74,13 +99,31 @@ fn the_entry_from_rest_has_no_torque_step() {
     assert!(first < 1e-9, "first step {first} N m");
     // Over the first 0.1 s its sharpest 20 ms change stays within the corpus's bound of the DMP's
     // sharpest change anywhere in its run on the same file (the DMP also starts at rest).
-    let dmp = psm::experiments::run_case(&psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(), &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap().metrics.unwrap();
-    assert!(m.start_step_nm <= psm::experiments::corpus_run::bounds::START_END_RATIO * dmp.torque_change_nm, "start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
+    let dmp = psm::experiments::run_case(
+        &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
+        &RunOptions::default(),
+        None,
+    )
+    .into_iter()
+    .find(|r| r.controller == "dmp")
+    .unwrap()
+    .metrics
+    .unwrap();
+    assert!(
+        m.start_step_nm <= psm::experiments::corpus_run::bounds::START_END_RATIO * dmp.torque_change_nm,
+        "start step {} N m, the DMP's sharpest {} N m",
+        m.start_step_nm,
+        dmp.torque_change_nm
+    );
     // The control: the same policy without its entry, from rest. The portrait asks for its speed
     // at once (the energy pull): a torque step of tens of N m at the first control step.
     let no_entry = psm::phase_space::policy::controller::Psm { entry_s: 0.0, ..policy.clone() };
     let (control, first) = go(&no_entry, &mut rig);
-    assert!(first > 10.0 && control.start_step_nm > 3.0 * m.start_step_nm, "without the entry: first step {first} N m, start step {} N m", control.start_step_nm);
+    assert!(
+        first > 10.0 && control.start_step_nm > 3.0 * m.start_step_nm,
+        "without the entry: first step {first} N m, start step {} N m",
+        control.start_step_nm
+    );
 }
 
 /// The arrival row: the last sub-movement reaches its goal with no acceleration left, so the
@@ -111,8 +154,11 @@ fn the_arrival_leaves_no_acceleration_at_the_goal() {
 #[test]
 fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
     use psm::experiments::corpus_run::{bounds, corpus_checks, run_corpus, CorpusSpec};
-    let rows = run_corpus(&[vicon("m10_s01_e01_positions.txt.gz")], &CorpusSpec::new(&[0.0]), &RunOptions::default()).unwrap();
-    let check = |rows: &[psm::experiments::corpus_run::CorpusRow], name: &str| corpus_checks(rows).into_iter().find(|c| c.name.contains(name)).unwrap_or_else(|| panic!("no check {name}"));
+    let rows =
+        run_corpus(&[vicon("m10_s01_e01_positions.txt.gz")], &CorpusSpec::new(&[0.0]), &RunOptions::default()).unwrap();
+    let check = |rows: &[psm::experiments::corpus_run::CorpusRow], name: &str| {
+        corpus_checks(rows).into_iter().find(|c| c.name.contains(name)).unwrap_or_else(|| panic!("no check {name}"))
+    };
     for name in ["motor clamps", "never reach", "peak |tau| / the DMP's", "mean ||tau||^2", "path error"] {
         let c = check(&rows, name);
         assert!(c.passed && !c.open, "{name}: {c:?}");
@@ -131,7 +177,10 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
     let c = check(&broken(&|m| m.mean_sq_torque_norm *= 2.0), "mean ||tau||^2");
     assert!(c.fails(), "{c:?}");
     for (name, f) in [
-        ("start torque change", &(|m: &mut psm::closed_loop::Metrics| m.start_step_nm = 1e3) as &dyn Fn(&mut psm::closed_loop::Metrics)),
+        (
+            "start torque change",
+            &(|m: &mut psm::closed_loop::Metrics| m.start_step_nm = 1e3) as &dyn Fn(&mut psm::closed_loop::Metrics),
+        ),
         ("end torque change", &|m| m.end_step_nm = 1e3),
         ("start peak", &|m| m.start_peak_nm = 1e3),
         ("end peak", &|m| m.end_peak_nm = 1e3),
@@ -167,14 +216,22 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
     };
     let q: Vec<[f64; 7]> = t.iter().map(|&s| at(s, 0)).collect();
     let measured = demo_torque_change(&model, &mut data, &t, &q);
-    let mut exact: Vec<Vec<f64>> = vec![rnea(&model, &mut data, &q0, &[0.0; 7], &[0.0; 7], Terms::FULL).unwrap().to_vec()];
+    let mut exact: Vec<Vec<f64>> =
+        vec![rnea(&model, &mut data, &q0, &[0.0; 7], &[0.0; 7], Terms::FULL).unwrap().to_vec()];
     for &s in &t[1..t.len() - 1] {
         exact.push(rnea(&model, &mut data, &at(s, 0), &at(s, 1), &at(s, 2), Terms::FULL).unwrap().to_vec());
     }
     let span = (RATE_SPAN_S / h).round() as usize;
-    let expected = exact.iter().zip(exact.iter().skip(span)).flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (v - u).abs())).fold(0.0, f64::max);
+    let expected = exact
+        .iter()
+        .zip(exact.iter().skip(span))
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (v - u).abs()))
+        .fold(0.0, f64::max);
     assert!(expected > 0.5, "the motion changes torque ({expected} N m)");
-    assert!((measured - expected).abs() <= 0.02 * expected, "central differences {measured} N m, exact derivatives {expected} N m");
+    assert!(
+        (measured - expected).abs() <= 0.02 * expected,
+        "central differences {measured} N m, exact derivatives {expected} N m"
+    );
     // At rest throughout: no change at all.
     assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()]) < 1e-9);
 }
@@ -190,27 +247,52 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let d = read(&vicon("m10_s04_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
     let model = Model::yumi(d.arm).unwrap();
     let c = correspond(&model, &d, &Options::default());
-    let dmp = psm::experiments::run_case(&psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(), &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap().metrics.unwrap();
+    let dmp = psm::experiments::run_case(
+        &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
+        &RunOptions::default(),
+        None,
+    )
+    .into_iter()
+    .find(|r| r.controller == "dmp")
+    .unwrap()
+    .metrics
+    .unwrap();
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let start = |cfg: &PsmConfig| {
         let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
         let entry = report.entry.unwrap();
         let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
         let (q0, qd0) = policy.start_state();
-        let rec = run(&mut rig, &mut PsmPolicy { controller: policy.controller(), duration: d.duration() }, &q0, &qd0, &RunOptions::default());
+        let rec = run(
+            &mut rig,
+            &mut PsmPolicy { controller: policy.controller(), duration: d.duration() },
+            &q0,
+            &qd0,
+            &RunOptions::default(),
+        );
         (entry, metrics(&rec, &model, &c.t, &c.q, &goal, None))
     };
     let factor = PsmConfig::scaption().entry_torque_change.expect("on by default");
     let (entry, m) = start(&PsmConfig::scaption());
     assert!(entry.seconds > PsmConfig::scaption().entry_min_s, "lengthened: {entry:?}");
     assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm, "{entry:?}");
-    assert!(m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm, "start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
+    assert!(
+        m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm,
+        "start step {} N m, the DMP's sharpest {} N m",
+        m.start_step_nm,
+        dmp.torque_change_nm
+    );
     let mut off = PsmConfig::scaption();
     off.entry_torque_change = None;
     let (entry, m) = start(&off);
     assert_eq!(entry.seconds, off.entry_min_s, "{entry:?}");
     assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "{entry:?}");
-    assert!(m.start_step_nm > START_END_RATIO * dmp.torque_change_nm, "without the bound: start step {} N m, the DMP's sharpest {} N m", m.start_step_nm, dmp.torque_change_nm);
+    assert!(
+        m.start_step_nm > START_END_RATIO * dmp.torque_change_nm,
+        "without the bound: start step {} N m, the DMP's sharpest {} N m",
+        m.start_step_nm,
+        dmp.torque_change_nm
+    );
 }
 
 /// The demonstration's timing on real recordings in MuJoCo: the PSM's time to goal within the
@@ -229,12 +311,21 @@ fn the_psm_keeps_the_demonstrations_timing() {
         let go = |p: &psm::phase_space::policy::controller::Psm| {
             let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
             let (q0, qd0) = p.start_state();
-            let rec = run(&mut rig, &mut PsmPolicy { controller: p.controller(), duration: d.duration() }, &q0, &qd0, &RunOptions::default());
+            let rec = run(
+                &mut rig,
+                &mut PsmPolicy { controller: p.controller(), duration: d.duration() },
+                &q0,
+                &qd0,
+                &RunOptions::default(),
+            );
             let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
             (m.time_to_goal_s.expect("reaches the goal") / m.demo_time_to_goal_s, m.tracking_rms_rad)
         };
         let (ratio, tracking) = go(&policy);
-        assert!(ratio >= TIME_TO_GOAL.0 && ratio <= TIME_TO_GOAL.1, "{file}: time to goal {ratio:.3}x the demonstration's");
+        assert!(
+            ratio >= TIME_TO_GOAL.0 && ratio <= TIME_TO_GOAL.1,
+            "{file}: time to goal {ratio:.3}x the demonstration's"
+        );
         assert!(tracking <= TRACKING_RMS_RAD, "{file}: by-time tracking {tracking:.3} rad");
         let mut fast = policy.clone();
         for s in &mut fast.sub_movements {
@@ -242,6 +333,9 @@ fn the_psm_keeps_the_demonstrations_timing() {
             s.pstf.e0 *= 2.0;
         }
         let (ratio, tracking) = go(&fast);
-        assert!(ratio < TIME_TO_GOAL.0 && tracking > TRACKING_RMS_RAD, "{file}, energies doubled: time to goal {ratio:.3}x, tracking {tracking:.3} rad");
+        assert!(
+            ratio < TIME_TO_GOAL.0 && tracking > TRACKING_RMS_RAD,
+            "{file}, energies doubled: time to goal {ratio:.3}x, tracking {tracking:.3} rad"
+        );
     }
 }

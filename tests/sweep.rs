@@ -3,9 +3,9 @@
 //! are clear errors listing what is valid.
 use std::path::{Path, PathBuf};
 
+use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, merge, parse_set, parse_shard, run, Spec, SweepError};
-use psm::demo::uiprmd::{read, ReadOptions};
 
 fn demo() -> psm::demo::Demonstration {
     let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
@@ -15,7 +15,16 @@ fn demo() -> psm::demo::Demonstration {
 fn spec(d: &psm::demo::Demonstration) -> Spec {
     let base = PsmConfig::scaption();
     let axes = vec![parse_set("payload_kg=0:1:0.5", &base).unwrap()];
-    Spec { motion: "scaption".into(), demo_name: "m10_s01_e01_positions.txt.gz".into(), demo_sha256: demo_sha256(d), arm: d.arm.to_string(), base, axes, settle_s: 3.0, task: None }
+    Spec {
+        motion: "scaption".into(),
+        demo_name: "m10_s01_e01_positions.txt.gz".into(),
+        demo_sha256: demo_sha256(d),
+        arm: d.arm.to_string(),
+        base,
+        axes,
+        settle_s: 3.0,
+        task: None,
+    }
 }
 
 fn dir(name: &str) -> PathBuf {
@@ -40,7 +49,11 @@ fn payload_sweep_resume_threads_and_shards() {
     let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert_eq!(&header[..6], &["case", "key", "payload_kg", "controller", "fit_status", "mean_sq_torque_norm"]);
-    assert!(header.contains(&"tracking_rms_rad") && header.contains(&"limit_violations") && header.contains(&"coriolis_share"));
+    assert!(
+        header.contains(&"tracking_rms_rad")
+            && header.contains(&"limit_violations")
+            && header.contains(&"coriolis_share")
+    );
     assert_eq!(rows.len(), 6, "{text}");
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     for (k, r) in rows.iter().enumerate() {
@@ -93,7 +106,14 @@ fn bad_set_arguments_are_clear_errors() {
     match parse_set("weights.w9=1,2", &base) {
         Err(e @ SweepError::UnknownKey { .. }) => {
             let m = e.to_string();
-            assert!(m.contains("weights.w9") && m.contains("payload_kg") && m.contains("weights.wp[1]") && m.contains("constraints.torque_limit") && m.contains("gains.p"), "{m}");
+            assert!(
+                m.contains("weights.w9")
+                    && m.contains("payload_kg")
+                    && m.contains("weights.wp[1]")
+                    && m.contains("constraints.torque_limit")
+                    && m.contains("gains.p"),
+                "{m}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -113,7 +133,10 @@ fn bad_set_arguments_are_clear_errors() {
     }
     assert_eq!(parse_set("payload_kg=0:2:0.05", &base).unwrap().values.len(), 41);
     assert_eq!(parse_set("payload_kg=0:2:0.05", &base).unwrap().values[3], serde_json::json!(0.15));
-    assert_eq!(parse_set("constraints.torque_limit=none,16", &base).unwrap().values, vec![serde_json::Value::Null, serde_json::json!(16.0)]);
+    assert_eq!(
+        parse_set("constraints.torque_limit=none,16", &base).unwrap().values,
+        vec![serde_json::Value::Null, serde_json::json!(16.0)]
+    );
     assert!(parse_shard("2/2").is_err() && parse_shard("1/0").is_err() && parse_shard("x").is_err());
     assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
 }
@@ -123,10 +146,19 @@ fn bad_set_arguments_are_clear_errors() {
 #[test]
 fn sweep_cli_rejects_bad_arguments() {
     let out = dir("cli");
-    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_sweep")).args(args).arg("--out").arg(&out).output().unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_sweep")).args(args).arg("--out").arg(&out).output().unwrap()
+    };
     let o = run(&["--motion", "scaption", "--set", "gains.q=1,2"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("gains.q") && err.contains("valid keys") && err.contains("gains.p") && err.contains("cut_points"), "{err}");
+    assert!(
+        !o.status.success()
+            && err.contains("gains.q")
+            && err.contains("valid keys")
+            && err.contains("gains.p")
+            && err.contains("cut_points"),
+        "{err}"
+    );
     let o = run(&["--motion", "scaption", "--payload", "2:0:0.5"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("payload_kg=2:0:0.5") && err.contains("a <= b"), "{err}");

@@ -43,7 +43,13 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
 }
 
 fn read_text(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e} (run `cargo run --release --bin validate -- --out {}` first)", path.display(), path.parent().map_or(".".into(), |p| p.display().to_string())))
+    std::fs::read_to_string(path).map_err(|e| {
+        format!(
+            "cannot read {}: {e} (run `cargo run --release --bin validate -- --out {}` first)",
+            path.display(),
+            path.parent().map_or(".".into(), |p| p.display().to_string())
+        )
+    })
 }
 
 fn read_json(path: &Path) -> Result<serde_json::Value, String> {
@@ -61,9 +67,14 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     let table3 = claims::read_table3(&read_text(&out.join("corpus/table3.csv"))?, "corpus/table3.csv")?;
     let summary = read_json(&out.join("summary.json"))?;
     let calibrated = read_json(&out.join("calibrated_limit.json"))?;
-    let files = if args.corpus.is_empty() { psm::demo::corpus::vicon_files(Some("m10"))? } else { psm::experiments::corpus_run::recordings(&args.corpus)? };
+    let files = if args.corpus.is_empty() {
+        psm::demo::corpus::vicon_files(Some("m10"))?
+    } else {
+        psm::experiments::corpus_run::recordings(&args.corpus)?
+    };
     let demos: Vec<(String, Demonstration)> = files.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
-    let one = load(&args.demo.clone().unwrap_or_else(|| psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION)))?.1;
+    let one =
+        load(&args.demo.clone().unwrap_or_else(|| psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION)))?.1;
     let opts = RunOptions::default();
 
     eprintln!("claims: pushes");
@@ -73,7 +84,8 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     eprintln!("claims: Coriolis against speed");
     let speed = coriolis_speed::coriolis_speed(&one, 1.0, &coriolis_speed::SPEEDS, &opts)?;
     write(&out.join("coriolis_speed.csv"), &coriolis_speed::coriolis_speed_csv(&speed))?;
-    std::fs::create_dir_all(out.join("plots")).map_err(|e| format!("cannot create {}: {e}", out.join("plots").display()))?;
+    std::fs::create_dir_all(out.join("plots"))
+        .map_err(|e| format!("cannot create {}: {e}", out.join("plots").display()))?;
     coriolis_speed::coriolis_speed_plot(&out.join("plots/coriolis_speed.svg"), &speed)?;
 
     eprintln!("claims: the method as printed against each repair ({} recordings)", demos.len());
@@ -96,7 +108,14 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     let lowest: Vec<(String, limits::LowestLimit)> = lowest.into_iter().collect::<Result<_, _>>()?;
     write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
 
-    let judged = claims::judge(&claims::Inputs { table3: &table3, summary: &summary, calibrated: &calibrated, lowest: &lowest, coriolis: &speed, pushes: &pushes });
+    let judged = claims::judge(&claims::Inputs {
+        table3: &table3,
+        summary: &summary,
+        calibrated: &calibrated,
+        lowest: &lowest,
+        coriolis: &speed,
+        pushes: &pushes,
+    });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;
     let root = psm::demo::corpus::repo_root();
@@ -116,7 +135,12 @@ fn main() -> ExitCode {
     match main_inner(&args) {
         Ok(claims) => {
             for c in &claims {
-                println!("{:<24} {:<12} {}", c.id, serde_json::to_value(c.verdict).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(), c.finding);
+                println!(
+                    "{:<24} {:<12} {}",
+                    c.id,
+                    serde_json::to_value(c.verdict).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+                    c.finding
+                );
             }
             println!("{}", args.out.join("claims.md").display());
             ExitCode::SUCCESS

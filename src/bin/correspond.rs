@@ -16,11 +16,11 @@ use std::process::ExitCode;
 use clap::Parser;
 use psm::correspondence::{correspond, Mapping, Options, Solver};
 use psm::demo::filter::LowPass;
-use psm::io::write_atomic;
 use psm::demo::input::DemoArgs;
-use psm::robot::model::Model;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::{BodyFrame, ReadOptions};
+use psm::io::write_atomic;
+use psm::robot::model::Model;
 
 /// Turn a human demonstration into YuMi joint trajectories.
 #[derive(Parser)]
@@ -103,7 +103,10 @@ fn run(args: &Args) -> Result<(), String> {
         "notes": demo.notes,
     });
     // Everything is computed: now write.
-    let write = |name: &str, text: &str| write_atomic(&args.out.join(name), text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", args.out.join(name).display()));
+    let write = |name: &str, text: &str| {
+        write_atomic(&args.out.join(name), text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", args.out.join(name).display()))
+    };
     write("q.csv", &c.to_csv())?;
     write("frames.csv", &c.frames_csv())?;
     write("summary.json", &serde_json::to_string_pretty(&json).expect("serialisable"))?;

@@ -16,13 +16,13 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use psm::correspondence::{correspond, Mapping, Options};
-use psm::io::write_atomic;
 use psm::demo::input::DemoArgs;
-use psm::robot::model::{Model, Payload};
-use psm::phase_space::fit::algorithm2::fit;
-use psm::phase_space::policy::rollout::{rms_by_time, rollout};
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
+use psm::io::write_atomic;
+use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::policy::rollout::{rms_by_time, rollout};
+use psm::robot::model::{Model, Payload};
 
 /// Learn a PSM from a demonstration.
 #[derive(Parser)]
@@ -53,9 +53,13 @@ struct Args {
 }
 
 fn run(a: &Args) -> Result<(), String> {
-    let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?.with_flags(a.payload, a.torque_limit)?;
+    let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?
+        .with_flags(a.payload, a.torque_limit)?;
     let demo = a.input.load(ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
-    let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?.with_payload(Payload::new(cfg.payload_kg)).map_err(|e| e.to_string())?;
+    let model = Model::yumi(demo.arm)
+        .map_err(|e| e.to_string())?
+        .with_payload(Payload::new(cfg.payload_kg))
+        .map_err(|e| e.to_string())?;
     let c = correspond(&model, &demo, &Options { mapping: a.mapping, ..Options::default() });
     let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
     policy.arm = Some(demo.arm);
@@ -74,7 +78,10 @@ fn run(a: &Args) -> Result<(), String> {
         "report": report,
         "rollout": { "time_to_goal_s": r.time_to_goal_s, "final_error_rad": r.final_error_rad, "rms_by_time_rad": rms_by_time(&r, &c.t, &c.q), "demo_duration_s": demo.duration() },
     });
-    let write = |name: &str, text: &str| write_atomic(&a.out.join(name), text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", a.out.join(name).display()));
+    let write = |name: &str, text: &str| {
+        write_atomic(&a.out.join(name), text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", a.out.join(name).display()))
+    };
     write("policy.json", &policy.to_json())?;
     write("fit.json", &serde_json::to_string_pretty(&fit_json).expect("serialisable"))?;
     write("config.json", &serde_json::to_string_pretty(&cfg).expect("serialisable"))?;

@@ -13,10 +13,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use psm::robot::model::Arm;
-use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec};
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
+use psm::robot::model::Arm;
+use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec};
 
 /// Sweep studies over config fields: PSM and DMP in MuJoCo per case.
 #[derive(Parser)]
@@ -86,7 +86,8 @@ struct RunArgs {
 
 fn run_sweep(a: &RunArgs) -> Result<(), String> {
     let out = a.out.clone().ok_or("--out DIR is required (where the case files, sweep.csv, plots and report go)")?;
-    let base = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.motion).map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
+    let base = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.motion)
+        .map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
     let mut sets: Vec<String> = Vec::new();
     if let Some(p) = &a.payload {
         sets.push(format!("payload_kg={p}"));
@@ -95,7 +96,8 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         sets.push(format!("constraints.torque_limit={t}"));
     }
     sets.extend(a.set.iter().cloned());
-    let axes: Vec<Axis> = sets.iter().map(|s| parse_set(s, &base)).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    let axes: Vec<Axis> =
+        sets.iter().map(|s| parse_set(s, &base)).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     if axes.is_empty() {
         return Err("nothing to sweep: give --payload, --torque-limit or --set key=values".into());
     }
@@ -104,7 +106,13 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         Some(_) => None,
         None => Some(psm::demo::input::synthetic_motion(&a.motion)?),
     };
-    let demo = psm::demo::input::load(a.demo.as_deref(), synthetic, &ReadOptions { arm: a.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
+    let demo = psm::demo::input::load(
+        a.demo.as_deref(),
+        synthetic,
+        &ReadOptions { arm: a.arm, ..Default::default() },
+        &HumanArm::default(),
+    )
+    .map_err(|e| e.to_string())?;
     if !(a.settle >= 0.0 && a.settle.is_finite()) {
         return Err(format!("--settle {}: must be >= 0 s", a.settle));
     }
@@ -113,7 +121,16 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         None => format!("synthetic:{}", a.motion),
     };
     let task = psm::experiments::task::Task::of_input(a.task, synthetic, &demo)?;
-    let spec = Spec { motion: a.motion.clone(), demo_name, demo_sha256: psm::sweep::demo_sha256(&demo), arm: demo.arm.to_string(), base, axes, settle_s: a.settle, task };
+    let spec = Spec {
+        motion: a.motion.clone(),
+        demo_name,
+        demo_sha256: psm::sweep::demo_sha256(&demo),
+        arm: demo.arm.to_string(),
+        base,
+        axes,
+        settle_s: a.settle,
+        task,
+    };
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let t0 = std::time::Instant::now();
     let o = run(&spec, &demo, &out, threads, shard).map_err(|e| e.to_string())?;
@@ -128,7 +145,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Some(Command::Merge { dirs, out }) => merge(dirs, out).map_err(|e| e.to_string()).map(|(n, missing)| {
-            eprintln!("sweep merge: {n} cases into {}{}", out.display(), if missing > 0 { format!("; {missing} cases of the grid not in any shard") } else { String::new() });
+            eprintln!(
+                "sweep merge: {n} cases into {}{}",
+                out.display(),
+                if missing > 0 { format!("; {missing} cases of the grid not in any shard") } else { String::new() }
+            );
         }),
         None => run_sweep(&cli.run),
     };

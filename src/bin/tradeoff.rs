@@ -43,8 +43,10 @@ fn progress(what: &str) -> impl Fn(usize, usize) + '_ {
 }
 
 fn run(args: &Args) -> Result<bool, String> {
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("--out {}: cannot create the folder: {e}", args.out.display()))?;
-    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| format!("--out {}: cannot create the folder: {e}", args.out.display()))?;
+    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())
+        .map_err(|e| e.to_string())?;
     let pour0 = tradeoff::sweep(std::slice::from_ref(&pour), 0.0, Some(Task::Pour), "pour", &progress("pour 0 kg"));
     let pour1 = tradeoff::sweep(std::slice::from_ref(&pour), 1.0, Some(Task::Pour), "pour", &progress("pour 1 kg"));
     let chosen = tradeoff::choose(&[&pour0, &pour1]);
@@ -55,28 +57,50 @@ fn run(args: &Args) -> Result<bool, String> {
     tradeoff::write_csv(&args.out, "pour", &pour0)?;
     tradeoff::write_csv(&args.out, "pour-1kg", &pour1)?;
     let mut series: Vec<(String, &[Row])> = vec![("pour 0 kg".into(), &pour0), ("pour 1 kg".into(), &pour1)];
-    psm::experiments::plots::tradeoff(&args.out.join("pour.svg"), "Synthetic pour: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error", &series)?;
+    psm::experiments::plots::tradeoff(
+        &args.out.join("pour.svg"),
+        "Synthetic pour: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error",
+        &series,
+    )?;
     let scaption;
     if !args.pour_only {
         let files = corpus::vicon_files(Some("m10"))?;
-        let demos = files.iter().map(|f| read(f, &ReadOptions::default()).map_err(|e| e.to_string())).collect::<Result<Vec<_>, _>>()?;
+        let demos = files
+            .iter()
+            .map(|f| read(f, &ReadOptions::default()).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?;
         scaption = tradeoff::sweep(&demos, 0.0, None, "scaption", &progress("scaption 0 kg"));
         tradeoff::write_csv(&args.out, "scaption", &scaption)?;
         md.push('\n');
-        md.push_str(&tradeoff::markdown(&format!("UI-PRMD scaption, {} recordings, 0 kg (task: reaching the goal)", demos.len()), &scaption, None));
+        md.push_str(&tradeoff::markdown(
+            &format!("UI-PRMD scaption, {} recordings, 0 kg (task: reaching the goal)", demos.len()),
+            &scaption,
+            None,
+        ));
         series = vec![("scaption 0 kg".into(), &scaption)];
-        psm::experiments::plots::tradeoff(&args.out.join("scaption.svg"), "UI-PRMD scaption: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error", &series)?;
+        psm::experiments::plots::tradeoff(
+            &args.out.join("scaption.svg"),
+            "UI-PRMD scaption: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error",
+            &series,
+        )?;
     }
     let verdict = match chosen {
         Some(w) if w == POUR_WEIGHT => format!("The pour preset's weight {POUR_WEIGHT} is the curve's choice."),
-        Some(w) => format!("The curve chooses weight {w}, but the pour preset has {POUR_WEIGHT}: set `config::POUR_WEIGHT` to {w}."),
+        Some(w) => format!(
+            "The curve chooses weight {w}, but the pour preset has {POUR_WEIGHT}: set `config::POUR_WEIGHT` to {w}."
+        ),
         None => "No weight keeps the end-effector path error within 3 cm and does the pour at 0 and 1 kg.".into(),
     };
     md.push_str(&format!("\nChosen: the largest saving (the smaller of 0 and 1 kg) whose end-effector path error is within {} m and whose pour succeeds at both. {verdict}\n", tradeoff::MAX_EE_PATH_ERROR_M));
-    psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes()).map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
+    psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes())
+        .map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
     let root = psm::demo::corpus::repo_root();
     if !args.pour_only && args.out.canonicalize().ok() == root.join("results/tradeoff").canonicalize().ok() {
-        psm::io::replace_marked_block(&root.join("docs/results.md"), "tradeoff", md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n"))?;
+        psm::io::replace_marked_block(
+            &root.join("docs/results.md"),
+            "tradeoff",
+            md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n"),
+        )?;
     }
     println!("{md}");
     Ok(chosen == Some(POUR_WEIGHT))

@@ -13,19 +13,21 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use rayon::prelude::*;
 use psm::closed_loop::RunOptions;
+use psm::correspondence::Mapping;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
-use psm::experiments::task::Task;
 use psm::experiments::corpus_run::CorpusSpec;
-use psm::experiments::{corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary};
+use psm::experiments::task::Task;
+use psm::experiments::{
+    corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary,
+};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
-use psm::correspondence::Mapping;
 use psm::Arm;
+use rayon::prelude::*;
 
 /// Run the harness's validation.
 #[derive(Parser)]
@@ -114,8 +116,16 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
         [kg] => kg,
         _ => return Err(format!("--payload {:?}: one case takes one payload (lists are for --corpus)", args.payload)),
     };
-    let config = PsmConfig::preset(&preset).map_err(|e| format!("--preset/--motion: {e}"))?.with_flags(Some(payload), args.torque_limit)?;
-    let demo = psm::demo::input::load(args.demo.as_deref(), synthetic, &ReadOptions { arm: args.arm, ..Default::default() }, &HumanArm::default()).map_err(|e| e.to_string())?;
+    let config = PsmConfig::preset(&preset)
+        .map_err(|e| format!("--preset/--motion: {e}"))?
+        .with_flags(Some(payload), args.torque_limit)?;
+    let demo = psm::demo::input::load(
+        args.demo.as_deref(),
+        synthetic,
+        &ReadOptions { arm: args.arm, ..Default::default() },
+        &HumanArm::default(),
+    )
+    .map_err(|e| e.to_string())?;
     let case = Case { mapping: args.mapping, ..Case::with_config(&preset, demo, config) };
     Ok(match Task::of_input(args.task, synthetic, &case.demo)? {
         Some(t) => case.with_task(t),
@@ -140,7 +150,9 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     let cases = paper::paper_cases()?;
     let opts = RunOptions::default();
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
+    );
     // The cases are independent (each writes its own files): run side by side, kept in order.
     let per_case: Vec<Vec<RunSummary>> = cases
         .par_iter()
@@ -179,7 +191,11 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 /// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
 /// DMP's peak in `rows` (or the lowest limit held where that is not).
 fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
-    let dmp = rows.iter().find(|r| r.run == case.run_name("dmp")).and_then(|r| r.metrics.as_ref()).ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
+    let dmp = rows
+        .iter()
+        .find(|r| r.run == case.run_name("dmp"))
+        .and_then(|r| r.metrics.as_ref())
+        .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
     limits::calibrated(case, psm::closed_loop::metrics::peak(dmp), opts)
 }
 
@@ -188,7 +204,11 @@ fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Resul
 /// correspondence (`out/hand_error.csv`, `out/hand_error.md`); prints how many PSM runs are
 /// outside the bounds. Returns the checks, the corpus figures, Table III at scale and the
 /// per-subject hand errors (the tables of the docs' blocks).
-fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<(Vec<CheckResult>, String, String, String), String> {
+fn corpus(
+    files: &[PathBuf],
+    spec: &CorpusSpec,
+    out: &Path,
+) -> Result<(Vec<CheckResult>, String, String, String), String> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(&spec.payloads)?;
     out_dir(out)?;
@@ -206,7 +226,12 @@ fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<(Vec<Check
     let t3_md = table3::table3_md(&t3);
     write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
     if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
-        println!("corpus ({} recordings): {}; {}", files.len(), line.trim_start_matches("## "), out.join("corpus.md").display());
+        println!(
+            "corpus ({} recordings): {}; {}",
+            files.len(),
+            line.trim_start_matches("## "),
+            out.join("corpus.md").display()
+        );
     }
     Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md, hand_md))
 }
@@ -222,7 +247,9 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     // The sweep's grammar for a key and its values (each checked there); a corpus run takes one.
     for kv in &args.set {
         let axis = psm::sweep::grid::parse_set(kv, &spec.config).map_err(|e| e.to_string())?;
-        let [value] = &axis.values[..] else { return Err(format!("--set {kv}: one value for a corpus run (grids are `sweep`'s)")) };
+        let [value] = &axis.values[..] else {
+            return Err(format!("--set {kv}: one value for a corpus run (grids are `sweep`'s)"));
+        };
         spec.config = psm::sweep::grid::apply(&spec.config, &axis.key, value).map_err(|e| e.to_string())?;
     }
     Ok(spec)
@@ -232,7 +259,11 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
 const DERIVED_SAMPLE: usize = 2;
 
 fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
-    if args.payload.is_empty() { default.to_vec() } else { args.payload.clone() }
+    if args.payload.is_empty() {
+        default.to_vec()
+    } else {
+        args.payload.clone()
+    }
 }
 
 fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
@@ -241,7 +272,8 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     results.extend(fit_checks());
     results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
     let spec = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
-    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus")).map_err(|e| format!("corpus: {e}"))?;
+    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus"))
+        .map_err(|e| format!("corpus: {e}"))?;
     results.extend(checks);
     let root = psm::demo::corpus::repo_root();
     if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
@@ -263,11 +295,7 @@ fn main() -> ExitCode {
             }
         };
     }
-    let results = if args.demo.is_some() || args.motion.is_some() {
-        single_case(&args)
-    } else {
-        default_run(&args)
-    };
+    let results = if args.demo.is_some() || args.motion.is_some() { single_case(&args) } else { default_run(&args) };
     match results {
         Ok(results) => finish(&args, results),
         Err(e) => {
@@ -279,7 +307,9 @@ fn main() -> ExitCode {
 
 /// Prints the table, writes the check reports, and gives the exit code.
 fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
-    let mut md = String::from("| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n");
+    let mut md = String::from(
+        "| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n",
+    );
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
         let verdict = match (r.passed, r.open) {
@@ -288,7 +318,10 @@ fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
             (false, true) => "fail (open)",
         };
         println!("{:<72} {:>7} {:>10.2e} {:>10.2e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
-        md.push_str(&format!("| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n", r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail));
+        md.push_str(&format!(
+            "| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n",
+            r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail
+        ));
     }
     let failed = results.iter().filter(|r| r.fails()).count();
     let open = results.iter().filter(|r| !r.passed && r.open).count();

@@ -106,7 +106,14 @@ pub struct Metrics {
 /// The figures of `rec` against the demonstration (t, Q) with goal `goal`, for the arm of
 /// `model`; `limit` is the torque limit the fit imposed, if any. "Over the motion" is the
 /// demonstration's duration from the start, the same window for every controller.
-pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]], goal: &Vec7, limit: Option<f64>) -> Metrics {
+pub fn metrics(
+    rec: &Record,
+    model: &Model,
+    t_demo: &[f64],
+    q_demo: &[[f64; 7]],
+    goal: &Vec7,
+    limit: Option<f64>,
+) -> Metrics {
     let dt = rec.t[1] - rec.t[0];
     let n = rec.t.len();
     let err = |k: usize| (Vec7::from(rec.q[k]) - goal).norm();
@@ -120,9 +127,11 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
     let (tracking_rms_rad, tracking_max_rad, ee_rms_m) = tracking_by_time(rec, t_demo, q_demo, dt, &mut ee);
     // The path errors over the motion, or until the goal is reached when that is later.
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
-    let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) = path_errors(&rec.q[..path_end], q_demo, &mut ee);
+    let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) =
+        path_errors(&rec.q[..path_end], q_demo, &mut ee);
     let mut data = Data::new(model);
-    let held: [f64; 7] = gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
+    let held: [f64; 7] =
+        gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
     let step = |s_t: f64| ((s_t / dt).round() as usize).min(n - 1);
     let start = window_torque(&rec.tau, &held, 0, step(START_WINDOW_S), step(STEP_SPAN_S));
     let t_end = arrival.unwrap_or(rec.t[n - 1]);
@@ -161,7 +170,11 @@ pub fn metrics(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]],
 /// The first time [s] after which the demonstration (t, Q) stays within [`GOAL_TOL_RAD`] of
 /// `goal`.
 fn demo_arrival(t: &[f64], q: &[[f64; 7]], goal: &Vec7) -> f64 {
-    let k = (0..q.len()).rev().take_while(|&l| (Vec7::from(q[l]) - goal).norm() < GOAL_TOL_RAD).last().unwrap_or(q.len() - 1);
+    let k = (0..q.len())
+        .rev()
+        .take_while(|&l| (Vec7::from(q[l]) - goal).norm() < GOAL_TOL_RAD)
+        .last()
+        .unwrap_or(q.len() - 1);
     t[k] - t[0]
 }
 
@@ -189,7 +202,8 @@ fn torque_peaks(rec: &Record, limit: Option<f64>) -> ([f64; 7], usize, Option<(f
             *p = p.max(t.abs());
         }
         if let Some(l) = limit {
-            let (j, m) = tau.iter().enumerate().map(|(j, v)| (j, v.abs())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let (j, m) =
+                tau.iter().enumerate().map(|(j, v)| (j, v.abs())).fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             if m > l + LIMIT_SLACK_NM {
                 violations += 1;
                 if worst.is_none_or(|w| m - l > w.0) {
@@ -220,7 +234,13 @@ impl<'a> EndEffector<'a> {
 
 /// Tracking against the demonstration compared by time: joint RMS and max [rad], end-effector
 /// RMS [m], at the demonstration's frames (the run's sample nearest each).
-fn tracking_by_time(rec: &Record, t_demo: &[f64], q_demo: &[[f64; 7]], dt: f64, ee: &mut EndEffector) -> (f64, f64, f64) {
+fn tracking_by_time(
+    rec: &Record,
+    t_demo: &[f64],
+    q_demo: &[[f64; 7]],
+    dt: f64,
+    ee: &mut EndEffector,
+) -> (f64, f64, f64) {
     let n = rec.t.len();
     let (mut joint_sq, mut joint_max, mut ee_sq) = (0.0, 0.0f64, 0.0);
     for (l, tl) in t_demo.iter().enumerate() {
@@ -273,7 +293,10 @@ fn path_errors(q: &[[f64; 7]], q_demo: &[[f64; 7]], ee: &mut EndEffector) -> (f6
 fn jerk_rms(qdd: &[[f64; 7]], dt: f64) -> f64 {
     let stride = ((JERK_GRID_S / dt).round() as usize).max(1);
     let h = stride as f64 * dt;
-    let samples: Vec<Vec7> = qdd.chunks_exact(stride).map(|bin| bin.iter().fold(Vec7::zeros(), |s, a| s + Vec7::from(*a)) / stride as f64).collect();
+    let samples: Vec<Vec7> = qdd
+        .chunks_exact(stride)
+        .map(|bin| bin.iter().fold(Vec7::zeros(), |s, a| s + Vec7::from(*a)) / stride as f64)
+        .collect();
     if samples.len() < 2 {
         return 0.0;
     }
@@ -362,4 +385,3 @@ pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
         num(m.torque_change_nm),
     ]
 }
-

@@ -91,7 +91,11 @@ impl Rig {
     /// The YuMi with `payload` on `arm`; an invalid payload is an error naming it.
     pub fn yumi(arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
         let mut sim = Sim::yumi()?;
-        let bad_payload = |e: crate::error::InputError| ModelError::BadValue { path: crate::robot::model::YUMI_URDF.into(), element: "payload".into(), message: e.to_string() };
+        let bad_payload = |e: crate::error::InputError| ModelError::BadValue {
+            path: crate::robot::model::YUMI_URDF.into(),
+            element: "payload".into(),
+            message: e.to_string(),
+        };
         sim.set_payload(arm, payload).map_err(bad_payload)?;
         let model = Model::yumi(arm)?.with_payload(payload).map_err(bad_payload)?;
         let other_model = Model::yumi(arm.other())?;
@@ -134,7 +138,8 @@ impl Loop {
         sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).expect("sized");
         let home = sim.arm_q(other);
         let mut other_data = Data::new(&rig.other_model);
-        let g_home: [f64; 7] = gravity(&rig.other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
+        let g_home: [f64; 7] =
+            gravity(&rig.other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
         let payload_body = sim.arm(arm).payload_body.expect("payload body");
         Loop { data: Data::new(&rig.model), effort: rig.model.effort(), home, g_home, payload_body }
     }

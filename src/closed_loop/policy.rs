@@ -56,4 +56,3 @@ impl Policy for DmpPolicy {
         self.tau
     }
 }
-

@@ -18,9 +18,26 @@ pub struct TorqueStep {
 /// The computed-torque law: the torques for desired accelerations `qdd` at (q, qd) by our RNEA
 /// (full, or eq. 11 when `coriolis` is false), clamped at the motors' `effort` [N m]. The same
 /// law for every policy. Allocates nothing (`tests/no_allocation.rs`).
-pub fn computed_torque(model: &Model, data: &mut Data, q: &Vec7, qd: &Vec7, qdd: &Vec7, coriolis: bool, effort: &[f64]) -> TorqueStep {
+pub fn computed_torque(
+    model: &Model,
+    data: &mut Data,
+    q: &Vec7,
+    qd: &Vec7,
+    qdd: &Vec7,
+    coriolis: bool,
+    effort: &[f64],
+) -> TorqueStep {
     let (mut full, mut no_coriolis) = (Vec7::zeros(), Vec7::zeros());
-    rnea_full_and_eq11(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), full.as_mut_slice(), no_coriolis.as_mut_slice()).expect("finite state");
+    rnea_full_and_eq11(
+        model,
+        data,
+        q.as_slice(),
+        qd.as_slice(),
+        qdd.as_slice(),
+        full.as_mut_slice(),
+        no_coriolis.as_mut_slice(),
+    )
+    .expect("finite state");
     let mut tau = if coriolis { full } else { no_coriolis };
     let mut clamps = 0u8;
     for j in 0..7 {
@@ -39,7 +56,6 @@ pub fn hold_torque(g_home: &[f64; 7], q: &[f64; 7], qd: &[f64; 7], home: &[f64; 
     let (p, d) = HOLD_GAINS;
     std::array::from_fn(|j| g_home[j] + p * (home[j] - q[j]) - d * qd[j])
 }
-
 
 /// Stiffness [1/s^2] and damping [1/s] of the held arm's PD about home.
 pub const HOLD_GAINS: (f64, f64) = (100.0, 20.0);

@@ -50,8 +50,8 @@ use serde::{Deserialize, Serialize};
 
 pub mod overlay;
 
-use crate::robot::data::Data;
 use crate::demo::{Demonstration, HandAxes};
+use crate::robot::data::Data;
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
 
@@ -115,7 +115,18 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { solver: Solver::Fast, mapping: Mapping::Paper, rest: [0.0; 3], x0: [0.0; 7], theta: 0.001, lambda: 0.0001, u: 0.005, paper_max_iterations: 1_000_000, tolerance_rad: 1e-10, fast_max_iterations: 100 }
+        Options {
+            solver: Solver::Fast,
+            mapping: Mapping::Paper,
+            rest: [0.0; 3],
+            x0: [0.0; 7],
+            theta: 0.001,
+            lambda: 0.0001,
+            u: 0.005,
+            paper_max_iterations: 1_000_000,
+            tolerance_rad: 1e-10,
+            fast_max_iterations: 100,
+        }
     }
 }
 
@@ -213,7 +224,8 @@ impl Correspondence {
     /// markers.
     pub fn hand_error_deg(&self) -> Option<(f64, f64)> {
         let hand: Vec<f64> = self.frames.iter().filter_map(|f| f.hand_error_deg).collect();
-        (!hand.is_empty()).then(|| (hand.iter().sum::<f64>() / hand.len() as f64, hand.iter().copied().fold(0.0, f64::max)))
+        (!hand.is_empty())
+            .then(|| (hand.iter().sum::<f64>() / hand.len() as f64, hand.iter().copied().fold(0.0, f64::max)))
     }
 
     /// Per-frame report CSV.
@@ -223,7 +235,18 @@ impl Correspondence {
         for (t, f) in self.t.iter().zip(&self.frames) {
             let list = |v: &[usize]| v.iter().map(|j| (j + 1).to_string()).collect::<Vec<_>>().join(" ");
             let hand = f.hand_error_deg.map_or(String::new(), |h| format!("{h:?}"));
-            writeln!(s, "{t:?},{:?},{:?},{hand},{:?},{},{},{},{}", f.elbow_axis_error_deg, f.wrist_axis_error_deg, f.objective, f.iterations, f.capped, list(&f.limit_contacts), list(&f.limit_violations)).unwrap();
+            writeln!(
+                s,
+                "{t:?},{:?},{:?},{hand},{:?},{},{},{},{}",
+                f.elbow_axis_error_deg,
+                f.wrist_axis_error_deg,
+                f.objective,
+                f.iterations,
+                f.capped,
+                list(&f.limit_contacts),
+                list(&f.limit_violations)
+            )
+            .unwrap();
         }
         s
     }
@@ -259,7 +282,16 @@ pub struct Targets {
 pub fn targets(model: &Model, demo: &Demonstration) -> Vec<Targets> {
     let r = model.base_pose.rot;
     let hand = demo.hand_axes();
-    demo.upper_arm().iter().zip(demo.forearm()).enumerate().map(|(l, (e, w))| Targets { elbow: r * e.normalize(), wrist: r * w.normalize(), hand: hand.as_ref().map(|h| HandAxes { long: r * h[l].long, across: r * h[l].across }) }).collect()
+    demo.upper_arm()
+        .iter()
+        .zip(demo.forearm())
+        .enumerate()
+        .map(|(l, (e, w))| Targets {
+            elbow: r * e.normalize(),
+            wrist: r * w.normalize(),
+            hand: hand.as_ref().map(|h| HandAxes { long: r * h[l].long, across: r * h[l].across }),
+        })
+        .collect()
 }
 
 /// The robot hand's axes at q (needs `data` FK'd at q), in world coordinates: the gripper's
@@ -304,7 +336,12 @@ pub fn correspond(model: &Model, demo: &Demonstration, opts: &Options) -> Corres
     let mut q = opts.x0;
     q[4..7].copy_from_slice(&opts.rest);
     let mapping = if opts.mapping == Mapping::Hand && demo.hand.is_some() { Mapping::Hand } else { Mapping::Paper };
-    let mut out = Correspondence { t: demo.t.clone(), q: Vec::with_capacity(targets.len()), frames: Vec::with_capacity(targets.len()), mapping };
+    let mut out = Correspondence {
+        t: demo.t.clone(),
+        q: Vec::with_capacity(targets.len()),
+        frames: Vec::with_capacity(targets.len()),
+        mapping,
+    };
     for (l, tg) in targets.iter().enumerate() {
         if l == 0 && opts.solver == Solver::Fast {
             q = first_frame_start(model, &mut data, tg, opts);
@@ -324,8 +361,10 @@ pub fn correspond(model: &Model, demo: &Demonstration, opts: &Options) -> Corres
         }
         forward_kinematics_unchecked(model, &mut data, &q);
         let (ae, aw) = axes(model, &data);
-        let limit_contacts = (0..7).filter(|&i| q[i] <= model.joints[i].lower + 1e-9 || q[i] >= model.joints[i].upper - 1e-9).collect();
-        let limit_violations = (0..7).filter(|&i| q[i] < model.joints[i].lower - 1e-9 || q[i] > model.joints[i].upper + 1e-9).collect();
+        let limit_contacts =
+            (0..7).filter(|&i| q[i] <= model.joints[i].lower + 1e-9 || q[i] >= model.joints[i].upper - 1e-9).collect();
+        let limit_violations =
+            (0..7).filter(|&i| q[i] < model.joints[i].lower - 1e-9 || q[i] > model.joints[i].upper + 1e-9).collect();
         out.frames.push(FrameReport {
             elbow_axis_error_deg: angle(&ae, &tg.elbow).to_degrees(),
             wrist_axis_error_deg: angle(&aw, &tg.wrist).to_degrees(),
@@ -384,7 +423,14 @@ pub fn solve_fast(model: &Model, data: &mut Data, tg: &Targets, q: &mut [f64; 7]
 /// onto the joint limits and, given the time `dt` [s] since the frame `q` holds, onto what each
 /// joint's velocity limit reaches in it (where the hand turns faster than the wrist can follow,
 /// near its singularity, the error is reported); joints 1-4 stay. Returns (iterations, capped).
-pub fn solve_hand(model: &Model, data: &mut Data, hand: &HandAxes, dt: Option<f64>, q: &mut [f64; 7], opts: &Options) -> (usize, bool) {
+pub fn solve_hand(
+    model: &Model,
+    data: &mut Data,
+    hand: &HandAxes,
+    dt: Option<f64>,
+    q: &mut [f64; 7],
+    opts: &Options,
+) -> (usize, bool) {
     let axes = [(HAND_LINK, Vector3::z()), (HAND_LINK, -Vector3::y())];
     let mut bounds = limits(model);
     if let Some(dt) = dt {
@@ -405,8 +451,20 @@ pub fn solve_hand(model: &Model, data: &mut Data, hand: &HandAxes, dt: Option<f6
 /// previous frame's answer) the cost gains [`STEP_WEIGHT`] |q_J - prior_J|^2. Stops when both
 /// angles are below `opts.tolerance_rad`, the gradient vanishes, or no step descends.
 #[allow(clippy::too_many_arguments)]
-fn solve_axes<const K: usize>(model: &Model, data: &mut Data, joints: [usize; K], axes: &[(usize, Vector3<f64>); 2], targets: &[Vector3<f64>; 2], bounds: &[(f64, f64); 7], prior: Option<&[f64; 7]>, q: &mut [f64; 7], opts: &Options) -> (usize, bool) {
-    let current = |data: &Data| -> [Vector3<f64>; 2] { [data.link_pose[axes[0].0].rot * axes[0].1, data.link_pose[axes[1].0].rot * axes[1].1] };
+fn solve_axes<const K: usize>(
+    model: &Model,
+    data: &mut Data,
+    joints: [usize; K],
+    axes: &[(usize, Vector3<f64>); 2],
+    targets: &[Vector3<f64>; 2],
+    bounds: &[(f64, f64); 7],
+    prior: Option<&[f64; 7]>,
+    q: &mut [f64; 7],
+    opts: &Options,
+) -> (usize, bool) {
+    let current = |data: &Data| -> [Vector3<f64>; 2] {
+        [data.link_pose[axes[0].0].rot * axes[0].1, data.link_pose[axes[1].0].rot * axes[1].1]
+    };
     let (q0, rho) = prior.map_or((*q, 0.0), |p| (*p, STEP_WEIGHT));
     let pull = |q: &[f64; 7]| rho * joints.iter().map(|&j| (q[j] - q0[j]).powi(2)).sum::<f64>();
     let axes_cost = |a: &[Vector3<f64>; 2]| (a[0] - targets[0]).norm_squared() + (a[1] - targets[1]).norm_squared();

@@ -75,7 +75,12 @@ pub fn human_on_robot(model: &Model, demo: &Demonstration, q: &[[f64; 7]]) -> Ve
             let anchor = data.link_pose[SHOULDER_ELBOW_WRIST[0]].pos;
             let s = demo.shoulder[l];
             let map = |p: &Vector3<f64>| anchor + k * (r * (p - s));
-            HumanArm { shoulder: anchor, elbow: map(&demo.elbow[l]), wrist: map(&demo.wrist[l]), finger: demo.hand.as_ref().map(|h| map(&h.finger[l])) }
+            HumanArm {
+                shoulder: anchor,
+                elbow: map(&demo.elbow[l]),
+                wrist: map(&demo.wrist[l]),
+                finger: demo.hand.as_ref().map(|h| map(&h.finger[l])),
+            }
         })
         .collect()
 }

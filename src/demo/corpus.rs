@@ -34,7 +34,8 @@ pub fn vicon(name: &str) -> PathBuf {
 /// name; `None` for all of them. An error names the folder when it cannot be listed.
 pub fn vicon_files(movement: Option<&str>) -> Result<Vec<PathBuf>, String> {
     let dir = vicon_dir();
-    let entries = std::fs::read_dir(&dir).map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?;
+    let entries =
+        std::fs::read_dir(&dir).map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?;
     let mut files = Vec::new();
     for entry in entries {
         let path = entry.map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?.path();
@@ -111,14 +112,17 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// every listed file present with its sum, no file unlisted. Returns the number of files checked,
 /// or every problem found; an unreadable manifest is an error naming it.
 pub fn verify_manifest(manifest: &Path, dir: &Path) -> Result<usize, Vec<ManifestProblem>> {
-    let text = std::fs::read_to_string(manifest).map_err(|e| vec![ManifestProblem::Missing { file: manifest.display().to_string(), reason: e.to_string() }])?;
+    let text = std::fs::read_to_string(manifest)
+        .map_err(|e| vec![ManifestProblem::Missing { file: manifest.display().to_string(), reason: e.to_string() }])?;
     let mut problems = Vec::new();
     let mut listed = std::collections::BTreeSet::new();
     for (k, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
-        let parsed = line.split_once("  ").filter(|(sum, name)| sum.len() == 64 && sum.bytes().all(|b| b.is_ascii_hexdigit()) && !name.is_empty());
+        let parsed = line
+            .split_once("  ")
+            .filter(|(sum, name)| sum.len() == 64 && sum.bytes().all(|b| b.is_ascii_hexdigit()) && !name.is_empty());
         let Some((expected, file)) = parsed else {
             problems.push(ManifestProblem::BadLine { line: k + 1, text: line.to_string() });
             continue;
@@ -129,7 +133,11 @@ pub fn verify_manifest(manifest: &Path, dir: &Path) -> Result<usize, Vec<Manifes
             Ok(bytes) => {
                 let actual = sha256_hex(&bytes);
                 if actual != expected.to_ascii_lowercase() {
-                    problems.push(ManifestProblem::Damaged { file: file.to_string(), expected: expected.to_string(), actual });
+                    problems.push(ManifestProblem::Damaged {
+                        file: file.to_string(),
+                        expected: expected.to_string(),
+                        actual,
+                    });
                 }
             }
         }
@@ -137,9 +145,15 @@ pub fn verify_manifest(manifest: &Path, dir: &Path) -> Result<usize, Vec<Manifes
     match std::fs::read_dir(dir) {
         Err(e) => problems.push(ManifestProblem::Missing { file: dir.display().to_string(), reason: e.to_string() }),
         Ok(entries) => {
-            let mut names: Vec<String> = entries.filter_map(|e| e.ok()).filter(|e| e.path().is_file()).filter_map(|e| e.file_name().to_str().map(str::to_string)).collect();
+            let mut names: Vec<String> = entries
+                .filter_map(|e| e.ok())
+                .filter(|e| e.path().is_file())
+                .filter_map(|e| e.file_name().to_str().map(str::to_string))
+                .collect();
             names.sort();
-            problems.extend(names.into_iter().filter(|n| !listed.contains(n)).map(|file| ManifestProblem::Unlisted { file }));
+            problems.extend(
+                names.into_iter().filter(|n| !listed.contains(n)).map(|file| ManifestProblem::Unlisted { file }),
+            );
         }
     }
     if problems.is_empty() {

@@ -179,7 +179,10 @@ fn cubic_at(t: &[f64], v: &[Vector3<f64>], x: f64) -> Vector3<f64> {
     let h = t[i + 1] - t[i];
     let s = ((x - t[i]) / h).clamp(0.0, 1.0);
     let (s2, s3) = (s * s, s * s * s);
-    v[i] * (2.0 * s3 - 3.0 * s2 + 1.0) + slope(i) * h * (s3 - 2.0 * s2 + s) + v[i + 1] * (-2.0 * s3 + 3.0 * s2) + slope(i + 1) * h * (s3 - s2)
+    v[i] * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + slope(i) * h * (s3 - 2.0 * s2 + s)
+        + v[i + 1] * (-2.0 * s3 + 3.0 * s2)
+        + slope(i + 1) * h * (s3 - s2)
 }
 
 /// FNV-1a of `s`: a recording's name as a seed, the same on every platform.
@@ -194,7 +197,11 @@ pub fn raw_options(opts: &ReadOptions) -> ReadOptions {
 
 /// The recording at `path` (read as `opts` says) derived by `kind` (or as it is, for `None`):
 /// read raw, derived, then low-passed by `opts.filter` as the reader would have.
-pub fn derived_recording(path: &Path, opts: &ReadOptions, kind: Option<Derivation>) -> Result<Demonstration, DemoError> {
+pub fn derived_recording(
+    path: &Path,
+    opts: &ReadOptions,
+    kind: Option<Derivation>,
+) -> Result<Demonstration, DemoError> {
     let Some(kind) = kind else { return read_any(path, opts) };
     let raw = read_any(path, &raw_options(opts))?;
     let d = kind.apply(&raw)?;
@@ -203,4 +210,3 @@ pub fn derived_recording(path: &Path, opts: &ReadOptions, kind: Option<Derivatio
         None => Ok(d),
     }
 }
-

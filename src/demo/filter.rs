@@ -35,10 +35,18 @@ struct Biquad {
 impl LowPass {
     fn sections(&self, rate_hz: f64) -> Result<Vec<Biquad>, InputError> {
         if self.order == 0 || !self.order.is_multiple_of(2) || self.order > 16 {
-            return Err(InputError::OutOfRange { name: "filter order", value: self.order as f64, message: "must be even, from 2 to 16".into() });
+            return Err(InputError::OutOfRange {
+                name: "filter order",
+                value: self.order as f64,
+                message: "must be even, from 2 to 16".into(),
+            });
         }
         if !(self.cutoff_hz > 0.0 && self.cutoff_hz < 0.5 * rate_hz) {
-            return Err(InputError::OutOfRange { name: "cutoff_hz", value: self.cutoff_hz, message: format!("must be above 0 and below the Nyquist frequency {} Hz", 0.5 * rate_hz) });
+            return Err(InputError::OutOfRange {
+                name: "cutoff_hz",
+                value: self.cutoff_hz,
+                message: format!("must be above 0 and below the Nyquist frequency {} Hz", 0.5 * rate_hz),
+            });
         }
         let k = (std::f64::consts::PI * self.cutoff_hz / rate_hz).tan();
         let n = self.order;

@@ -3,11 +3,11 @@
 //! `correspond`, `learn`, `validate` and `sweep`.
 use std::path::{Path, PathBuf};
 
+use crate::demo::synthetic::{HumanArm, Motion};
+use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
 use crate::error::DemoError;
 use crate::robot::model::Arm;
-use crate::demo::synthetic::{HumanArm, Motion};
-use crate::demo::uiprmd::{read_any, ReadOptions};
 
 /// Command-line arguments naming a demonstration (flattened into each binary's own).
 #[derive(Debug, Clone, clap::Args)]
@@ -26,7 +26,12 @@ pub struct DemoArgs {
 /// The recording at `path` read with `opts` (UI-PRMD markers low-passed on reading, CSV after),
 /// or else `motion` performed by `human` with `opts.arm` (right by default) and low-passed by
 /// `opts.filter` like a recording.
-pub fn load(path: Option<&Path>, motion: Option<Motion>, opts: &ReadOptions, human: &HumanArm) -> Result<Demonstration, DemoError> {
+pub fn load(
+    path: Option<&Path>,
+    motion: Option<Motion>,
+    opts: &ReadOptions,
+    human: &HumanArm,
+) -> Result<Demonstration, DemoError> {
     match (path, motion) {
         (Some(p), _) => read_any(p, opts),
         (None, Some(m)) => {
@@ -36,7 +41,10 @@ pub fn load(path: Option<&Path>, motion: Option<Motion>, opts: &ReadOptions, hum
                 None => Ok(d),
             }
         }
-        (None, None) => Err(DemoError::Invalid { path: PathBuf::from("<arguments>"), message: "give a recording (--demo PATH) or a synthetic motion (--motion NAME)".into() }),
+        (None, None) => Err(DemoError::Invalid {
+            path: PathBuf::from("<arguments>"),
+            message: "give a recording (--demo PATH) or a synthetic motion (--motion NAME)".into(),
+        }),
     }
 }
 
@@ -50,5 +58,10 @@ impl DemoArgs {
 /// The synthetic motion named by `--motion NAME` (the error lists the names, and the way to give
 /// a recording instead).
 pub fn synthetic_motion(name: &str) -> Result<Motion, String> {
-    Motion::from_name(name).ok_or_else(|| format!("--motion {name}: no such synthetic motion (one of {}); or give a recording with --demo PATH", Motion::ALL.map(|m| m.name()).join(", ")))
+    Motion::from_name(name).ok_or_else(|| {
+        format!(
+            "--motion {name}: no such synthetic motion (one of {}); or give a recording with --demo PATH",
+            Motion::ALL.map(|m| m.name()).join(", ")
+        )
+    })
 }

@@ -49,7 +49,10 @@ pub struct HandMarkers {
 }
 
 impl HandMarkers {
-    fn map(&self, f: impl Fn(&Vec<Vector3<f64>>) -> Result<Vec<Vector3<f64>>, DemoError>) -> Result<HandMarkers, DemoError> {
+    fn map(
+        &self,
+        f: impl Fn(&Vec<Vector3<f64>>) -> Result<Vec<Vector3<f64>>, DemoError>,
+    ) -> Result<HandMarkers, DemoError> {
         Ok(HandMarkers { radial: f(&self.radial)?, ulnar: f(&self.ulnar)?, finger: f(&self.finger)? })
     }
 }
@@ -111,8 +114,28 @@ pub struct Demonstration {
 impl Demonstration {
     /// Builds and validates a demonstration.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(source: PathBuf, arm: Arm, frame: &str, t: Vec<f64>, shoulder: Vec<Vector3<f64>>, elbow: Vec<Vector3<f64>>, wrist: Vec<Vector3<f64>>) -> Result<Self, DemoError> {
-        let d = Demonstration { source, arm, frame: frame.into(), t, shoulder, elbow, wrist, hand: None, gaps: Vec::new(), synthetic: false, notes: Vec::new() };
+    pub fn new(
+        source: PathBuf,
+        arm: Arm,
+        frame: &str,
+        t: Vec<f64>,
+        shoulder: Vec<Vector3<f64>>,
+        elbow: Vec<Vector3<f64>>,
+        wrist: Vec<Vector3<f64>>,
+    ) -> Result<Self, DemoError> {
+        let d = Demonstration {
+            source,
+            arm,
+            frame: frame.into(),
+            t,
+            shoulder,
+            elbow,
+            wrist,
+            hand: None,
+            gaps: Vec::new(),
+            synthetic: false,
+            notes: Vec::new(),
+        };
         d.validate()?;
         Ok(d)
     }
@@ -129,7 +152,13 @@ impl Demonstration {
         let bad = |message: String| Err(DemoError::Invalid { path: self.source.clone(), message });
         let m = self.t.len();
         if self.shoulder.len() != m || self.elbow.len() != m || self.wrist.len() != m {
-            return bad(format!("{} time stamps but {} shoulder, {} elbow, {} wrist positions", m, self.shoulder.len(), self.elbow.len(), self.wrist.len()));
+            return bad(format!(
+                "{} time stamps but {} shoulder, {} elbow, {} wrist positions",
+                m,
+                self.shoulder.len(),
+                self.elbow.len(),
+                self.wrist.len()
+            ));
         }
         if m < MIN_FRAMES {
             return bad(format!("{m} frames; a demonstration needs at least {MIN_FRAMES}"));
@@ -144,7 +173,11 @@ impl Demonstration {
                 }
             }
             if l > 0 && self.t[l].partial_cmp(&self.t[l - 1]) != Some(std::cmp::Ordering::Greater) {
-                return bad(format!("frame {l}: time {} s does not increase (previous {} s)", self.t[l], self.t[l - 1]));
+                return bad(format!(
+                    "frame {l}: time {} s does not increase (previous {} s)",
+                    self.t[l],
+                    self.t[l - 1]
+                ));
             }
             let ue = (self.elbow[l] - self.shoulder[l]).norm();
             let fw = (self.wrist[l] - self.elbow[l]).norm();
@@ -154,10 +187,19 @@ impl Demonstration {
         }
         if let Some(h) = &self.hand {
             if h.radial.len() != m || h.ulnar.len() != m || h.finger.len() != m {
-                return bad(format!("{m} time stamps but {} radial, {} ulnar, {} finger marker positions", h.radial.len(), h.ulnar.len(), h.finger.len()));
+                return bad(format!(
+                    "{m} time stamps but {} radial, {} ulnar, {} finger marker positions",
+                    h.radial.len(),
+                    h.ulnar.len(),
+                    h.finger.len()
+                ));
             }
             for l in 0..m {
-                for (name, p) in [("radial wrist marker", &h.radial[l]), ("ulnar wrist marker", &h.ulnar[l]), ("finger marker", &h.finger[l])] {
+                for (name, p) in [
+                    ("radial wrist marker", &h.radial[l]),
+                    ("ulnar wrist marker", &h.ulnar[l]),
+                    ("finger marker", &h.finger[l]),
+                ] {
                     if p.iter().any(|x| !x.is_finite()) {
                         return bad(format!("frame {l}: {name} position {p:?} is not finite"));
                     }
@@ -165,7 +207,8 @@ impl Demonstration {
                 let across = h.radial[l] - h.ulnar[l];
                 let centre = (h.radial[l] + h.ulnar[l]) / 2.0;
                 let to_finger = h.finger[l] - centre;
-                let off_bar = (to_finger - across * (to_finger.dot(&across) / across.norm_squared().max(1e-300))).norm();
+                let off_bar =
+                    (to_finger - across * (to_finger.dot(&across) / across.norm_squared().max(1e-300))).norm();
                 if across.norm() < MIN_HAND || off_bar < MIN_HAND {
                     return bad(format!("frame {l}: wrist bar {:.3} m wide, finger marker {off_bar:.3} m off its line; each must be at least {MIN_HAND} m (wrong or swapped hand markers?)", across.norm()));
                 }
@@ -219,7 +262,8 @@ impl Demonstration {
     /// (not validated: a caller that changes the frames sets `t` to match).
     pub fn map_tracks(&self, mut f: impl FnMut(&[Vector3<f64>]) -> Vec<Vector3<f64>>) -> Demonstration {
         let (shoulder, elbow, wrist) = (f(&self.shoulder), f(&self.elbow), f(&self.wrist));
-        let hand = self.hand.as_ref().map(|h| HandMarkers { radial: f(&h.radial), ulnar: f(&h.ulnar), finger: f(&h.finger) });
+        let hand =
+            self.hand.as_ref().map(|h| HandMarkers { radial: f(&h.radial), ulnar: f(&h.ulnar), finger: f(&h.finger) });
         Demonstration { shoulder, elbow, wrist, hand, ..self.clone() }
     }
 
@@ -247,7 +291,9 @@ impl Demonstration {
             let mut out = v.clone();
             for c in 0..3 {
                 let x: Vec<f64> = v.iter().map(|p| p[c]).collect();
-                let y = filter.filtfilt(&x, rate).map_err(|e| DemoError::Invalid { path: self.source.clone(), message: e.to_string() })?;
+                let y = filter
+                    .filtfilt(&x, rate)
+                    .map_err(|e| DemoError::Invalid { path: self.source.clone(), message: e.to_string() })?;
                 for (o, yv) in out.iter_mut().zip(y) {
                     o[c] = yv;
                 }
@@ -258,7 +304,13 @@ impl Demonstration {
             Some(h) => Some(h.map(run)?),
             None => None,
         };
-        let d = Demonstration { shoulder: run(&self.shoulder)?, elbow: run(&self.elbow)?, wrist: run(&self.wrist)?, hand, ..self.clone() };
+        let d = Demonstration {
+            shoulder: run(&self.shoulder)?,
+            elbow: run(&self.elbow)?,
+            wrist: run(&self.wrist)?,
+            hand,
+            ..self.clone()
+        };
         d.validate()?;
         Ok(d)
     }
@@ -267,11 +319,17 @@ impl Demonstration {
     /// (with the hand's columns [`CSV_HAND_COLUMNS`] when it has hand markers), one row per frame,
     /// seconds and metres.
     pub fn to_csv(&self) -> String {
-        let header = if self.hand.is_some() { format!("{CSV_HEADER},{CSV_HAND_COLUMNS}") } else { CSV_HEADER.to_string() };
+        let header =
+            if self.hand.is_some() { format!("{CSV_HEADER},{CSV_HAND_COLUMNS}") } else { CSV_HEADER.to_string() };
         let mut s = format!("# arm: {}\n{header}\n", self.arm);
         for l in 0..self.len() {
             let (a, b, c) = (self.shoulder[l], self.elbow[l], self.wrist[l]);
-            write!(s, "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}", self.t[l], a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z).unwrap();
+            write!(
+                s,
+                "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+                self.t[l], a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z
+            )
+            .unwrap();
             if let Some(h) = &self.hand {
                 for p in [h.radial[l], h.ulnar[l], h.finger[l]] {
                     write!(s, ",{:?},{:?},{:?}", p.x, p.y, p.z).unwrap();
@@ -284,7 +342,8 @@ impl Demonstration {
 
     /// Writes [`Self::to_csv`] to `path` through a temporary file and a rename.
     pub fn write_csv(&self, path: &Path) -> Result<(), DemoError> {
-        crate::io::write_atomic(path, self.to_csv().as_bytes()).map_err(|source| DemoError::Io { path: path.into(), source })
+        crate::io::write_atomic(path, self.to_csv().as_bytes())
+            .map_err(|source| DemoError::Io { path: path.into(), source })
     }
 }
 
@@ -315,7 +374,10 @@ pub fn parse_csv(text: &str, path: &Path, arm: Option<Arm>) -> Result<Demonstrat
     };
     if let Some(rest) = first.strip_prefix('#') {
         let rest = rest.trim();
-        let value = rest.strip_prefix("arm:").map(str::trim).ok_or_else(|| perr(n, format!("expected `# arm: left|right`, got `{first}`")))?;
+        let value = rest
+            .strip_prefix("arm:")
+            .map(str::trim)
+            .ok_or_else(|| perr(n, format!("expected `# arm: left|right`, got `{first}`")))?;
         file_arm = Some(match value {
             "left" => Arm::Left,
             "right" => Arm::Right,
@@ -345,9 +407,15 @@ pub fn parse_csv(text: &str, path: &Path, arm: Option<Arm>) -> Result<Demonstrat
         }
         let mut v = [0.0; 19];
         for (k, c) in cols.iter().enumerate() {
-            v[k] = c.trim().parse::<f64>().map_err(|_| perr(n, format!("column {} (`{}`) is `{c}`, not a number", k + 1, names[k])))?;
+            v[k] = c
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| perr(n, format!("column {} (`{}`) is `{c}`, not a number", k + 1, names[k])))?;
             if !v[k].is_finite() {
-                return Err(perr(n, format!("column {} (`{}`) is {}; every value must be finite", k + 1, names[k], v[k])));
+                return Err(perr(
+                    n,
+                    format!("column {} (`{}`) is {}; every value must be finite", k + 1, names[k], v[k]),
+                ));
             }
         }
         let at = |k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
@@ -365,5 +433,9 @@ pub fn parse_csv(text: &str, path: &Path, arm: Option<Arm>) -> Result<Demonstrat
         return Err(perr(n + 1, "no data rows after the header".into()));
     }
     let d = Demonstration::new(path.into(), arm.or(file_arm).unwrap_or(Arm::Right), "csv", t, s, e, w)?;
-    if has_hand { d.with_hand(hand) } else { Ok(d) }
+    if has_hand {
+        d.with_hand(hand)
+    } else {
+        Ok(d)
+    }
 }

@@ -60,7 +60,15 @@ pub enum Motion {
 
 impl Motion {
     /// All of them.
-    pub const ALL: [Motion; 7] = [Motion::ShoulderPress, Motion::LateralRaise, Motion::ForwardRaise, Motion::ExternalRotation, Motion::InternalRotation, Motion::Scaption, Motion::Pour];
+    pub const ALL: [Motion; 7] = [
+        Motion::ShoulderPress,
+        Motion::LateralRaise,
+        Motion::ForwardRaise,
+        Motion::ExternalRotation,
+        Motion::InternalRotation,
+        Motion::Scaption,
+        Motion::Pour,
+    ];
 
     /// The motion called `name` (as [`Motion::name`] spells it), if any.
     pub fn from_name(name: &str) -> Option<Motion> {
@@ -84,22 +92,43 @@ impl Motion {
     /// each from the one before [s] (the first is the start, time 0). A key equal to the one
     /// before is a dwell.
     pub fn keyframes(self) -> Vec<(ArmAngles, f64)> {
-        let p = |plane: f64, elevation: f64, rotation: f64, flexion: f64, dt: f64| (ArmAngles { plane, elevation, rotation, flexion, pronation: 0.0 }, dt);
+        let p = |plane: f64, elevation: f64, rotation: f64, flexion: f64, dt: f64| {
+            (ArmAngles { plane, elevation, rotation, flexion, pronation: 0.0 }, dt)
+        };
         let tilted = |(a, dt): (ArmAngles, f64), pronation: f64| (ArmAngles { pronation, ..a }, dt);
         match self {
-            Motion::ShoulderPress => vec![p(0.0, 80.0, -90.0, 90.0, 0.0), p(0.0, 165.0, -90.0, 15.0, 1.5), p(0.0, 80.0, -90.0, 90.0, 1.5)],
-            Motion::LateralRaise => vec![p(0.0, 10.0, 0.0, 8.0, 0.0), p(0.0, 90.0, 0.0, 8.0, 1.5), p(0.0, 10.0, 0.0, 8.0, 1.5)],
-            Motion::ForwardRaise => vec![p(90.0, 10.0, 0.0, 8.0, 0.0), p(90.0, 90.0, 0.0, 8.0, 1.5), p(90.0, 10.0, 0.0, 8.0, 1.5)],
-            Motion::ExternalRotation => vec![p(0.0, 10.0, 0.0, 90.0, 0.0), p(0.0, 10.0, -60.0, 90.0, 1.2), p(0.0, 10.0, 0.0, 90.0, 1.2)],
-            Motion::InternalRotation => vec![p(0.0, 10.0, 0.0, 90.0, 0.0), p(0.0, 10.0, 70.0, 90.0, 1.2), p(0.0, 10.0, 0.0, 90.0, 1.2)],
-            Motion::Scaption => vec![p(35.0, 12.0, 0.0, 8.0, 0.0), p(35.0, 94.0, 0.0, 8.0, 1.6), p(35.0, 12.0, 0.0, 8.0, 1.6)],
+            Motion::ShoulderPress => {
+                vec![p(0.0, 80.0, -90.0, 90.0, 0.0), p(0.0, 165.0, -90.0, 15.0, 1.5), p(0.0, 80.0, -90.0, 90.0, 1.5)]
+            }
+            Motion::LateralRaise => {
+                vec![p(0.0, 10.0, 0.0, 8.0, 0.0), p(0.0, 90.0, 0.0, 8.0, 1.5), p(0.0, 10.0, 0.0, 8.0, 1.5)]
+            }
+            Motion::ForwardRaise => {
+                vec![p(90.0, 10.0, 0.0, 8.0, 0.0), p(90.0, 90.0, 0.0, 8.0, 1.5), p(90.0, 10.0, 0.0, 8.0, 1.5)]
+            }
+            Motion::ExternalRotation => {
+                vec![p(0.0, 10.0, 0.0, 90.0, 0.0), p(0.0, 10.0, -60.0, 90.0, 1.2), p(0.0, 10.0, 0.0, 90.0, 1.2)]
+            }
+            Motion::InternalRotation => {
+                vec![p(0.0, 10.0, 0.0, 90.0, 0.0), p(0.0, 10.0, 70.0, 90.0, 1.2), p(0.0, 10.0, 0.0, 90.0, 1.2)]
+            }
+            Motion::Scaption => {
+                vec![p(35.0, 12.0, 0.0, 8.0, 0.0), p(35.0, 94.0, 0.0, 8.0, 1.6), p(35.0, 12.0, 0.0, 8.0, 1.6)]
+            }
             // Rest (arm hanging, elbow slightly bent) -> the pour pose close to the body: upper
             // arm 10 deg forward of hanging, elbow at 70 deg (the forearm 20 deg below the
             // horizontal), turned 40 deg in, the hand in front of the belly over a cup on a table
             // -> tilt (pronation 105 deg) -> dwell 1 s -> untilt -> rest.
             Motion::Pour => {
                 let (rest, pose) = (p(40.0, 10.0, 0.0, 20.0, 0.0), p(80.0, 10.0, 40.0, 70.0, 1.2));
-                vec![rest, pose, tilted(pose, POUR_TILT_DEG).with_dt(0.8), tilted(pose, POUR_TILT_DEG).with_dt(POUR_DWELL_S), pose.with_dt(0.8), rest.with_dt(1.2)]
+                vec![
+                    rest,
+                    pose,
+                    tilted(pose, POUR_TILT_DEG).with_dt(0.8),
+                    tilted(pose, POUR_TILT_DEG).with_dt(POUR_DWELL_S),
+                    pose.with_dt(0.8),
+                    rest.with_dt(1.2),
+                ]
             }
         }
     }
@@ -194,7 +223,17 @@ impl Default for HumanArm {
     /// bar 0.06 m wide and the finger marker 0.08 m down the hand (the back of the hand below the
     /// second knuckle, about 0.4 of a 0.19 m hand: Winter, table 4.1).
     fn default() -> Self {
-        HumanArm { shoulder: [0.0, -0.18, -0.05], upper_arm: 0.30, forearm: 0.25, rate_hz: 100.0, speed: 1.0, noise_m: 0.0, seed: 0, wrist_width: default_wrist_width(), hand_length: default_hand_length() }
+        HumanArm {
+            shoulder: [0.0, -0.18, -0.05],
+            upper_arm: 0.30,
+            forearm: 0.25,
+            rate_hz: 100.0,
+            speed: 1.0,
+            noise_m: 0.0,
+            seed: 0,
+            wrist_width: default_wrist_width(),
+            hand_length: default_hand_length(),
+        }
     }
 }
 
@@ -238,7 +277,14 @@ impl HumanArm {
     pub fn demonstrate(&self, motion: Motion, arm: Arm) -> Result<Demonstration, DemoError> {
         let source = PathBuf::from(format!("synthetic:{}", motion.name()));
         let bad = |message: String| DemoError::Invalid { path: source.clone(), message };
-        if !(self.rate_hz > 0.0 && self.speed > 0.0 && self.upper_arm > 0.0 && self.forearm > 0.0 && self.noise_m >= 0.0 && self.wrist_width > 0.0 && self.hand_length > 0.0) {
+        if !(self.rate_hz > 0.0
+            && self.speed > 0.0
+            && self.upper_arm > 0.0
+            && self.forearm > 0.0
+            && self.noise_m >= 0.0
+            && self.wrist_width > 0.0
+            && self.hand_length > 0.0)
+        {
             return Err(bad(format!("rate {} Hz, speed {}, upper arm {} m, forearm {} m, wrist width {} m, hand length {} m, noise {} m: all must be positive (noise may be 0)", self.rate_hz, self.speed, self.upper_arm, self.forearm, self.wrist_width, self.hand_length, self.noise_m)));
         }
         let keys = motion.keyframes();
@@ -246,7 +292,8 @@ impl HumanArm {
         let frames = (total * self.rate_hz).round() as usize + 1;
         let normal = Normal::new(0.0, self.noise_m.max(1e-300)).expect("finite sigma");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
-        let mut noise = || if self.noise_m > 0.0 { Vector3::from_fn(|_, _| normal.sample(&mut rng)) } else { Vector3::zeros() };
+        let mut noise =
+            || if self.noise_m > 0.0 { Vector3::from_fn(|_, _| normal.sample(&mut rng)) } else { Vector3::zeros() };
         let (mut t, mut sh, mut el, mut wr) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut hand = HandMarkers { radial: Vec::new(), ulnar: Vec::new(), finger: Vec::new() };
         for l in 0..frames {

@@ -14,14 +14,16 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::demo::filter::LowPass;
 use crate::demo::{Demonstration, Gap, HandMarkers};
 use crate::error::DemoError;
-use crate::demo::filter::LowPass;
 use crate::robot::model::Arm;
 
 /// Plug-in-Gait marker names, in file order (marker k: columns 3k..3k+2).
 pub const MARKERS: [&str; 39] = [
-    "LFHD", "RFHD", "LBHD", "RBHD", "C7", "T10", "CLAV", "STRN", "RBAK", "LSHO", "LUPA", "LELB", "LFRM", "LWRA", "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN", "LASI", "RASI", "LPSI", "RPSI", "LTHI", "LKNE", "LTIB", "LANK", "LHEE", "LTOE", "RTHI", "RKNE", "RTIB", "RANK", "RHEE", "RTOE",
+    "LFHD", "RFHD", "LBHD", "RBHD", "C7", "T10", "CLAV", "STRN", "RBAK", "LSHO", "LUPA", "LELB", "LFRM", "LWRA",
+    "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN", "LASI", "RASI", "LPSI", "RPSI", "LTHI",
+    "LKNE", "LTIB", "LANK", "LHEE", "LTOE", "RTHI", "RKNE", "RTIB", "RANK", "RHEE", "RTOE",
 ];
 
 /// Which frame the positions are expressed in.
@@ -52,7 +54,13 @@ pub struct ReadOptions {
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        ReadOptions { arm: None, max_gap_s: 0.05, rate_hz: 100.0, frame: BodyFrame::Torso, filter: Some(LowPass::default()) }
+        ReadOptions {
+            arm: None,
+            max_gap_s: 0.05,
+            rate_hz: 100.0,
+            frame: BodyFrame::Torso,
+            filter: Some(LowPass::default()),
+        }
     }
 }
 
@@ -85,7 +93,11 @@ pub fn read_markers(path: &Path) -> Result<Markers, DemoError> {
         })?;
         s
     } else {
-        String::from_utf8(bytes).map_err(|_| DemoError::Parse { path: path.into(), line: 0, message: "not text (and not gzip)".into() })?
+        String::from_utf8(bytes).map_err(|_| DemoError::Parse {
+            path: path.into(),
+            line: 0,
+            message: "not text (and not gzip)".into(),
+        })?
     };
     let mut tracks: Vec<Vec<Option<Vector3<f64>>>> = vec![Vec::new(); MARKERS.len()];
     for (i, line) in text.lines().enumerate() {
@@ -95,13 +107,40 @@ pub fn read_markers(path: &Path) -> Result<Markers, DemoError> {
         }
         let cols: Vec<&str> = line.split(',').collect();
         if cols.len() != 3 * MARKERS.len() {
-            return Err(DemoError::Parse { path: path.into(), line: i + 1, message: format!("{} columns, expected {} (39 markers x, y, z); a truncated or foreign file?", cols.len(), 3 * MARKERS.len()) });
+            return Err(DemoError::Parse {
+                path: path.into(),
+                line: i + 1,
+                message: format!(
+                    "{} columns, expected {} (39 markers x, y, z); a truncated or foreign file?",
+                    cols.len(),
+                    3 * MARKERS.len()
+                ),
+            });
         }
         let mut v = [0.0f64; 117];
         for (k, c) in cols.iter().enumerate() {
-            v[k] = c.trim().parse().map_err(|_| DemoError::Parse { path: path.into(), line: i + 1, message: format!("column {} (marker {} {}) is `{c}`, not a number", k + 1, MARKERS[k / 3], ["x", "y", "z"][k % 3]) })?;
+            v[k] = c.trim().parse().map_err(|_| DemoError::Parse {
+                path: path.into(),
+                line: i + 1,
+                message: format!(
+                    "column {} (marker {} {}) is `{c}`, not a number",
+                    k + 1,
+                    MARKERS[k / 3],
+                    ["x", "y", "z"][k % 3]
+                ),
+            })?;
             if !v[k].is_finite() {
-                return Err(DemoError::Parse { path: path.into(), line: i + 1, message: format!("column {} (marker {} {}) is {}", k + 1, MARKERS[k / 3], ["x", "y", "z"][k % 3], v[k]) });
+                return Err(DemoError::Parse {
+                    path: path.into(),
+                    line: i + 1,
+                    message: format!(
+                        "column {} (marker {} {}) is {}",
+                        k + 1,
+                        MARKERS[k / 3],
+                        ["x", "y", "z"][k % 3],
+                        v[k]
+                    ),
+                });
             }
         }
         for (k, tr) in tracks.iter_mut().enumerate() {
@@ -117,7 +156,13 @@ pub fn read_markers(path: &Path) -> Result<Markers, DemoError> {
 
 /// Fills the lost stretches of `track` by linear interpolation between the frames around them
 /// (holding the nearest value at the ends); a stretch longer than `max_gap_s` is an error.
-pub fn fill_gaps(track: &[Option<Vector3<f64>>], rate_hz: f64, max_gap_s: f64, marker: &str, path: &Path) -> Result<(Vec<Vector3<f64>>, Vec<Gap>), DemoError> {
+pub fn fill_gaps(
+    track: &[Option<Vector3<f64>>],
+    rate_hz: f64,
+    max_gap_s: f64,
+    marker: &str,
+    path: &Path,
+) -> Result<(Vec<Vector3<f64>>, Vec<Gap>), DemoError> {
     let n = track.len();
     let mut out = vec![Vector3::zeros(); n];
     let mut gaps = Vec::new();
@@ -135,7 +180,14 @@ pub fn fill_gaps(track: &[Option<Vector3<f64>>], rate_hz: f64, max_gap_s: f64, m
         let last = l - 1;
         let seconds = (last - first + 1) as f64 / rate_hz;
         if seconds > max_gap_s + 1e-9 || (first == 0 && l == n) {
-            return Err(DemoError::LongGap { path: path.into(), marker: marker.into(), first, last, seconds, limit: max_gap_s });
+            return Err(DemoError::LongGap {
+                path: path.into(),
+                marker: marker.into(),
+                first,
+                last,
+                seconds,
+                limit: max_gap_s,
+            });
         }
         let before = first.checked_sub(1).map(|k| track[k].expect("valid before the gap"));
         let after = track.get(l).map(|p| p.expect("valid after the gap"));
@@ -159,11 +211,15 @@ pub fn fill_gaps(track: &[Option<Vector3<f64>>], rate_hz: f64, max_gap_s: f64, m
 pub fn wrist_travel(m: &Markers, side: Arm) -> f64 {
     let p = if side == Arm::Left { "L" } else { "R" };
     let (a, b) = (m.track(&format!("{p}WRA")), m.track(&format!("{p}WRB")));
-    let pos: Vec<Option<Vector3<f64>>> = a.iter().zip(b).map(|(x, y)| match (x, y) {
-        (Some(x), Some(y)) => Some((x + y) / 2.0),
-        (Some(x), None) | (None, Some(x)) => Some(*x),
-        _ => None,
-    }).collect();
+    let pos: Vec<Option<Vector3<f64>>> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| match (x, y) {
+            (Some(x), Some(y)) => Some((x + y) / 2.0),
+            (Some(x), None) | (None, Some(x)) => Some(*x),
+            _ => None,
+        })
+        .collect();
     pos.windows(2).filter_map(|w| Some((w[1]? - w[0]?).norm())).sum()
 }
 
@@ -173,7 +229,12 @@ pub fn wrist_travel(m: &Markers, side: Arm) -> f64 {
 /// sternum marker, C7 and that lower midpoint; forward x = y x z. All four markers lie on the
 /// mid-sagittal plane. Without CLAV the upper point is C7 and the sternum marker STRN; without
 /// STRN the lower point is T10. Returns (axes in lab coordinates, origin at C7) per frame.
-pub fn torso_frames(clav: Option<&[Vector3<f64>]>, c7: &[Vector3<f64>], strn: Option<&[Vector3<f64>]>, t10: &[Vector3<f64>]) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
+pub fn torso_frames(
+    clav: Option<&[Vector3<f64>]>,
+    c7: &[Vector3<f64>],
+    strn: Option<&[Vector3<f64>]>,
+    t10: &[Vector3<f64>],
+) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
     (0..c7.len())
         .map(|l| {
             let upper = clav.map_or(c7[l], |c| (c[l] + c7[l]) / 2.0);
@@ -192,7 +253,9 @@ fn filtered(track: Vec<Vector3<f64>>, opts: &ReadOptions) -> Result<Vec<Vector3<
     let Some(f) = opts.filter else { return Ok(track) };
     let mut cols = [vec![], vec![], vec![]];
     for (c, col) in cols.iter_mut().enumerate() {
-        *col = f.filtfilt(&track.iter().map(|p| p[c]).collect::<Vec<_>>(), opts.rate_hz).map_err(|e| DemoError::Invalid { path: "filter".into(), message: e.to_string() })?;
+        *col = f
+            .filtfilt(&track.iter().map(|p| p[c]).collect::<Vec<_>>(), opts.rate_hz)
+            .map_err(|e| DemoError::Invalid { path: "filter".into(), message: e.to_string() })?;
     }
     Ok((0..track.len()).map(|l| Vector3::new(cols[0][l], cols[1][l], cols[2][l])).collect())
 }
@@ -200,7 +263,13 @@ fn filtered(track: Vec<Vector3<f64>>, opts: &ReadOptions) -> Result<Vec<Vector3<
 /// Reads a UI-PRMD file into a demonstration of one arm.
 pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError> {
     let m = read_markers(path)?;
-    let arm = opts.arm.unwrap_or_else(|| if wrist_travel(&m, Arm::Left) > wrist_travel(&m, Arm::Right) { Arm::Left } else { Arm::Right });
+    let arm = opts.arm.unwrap_or_else(|| {
+        if wrist_travel(&m, Arm::Left) > wrist_travel(&m, Arm::Right) {
+            Arm::Left
+        } else {
+            Arm::Right
+        }
+    });
     let p = if arm == Arm::Left { "L" } else { "R" };
     let mut gaps = Vec::new();
     let mut notes = Vec::new();
@@ -224,11 +293,13 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
         }
     };
     type Transform<'a> = &'a dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>>;
-    let hand_of = |to: Transform| fin.as_ref().map(|f| HandMarkers { radial: to(&wra), ulnar: to(&wrb), finger: to(f) });
+    let hand_of =
+        |to: Transform| fin.as_ref().map(|f| HandMarkers { radial: to(&wra), ulnar: to(&wrb), finger: to(f) });
     let (shoulder, elbow, wrist, hand, frame) = match opts.frame {
         BodyFrame::Lab => (sho, elb, wrist, hand_of(&|v| v.to_vec()), "lab"),
         BodyFrame::Torso => {
-            let thorax_hint = "the thorax frame needs C7 and T10 and one of CLAV, STRN; read with --frame lab to skip it";
+            let thorax_hint =
+                "the thorax frame needs C7 and T10 and one of CLAV, STRN; read with --frame lab to skip it";
             let c7 = take("C7").map_err(|e| with_hint(e, thorax_hint))?;
             let t10 = take("T10").map_err(|e| with_hint(e, thorax_hint))?;
             // A sternum marker that cannot be filled is left out of the frame for the whole
@@ -242,7 +313,9 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
                 _ => {}
             }
             let frames = torso_frames(clav.as_deref(), &c7, strn.as_deref(), &t10);
-            let to_torso = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> { v.iter().zip(&frames).map(|(p, (r, o))| r.transpose() * (p - o)).collect() };
+            let to_torso = |v: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
+                v.iter().zip(&frames).map(|(p, (r, o))| r.transpose() * (p - o)).collect()
+            };
             (to_torso(&sho), to_torso(&elb), to_torso(&wrist), hand_of(&to_torso), "torso")
         }
     };
@@ -259,7 +332,10 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
 
 fn with_hint(e: DemoError, hint: &str) -> DemoError {
     match e {
-        DemoError::LongGap { path, marker, first, last, seconds, limit } => DemoError::Invalid { path: path.clone(), message: format!("{} ({hint})", DemoError::LongGap { path, marker, first, last, seconds, limit }) },
+        DemoError::LongGap { path, marker, first, last, seconds, limit } => DemoError::Invalid {
+            path: path.clone(),
+            message: format!("{} ({hint})", DemoError::LongGap { path, marker, first, last, seconds, limit }),
+        },
         other => other,
     }
 }

@@ -58,7 +58,15 @@ pub struct DmpConfig {
 
 impl Default for DmpConfig {
     fn default() -> Self {
-        DmpConfig { basis: 50, alpha_y: 25.0, beta_y: 25.0 / 4.0, alpha_x: 100f64.ln(), scaled: false, ridge: 1e-6, gating: true }
+        DmpConfig {
+            basis: 50,
+            alpha_y: 25.0,
+            beta_y: 25.0 / 4.0,
+            alpha_x: 100f64.ln(),
+            scaled: false,
+            ridge: 1e-6,
+            gating: true,
+        }
     }
 }
 
@@ -100,7 +108,13 @@ pub struct Trajectory {
 
 impl Trajectory {
     fn with_capacity(n: usize, samples: usize) -> Self {
-        Trajectory { n, t: Vec::with_capacity(samples), y_flat: Vec::with_capacity(n * samples), yd_flat: Vec::with_capacity(n * samples), ydd_flat: Vec::with_capacity(n * samples) }
+        Trajectory {
+            n,
+            t: Vec::with_capacity(samples),
+            y_flat: Vec::with_capacity(n * samples),
+            yd_flat: Vec::with_capacity(n * samples),
+            ydd_flat: Vec::with_capacity(n * samples),
+        }
     }
 
     /// Positions of sample k [rad].
@@ -173,7 +187,12 @@ impl Dmp {
             let yd = gradient(&y, &ts);
             let ydd = gradient(&yd, &ts);
             let (s, g) = (scale_of(&config, y[0], y[m - 1]), y[m - 1]);
-            let target: Vec<f64> = (0..m).map(|l| (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l])) / (s * gate(&config, ts[l], tau))).collect();
+            let target: Vec<f64> = (0..m)
+                .map(|l| {
+                    (tau * tau * ydd[l] - config.alpha_y * (config.beta_y * (g - y[l]) - tau * yd[l]))
+                        / (s * gate(&config, ts[l], tau))
+                })
+                .collect();
             let atb = nalgebra::DVector::from_fn(k, |i, _| (0..m).map(|l| row(l)[i] * target[l]).sum::<f64>());
             weights.push(chol.solve(&atb).iter().copied().collect());
             y0.push(y[0]);
@@ -216,7 +235,8 @@ impl Dmp {
         }
         // The largest |s_j w_ji|: with the activations times x summing to x <= 1, it bounds every
         // |s_j f_j|, and so the gated forcing by gate(t) times it.
-        let bound = self.weights.iter().zip(&s).flat_map(|(wj, sj)| wj.iter().map(move |v| (v * sj).abs())).fold(0.0, f64::max);
+        let bound =
+            self.weights.iter().zip(&s).flat_map(|(wj, sj)| wj.iter().map(move |v| (v * sj).abs())).fold(0.0, f64::max);
         // s_j gate(t) f_j(x(t)) of every joint at a stage time.
         let mut forcing_at = |tt: f64, f: &mut [f64]| {
             let g = gate(c, tt, tau);
@@ -238,7 +258,9 @@ impl Dmp {
             }
         };
         // dz/dt and dy/dt of joint j given its forcing.
-        let deriv = |j: usize, f: f64, y: f64, z: f64| -> (f64, f64) { ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + f) / tau, z / tau) };
+        let deriv = |j: usize, f: f64, y: f64, z: f64| -> (f64, f64) {
+            ((c.alpha_y * (c.beta_y * (goal[j] - y) - z) + f) / tau, z / tau)
+        };
         let (mut f0, mut fh, mut f1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         // The last stage time of a step is often, to the bit, the next step's first: then its
         // forcing is reused (the same bits as evaluating it again).
@@ -281,11 +303,19 @@ impl Dmp {
 
 /// The sigmoid gate of the forcing term at time t (1 when gating is off).
 fn gate(c: &DmpConfig, t: f64, tau: f64) -> f64 {
-    if c.gating { 1.0 / (1.0 + (50.0 * (t / tau - 1.05)).exp()) } else { 1.0 }
+    if c.gating {
+        1.0 / (1.0 + (50.0 * (t / tau - 1.05)).exp())
+    } else {
+        1.0
+    }
 }
 
 fn scale_of(c: &DmpConfig, y0: f64, g: f64) -> f64 {
-    if c.scaled && (g - y0).abs() > 1e-9 { g - y0 } else { 1.0 }
+    if c.scaled && (g - y0).abs() > 1e-9 {
+        g - y0
+    } else {
+        1.0
+    }
 }
 
 /// Centres at equally spaced times over [0, tau] (in x, which depends on t / tau only), widths

@@ -40,12 +40,16 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
         ("+ roughness", "bending-energy term on the splines", with(&|c| c.roughness = ours.roughness)),
         ("+ damping d", "eq. 9 with d = 2 sqrt(p)", with(&|c| c.gains.d = ours.gains.d)),
         ("+ energy pull K_e", "eq. 9 with the portrait pull", with(&|c| c.gains.portrait = ours.gains.portrait)),
-        ("+ issue-12 rows", "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor", with(&|c| {
-            c.smoothing_hz = ours.smoothing_hz;
-            c.constraints.accel_continuity = true;
-            c.constraints.departure = true;
-            c.constraints.speed_floor = ours.constraints.speed_floor;
-        })),
+        (
+            "+ issue-12 rows",
+            "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor",
+            with(&|c| {
+                c.smoothing_hz = ours.smoothing_hz;
+                c.constraints.accel_continuity = true;
+                c.constraints.departure = true;
+                c.constraints.speed_floor = ours.constraints.speed_floor;
+            }),
+        ),
         ("+ pauses", "the demonstrated rest at a turning point held", with(&|c| c.pauses = true)),
         ("ours (all)", "the imitation preset", ours.clone()),
     ]
@@ -72,7 +76,10 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
         .filter_map(|&(d, v)| {
             let (name, demo) = &demos[d];
             let (variant, _, cfg) = &vs[v];
-            let case = Case { preset: Some(variant.replace(' ', "")), ..Case::with_config("scaption", demo.clone(), cfg.clone().with_payload(payload_kg)) };
+            let case = Case {
+                preset: Some(variant.replace(' ', "")),
+                ..Case::with_config("scaption", demo.clone(), cfg.clone().with_payload(payload_kg))
+            };
             let rows = run_case(&case, opts, None);
             let psm = rows.iter().find(|r| r.controller == "psm")?.clone();
             let dmp = rows.iter().find(|r| r.controller == "dmp")?.clone();
@@ -108,7 +115,8 @@ pub fn figures(runs: &[AblationRun]) -> Vec<VariantFigures> {
         .into_iter()
         .map(|(variant, change, _)| {
             let mine: Vec<&AblationRun> = runs.iter().filter(|r| r.variant == variant).collect();
-            let fitted: Vec<(&crate::closed_loop::Metrics, Option<&crate::closed_loop::Metrics>)> = mine.iter().filter_map(|r| r.psm.metrics.as_ref().map(|m| (m, r.dmp.metrics.as_ref()))).collect();
+            let fitted: Vec<(&crate::closed_loop::Metrics, Option<&crate::closed_loop::Metrics>)> =
+                mine.iter().filter_map(|r| r.psm.metrics.as_ref().map(|m| (m, r.dmp.metrics.as_ref()))).collect();
             VariantFigures {
                 variant: variant.into(),
                 change: change.into(),
@@ -116,7 +124,12 @@ pub fn figures(runs: &[AblationRun]) -> Vec<VariantFigures> {
                 fitted: fitted.len(),
                 clamped: fitted.iter().filter(|(m, _)| m.saturations > 0).count(),
                 reached: fitted.iter().filter(|(m, _)| m.time_to_goal_s.is_some()).count(),
-                msq_ratio_median: median(&fitted.iter().filter_map(|(m, d)| d.map(|d| m.mean_sq_torque_norm / d.mean_sq_torque_norm)).collect::<Vec<_>>()),
+                msq_ratio_median: median(
+                    &fitted
+                        .iter()
+                        .filter_map(|(m, d)| d.map(|d| m.mean_sq_torque_norm / d.mean_sq_torque_norm))
+                        .collect::<Vec<_>>(),
+                ),
                 path_error_median_rad: median(&fitted.iter().map(|(m, _)| m.path_error_mean_rad).collect::<Vec<_>>()),
             }
         })
@@ -131,7 +144,17 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 pub fn ablation_csv(f: &[VariantFigures]) -> String {
     let mut s = String::from("variant,change,n,fitted,clamped,reached,msq_ratio_median,path_error_median_rad\n");
     for v in f {
-        s.push_str(&format!("{},{},{},{},{},{},{},{}\n", crate::io::csv_text(&v.variant), crate::io::csv_text(&v.change), v.n, v.fitted, v.clamped, v.reached, v.msq_ratio_median.map_or(String::new(), |x| format!("{x:?}")), v.path_error_median_rad.map_or(String::new(), |x| format!("{x:?}"))));
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{}\n",
+            crate::io::csv_text(&v.variant),
+            crate::io::csv_text(&v.change),
+            v.n,
+            v.fitted,
+            v.clamped,
+            v.reached,
+            v.msq_ratio_median.map_or(String::new(), |x| format!("{x:?}")),
+            v.path_error_median_rad.map_or(String::new(), |x| format!("{x:?}"))
+        ));
     }
     s
 }
@@ -140,7 +163,17 @@ pub fn ablation_csv(f: &[VariantFigures]) -> String {
 pub fn ablation_md(f: &[VariantFigures]) -> String {
     let mut s = String::from("| variant | what it changes | recordings | fits usable | runs with clamps | goal reached | mean ||tau||^2 / DMP, median | path error, median [rad] |\n|---|---|---|---|---|---|---|---|\n");
     for v in f {
-        s.push_str(&format!("| {} | {} | {} | {} | {} | {} | {} | {} |\n", v.variant, v.change, v.n, v.fitted, v.clamped, v.reached, opt(v.msq_ratio_median, 3), opt(v.path_error_median_rad, 4)));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            v.variant,
+            v.change,
+            v.n,
+            v.fitted,
+            v.clamped,
+            v.reached,
+            opt(v.msq_ratio_median, 3),
+            opt(v.path_error_median_rad, 4)
+        ));
     }
     s
 }

@@ -7,8 +7,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::output;
-use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use super::task::{self, PourOutcome, Task};
+use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Correspondence, Mapping, Options};
 use crate::demo::Demonstration;
 use crate::dmp::{Dmp, DmpConfig};
@@ -42,7 +42,12 @@ pub struct Case {
 impl Case {
     /// A case learned with the preset named `motion` (`scaption`, `pour`; an unknown name is an
     /// error listing the presets), at `payload_kg` [kg] and an optional torque limit [N m].
-    pub fn new(motion: &str, demo: Demonstration, payload_kg: f64, torque_limit_nm: Option<f64>) -> Result<Case, InputError> {
+    pub fn new(
+        motion: &str,
+        demo: Demonstration,
+        payload_kg: f64,
+        torque_limit_nm: Option<f64>,
+    ) -> Result<Case, InputError> {
         let config = PsmConfig::preset(motion)?.with_payload(payload_kg).with_torque_limit(torque_limit_nm);
         config.validate()?;
         Ok(Self::with_config(motion, demo, config))
@@ -115,8 +120,12 @@ pub enum FitOutcome {
 impl FitOutcome {
     fn of(e: &FitError) -> Self {
         match e {
-            FitError::Infeasible { families, .. } => Self::Infeasible { families: families.clone(), message: e.to_string() },
-            FitError::StaticallyInfeasible(_) => Self::Infeasible { families: vec![Family::TorqueLimits], message: e.to_string() },
+            FitError::Infeasible { families, .. } => {
+                Self::Infeasible { families: families.clone(), message: e.to_string() }
+            }
+            FitError::StaticallyInfeasible(_) => {
+                Self::Infeasible { families: vec![Family::TorqueLimits], message: e.to_string() }
+            }
             FitError::Solver { .. } => Self::SolverFailed { message: e.to_string() },
             _ => Self::BadInput { message: e.to_string() },
         }
@@ -218,7 +227,8 @@ impl RunSummary {
 /// `summary.json` for the runs.
 pub fn summary_json(rows: &[RunSummary]) -> String {
     let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
-    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": runs })).expect("serialisable")
+    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": runs }))
+        .expect("serialisable")
 }
 
 /// The demonstration mapped onto the robot, and its goal (the last frame).
@@ -272,8 +282,16 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     // the demonstration's first pose at rest, as for the PSM.
     let (q0, _) = demo_start(&c.t, &c.q);
     let qd0 = Vec7::zeros();
-    let reference = dmp.rollout(&dmp.y0, qd0.as_slice(), &dmp.goal, dmp.tau, DMP_SAMPLE_S, dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S);
-    let mut controller = DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
+    let reference = dmp.rollout(
+        &dmp.y0,
+        qd0.as_slice(),
+        &dmp.goal,
+        dmp.tau,
+        DMP_SAMPLE_S,
+        dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S,
+    );
+    let mut controller =
+        DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
     (row(case, "dmp", FitOutcome::LeastSquares, Some(m)), rec)
@@ -331,13 +349,19 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
         Ok(rigs) => rigs,
         Err(e) => {
             let bad = || FitOutcome::BadInput { message: e.to_string() };
-            return CaseRuns { rows: vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)], records: Vec::new(), target: None, model: None };
+            return CaseRuns {
+                rows: vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)],
+                records: Vec::new(),
+                target: None,
+                model: None,
+            };
         }
     };
     let c = correspond(&rig.model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
-    let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) = rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
+    let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) =
+        rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
     let hand_error = target.c.hand_error_deg().unzip();
     let hand = case.task.and(case.demo.hand_axes());
     for (r, rec) in [(&mut psm_row, psm_rec.as_ref()), (&mut dmp_row, Some(&dmp_rec))] {
@@ -346,5 +370,10 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
             r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, hand));
         }
     }
-    CaseRuns { rows: vec![psm_row, dmp_row], records: vec![psm_rec, Some(dmp_rec)], target: Some(target), model: Some(rig.model) }
+    CaseRuns {
+        rows: vec![psm_row, dmp_row],
+        records: vec![psm_rec, Some(dmp_rec)],
+        target: Some(target),
+        model: Some(rig.model),
+    }
 }

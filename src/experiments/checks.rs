@@ -65,7 +65,9 @@ pub fn fit_checks() -> Vec<CheckResult> {
     let (demos, read_errors) = fit_demos();
     let jobs: Vec<(usize, &str)> = (0..demos.len()).flat_map(|i| [(i, "scaption"), (i, "pour")]).collect();
     let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_message("PSM fits");
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
+    );
     let outcomes: Vec<Result<FitFigures, String>> = jobs
         .par_iter()
         .map(|&(i, preset)| {
@@ -78,7 +80,12 @@ pub fn fit_checks() -> Vec<CheckResult> {
     let mut rows = vec![recordings_check(read_errors)];
     for group in ["UI-PRMD scaption", "synthetic"] {
         for preset in ["scaption", "pour"] {
-            let mine: Vec<(&Demonstration, &Result<FitFigures, String>)> = jobs.iter().zip(&outcomes).filter(|((i, p), _)| *p == preset && demos[*i].0 == group).map(|((i, _), o)| (&demos[*i].1, o)).collect();
+            let mine: Vec<(&Demonstration, &Result<FitFigures, String>)> = jobs
+                .iter()
+                .zip(&outcomes)
+                .filter(|((i, p), _)| *p == preset && demos[*i].0 == group)
+                .map(|((i, _), o)| (&demos[*i].1, o))
+                .collect();
             rows.push(fit_group_check(group, preset, &mine));
         }
     }
@@ -105,7 +112,14 @@ fn fit_group_check(group: &str, preset: &str, mine: &[(&Demonstration, &Result<F
         passed: failed.is_empty() && worst <= FIT_RESIDUAL_TOL && !mine.is_empty(),
         samples: mine.len(),
         unit: "constraint residual".into(),
-        detail: if failed.is_empty() { format!("offline closed loop RMS by time: median {median:.3} rad, worst {:.3} rad", rms.last().copied().unwrap_or(f64::NAN)) } else { failed.join("; ") },
+        detail: if failed.is_empty() {
+            format!(
+                "offline closed loop RMS by time: median {median:.3} rad, worst {:.3} rad",
+                rms.last().copied().unwrap_or(f64::NAN)
+            )
+        } else {
+            failed.join("; ")
+        },
         open: false,
     }
 }
@@ -114,10 +128,11 @@ fn fit_group_check(group: &str, preset: &str, mine: &[(&Demonstration, &Result<F
 /// checks need reads (`read_errors`: those that did not).
 pub fn recordings_check(read_errors: Vec<String>) -> CheckResult {
     use corpus::{repo_root, verify_manifest, UI_PRMD_MANIFEST, UI_PRMD_VICON};
-    let (checked, mut problems) = match verify_manifest(&repo_root().join(UI_PRMD_MANIFEST), &repo_root().join(UI_PRMD_VICON)) {
-        Ok(n) => (n, Vec::new()),
-        Err(p) => (0, p.iter().map(|p| p.to_string()).collect()),
-    };
+    let (checked, mut problems) =
+        match verify_manifest(&repo_root().join(UI_PRMD_MANIFEST), &repo_root().join(UI_PRMD_VICON)) {
+            Ok(n) => (n, Vec::new()),
+            Err(p) => (0, p.iter().map(|p| p.to_string()).collect()),
+        };
     problems.extend(read_errors);
     CheckResult {
         name: format!("recordings in {UI_PRMD_VICON}: SHA-256 as in {UI_PRMD_MANIFEST}, every scaption file read"),
@@ -138,14 +153,41 @@ pub fn run_checks(rows: &[RunSummary]) -> Vec<CheckResult> {
     for r in rows {
         let Some(m) = &r.metrics else {
             let named = matches!(&r.fit, FitOutcome::Infeasible { families, .. } if !families.is_empty());
-            checks.push(CheckResult { name: format!("{}: fit infeasible, constraint family named", r.run), worst: 0.0, tolerance: 0.0, passed: named, samples: 1, unit: "".into(), detail: r.fit.to_string(), open: false });
+            checks.push(CheckResult {
+                name: format!("{}: fit infeasible, constraint family named", r.run),
+                worst: 0.0,
+                tolerance: 0.0,
+                passed: named,
+                samples: 1,
+                unit: "".into(),
+                detail: r.fit.to_string(),
+                open: false,
+            });
             continue;
         };
         let reached = m.time_to_goal_s.is_some() && m.final_error_rad < GOAL_TOL_RAD;
-        checks.push(CheckResult { name: format!("MuJoCo run {}: reaches its goal", r.run), worst: m.final_error_rad, tolerance: GOAL_TOL_RAD, passed: reached, samples: 1, unit: "rad".into(), detail: format!("time to goal {:?} s", m.time_to_goal_s), open: false });
+        checks.push(CheckResult {
+            name: format!("MuJoCo run {}: reaches its goal", r.run),
+            worst: m.final_error_rad,
+            tolerance: GOAL_TOL_RAD,
+            passed: reached,
+            samples: 1,
+            unit: "rad".into(),
+            detail: format!("time to goal {:?} s", m.time_to_goal_s),
+            open: false,
+        });
         if let (true, Some(held)) = (r.controller == "psm", m.limit_held) {
             let excess = m.worst_violation.map_or(0.0, |w| w.0);
-            checks.push(CheckResult { name: format!("MuJoCo run {}: fitted torque limit held", r.run), worst: excess, tolerance: 0.0, passed: held, samples: 1, unit: "N m over".into(), detail: format!("{:?}", m.worst_violation), open: false });
+            checks.push(CheckResult {
+                name: format!("MuJoCo run {}: fitted torque limit held", r.run),
+                worst: excess,
+                tolerance: 0.0,
+                passed: held,
+                samples: 1,
+                unit: "N m over".into(),
+                detail: format!("{:?}", m.worst_violation),
+                open: false,
+            });
         }
     }
     checks

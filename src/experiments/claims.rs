@@ -97,11 +97,30 @@ pub fn read_table3(text: &str, file: &str) -> Result<Vec<T3>, String> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| -> Result<f64, String> { c.get(k).and_then(|v| v.parse().ok()).ok_or_else(|| format!("{file}: line {}: column {} is not a number", i + 1, k + 1)) };
+        let num = |k: usize| -> Result<f64, String> {
+            c.get(k)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| format!("{file}: line {}: column {} is not a number", i + 1, k + 1))
+        };
         if c.len() < 10 {
-            return Err(format!("{file}: line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)", i + 1, c.len()));
+            return Err(format!(
+                "{file}: line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)",
+                i + 1,
+                c.len()
+            ));
         }
-        out.push(T3 { motion: c[0].into(), payload_kg: num(1)?, n: num(2)? as usize, psm_mean: num(3)?, dmp_mean: num(4)?, rel_diff: num(5)?, ci_low: num(6)?, ci_high: num(7)?, metric: c[8].into(), subject: c[9].into() });
+        out.push(T3 {
+            motion: c[0].into(),
+            payload_kg: num(1)?,
+            n: num(2)? as usize,
+            psm_mean: num(3)?,
+            dmp_mean: num(4)?,
+            rel_diff: num(5)?,
+            ci_low: num(6)?,
+            ci_high: num(7)?,
+            metric: c[8].into(),
+            subject: c[9].into(),
+        });
     }
     Ok(out)
 }
@@ -154,8 +173,30 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         } else {
             Verdict::Partly
         };
-        let finding = rows.iter().map(|r| format!("{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}", r.payload_kg, r.psm_mean, r.dmp_mean, r.n, rel(r))).collect::<Vec<_>>().join("; ");
-        let evidence = rows.iter().flat_map(|r| [ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean), ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean), ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high)]).collect();
+        let finding = rows
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}",
+                    r.payload_kg,
+                    r.psm_mean,
+                    r.dmp_mean,
+                    r.n,
+                    rel(r)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        let evidence = rows
+            .iter()
+            .flat_map(|r| {
+                [
+                    ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean),
+                    ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean),
+                    ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high),
+                ]
+            })
+            .collect();
         out.push(Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence });
     }
     // 2. Torque equal when imitating.
@@ -170,8 +211,30 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         } else {
             Verdict::Refuted
         };
-        let finding = rows.iter().map(|r| format!("{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}", r.payload_kg, r.psm_mean, r.dmp_mean, r.n, rel(r))).collect::<Vec<_>>().join("; ");
-        let evidence = rows.iter().flat_map(|r| [ev(T3_FILE, format!("scaption {} kg mean_sq_torque rel_diff", r.payload_kg), r.rel_diff), ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_low", r.payload_kg), r.ci_low), ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_high", r.payload_kg), r.ci_high)]).collect();
+        let finding = rows
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}",
+                    r.payload_kg,
+                    r.psm_mean,
+                    r.dmp_mean,
+                    r.n,
+                    rel(r)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        let evidence = rows
+            .iter()
+            .flat_map(|r| {
+                [
+                    ev(T3_FILE, format!("scaption {} kg mean_sq_torque rel_diff", r.payload_kg), r.rel_diff),
+                    ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_low", r.payload_kg), r.ci_low),
+                    ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_high", r.payload_kg), r.ci_high),
+                ]
+            })
+            .collect();
         out.push(Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence });
     }
     // 3. Less torque when optimising.
@@ -183,13 +246,16 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         let mut times = Vec::new();
         let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
         for kg in ["0", "1"] {
-            let goal = |ctl: &str| run(i.summary, &format!("pour-{kg}kg-{ctl}")).and_then(|r| r["time_to_goal_s"].as_f64());
+            let goal =
+                |ctl: &str| run(i.summary, &format!("pour-{kg}kg-{ctl}")).and_then(|r| r["time_to_goal_s"].as_f64());
             if let (Some(p), Some(d)) = (goal("psm"), goal("dmp")) {
                 times.push(p / d);
                 evidence.push(ev("summary.json", format!("pour-{kg}kg time_to_goal_s PSM / DMP"), p / d));
             }
             let (p, d) = (run(i.summary, &format!("pour-{kg}kg-psm")), run(i.summary, &format!("pour-{kg}kg-dmp")));
-            if let (Some(p), Some(d)) = (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64())) {
+            if let (Some(p), Some(d)) =
+                (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64()))
+            {
                 less.push(p / d - 1.0);
                 evidence.push(ev("summary.json", format!("pour-{kg}kg-psm mean_sq_torque_norm [N^2 m^2]"), p));
                 evidence.push(ev("summary.json", format!("pour-{kg}kg-dmp mean_sq_torque_norm [N^2 m^2]"), d));
@@ -224,12 +290,22 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         let c = i.calibrated;
         let limit = c["limit_nm"].as_f64();
         let paper_held = c["paper_ratio_held"].as_bool();
-        let over = |ctl: &str| c["runs"].as_array().and_then(|rs| rs.iter().find(|r| r["controller"] == ctl)).and_then(|r| r["metrics"]["limit_violations"].as_f64());
+        let over = |ctl: &str| {
+            c["runs"]
+                .as_array()
+                .and_then(|rs| rs.iter().find(|r| r["controller"] == ctl))
+                .and_then(|r| r["metrics"]["limit_violations"].as_f64())
+        };
         let (psm_over, dmp_over) = (over("psm"), over("dmp"));
         let ratios: Vec<f64> = i.lowest.iter().filter_map(|(_, l)| l.ratio).collect();
         let med = median(&ratios);
         let mut evidence = Vec::new();
-        for (k, v) in [("limit_nm", limit), ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()), ("PSM steps over", psm_over), ("DMP steps over", dmp_over)] {
+        for (k, v) in [
+            ("limit_nm", limit),
+            ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()),
+            ("PSM steps over", psm_over),
+            ("DMP steps over", dmp_over),
+        ] {
             if let Some(v) = v {
                 evidence.push(ev("calibrated_limit.json", k, v));
             }
@@ -260,13 +336,29 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     }
     // 5. Payload adaptation.
     {
-        let (m0, m1, g1) = (t3(i.table3, "mean_sq_torque", 0.0), t3(i.table3, "mean_sq_torque", 1.0), t3(i.table3, "time_to_goal", 1.0));
+        let (m0, m1, g1) = (
+            t3(i.table3, "mean_sq_torque", 0.0),
+            t3(i.table3, "mean_sq_torque", 1.0),
+            t3(i.table3, "time_to_goal", 1.0),
+        );
         let (verdict, finding, evidence) = match (m0, m1, g1) {
             (Some(m0), Some(m1), Some(g1)) => {
                 let (fp, fd) = (m1.psm_mean / m0.psm_mean, m1.dmp_mean / m0.dmp_mean);
                 let all = g1.n == m1.n;
-                let v = if all && (fp / fd - 1.0).abs() <= 0.1 { Verdict::Reproduced } else if all { Verdict::Partly } else { Verdict::Refuted };
-                let paper = |c: usize| PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 1.0).zip(PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 0.0)).map_or(f64::NAN, |(a, b)| if c == 0 { a.2 / b.2 } else { a.3 / b.3 });
+                let v = if all && (fp / fd - 1.0).abs() <= 0.1 {
+                    Verdict::Reproduced
+                } else if all {
+                    Verdict::Partly
+                } else {
+                    Verdict::Refuted
+                };
+                let paper = |c: usize| {
+                    PAPER_TABLE_III
+                        .iter()
+                        .find(|p| p.0 == "scaption" && p.1 == 1.0)
+                        .zip(PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 0.0))
+                        .map_or(f64::NAN, |(a, b)| if c == 0 { a.2 / b.2 } else { a.3 / b.3 })
+                };
                 (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x{:.2}, x{:.2}, its PSM at 1 kg under its 16 N m limit)", g1.n, m1.n, paper(0), paper(1)), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
             }
             _ => (Verdict::NotTested, "no corpus table".into(), vec![]),
@@ -275,7 +367,8 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     }
     // 6. Time invariance and perturbation recovery.
     {
-        let psm: Vec<&PushRow> = i.pushes.iter().filter(|r| r.controller == "psm" && r.force_n > 0.0 && r.saturations == 0).collect();
+        let psm: Vec<&PushRow> =
+            i.pushes.iter().filter(|r| r.controller == "psm" && r.force_n > 0.0 && r.saturations == 0).collect();
         let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == "dmp" && r.force_n == f);
         let verdict = if psm.is_empty() {
             Verdict::NotTested
@@ -286,9 +379,17 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         };
         let mut evidence = Vec::new();
         for r in &psm {
-            evidence.push(ev("perturbation.csv", format!("{} N push, PSM path_error_max_rad (unpushed {:.4})", r.force_n, r.unpushed_path_error_max_rad), r.path_error_max_rad));
+            evidence.push(ev(
+                "perturbation.csv",
+                format!("{} N push, PSM path_error_max_rad (unpushed {:.4})", r.force_n, r.unpushed_path_error_max_rad),
+                r.path_error_max_rad,
+            ));
             if let Some(d) = dmp(r.force_n) {
-                evidence.push(ev("perturbation.csv", format!("{} N push, DMP path_error_max_rad", r.force_n), d.path_error_max_rad));
+                evidence.push(ev(
+                    "perturbation.csv",
+                    format!("{} N push, DMP path_error_max_rad", r.force_n),
+                    d.path_error_max_rad,
+                ));
             }
         }
         let largest = psm.iter().map(|r| r.force_n).fold(0.0, f64::max);
@@ -303,7 +404,11 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     // 7. Coriolis small.
     {
         let margin = crate::phase_space::config::Constraints::default().torque_margin;
-        let (strict, beyond, full) = (breaks_at(i.coriolis, "eq11", 0.0), breaks_at(i.coriolis, "eq11", margin), breaks_at(i.coriolis, "full", 0.0));
+        let (strict, beyond, full) = (
+            breaks_at(i.coriolis, "eq11", 0.0),
+            breaks_at(i.coriolis, "eq11", margin),
+            breaks_at(i.coriolis, "full", 0.0),
+        );
         let at1 = |model: &str| i.coriolis.iter().find(|r| r.model == model && r.speed == 1.0);
         let verdict = match (i.coriolis.is_empty(), strict, beyond) {
             (true, _, _) => Verdict::NotTested,
@@ -314,11 +419,21 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         let mut evidence: Vec<Evidence> = Vec::new();
         for r in i.coriolis {
             if let (Some(s), Some(e)) = (r.steps_over, r.worst_excess_nm) {
-                evidence.push(ev("coriolis_speed.csv", format!("{}x speed, {} fit under {:.2} N m: steps over", r.speed, r.model, r.limit_nm), s as f64));
-                evidence.push(ev("coriolis_speed.csv", format!("{}x speed, {} fit: worst excess [N m]", r.speed, r.model), e));
+                evidence.push(ev(
+                    "coriolis_speed.csv",
+                    format!("{}x speed, {} fit under {:.2} N m: steps over", r.speed, r.model, r.limit_nm),
+                    s as f64,
+                ));
+                evidence.push(ev(
+                    "coriolis_speed.csv",
+                    format!("{}x speed, {} fit: worst excess [N m]", r.speed, r.model),
+                    e,
+                ));
             }
         }
-        evidence.extend(i.coriolis.iter().filter(|r| r.model == "full").filter_map(|r| r.coriolis_share.map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share", r.speed), c))));
+        evidence.extend(i.coriolis.iter().filter(|r| r.model == "full").filter_map(|r| {
+            r.coriolis_share.map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share", r.speed), c))
+        }));
         let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
         let finding = format!(
             "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
@@ -338,7 +453,8 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
 
 /// `claims.json`.
 pub fn claims_json(claims: &[Claim]) -> String {
-    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-claims", "version": 1, "claims": claims })).expect("serialisable")
+    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-claims", "version": 1, "claims": claims }))
+        .expect("serialisable")
 }
 
 /// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
@@ -356,7 +472,13 @@ pub fn claims_md(claims: &[Claim]) -> String {
     s.push_str(&claims_table(claims));
     s.push_str("\n## Rules and figures\n\n");
     for c in claims {
-        s.push_str(&format!("### {} (`{}`): {}\n\nRule: {}.\n\n| file | figure | value |\n|---|---|---|\n", c.claim, c.id, c.verdict.word(), c.rule));
+        s.push_str(&format!(
+            "### {} (`{}`): {}\n\nRule: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            c.claim,
+            c.id,
+            c.verdict.word(),
+            c.rule
+        ));
         for e in &c.evidence {
             s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));
         }

@@ -53,18 +53,28 @@ pub fn time_scaled(demo: &Demonstration, speed: f64) -> Demonstration {
 
 /// The rows of `demo` at `payload_kg` for each of `speeds`: per speed, the unconstrained full-model
 /// PSM's peak sets the limit, then eq. 11 and the full model are fitted under it and run.
-pub fn coriolis_speed(demo: &Demonstration, payload_kg: f64, speeds: &[f64], opts: &RunOptions) -> Result<Vec<SpeedRow>, String> {
+pub fn coriolis_speed(
+    demo: &Demonstration,
+    payload_kg: f64,
+    speeds: &[f64],
+    opts: &RunOptions,
+) -> Result<Vec<SpeedRow>, String> {
     let per_speed: Vec<Result<Vec<SpeedRow>, String>> = speeds
         .par_iter()
         .map(|&speed| {
             let d = time_scaled(demo, speed);
             let free = Case::new("scaption", d.clone(), payload_kg, None).map_err(|e| e.to_string())?;
             let rows = run_case(&free, opts, None);
-            let psm = rows.iter().find(|r| r.controller == "psm").and_then(|r| r.metrics.as_ref()).ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
+            let psm = rows
+                .iter()
+                .find(|r| r.controller == "psm")
+                .and_then(|r| r.metrics.as_ref())
+                .ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
             let limit_nm = round_limit(BINDING_FRACTION * peak(psm));
             let mut out = Vec::new();
             for (model, coriolis) in [("eq11", false), ("full", true)] {
-                let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
+                let mut case =
+                    Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
                 case.config.coriolis = coriolis;
                 let rows = run_case(&case, opts, None);
                 let r = rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
@@ -97,9 +107,22 @@ fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {
 
 /// `coriolis_speed.csv`: the columns, then the fit, tracking and path error.
 pub fn coriolis_speed_csv(rows: &[SpeedRow]) -> String {
-    let mut s = String::from("speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,tracking_rms_rad,path_error_rad,fit\n");
+    let mut s = String::from(
+        "speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,tracking_rms_rad,path_error_rad,fit\n",
+    );
     for r in rows {
-        s.push_str(&format!("{:?},{},{:?},{},{},{},{},{},{}\n", r.speed, r.model, r.limit_nm, cell(r.steps_over), cell(r.worst_excess_nm), cell(r.coriolis_share), cell(r.tracking_rms_rad), cell(r.path_error_rad), crate::io::csv_text(&r.fit)));
+        s.push_str(&format!(
+            "{:?},{},{:?},{},{},{},{},{},{}\n",
+            r.speed,
+            r.model,
+            r.limit_nm,
+            cell(r.steps_over),
+            cell(r.worst_excess_nm),
+            cell(r.coriolis_share),
+            cell(r.tracking_rms_rad),
+            cell(r.path_error_rad),
+            crate::io::csv_text(&r.fit)
+        ));
     }
     s
 }
@@ -107,7 +130,14 @@ pub fn coriolis_speed_csv(rows: &[SpeedRow]) -> String {
 /// The lowest speed at which the `model` fit goes over its limit in MuJoCo by more than
 /// `fraction` of it (0: by anything; none: never).
 pub fn breaks_at(rows: &[SpeedRow], model: &str, fraction: f64) -> Option<f64> {
-    rows.iter().filter(|r| r.model == model && r.steps_over.is_some_and(|s| s > 0) && r.worst_excess_nm.is_some_and(|e| e > fraction * r.limit_nm)).map(|r| r.speed).fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))
+    rows.iter()
+        .filter(|r| {
+            r.model == model
+                && r.steps_over.is_some_and(|s| s > 0)
+                && r.worst_excess_nm.is_some_and(|e| e > fraction * r.limit_nm)
+        })
+        .map(|r| r.speed)
+        .fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))
 }
 
 /// `coriolis_speed.svg`: steps over, worst excess, Coriolis share and tracking against speed, per model.
@@ -115,11 +145,39 @@ pub fn coriolis_speed_plot(path: &std::path::Path, rows: &[SpeedRow]) -> Result<
     let series: Vec<SweepSeries> = ["eq11", "full"]
         .iter()
         .map(|model| {
-            let pts = rows.iter().filter(|r| r.model == *model).map(|r| (r.speed, [r.steps_over.map_or(f64::NAN, |v| v as f64), r.worst_excess_nm.unwrap_or(f64::NAN), r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v), r.tracking_rms_rad.unwrap_or(f64::NAN)])).collect();
-            (format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" }), pts)
+            let pts = rows
+                .iter()
+                .filter(|r| r.model == *model)
+                .map(|r| {
+                    (
+                        r.speed,
+                        [
+                            r.steps_over.map_or(f64::NAN, |v| v as f64),
+                            r.worst_excess_nm.unwrap_or(f64::NAN),
+                            r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v),
+                            r.tracking_rms_rad.unwrap_or(f64::NAN),
+                        ],
+                    )
+                })
+                .collect();
+            (
+                format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" }),
+                pts,
+            )
         })
         .collect();
-    panels4(path, "Coriolis against speed: the PSM under a binding limit in MuJoCo", "speed factor", ["steps over the limit", "worst excess [N m]", "Coriolis share of the torque [%]", "tracking RMS by time [rad]"], &series)
+    panels4(
+        path,
+        "Coriolis against speed: the PSM under a binding limit in MuJoCo",
+        "speed factor",
+        [
+            "steps over the limit",
+            "worst excess [N m]",
+            "Coriolis share of the torque [%]",
+            "tracking RMS by time [rad]",
+        ],
+        &series,
+    )
 }
 
 /// The table of `coriolis_speed.csv` (docs/results.md).
@@ -127,7 +185,17 @@ pub fn coriolis_speed_md(rows: &[SpeedRow]) -> String {
     let mut s = String::from("| speed | fit model | limit [N m] | steps over | worst excess [N m] | Coriolis share | tracking RMS [rad] | path error [rad] |\n|---|---|---|---|---|---|---|---|\n");
     let f = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
     for r in rows {
-        s.push_str(&format!("| {}x | {} | {:.2} | {} | {} | {} | {} | {} |\n", r.speed, if r.model == "eq11" { "eq. 11" } else { "full" }, r.limit_nm, r.steps_over.map_or("-".into(), |v| v.to_string()), f(r.worst_excess_nm, 2), r.coriolis_share.map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)), f(r.tracking_rms_rad, 3), f(r.path_error_rad, 4)));
+        s.push_str(&format!(
+            "| {}x | {} | {:.2} | {} | {} | {} | {} | {} |\n",
+            r.speed,
+            if r.model == "eq11" { "eq. 11" } else { "full" },
+            r.limit_nm,
+            r.steps_over.map_or("-".into(), |v| v.to_string()),
+            f(r.worst_excess_nm, 2),
+            r.coriolis_share.map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
+            f(r.tracking_rms_rad, 3),
+            f(r.path_error_rad, 4)
+        ));
     }
     s
 }

@@ -47,7 +47,8 @@ pub fn recordings(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
     for p in paths {
         if p.is_dir() {
             let entries = std::fs::read_dir(p).map_err(|e| format!("--corpus {}: cannot list: {e}", p.display()))?;
-            let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.is_file() && is_recording(f)).collect();
+            let mut files: Vec<PathBuf> =
+                entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.is_file() && is_recording(f)).collect();
             files.sort();
             if files.is_empty() {
                 return Err(format!("--corpus {}: no recordings (.txt, .txt.gz, .csv) in this folder", p.display()));
@@ -98,7 +99,14 @@ pub struct CorpusSpec {
 impl CorpusSpec {
     /// The imitation preset at `payloads`, the default mapping, no derived recordings.
     pub fn new(payloads: &[f64]) -> CorpusSpec {
-        CorpusSpec { payloads: payloads.to_vec(), config: PsmConfig::scaption(), mapping: Mapping::Paper, derive: Vec::new(), derive_sample: None, recorded: true }
+        CorpusSpec {
+            payloads: payloads.to_vec(),
+            config: PsmConfig::scaption(),
+            mapping: Mapping::Paper,
+            derive: Vec::new(),
+            derive_sample: None,
+            recorded: true,
+        }
     }
 }
 
@@ -173,7 +181,8 @@ fn derived_files(files: &[PathBuf], kinds: &[Derivation], sample: Option<usize>)
 /// an error naming it.
 pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, String> {
     check_payloads(&spec.payloads)?;
-    let mut jobs: Vec<(PathBuf, Option<Derivation>)> = if spec.recorded { files.iter().map(|f| (f.clone(), None)).collect() } else { Vec::new() };
+    let mut jobs: Vec<(PathBuf, Option<Derivation>)> =
+        if spec.recorded { files.iter().map(|f| (f.clone(), None)).collect() } else { Vec::new() };
     for (kind, fs) in derived_files(files, &spec.derive, spec.derive_sample) {
         jobs.extend(fs.into_iter().map(|f| (f, Some(kind))));
     }
@@ -189,12 +198,18 @@ pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Re
         }
     }
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("corpus");
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})")
+            .expect("valid template"),
+    );
     let rows: Vec<Vec<CorpusRow>> = cases
         .par_iter()
         .map(|(name, derived, case)| {
             let part = part_of(name);
-            let rows = run_case(case, opts, None).into_iter().map(|run| CorpusRow { recording: name.clone(), part, derived: derived.clone(), run }).collect();
+            let rows = run_case(case, opts, None)
+                .into_iter()
+                .map(|run| CorpusRow { recording: name.clone(), part, derived: derived.clone(), run })
+                .collect();
             bar.inc(1);
             rows
         })
@@ -212,7 +227,14 @@ pub fn corpus_csv(rows: &[CorpusRow]) -> String {
     }
     s.push('\n');
     for r in rows {
-        let mut cells = vec![csv_text(&r.recording), r.part.to_string(), csv_text(r.derived.as_deref().unwrap_or("")), format!("{:?}", r.run.payload_kg), csv_text(&r.run.controller), csv_text(&r.run.fit.to_string())];
+        let mut cells = vec![
+            csv_text(&r.recording),
+            r.part.to_string(),
+            csv_text(r.derived.as_deref().unwrap_or("")),
+            format!("{:?}", r.run.payload_kg),
+            csv_text(&r.run.controller),
+            csv_text(&r.run.fit.to_string()),
+        ];
         cells.extend(metric_cells(r.run.metrics.as_ref()));
         s.push_str(&cells.join(","));
         s.push('\n');
@@ -318,7 +340,16 @@ impl Pair<'_> {
 pub fn psm_dmp_rows(rows: &[CorpusRow]) -> Vec<(&CorpusRow, &CorpusRow)> {
     rows.iter()
         .filter(|r| r.run.controller == "dmp")
-        .filter_map(|dmp| rows.iter().find(|r| r.run.controller == "psm" && r.recording == dmp.recording && r.derived == dmp.derived && r.run.payload_kg == dmp.run.payload_kg).map(|psm| (psm, dmp)))
+        .filter_map(|dmp| {
+            rows.iter()
+                .find(|r| {
+                    r.run.controller == "psm"
+                        && r.recording == dmp.recording
+                        && r.derived == dmp.derived
+                        && r.run.payload_kg == dmp.run.payload_kg
+                })
+                .map(|psm| (psm, dmp))
+        })
         .collect()
 }
 
@@ -327,7 +358,14 @@ fn pairs(rows: &[CorpusRow]) -> Vec<Pair<'_>> {
         .into_iter()
         .filter_map(|(psm, dmp)| {
             let d = dmp.run.metrics.as_ref()?;
-            Some(Pair { recording: &dmp.recording, group: dmp.group(), payload_kg: dmp.run.payload_kg, psm: psm.run.metrics.as_ref(), psm_fit: psm.run.fit.to_string(), dmp: d })
+            Some(Pair {
+                recording: &dmp.recording,
+                group: dmp.group(),
+                payload_kg: dmp.run.payload_kg,
+                psm: psm.run.metrics.as_ref(),
+                psm_fit: psm.run.fit.to_string(),
+                dmp: d,
+            })
         })
         .collect()
 }
@@ -344,7 +382,11 @@ fn median_max(v: Vec<f64>, digits: usize) -> String {
 fn range(v: Vec<f64>, digits: usize) -> String {
     match median(&v) {
         None => "-".into(),
-        Some(m) => format!("{:.digits$} / {m:.digits$} / {:.digits$}", v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        Some(m) => format!(
+            "{:.digits$} / {m:.digits$} / {:.digits$}",
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        ),
     }
 }
 
@@ -357,24 +399,83 @@ fn figures(pairs: &[&Pair]) -> String {
     let col = |f: fn(&Ratios) -> f64| r.iter().map(f).collect::<Vec<_>>();
     let mut s = format!("| figure ({} runs) | PSM | DMP |\n|---|---|---|\n", pairs.len());
     s.push_str(&format!("| runs without a PSM run (fit failed) | {} | - |\n", pairs.len() - psm.len()));
-    s.push_str(&format!("| runs outside a bound | {} | - |\n", pairs.iter().filter(|p| !p.failures().is_empty()).count()));
-    s.push_str(&format!("| runs with motor clamps (saturations > 0) | {} | {} |\n", count(&psm, &|m| m.saturations > 0), count(&dmp, &|m| m.saturations > 0)));
-    s.push_str(&format!("| runs that never reach the goal | {} | {} |\n", count(&psm, &|m| m.time_to_goal_s.is_none()), count(&dmp, &|m| m.time_to_goal_s.is_none())));
-    s.push_str(&format!("| peak abs torque / the DMP's on the same file, median (worst) | {} | 1 |\n", median_max(col(|x| x.peak), 2)));
+    s.push_str(&format!(
+        "| runs outside a bound | {} | - |\n",
+        pairs.iter().filter(|p| !p.failures().is_empty()).count()
+    ));
+    s.push_str(&format!(
+        "| runs with motor clamps (saturations > 0) | {} | {} |\n",
+        count(&psm, &|m| m.saturations > 0),
+        count(&dmp, &|m| m.saturations > 0)
+    ));
+    s.push_str(&format!(
+        "| runs that never reach the goal | {} | {} |\n",
+        count(&psm, &|m| m.time_to_goal_s.is_none()),
+        count(&dmp, &|m| m.time_to_goal_s.is_none())
+    ));
+    s.push_str(&format!(
+        "| peak abs torque / the DMP's on the same file, median (worst) | {} | 1 |\n",
+        median_max(col(|x| x.peak), 2)
+    ));
     s.push_str(&format!("| jerk RMS / the DMP's, median (worst) | {} | 1 |\n", median_max(col(|x| x.jerk), 1)));
-    s.push_str(&format!("| mean squared torque norm / the DMP's, median (worst) | {} | 1 |\n", median_max(col(|x| x.mean_sq), 3)));
-    s.push_str(&format!("| start: peak abs torque over the first {} s / the DMP's peak anywhere, median (worst) | {} | - |\n", START_WINDOW_S, median_max(col(|x| x.start_peak), 2)));
-    s.push_str(&format!("| start: largest torque change over {} s / the DMP's largest anywhere, median (worst) | {} | - |\n", STEP_SPAN_S, median_max(col(|x| x.start_step), 2)));
-    s.push_str(&format!("| start: largest torque change over {} s [N m], median (worst) | {} | {} |\n", STEP_SPAN_S, median_max(psm.iter().map(|m| m.start_step_nm).collect(), 2), median_max(dmp.iter().map(|m| m.start_step_nm).collect(), 2)));
-    s.push_str(&format!("| end: peak abs torque about the arrival / the DMP's peak anywhere, median (worst) | {} | - |\n", median_max(col(|x| x.end_peak), 2)));
+    s.push_str(&format!(
+        "| mean squared torque norm / the DMP's, median (worst) | {} | 1 |\n",
+        median_max(col(|x| x.mean_sq), 3)
+    ));
+    s.push_str(&format!(
+        "| start: peak abs torque over the first {} s / the DMP's peak anywhere, median (worst) | {} | - |\n",
+        START_WINDOW_S,
+        median_max(col(|x| x.start_peak), 2)
+    ));
+    s.push_str(&format!(
+        "| start: largest torque change over {} s / the DMP's largest anywhere, median (worst) | {} | - |\n",
+        STEP_SPAN_S,
+        median_max(col(|x| x.start_step), 2)
+    ));
+    s.push_str(&format!(
+        "| start: largest torque change over {} s [N m], median (worst) | {} | {} |\n",
+        STEP_SPAN_S,
+        median_max(psm.iter().map(|m| m.start_step_nm).collect(), 2),
+        median_max(dmp.iter().map(|m| m.start_step_nm).collect(), 2)
+    ));
+    s.push_str(&format!(
+        "| end: peak abs torque about the arrival / the DMP's peak anywhere, median (worst) | {} | - |\n",
+        median_max(col(|x| x.end_peak), 2)
+    ));
     s.push_str(&format!("| end: largest torque change over {} s about the arrival / the DMP's largest anywhere, median (worst) | {} | - |\n", STEP_SPAN_S, median_max(col(|x| x.end_step), 2)));
-    s.push_str(&format!("| largest torque change over {} s anywhere [N m], median (worst) | {} | {} |\n", STEP_SPAN_S, median_max(psm.iter().map(|m| m.torque_change_nm).collect(), 2), median_max(dmp.iter().map(|m| m.torque_change_nm).collect(), 2)));
-    s.push_str(&format!("| time to goal / the demonstration's own time to goal, least / median / most | {} | {} |\n", range(psm.iter().map(|m| timing(m)).collect(), 2), range(dmp.iter().map(|m| timing(m)).collect(), 2)));
-    s.push_str(&format!("| time to goal / the demonstration's duration, least / median / most | {} | {} |\n", range(psm.iter().map(|m| timing_of_duration(m)).collect(), 2), range(dmp.iter().map(|m| timing_of_duration(m)).collect(), 2)));
-    s.push_str(&format!("| by-time tracking RMS over the demonstration's window, median (worst) [rad] | {} | {} |\n", median_max(psm.iter().map(|m| m.tracking_rms_rad).collect(), 4), median_max(dmp.iter().map(|m| m.tracking_rms_rad).collect(), 4)));
+    s.push_str(&format!(
+        "| largest torque change over {} s anywhere [N m], median (worst) | {} | {} |\n",
+        STEP_SPAN_S,
+        median_max(psm.iter().map(|m| m.torque_change_nm).collect(), 2),
+        median_max(dmp.iter().map(|m| m.torque_change_nm).collect(), 2)
+    ));
+    s.push_str(&format!(
+        "| time to goal / the demonstration's own time to goal, least / median / most | {} | {} |\n",
+        range(psm.iter().map(|m| timing(m)).collect(), 2),
+        range(dmp.iter().map(|m| timing(m)).collect(), 2)
+    ));
+    s.push_str(&format!(
+        "| time to goal / the demonstration's duration, least / median / most | {} | {} |\n",
+        range(psm.iter().map(|m| timing_of_duration(m)).collect(), 2),
+        range(dmp.iter().map(|m| timing_of_duration(m)).collect(), 2)
+    ));
+    s.push_str(&format!(
+        "| by-time tracking RMS over the demonstration's window, median (worst) [rad] | {} | {} |\n",
+        median_max(psm.iter().map(|m| m.tracking_rms_rad).collect(), 4),
+        median_max(dmp.iter().map(|m| m.tracking_rms_rad).collect(), 4)
+    ));
     let over = |ms: &[&Metrics]| count(ms, &|m| m.path_error_mean_rad > bounds::PATH_ERROR_RAD);
-    s.push_str(&format!("| time-free path error > {} rad (mean) | {} runs | {} runs |\n", bounds::PATH_ERROR_RAD, over(&psm), over(&dmp)));
-    s.push_str(&format!("| time-free path error, median (worst) [rad] | {} | {} |\n", median_max(psm.iter().map(|m| m.path_error_mean_rad).collect(), 4), median_max(dmp.iter().map(|m| m.path_error_mean_rad).collect(), 4)));
+    s.push_str(&format!(
+        "| time-free path error > {} rad (mean) | {} runs | {} runs |\n",
+        bounds::PATH_ERROR_RAD,
+        over(&psm),
+        over(&dmp)
+    ));
+    s.push_str(&format!(
+        "| time-free path error, median (worst) [rad] | {} | {} |\n",
+        median_max(psm.iter().map(|m| m.path_error_mean_rad).collect(), 4),
+        median_max(dmp.iter().map(|m| m.path_error_mean_rad).collect(), 4)
+    ));
     s
 }
 
@@ -397,7 +498,11 @@ fn part_figures(all: &[Pair]) -> String {
     let mut s = String::new();
     for (group, ps) in groups(all) {
         if let Group::Recorded(_) = group {
-            s.push_str(&format!("**{group}** ({} recordings):\n\n{}\n", ps.iter().map(|p| p.recording).collect::<std::collections::BTreeSet<_>>().len(), figures(&ps)));
+            s.push_str(&format!(
+                "**{group}** ({} recordings):\n\n{}\n",
+                ps.iter().map(|p| p.recording).collect::<std::collections::BTreeSet<_>>().len(),
+                figures(&ps)
+            ));
         }
     }
     s
@@ -458,8 +563,14 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     s.push_str(&group_table(&all));
     s.push('\n');
     s.push_str(&part_figures(&all));
-    let mut failing: Vec<(&Pair, Vec<String>)> = all.iter().map(|p| (p, p.failures())).filter(|(_, f)| !f.is_empty()).collect();
-    failing.sort_by(|a, b| b.0.psm.map_or(usize::MAX, |m| m.saturations).cmp(&a.0.psm.map_or(usize::MAX, |m| m.saturations)).then(a.0.name().cmp(&b.0.name())));
+    let mut failing: Vec<(&Pair, Vec<String>)> =
+        all.iter().map(|p| (p, p.failures())).filter(|(_, f)| !f.is_empty()).collect();
+    failing.sort_by(|a, b| {
+        b.0.psm
+            .map_or(usize::MAX, |m| m.saturations)
+            .cmp(&a.0.psm.map_or(usize::MAX, |m| m.saturations))
+            .then(a.0.name().cmp(&b.0.name()))
+    });
     s.push_str(&format!("\n## PSM runs outside the bounds: {} of {}\n\n", failing.len(), all.len()));
     if !failing.is_empty() {
         s.push_str("| run | group | what |\n|---|---|---|\n");
@@ -479,7 +590,14 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
         let clamps = ps.iter().filter(|p| p.psm.is_some_and(|m| m.saturations > 0)).count();
         let path: Vec<f64> = ps.iter().filter_map(|p| p.psm.map(|m| m.path_error_mean_rad)).collect();
         let track: Vec<f64> = ps.iter().filter_map(|p| p.psm.map(|m| m.tracking_rms_rad)).collect();
-        s.push_str(&format!("| {subj} | {} | {outside} | {clamps} | {} | {} | {} | {} |\n", ps.len(), median_max(r.iter().map(|x| x.peak).collect(), 2), median_max(r.iter().map(|x| x.mean_sq).collect(), 3), median_max(path, 4), median_max(track, 3)));
+        s.push_str(&format!(
+            "| {subj} | {} | {outside} | {clamps} | {} | {} | {} | {} |\n",
+            ps.len(),
+            median_max(r.iter().map(|x| x.peak).collect(), 2),
+            median_max(r.iter().map(|x| x.mean_sq).collect(), 3),
+            median_max(path, 4),
+            median_max(track, 3)
+        ));
     }
     s
 }
@@ -519,20 +637,53 @@ fn ratio_of(f: RatioOf) -> impl Fn(&Pair) -> f64 {
 fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
     let n = ps.len();
     let unfitted = ps.iter().filter(|p| p.psm.is_none()).map(|p| p.name()).collect::<Vec<_>>();
-    let mut out = vec![CheckResult::new(&format!("{what}: every PSM fit usable"), unfitted.len() as f64, 0.0, n, "runs without a PSM run", unfitted.join(", "))];
+    let mut out = vec![CheckResult::new(
+        &format!("{what}: every PSM fit usable"),
+        unfitted.len() as f64,
+        0.0,
+        n,
+        "runs without a PSM run",
+        unfitted.join(", "),
+    )];
     let fitted: Vec<(&Pair, &Metrics)> = ps.iter().filter_map(|p| p.psm.map(|m| (*p, m))).collect();
     let clamps = fitted.iter().map(|(_, m)| m.saturations).sum::<usize>();
     let clamped: Vec<String> = fitted.iter().filter(|(_, m)| m.saturations > 0).map(|(p, _)| p.name()).collect();
-    out.push(CheckResult::new(&format!("{what}: PSM motor clamps"), clamps as f64, 0.0, n, "clamped steps", clamped.join(", ")));
-    let missed: Vec<String> = fitted.iter().filter(|(_, m)| m.time_to_goal_s.is_none()).map(|(p, _)| p.name()).collect();
-    out.push(CheckResult::new(&format!("{what}: PSM runs that never reach the goal"), missed.len() as f64, 0.0, n, "runs", missed.join(", ")));
-    let ratio_checks: [(&str, RatioOf, f64); 3] = [("PSM peak |tau| / the DMP's", |r| r.peak, bounds::PEAK_TORQUE_RATIO), ("PSM jerk RMS / the DMP's", |r| r.jerk, bounds::JERK_RATIO), ("PSM mean ||tau||^2 / the DMP's", |r| r.mean_sq, bounds::MEAN_SQ_TORQUE_RATIO)];
+    out.push(CheckResult::new(
+        &format!("{what}: PSM motor clamps"),
+        clamps as f64,
+        0.0,
+        n,
+        "clamped steps",
+        clamped.join(", "),
+    ));
+    let missed: Vec<String> =
+        fitted.iter().filter(|(_, m)| m.time_to_goal_s.is_none()).map(|(p, _)| p.name()).collect();
+    out.push(CheckResult::new(
+        &format!("{what}: PSM runs that never reach the goal"),
+        missed.len() as f64,
+        0.0,
+        n,
+        "runs",
+        missed.join(", "),
+    ));
+    let ratio_checks: [(&str, RatioOf, f64); 3] = [
+        ("PSM peak |tau| / the DMP's", |r| r.peak, bounds::PEAK_TORQUE_RATIO),
+        ("PSM jerk RMS / the DMP's", |r| r.jerk, bounds::JERK_RATIO),
+        ("PSM mean ||tau||^2 / the DMP's", |r| r.mean_sq, bounds::MEAN_SQ_TORQUE_RATIO),
+    ];
     for (name, f, bound) in ratio_checks {
         let (w, at) = worst_of(ps, &ratio_of(f));
         out.push(CheckResult::new(&format!("{what}: {name}"), w, bound, n, "ratio", at));
     }
     let (w, at) = worst_of(ps, &|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.path_error_mean_rad));
-    out.push(CheckResult::new(&format!("{what}: PSM time-free path error (mean)"), w, bounds::PATH_ERROR_RAD, n, "rad", at));
+    out.push(CheckResult::new(
+        &format!("{what}: PSM time-free path error (mean)"),
+        w,
+        bounds::PATH_ERROR_RAD,
+        n,
+        "rad",
+        at,
+    ));
     out
 }
 
@@ -551,7 +702,14 @@ fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
         out.push(CheckResult::new(&format!("every run: {name}"), w, bounds::START_END_RATIO, n, "ratio", at));
     }
     let (w, at) = worst_of(ps, &|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.tracking_rms_rad));
-    out.push(CheckResult::new("every run: PSM by-time tracking RMS over the demonstration", w, bounds::TRACKING_RMS_RAD, n, "rad", at));
+    out.push(CheckResult::new(
+        "every run: PSM by-time tracking RMS over the demonstration",
+        w,
+        bounds::TRACKING_RMS_RAD,
+        n,
+        "rad",
+        at,
+    ));
     // Time to goal against the demonstration's own: the distance outside the band (0 inside).
     let (w, at) = worst_of(ps, &|p: &Pair| {
         p.psm.map_or(f64::INFINITY, |pm| {
@@ -559,6 +717,17 @@ fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
             (bounds::TIME_TO_GOAL.0 - r).max(r - bounds::TIME_TO_GOAL.1).max(0.0)
         })
     });
-    out.push(CheckResult::new(&format!("every run: PSM time to goal outside {}-{} of the demonstration's", bounds::TIME_TO_GOAL.0, bounds::TIME_TO_GOAL.1), w, 0.0, n, "ratio", at));
+    out.push(CheckResult::new(
+        &format!(
+            "every run: PSM time to goal outside {}-{} of the demonstration's",
+            bounds::TIME_TO_GOAL.0,
+            bounds::TIME_TO_GOAL.1
+        ),
+        w,
+        0.0,
+        n,
+        "ratio",
+        at,
+    ));
     out
 }

@@ -218,7 +218,16 @@ pub struct LinePrimitive {
 impl LinePrimitive {
     /// A line strip through `points` [m], `thickness` [m] wide.
     pub fn strip(points: Vec<Vector3>, thickness: f64, color: Color) -> Self {
-        LinePrimitive { kind: 0, pose: Pose::IDENTITY, thickness, scale_invariant: false, points, color, colors: Vec::new(), indices: Vec::new() }
+        LinePrimitive {
+            kind: 0,
+            pose: Pose::IDENTITY,
+            thickness,
+            scale_invariant: false,
+            points,
+            color,
+            colors: Vec::new(),
+            indices: Vec::new(),
+        }
     }
 }
 
@@ -295,7 +304,12 @@ fn unit_wxyz(q: [f64; 4]) -> UnitQuaternion<f64> {
 /// The transform of each body other than the world in its parent's frame, from the world poses
 /// `poses` of all bodies (MuJoCo's order, the world first) and their parents and names:
 /// `translation = R_p^T (x_c - x_p)`, `rotation = q_p^-1 q_c`.
-pub fn body_transforms(timestamp: Time, names: &[String], parents: &[Option<usize>], poses: &[BodyPose]) -> FrameTransforms {
+pub fn body_transforms(
+    timestamp: Time,
+    names: &[String],
+    parents: &[Option<usize>],
+    poses: &[BodyPose],
+) -> FrameTransforms {
     let transforms = (0..poses.len())
         .filter_map(|b| {
             let p = parents[b]?;
@@ -303,7 +317,13 @@ pub fn body_transforms(timestamp: Time, names: &[String], parents: &[Option<usiz
             let d = NVector3::from(poses[b].pos) - NVector3::from(poses[p].pos);
             let rel = qp.inverse() * qc;
             let t = qp.inverse_transform_vector(&d);
-            Some(FrameTransform { timestamp, parent_frame_id: names[p].clone(), child_frame_id: names[b].clone(), translation: (&t).into(), rotation: Quaternion { x: rel.i, y: rel.j, z: rel.k, w: rel.w } })
+            Some(FrameTransform {
+                timestamp,
+                parent_frame_id: names[p].clone(),
+                child_frame_id: names[b].clone(),
+                translation: (&t).into(),
+                rotation: Quaternion { x: rel.i, y: rel.j, z: rel.k, w: rel.w },
+            })
         })
         .collect();
     FrameTransforms { transforms }
@@ -314,10 +334,21 @@ pub fn body_transforms(timestamp: Time, names: &[String], parents: &[Option<usiz
 pub fn add_geom(entity: &mut SceneEntity, geom: &Geom) {
     let pose = Pose { position: geom.pos.into(), orientation: Quaternion::from_wxyz(geom.quat) };
     let color = Color::rgba(geom.rgba.map(f64::from));
-    let ball = |pose: Pose, r: f64| SpherePrimitive { pose, size: Vector3 { x: 2.0 * r, y: 2.0 * r, z: 2.0 * r }, color };
-    let rod = |r: f64, half: f64| CylinderPrimitive { pose, size: Vector3 { x: 2.0 * r, y: 2.0 * r, z: 2.0 * half }, bottom_scale: 1.0, top_scale: 1.0, color };
+    let ball =
+        |pose: Pose, r: f64| SpherePrimitive { pose, size: Vector3 { x: 2.0 * r, y: 2.0 * r, z: 2.0 * r }, color };
+    let rod = |r: f64, half: f64| CylinderPrimitive {
+        pose,
+        size: Vector3 { x: 2.0 * r, y: 2.0 * r, z: 2.0 * half },
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color,
+    };
     match geom.shape {
-        Shape::Box { half } => entity.cubes.push(CubePrimitive { pose, size: Vector3 { x: 2.0 * half[0], y: 2.0 * half[1], z: 2.0 * half[2] }, color }),
+        Shape::Box { half } => entity.cubes.push(CubePrimitive {
+            pose,
+            size: Vector3 { x: 2.0 * half[0], y: 2.0 * half[1], z: 2.0 * half[2] },
+            color,
+        }),
         Shape::Sphere { radius } => entity.spheres.push(ball(pose, radius)),
         Shape::Cylinder { radius, half_length } => entity.cylinders.push(rod(radius, half_length)),
         Shape::Capsule { radius, half_length } => {

@@ -39,7 +39,11 @@ pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, String> {
         }
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
         // The demonstration has hand markers, so either mapping reports the error.
-        let of = |mapping: Mapping| correspond(&model, &demo, &Options { mapping, ..Default::default() }).hand_error_deg().expect("hand markers");
+        let of = |mapping: Mapping| {
+            correspond(&model, &demo, &Options { mapping, ..Default::default() })
+                .hand_error_deg()
+                .expect("hand markers")
+        };
         let ((paper_mean_deg, paper_max_deg), (hand_mean_deg, hand_max_deg)) = (of(Mapping::Paper), of(Mapping::Hand));
         let recording = f.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
         rows.push(HandRow { recording, paper_mean_deg, paper_max_deg, hand_mean_deg, hand_max_deg });
@@ -51,7 +55,16 @@ pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, String> {
 pub fn hand_error_csv(rows: &[HandRow]) -> String {
     let mut s = String::from("recording,movement,subject,paper_mean_deg,paper_max_deg,hand_mean_deg,hand_max_deg\n");
     for r in rows {
-        s.push_str(&format!("{},{},{},{:?},{:?},{:?},{:?}\n", csv_text(&r.recording), movement(&r.recording), subject(&r.recording), r.paper_mean_deg, r.paper_max_deg, r.hand_mean_deg, r.hand_max_deg));
+        s.push_str(&format!(
+            "{},{},{},{:?},{:?},{:?},{:?}\n",
+            csv_text(&r.recording),
+            movement(&r.recording),
+            subject(&r.recording),
+            r.paper_mean_deg,
+            r.paper_max_deg,
+            r.hand_mean_deg,
+            r.hand_max_deg
+        ));
     }
     s
 }
@@ -68,7 +81,14 @@ pub fn hand_error_md(rows: &[HandRow]) -> String {
     for ((motion, who), g) in &groups {
         let m = |f: fn(&HandRow) -> f64| mean(&g.iter().map(|r| f(r)).collect::<Vec<_>>());
         let x = |f: fn(&HandRow) -> f64| g.iter().map(|r| f(r)).fold(0.0, f64::max);
-        s.push_str(&format!("| {motion} | {who} | {} | {:.1} / {:.1} | {:.2} / {:.1} |\n", g.len(), m(|r| r.paper_mean_deg), x(|r| r.paper_max_deg), m(|r| r.hand_mean_deg), x(|r| r.hand_max_deg)));
+        s.push_str(&format!(
+            "| {motion} | {who} | {} | {:.1} / {:.1} | {:.2} / {:.1} |\n",
+            g.len(),
+            m(|r| r.paper_mean_deg),
+            x(|r| r.paper_max_deg),
+            m(|r| r.hand_mean_deg),
+            x(|r| r.hand_max_deg)
+        ));
     }
     s
 }

@@ -77,33 +77,69 @@ pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
 pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
     let rows = run_case(&imitation(demo, payload_kg)?, opts, None);
-    rows.iter().find(|r| r.controller == "dmp").and_then(|r| r.metrics.as_ref()).map(peak).ok_or_else(|| "the DMP run failed".to_string())
+    rows.iter()
+        .find(|r| r.controller == "dmp")
+        .and_then(|r| r.metrics.as_ref())
+        .map(peak)
+        .ok_or_else(|| "the DMP run failed".to_string())
 }
 
 /// The lowest limit held, by bisection between [`BRACKET_LOW`] and 1 times the DMP's peak `dmp_peak_nm`
 /// (held is assumed monotone in the limit; the probes show where it is not).
-pub fn lowest_feasible_limit(demo: &Demonstration, payload_kg: f64, dmp_peak_nm: f64, opts: &RunOptions) -> Result<LowestLimit, String> {
+pub fn lowest_feasible_limit(
+    demo: &Demonstration,
+    payload_kg: f64,
+    dmp_peak_nm: f64,
+    opts: &RunOptions,
+) -> Result<LowestLimit, String> {
     let template = imitation(demo, payload_kg)?;
     let mut probes = Vec::new();
     let (p, rows_hi) = probe(&template, dmp_peak_nm, opts)?;
     let (held_hi, hi) = (p.held, p.limit_nm);
     probes.push(p);
     if !held_hi {
-        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: None, ratio: None, at_bracket_low: false, runs: rows_hi.rows, probes });
+        return Ok(LowestLimit {
+            dmp_peak_nm,
+            lowest_nm: None,
+            ratio: None,
+            at_bracket_low: false,
+            runs: rows_hi.rows,
+            probes,
+        });
     }
     let (p, rows_lo) = probe(&template, BRACKET_LOW * dmp_peak_nm, opts)?;
     let (held_lo, lo) = (p.held, p.limit_nm);
     probes.push(p);
     if held_lo {
-        return Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(lo), ratio: Some(lo / dmp_peak_nm), at_bracket_low: true, runs: rows_lo.rows, probes });
+        return Ok(LowestLimit {
+            dmp_peak_nm,
+            lowest_nm: Some(lo),
+            ratio: Some(lo / dmp_peak_nm),
+            at_bracket_low: true,
+            runs: rows_lo.rows,
+            probes,
+        });
     }
     let (hi, best) = bisect(&template, (lo, hi), rows_hi, opts, &mut probes)?;
-    Ok(LowestLimit { dmp_peak_nm, lowest_nm: Some(hi), ratio: Some(hi / dmp_peak_nm), at_bracket_low: false, runs: best.rows, probes })
+    Ok(LowestLimit {
+        dmp_peak_nm,
+        lowest_nm: Some(hi),
+        ratio: Some(hi / dmp_peak_nm),
+        at_bracket_low: false,
+        runs: best.rows,
+        probes,
+    })
 }
 
 /// Bisection on (lo not held, hi held, with `best` its rows) down to [`BISECTION_RESOLUTION_NM`]:
 /// the lowest limit held and its rows; each probe appended to `probes`.
-fn bisect(template: &Case, (mut lo, mut hi): (f64, f64), mut best: CaseRuns, opts: &RunOptions, probes: &mut Vec<Probe>) -> Result<(f64, CaseRuns), String> {
+fn bisect(
+    template: &Case,
+    (mut lo, mut hi): (f64, f64),
+    mut best: CaseRuns,
+    opts: &RunOptions,
+    probes: &mut Vec<Probe>,
+) -> Result<(f64, CaseRuns), String> {
     while hi - lo > BISECTION_RESOLUTION_NM {
         let mid = 0.5 * (lo + hi);
         let (p, rows) = probe(template, mid, opts)?;
@@ -159,7 +195,15 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
     let (p, runs) = probe(template, paper_ratio_limit_nm, opts)?;
     if p.held {
         let limit_nm = p.limit_nm;
-        return Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm, paper_ratio_held: true, runs, probes: vec![p], case: limited(template, limit_nm) });
+        return Ok(Calibrated {
+            dmp_peak_nm,
+            paper_ratio_limit_nm,
+            limit_nm,
+            paper_ratio_held: true,
+            runs,
+            probes: vec![p],
+            case: limited(template, limit_nm),
+        });
     }
     let mut probes = vec![p];
     let lo = probes[0].limit_nm;
@@ -167,20 +211,44 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
     let (held_hi, hi) = (ph.held, ph.limit_nm);
     probes.push(ph);
     if !held_hi {
-        return Err(format!("the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m", template.config.name));
+        return Err(format!(
+            "the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m",
+            template.config.name
+        ));
     }
     let (hi, best) = bisect(template, (lo, hi), rows_hi, opts, &mut probes)?;
-    Ok(Calibrated { dmp_peak_nm, paper_ratio_limit_nm, limit_nm: hi, paper_ratio_held: false, runs: best, probes, case: limited(template, hi) })
+    Ok(Calibrated {
+        dmp_peak_nm,
+        paper_ratio_limit_nm,
+        limit_nm: hi,
+        paper_ratio_held: false,
+        runs: best,
+        probes,
+        case: limited(template, hi),
+    })
 }
 
 /// The check of the calibrated case: the PSM held its limit at every MuJoCo step and the DMP,
 /// which knows no limit, went over it.
 pub fn calibrated_check(c: &Calibrated) -> CheckResult {
     let case = c.runs.rows.first().map_or("?".to_string(), |r| format!("{} {} kg", r.motion, r.payload_kg));
-    let over = |ctl: &str| c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
+    let over = |ctl: &str| {
+        c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations)
+    };
     let (psm, dmp) = (over("psm"), over("dmp"));
-    let how = if c.paper_ratio_held { format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm) } else { format!("the lowest limit held: the paper's ratio ({:.2} N m) is not", c.paper_ratio_limit_nm) };
-    let mut check = CheckResult::new(&format!("calibrated limit {:.2} N m, {case}: PSM 0 steps over, DMP over", c.limit_nm), psm.map_or(f64::INFINITY, |v| v as f64), 0.0, 1, "PSM steps over", format!("{how}; DMP steps over: {dmp:?}"));
+    let how = if c.paper_ratio_held {
+        format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm)
+    } else {
+        format!("the lowest limit held: the paper's ratio ({:.2} N m) is not", c.paper_ratio_limit_nm)
+    };
+    let mut check = CheckResult::new(
+        &format!("calibrated limit {:.2} N m, {case}: PSM 0 steps over, DMP over", c.limit_nm),
+        psm.map_or(f64::INFINITY, |v| v as f64),
+        0.0,
+        1,
+        "PSM steps over",
+        format!("{how}; DMP steps over: {dmp:?}"),
+    );
     check.passed &= dmp.is_some_and(|d| d > 0);
     check
 }
@@ -190,9 +258,21 @@ pub fn calibrated_check(c: &Calibrated) -> CheckResult {
 pub fn lowest_limits_csv(rows: &[(String, LowestLimit)]) -> String {
     let mut s = String::from("recording,payload_kg,dmp_peak_nm,lowest_nm,ratio,at_bracket_low,probes\n");
     for (name, l) in rows {
-        let probes = l.probes.iter().map(|p| format!("{:.2}:{}", p.limit_nm, if p.held { "held" } else { "not" })).collect::<Vec<_>>().join(";");
+        let probes = l
+            .probes
+            .iter()
+            .map(|p| format!("{:.2}:{}", p.limit_nm, if p.held { "held" } else { "not" }))
+            .collect::<Vec<_>>()
+            .join(";");
         let kg = l.runs.first().map_or(f64::NAN, |r| r.payload_kg);
-        s.push_str(&format!("{},{kg:?},{:?},{},{},{},{probes}\n", crate::io::csv_text(name), l.dmp_peak_nm, l.lowest_nm.map_or(String::new(), |v| format!("{v:?}")), l.ratio.map_or(String::new(), |v| format!("{v:?}")), l.at_bracket_low));
+        s.push_str(&format!(
+            "{},{kg:?},{:?},{},{},{},{probes}\n",
+            crate::io::csv_text(name),
+            l.dmp_peak_nm,
+            l.lowest_nm.map_or(String::new(), |v| format!("{v:?}")),
+            l.ratio.map_or(String::new(), |v| format!("{v:?}")),
+            l.at_bracket_low
+        ));
     }
     s
 }
@@ -202,7 +282,13 @@ pub fn lowest_limits_csv(rows: &[(String, LowestLimit)]) -> String {
 pub fn lowest_limits_md(rows: &[(String, LowestLimit)]) -> String {
     let mut r: Vec<f64> = rows.iter().filter_map(|(_, l)| l.ratio).collect();
     r.sort_by(f64::total_cmp);
-    let q = |p: f64| if r.is_empty() { "-".to_string() } else { format!("{:.3}", r[((p * (r.len() - 1) as f64).round()) as usize]) };
+    let q = |p: f64| {
+        if r.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.3}", r[((p * (r.len() - 1) as f64).round()) as usize])
+        }
+    };
     let at_paper = r.iter().filter(|&&x| x <= PAPER_LIMIT_RATIO).count();
     let mut s = format!(
         "Lowest limit held / the DMP's peak over {} of {} recordings with one: min {}, quartiles {} / {} / {}, max {}; at or below the paper's {:.3}: {} recordings.\n\n| recording | DMP peak [N m] | lowest limit held [N m] | ratio |\n|---|---|---|---|\n",
@@ -210,7 +296,12 @@ pub fn lowest_limits_md(rows: &[(String, LowestLimit)]) -> String {
     );
     for (name, l) in rows {
         let at_most = if l.at_bracket_low { "<= " } else { "" };
-        s.push_str(&format!("| {name} | {:.2} | {} | {} |\n", l.dmp_peak_nm, l.lowest_nm.map_or("none up to the DMP's peak".into(), |v| format!("{at_most}{v:.2}")), l.ratio.map_or("-".into(), |v| format!("{at_most}{v:.3}"))));
+        s.push_str(&format!(
+            "| {name} | {:.2} | {} | {} |\n",
+            l.dmp_peak_nm,
+            l.lowest_nm.map_or("none up to the DMP's peak".into(), |v| format!("{at_most}{v:.2}")),
+            l.ratio.map_or("-".into(), |v| format!("{at_most}{v:.3}"))
+        ));
     }
     s
 }

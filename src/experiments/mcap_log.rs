@@ -78,7 +78,10 @@ impl RobotScene {
     pub fn of_run(sim: &mut Sim, arm: Arm, rec: &Record) -> Result<RobotScene, String> {
         let mut poses = Vec::with_capacity(rec.t.len() / LOG_EVERY + 1);
         for k in (0..rec.t.len()).step_by(LOG_EVERY) {
-            poses.push(sim.body_poses(&[(arm, &rec.q[k]), (arm.other(), &rec.other_q[k])]).map_err(|e| format!("step {k}: {e}"))?);
+            poses.push(
+                sim.body_poses(&[(arm, &rec.q[k]), (arm.other(), &rec.other_q[k])])
+                    .map_err(|e| format!("step {k}: {e}"))?,
+            );
         }
         Ok(RobotScene { bodies: sim.bodies(), geoms: sim.geoms(), poses })
     }
@@ -90,30 +93,56 @@ impl RobotScene {
 }
 
 /// Writes the log of `rec` (and `metrics`) to `path`, atomically.
-pub fn write(path: &Path, rec: &Record, metrics: &Metrics, scene: &RobotScene, model: &Model, demo: &Demonstrated) -> Result<(), String> {
-    crate::io::write_atomic_with(path, |w| write_log(w, rec, metrics, scene, model, demo).map_err(std::io::Error::other)).map_err(|e| format!("{}: {e}", path.display()))
+pub fn write(
+    path: &Path,
+    rec: &Record,
+    metrics: &Metrics,
+    scene: &RobotScene,
+    model: &Model,
+    demo: &Demonstrated,
+) -> Result<(), String> {
+    crate::io::write_atomic_with(path, |w| {
+        write_log(w, rec, metrics, scene, model, demo).map_err(std::io::Error::other)
+    })
+    .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The messages of a log, in time order, to `w`.
-pub fn write_log<W: Write + Seek>(w: W, rec: &Record, metrics: &Metrics, scene: &RobotScene, model: &Model, demo: &Demonstrated) -> Result<(), String> {
+pub fn write_log<W: Write + Seek>(
+    w: W,
+    rec: &Record,
+    metrics: &Metrics,
+    scene: &RobotScene,
+    model: &Model,
+    demo: &Demonstrated,
+) -> Result<(), String> {
     let err = |e: mcap::McapError| e.to_string();
-    let mut w = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("").create(w).map_err(err)?;
+    let mut w =
+        mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("").create(w).map_err(err)?;
     let vec_schema = w.add_schema("psm.JointVector", "jsonschema", VECTOR_SCHEMA.as_bytes()).map_err(err)?;
     let metrics_schema = w.add_schema("psm.Metrics", "jsonschema", br#"{"type":"object"}"#).map_err(err)?;
-    let tf_schema = w.add_schema(foxglove::FRAME_TRANSFORMS, "jsonschema", foxglove::FRAME_TRANSFORMS_SCHEMA.as_bytes()).map_err(err)?;
-    let scene_schema = w.add_schema(foxglove::SCENE_UPDATE, "jsonschema", foxglove::SCENE_UPDATE_SCHEMA.as_bytes()).map_err(err)?;
+    let tf_schema = w
+        .add_schema(foxglove::FRAME_TRANSFORMS, "jsonschema", foxglove::FRAME_TRANSFORMS_SCHEMA.as_bytes())
+        .map_err(err)?;
+    let scene_schema =
+        w.add_schema(foxglove::SCENE_UPDATE, "jsonschema", foxglove::SCENE_UPDATE_SCHEMA.as_bytes()).map_err(err)?;
     let meta = BTreeMap::new();
     let mut channel = |schema: u16, topic: &str| w.add_channel(schema, topic, "json", &meta).map_err(err);
     let tf = channel(tf_schema, "/tf")?;
     let robot = channel(scene_schema, "/scene/robot")?;
     let human = channel(scene_schema, "/scene/human")?;
     let paths = channel(scene_schema, "/scene/paths")?;
-    let vectors: Vec<u16> = ["/joint_states", "/reference", "/torque"].iter().map(|t| channel(vec_schema, t)).collect::<Result<_, _>>()?;
+    let vectors: Vec<u16> =
+        ["/joint_states", "/reference", "/torque"].iter().map(|t| channel(vec_schema, t)).collect::<Result<_, _>>()?;
     let metrics_ch = channel(metrics_schema, "/metrics")?;
     let mut seq = 0u32;
     let mut put = |w: &mut mcap::Writer<W>, ch: u16, t: f64, msg: &dyn erased::Json| -> Result<(), String> {
         let ns = Time::nanos(t);
-        w.write_to_known_channel(&mcap::records::MessageHeader { channel_id: ch, sequence: seq, log_time: ns, publish_time: ns }, &msg.to_json()).map_err(err)?;
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader { channel_id: ch, sequence: seq, log_time: ns, publish_time: ns },
+            &msg.to_json(),
+        )
+        .map_err(err)?;
         seq += 1;
         Ok(())
     };
@@ -163,7 +192,13 @@ pub fn robot_scene(scene: &RobotScene) -> SceneUpdate {
         if geoms.is_empty() {
             continue;
         }
-        let mut e = SceneEntity::new(Time::ZERO, &body.name, &format!("robot/{}", body.name), true, &[("body", &body.name), ("source", "MJCF geoms")]);
+        let mut e = SceneEntity::new(
+            Time::ZERO,
+            &body.name,
+            &format!("robot/{}", body.name),
+            true,
+            &[("body", &body.name), ("source", "MJCF geoms")],
+        );
         for g in geoms {
             foxglove::add_geom(&mut e, g);
         }
@@ -184,16 +219,37 @@ pub fn path_scene(scene: &RobotScene, model: &Model, demo: &Demonstrated) -> Sce
         e.lines.push(LinePrimitive::strip(points, 0.004, Color::rgba(colour)));
         e
     };
-    SceneUpdate { deletions: Vec::new(), entities: vec![line("paths/demonstrated", "demonstrated end effector (FK of the correspondence Q, payload frame)", demonstrated, DEMONSTRATED), line("paths/executed", "executed end effector (MuJoCo, payload body)", executed, EXECUTED)] }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![
+            line(
+                "paths/demonstrated",
+                "demonstrated end effector (FK of the correspondence Q, payload frame)",
+                demonstrated,
+                DEMONSTRATED,
+            ),
+            line("paths/executed", "executed end effector (MuJoCo, payload body)", executed, EXECUTED),
+        ],
+    }
 }
 
 /// The human's arm at one frame: a sphere at each marker and a line through them, in `world`.
 pub fn human_scene(t: f64, arm: &HumanArm) -> SceneUpdate {
-    let mut e = SceneEntity::new(Time::from_seconds(t), WORLD, "human/arm", false, &[("markers", if arm.finger.is_some() { "shoulder, elbow, wrist, finger" } else { "shoulder, elbow, wrist" })]);
+    let mut e = SceneEntity::new(
+        Time::from_seconds(t),
+        WORLD,
+        "human/arm",
+        false,
+        &[("markers", if arm.finger.is_some() { "shoulder, elbow, wrist, finger" } else { "shoulder, elbow, wrist" })],
+    );
     let points = arm.points();
     let colour = Color::rgba(HUMAN);
     for p in &points {
-        e.spheres.push(SpherePrimitive { pose: Pose { position: p.into(), orientation: Quaternion::IDENTITY }, size: (&Vector3::repeat(0.03)).into(), color: colour });
+        e.spheres.push(SpherePrimitive {
+            pose: Pose { position: p.into(), orientation: Quaternion::IDENTITY },
+            size: (&Vector3::repeat(0.03)).into(),
+            color: colour,
+        });
     }
     e.lines.push(LinePrimitive::strip(points.iter().map(|p| p.into()).collect(), 0.012, colour));
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }

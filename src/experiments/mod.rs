@@ -6,8 +6,8 @@
 //! Owns: cases, their runs' rows and files. Uses every earlier stage.
 pub mod ablation;
 pub mod case;
-pub mod claims;
 pub mod checks;
+pub mod claims;
 pub mod coriolis_speed;
 pub mod corpus_run;
 pub mod foxglove;

@@ -59,12 +59,17 @@ pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, ru
             eprintln!("validate: cannot write {}: {e}", path.display());
         }
         let path = out.join("mcap").join(format!("{}.mcap", row.run));
-        let logged = sim.as_mut().map_err(|e| e.to_string()).and_then(|sim| RobotScene::of_run(sim, case.demo.arm, rec)).and_then(|scene| mcap_log::write(&path, rec, metrics, &scene, model, &demo));
+        let logged = sim
+            .as_mut()
+            .map_err(|e| e.to_string())
+            .and_then(|sim| RobotScene::of_run(sim, case.demo.arm, rec))
+            .and_then(|scene| mcap_log::write(&path, rec, metrics, &scene, model, &demo));
         if let Err(e) = logged {
             eprintln!("validate: mcap {}: {e}", path.display());
         }
     }
-    let series: Vec<super::plots::Series> = runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
+    let series: Vec<super::plots::Series> =
+        runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
     let stem = case.run_name("").trim_end_matches('-').to_string();
     // The human beside each run, at a few instants on the run's clock.
     let frames = strips::instants(c.t.len());
@@ -75,18 +80,42 @@ pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, ru
         .enumerate()
         .map(|(k, (label, _, _, rec))| {
             let dt = if rec.t.len() > 1 { rec.t[1] - rec.t[0] } else { 1.0 };
-            (*label, RUN_COLOURS[k % 2], times.iter().map(|t| robot_arm(model, &mut data, &rec.q[((t / dt).round() as usize).min(rec.q.len() - 1)])).collect())
+            (
+                *label,
+                RUN_COLOURS[k % 2],
+                times
+                    .iter()
+                    .map(|t| robot_arm(model, &mut data, &rec.q[((t / dt).round() as usize).min(rec.q.len() - 1)]))
+                    .collect(),
+            )
         })
         .collect();
     let shown: Vec<HumanArm> = frames.iter().map(|&l| human[l]).collect();
     let d = &case.demo;
     let synthetic = if d.synthetic { " (synthetic)" } else { "" };
-    let source = d.source.file_name().and_then(|n| n.to_str()).map_or_else(|| d.source.display().to_string(), str::to_string);
-    let title = format!("{}{synthetic}, {} kg{}: {source}", case.motion, case.payload_kg(), case.torque_limit_nm().map_or(String::new(), |l| format!(", {l} N m limit")));
+    let source =
+        d.source.file_name().and_then(|n| n.to_str()).map_or_else(|| d.source.display().to_string(), str::to_string);
+    let title = format!(
+        "{}{synthetic}, {} kg{}: {source}",
+        case.motion,
+        case.payload_kg(),
+        case.torque_limit_nm().map_or(String::new(), |l| format!(", {l} N m limit"))
+    );
     for result in [
-        strips::strip(&out.join("plots").join(format!("{stem}-strip.svg")), &format!("{title}: the human and the robot"), &times, &shown, &rows),
+        strips::strip(
+            &out.join("plots").join(format!("{stem}-strip.svg")),
+            &format!("{title}: the human and the robot"),
+            &times,
+            &shown,
+            &rows,
+        ),
         super::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series),
-        super::plots::torques(&out.join("plots").join(format!("{stem}-torques.svg")), &title, &series, case.torque_limit_nm()),
+        super::plots::torques(
+            &out.join("plots").join(format!("{stem}-torques.svg")),
+            &title,
+            &series,
+            case.torque_limit_nm(),
+        ),
     ] {
         if let Err(e) = result {
             eprintln!("validate: plot: {e}");

@@ -24,9 +24,13 @@ pub fn downward_push(duration_s: f64) -> Push {
 /// The cases, in the order `summary.json` lists them. An error names the recording that cannot
 /// be read.
 pub fn paper_cases() -> Result<Vec<Case>, String> {
-    let scaption = read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &ReadOptions::default()).map_err(|e| e.to_string())?;
-    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
-    let case = |motion: &str, demo: &crate::demo::Demonstration, kg: f64, limit: Option<f64>| Case::new(motion, demo.clone(), kg, limit).map_err(|e| e.to_string());
+    let scaption =
+        read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &ReadOptions::default()).map_err(|e| e.to_string())?;
+    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())
+        .map_err(|e| e.to_string())?;
+    let case = |motion: &str, demo: &crate::demo::Demonstration, kg: f64, limit: Option<f64>| {
+        Case::new(motion, demo.clone(), kg, limit).map_err(|e| e.to_string())
+    };
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
         cases.push(case("scaption", &scaption, kg, None)?);
@@ -46,5 +50,8 @@ pub fn paper_cases() -> Result<Vec<Case>, String> {
 
 /// The plain case of `motion` at 1 kg (no limit, no push): the template of its calibrated case.
 pub fn plain_1kg<'a>(cases: &'a [Case], motion: &str) -> Result<&'a Case, String> {
-    cases.iter().find(|c| c.motion == motion && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none()).ok_or_else(|| format!("no plain {motion} case at 1 kg"))
+    cases
+        .iter()
+        .find(|c| c.motion == motion && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none())
+        .ok_or_else(|| format!("no plain {motion} case at 1 kg"))
 }

@@ -35,7 +35,12 @@ pub struct PushRow {
 }
 
 /// The rows of `demo` at `payload_kg` for each force of `forces` (the first 0, the baseline).
-pub fn perturbation(demo: &Demonstration, payload_kg: f64, forces: &[f64], opts: &RunOptions) -> Result<Vec<PushRow>, String> {
+pub fn perturbation(
+    demo: &Demonstration,
+    payload_kg: f64,
+    forces: &[f64],
+    opts: &RunOptions,
+) -> Result<Vec<PushRow>, String> {
     let runs: Vec<Result<Vec<(f64, crate::experiments::RunSummary)>, String>> = forces
         .par_iter()
         .map(|&f| {
@@ -52,11 +57,26 @@ pub fn perturbation(demo: &Demonstration, payload_kg: f64, forces: &[f64], opts:
     for r in runs {
         all.extend(r?);
     }
-    let base = |ctl: &str| all.iter().find(|(f, r)| *f == 0.0 && r.controller == ctl).and_then(|(_, r)| r.metrics.as_ref()).map(|m| m.path_error_max_rad);
+    let base = |ctl: &str| {
+        all.iter()
+            .find(|(f, r)| *f == 0.0 && r.controller == ctl)
+            .and_then(|(_, r)| r.metrics.as_ref())
+            .map(|m| m.path_error_max_rad)
+    };
     let mut out = Vec::new();
     for (f, r) in &all {
-        let Some(m) = &r.metrics else { return Err(format!("push {f} N: the {} did not run ({})", r.controller, r.fit)) };
-        out.push(PushRow { force_n: *f, controller: r.controller.clone(), saturations: m.saturations, path_error_max_rad: m.path_error_max_rad, unpushed_path_error_max_rad: base(&r.controller).unwrap_or(f64::NAN), time_to_goal_s: m.time_to_goal_s, final_error_rad: m.final_error_rad });
+        let Some(m) = &r.metrics else {
+            return Err(format!("push {f} N: the {} did not run ({})", r.controller, r.fit));
+        };
+        out.push(PushRow {
+            force_n: *f,
+            controller: r.controller.clone(),
+            saturations: m.saturations,
+            path_error_max_rad: m.path_error_max_rad,
+            unpushed_path_error_max_rad: base(&r.controller).unwrap_or(f64::NAN),
+            time_to_goal_s: m.time_to_goal_s,
+            final_error_rad: m.final_error_rad,
+        });
     }
     Ok(out)
 }
@@ -65,7 +85,16 @@ pub fn perturbation(demo: &Demonstration, payload_kg: f64, forces: &[f64], opts:
 pub fn perturbation_csv(rows: &[PushRow]) -> String {
     let mut s = String::from("force_n,controller,saturations,path_error_max_rad,unpushed_path_error_max_rad,time_to_goal_s,final_error_rad\n");
     for r in rows {
-        s.push_str(&format!("{:?},{},{},{:?},{:?},{},{:?}\n", r.force_n, r.controller, r.saturations, r.path_error_max_rad, r.unpushed_path_error_max_rad, r.time_to_goal_s.map_or(String::new(), |t| format!("{t:?}")), r.final_error_rad));
+        s.push_str(&format!(
+            "{:?},{},{},{:?},{:?},{},{:?}\n",
+            r.force_n,
+            r.controller,
+            r.saturations,
+            r.path_error_max_rad,
+            r.unpushed_path_error_max_rad,
+            r.time_to_goal_s.map_or(String::new(), |t| format!("{t:?}")),
+            r.final_error_rad
+        ));
     }
     s
 }
@@ -74,7 +103,15 @@ pub fn perturbation_csv(rows: &[PushRow]) -> String {
 pub fn perturbation_md(rows: &[PushRow]) -> String {
     let mut s = String::from("| push [N] | controller | motor clamps | largest distance to the path [rad] | unpushed [rad] | time to goal [s] |\n|---|---|---|---|---|---|\n");
     for r in rows {
-        s.push_str(&format!("| {} | {} | {} | {:.3} | {:.4} | {} |\n", r.force_n, r.controller.to_uppercase(), r.saturations, r.path_error_max_rad, r.unpushed_path_error_max_rad, r.time_to_goal_s.map_or("never".into(), |t| format!("{t:.2}"))));
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.3} | {:.4} | {} |\n",
+            r.force_n,
+            r.controller.to_uppercase(),
+            r.saturations,
+            r.path_error_max_rad,
+            r.unpushed_path_error_max_rad,
+            r.time_to_goal_s.map_or("never".into(), |t| format!("{t:.2}"))
+        ));
     }
     s
 }

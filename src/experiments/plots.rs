@@ -49,10 +49,20 @@ where
     crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-type Panel<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+type Panel<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
 
 /// One panel: caption, time axis [0, t_end], y range, mesh drawn.
-fn panel<'a, 'b>(area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>, caption: String, t_end: f64, lo: f64, hi: f64) -> Result<Panel<'a, 'b>, String> {
+fn panel<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    caption: String,
+    t_end: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<Panel<'a, 'b>, String> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 16))
         .margin(6)
@@ -66,17 +76,31 @@ fn panel<'a, 'b>(area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>, 
 
 /// Draws one line per run of `value(record, step)` on `chart`, with legend entries; the legend
 /// itself on the first panel.
-fn lines<'a, 'b: 'a>(chart: &mut Panel<'a, 'b>, runs: &[Series], value: impl Fn(&Record, usize) -> f64, legend: bool) -> Result<(), String> {
+fn lines<'a, 'b: 'a>(
+    chart: &mut Panel<'a, 'b>,
+    runs: &[Series],
+    value: impl Fn(&Record, usize) -> f64,
+    legend: bool,
+) -> Result<(), String> {
     for (label, rec, colour) in runs {
         let c = *colour;
         chart
-            .draw_series(LineSeries::new((0..rec.t.len()).step_by(5).map(|k| (rec.t[k], value(rec, k))), c.stroke_width(1)))
+            .draw_series(LineSeries::new(
+                (0..rec.t.len()).step_by(5).map(|k| (rec.t[k], value(rec, k))),
+                c.stroke_width(1),
+            ))
             .map_err(|e| e.to_string())?
             .label(*label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
     }
     if legend {
-        chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 12))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -85,10 +109,14 @@ fn lines<'a, 'b: 'a>(chart: &mut Panel<'a, 'b>, runs: &[Series], value: impl Fn(
 pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], runs: &[Series]) -> Result<(), String> {
     let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
     draw(path, title, 7, |j, area| {
-        let (lo, hi) = range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
+        let (lo, hi) =
+            range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
         let mut chart = panel(area, format!("joint {} [rad]", JOINTS[j]), t_end, lo, hi)?;
         chart
-            .draw_series(LineSeries::new(demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])), BLACK.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])),
+                BLACK.stroke_width(2),
+            ))
             .map_err(|e| e.to_string())?
             .label("demonstration (Q)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
@@ -109,7 +137,9 @@ pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) ->
         // The limit lines, where they fall inside this panel's range.
         if let Some(l) = limit {
             for s in [-l, l].into_iter().filter(|s| (lo..=hi).contains(s)) {
-                chart.draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1))).map_err(|e| e.to_string())?;
+                chart
+                    .draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1)))
+                    .map_err(|e| e.to_string())?;
             }
         }
         lines(&mut chart, runs, |r, k| r.tau[k][j], j == 0)
@@ -122,13 +152,37 @@ pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
 /// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
 /// violations and tracking RMS, one line (with markers) per series.
 pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), String> {
-    panels4(path, title, x_label, ["mean ||tau||^2 [N^2 m^2]", "peak |tau| [N m]", "torque-limit violations [steps]", "tracking RMS by time [rad]"], series)
+    panels4(
+        path,
+        title,
+        x_label,
+        [
+            "mean ||tau||^2 [N^2 m^2]",
+            "peak |tau| [N m]",
+            "torque-limit violations [steps]",
+            "tracking RMS by time [rad]",
+        ],
+        series,
+    )
 }
 
 /// Four panels of `series` against `x_label`, captioned `captions` (the four values of a point
 /// in order), one line with markers per series.
-pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], series: &[SweepSeries]) -> Result<(), String> {
-    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(140, 86, 75)];
+pub fn panels4(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    captions: [&str; 4],
+    series: &[SweepSeries],
+) -> Result<(), String> {
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(140, 86, 75),
+    ];
     let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     register_font();
     let mut svg = String::new();
@@ -159,7 +213,13 @@ pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], ser
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|e| e.to_string())?;
             }
             if m == 0 {
-                chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+                chart
+                    .configure_series_labels()
+                    .label_font(("sans-serif", 12))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
             }
         }
         root.present().map_err(|e| e.to_string())?;
@@ -172,7 +232,12 @@ pub fn panels4(path: &Path, title: &str, x_label: &str, captions: [&str; 4], ser
 /// each point labelled with its weight; the 3 cm bound of the pour preset's choice dashed.
 pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[super::tradeoff::Row])]) -> Result<(), String> {
     let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
-    let pts = |rows: &[super::tradeoff::Row]| -> Vec<(f64, f64, f64)> { rows.iter().filter(|r| r.psm_msq.is_finite()).map(|r| (r.ee_path_error_mean_m, 100.0 * r.saving(), r.weight)).collect() };
+    let pts = |rows: &[super::tradeoff::Row]| -> Vec<(f64, f64, f64)> {
+        rows.iter()
+            .filter(|r| r.psm_msq.is_finite())
+            .map(|r| (r.ee_path_error_mean_m, 100.0 * r.saving(), r.weight))
+            .collect()
+    };
     let all: Vec<(f64, f64, f64)> = series.iter().flat_map(|s| pts(s.1)).collect();
     let (x_lo, x_hi) = range(all.iter().map(|p| p.0).chain([0.0, super::tradeoff::MAX_EE_PATH_ERROR_M]));
     let (y_lo, y_hi) = range(all.iter().map(|p| p.1).chain([0.0]));
@@ -188,9 +253,17 @@ pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[super::tradeoff::
             .y_label_area_size(60)
             .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
             .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc("time-free end-effector path error, mean [m]").y_desc("saving in mean ||tau||^2 vs the DMP [%]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("time-free end-effector path error, mean [m]")
+            .y_desc("saving in mean ||tau||^2 vs the DMP [%]")
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
         let bound = super::tradeoff::MAX_EE_PATH_ERROR_M;
-        chart.draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1))).map_err(|e| e.to_string())?;
+        chart
+            .draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1)))
+            .map_err(|e| e.to_string())?;
         for (k, (label, rows)) in series.iter().enumerate() {
             let c = palette[k % palette.len()];
             let p = pts(rows);
@@ -200,9 +273,20 @@ pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[super::tradeoff::
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
             chart.draw_series(p.iter().map(|q| Circle::new((q.0, q.1), 4, c.filled()))).map_err(|e| e.to_string())?;
-            chart.draw_series(p.iter().map(|q| Text::new(format!("{}", q.2), (q.0, q.1), ("sans-serif", 11).into_font().color(&c)))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(
+                    p.iter()
+                        .map(|q| Text::new(format!("{}", q.2), (q.0, q.1), ("sans-serif", 11).into_font().color(&c))),
+                )
+                .map_err(|e| e.to_string())?;
         }
-        chart.configure_series_labels().label_font(("sans-serif", 12)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 12))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
     crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))

@@ -2,23 +2,43 @@
 use super::case::RunSummary;
 
 /// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).
-pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [("scaption", 0.0, 107.9, 109.9), ("scaption", 1.0, 188.9, 190.6), ("pour", 0.0, 31.4, 38.2), ("pour", 1.0, 84.6, 110.6)];
+pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [
+    ("scaption", 0.0, 107.9, 109.9),
+    ("scaption", 1.0, 188.9, 190.6),
+    ("pour", 0.0, 31.4, 38.2),
+    ("pour", 1.0, 84.6, 110.6),
+];
 
 /// The run of `controller` on the plain case of `motion` at `kg`: no limit, no other preset, no
 /// push (what Table III and experiment 2 compare).
 fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: &str) -> Option<&'a RunSummary> {
-    rows.iter().find(|r| r.motion == motion && r.payload_kg == kg && r.controller == controller && r.torque_limit_nm.is_none() && !r.run.contains("-preset") && !r.run.contains("-push"))
+    rows.iter().find(|r| {
+        r.motion == motion
+            && r.payload_kg == kg
+            && r.controller == controller
+            && r.torque_limit_nm.is_none()
+            && !r.run.contains("-preset")
+            && !r.run.contains("-push")
+    })
 }
 
 /// The Table III analogue as a Markdown table: ours (mean ||tau||^2 [N^2 m^2] of the plain cases,
 /// no limit, no push) beside the paper's. `report.md` holds it, and `validate` writes it into
 /// the README and docs/results.md (`io::replace_marked_block`).
 pub fn table_iii(rows: &[RunSummary]) -> String {
-    let mut s = String::from("| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n",
+    );
     let find = |m: &str, kg: f64, c: &str| plain(rows, m, kg, c);
-    let val = |r: Option<&RunSummary>| r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm));
+    let val = |r: Option<&RunSummary>| {
+        r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm))
+    };
     for (m, kg, p, d) in PAPER_TABLE_III {
-        s.push_str(&format!("| {m} | {kg} kg | {} | {} | {p} | {d} |\n", val(find(m, kg, "psm")), val(find(m, kg, "dmp"))));
+        s.push_str(&format!(
+            "| {m} | {kg} kg | {} | {} | {p} | {d} |\n",
+            val(find(m, kg, "psm")),
+            val(find(m, kg, "dmp"))
+        ));
     }
     s
 }
@@ -29,24 +49,49 @@ pub fn table_iii(rows: &[RunSummary]) -> String {
 pub fn experiment_2(rows: &[RunSummary]) -> String {
     let mut s = String::from("| payload | PSM / DMP mean ||tau||^2 | saving (ours) | saving (paper) | PSM ee path error [m] | PSM tracking RMS [rad] | jerk RMS PSM / DMP [rad/s^3] | pour: PSM (dwell [s]) | pour: DMP (dwell [s]) |\n|---|---|---|---|---|---|---|---|---|\n");
     let find = |kg: f64, c: &str| plain(rows, "pour", kg, c);
-    let task = |r: &RunSummary| r.task.as_ref().map_or("-".to_string(), |t| format!("{} ({:.2} of {:.2})", if t.success { "done" } else { "failed" }, t.dwell_s, t.demo_dwell_s));
+    let task = |r: &RunSummary| {
+        r.task.as_ref().map_or("-".to_string(), |t| {
+            format!("{} ({:.2} of {:.2})", if t.success { "done" } else { "failed" }, t.dwell_s, t.demo_dwell_s)
+        })
+    };
     for (_, kg, pp, pd) in PAPER_TABLE_III.iter().filter(|p| p.0 == "pour") {
         let (Some(p), Some(d)) = (find(*kg, "psm"), find(*kg, "dmp")) else { continue };
         let (Some(pm), Some(dm)) = (&p.metrics, &d.metrics) else {
-            s.push_str(&format!("| {kg} kg | no PSM run: {} | - | {:.0}% | - | - | - | - | {} |\n", p.fit, 100.0 * (1.0 - pp / pd), task(d)));
+            s.push_str(&format!(
+                "| {kg} kg | no PSM run: {} | - | {:.0}% | - | - | - | - | {} |\n",
+                p.fit,
+                100.0 * (1.0 - pp / pd),
+                task(d)
+            ));
             continue;
         };
         s.push_str(&format!(
             "| {kg} kg | {:.1} / {:.1} | {:.1}% | {:.0}% | {:.4} | {:.3} | {:.1} / {:.1} | {} | {} |\n",
-            pm.mean_sq_torque_norm, dm.mean_sq_torque_norm, 100.0 * (1.0 - pm.mean_sq_torque_norm / dm.mean_sq_torque_norm), 100.0 * (1.0 - pp / pd), pm.ee_path_error_mean_m, pm.tracking_rms_rad, pm.jerk_rms, dm.jerk_rms, task(p), task(d)
+            pm.mean_sq_torque_norm,
+            dm.mean_sq_torque_norm,
+            100.0 * (1.0 - pm.mean_sq_torque_norm / dm.mean_sq_torque_norm),
+            100.0 * (1.0 - pp / pd),
+            pm.ee_path_error_mean_m,
+            pm.tracking_rms_rad,
+            pm.jerk_rms,
+            dm.jerk_rms,
+            task(p),
+            task(d)
         ));
     }
     // How heavy the pour is beside scaption, for the DMP (which replays each demonstration).
-    let dmp = |m: &str, kg: f64| plain(rows, m, kg, "dmp").and_then(|r| r.metrics.as_ref()).map(|m| m.mean_sq_torque_norm);
+    let dmp =
+        |m: &str, kg: f64| plain(rows, m, kg, "dmp").and_then(|r| r.metrics.as_ref()).map(|m| m.mean_sq_torque_norm);
     let paper = |m: &str, kg: f64| PAPER_TABLE_III.iter().find(|p| p.0 == m && p.1 == kg).map(|p| p.3);
     let ratios: Vec<String> = [0.0, 1.0]
         .iter()
-        .filter_map(|&kg| Some(format!("{kg} kg {:.2} (the paper's {:.2})", dmp("pour", kg)? / dmp("scaption", kg)?, paper("pour", kg)? / paper("scaption", kg)?)))
+        .filter_map(|&kg| {
+            Some(format!(
+                "{kg} kg {:.2} (the paper's {:.2})",
+                dmp("pour", kg)? / dmp("scaption", kg)?,
+                paper("pour", kg)? / paper("scaption", kg)?
+            ))
+        })
         .collect();
     s.push_str(&format!("\nDMP mean ||tau||^2, pour over scaption: {}.\n", ratios.join(", ")));
     s
@@ -65,9 +110,18 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
         match &r.metrics {
             Some(m) => s.push_str(&format!(
                 "| {} | {} | {:.1} | {:.1} | {} | {} | {:.4} / {:.4} | {:.4} | {} | {:.2e} | {:.1}% |\n",
-                r.run, r.fit, m.mean_sq_torque_norm, m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b)),
-                m.limit_violations, m.saturations, m.tracking_rms_rad, m.tracking_max_rad, m.ee_rms_m,
-                m.time_to_goal_s.map_or("never".into(), |t| format!("{t:.2}")), m.final_error_rad, 100.0 * m.coriolis_share
+                r.run,
+                r.fit,
+                m.mean_sq_torque_norm,
+                m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b)),
+                m.limit_violations,
+                m.saturations,
+                m.tracking_rms_rad,
+                m.tracking_max_rad,
+                m.ee_rms_m,
+                m.time_to_goal_s.map_or("never".into(), |t| format!("{t:.2}")),
+                m.final_error_rad,
+                100.0 * m.coriolis_share
             )),
             None => s.push_str(&format!("| {} | {} | - | - | - | - | - | - | - | - | - |\n", r.run, r.fit)),
         }

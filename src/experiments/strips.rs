@@ -77,7 +77,8 @@ pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: 
         let grey = RGBColor(190, 190, 190);
         for (r, area) in label_rows.iter().enumerate() {
             let text = if r == 0 { "human (mapped)" } else { runs[r - 1].0 };
-            area.draw_text(text, &("sans-serif", 15).into_text_style(area), (6, PANEL as i32 / 2)).map_err(|e| e.to_string())?;
+            area.draw_text(text, &("sans-serif", 15).into_text_style(area), (6, PANEL as i32 / 2))
+                .map_err(|e| e.to_string())?;
         }
         let cells = panels.split_evenly((rows, times.len()));
         for (i, cell) in cells.iter().enumerate() {
@@ -90,11 +91,19 @@ pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: 
                 .map_err(|e| e.to_string())?;
             chart.plotting_area().fill(&RGBColor(248, 248, 248)).map_err(|e| e.to_string())?;
             let h: Vec<(f64, f64)> = human[col].points().iter().map(to2).collect();
-            let (pts, colour, width) = if r == 0 { (h.clone(), RGBColor(217, 84, 26), 3) } else { (runs[r - 1].2[col].iter().map(to2).collect(), runs[r - 1].1, 4) };
+            let (pts, colour, width) = if r == 0 {
+                (h.clone(), RGBColor(217, 84, 26), 3)
+            } else {
+                (runs[r - 1].2[col].iter().map(to2).collect(), runs[r - 1].1, 4)
+            };
             if r > 0 {
-                chart.draw_series(LineSeries::new(h.iter().copied(), grey.stroke_width(2))).map_err(|e| e.to_string())?;
+                chart
+                    .draw_series(LineSeries::new(h.iter().copied(), grey.stroke_width(2)))
+                    .map_err(|e| e.to_string())?;
             }
-            chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(width))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(width)))
+                .map_err(|e| e.to_string())?;
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;

@@ -98,7 +98,11 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
     // (movement, payload bits, subject) -> recording -> (psm, dmp)
     let mut groups: BTreeMap<(&'static str, u64), BTreeMap<String, Pair>> = BTreeMap::new();
     for r in rows {
-        let e = groups.entry((movement(&r.recording), r.run.payload_kg.to_bits())).or_default().entry(r.recording.clone()).or_default();
+        let e = groups
+            .entry((movement(&r.recording), r.run.payload_kg.to_bits()))
+            .or_default()
+            .entry(r.recording.clone())
+            .or_default();
         match r.run.controller.as_str() {
             "psm" => e.0 = r.run.metrics.as_ref(),
             "dmp" => e.1 = r.run.metrics.as_ref(),
@@ -126,7 +130,20 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
                 let Some((p, d)) = by_subject.get(&key) else { continue };
                 let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
                 let (pm, dm) = (mean(p), mean(d));
-                out.push(Table3Row { motion: motion.to_string(), payload_kg, metric, subject: key, n: p.len(), psm_mean: pm, dmp_mean: dm, psm_median: median(p).unwrap_or(f64::NAN), dmp_median: median(d).unwrap_or(f64::NAN), rel_diff: pm / dm - 1.0, ci_low, ci_high });
+                out.push(Table3Row {
+                    motion: motion.to_string(),
+                    payload_kg,
+                    metric,
+                    subject: key,
+                    n: p.len(),
+                    psm_mean: pm,
+                    dmp_mean: dm,
+                    psm_median: median(p).unwrap_or(f64::NAN),
+                    dmp_median: median(d).unwrap_or(f64::NAN),
+                    rel_diff: pm / dm - 1.0,
+                    ci_low,
+                    ci_high,
+                });
             }
         }
     }
@@ -135,9 +152,25 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
 
 /// `table3.csv`: the columns first, then metric, subject and the medians.
 pub fn table3_csv(rows: &[Table3Row]) -> String {
-    let mut s = String::from("motion,payload_kg,n,psm_mean,dmp_mean,rel_diff,ci_low,ci_high,metric,subject,psm_median,dmp_median\n");
+    let mut s = String::from(
+        "motion,payload_kg,n,psm_mean,dmp_mean,rel_diff,ci_low,ci_high,metric,subject,psm_median,dmp_median\n",
+    );
     for r in rows {
-        s.push_str(&format!("{},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{},{:?},{:?}\n", r.motion, r.payload_kg, r.n, r.psm_mean, r.dmp_mean, r.rel_diff, r.ci_low, r.ci_high, r.metric, r.subject, r.psm_median, r.dmp_median));
+        s.push_str(&format!(
+            "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{},{:?},{:?}\n",
+            r.motion,
+            r.payload_kg,
+            r.n,
+            r.psm_mean,
+            r.dmp_mean,
+            r.rel_diff,
+            r.ci_low,
+            r.ci_high,
+            r.metric,
+            r.subject,
+            r.psm_median,
+            r.dmp_median
+        ));
     }
     s
 }
@@ -153,12 +186,39 @@ pub fn table3_md(rows: &[Table3Row]) -> String {
     let mut s = String::from("| motion | payload | metric | n | PSM mean | DMP mean | PSM median | DMP median | PSM vs DMP (95% CI) | paper PSM vs DMP |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows.iter().filter(|r| r.subject == "all") {
         let unit = METRICS.iter().find(|m| m.0 == r.metric).map_or("", |m| m.1);
-        let paper = PAPER_TABLE_III.iter().find(|p| p.0 == r.motion && p.1 == r.payload_kg && r.metric == "mean_sq_torque").map_or("-".to_string(), |p| format!("{:.1} vs {:.1} ({})", p.2, p.3, pct(p.2 / p.3 - 1.0)));
-        s.push_str(&format!("| {} | {} kg | {} [{unit}] | {} | {:.4} | {:.4} | {:.4} | {:.4} | {} ({} .. {}) | {paper} |\n", r.motion, r.payload_kg, r.metric, r.n, r.psm_mean, r.dmp_mean, r.psm_median, r.dmp_median, pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high)));
+        let paper = PAPER_TABLE_III
+            .iter()
+            .find(|p| p.0 == r.motion && p.1 == r.payload_kg && r.metric == "mean_sq_torque")
+            .map_or("-".to_string(), |p| format!("{:.1} vs {:.1} ({})", p.2, p.3, pct(p.2 / p.3 - 1.0)));
+        s.push_str(&format!(
+            "| {} | {} kg | {} [{unit}] | {} | {:.4} | {:.4} | {:.4} | {:.4} | {} ({} .. {}) | {paper} |\n",
+            r.motion,
+            r.payload_kg,
+            r.metric,
+            r.n,
+            r.psm_mean,
+            r.dmp_mean,
+            r.psm_median,
+            r.dmp_median,
+            pct(r.rel_diff),
+            pct(r.ci_low),
+            pct(r.ci_high)
+        ));
     }
     s.push_str("\nPer subject, mean ||tau||^2 [N^2 m^2]:\n\n| motion | payload | subject | n | PSM mean | DMP mean | PSM vs DMP (95% CI) |\n|---|---|---|---|---|---|---|\n");
     for r in rows.iter().filter(|r| r.metric == "mean_sq_torque") {
-        s.push_str(&format!("| {} | {} kg | {} | {} | {:.1} | {:.1} | {} ({} .. {}) |\n", r.motion, r.payload_kg, r.subject, r.n, r.psm_mean, r.dmp_mean, pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high)));
+        s.push_str(&format!(
+            "| {} | {} kg | {} | {} | {:.1} | {:.1} | {} ({} .. {}) |\n",
+            r.motion,
+            r.payload_kg,
+            r.subject,
+            r.n,
+            r.psm_mean,
+            r.dmp_mean,
+            pct(r.rel_diff),
+            pct(r.ci_low),
+            pct(r.ci_high)
+        ));
     }
     s
 }

@@ -37,7 +37,11 @@ impl Task {
     /// The task of a command's case: `flag` if given, else the pour for the synthetic pour
     /// (`synthetic`, the motion generated when no recording is read), else none. An error, naming
     /// the recording, when the task needs hand markers that `demo` does not have.
-    pub fn of_input(flag: Option<Task>, synthetic: Option<crate::demo::synthetic::Motion>, demo: &crate::demo::Demonstration) -> Result<Option<Task>, String> {
+    pub fn of_input(
+        flag: Option<Task>,
+        synthetic: Option<crate::demo::synthetic::Motion>,
+        demo: &crate::demo::Demonstration,
+    ) -> Result<Option<Task>, String> {
         let task = flag.or((synthetic == Some(crate::demo::synthetic::Motion::Pour)).then_some(Task::Pour));
         match (task, &demo.hand) {
             (Some(Task::Pour), None) => Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", demo.source.display())),
@@ -96,7 +100,8 @@ fn within((d, a): (f64, f64)) -> bool {
 /// frame the correspondence maps to the robot's base).
 pub fn pour(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]], hand: &[HandAxes]) -> PourOutcome {
     let mut data = Data::new(model);
-    let demo: Vec<Pose> = q_demo.iter().zip(hand).map(|(q, h)| Pose { hand: *h, ..pose(model, &mut data, q) }).collect();
+    let demo: Vec<Pose> =
+        q_demo.iter().zip(hand).map(|(q, h)| Pose { hand: *h, ..pose(model, &mut data, q) }).collect();
     let tilt: Vec<f64> = demo.iter().map(|p| hand_angle(&demo[0].hand, &p.hand).to_degrees()).collect();
     let at = (0..demo.len()).fold(0, |b, l| if tilt[l] > tilt[b] { l } else { b });
     let target = &demo[at];
@@ -109,7 +114,9 @@ pub fn pour(rec: &Record, model: &Model, t_demo: &[f64], q_demo: &[[f64; 7]], ha
         let p = pose(model, &mut data, q);
         let e = error(&p, target);
         dwell += within(e) as usize;
-        if (e.0 / POUR_POSITION_TOL_M).max(e.1 / POUR_TILT_TOL_DEG) < (nearest.0 / POUR_POSITION_TOL_M).max(nearest.1 / POUR_TILT_TOL_DEG) {
+        if (e.0 / POUR_POSITION_TOL_M).max(e.1 / POUR_TILT_TOL_DEG)
+            < (nearest.0 / POUR_POSITION_TOL_M).max(nearest.1 / POUR_TILT_TOL_DEG)
+        {
             nearest = e;
         }
         last = Some(p);

@@ -52,7 +52,10 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
     let runs: Vec<Vec<RunSummary>> = demos
         .par_iter()
         .map(|d| {
-            let case = Case { preset: Some(format!("tradeoff-{weight}")), ..Case::with_config(motion, d.clone(), PsmConfig::trade_off(weight).with_payload(payload_kg)) };
+            let case = Case {
+                preset: Some(format!("tradeoff-{weight}")),
+                ..Case::with_config(motion, d.clone(), PsmConfig::trade_off(weight).with_payload(payload_kg))
+            };
             let case = match task {
                 Some(t) => case.with_task(t),
                 None => case,
@@ -74,7 +77,13 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
         })
         .collect();
     let ran: Vec<(&Metrics, &Metrics)> = pairs.iter().filter_map(|(p, d, _)| p.as_ref().map(|p| (p, d))).collect();
-    let mean = |f: &dyn Fn(&(&Metrics, &Metrics)) -> f64| if ran.is_empty() { f64::NAN } else { ran.iter().map(f).sum::<f64>() / ran.len() as f64 };
+    let mean = |f: &dyn Fn(&(&Metrics, &Metrics)) -> f64| {
+        if ran.is_empty() {
+            f64::NAN
+        } else {
+            ran.iter().map(f).sum::<f64>() / ran.len() as f64
+        }
+    };
     Row {
         weight,
         psm_msq: mean(&|(p, _)| p.mean_sq_torque_norm),
@@ -87,7 +96,13 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
 }
 
 /// The trade-off on `demos` (one row per weight of [`WEIGHTS`]), judged on `task` where given.
-pub fn sweep(demos: &[Demonstration], payload_kg: f64, task: Option<Task>, motion: &str, progress: &dyn Fn(usize, usize)) -> Vec<Row> {
+pub fn sweep(
+    demos: &[Demonstration],
+    payload_kg: f64,
+    task: Option<Task>,
+    motion: &str,
+    progress: &dyn Fn(usize, usize),
+) -> Vec<Row> {
     WEIGHTS
         .iter()
         .enumerate()
@@ -107,8 +122,16 @@ pub const MAX_EE_PATH_ERROR_M: f64 = 0.03;
 /// task on every recording; the saving counted as its smallest over the tables. `None` if no
 /// weight qualifies.
 pub fn choose(tables: &[&[Row]]) -> Option<f64> {
-    let ok = |w: f64| tables.iter().all(|t| t.iter().find(|r| r.weight == w).is_some_and(|r| r.ee_path_error_mean_m <= MAX_EE_PATH_ERROR_M && r.task_success == 1.0 && r.failed == 0));
-    let saving = |w: f64| tables.iter().filter_map(|t| t.iter().find(|r| r.weight == w)).map(Row::saving).fold(f64::INFINITY, f64::min);
+    let ok = |w: f64| {
+        tables.iter().all(|t| {
+            t.iter().find(|r| r.weight == w).is_some_and(|r| {
+                r.ee_path_error_mean_m <= MAX_EE_PATH_ERROR_M && r.task_success == 1.0 && r.failed == 0
+            })
+        })
+    };
+    let saving = |w: f64| {
+        tables.iter().filter_map(|t| t.iter().find(|r| r.weight == w)).map(Row::saving).fold(f64::INFINITY, f64::min)
+    };
     WEIGHTS.iter().copied().filter(|&w| ok(w)).max_by(|&a, &b| saving(a).total_cmp(&saving(b)))
 }
 
@@ -116,7 +139,10 @@ pub fn choose(tables: &[&[Row]]) -> Option<f64> {
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from("weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success\n");
     for r in rows {
-        s.push_str(&format!("{:?},{:?},{:?},{:?},{:?},{:?}\n", r.weight, r.psm_msq, r.dmp_msq, r.ee_path_error_mean_m, r.jerk_rms, r.task_success));
+        s.push_str(&format!(
+            "{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            r.weight, r.psm_msq, r.dmp_msq, r.ee_path_error_mean_m, r.jerk_rms, r.task_success
+        ));
     }
     s
 }
@@ -126,7 +152,17 @@ pub fn markdown(title: &str, rows: &[Row], chosen: Option<f64>) -> String {
     let mut s = format!("### {title}\n\n| weight | PSM mean ||tau||^2 | DMP | saving | ee path error [m] | jerk RMS [rad/s^3] | task success | failed fits |\n|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let mark = if Some(r.weight) == chosen { " (chosen)" } else { "" };
-        s.push_str(&format!("| {}{mark} | {:.1} | {:.1} | {:.1}% | {:.4} | {:.1} | {:.0}% | {} |\n", r.weight, r.psm_msq, r.dmp_msq, 100.0 * r.saving(), r.ee_path_error_mean_m, r.jerk_rms, 100.0 * r.task_success, r.failed));
+        s.push_str(&format!(
+            "| {}{mark} | {:.1} | {:.1} | {:.1}% | {:.4} | {:.1} | {:.0}% | {} |\n",
+            r.weight,
+            r.psm_msq,
+            r.dmp_msq,
+            100.0 * r.saving(),
+            r.ee_path_error_mean_m,
+            r.jerk_rms,
+            100.0 * r.task_success,
+            r.failed
+        ));
     }
     s
 }

@@ -18,7 +18,13 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
     let mut check = |element: &str, quantity: &str, ours: &[f64], theirs: &[f64]| -> Result<(), ModelError> {
         let e = ours.iter().zip(theirs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         if e.is_nan() || e > tolerance || ours.len() != theirs.len() {
-            return Err(ModelError::Disagree { path: path.clone(), element: element.into(), quantity: quantity.into(), urdf: format!("{ours:?}"), mjcf: format!("{theirs:?}") });
+            return Err(ModelError::Disagree {
+                path: path.clone(),
+                element: element.into(),
+                quantity: quantity.into(),
+                urdf: format!("{ours:?}"),
+                mjcf: format!("{theirs:?}"),
+            });
         }
         worst = worst.max(e);
         Ok(())
@@ -26,26 +32,45 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
     // Order: MuJoCo's dofs of this arm must come in our kinematic order.
     let dofs = &idx.dof;
     if dofs.windows(2).any(|w| w[1] != w[0] + 1) {
-        return Err(ModelError::Disagree { path: path.clone(), element: format!("{arm} arm"), quantity: "joint order".into(), urdf: format!("{:?}", model.joints.iter().map(|j| &j.name).collect::<Vec<_>>()), mjcf: format!("dof addresses {dofs:?}") });
+        return Err(ModelError::Disagree {
+            path: path.clone(),
+            element: format!("{arm} arm"),
+            quantity: "joint order".into(),
+            urdf: format!("{:?}", model.joints.iter().map(|j| &j.name).collect::<Vec<_>>()),
+            mjcf: format!("dof addresses {dofs:?}"),
+        });
     }
     let nbody = m.ffi().nbody as usize;
     let parent = m.body_parentid();
     let pose_of_body = |b: usize| {
         let q = m.body_quat()[b];
-        let r = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
+        let r =
+            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
         Pose { rot: r, pos: Vector3::from(m.body_pos()[b]) }
     };
     let inertia_of_body = |b: usize| {
         let q = m.body_iquat()[b];
-        let r = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
+        let r =
+            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
         let d = m.body_inertia()[b];
-        Inertia { mass: m.body_mass()[b], com: Vector3::from(m.body_ipos()[b]), rot: r * Matrix3::from_diagonal(&Vector3::from(d)) * r.transpose() }
+        Inertia {
+            mass: m.body_mass()[b],
+            com: Vector3::from(m.body_ipos()[b]),
+            rot: r * Matrix3::from_diagonal(&Vector3::from(d)) * r.transpose(),
+        }
     };
     for (i, j) in model.joints.iter().enumerate() {
-        let jid = m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_JOINT, &j.name).expect("resolved at load");
+        let jid =
+            m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_JOINT, &j.name).expect("resolved at load");
         let b = idx.bodies[i];
         if m.id_to_name(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, b) != Some(j.link.as_str()) {
-            return Err(ModelError::Disagree { path: path.clone(), element: j.name.clone(), quantity: "child link".into(), urdf: j.link.clone(), mjcf: format!("{:?}", m.id_to_name(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, b)) });
+            return Err(ModelError::Disagree {
+                path: path.clone(),
+                element: j.name.clone(),
+                quantity: "child link".into(),
+                urdf: j.link.clone(),
+                mjcf: format!("{:?}", m.id_to_name(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, b)),
+            });
         }
         check(&j.name, "axis", model.axis[i].as_slice(), &m.jnt_axis()[jid])?;
         check(&j.name, "range [rad]", &[j.lower, j.upper], &m.jnt_range()[jid])?;
@@ -58,7 +83,10 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
         let mut pose = pose_of_body(b);
         let mut p = parent[b] as usize;
         let stop = if i == 0 { None } else { Some(idx.bodies[i - 1]) };
-        while Some(p) != stop && p != 0 && m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, &model.base_link) != Some(p) {
+        while Some(p) != stop
+            && p != 0
+            && m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, &model.base_link) != Some(p)
+        {
             pose = pose_of_body(p).compose(&pose);
             p = parent[p] as usize;
         }

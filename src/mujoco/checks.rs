@@ -9,14 +9,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use crate::error::ModelError;
+use crate::mujoco::sim::Sim;
 use crate::robot::crba::mass_matrix;
 use crate::robot::data::Data;
-use crate::error::ModelError;
 use crate::robot::fk::{forward_kinematics, frame_pose};
 use crate::robot::jacobian::link_jacobian;
 use crate::robot::model::{Arm, Model, Payload};
 use crate::robot::rnea::{gravity, rnea, Terms};
-use crate::mujoco::sim::Sim;
 
 /// Tolerances, each with why it is that size.
 pub mod tol {
@@ -75,7 +75,16 @@ pub struct CheckResult {
 
 impl CheckResult {
     pub(crate) fn new(name: &str, worst: f64, tolerance: f64, samples: usize, unit: &str, detail: String) -> Self {
-        CheckResult { name: name.into(), worst, tolerance, passed: worst <= tolerance && worst.is_finite(), samples, unit: unit.into(), detail, open: false }
+        CheckResult {
+            name: name.into(),
+            worst,
+            tolerance,
+            passed: worst <= tolerance && worst.is_finite(),
+            samples,
+            unit: unit.into(),
+            detail,
+            open: false,
+        }
     }
 
     /// The same check marked open ([`CheckResult::open`]).
@@ -123,7 +132,9 @@ pub fn fk_vs_mujoco(arm: Arm, payload: Payload, states: usize, seed: u64) -> Res
         .frames
         .iter()
         .enumerate()
-        .filter_map(|(k, f)| sim.model().name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, &f.name).map(|b| (k, b)))
+        .filter_map(|(k, f)| {
+            sim.model().name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, &f.name).map(|b| (k, b))
+        })
         .collect();
     let (mut worst, mut detail) = (0.0f64, String::new());
     for s in 0..states {
@@ -156,7 +167,14 @@ pub fn fk_vs_mujoco(arm: Arm, payload: Payload, states: usize, seed: u64) -> Res
             compare(&model.frames[k].name, &p.pos, &p.rot, b, &mut worst);
         }
     }
-    Ok(CheckResult::new(&format!("FK vs MuJoCo xpos/xmat ({arm}, {} kg)", payload.mass), worst, tol::FK, states, "m, abs", detail))
+    Ok(CheckResult::new(
+        &format!("FK vs MuJoCo xpos/xmat ({arm}, {} kg)", payload.mass),
+        worst,
+        tol::FK,
+        states,
+        "m, abs",
+        detail,
+    ))
 }
 
 /// M(q) by CRBA vs MuJoCo `mj_fullM`.
@@ -175,11 +193,23 @@ pub fn mass_matrix_vs_mujoco(arm: Arm, payload: Payload, states: usize, seed: u6
             at = s;
         }
     }
-    Ok(CheckResult::new(&format!("M(q) CRBA vs mj_fullM ({arm}, {} kg)", payload.mass), worst, tol::DYNAMICS_REL, states, "relative", format!("state {at}")))
+    Ok(CheckResult::new(
+        &format!("M(q) CRBA vs mj_fullM ({arm}, {} kg)", payload.mass),
+        worst,
+        tol::DYNAMICS_REL,
+        states,
+        "relative",
+        format!("state {at}"),
+    ))
 }
 
 /// g(q) vs MuJoCo `mj_inverse` at rest, and full RNEA (Coriolis included) vs `mj_inverse`.
-pub fn inverse_dynamics_vs_mujoco(arm: Arm, payload: Payload, states: usize, seed: u64) -> Result<[CheckResult; 2], ModelError> {
+pub fn inverse_dynamics_vs_mujoco(
+    arm: Arm,
+    payload: Payload,
+    states: usize,
+    seed: u64,
+) -> Result<[CheckResult; 2], ModelError> {
     let (model, mut sim) = setup(arm, payload)?;
     let mut data = Data::new(&model);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -202,8 +232,22 @@ pub fn inverse_dynamics_vs_mujoco(arm: Arm, payload: Payload, states: usize, see
         }
     }
     Ok([
-        CheckResult::new(&format!("g(q) vs mj_inverse ({arm}, {} kg)", payload.mass), wg, tol::DYNAMICS_REL, states, "relative", format!("state {ag}")),
-        CheckResult::new(&format!("RNEA (with Coriolis) vs mj_inverse ({arm}, {} kg)", payload.mass), wf, tol::DYNAMICS_REL, states, "relative", format!("state {af}")),
+        CheckResult::new(
+            &format!("g(q) vs mj_inverse ({arm}, {} kg)", payload.mass),
+            wg,
+            tol::DYNAMICS_REL,
+            states,
+            "relative",
+            format!("state {ag}"),
+        ),
+        CheckResult::new(
+            &format!("RNEA (with Coriolis) vs mj_inverse ({arm}, {} kg)", payload.mass),
+            wf,
+            tol::DYNAMICS_REL,
+            states,
+            "relative",
+            format!("state {af}"),
+        ),
     ])
 }
 
@@ -228,7 +272,14 @@ pub fn crba_vs_rnea(model: &Model, states: usize, seed: u64) -> CheckResult {
         }
         worst = worst.max((&m - &cols).norm() / cols.norm());
     }
-    CheckResult::new(&format!("CRBA vs RNEA columns ({} kg)", model.payload().mass), worst, tol::CRBA_RNEA_REL, states, "relative", String::new())
+    CheckResult::new(
+        &format!("CRBA vs RNEA columns ({} kg)", model.payload().mass),
+        worst,
+        tol::CRBA_RNEA_REL,
+        states,
+        "relative",
+        String::new(),
+    )
 }
 
 /// Geometric Jacobian of every link origin and of the payload point vs central finite
@@ -239,7 +290,8 @@ pub fn jacobian_vs_finite_differences(model: &Model, states: usize, seed: u64) -
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let nv = model.nv();
     let h = tol::FD_STEP;
-    let mut points: Vec<(usize, Vector3<f64>, String)> = (0..nv).map(|i| (i, Vector3::zeros(), model.joints[i].link.clone())).collect();
+    let mut points: Vec<(usize, Vector3<f64>, String)> =
+        (0..nv).map(|i| (i, Vector3::zeros(), model.joints[i].link.clone())).collect();
     if let Some(f) = model.payload_frame() {
         let fr = &model.frames[f];
         points.push((fr.parent, fr.placement.pos, fr.name.clone()));
@@ -274,7 +326,14 @@ pub fn jacobian_vs_finite_differences(model: &Model, states: usize, seed: u64) -
             }
         }
     }
-    CheckResult::new(&format!("Jacobians vs central differences ({} kg)", model.payload().mass), worst, tol::JACOBIAN_FD, states, "abs", detail)
+    CheckResult::new(
+        &format!("Jacobians vs central differences ({} kg)", model.payload().mass),
+        worst,
+        tol::JACOBIAN_FD,
+        states,
+        "abs",
+        detail,
+    )
 }
 
 /// The change that `mass` kg at the payload makes to g(q) and M(q): ours vs MuJoCo's.
@@ -307,5 +366,12 @@ pub fn payload_change_vs_mujoco(arm: Arm, mass: f64, states: usize, seed: u64) -
             at = s;
         }
     }
-    Ok(CheckResult::new(&format!("payload 0 -> {mass} kg: change in g, M vs MuJoCo ({arm})"), worst, tol::PAYLOAD_REL, states, "relative", format!("state {at}")))
+    Ok(CheckResult::new(
+        &format!("payload 0 -> {mass} kg: change in g, M vs MuJoCo ({arm})"),
+        worst,
+        tol::PAYLOAD_REL,
+        states,
+        "relative",
+        format!("state {at}"),
+    ))
 }

@@ -18,8 +18,8 @@ use std::path::Path;
 use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
-use crate::robot::urdf::urdf_inertia;
 use crate::robot::spatial::Pose;
+use crate::robot::urdf::urdf_inertia;
 
 /// What the MJCF needs beyond the URDF.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,18 +92,42 @@ pub fn mjcf_from_urdf(robot: &urdf_rs::Robot, path: &Path, opts: &MjcfOptions) -
     let is_child: std::collections::HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     let roots: Vec<&urdf_rs::Link> = robot.links.iter().filter(|l| !is_child.contains(l.name.as_str())).collect();
     if roots.len() != 1 {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("expected one root link, found {}", roots.len()) });
+        return Err(ModelError::BadChain {
+            path: path.into(),
+            message: format!("expected one root link, found {}", roots.len()),
+        });
     }
     let root = roots[0];
     let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
 
-    let mut w = Writer { out: String::new(), opts, path, links: &links, children: &children, trees: 0, excludes: Vec::new(), motors: Vec::new() };
+    let mut w = Writer {
+        out: String::new(),
+        opts,
+        path,
+        links: &links,
+        children: &children,
+        trees: 0,
+        excludes: Vec::new(),
+        motors: Vec::new(),
+    };
     let o = &mut w.out;
-    writeln!(o, "<!-- Generated from {} by `cargo run --release --bin gen-mjcf`; do not edit.", path.file_name().and_then(|s| s.to_str()).unwrap_or("the URDF")).unwrap();
-    writeln!(o, "     The URDF is the source of truth; models/yumi/README.md gives every number's provenance. -->").unwrap();
+    writeln!(
+        o,
+        "<!-- Generated from {} by `cargo run --release --bin gen-mjcf`; do not edit.",
+        path.file_name().and_then(|s| s.to_str()).unwrap_or("the URDF")
+    )
+    .unwrap();
+    writeln!(o, "     The URDF is the source of truth; models/yumi/README.md gives every number's provenance. -->")
+        .unwrap();
     writeln!(o, "<mujoco model=\"{}\">", esc(&robot.name)).unwrap();
     writeln!(o, "  <compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"false\"/>").unwrap();
-    writeln!(o, "  <option timestep=\"{:?}\" integrator=\"{}\" gravity=\"0 0 -9.81\"/>", opts.timestep, esc(&opts.integrator)).unwrap();
+    writeln!(
+        o,
+        "  <option timestep=\"{:?}\" integrator=\"{}\" gravity=\"0 0 -9.81\"/>",
+        opts.timestep,
+        esc(&opts.integrator)
+    )
+    .unwrap();
     writeln!(o, "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>").unwrap();
     writeln!(o, "  <default><geom rgba=\"0.75 0.75 0.8 1\"/></default>").unwrap();
     writeln!(o, "  <worldbody>").unwrap();
@@ -131,7 +155,8 @@ pub fn mjcf_from_urdf(robot: &urdf_rs::Robot, path: &Path, opts: &MjcfOptions) -
     w.out.push_str("  </actuator>\n");
     // Keyframe in MuJoCo's joint order (the order bodies were written).
     let home: HashMap<&str, f64> = opts.home.iter().map(|(n, q)| (n.as_str(), *q)).collect();
-    let qpos: Vec<String> = w.motors.iter().map(|(j, _)| format!("{:?}", home.get(j.as_str()).copied().unwrap_or(0.0))).collect();
+    let qpos: Vec<String> =
+        w.motors.iter().map(|(j, _)| format!("{:?}", home.get(j.as_str()).copied().unwrap_or(0.0))).collect();
     writeln!(w.out, "  <keyframe><key name=\"home\" qpos=\"{}\"/></keyframe>", qpos.join(" ")).unwrap();
     w.out.push_str("</mujoco>\n");
     Ok(w.out)
@@ -161,7 +186,10 @@ impl Writer<'_> {
                 (None, true) => {
                     self.trees += 1;
                     if self.trees > 30 {
-                        return Err(ModelError::BadChain { path: self.path.into(), message: "more than 30 movable trees".into() });
+                        return Err(ModelError::BadChain {
+                            path: self.path.into(),
+                            message: "more than 30 movable trees".into(),
+                        });
                     }
                     // A link whose joint sits on the base would always touch it.
                     self.excludes.push((link.to_string(), j.child.link.clone()));
@@ -174,11 +202,28 @@ impl Writer<'_> {
         Ok(())
     }
 
-    fn body(&mut self, name: &str, pose: &Pose, joint: Option<&urdf_rs::Joint>, depth: usize, tree: Option<u32>) -> Result<(), ModelError> {
+    fn body(
+        &mut self,
+        name: &str,
+        pose: &Pose,
+        joint: Option<&urdf_rs::Joint>,
+        depth: usize,
+        tree: Option<u32>,
+    ) -> Result<(), ModelError> {
         let pad = " ".repeat(2 * depth);
         let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(pose.rot));
         let qv = q.quaternion();
-        writeln!(self.out, "{pad}<body name=\"{}\" pos=\"{}\" quat=\"{:?} {:?} {:?} {:?}\">", esc(name), v3(&pose.pos), qv.w, qv.i, qv.j, qv.k).unwrap();
+        writeln!(
+            self.out,
+            "{pad}<body name=\"{}\" pos=\"{}\" quat=\"{:?} {:?} {:?} {:?}\">",
+            esc(name),
+            v3(&pose.pos),
+            qv.w,
+            qv.i,
+            qv.j,
+            qv.k
+        )
+        .unwrap();
         if let Some(j) = joint {
             match j.joint_type {
                 urdf_rs::JointType::Fixed => {}
@@ -194,7 +239,13 @@ impl Writer<'_> {
                     self.motors.push((j.name.clone(), j.limit.effort));
                 }
                 ref other => {
-                    return Err(ModelError::BadChain { path: self.path.into(), message: format!("joint `{}` is {:?}; only revolute, continuous and fixed joints are supported", j.name, other) });
+                    return Err(ModelError::BadChain {
+                        path: self.path.into(),
+                        message: format!(
+                            "joint `{}` is {:?}; only revolute, continuous and fixed joints are supported",
+                            j.name, other
+                        ),
+                    });
                 }
             }
         }
@@ -202,7 +253,19 @@ impl Writer<'_> {
         let inertia = urdf_inertia(link, self.path)?;
         if inertia.mass > 0.0 {
             let i = inertia.rot;
-            writeln!(self.out, "{pad}  <inertial pos=\"{}\" mass=\"{:?}\" fullinertia=\"{:?} {:?} {:?} {:?} {:?} {:?}\"/>", v3(&inertia.com), inertia.mass, i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]).unwrap();
+            writeln!(
+                self.out,
+                "{pad}  <inertial pos=\"{}\" mass=\"{:?}\" fullinertia=\"{:?} {:?} {:?} {:?} {:?} {:?}\"/>",
+                v3(&inertia.com),
+                inertia.mass,
+                i[(0, 0)],
+                i[(1, 1)],
+                i[(2, 2)],
+                i[(0, 1)],
+                i[(0, 2)],
+                i[(1, 2)]
+            )
+            .unwrap();
         }
         // Collision capsules, link origin to each child joint origin.
         let bit = match tree {
@@ -220,15 +283,28 @@ impl Writer<'_> {
         // (inertiafromgeom is off).
         for (k, vis) in link.visual.iter().enumerate() {
             let size = match &vis.geometry {
-                urdf_rs::Geometry::Box { size } => format!("type=\"box\" size=\"{:?} {:?} {:?}\"", size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                urdf_rs::Geometry::Box { size } => {
+                    format!("type=\"box\" size=\"{:?} {:?} {:?}\"", size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
+                }
                 urdf_rs::Geometry::Sphere { radius } => format!("type=\"sphere\" size=\"{radius:?}\""),
-                urdf_rs::Geometry::Cylinder { radius, length } => format!("type=\"cylinder\" size=\"{radius:?} {:?}\"", length / 2.0),
-                other => return Err(ModelError::BadChain { path: self.path.into(), message: format!("link `{name}`: visual geometry {other:?} is not supported (box, sphere, cylinder)") }),
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    format!("type=\"cylinder\" size=\"{radius:?} {:?}\"", length / 2.0)
+                }
+                other => {
+                    return Err(ModelError::BadChain {
+                        path: self.path.into(),
+                        message: format!(
+                            "link `{name}`: visual geometry {other:?} is not supported (box, sphere, cylinder)"
+                        ),
+                    })
+                }
             };
             let at = Pose::from_xyz_rpy(vis.origin.xyz.0, vis.origin.rpy.0);
             let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(at.rot));
             let qv = q.quaternion();
-            let rgba = vis.material.as_ref().and_then(|m| m.color.as_ref()).map_or(String::new(), |c| format!(" rgba=\"{:?} {:?} {:?} {:?}\"", c.rgba[0], c.rgba[1], c.rgba[2], c.rgba[3]));
+            let rgba = vis.material.as_ref().and_then(|m| m.color.as_ref()).map_or(String::new(), |c| {
+                format!(" rgba=\"{:?} {:?} {:?} {:?}\"", c.rgba[0], c.rgba[1], c.rgba[2], c.rgba[3])
+            });
             writeln!(self.out, "{pad}  <geom name=\"{}_visual{k}\" {size} pos=\"{}\" quat=\"{:?} {:?} {:?} {:?}\"{rgba} group=\"1\" contype=\"0\" conaffinity=\"0\"/>", esc(name), v3(&at.pos), qv.w, qv.i, qv.j, qv.k).unwrap();
         }
         self.children_of(name, depth + 1, tree)?;

@@ -28,7 +28,14 @@ pub struct EnergyDrift {
 /// random rest poses, with `integrator`, at the model's timestep and at half of it. Energy is
 /// conserved by the physics, so what drifts is the integrator's error, which must shrink at the
 /// integrator's order when the step is halved.
-pub fn energy_drift(arm: Arm, payload: Payload, integrator: mjtIntegrator, runs: usize, seconds: f64, seed: u64) -> Result<EnergyDrift, ModelError> {
+pub fn energy_drift(
+    arm: Arm,
+    payload: Payload,
+    integrator: mjtIntegrator,
+    runs: usize,
+    seconds: f64,
+    seed: u64,
+) -> Result<EnergyDrift, ModelError> {
     let (model, mut sim) = setup(arm, payload)?;
     sim.data.model_opt_mut().integrator = integrator as i32;
     sim.data.model_opt_mut().enableflags |= mjtEnableBit::mjENBL_ENERGY as i32;
@@ -63,7 +70,13 @@ pub fn energy_drift(arm: Arm, payload: Payload, integrator: mjtIntegrator, runs:
 
 /// MuJoCo with the motors applying our g(q) at every step, from random rest poses: the arm
 /// must stay where it is. Worst joint motion [rad] over `seconds`.
-pub fn gravity_compensation_holds(arm: Arm, payload: Payload, runs: usize, seconds: f64, seed: u64) -> Result<CheckResult, ModelError> {
+pub fn gravity_compensation_holds(
+    arm: Arm,
+    payload: Payload,
+    runs: usize,
+    seconds: f64,
+    seed: u64,
+) -> Result<CheckResult, ModelError> {
     let (model, mut sim) = setup(arm, payload)?;
     let mut data = Data::new(&model);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -83,6 +96,12 @@ pub fn gravity_compensation_holds(arm: Arm, payload: Payload, runs: usize, secon
         let q = sim.arm_q(arm);
         worst = worst.max(q.iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max));
     }
-    Ok(CheckResult::new(&format!("gravity compensation by our g(q) holds in MuJoCo {seconds} s ({arm}, {} kg)", payload.mass), worst, tol::GRAVITY_HOLD, runs, "rad", String::new()))
+    Ok(CheckResult::new(
+        &format!("gravity compensation by our g(q) holds in MuJoCo {seconds} s ({arm}, {} kg)", payload.mass),
+        worst,
+        tol::GRAVITY_HOLD,
+        runs,
+        "rad",
+        String::new(),
+    ))
 }
-

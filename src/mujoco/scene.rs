@@ -79,7 +79,10 @@ impl Sim {
     pub fn bodies(&self) -> Vec<Body> {
         let m = self.model();
         (0..m.ffi().nbody as usize)
-            .map(|b| Body { name: m.id_to_name(MjtObjBase::mjOBJ_BODY, b).map_or_else(|| format!("body{b}"), str::to_string), parent: (b > 0).then(|| m.body_parentid()[b] as usize) })
+            .map(|b| Body {
+                name: m.id_to_name(MjtObjBase::mjOBJ_BODY, b).map_or_else(|| format!("body{b}"), str::to_string),
+                parent: (b > 0).then(|| m.body_parentid()[b] as usize),
+            })
             .collect()
     }
 
@@ -98,7 +101,14 @@ impl Sim {
                     MjtGeomBase::mjGEOM_SPHERE => Shape::Sphere { radius: s[0] },
                     _ => return None,
                 };
-                (body > 0).then(|| Geom { name: m.id_to_name(MjtObjBase::mjOBJ_GEOM, g).map_or_else(|| format!("geom{g}"), str::to_string), body, shape, pos: m.geom_pos()[g], quat: m.geom_quat()[g], rgba: m.geom_rgba()[g] })
+                (body > 0).then(|| Geom {
+                    name: m.id_to_name(MjtObjBase::mjOBJ_GEOM, g).map_or_else(|| format!("geom{g}"), str::to_string),
+                    body,
+                    shape,
+                    pos: m.geom_pos()[g],
+                    quat: m.geom_quat()[g],
+                    rgba: m.geom_rgba()[g],
+                })
             })
             .collect()
     }

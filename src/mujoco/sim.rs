@@ -46,9 +46,13 @@ impl Sim {
     pub fn load(path: impl AsRef<Path>, arms: &[Arm]) -> Result<Sim, ModelError> {
         let path = path.as_ref().to_path_buf();
         if !path.is_file() {
-            return Err(ModelError::Io { path: path.clone(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
+            return Err(ModelError::Io {
+                path: path.clone(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+            });
         }
-        let model = MjModel::from_xml(&path).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        let model = MjModel::from_xml(&path)
+            .map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
         Sim::resolved(model, path, arms)
     }
 
@@ -64,7 +68,8 @@ impl Sim {
     /// Loads MJCF text (`name` stands for it in errors), resolving `arms`.
     pub fn from_mjcf_str(xml: &str, name: &str, arms: &[Arm]) -> Result<Sim, ModelError> {
         let path = PathBuf::from(name);
-        let model = MjModel::from_xml_string(xml).map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
+        let model = MjModel::from_xml_string(xml)
+            .map_err(|e| ModelError::MujocoLoad { path: path.clone(), message: e.to_string() })?;
         Sim::resolved(model, path, arms)
     }
 
@@ -82,7 +87,10 @@ impl Sim {
     /// then `mj_setConst` so derived constants follow.
     pub fn set_payload(&mut self, arm: Arm, payload: Payload) -> Result<(), InputError> {
         payload.validate()?;
-        let body = self.arm(arm).payload_body.ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
+        let body = self
+            .arm(arm)
+            .payload_body
+            .ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
         let i = payload.inertia();
         // SAFETY: only values of existing bodies change; no size, index or address does.
         let m = unsafe { self.data.model_mut() };
@@ -183,9 +191,20 @@ impl Sim {
 }
 
 fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelError> {
-    let missing = |kind: &'static str, name: &str| ModelError::MjcfMissing { path: path.to_path_buf(), kind, name: name.to_string() };
+    let missing = |kind: &'static str, name: &str| ModelError::MjcfMissing {
+        path: path.to_path_buf(),
+        kind,
+        name: name.to_string(),
+    };
     let joints: Vec<String> = arm.joint_names().to_vec();
-    let mut idx = ArmIndex { joints: joints.clone(), qpos: vec![], dof: vec![], bodies: vec![], actuators: vec![], payload_body: None };
+    let mut idx = ArmIndex {
+        joints: joints.clone(),
+        qpos: vec![],
+        dof: vec![],
+        bodies: vec![],
+        actuators: vec![],
+        payload_body: None,
+    };
     for j in &joints {
         let jid = model.name_to_id(MjtObjBase::mjOBJ_JOINT, j).ok_or_else(|| missing("joint", j))?;
         idx.qpos.push(model.jnt_qposadr()[jid] as usize);
@@ -196,6 +215,7 @@ fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelErro
         idx.actuators.push(aid);
     }
     let payload = format!("payload_{}", arm.suffix());
-    idx.payload_body = Some(model.name_to_id(MjtObjBase::mjOBJ_BODY, &payload).ok_or_else(|| missing("body", &payload))?);
+    idx.payload_body =
+        Some(model.name_to_id(MjtObjBase::mjOBJ_BODY, &payload).ok_or_else(|| missing("body", &payload))?);
     Ok(idx)
 }

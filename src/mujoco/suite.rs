@@ -51,7 +51,10 @@ fn per_payload(arm: Arm, mass: f64, n: usize, seed: u64) -> Result<Vec<CheckResu
 
 fn energy_checks(arm: Arm, seed: u64) -> Result<Vec<CheckResult>, ModelError> {
     let mut all = Vec::new();
-    for (name, integrator, min_order) in [("RK4", mjtIntegrator::mjINT_RK4, tol::ENERGY_ORDER_RK4), ("Euler", mjtIntegrator::mjINT_EULER, tol::ENERGY_ORDER_EULER)] {
+    for (name, integrator, min_order) in [
+        ("RK4", mjtIntegrator::mjINT_RK4, tol::ENERGY_ORDER_RK4),
+        ("Euler", mjtIntegrator::mjINT_EULER, tol::ENERGY_ORDER_EULER),
+    ] {
         let d = energy_drift(arm, Payload::new(1.0), integrator, 5, 1.0, seed)?;
         // Reported as the shortfall of the observed order below the accepted one.
         all.push(CheckResult {

@@ -86,7 +86,21 @@ pub struct Constraints {
 
 impl Default for Constraints {
     fn default() -> Self {
-        Constraints { joint_limits: true, torque_limit: None, motor_efforts: true, effort_margin: default_effort_margin(), torque_margin: default_margin(), continuity: true, accel_continuity: true, departure: true, speed_floor: default_speed_floor(), arrival: true, boundary: true, final_energy: true, positive_energy: true }
+        Constraints {
+            joint_limits: true,
+            torque_limit: None,
+            motor_efforts: true,
+            effort_margin: default_effort_margin(),
+            torque_margin: default_margin(),
+            continuity: true,
+            accel_continuity: true,
+            departure: true,
+            speed_floor: default_speed_floor(),
+            arrival: true,
+            boundary: true,
+            final_energy: true,
+            positive_energy: true,
+        }
     }
 }
 
@@ -304,8 +318,20 @@ impl PsmConfig {
     /// terms use (measured, docs/psm.md, section 3).
     pub fn trade_off(weight: f64) -> Self {
         let ([p2, p3], [s2, s3]) = TORQUE_WEIGHTS;
-        let constraints = Constraints { accel_continuity: false, departure: false, speed_floor: None, arrival: false, ..Constraints::default() };
-        PsmConfig { name: format!("trade-off-{weight}"), cut_points: 6, weights: Weights { wp: [1.0, weight * p2, weight * p3], ws: [weight * s2, weight * s3, 1.0] }, constraints, ..Self::scaption() }
+        let constraints = Constraints {
+            accel_continuity: false,
+            departure: false,
+            speed_floor: None,
+            arrival: false,
+            ..Constraints::default()
+        };
+        PsmConfig {
+            name: format!("trade-off-{weight}"),
+            cut_points: 6,
+            weights: Weights { wp: [1.0, weight * p2, weight * p3], ws: [weight * s2, weight * s3, 1.0] },
+            constraints,
+            ..Self::scaption()
+        }
     }
 
     /// A preset by name.
@@ -313,7 +339,11 @@ impl PsmConfig {
         match name {
             "scaption" | "imitate" => Ok(Self::scaption()),
             "pour" => Ok(Self::pour()),
-            other => Err(InputError::UnknownChoice { what: "preset", name: other.into(), valid: "scaption (imitate), pour".into() }),
+            other => Err(InputError::UnknownChoice {
+                what: "preset",
+                name: other.into(),
+                valid: "scaption (imitate), pour".into(),
+            }),
         }
     }
 
@@ -333,7 +363,10 @@ impl PsmConfig {
     /// or else the preset named `preset`. Errors name the file or list the presets.
     pub fn from_file_or_preset(config: Option<&std::path::Path>, preset: &str) -> Result<Self, String> {
         match config {
-            Some(p) => Self::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?).map_err(|e| format!("{}: {e}", p.display())),
+            Some(p) => {
+                Self::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?)
+                    .map_err(|e| format!("{}: {e}", p.display()))
+            }
             None => Self::preset(preset).map_err(|e| e.to_string()),
         }
     }
@@ -355,14 +388,20 @@ impl PsmConfig {
 
     /// Reads a config from JSON and validates it.
     pub fn from_json(text: &str) -> Result<Self, InputError> {
-        let c: PsmConfig = serde_json::from_str(text).map_err(|e| InputError::OutOfRange { name: "config", value: f64::NAN, message: format!("not a valid PSM config: {e}") })?;
+        let c: PsmConfig = serde_json::from_str(text).map_err(|e| InputError::OutOfRange {
+            name: "config",
+            value: f64::NAN,
+            message: format!("not a valid PSM config: {e}"),
+        })?;
         c.validate()?;
         Ok(c)
     }
 
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<(), InputError> {
-        let bad = |name: &'static str, value: f64, message: &str| Err(InputError::OutOfRange { name, value, message: message.into() });
+        let bad = |name: &'static str, value: f64, message: &str| {
+            Err(InputError::OutOfRange { name, value, message: message.into() })
+        };
         if self.cut_points < 2 {
             return bad("cut_points", self.cut_points as f64, "must be at least 2");
         }
@@ -371,7 +410,18 @@ impl PsmConfig {
         }
         for (k, w) in self.weights.wp.iter().chain(&self.weights.ws).enumerate() {
             if !(w.is_finite() && *w >= 0.0) {
-                return bad(["weights.wp[0]", "weights.wp[1]", "weights.wp[2]", "weights.ws[0]", "weights.ws[1]", "weights.ws[2]"][k], *w, "must be finite and >= 0");
+                return bad(
+                    [
+                        "weights.wp[0]",
+                        "weights.wp[1]",
+                        "weights.wp[2]",
+                        "weights.ws[0]",
+                        "weights.ws[1]",
+                        "weights.ws[2]",
+                    ][k],
+                    *w,
+                    "must be finite and >= 0",
+                );
             }
         }
         if self.weights.wp.iter().all(|w| *w == 0.0) {
@@ -390,7 +440,14 @@ impl PsmConfig {
             return bad("epsilon", self.epsilon, "must be > 0");
         }
         if !(0.0..=crate::robot::Payload::MAX_MASS).contains(&self.payload_kg) {
-            return bad("payload_kg", self.payload_kg, &format!("must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)", crate::robot::Payload::MAX_MASS));
+            return bad(
+                "payload_kg",
+                self.payload_kg,
+                &format!(
+                    "must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)",
+                    crate::robot::Payload::MAX_MASS
+                ),
+            );
         }
         if !(self.constraints.effort_margin >= 0.0 && self.constraints.effort_margin < 0.5) {
             return bad("constraints.effort_margin", self.constraints.effort_margin, "must be in [0, 0.5)");
@@ -414,19 +471,36 @@ impl PsmConfig {
         }
         if let Some(f) = self.constraints.speed_floor {
             if !(f.is_finite() && f > 0.0 && f < 1.0) {
-                return Err(InputError::OutOfRange { name: "constraints.speed_floor", value: f, message: "must be above 0 and below 1 (a fraction of the demonstrated speed), or null: no floor".into() });
+                return Err(InputError::OutOfRange {
+                    name: "constraints.speed_floor",
+                    value: f,
+                    message: "must be above 0 and below 1 (a fraction of the demonstrated speed), or null: no floor"
+                        .into(),
+                });
             }
         }
         if let Some(hz) = self.smoothing_hz {
             if !(hz.is_finite() && hz > 0.0) {
-                return Err(InputError::OutOfRange { name: "smoothing_hz", value: hz, message: "must be above 0 (or null: no smoothing)".into() });
+                return Err(InputError::OutOfRange {
+                    name: "smoothing_hz",
+                    value: hz,
+                    message: "must be above 0 (or null: no smoothing)".into(),
+                });
             }
         }
         if !(self.ridge >= 0.0 && self.tolerance >= 0.0 && self.roughness >= 0.0) {
             return bad("ridge", self.ridge, "ridge and tolerance must be >= 0");
         }
         let g = &self.gains;
-        for (name, v) in [("gains.p", g.p), ("gains.d", g.d), ("gains.portrait", g.portrait), ("gains.b", g.b), ("gains.goal_p", g.goal_p), ("gains.goal_d", g.goal_d), ("gains.goal_region", g.goal_region)] {
+        for (name, v) in [
+            ("gains.p", g.p),
+            ("gains.d", g.d),
+            ("gains.portrait", g.portrait),
+            ("gains.b", g.b),
+            ("gains.goal_p", g.goal_p),
+            ("gains.goal_d", g.goal_d),
+            ("gains.goal_region", g.goal_region),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(name, v, "must be finite and >= 0");
             }

@@ -17,14 +17,26 @@ use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea_after_fk, Terms};
 /// [N m] into `g` (`nv`), and c(q, qd_k) = C(q, qd_k) qd_k [N m], damping excluded, for each
 /// velocity qd_k [rad/s] of `velocities` (`nv` each, one after another) into `c` (the same
 /// layout); with `dg` (`nv x nv`, row-major), dg_i/dq_j ([`gravity_jacobian_after_fk`]).
-pub fn terms_at_pose<'d>(model: &Model, data: &'d mut Data, q: &[f64], velocities: &[f64], g: &mut [f64], c: &mut [f64], dg: Option<&mut [f64]>) -> Result<&'d DMatrix<f64>, InputError> {
+pub fn terms_at_pose<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    velocities: &[f64],
+    g: &mut [f64],
+    c: &mut [f64],
+    dg: Option<&mut [f64]>,
+) -> Result<&'d DMatrix<f64>, InputError> {
     let nv = model.nv();
     check_vector("q", q, nv)?;
     if g.len() != nv {
         return Err(InputError::LengthMismatch { name: "g", expected: nv, got: g.len() });
     }
     if !velocities.len().is_multiple_of(nv) {
-        return Err(InputError::LengthMismatch { name: "velocities", expected: nv * (velocities.len() / nv + 1), got: velocities.len() });
+        return Err(InputError::LengthMismatch {
+            name: "velocities",
+            expected: nv * (velocities.len() / nv + 1),
+            got: velocities.len(),
+        });
     }
     if c.len() != velocities.len() {
         return Err(InputError::LengthMismatch { name: "c", expected: velocities.len(), got: c.len() });
@@ -62,7 +74,17 @@ pub fn terms_at_pose<'d>(model: &Model, data: &'d mut Data, q: &[f64], velocitie
 /// `g` [N m each, `nv`]: three RNEA passes after one forward-kinematics pass, instead of M by
 /// CRBA and the products.
 #[allow(clippy::too_many_arguments)]
-pub fn path_torque_parts(model: &Model, data: &mut Data, q: &[f64], u: &[f64], w: &[f64], velocity_terms: bool, mu: &mut [f64], mwc: &mut [f64], g: &mut [f64]) -> Result<(), InputError> {
+pub fn path_torque_parts(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    u: &[f64],
+    w: &[f64],
+    velocity_terms: bool,
+    mu: &mut [f64],
+    mwc: &mut [f64],
+    g: &mut [f64],
+) -> Result<(), InputError> {
     let nv = model.nv();
     for (name, v) in [("q", q), ("u", u), ("w", w)] {
         check_vector(name, v, nv)?;
@@ -96,12 +118,23 @@ pub fn path_torque_parts(model: &Model, data: &mut Data, q: &[f64], u: &[f64], w
 /// along each direction of `directions` (`nv` each, one after another), into `out` (the same
 /// layout) [N m s / rad]; one RNEA pass per direction (c is quadratic in qd, so this is
 /// `(c(u + w) - c(u - w)) / 2` exactly; checked against it in the tests).
-pub fn coriolis_derivatives(model: &Model, data: &mut Data, q: &[f64], u: &[f64], directions: &[f64], out: &mut [f64]) -> Result<(), InputError> {
+pub fn coriolis_derivatives(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    u: &[f64],
+    directions: &[f64],
+    out: &mut [f64],
+) -> Result<(), InputError> {
     let nv = model.nv();
     check_vector("q", q, nv)?;
     check_vector("u", u, nv)?;
     if !directions.len().is_multiple_of(nv) || out.len() != directions.len() {
-        return Err(InputError::LengthMismatch { name: "directions and out", expected: nv * (directions.len() / nv), got: out.len() });
+        return Err(InputError::LengthMismatch {
+            name: "directions and out",
+            expected: nv * (directions.len() / nv),
+            got: out.len(),
+        });
     }
     for w in directions.chunks_exact(nv) {
         check_vector("directions", w, nv)?;

@@ -2,8 +2,8 @@
 //! mass matrix M(q), armature on its diagonal.
 use nalgebra::DMatrix;
 
-use crate::robot::data::Data;
 use crate::error::{check_vector, InputError};
+use crate::robot::data::Data;
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
 use crate::robot::spatial::MotionVector;

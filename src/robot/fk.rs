@@ -1,8 +1,8 @@
 //! Forward kinematics: the pose of every link frame in the world for joint angles q.
 //!
 //! `oM_i = oM_parent(i) * placement_i * Rot(axis_i, q_i)`, with `oM_base` the base link's pose.
-use crate::robot::data::Data;
 use crate::error::{check_vector, InputError};
+use crate::robot::data::Data;
 use crate::robot::model::Model;
 use crate::robot::spatial::{axis_angle, Pose};
 use nalgebra::Matrix3;

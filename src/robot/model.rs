@@ -125,7 +125,10 @@ impl Payload {
             return Err(InputError::OutOfRange {
                 name: "payload.mass",
                 value: self.mass,
-                message: format!("must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)", Self::MAX_MASS),
+                message: format!(
+                    "must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)",
+                    Self::MAX_MASS
+                ),
             });
         }
         if !(self.radius.is_finite() && self.radius > 0.0) {
@@ -214,8 +217,8 @@ impl Model {
     /// Reads the chain `spec` of the URDF at `path`.
     pub fn from_urdf_file(path: impl AsRef<Path>, spec: &ChainSpec) -> Result<Model, ModelError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
         Model::from_urdf_str(&text, path, spec)
     }
 
@@ -269,7 +272,10 @@ impl Model {
     pub fn set_payload(&mut self, payload: Payload) -> Result<(), InputError> {
         payload.validate()?;
         if self.payload_frame.is_none() && payload.mass > 0.0 {
-            return Err(InputError::UnknownName { kind: "frame", name: "payload (the chain has no payload link)".into() });
+            return Err(InputError::UnknownName {
+                kind: "frame",
+                name: "payload (the chain has no payload link)".into(),
+            });
         }
         self.payload = payload;
         self.body_inertia = self.link_inertia.clone();
@@ -306,4 +312,3 @@ impl Model {
         self.joints.iter().map(|j| j.effort).collect()
     }
 }
-

@@ -5,8 +5,8 @@
 //! [`Terms`] switches the velocity-product (Coriolis and centrifugal) terms off: that is the
 //! paper's eq. 11, `tau = M qdd + g`, which the learner uses. Joint terms of the model are
 //! added on top: armature `a_i qdd_i` always, viscous damping `d_i qd_i` with the velocity terms.
-use crate::robot::data::Data;
 use crate::error::{check_vector, InputError};
+use crate::robot::data::Data;
 use crate::robot::fk::forward_kinematics_unchecked;
 use crate::robot::model::Model;
 use crate::robot::spatial::MotionVector;
@@ -29,7 +29,14 @@ impl Terms {
 
 /// Joint torques [N m] for state `q` [rad], `qd` [rad/s] and acceleration `qdd` [rad/s^2]
 /// (each `nv`), with the chosen `terms`. Runs FK; the result is also in `data.tau`.
-pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64], qdd: &[f64], terms: Terms) -> Result<&'d [f64], InputError> {
+pub fn rnea<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    terms: Terms,
+) -> Result<&'d [f64], InputError> {
     let nv = model.nv();
     check_vector("q", q, nv)?;
     check_vector("qd", qd, nv)?;
@@ -42,7 +49,15 @@ pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64], qdd: &
 /// Full inverse dynamics and the paper's eq. 11 at one state, with one forward-kinematics pass:
 /// (`M qdd + c(q, qd) + g`, `M qdd + g`) [N m] (each `nv`, written into `full` and `eq11`). The
 /// closed loop needs both every step (the torque, and the Coriolis share).
-pub fn rnea_full_and_eq11(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], full: &mut [f64], eq11: &mut [f64]) -> Result<(), InputError> {
+pub fn rnea_full_and_eq11(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    full: &mut [f64],
+    eq11: &mut [f64],
+) -> Result<(), InputError> {
     let nv = model.nv();
     check_vector("q", q, nv)?;
     check_vector("qd", qd, nv)?;
@@ -137,9 +152,16 @@ pub(crate) fn rnea_after_fk(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f
 /// the bias acceleration `v_u x vj_w + v_w x vj_u` and the bias force
 /// `v_u x* I v_w + v_w x* I v_u` (Featherstone 2008, table 5.1, differentiated). The same as
 /// `(c(u + w) - c(u - w)) / 2`, which is exact for a quadratic, in one pass instead of two.
-pub(crate) fn coriolis_derivatives_after_fk(model: &Model, data: &mut Data, u: &[f64], directions: &[f64], out: &mut [f64]) {
+pub(crate) fn coriolis_derivatives_after_fk(
+    model: &Model,
+    data: &mut Data,
+    u: &[f64],
+    directions: &[f64],
+    out: &mut [f64],
+) {
     let nv = model.nv();
-    let joint_motion = |i: usize, rate: f64| MotionVector { ang: model.axis[i] * rate, lin: nalgebra::Vector3::zeros() };
+    let joint_motion =
+        |i: usize, rate: f64| MotionVector { ang: model.axis[i] * rate, lin: nalgebra::Vector3::zeros() };
     // The bodies' velocities at u (kept for every direction), then per direction w: their
     // velocities at w and the bilinear bias accelerations.
     let mut vu = vec![MotionVector::zero(); nv];
@@ -151,12 +173,16 @@ pub(crate) fn coriolis_derivatives_after_fk(model: &Model, data: &mut Data, u: &
     for (w, dc) in directions.chunks_exact(nv).zip(out.chunks_exact_mut(nv)) {
         for i in 0..nv {
             let x = &data.rel_pose[i];
-            let (vw_parent, a_parent) = model.parent[i].map_or((MotionVector::zero(), MotionVector::zero()), |p| (vw[p], acc[p]));
+            let (vw_parent, a_parent) =
+                model.parent[i].map_or((MotionVector::zero(), MotionVector::zero()), |p| (vw[p], acc[p]));
             let (vju, vjw) = (joint_motion(i, u[i]), joint_motion(i, w[i]));
             vw[i] = x.motion_to_child(&vw_parent).add(&vjw);
             acc[i] = x.motion_to_child(&a_parent).add(&vu[i].cross_motion(&vjw)).add(&vw[i].cross_motion(&vju));
             let inertia = model.body_inertia(i);
-            data.f[i] = inertia.apply(&acc[i]).add(&vu[i].cross_force(&inertia.apply(&vw[i]))).add(&vw[i].cross_force(&inertia.apply(&vu[i])));
+            data.f[i] = inertia
+                .apply(&acc[i])
+                .add(&vu[i].cross_force(&inertia.apply(&vw[i])))
+                .add(&vw[i].cross_force(&inertia.apply(&vu[i])));
         }
         for i in (0..nv).rev() {
             dc[i] = model.axis[i].dot(&data.f[i].ang);

@@ -64,9 +64,15 @@ pub fn rpy_to_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
     let (sp, cp) = rpy[1].sin_cos();
     let (sy, cy) = rpy[2].sin_cos();
     Matrix3::new(
-        cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-        sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-        -sp, cp * sr, cp * cr,
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
     )
 }
 
@@ -169,9 +175,7 @@ impl Inertia {
             return Inertia { mass: 0.0, com: Vector3::zeros(), rot: self.rot + o.rot };
         }
         let com = (self.com * self.mass + o.com * o.mass) / m;
-        let shift = |d: Vector3<f64>, mass: f64| {
-            (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * mass
-        };
+        let shift = |d: Vector3<f64>, mass: f64| (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * mass;
         let rot = self.rot + shift(self.com - com, self.mass) + o.rot + shift(o.com - com, o.mass);
         Inertia { mass: m, com, rot }
     }

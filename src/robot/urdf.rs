@@ -26,7 +26,11 @@ pub fn urdf_inertia(link: &urdf_rs::Link, path: &Path) -> Result<Inertia, ModelE
     let o = pose_of(&i.origin);
     let t = &i.inertia;
     let about_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
-    let bad = |message: String| ModelError::BadValue { path: path.to_path_buf(), element: format!("link `{}`", link.name), message };
+    let bad = |message: String| ModelError::BadValue {
+        path: path.to_path_buf(),
+        element: format!("link `{}`", link.name),
+        message,
+    };
     let nums = [i.mass.value, t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, o.pos.x, o.pos.y, o.pos.z];
     if nums.iter().any(|x| !x.is_finite()) {
         return Err(bad("inertial has a non-finite number".into()));
@@ -71,28 +75,46 @@ fn tree<'r>(robot: &'r urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Result<
     for j in &robot.joints {
         for l in [&j.parent.link, &j.child.link] {
             if !links.contains_key(l.as_str()) {
-                return Err(ModelError::MissingLink { path: path.into(), link: l.clone(), hint: format!("joint `{}` refers to it", j.name) });
+                return Err(ModelError::MissingLink {
+                    path: path.into(),
+                    link: l.clone(),
+                    hint: format!("joint `{}` refers to it", j.name),
+                });
             }
         }
         if parent_joint.insert(j.child.link.as_str(), j).is_some() {
-            return Err(ModelError::BadChain { path: path.into(), message: format!("link `{}` has two parent joints", j.child.link) });
+            return Err(ModelError::BadChain {
+                path: path.into(),
+                message: format!("link `{}` has two parent joints", j.child.link),
+            });
         }
         children.entry(j.parent.link.as_str()).or_default().push(j);
     }
     for name in [&spec.base_link, &spec.tip_link].into_iter().chain(spec.payload_link.iter()) {
         if !links.contains_key(name.as_str()) {
-            return Err(ModelError::MissingLink { path: path.into(), link: name.clone(), hint: "the chain needs it; check the URDF or the arm".into() });
+            return Err(ModelError::MissingLink {
+                path: path.into(),
+                link: name.clone(),
+                hint: "the chain needs it; check the URDF or the arm".into(),
+            });
         }
     }
     Ok(Tree { links, parent_joint, children })
 }
 
 /// The joints from base to tip, and the base's pose in the root frame (through fixed joints only).
-fn path_to_tip<'r>(tree: &Tree<'r>, path: &Path, spec: &ChainSpec) -> Result<(Vec<&'r urdf_rs::Joint>, Pose), ModelError> {
+fn path_to_tip<'r>(
+    tree: &Tree<'r>,
+    path: &Path,
+    spec: &ChainSpec,
+) -> Result<(Vec<&'r urdf_rs::Joint>, Pose), ModelError> {
     let mut path_joints: Vec<&urdf_rs::Joint> = Vec::new();
     let mut link = spec.tip_link.as_str();
     while link != spec.base_link {
-        let j = tree.parent_joint.get(link).ok_or_else(|| ModelError::BadChain { path: path.into(), message: format!("link `{}` is not below base link `{}`", spec.tip_link, spec.base_link) })?;
+        let j = tree.parent_joint.get(link).ok_or_else(|| ModelError::BadChain {
+            path: path.into(),
+            message: format!("link `{}` is not below base link `{}`", spec.tip_link, spec.base_link),
+        })?;
         path_joints.push(j);
         link = &j.parent.link;
     }
@@ -101,7 +123,13 @@ fn path_to_tip<'r>(tree: &Tree<'r>, path: &Path, spec: &ChainSpec) -> Result<(Ve
     let mut link = spec.base_link.as_str();
     while let Some(j) = tree.parent_joint.get(link) {
         if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
-            return Err(ModelError::BadChain { path: path.into(), message: format!("base link `{}` must be welded to the root, but joint `{}` moves", spec.base_link, j.name) });
+            return Err(ModelError::BadChain {
+                path: path.into(),
+                message: format!(
+                    "base link `{}` must be welded to the root, but joint `{}` moves",
+                    spec.base_link, j.name
+                ),
+            });
         }
         base_pose = pose_of(&j.origin).compose(&base_pose);
         link = &j.parent.link;
@@ -114,7 +142,11 @@ fn movable_joint(j: &urdf_rs::Joint, path: &Path) -> Result<(Joint, Vector3<f64>
     let a = Vector3::from(j.axis.xyz.0);
     let n = a.norm();
     if !(n.is_finite() && n > 1e-9) {
-        return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: "axis has zero length".into() });
+        return Err(ModelError::BadValue {
+            path: path.into(),
+            element: format!("joint `{}`", j.name),
+            message: "axis has zero length".into(),
+        });
     }
     let (lower, upper) = match j.joint_type {
         urdf_rs::JointType::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
@@ -123,10 +155,28 @@ fn movable_joint(j: &urdf_rs::Joint, path: &Path) -> Result<(Joint, Vector3<f64>
     // Written so that a NaN anywhere fails.
     let valid = lower <= upper && j.limit.effort >= 0.0 && j.limit.velocity >= 0.0;
     if !valid {
-        return Err(ModelError::BadValue { path: path.into(), element: format!("joint `{}`", j.name), message: format!("limits lower {lower}, upper {upper}, effort {}, velocity {} are not valid", j.limit.effort, j.limit.velocity) });
+        return Err(ModelError::BadValue {
+            path: path.into(),
+            element: format!("joint `{}`", j.name),
+            message: format!(
+                "limits lower {lower}, upper {upper}, effort {}, velocity {} are not valid",
+                j.limit.effort, j.limit.velocity
+            ),
+        });
     }
     let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-    Ok((Joint { name: j.name.clone(), link: j.child.link.clone(), lower, upper, effort: j.limit.effort, velocity: j.limit.velocity, damping }, a / n))
+    Ok((
+        Joint {
+            name: j.name.clone(),
+            link: j.child.link.clone(),
+            lower,
+            upper,
+            effort: j.limit.effort,
+            velocity: j.limit.velocity,
+            damping,
+        },
+        a / n,
+    ))
 }
 
 /// The chain `spec` of a parsed URDF: movable joints with their placements (fixed joints between
@@ -145,7 +195,15 @@ pub(crate) fn chain(robot: &urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Re
                 continue;
             }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {}
-            ref other => return Err(ModelError::BadChain { path: path.into(), message: format!("joint `{}` is {:?}; only revolute, continuous and fixed joints are supported", j.name, other) }),
+            ref other => {
+                return Err(ModelError::BadChain {
+                    path: path.into(),
+                    message: format!(
+                        "joint `{}` is {:?}; only revolute, continuous and fixed joints are supported",
+                        j.name, other
+                    ),
+                })
+            }
         }
         let (joint, a) = movable_joint(j, path)?;
         joints.push(joint);
@@ -155,10 +213,23 @@ pub(crate) fn chain(robot: &urdf_rs::Robot, path: &Path, spec: &ChainSpec) -> Re
         chain_links.push(j.child.link.as_str());
     }
     if joints.is_empty() {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("no movable joint between `{}` and `{}`", spec.base_link, spec.tip_link) });
+        return Err(ModelError::BadChain {
+            path: path.into(),
+            message: format!("no movable joint between `{}` and `{}`", spec.base_link, spec.tip_link),
+        });
     }
     let (link_inertia, frames, payload_frame) = fold_fixed(&tree, &chain_links, path, spec)?;
-    Ok(Chain { source: path.to_path_buf(), joints, base_pose, base_link: spec.base_link.clone(), placement, axis, link_inertia, frames, payload_frame })
+    Ok(Chain {
+        source: path.to_path_buf(),
+        joints,
+        base_pose,
+        base_link: spec.base_link.clone(),
+        placement,
+        axis,
+        link_inertia,
+        frames,
+        payload_frame,
+    })
 }
 
 /// Each movable link's inertia with its attachments, the fixed frames, and which is the payload's.
@@ -184,7 +255,12 @@ fn fold_fixed(tree: &Tree, chain_links: &[&str], path: &Path, spec: &ChainSpec) 
                 if spec.payload_link.as_deref() == Some(child) {
                     payload_frame = Some(frames.len());
                     if tree.links[child].inertial.mass.value != 0.0 {
-                        return Err(ModelError::BadValue { path: path.into(), element: format!("link `{child}`"), message: "the payload link must have mass 0 in the URDF; set the payload at run time".into() });
+                        return Err(ModelError::BadValue {
+                            path: path.into(),
+                            element: format!("link `{child}`"),
+                            message: "the payload link must have mass 0 in the URDF; set the payload at run time"
+                                .into(),
+                        });
                     }
                 } else {
                     inertia = inertia.combine(&urdf_inertia(tree.links[child], path)?.to_parent(&p));
@@ -196,7 +272,10 @@ fn fold_fixed(tree: &Tree, chain_links: &[&str], path: &Path, spec: &ChainSpec) 
         link_inertia.push(inertia);
     }
     if let (Some(link), None) = (&spec.payload_link, payload_frame) {
-        return Err(ModelError::BadChain { path: path.into(), message: format!("payload link `{link}` is not fixed below the chain") });
+        return Err(ModelError::BadChain {
+            path: path.into(),
+            message: format!("payload link `{link}` is not fixed below the chain"),
+        });
     }
     Ok((link_inertia, frames, payload_frame))
 }

@@ -93,7 +93,11 @@ pub fn parse_values(arg: &str, text: &str) -> Result<Vec<Value>, SweepError> {
     }
     if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
-        let nums: Vec<f64> = parts.iter().map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("a range is a:b:step with three numbers, e.g. 0:2:0.05"))?;
+        let nums: Vec<f64> = parts
+            .iter()
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad("a range is a:b:step with three numbers, e.g. 0:2:0.05"))?;
         let [a, b, step] = nums[..] else { return Err(bad("a range is a:b:step with three numbers, e.g. 0:2:0.05")) };
         if !(a.is_finite() && b.is_finite() && step.is_finite()) || step <= 0.0 || b < a {
             return Err(bad("a range a:b:step needs a <= b and step > 0"));
@@ -109,14 +113,22 @@ pub fn parse_values(arg: &str, text: &str) -> Result<Vec<Value>, SweepError> {
             "true" => Ok(Value::Bool(true)),
             "false" => Ok(Value::Bool(false)),
             "none" | "null" => Ok(Value::Null),
-            s => s.parse::<f64>().ok().filter(|f| f.is_finite()).map(Value::from).ok_or_else(|| bad(&format!("`{s}` is not a number, true, false or none"))),
+            s => s
+                .parse::<f64>()
+                .ok()
+                .filter(|f| f.is_finite())
+                .map(Value::from)
+                .ok_or_else(|| bad(&format!("`{s}` is not a number, true, false or none"))),
         })
         .collect()
 }
 
 /// `key=values` of one `--set`, the key checked against `base`.
 pub fn parse_set(arg: &str, base: &PsmConfig) -> Result<Axis, SweepError> {
-    let (key, values) = arg.split_once('=').ok_or_else(|| SweepError::BadValues { arg: arg.into(), message: "expected key=v1,v2,... or key=a:b:step".into() })?;
+    let (key, values) = arg.split_once('=').ok_or_else(|| SweepError::BadValues {
+        arg: arg.into(),
+        message: "expected key=v1,v2,... or key=a:b:step".into(),
+    })?;
     let key = key.trim();
     let values = parse_values(arg, values)?;
     // Every value must make a valid config on its own (the error names the value).
@@ -129,7 +141,10 @@ pub fn parse_set(arg: &str, base: &PsmConfig) -> Result<Axis, SweepError> {
 /// `i/n` of `--shard`.
 pub fn parse_shard(text: &str) -> Result<(usize, usize), SweepError> {
     let (i, n) = text.split_once('/').ok_or_else(|| SweepError::BadShard(text.into()))?;
-    let (i, n) = (i.trim().parse::<usize>().map_err(|_| SweepError::BadShard(text.into()))?, n.trim().parse::<usize>().map_err(|_| SweepError::BadShard(text.into()))?);
+    let (i, n) = (
+        i.trim().parse::<usize>().map_err(|_| SweepError::BadShard(text.into()))?,
+        n.trim().parse::<usize>().map_err(|_| SweepError::BadShard(text.into()))?,
+    );
     if n == 0 || i >= n {
         return Err(SweepError::BadShard(text.into()));
     }
@@ -140,7 +155,10 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), SweepError> {
 pub fn cases(spec: &Spec) -> Result<Vec<CaseSpec>, SweepError> {
     let mut combos: Vec<Vec<Value>> = vec![vec![]];
     for axis in &spec.axes {
-        combos = combos.into_iter().flat_map(|c| axis.values.iter().map(move |v| [c.clone(), vec![v.clone()]].concat())).collect();
+        combos = combos
+            .into_iter()
+            .flat_map(|c| axis.values.iter().map(move |v| [c.clone(), vec![v.clone()]].concat()))
+            .collect();
     }
     let opts = options(spec);
     combos
@@ -161,4 +179,3 @@ pub fn cases(spec: &Spec) -> Result<Vec<CaseSpec>, SweepError> {
 fn describe(axes: &[Axis], values: &[Value]) -> String {
     axes.iter().zip(values).map(|(a, v)| format!("{}={v}", a.key)).collect::<Vec<_>>().join(" ")
 }
-

@@ -17,8 +17,8 @@ use sha2::{Digest, Sha256};
 pub mod grid;
 pub mod outputs;
 
-pub use grid::{apply, cases, parse_set, parse_shard, parse_values, valid_keys};
 pub use crate::closed_loop::metrics::METRIC_COLUMNS;
+pub use grid::{apply, cases, parse_set, parse_shard, parse_values, valid_keys};
 pub use outputs::write_outputs;
 
 use crate::closed_loop::RunOptions;
@@ -235,18 +235,31 @@ pub struct Tally {
 /// Runs the sweep's cases of `shard` (i, n: cases with index % n == i) on `threads` threads,
 /// skipping cases already in `out/cases/`, then writes `sweep.csv`, plots and `report.md` from
 /// every case of this sweep found in `out/cases/`. A progress bar when stderr is a terminal.
-pub fn run(spec: &Spec, demo: &Demonstration, out: &Path, threads: usize, shard: (usize, usize)) -> Result<Tally, SweepError> {
+pub fn run(
+    spec: &Spec,
+    demo: &Demonstration,
+    out: &Path,
+    threads: usize,
+    shard: (usize, usize),
+) -> Result<Tally, SweepError> {
     let all = cases(spec)?;
     let sweep = spec.id();
     // The grid's finished cases, read once: they are skipped, and with the new ones make the outputs.
-    let mut found: BTreeMap<usize, CaseFile> = all.iter().filter_map(|c| read_case(&case_path(out, &c.key), &sweep, &c.key).map(|f| (c.index, f))).collect();
+    let mut found: BTreeMap<usize, CaseFile> =
+        all.iter().filter_map(|c| read_case(&case_path(out, &c.key), &sweep, &c.key).map(|f| (c.index, f))).collect();
     let mine: Vec<&CaseSpec> = all.iter().filter(|c| c.index % shard.1 == shard.0).collect();
     let todo: Vec<&CaseSpec> = mine.iter().copied().filter(|c| !found.contains_key(&c.index)).collect();
     std::fs::create_dir_all(out.join("cases")).map_err(|e| file_error(&out.join("cases"), e))?;
     write_json(&out.join("spec.json"), &SpecFile { sweep: sweep.clone(), spec: spec.clone() })?;
     let bar = indicatif::ProgressBar::new(todo.len() as u64).with_message("sweep cases");
-    bar.set_style(indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})").expect("valid template"));
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build().map_err(|e| file_error(Path::new("thread pool"), e))?;
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})")
+            .expect("valid template"),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| file_error(Path::new("thread pool"), e))?;
     let ran: Vec<Result<CaseFile, SweepError>> = pool.install(|| {
         todo.par_iter()
             .map(|case| {
@@ -291,17 +304,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(usize, usize), SweepError>
     let mut sweep: Option<SpecFile> = None;
     for dir in dirs {
         let spec_path = dir.join("spec.json");
-        let text = std::fs::read_to_string(&spec_path).map_err(|e| file_error(&spec_path, format!("{e} (not a sweep directory?)")))?;
+        let text = std::fs::read_to_string(&spec_path)
+            .map_err(|e| file_error(&spec_path, format!("{e} (not a sweep directory?)")))?;
         let spec: SpecFile = serde_json::from_str(&text).map_err(|e| file_error(&spec_path, e))?;
         let id = spec.sweep.clone();
         match &sweep {
             None => sweep = Some(spec),
-            Some(first) if first.sweep != id => return Err(file_error(dir, format!("belongs to sweep {id}, not {}: only shards of one sweep merge", first.sweep))),
+            Some(first) if first.sweep != id => {
+                return Err(file_error(
+                    dir,
+                    format!("belongs to sweep {id}, not {}: only shards of one sweep merge", first.sweep),
+                ))
+            }
             _ => {}
         }
         let cases_dir = dir.join("cases");
         let entries = std::fs::read_dir(&cases_dir).map_err(|e| file_error(&cases_dir, e))?;
-        let mut names: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
+        let mut names: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
         names.sort();
         for p in names {
             let key = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
@@ -327,4 +349,3 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(usize, usize), SweepError>
     write_outputs(out, &axes, &found, limit)?;
     Ok((found.len(), grid - found.len()))
 }
-

@@ -8,15 +8,17 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
-use crate::io::csv_text;
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
 use crate::experiments::RunSummary;
+use crate::io::csv_text;
 
 /// A swept value as a CSV cell (numbers as JSON has them, none empty, text quoted if needed).
 fn cell(v: &Value) -> String {
     match v {
         Value::Null => String::new(),
-        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |f| if n.is_u64() || n.is_i64() { n.to_string() } else { format!("{f:?}") }),
+        Value::Number(n) => n
+            .as_f64()
+            .map_or_else(|| n.to_string(), |f| if n.is_u64() || n.is_i64() { n.to_string() } else { format!("{f:?}") }),
         Value::Bool(b) => b.to_string(),
         Value::String(s) => csv_text(s),
         other => other.to_string(),
@@ -32,7 +34,8 @@ pub fn write_outputs(out: &Path, axes: &[Axis], found: &[CaseFile], limit: Optio
     if let Some(x_axis) = axes.first() {
         let series = series(&found);
         let title = format!("sweep over {}: {} cases", x_axis.key, found.len());
-        crate::experiments::plots::sweep(&out.join("sweep.svg"), &title, &x_axis.key, &series).map_err(|e| file_error(&out.join("sweep.svg"), e))?;
+        crate::experiments::plots::sweep(&out.join("sweep.svg"), &title, &x_axis.key, &series)
+            .map_err(|e| file_error(&out.join("sweep.svg"), e))?;
     }
     write_file(&out.join("report.md"), report(axes, &found, limit).as_bytes())
 }
@@ -75,8 +78,15 @@ fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
         let rest = c.values.iter().skip(1).map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ");
         for row in &c.rows {
             let Some(m) = &row.metrics else { continue };
-            let label = format!("{}{}", row.controller.to_uppercase(), if rest.is_empty() { String::new() } else { format!(" {rest}") });
-            lines.entry((rest.clone(), label)).or_default().push((x, [m.mean_sq_torque_norm, peak(m), m.limit_violations as f64, m.tracking_rms_rad]));
+            let label = format!(
+                "{}{}",
+                row.controller.to_uppercase(),
+                if rest.is_empty() { String::new() } else { format!(" {rest}") }
+            );
+            lines
+                .entry((rest.clone(), label))
+                .or_default()
+                .push((x, [m.mean_sq_torque_norm, peak(m), m.limit_violations as f64, m.tracking_rms_rad]));
         }
     }
     lines.into_iter().map(|((_, label), points)| (label, points)).collect()
@@ -88,7 +98,10 @@ fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
     let mut s = String::from("# Sweep report\n\n");
     s.push_str(&format!("Axes: {}. Cases finished: {}. Every case: a PSM fitted under its configuration and the DMP, both run closed-loop in MuJoCo (docs/sweeps.md); all metrics in `sweep.csv`, plots in `sweep.svg`.\n\n", axes.iter().map(|a| format!("`{}` ({} values)", a.key, a.values.len())).collect::<Vec<_>>().join(" x "), found.len()));
     let first = |pred: &dyn Fn(&RunSummary) -> bool, controller: &str| -> Option<String> {
-        found.iter().find(|c| c.rows.iter().any(|r| r.controller == controller && pred(r))).map(|c| c.values.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "))
+        found
+            .iter()
+            .find(|c| c.rows.iter().any(|r| r.controller == controller && pred(r)))
+            .map(|c| c.values.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "))
     };
     let any_limit = limit.is_some() || found.iter().any(|c| c.config.constraints.torque_limit.is_some());
     if any_limit {
@@ -99,7 +112,10 @@ fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
         s.push_str("## Torque limit\n\n");
         s.push_str(&format!("- PSM fit first infeasible under the limit at: {}\n", infeasible.unwrap_or_else(never)));
         s.push_str(&format!("- DMP first breaks the limit at: {}\n", dmp_breaks.unwrap_or_else(never)));
-        s.push_str(&format!("- PSM breaks the limit it was fitted with in MuJoCo at: {}\n\n", psm_breaks.unwrap_or_else(never)));
+        s.push_str(&format!(
+            "- PSM breaks the limit it was fitted with in MuJoCo at: {}\n\n",
+            psm_breaks.unwrap_or_else(never)
+        ));
     }
     s.push_str("## Cases\n\n| ");
     for a in axes {

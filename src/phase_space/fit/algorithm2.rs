@@ -19,7 +19,10 @@ use rayon::prelude::*;
 
 use super::certificate::{certify, holdable};
 use super::entry;
-use super::problem::{constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS};
+use super::problem::{
+    constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms,
+    spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS,
+};
 use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache, DEFAULT_MAX_ITER};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
@@ -68,10 +71,18 @@ struct Timer {
 pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<(Psm, FitReport), FitError> {
     cfg.validate().map_err(|e| FitError::BadConfig(e.to_string()))?;
     if t.len() != q.len() || q.len() < MIN_FRAMES {
-        return Err(FitError::BadDemonstration(format!("{} frames for {} time stamps; a fit needs matching lengths and at least {MIN_FRAMES} frames", q.len(), t.len())));
+        return Err(FitError::BadDemonstration(format!(
+            "{} frames for {} time stamps; a fit needs matching lengths and at least {MIN_FRAMES} frames",
+            q.len(),
+            t.len()
+        )));
     }
     if model.payload().mass != cfg.payload_kg {
-        return Err(FitError::BadConfig(format!("the model holds {} kg but the config says payload_kg = {}", model.payload().mass, cfg.payload_kg)));
+        return Err(FitError::BadConfig(format!(
+            "the model holds {} kg but the config says payload_kg = {}",
+            model.payload().mass,
+            cfg.payload_kg
+        )));
     }
     let start = Instant::now();
     let mut timer = Timer::default();
@@ -84,7 +95,10 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     for (k, &range) in ranges.iter().enumerate() {
         let frames = range.1 - range.0 + 1;
         if frames < MIN_FRAMES {
-            return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) has {frames} frames; a sub-movement needs at least {MIN_FRAMES}", range.0, range.1)));
+            return Err(FitError::BadDemonstration(format!(
+                "sub-movement {k} (frames {}..={}) has {frames} frames; a sub-movement needs at least {MIN_FRAMES}",
+                range.0, range.1
+            )));
         }
         // A short sub-movement gets fewer cut points (docs/psm.md).
         let mut sub_cfg = cfg.clone();
@@ -93,7 +107,10 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         sub_cfg.constraints.arrival &= k + 1 == ranges.len();
         let sub = SubDemo::new(t, q, range, &sub_cfg, &scale);
         if sub.cuts.len() < 2 {
-            return Err(FitError::BadDemonstration(format!("sub-movement {k} (frames {}..={}) does not move along q'_1", range.0, range.1)));
+            return Err(FitError::BadDemonstration(format!(
+                "sub-movement {k} (frames {}..={}) does not move along q'_1",
+                range.0, range.1
+            )));
         }
         demos.push(sub);
         sub_cfgs.push(sub_cfg);
@@ -121,9 +138,26 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
             // a user limit the spline problem already moves the path for torque, and an
             // infeasible fit is reported as it is.
             let run_with = |cfg: &PsmConfig, data: &mut Data, timer: &mut Timer| {
-                let mut fitter = SubFit { model, data, sub, cfg, index: k, timer, efforts_move_path: false, first_failure: &first_failure, timing: Pstf::flat(sub.cuts.clone(), sub.e0), pstf_qp: SolverCache::default(), spline_qp: SolverCache::default(), imitation_terms: None };
+                let mut fitter = SubFit {
+                    model,
+                    data,
+                    sub,
+                    cfg,
+                    index: k,
+                    timer,
+                    efforts_move_path: false,
+                    first_failure: &first_failure,
+                    timing: Pstf::flat(sub.cuts.clone(), sub.e0),
+                    pstf_qp: SolverCache::default(),
+                    spline_qp: SolverCache::default(),
+                    imitation_terms: None,
+                };
                 match fitter.run() {
-                    Err(FitError::Infeasible { families, .. }) if families.contains(&Family::TorqueLimits) && cfg.constraints.motor_efforts && cfg.constraints.torque_limit.is_none() => {
+                    Err(FitError::Infeasible { families, .. })
+                        if families.contains(&Family::TorqueLimits)
+                            && cfg.constraints.motor_efforts
+                            && cfg.constraints.torque_limit.is_none() =>
+                    {
                         fitter.efforts_move_path = true;
                         fitter.run()
                     }
@@ -155,8 +189,18 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         .collect();
     for (k, (outcome, sub)) in outcomes.into_iter().zip(&demos).enumerate() {
         let ((sm, rep), sub_timer) = match outcome {
-            Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => return Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, certificate: certificate.map(Box::new) }),
-            other => other?.expect("a sub-movement is abandoned only after an earlier one failed, and that error is returned first"),
+            Err(FitError::Infeasible { sub_movement, alternation, subproblem, families, .. }) => {
+                return Err(FitError::Infeasible {
+                    sub_movement,
+                    alternation,
+                    subproblem,
+                    families,
+                    certificate: certificate.map(Box::new),
+                })
+            }
+            other => other?.expect(
+                "a sub-movement is abandoned only after an earlier one failed, and that error is returned first",
+            ),
         };
         timer.assembly += sub_timer.assembly;
         timer.solve += sub_timer.solve;
@@ -166,15 +210,34 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         // No pause where holding the turning pose at rest needs more torque than the fit allows
         // (the motion then passes it, as the paper's PSM does).
         let turn = sub.transform.from_phase(&sub.qp[0]);
-        let pause_s = if cfg.pauses && k > 0 && holdable(model, &mut data, &turn, cfg) { demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0]) } else { 0.0 };
+        let pause_s = if cfg.pauses && k > 0 && holdable(model, &mut data, &turn, cfg) {
+            demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0])
+        } else {
+            0.0
+        };
         subs.push(SubMovement { pause_s, ..sm });
         reports.push(rep);
     }
-    let mut psm = Psm { format: "psm-policy".into(), version: POLICY_VERSION, arm: None, gains: cfg.gains, sub_movements: subs, entry_s: 0.0 };
+    let mut psm = Psm {
+        format: "psm-policy".into(),
+        version: POLICY_VERSION,
+        arm: None,
+        gains: cfg.gains,
+        sub_movements: subs,
+        entry_s: 0.0,
+    };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
     let entry = entry::entry(model, &mut data, &psm, cfg, t, q);
     psm.entry_s = entry.seconds;
-    let report = FitReport { config: cfg.clone(), certificate, entry: Some(entry), sub_movements: reports, seconds: start.elapsed().as_secs_f64(), assembly_s: timer.assembly, solve_s: timer.solve };
+    let report = FitReport {
+        config: cfg.clone(),
+        certificate,
+        entry: Some(entry),
+        sub_movements: reports,
+        seconds: start.elapsed().as_secs_f64(),
+        assembly_s: timer.assembly,
+        solve_s: timer.solve,
+    };
     Ok((psm, report))
 }
 
@@ -238,12 +301,24 @@ impl SubFit<'_> {
 
     /// An error for a solve that is not usable: infeasible (with the families responsible) or a
     /// breakdown; a usable iterate (e.g. at the iteration cap) passes, its status reported.
-    fn check(&self, outcome: &Solution, lsq: &Lsq, alternation: usize, subproblem: &'static str) -> Result<(), FitError> {
+    fn check(
+        &self,
+        outcome: &Solution,
+        lsq: &Lsq,
+        alternation: usize,
+        subproblem: &'static str,
+    ) -> Result<(), FitError> {
         if outcome.ok {
             return Ok(());
         }
         if outcome.status.is_infeasible() {
-            return Err(FitError::Infeasible { sub_movement: self.index, alternation, subproblem, families: lsq.diagnose(self.cfg.ridge, outcome), certificate: None });
+            return Err(FitError::Infeasible {
+                sub_movement: self.index,
+                alternation,
+                subproblem,
+                families: lsq.diagnose(self.cfg.ridge, outcome),
+                certificate: None,
+            });
         }
         if outcome.x.iter().any(|v| !v.is_finite()) || outcome.status.is_failure() {
             return Err(FitError::Solver { sub_movement: self.index, subproblem, status: outcome.status });
@@ -261,14 +336,26 @@ impl SubFit<'_> {
         c1.weights.wp = [1.0, 0.0, 0.0];
         // Eq. 23 at [`energy_grid`], imposed lazily as in the fit's PSTF problems (the same
         // solution): rows where E_1 comes within ENERGY_MARGIN of the bound, until it holds.
-        let grid: Vec<f64> = if c1.constraints.positive_energy { energy_grid(sub).into_iter().filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
+        let grid: Vec<f64> = if c1.constraints.positive_energy {
+            energy_grid(sub).into_iter().filter(|&x| x > sub.cuts[0]).collect()
+        } else {
+            Vec::new()
+        };
         let mut imposed: Vec<f64> = Vec::new();
         // A solve that fails with some of the rows goes to every row (where the loop would end).
         let mut round = 0;
         loop {
             let every_row = round >= CUT_ROUNDS;
             let energy = if every_row { None } else { Some(&imposed[..]) };
-            let out = pstf_problem(self.model, self.data, sub, sp, &c1, PstfRows { timing: along, energy, ..PstfRows::default() }).solve(c1.ridge);
+            let out = pstf_problem(
+                self.model,
+                self.data,
+                sub,
+                sp,
+                &c1,
+                PstfRows { timing: along, energy, ..PstfRows::default() },
+            )
+            .solve(c1.ridge);
             if !out.ok {
                 if every_row {
                     return Pstf::flat(sub.cuts.clone(), sub.e0);
@@ -297,10 +384,24 @@ impl SubFit<'_> {
     /// is checked at [`energy_grid`] and the verification grid; where it falls below the bound,
     /// rows are added where it is within [`ENERGY_MARGIN`] of it and the problem is solved again.
     /// The rows stay for the next alternations.
-    fn solve_pstf(&mut self, sp: &Splines, final_solve: bool, alt: usize, planes: &mut PstfPlanes) -> Result<(Pstf, Solution), FitError> {
+    fn solve_pstf(
+        &mut self,
+        sp: &Splines,
+        final_solve: bool,
+        alt: usize,
+        planes: &mut PstfPlanes,
+    ) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
         // The two grids share the samples: each point once, so that no row is added twice.
-        let mut energy_checked: Vec<f64> = if cfg.constraints.positive_energy { energy_grid(sub).into_iter().chain(constraint_points(sub, ENERGY_CHECK_POINTS)).filter(|&x| x > sub.cuts[0]).collect() } else { Vec::new() };
+        let mut energy_checked: Vec<f64> = if cfg.constraints.positive_energy {
+            energy_grid(sub)
+                .into_iter()
+                .chain(constraint_points(sub, ENERGY_CHECK_POINTS))
+                .filter(|&x| x > sub.cuts[0])
+                .collect()
+        } else {
+            Vec::new()
+        };
         energy_checked.sort_by(f64::total_cmp);
         energy_checked.dedup();
         // Speed-floor rows where the solution falls below (most samples keep it on their own).
@@ -308,7 +409,19 @@ impl SubFit<'_> {
         let mut floor: Vec<(f64, f64)> = Vec::new();
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
-            let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &planes.torque, energy: Some(&planes.energy), floor: Some(&floor), timing: Some(&self.timing) });
+            let lsq = pstf_problem(
+                self.model,
+                self.data,
+                sub,
+                sp,
+                cfg,
+                PstfRows {
+                    torque: &planes.torque,
+                    energy: Some(&planes.energy),
+                    floor: Some(&floor),
+                    timing: Some(&self.timing),
+                },
+            );
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp);
             self.timer.solve += out.solve_s;
@@ -333,13 +446,23 @@ impl SubFit<'_> {
             if dips {
                 continue;
             }
-            let below: Vec<(f64, f64)> = floor_all.iter().filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e))).copied().collect();
+            let below: Vec<(f64, f64)> = floor_all
+                .iter()
+                .filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e)))
+                .copied()
+                .collect();
             if !below.is_empty() {
                 floor.extend(below);
                 continue;
             }
             let t0 = Instant::now();
-            let near = self.torque_pairs_near_limit(&pstf, sp, cfg, cfg.constraints.fit_torque_limits(&self.model.effort()), &planes.torque);
+            let near = self.torque_pairs_near_limit(
+                &pstf,
+                sp,
+                cfg,
+                cfg.constraints.fit_torque_limits(&self.model.effort()),
+                &planes.torque,
+            );
             self.timer.assembly += t0.elapsed().as_secs_f64();
             if near.is_empty() {
                 return Ok((pstf, out));
@@ -348,7 +471,14 @@ impl SubFit<'_> {
         }
         // The loop did not settle: every row at once.
         let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
-        let lsq = pstf_problem(self.model, self.data, sub, sp, cfg, PstfRows { torque: &all, energy: Some(&energy_checked), floor: None, timing: Some(&self.timing) });
+        let lsq = pstf_problem(
+            self.model,
+            self.data,
+            sub,
+            sp,
+            cfg,
+            PstfRows { torque: &all, energy: Some(&energy_checked), floor: None, timing: Some(&self.timing) },
+        );
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
@@ -356,7 +486,14 @@ impl SubFit<'_> {
 
     /// The torque-limit rows not in `have` where the model torque of (pstf, sp) comes within
     /// [`TORQUE_MARGIN`] of the limits `lim` (none without limits): the side it approaches.
-    fn torque_pairs_near_limit(&mut self, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, lim: Option<[f64; 7]>, have: &[TorqueCut]) -> Vec<TorqueCut> {
+    fn torque_pairs_near_limit(
+        &mut self,
+        pstf: &Pstf,
+        sp: &Splines,
+        cfg: &PsmConfig,
+        lim: Option<[f64; 7]>,
+        have: &[TorqueCut],
+    ) -> Vec<TorqueCut> {
         let Some(lim) = lim else { return Vec::new() };
         let (model, sub) = (self.model, self.sub);
         let have: std::collections::HashSet<TorqueCut> = have.iter().copied().collect();
@@ -369,7 +506,11 @@ impl SubFit<'_> {
                 || Data::new(model),
                 |data, (l, &x)| {
                     let tau = model_torque(model, data, &sub.transform, pstf, sp, x, cfg.coriolis);
-                    (0..7).filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j]).map(|j| (l, j, tau[j] > 0.0)).filter(|cut| !have.contains(cut)).collect()
+                    (0..7)
+                        .filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j])
+                        .map(|j| (l, j, tau[j] > 0.0))
+                        .filter(|cut| !have.contains(cut))
+                        .collect()
                 },
             )
             .collect();
@@ -386,7 +527,9 @@ impl SubFit<'_> {
         for (l, &xl) in constraint_points(self.sub, JOINT_POINTS).iter().enumerate() {
             let q = self.sub.transform.from_phase(&path_point(pstf, sp, xl).0);
             for (j, jt) in self.model.joints.iter().enumerate() {
-                if (q[j] > jt.upper - JOINT_MARGIN_RAD || q[j] < jt.lower + JOINT_MARGIN_RAD) && !active.joint.contains(&(l, j)) {
+                if (q[j] > jt.upper - JOINT_MARGIN_RAD || q[j] < jt.lower + JOINT_MARGIN_RAD)
+                    && !active.joint.contains(&(l, j))
+                {
                     near.push((l, j));
                 }
             }
@@ -397,7 +540,14 @@ impl SubFit<'_> {
     /// The spline problem under `cfg` (the sub-fit's own, or the imitation one), cutting planes
     /// added until no limit is approached or every row is in; a breakdown with some of the rows
     /// goes straight to every row.
-    fn solve_splines(&mut self, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, alt: usize, active: &mut Active) -> Result<(Splines, Solution), FitError> {
+    fn solve_splines(
+        &mut self,
+        pstf: &Pstf,
+        sp0: &Splines,
+        cfg: &PsmConfig,
+        alt: usize,
+        active: &mut Active,
+    ) -> Result<(Splines, Solution), FitError> {
         let sub = self.sub;
         let (xj, xt) = (constraint_points(sub, JOINT_POINTS).len(), constraint_points(sub, TORQUE_POINTS).len());
         let pairs = |n: usize| -> Vec<(usize, usize)> { (0..n).flat_map(|l| (0..7).map(move |j| (l, j))).collect() };
@@ -417,7 +567,11 @@ impl SubFit<'_> {
             let base = self.imitation_terms.as_ref().expect("set above").1.clone();
             let lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve_cached(cfg.ridge, if every_row { DEFAULT_MAX_ITER } else { ROUND_MAX_ITER }, &mut self.spline_qp);
+            let out = lsq.solve_cached(
+                cfg.ridge,
+                if every_row { DEFAULT_MAX_ITER } else { ROUND_MAX_ITER },
+                &mut self.spline_qp,
+            );
             self.timer.solve += out.solve_s;
             // The cutting planes only speed the solve up: where a solve with some of the rows
             // breaks down, the problem with every row (where the loop would end) decides. A round
@@ -503,7 +657,16 @@ impl SubFit<'_> {
             let (worst, fam) = worst_of(&ver, cfg);
             statuses.push(FitStatus::of(&out_p));
             statuses.push(FitStatus::of(&out_s));
-            alternations.push(Alternation { index: a, terms, worst_violation: worst, violation_family: fam, pstf: out_p, spline: out_s, change, seconds: t0.elapsed().as_secs_f64() });
+            alternations.push(Alternation {
+                index: a,
+                terms,
+                worst_violation: worst,
+                violation_family: fam,
+                pstf: out_p,
+                spline: out_s,
+                change,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
             if change < cfg.tolerance || a >= cfg.alternations {
                 // The last PSTF problem, with the limit; if the limit is not met yet and alternations
                 // remain, go on.
@@ -512,7 +675,11 @@ impl SubFit<'_> {
                         finished = Some(done);
                         break;
                     }
-                    Err(FitError::Infeasible { ref families, .. }) if relaxed_ever && a < most && families.contains(&Family::TorqueLimits) && change >= cfg.tolerance => {}
+                    Err(FitError::Infeasible { ref families, .. })
+                        if relaxed_ever
+                            && a < most
+                            && families.contains(&Family::TorqueLimits)
+                            && change >= cfg.tolerance => {}
                     Err(e) => return Err(e),
                 }
             }
@@ -535,7 +702,17 @@ impl SubFit<'_> {
             status: FitStatus::worst(statuses),
         };
         let duration_s = sub.t[sub.t.len() - 1];
-        Ok(Some((SubMovement { frames: sub.frames, duration_s, transform: sub.transform.clone(), pstf, splines: sp, pause_s: 0.0 }, report)))
+        Ok(Some((
+            SubMovement {
+                frames: sub.frames,
+                duration_s,
+                transform: sub.transform.clone(),
+                pstf,
+                splines: sp,
+                pause_s: 0.0,
+            },
+            report,
+        )))
     }
 }
 
@@ -544,7 +721,8 @@ impl SubFit<'_> {
 /// (then the problem is solved again with their rows).
 fn energy_rows_near(pstf: &Pstf, checked: &[f64], imposed: &[f64], epsilon: f64) -> (Vec<f64>, bool) {
     let bound = 0.5 * epsilon;
-    let near: Vec<f64> = checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
+    let near: Vec<f64> =
+        checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
     let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
     (near, dips)
 }
@@ -584,5 +762,6 @@ fn without_added_rows(cfg: &PsmConfig, families: &[Family]) -> Option<(PsmConfig
     let arrival = named(Family::Arrival) && std::mem::take(&mut c.arrival);
     let speed_floor = named(Family::SpeedFloor) && c.speed_floor.take().is_some();
     let accel_continuity = named(Family::AccelContinuity) && std::mem::take(&mut c.accel_continuity);
-    (departure || arrival || speed_floor || accel_continuity).then_some((relaxed, FitStatus::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity }))
+    (departure || arrival || speed_floor || accel_continuity)
+        .then_some((relaxed, FitStatus::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity }))
 }

@@ -109,7 +109,11 @@ pub fn certify(model: &Model, data: &mut Data, subs: &[SubDemo], cfg: &PsmConfig
                 dir[i + 1] = sub.dir_end[i];
             }
             let d = sub.transform.v * dir;
-            poses.push((sub.frames.1, FixedPose::TurningPoint { index: k }, passed(model, data, &q, &d, (2.0 * cfg.epsilon).sqrt(), &lim)?));
+            poses.push((
+                sub.frames.1,
+                FixedPose::TurningPoint { index: k },
+                passed(model, data, &q, &d, (2.0 * cfg.epsilon).sqrt(), &lim)?,
+            ));
         }
     }
     let mut worst: Option<Certificate> = None;
@@ -117,7 +121,14 @@ pub fn certify(model: &Model, data: &mut Data, subs: &[SubDemo], cfg: &PsmConfig
         for (j, t) in tau.iter().enumerate() {
             let ratio = t.abs() / lim[j];
             if worst.as_ref().is_none_or(|w| ratio > w.ratio) {
-                worst = Some(Certificate { frame, pose, joint: model.joints[j].name.clone(), needed_nm: t.abs(), limit_nm: lim[j], ratio });
+                worst = Some(Certificate {
+                    frame,
+                    pose,
+                    joint: model.joints[j].name.clone(),
+                    needed_nm: t.abs(),
+                    limit_nm: lim[j],
+                    ratio,
+                });
             }
         }
     }
@@ -147,7 +158,12 @@ fn passed(model: &Model, data: &mut Data, q: &Vec7, d: &Vec7, v: f64, lim: &[f64
     let qd: Vec<f64> = d.iter().map(|x| x * v).collect();
     let b = rnea(model, data, q.as_slice(), &qd, &zero, Terms::FULL).ok()?.to_vec();
     let g = gravity(model, data, q.as_slice()).ok()?.to_vec();
-    let md: Vec<f64> = rnea(model, data, q.as_slice(), &zero, d.as_slice(), Terms::NO_VELOCITY).ok()?.iter().zip(&g).map(|(t, g)| t - g).collect();
+    let md: Vec<f64> = rnea(model, data, q.as_slice(), &zero, d.as_slice(), Terms::NO_VELOCITY)
+        .ok()?
+        .iter()
+        .zip(&g)
+        .map(|(t, g)| t - g)
+        .collect();
     let a = minimax_accel(&b, &md, lim);
     Some((0..7).map(|j| b[j] + a * md[j]).collect())
 }

@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
 use crate::phase_space::policy::controller::Psm;
-use crate::robot::rnea::{rnea, Terms};
 use crate::phase_space::policy::rollout::rk4_step;
+use crate::robot::rnea::{rnea, Terms};
 use crate::robot::{Data, Model};
 
 /// Factor by which T_e grows while the entry's torque exceeds a limit.
@@ -58,7 +58,14 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, t: &[f6
     let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
     let mut run = run_entry(model, data, psm, seconds, &lim);
-    let entry = |seconds: f64, run: &EntryRun| Entry { seconds, start_speed: v0, worst_ratio: run.ratio, worst_joint: run.joint, torque_change_nm: run.change, demo_torque_change_nm: demo_change };
+    let entry = |seconds: f64, run: &EntryRun| Entry {
+        seconds,
+        start_speed: v0,
+        worst_ratio: run.ratio,
+        worst_joint: run.joint,
+        torque_change_nm: run.change,
+        demo_torque_change_nm: demo_change,
+    };
     while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || run.change > change_bound) {
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
         let next = run_entry(model, data, psm, longer, &lim);
@@ -97,7 +104,10 @@ pub fn demo_torque_change(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 
     }
     let frame = (t[n - 1] - t[0]) / (n - 1) as f64;
     let span = ((RATE_SPAN_S / frame).round() as usize).max(1);
-    tau.iter().zip(tau.iter().skip(span)).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs())).fold(0.0, f64::max)
+    tau.iter()
+        .zip(tau.iter().skip(span))
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()))
+        .fold(0.0, f64::max)
 }
 
 /// What the entry of a given T_e does on the path.
@@ -119,7 +129,8 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
     let steps = (entry_s / STEP_S).ceil() as usize;
     let span = (RATE_SPAN_S / STEP_S).round() as usize;
     // The torques of the last `span` steps (a ring), the held torque before the first.
-    let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL).map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
+    let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL)
+        .map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
     let mut ring = vec![held; span];
     let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0 };
     for k in 0..=steps {

@@ -19,7 +19,9 @@
 //! Torque change (eq. 12): tau at consecutive samples.
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
-use super::torque_rows::{add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows};
+use super::torque_rows::{
+    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows,
+};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::phase::segment;
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
@@ -88,7 +90,14 @@ pub struct PstfRows<'a> {
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
 /// with eqs. 14, 22, 23 (eq. 23 at `rows.energy`, else at [`energy_grid`]; eq. 14 at
 /// `rows.torque`) and our continuity, departure and speed-floor rows.
-pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, cfg: &PsmConfig, rows: PstfRows<'_>) -> Lsq {
+pub fn pstf_problem(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    sp: &Splines,
+    cfg: &PsmConfig,
+    rows: PstfRows<'_>,
+) -> Lsq {
     let PstfRows { torque: torque_rows_for, energy, floor, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
@@ -114,13 +123,19 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
     }
     if let (Some(lim), false) = (cfg.constraints.fit_torque_limits(&model.effort()), torque_rows_for.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at));
+        add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| {
+            pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at)
+        });
     }
     if cfg.constraints.accel_continuity {
         // qdd'_1 = k x + c continuous at each interior cut point P_r (E_1 then C2 in x).
         for r in 1..sub.cuts.len() - 1 {
             let p = sub.cuts[r];
-            lsq.add_eq(vec![(2 * (r - 1), p), (2 * (r - 1) + 1, 1.0), (2 * r, -p), (2 * r + 1, -1.0)], 0.0, Family::AccelContinuity);
+            lsq.add_eq(
+                vec![(2 * (r - 1), p), (2 * (r - 1) + 1, 1.0), (2 * r, -p), (2 * r + 1, -1.0)],
+                0.0,
+                Family::AccelContinuity,
+            );
         }
     }
     if cfg.constraints.departure {
@@ -166,7 +181,11 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
         for &xg in points {
             let (coef, e0) = energy_form(&sub.cuts, sub.e0, xg);
             if xg > sub.cuts[0] {
-                lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - 0.5 * cfg.epsilon, Family::PositiveEnergy);
+                lsq.add_le(
+                    coef.iter().map(|&(i, a)| (i, -a)).collect(),
+                    e0 - 0.5 * cfg.epsilon,
+                    Family::PositiveEnergy,
+                );
             }
         }
     }
@@ -178,7 +197,14 @@ pub fn pstf_problem(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines,
 /// segment whose floor is above eq. 23's epsilon / 2.
 pub fn speed_floor_points(sub: &SubDemo, fraction: f64, epsilon: f64) -> Vec<(f64, f64)> {
     let last = sub.cuts[sub.cuts.len() - 2];
-    sub.qp.iter().zip(&sub.qpd).skip(1).filter(|(p, _)| p[0] < last).map(|(p, v)| (p[0], 0.5 * (fraction * v[0]).powi(2))).filter(|&(_, e)| e > 0.5 * epsilon).collect()
+    sub.qp
+        .iter()
+        .zip(&sub.qpd)
+        .skip(1)
+        .filter(|(p, _)| p[0] < last)
+        .map(|(p, v)| (p[0], 0.5 * (fraction * v[0]).powi(2)))
+        .filter(|&(_, e)| e > 0.5 * epsilon)
+        .collect()
 }
 
 /// What the spline problem is built with besides the sub-movement, the PSTF and the config: which
@@ -201,7 +227,15 @@ pub struct Active {
 /// The spline subproblem: C^s = w^s_2 C2 + w^s_3 C3 + w^s_4 C4 (eq. 25) in A, (k, c) fixed, M and
 /// g at the current splines `sp0`, with eqs. 13 (at the `active.joint` samples), 14 (at
 /// `active.torque`), 15-17, 18-21.
-pub fn spline_problem(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
+pub fn spline_problem(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp0: &Splines,
+    cfg: &PsmConfig,
+    active: &Active,
+) -> Lsq {
     let base = spline_imitation_terms(sub, sp0, cfg, active.timing.as_ref().unwrap_or(pstf));
     spline_problem_from(base, model, data, sub, pstf, sp0, cfg, active)
 }
@@ -230,7 +264,16 @@ pub fn spline_imitation_terms(sub: &SubDemo, sp0: &Splines, cfg: &PsmConfig, tim
 /// The spline problem on top of `base`, its [`spline_imitation_terms`] for the same
 /// sub-movement, splines layout and config.
 #[allow(clippy::too_many_arguments)]
-pub fn spline_problem_from(base: Lsq, model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, active: &Active) -> Lsq {
+pub fn spline_problem_from(
+    base: Lsq,
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp0: &Splines,
+    cfg: &PsmConfig,
+    active: &Active,
+) -> Lsq {
     let mut lsq = base;
     let x = sub.x();
     let w = cfg.weights.ws;
@@ -240,7 +283,9 @@ pub fn spline_problem_from(base: Lsq, model: &Model, data: &mut Data, sub: &SubD
     }
     if let (Some(lim), false) = (active.torque_limits, active.torque.is_empty()) {
         let pts = constraint_points(sub, TORQUE_POINTS);
-        add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| spline_torque_rows(model, data, sub, pstf, sp0, cfg, at));
+        add_torque_limit_rows(&mut lsq, &lim, &active.torque, &pts, |at| {
+            spline_torque_rows(model, data, sub, pstf, sp0, cfg, at)
+        });
     }
     if cfg.roughness > 0.0 {
         add_bending_energy(&mut lsq, sub, sp0, cfg.roughness);
@@ -270,7 +315,17 @@ fn add_bending_energy(lsq: &mut Lsq, sub: &SubDemo, sp0: &Splines, roughness: f6
     let grams: Vec<Vec<f64>> = (0..sub.cuts.len() - 1)
         .map(|r| {
             let h = sub.cuts[r + 1] - sub.cuts[r];
-            (0..=p).flat_map(|d| (0..=p).map(move |e| if d < 2 || e < 2 { 0.0 } else { (d * (d - 1) * e * (e - 1)) as f64 / ((d + e - 3) as f64 * h.powi(3)) })).collect()
+            (0..=p)
+                .flat_map(|d| {
+                    (0..=p).map(move |e| {
+                        if d < 2 || e < 2 {
+                            0.0
+                        } else {
+                            (d * (d - 1) * e * (e - 1)) as f64 / ((d + e - 3) as f64 * h.powi(3))
+                        }
+                    })
+                })
+                .collect()
         })
         .collect();
     let gmax = grams.iter().flat_map(|g| (0..=p).map(move |d| g[d * (p + 1) + d])).fold(0.0f64, f64::max);
@@ -335,7 +390,9 @@ fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, 
         // The jerk row divided by sqrt(v): its square weighted by dx is jerk^2 dt.
         let s = v.sqrt();
         for i in 0..6 {
-            let row: Row = (0..=sp0.degree).map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s)).collect();
+            let row: Row = (0..=sp0.degree)
+                .map(|d| (sp0.index(r, i, d), (b3[d] * v * v * v + 3.0 * b2[d] * v * a + b1[d] * da) / s))
+                .collect();
             lsq.add_square(&row, 0.0, weight * dx);
         }
     }

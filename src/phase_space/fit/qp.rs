@@ -11,8 +11,10 @@
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT,
+};
 use rayon::prelude::*;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT};
 use serde::{Deserialize, Serialize};
 
 /// The constraint families of the paper, by equation.
@@ -103,7 +105,14 @@ impl SolveStatus {
 
     /// A breakdown that leaves no usable iterate.
     pub fn is_failure(self) -> bool {
-        matches!(self, Self::NumericalError | Self::SetupError | Self::DualInfeasible | Self::AlmostDualInfeasible | Self::InsufficientProgress)
+        matches!(
+            self,
+            Self::NumericalError
+                | Self::SetupError
+                | Self::DualInfeasible
+                | Self::AlmostDualInfeasible
+                | Self::InsufficientProgress
+        )
     }
 
     fn from_clarabel(status: SolverStatus) -> Self {
@@ -234,7 +243,13 @@ pub struct Solution {
 impl Lsq {
     /// An empty problem in `n` variables.
     pub fn new(n: usize) -> Self {
-        Lsq { n, lin: vec![0.0; n], hess: vec![0.0; n * n], feasibility_tol: DEFAULT_FEASIBILITY_TOL, ..Default::default() }
+        Lsq {
+            n,
+            lin: vec![0.0; n],
+            hess: vec![0.0; n * n],
+            feasibility_tol: DEFAULT_FEASIBILITY_TOL,
+            ..Default::default()
+        }
     }
 
     /// Adds the term w (a . x - t)^2.
@@ -376,17 +391,30 @@ impl Lsq {
 
     /// The solve with the families in `skip` left out and, with `keep`, only the inequalities it
     /// marks, stopping at `max_iter` iterations.
-    fn solve_in(&self, ridge: f64, skip: &[Family], keep: Option<&[bool]>, max_iter: u32, cache: &mut SolverCache) -> Solution {
+    fn solve_in(
+        &self,
+        ridge: f64,
+        skip: &[Family],
+        keep: Option<&[bool]>,
+        max_iter: u32,
+        cache: &mut SolverCache,
+    ) -> Solution {
         let start = Instant::now();
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
         let hess = &self.hess;
         let diag: Vec<f64> = (0..n).map(|i| hess[i * n + i] + r).collect();
         let positive: Vec<f64> = diag.iter().copied().filter(|d| *d > 0.0).collect();
-        let typical = if positive.is_empty() { 1.0 } else { positive.iter().map(|d| d.ln()).sum::<f64>() / positive.len() as f64 }.exp();
+        let typical = if positive.is_empty() {
+            1.0
+        } else {
+            positive.iter().map(|d| d.ln()).sum::<f64>() / positive.len() as f64
+        }
+        .exp();
         // x = D y with D_i = 1/sqrt(H_ii): the scaled Hessian has a unit diagonal (the objective is
         // divided by nothing else; its minimiser does not change under this change of variables).
-        let dscale: Vec<f64> = diag.iter().map(|&d| if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 / typical.sqrt() }).collect();
+        let dscale: Vec<f64> =
+            diag.iter().map(|&d| if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 / typical.sqrt() }).collect();
         // P: the upper triangle of the scaled Hessian, column by column, its nonzeros.
         let (mut colptr, mut rowval, mut nzval) = (Vec::with_capacity(n + 1), Vec::new(), Vec::new());
         colptr.push(0);
@@ -417,11 +445,23 @@ impl Lsq {
         }
         let a = csc(eq.len() + le.len(), n, trip.into_iter());
         let size = (n, eq.len(), le.len());
-        let pattern = Pattern { size, tol_feas: self.feasibility_tol, max_iter, ldl: self.ldl, p: (p.colptr.clone(), p.rowval.clone()), a: (a.colptr.clone(), a.rowval.clone()) };
-        let reuse = matches!(&cache.solver, Some((kept, solver)) if *kept == pattern && solver.is_data_update_allowed());
+        let pattern = Pattern {
+            size,
+            tol_feas: self.feasibility_tol,
+            max_iter,
+            ldl: self.ldl,
+            p: (p.colptr.clone(), p.rowval.clone()),
+            a: (a.colptr.clone(), a.rowval.clone()),
+        };
+        let reuse =
+            matches!(&cache.solver, Some((kept, solver)) if *kept == pattern && solver.is_data_update_allowed());
         if reuse {
             let (_, solver) = cache.solver.as_mut().expect("matched above");
-            let updated = solver.update_P(&p.nzval).and_then(|_| solver.update_q(&lin)).and_then(|_| solver.update_A(&a.nzval)).and_then(|_| solver.update_b(&b));
+            let updated = solver
+                .update_P(&p.nzval)
+                .and_then(|_| solver.update_q(&lin))
+                .and_then(|_| solver.update_A(&a.nzval))
+                .and_then(|_| solver.update_b(&b));
             if updated.is_err() {
                 cache.solver = None;
             }
@@ -439,13 +479,28 @@ impl Lsq {
             // drops rows with infinite right-hand sides, which these problems do not have) is off
             // so that the solver can be kept for the next problem.
             let mut sb = DefaultSettingsBuilder::default();
-            sb.verbose(false).max_iter(max_iter).equilibrate_enable(false).presolve_enable(false).tol_feas(self.feasibility_tol).direct_solve_method(self.ldl.clarabel_name().to_string());
+            sb.verbose(false)
+                .max_iter(max_iter)
+                .equilibrate_enable(false)
+                .presolve_enable(false)
+                .tol_feas(self.feasibility_tol)
+                .direct_solve_method(self.ldl.clarabel_name().to_string());
             let settings = sb.build().expect("valid settings");
             match DefaultSolver::new(&p, &lin, &a, &b, &cones, settings) {
                 Ok(s) => cache.solver = Some((pattern, s)),
                 Err(_) => {
                     cache.solver = None;
-                    return Solution { status: SolveStatus::SetupError, ok: false, relaxed_from: None, iterations: 0, solve_s: 0.0, x: vec![0.0; n], certificate: Vec::new(), objective: f64::NAN, size };
+                    return Solution {
+                        status: SolveStatus::SetupError,
+                        ok: false,
+                        relaxed_from: None,
+                        iterations: 0,
+                        solve_s: 0.0,
+                        x: vec![0.0; n],
+                        certificate: Vec::new(),
+                        objective: f64::NAN,
+                        size,
+                    };
                 }
             }
         }
@@ -462,7 +517,17 @@ impl Lsq {
         } else {
             Vec::new()
         };
-        Solution { status, ok: status.is_ok(), relaxed_from: None, iterations: solver.solution.iterations, solve_s: start.elapsed().as_secs_f64(), objective: self.objective(&x), x, certificate, size }
+        Solution {
+            status,
+            ok: status.is_ok(),
+            relaxed_from: None,
+            iterations: solver.solution.iterations,
+            solve_s: start.elapsed().as_secs_f64(),
+            objective: self.objective(&x),
+            x,
+            certificate,
+            size,
+        }
     }
 
     /// Solves with every family.
@@ -489,15 +554,24 @@ impl Lsq {
         present.sort();
         present.dedup();
         let top = infeasible.certificate.iter().copied().fold(0.0, f64::max);
-        let mut in_certificate: Vec<Family> = rows.iter().zip(&infeasible.certificate).filter(|&(_, &z)| top > 0.0 && z > CERTIFICATE_SHARE * top).map(|(f, _)| *f).collect();
+        let mut in_certificate: Vec<Family> = rows
+            .iter()
+            .zip(&infeasible.certificate)
+            .filter(|&(_, &z)| top > 0.0 && z > CERTIFICATE_SHARE * top)
+            .map(|(f, _)| *f)
+            .collect();
         in_certificate.sort();
         in_certificate.dedup();
         let rest: Vec<Family> = present.iter().copied().filter(|f| !in_certificate.contains(f)).collect();
         // One solve per family, in parallel (each independent; the order of the families is kept).
         // Each solve with the inequalities imposed lazily, from those of the certificate: a
         // subset that is already infeasible answers at once.
-        let support: Vec<usize> = (0..self.le.len()).filter(|&k| top > 0.0 && infeasible.certificate[self.eq.len() + k] > LAZY_START_SHARE * top).collect();
-        let alone = |families: &[Family]| -> Vec<Family> { families.par_iter().copied().filter(|f| self.solve_lazily(ridge, &[*f], &support).ok).collect() };
+        let support: Vec<usize> = (0..self.le.len())
+            .filter(|&k| top > 0.0 && infeasible.certificate[self.eq.len() + k] > LAZY_START_SHARE * top)
+            .collect();
+        let alone = |families: &[Family]| -> Vec<Family> {
+            families.par_iter().copied().filter(|f| self.solve_lazily(ridge, &[*f], &support).ok).collect()
+        };
         let first = alone(&in_certificate);
         if !first.is_empty() {
             return first;
@@ -555,7 +629,9 @@ impl Squares<'_> {
             return;
         }
         let entries = || rows.iter().flat_map(|(c, r)| r.iter().map(move |&(i, v)| (i, c * v)));
-        let Some((lo, hi)) = entries().fold(None, |r: Option<(usize, usize)>, (i, _)| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i))))) else {
+        let Some((lo, hi)) = entries()
+            .fold(None, |r: Option<(usize, usize)>, (i, _)| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i)))))
+        else {
             self.lsq.constant += w * t * t;
             return;
         };
@@ -616,7 +692,8 @@ fn csc(m: usize, n: usize, trip: impl Iterator<Item = (usize, usize, f64)>) -> C
     // Stable: the duplicates of an entry stay in the order given.
     trip.sort_by_key(|&(i, j, _)| (j, i));
     let mut colptr = vec![0; n + 1];
-    let (mut rowval, mut nzval): (Vec<usize>, Vec<f64>) = (Vec::with_capacity(trip.len()), Vec::with_capacity(trip.len()));
+    let (mut rowval, mut nzval): (Vec<usize>, Vec<f64>) =
+        (Vec::with_capacity(trip.len()), Vec::with_capacity(trip.len()));
     let mut last: Option<(usize, usize)> = None;
     for (i, j, v) in trip {
         if last == Some((i, j)) {

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::certificate::Certificate;
-use super::qp::{Family, SolveStatus, Solution};
+use super::qp::{Family, Solution, SolveStatus};
 use crate::phase_space::config::PsmConfig;
 
 /// Why a fit failed.
@@ -114,7 +114,16 @@ impl std::fmt::Display for FitStatus {
             Self::IterationCap => write!(f, "{}", SolveStatus::MaxIterations),
             Self::Inaccurate { status } => write!(f, "{status}"),
             Self::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity } => {
-                let names: Vec<&str> = [(*departure, "departure"), (*arrival, "arrival"), (*speed_floor, "speed floor"), (*accel_continuity, "acceleration continuity")].iter().filter(|(on, _)| *on).map(|(_, n)| *n).collect();
+                let names: Vec<&str> = [
+                    (*departure, "departure"),
+                    (*arrival, "arrival"),
+                    (*speed_floor, "speed floor"),
+                    (*accel_continuity, "acceleration continuity"),
+                ]
+                .iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, n)| *n)
+                .collect();
                 write!(f, "Solved without the added rows that made it infeasible: {}", names.join(", "))
             }
         }
@@ -197,7 +206,16 @@ impl Verification {
     /// boundary and final-energy errors, and 1 if E_1 is not positive somewhere.
     pub fn worst_residual(&self) -> f64 {
         let energy = if self.min_energy > 0.0 { 0.0 } else { 1.0 };
-        self.joint_limit_samples.max(0.0).max(self.continuity).max(self.accel_continuity).max(self.departure).max(self.arrival).max(self.speed_floor).max(self.boundary).max(self.final_energy).max(energy)
+        self.joint_limit_samples
+            .max(0.0)
+            .max(self.continuity)
+            .max(self.accel_continuity)
+            .max(self.departure)
+            .max(self.arrival)
+            .max(self.speed_floor)
+            .max(self.boundary)
+            .max(self.final_energy)
+            .max(energy)
     }
 }
 
@@ -253,4 +271,3 @@ impl FitReport {
         FitStatus::worst(self.sub_movements.iter().map(|s| s.status))
     }
 }
-

@@ -98,7 +98,20 @@ impl SubDemo {
         let dir_start = (1..7).map(|i| (qp[k0][i] - qp[0][i]) / (x[k0] - x[0])).collect();
         let dir_end = (1..7).map(|i| (qp[m - 1][i] - qp[k1][i]) / (x[m - 1] - x[k1])).collect();
         let rest_at_goal_s = if n >= 2 && keep.len() >= 2 { t_all[n - 2] - t_all[keep[keep.len() - 2]] } else { 0.0 };
-        SubDemo { frames: (a + s0, b), t, transform, qp, qpd, reversals, reversal_depth: depth, cuts, e0, dir_start, dir_end, rest_at_goal_s }
+        SubDemo {
+            frames: (a + s0, b),
+            t,
+            transform,
+            qp,
+            qpd,
+            reversals,
+            reversal_depth: depth,
+            cuts,
+            e0,
+            dir_start,
+            dir_end,
+            rest_at_goal_s,
+        }
     }
 
     /// q'_1 of each sample.
@@ -106,4 +119,3 @@ impl SubDemo {
         self.qp.iter().map(|p| p[0]).collect()
     }
 }
-

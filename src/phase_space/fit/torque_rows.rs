@@ -43,11 +43,20 @@ fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
 /// M V, g, (dg/dq V when `with_gradient`) and, when `u` is given, c(q, u), at pose q; with
 /// `slopes` too, the derivative of c(q, u) along each V e_{i+1} (i = 0..6), by the bilinear
 /// RNEA pass ([`coriolis_derivatives_after_fk`]: c is quadratic in u).
-fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient: bool, u: Option<&Vec7>, slopes: bool) -> (PathDynamics, Vec<Vec7>) {
+fn dynamics_at(
+    model: &Model,
+    data: &mut Data,
+    v: &Mat7,
+    q: &Vec7,
+    with_gradient: bool,
+    u: Option<&Vec7>,
+    slopes: bool,
+) -> (PathDynamics, Vec<Vec7>) {
     let qs: [f64; 7] = (*q).into();
     let (mut g, mut c, mut dg) = ([0.0; 7], [0.0; 7], [0.0; 49]);
     let vel: &[f64] = u.map_or(&[], |u| u.as_slice());
-    let full = terms_at_pose(model, data, &qs, vel, &mut g, &mut c[..vel.len()], with_gradient.then_some(&mut dg[..])).expect("sized");
+    let full = terms_at_pose(model, data, &qs, vel, &mut g, &mut c[..vel.len()], with_gradient.then_some(&mut dg[..]))
+        .expect("sized");
     let m = SMatrix::<f64, 7, 7>::from_fn(|r, c| full[(r, c)]);
     let cu = Vec7::from(c);
     let dc = match (u, slopes) {
@@ -71,7 +80,15 @@ fn dynamics_at(model: &Model, data: &mut Data, v: &Mat7, q: &Vec7, with_gradient
 /// torque as the rows' `M V qdd_hat + g + 2 E_1 c(q, u)`; with joint damping (which the rows leave
 /// out, and the YuMi has none), or where an iterate's E_1 is negative (no motion has that state),
 /// the rows' form itself.
-pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf, sp: &Splines, x: f64, coriolis: bool) -> Vec7 {
+pub fn model_torque(
+    model: &Model,
+    data: &mut Data,
+    tr: &Transform,
+    pstf: &Pstf,
+    sp: &Splines,
+    x: f64,
+    coriolis: bool,
+) -> Vec7 {
     let (qhat, slopes, qddhat) = path_state(pstf, sp, x);
     let q = tr.from_phase(&qhat);
     let e2 = 2.0 * pstf.energy(x);
@@ -91,7 +108,10 @@ pub fn model_torque(model: &Model, data: &mut Data, tr: &Transform, pstf: &Pstf,
 /// of variables, so they are summed in a dense buffer over that range.
 pub(super) fn combine(terms: &[(f64, &Row)]) -> Row {
     let kept = || terms.iter().filter(|(w, _)| *w != 0.0);
-    let Some((lo, hi)) = kept().flat_map(|(_, row)| row.iter().map(|e| e.0)).fold(None, |r: Option<(usize, usize)>, i| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i))))) else {
+    let Some((lo, hi)) = kept()
+        .flat_map(|(_, row)| row.iter().map(|e| e.0))
+        .fold(None, |r: Option<(usize, usize)>, i| Some(r.map_or((i, i), |(a, b)| (a.min(i), b.max(i)))))
+    else {
         return Row::new();
     };
     // The first entry of a variable is taken as it is, the next ones added (so the sum is the
@@ -145,7 +165,13 @@ fn distinct_points(cuts: &[TorqueCut], pts: &[f64]) -> (std::collections::HashMa
 
 /// Eq. 14's rows `cuts` (one side each: tau_j <= `limit[j]` or -tau_j <= `limit[j]`), the
 /// torque rows given by `rows_at` at the distinct points of `cuts` among `points`.
-pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], cuts: &[TorqueCut], points: &[f64], rows_at: impl FnOnce(&[f64]) -> TorqueRows) {
+pub(super) fn add_torque_limit_rows(
+    lsq: &mut Lsq,
+    limit: &[f64; 7],
+    cuts: &[TorqueCut],
+    points: &[f64],
+    rows_at: impl FnOnce(&[f64]) -> TorqueRows,
+) {
     let (which, at) = distinct_points(cuts, points);
     let rows = rows_at(&at);
     for &(p, j, upper) in cuts {
@@ -160,7 +186,14 @@ pub(super) fn add_torque_limit_rows(lsq: &mut Lsq, limit: &[f64; 7], cuts: &[Tor
 
 /// Torque rows of the PSTF problem at the phases `xs`: tau_j = row_j . (k, c) + const_j, exact for
 /// the fixed splines `sp` (Coriolis enters through E_1, which is linear in (k, c)).
-pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, with_coriolis: bool, xs: &[f64]) -> TorqueRows {
+pub(super) fn pstf_torque_rows(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    sp: &Splines,
+    with_coriolis: bool,
+    xs: &[f64],
+) -> TorqueRows {
     xs.iter()
         .map(|&xl| {
             let r = segment(&sub.cuts, xl);
@@ -181,7 +214,18 @@ pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp
             let u = unit_direction(&sub.transform.v, &slope);
             let w = sub.transform.v * Vec7::from_iterator(std::iter::once(0.0).chain(curvature));
             let (mut mu, mut mwc, mut g) = ([0.0; 7], [0.0; 7], [0.0; 7]);
-            path_torque_parts(model, data, q.as_slice(), u.as_slice(), w.as_slice(), with_coriolis, &mut mu, &mut mwc, &mut g).expect("sized");
+            path_torque_parts(
+                model,
+                data,
+                q.as_slice(),
+                u.as_slice(),
+                w.as_slice(),
+                with_coriolis,
+                &mut mu,
+                &mut mwc,
+                &mut g,
+            )
+            .expect("sized");
             std::array::from_fn(|j| (combine(&[(mu[j], &a1), (2.0 * mwc[j], &ecoef)]), 2.0 * mwc[j] * e0 + g[j]))
         })
         .collect()
@@ -190,7 +234,15 @@ pub(super) fn pstf_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, sp
 /// Torque rows of the spline problem at the phases `xs`: tau_j = row_j . A + const_j, M and g
 /// at the current splines `sp0` (g to first order with `gravity_gradient`), and the Coriolis and
 /// centrifugal torques `2 E_1 c(q, u)` there to first order in the slopes f'.
-pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp0: &Splines, cfg: &PsmConfig, xs: &[f64]) -> TorqueRows {
+pub(super) fn spline_torque_rows(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp0: &Splines,
+    cfg: &PsmConfig,
+    xs: &[f64],
+) -> TorqueRows {
     let grad = cfg.gravity_gradient;
     let v = &sub.transform.v;
     xs.iter()
@@ -217,7 +269,11 @@ pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, 
                 for (i, dci) in dc.iter().enumerate() {
                     let (m, cor) = (d.m_v[(j, i + 1)], if u.is_some() { 2.0 * e * dci[j] } else { 0.0 });
                     let dg = if grad { d.dg_v[(j, i + 1)] } else { 0.0 };
-                    row.extend((0..b0.len()).map(|k| (sp0.index(r, i, k), m * (2.0 * e * b2[k] + a1 * b1[k]) + cor * b1[k] + dg * b0[k])));
+                    row.extend(
+                        (0..b0.len()).map(|k| {
+                            (sp0.index(r, i, k), m * (2.0 * e * b2[k] + a1 * b1[k]) + cor * b1[k] + dg * b0[k])
+                        }),
+                    );
                 }
                 let mut c = d.m_v[(j, 0)] * a1 + d.g[j] + 2.0 * e * d.coriolis_unit[j];
                 if u.is_some() {
@@ -231,7 +287,6 @@ pub(super) fn spline_torque_rows(model: &Model, data: &mut Data, sub: &SubDemo, 
         })
         .collect()
 }
-
 
 /// Rows of f_i^(deriv)(x) on the coefficients.
 pub(super) fn spline_row(sp: &Splines, i: usize, x: f64, deriv: usize) -> Row {

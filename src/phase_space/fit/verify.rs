@@ -15,13 +15,28 @@ use crate::robot::{Data, Model, Vec7};
 /// grid of 10 points per sample interval; without it the dense fields stay at -infinity: an
 /// alternation's record needs the samples only, `worst_of`) and its objective terms C1..C4, the
 /// model torque at the samples evaluated once for both.
-pub fn verify_and_terms(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool) -> (Verification, ObjectiveTerms) {
+pub fn verify_and_terms(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp: &Splines,
+    cfg: &PsmConfig,
+    dense_grid: bool,
+) -> (Verification, ObjectiveTerms) {
     let tau = sample_torques(model, data, sub, pstf, sp, cfg.coriolis);
     (verify_with(model, data, sub, pstf, sp, cfg, dense_grid, &tau), terms_with(sub, pstf, sp, &tau))
 }
 
 /// The model torque at every sample (`model_torque`).
-fn sample_torques(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, coriolis: bool) -> Vec<Vec7> {
+fn sample_torques(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp: &Splines,
+    coriolis: bool,
+) -> Vec<Vec7> {
     sub.x().iter().map(|&xl| model_torque(model, data, &sub.transform, pstf, sp, xl, coriolis)).collect()
 }
 
@@ -32,13 +47,26 @@ fn terms_with(sub: &SubDemo, pstf: &Pstf, sp: &Splines, tau: &[Vec7]) -> Objecti
         c1: x.iter().enumerate().map(|(l, &xl)| (2.0 * pstf.energy(xl) - sub.qpd[l][0].powi(2)).powi(2)).sum(),
         c2: tau.iter().map(|t| t.norm_squared()).sum(),
         c3: tau.windows(2).map(|w| (w[1] - w[0]).norm_squared()).sum(),
-        c4: x.iter().enumerate().map(|(l, &xl)| (0..6).map(|i| (sp.eval(i, xl)[0] - sub.qp[l][i + 1]).powi(2)).sum::<f64>()).sum(),
+        c4: x
+            .iter()
+            .enumerate()
+            .map(|(l, &xl)| (0..6).map(|i| (sp.eval(i, xl)[0] - sub.qp[l][i + 1]).powi(2)).sum::<f64>())
+            .sum(),
     }
 }
 
 /// The checks of [`verify_and_terms`] with `at_samples` the model torque at the samples.
 #[allow(clippy::too_many_arguments)]
-fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &Splines, cfg: &PsmConfig, dense_grid: bool, at_samples: &[Vec7]) -> Verification {
+fn verify_with(
+    model: &Model,
+    data: &mut Data,
+    sub: &SubDemo,
+    pstf: &Pstf,
+    sp: &Splines,
+    cfg: &PsmConfig,
+    dense_grid: bool,
+    at_samples: &[Vec7],
+) -> Verification {
     let x = sub.x();
     let mut dense = Vec::new();
     if dense_grid {
@@ -47,14 +75,30 @@ fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &
         }
         dense.push(x[x.len() - 1]);
     }
-    let mut v = Verification { joint_limit_samples: f64::NEG_INFINITY, joint_limit_dense: f64::NEG_INFINITY, torque_limit_samples: f64::NEG_INFINITY, torque_limit_dense: f64::NEG_INFINITY, min_energy: f64::INFINITY, ..Default::default() };
+    let mut v = Verification {
+        joint_limit_samples: f64::NEG_INFINITY,
+        joint_limit_dense: f64::NEG_INFINITY,
+        torque_limit_samples: f64::NEG_INFINITY,
+        torque_limit_dense: f64::NEG_INFINITY,
+        min_energy: f64::INFINITY,
+        ..Default::default()
+    };
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     for (grid, samples) in [(&x, true), (&dense, false)] {
         for (l, &xl) in grid.iter().enumerate() {
             let (qhat, _) = path_point(pstf, sp, xl);
             let q = sub.transform.from_phase(&qhat);
-            let excess = model.joints.iter().enumerate().map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j])).fold(f64::NEG_INFINITY, f64::max);
-            let torques = if samples { at_samples[l] } else { model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis) };
+            let excess = model
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(j, jt)| (q[j] - jt.upper).max(jt.lower - q[j]))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let torques = if samples {
+                at_samples[l]
+            } else {
+                model_torque(model, data, &sub.transform, pstf, sp, xl, cfg.coriolis)
+            };
             let tau = torques.amax();
             let over = torques.iter().zip(&lim).map(|(t, l)| t.abs() - l).fold(f64::NEG_INFINITY, f64::max);
             let e = pstf.energy(xl);
@@ -114,10 +158,25 @@ fn verify_with(model: &Model, data: &mut Data, sub: &SubDemo, pstf: &Pstf, sp: &
 
 /// The worst violation in a verification and its family (samples only).
 pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family>) {
-    let mut c = vec![(v.joint_limit_samples, Family::JointLimits), (v.continuity, Family::Continuity), (v.accel_continuity, Family::AccelContinuity), (v.departure, Family::Departure), (v.arrival, Family::Arrival), (v.speed_floor, Family::SpeedFloor), (v.boundary, Family::Boundary), (v.final_energy, Family::FinalEnergy), (-v.min_energy, Family::PositiveEnergy)];
+    let mut c = vec![
+        (v.joint_limit_samples, Family::JointLimits),
+        (v.continuity, Family::Continuity),
+        (v.accel_continuity, Family::AccelContinuity),
+        (v.departure, Family::Departure),
+        (v.arrival, Family::Arrival),
+        (v.speed_floor, Family::SpeedFloor),
+        (v.boundary, Family::Boundary),
+        (v.final_energy, Family::FinalEnergy),
+        (-v.min_energy, Family::PositiveEnergy),
+    ];
     if cfg.constraints.limits_torque() {
         c.push((v.torque_limit_samples, Family::TorqueLimits));
     }
-    let (w, f) = c.into_iter().fold((f64::NEG_INFINITY, None), |acc, (e, f)| if e > acc.0 { (e, Some(f)) } else { acc });
-    if w <= 0.0 { (0.0, None) } else { (w, f) }
+    let (w, f) =
+        c.into_iter().fold((f64::NEG_INFINITY, None), |acc, (e, f)| if e > acc.0 { (e, Some(f)) } else { acc });
+    if w <= 0.0 {
+        (0.0, None)
+    } else {
+        (w, f)
+    }
 }

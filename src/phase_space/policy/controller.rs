@@ -27,12 +27,12 @@
 //! `Psm::entry_s` ([`entry_ramp`]; docs/psm.md, section 8, "Entry").
 use serde::{Deserialize, Serialize};
 
-use crate::phase_space::config::Gains;
 use super::phase::Transform;
-use crate::robot::Vec7;
 use super::pstf::Pstf;
 use super::spline::Splines;
+use crate::phase_space::config::Gains;
 use crate::robot::model::Arm;
+use crate::robot::Vec7;
 
 /// Below this phase velocity [rad/s] the energy pull divides by it instead of qd'_1.
 const PORTRAIT_FLOOR: f64 = 0.05;
@@ -266,7 +266,8 @@ impl Controller<'_> {
                     self.obstacle = None;
                     let next = &self.psm.sub_movements[self.current];
                     if next.pause_s > 0.0 {
-                        let (start, _) = crate::phase_space::policy::path::path_point(&next.pstf, &next.splines, next.pstf.cuts[0]);
+                        let (start, _) =
+                            crate::phase_space::policy::path::path_point(&next.pstf, &next.splines, next.pstf.cuts[0]);
                         self.hold = Some((next.transform.from_phase(&start), t + next.pause_s));
                     }
                 } else {
@@ -279,16 +280,26 @@ impl Controller<'_> {
             // A state at the path's start up to rounding is at its start: the splines continue
             // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
             // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
-            let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() { s.pstf.cuts[0] } else { x };
+            let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() {
+                s.pstf.cuts[0]
+            } else {
+                x
+            };
             // The entry (first sub-movement, t < T_e): the portrait's energy scaled by sigma^2, fed
             // forward as d(sigma v)/dt = sigma' v + sigma^2 qdd'_1; at rest at t = 0 the command is 0.
-            let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 { entry_ramp(t_entry / self.psm.entry_s) } else { (1.0, 0.0) };
+            let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 {
+                entry_ramp(t_entry / self.psm.entry_s)
+            } else {
+                (1.0, 0.0)
+            };
             let x1 = if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
                 -xd * xd.max(0.0) / (2.0 * (q_ob - x))
             } else if sigma < 1.0 {
                 let xs = x.max(s.pstf.cuts[0]);
                 let e = sigma * sigma * s.pstf.energy(xs) - 0.5 * xd * xd.abs();
-                dsigma / self.psm.entry_s * s.pstf.velocity(xs) + sigma * sigma * s.pstf.accel(xs) + g.portrait * e / xd.abs().max(PORTRAIT_FLOOR)
+                dsigma / self.psm.entry_s * s.pstf.velocity(xs)
+                    + sigma * sigma * s.pstf.accel(xs)
+                    + g.portrait * e / xd.abs().max(PORTRAIT_FLOOR)
             } else if xd < 0.0 {
                 g.b
             } else {

@@ -147,7 +147,8 @@ pub fn split(q: &[[f64; 7]], fraction: f64, scale: &Vec7) -> Vec<(usize, usize)>
 pub fn cut_points(x: &[f64], s: usize) -> Vec<f64> {
     let m = x.len();
     let range = x[m - 1] - x[0];
-    let mut cuts: Vec<f64> = (0..s).map(|k| x[((k as f64) * (m - 1) as f64 / (s - 1) as f64).round() as usize]).collect();
+    let mut cuts: Vec<f64> =
+        (0..s).map(|k| x[((k as f64) * (m - 1) as f64 / (s - 1) as f64).round() as usize]).collect();
     cuts.dedup_by(|b, a| *b - *a <= 1e-9 * range.abs().max(1e-12));
     cuts
 }

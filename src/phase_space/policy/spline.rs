@@ -43,7 +43,15 @@ impl Splines {
     /// d = 0..=p^o). deriv in 0..=p^o (the smoothing terms use 3). x must lie within the cut points (the learner's samples do).
     pub fn basis(&self, x: f64, deriv: usize) -> (usize, Vec<f64>) {
         let r = segment(&self.cuts, x);
-        (r, local_basis(self.degree, self.cuts[r + 1] - self.cuts[r], (x - self.cuts[r]) / (self.cuts[r + 1] - self.cuts[r]), deriv))
+        (
+            r,
+            local_basis(
+                self.degree,
+                self.cuts[r + 1] - self.cuts[r],
+                (x - self.cuts[r]) / (self.cuts[r + 1] - self.cuts[r]),
+                deriv,
+            ),
+        )
     }
 
     /// f_i, f_i', f_i'' at x (i 0-based). Outside the cut points the splines continue as
@@ -52,7 +60,13 @@ impl Splines {
     /// before a sub-movement's first cut point, or past its last, must see a sane path.
     pub fn eval(&self, i: usize, x: f64) -> [f64; 3] {
         let (first, last) = (self.cuts[0], self.cuts[self.cuts.len() - 1]);
-        let end = if x < first { Some((0, first)) } else if x > last { Some((self.cuts.len() - 2, last)) } else { None };
+        let end = if x < first {
+            Some((0, first))
+        } else if x > last {
+            Some((self.cuts.len() - 2, last))
+        } else {
+            None
+        };
         match end {
             Some((r, p)) => {
                 let [f, df, _] = self.eval_on(r, i, p);
