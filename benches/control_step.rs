@@ -1,6 +1,6 @@
 //! One control step of the closed loop (the PSM's eq. 9 command on the measured state, then the
 //! computed-torque law with our full RNEA and the motor clamp) against one `mj_step` of the
-//! YuMi it drives (14 dof, both arms), in the same run. Goal (sweep issue): a control step costs
+//! YuMi it drives (14 dof, both arms), in the same run. Goal: a control step costs
 //! at most 0.25 of an mj_step. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{computed_torque, Policy, PsmPolicy};

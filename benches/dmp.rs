@@ -1,4 +1,4 @@
-//! The DMP baseline (issue 15's workload): fit (7 joints, 50 basis functions) and rollout (tau +
+//! The DMP baseline (the benchmark workload): fit (7 joints, 50 basis functions) and rollout (tau +
 //! 3 s at 1 ms, the closed loop's reference) on the Q of the real scaption repetition m10 s01 e01,
 //! the same Q and grid the movement_primitives anchor is timed on. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

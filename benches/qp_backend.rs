@@ -1,4 +1,4 @@
-//! Clarabel's two LDL^T backends on the learner's QPs (issue 15, item 2): the pour preset's
+//! Clarabel's two LDL^T backends on the learner's QPs: the pour preset's
 //! spline problem and PSTF problem of the real scaption repetition m10 s01 e01's first
 //! sub-movement (zero splines, the flat PSTF; the PSTF problem with eq. 23 at every point of its
 //! grid, which the fit imposes lazily), solved with

@@ -1,6 +1,6 @@
 //! Sweep throughput: a 4-case payload sweep (real scaption repetition, imitation preset, 0 to
 //! 1.5 kg) run whole on 1 and on 2 threads, from an empty output directory each time (a resumed
-//! sweep would skip its cases). Goal (sweep issue): >= 1.8x faster on 2 cores than on 1.
+//! sweep would skip its cases). Goal: >= 1.8x faster on 2 cores than on 1.
 //! Figures: results/benchmarks.md.
 use criterion::{criterion_group, criterion_main, Criterion};
 use psm::demo::uiprmd::{read, ReadOptions};

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Our DMP against movement_primitives 0.9.1 (issue 15's anchor) on the same Q and grid, both
+# Our DMP against movement_primitives 0.9.1 (the field's reference implementation) on the same Q and grid, both
 # measured in this one run: m10 s01 e01 mapped by `correspond`, 50 basis functions per joint,
 # rollout over tau + 3 s at 1 ms. Installs the Python package into a scratch virtual environment
 # under target/ (PyPI), runs `cargo bench --bench dmp`, prints both and the ratio, and writes
@@ -26,5 +26,5 @@ result = {"movement_primitives": py, "ours": {"fit_s": fit, "rollout_s": roll}, 
 json.dump(result, open(sys.argv[4], "w"), indent=2)
 print(f"movement_primitives 0.9.1: imitate {py['imitate_s'] * 1e3:.2f} ms, open_loop {py['open_loop_s'] * 1e3:.1f} ms ({py['rollout_samples']} samples)")
 print(f"ours (criterion dmp/): fit {fit * 1e3:.3f} ms, rollout {roll * 1e3:.2f} ms")
-print(f"ratio: fit {result['ratio_fit']:.1f}x, rollout {result['ratio_rollout']:.1f}x, together {result['ratio_total']:.1f}x (issue 15's goal: 50x)")
+print(f"ratio: fit {result['ratio_fit']:.1f}x, rollout {result['ratio_rollout']:.1f}x, together {result['ratio_total']:.1f}x (goal: 50x)")
 PY

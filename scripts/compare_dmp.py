@@ -1,4 +1,4 @@
-"""Times movement_primitives 0.9.1's DMP (the anchor of issue 15) on the Q our DMP bench uses.
+"""Times movement_primitives 0.9.1's DMP (the field's reference implementation) on the Q our DMP bench uses.
 
 Reads q.csv (t,q1..q7, written by `correspond`), fits `DMP(n_dims=7, execution_time=tau,
 dt=0.001, int_dt=0.001, n_weights_per_dim=50)` with `imitate`, rolls it out with `open_loop`

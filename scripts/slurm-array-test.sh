@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Slurm job array of docs/sweeps.md, run for real (issue 15, item 5): installs Debian's
+# The Slurm job array of docs/sweeps.md, run for real: installs Debian's
 # slurm-wlm and munge (as root, from Debian's packages) where they are missing, starts munged, a
 # controller and a node on this machine, submits a sweep split into shards as a job array (the
 # job script of docs/sweeps.md on a small grid), joins the shards with `sweep merge`, runs the

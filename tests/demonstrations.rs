@@ -264,7 +264,7 @@ fn synthetic_hand_vs_closed_form() {
     let tilt = angle(frame(1), frame(2));
     assert!(
         (tilt - POUR_TILT_DEG).abs() < 1e-9 && (90.0..=120.0).contains(&tilt),
-        "tilt {tilt} deg (the issue: 90-120)"
+        "tilt {tilt} deg (the pour asks 90-120)"
     );
     assert!((keys[3].1 - POUR_DWELL_S).abs() < 1e-12 && angle(frame(2), frame(3)) < 1e-9);
     assert!(d.synthetic && (d.wrist[frame(5)] - d.wrist[0]).norm() < 1e-12, "returns to rest");

@@ -1,6 +1,6 @@
 //! Experiment 2 (the synthetic pour): the task measure against hand-made runs whose answer is
 //! known, the controller's pause against the synthetic dwell, the trade-off's choice at its
-//! thresholds, and the validate pour cases in MuJoCo against the issue's bounds.
+//! thresholds, and the validate pour cases in MuJoCo against the pour's bounds.
 use psm::closed_loop::Record;
 use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::synthetic::{HumanArm, Motion, POUR_DWELL_S};
@@ -162,7 +162,7 @@ fn trade_off_choice_at_its_thresholds() {
 }
 
 #[test]
-fn validate_pour_holds_the_issue_bounds_in_mujoco() {
+fn validate_pour_holds_the_pour_bounds_in_mujoco() {
     // Experiment 2 as validate runs it, at 0 and 1 kg: the PSM pours (reaches the pose, dwells,
     // returns), stays within 3 cm of the demonstrated end-effector path and needs less torque
     // than the DMP.

@@ -289,7 +289,7 @@ fn trade_off_weight_lowers_the_torque_objective() {
 
 /// Every synthetic motion, both presets: learned, solved, constraints verified; with the
 /// imitation preset the offline closed loop follows the demonstrated path (time-free mean
-/// distance below 0.01 rad, a fifth of the bound; the timing is the PSTF's, a dwell at a
+/// distance below 0.01 rad, a fifth of the corpus bound; the timing is the PSTF's, a dwell at a
 /// turning point the controller's pause: docs/psm.md, section 8) and reaches the goal.
 #[test]
 fn every_synthetic_motion_is_learned_with_both_presets() {

@@ -1,4 +1,4 @@
-//! The PSM on the recordings where each failure kind of issue 12 was found, in MuJoCo at 0 and
+//! The PSM on the recordings where each failure kind of the corpus run was found, in MuJoCo at 0 and
 //! 1 kg against the DMP on the same file and loop (imitation preset), held to the corpus bounds
 //! (`experiments::corpus_run::bounds`): no motor clamp, the goal reached and held, peak |tau|,
 //! jerk RMS and mean ||tau||^2 within their ratios of the DMP's, the time-free path error below

@@ -25,7 +25,7 @@
 //! limits. With the gate (and ridge 1e-6) the deviation after tau is what the velocity at tau
 //! gives.
 //!
-//! Speed (issue 15; figures in results/benchmarks.md): the phase and the 50 basis activations are
+//! Speed (figures in results/benchmarks.md): the phase and the 50 basis activations are
 //! shared by all joints and evaluated once per RK4 stage time; their exps by a vectorised kernel
 //! ([`exp`], within 2 ulp of libm, the same bits on every x86_64) and only where above its floor;
 //! the gated forcing is skipped once it is below 1e-16 rad. The rollout agrees with a plain

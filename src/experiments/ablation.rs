@@ -1,6 +1,6 @@
 //! The method as printed against each of our repairs: the imitation PSM fitted with the paper's
 //! choices (basis from Q Q^T, the eq. 11 torque model, no gravity gradient in the spline problem,
-//! no roughness term, eq. 9 with d = K_e = 0, none of the rows and smoothing issue 12 added), then
+//! no roughness term, eq. 9 with d = K_e = 0, none of the robustness rows and smoothing of docs/psm.md), then
 //! with each repair switched on alone, then our preset (all of them), on every recording given,
 //! PSM and DMP in MuJoCo: fits solved, runs with motor clamps, goal reached, mean ||tau||^2
 //! against the DMP on the same file, path error. `ablation.csv`, `ablation.md` (docs/results.md).
@@ -41,7 +41,7 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
         ("+ damping d", "eq. 9 with d = 2 sqrt(p)", with(&|c| c.gains.d = ours.gains.d)),
         ("+ energy pull K_e", "eq. 9 with the portrait pull", with(&|c| c.gains.portrait = ours.gains.portrait)),
         (
-            "+ issue-12 rows",
+            "+ robustness rows",
             "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor",
             with(&|c| {
                 c.smoothing_hz = ours.smoothing_hz;

@@ -105,7 +105,7 @@ fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {
     v.map_or(String::new(), |v| format!("{v:?}"))
 }
 
-/// `coriolis_speed.csv`: the columns, then the fit, tracking and path error.
+/// `coriolis_speed.csv`: the study's columns, then the fit, tracking and path error.
 pub fn coriolis_speed_csv(rows: &[SpeedRow]) -> String {
     let mut s = String::from(
         "speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,tracking_rms_rad,path_error_rad,fit\n",

@@ -19,7 +19,7 @@ use crate::io::csv_text;
 use crate::mujoco::checks::CheckResult;
 use crate::phase_space::config::PsmConfig;
 
-/// The bounds a PSM run is held to against the DMP on the same recording (issue 12's "done when").
+/// The bounds a PSM run is held to against the DMP on the same recording (docs/results.md, "The corpus").
 pub mod bounds {
     /// Peak |tau| at most this times the DMP's.
     pub const PEAK_TORQUE_RATIO: f64 = 1.25;

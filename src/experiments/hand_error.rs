@@ -1,4 +1,4 @@
-//! The hand's orientation over a corpus (issue 14): every recording with hand markers mapped by
+//! The hand's orientation over a corpus: every recording with hand markers mapped by
 //! the paper's three markers (the wrist at rest, the pipeline's default) and by the hand mapping
 //! (`correspondence::Mapping`), the hand's orientation error of each [deg]; per recording
 //! (`hand_error.csv`) and per subject (`hand_error.md`, docs/correspondence.md's block).

@@ -150,7 +150,7 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
     out
 }
 
-/// `table3.csv`: the columns first, then metric, subject and the medians.
+/// `table3.csv`: the comparison's columns first, then metric, subject and the medians.
 pub fn table3_csv(rows: &[Table3Row]) -> String {
     let mut s = String::from(
         "motion,payload_kg,n,psm_mean,dmp_mean,rel_diff,ci_low,ci_high,metric,subject,psm_median,dmp_median\n",
