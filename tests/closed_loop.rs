@@ -5,6 +5,7 @@ use psm::closed_loop::{metrics, run, PsmPolicy, Push, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::experiments::{run_case, Case};
+use psm::experiments::{run_of, Controller};
 use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
 use psm::robot::model::{Model, Payload};
 use psm::robot::Vec7;
@@ -33,7 +34,7 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
             // Both start at rest. This repetition was cut while the arm rose, so the DMP's spring
             // catches up from rest and saturates joint 2 at 1 kg (docs/results.md); the PSM's entry
             // keeps within the motors (its torque is checked along the entry in the fit).
-            if r.controller == "psm" {
+            if r.controller == Controller::Psm {
                 assert_eq!(m.saturations, 0, "{}", r.run);
             }
         }
@@ -96,12 +97,13 @@ fn fitted_torque_limit_holds_in_the_physics() {
     use psm::experiments::limits::probe;
     let cases = psm::experiments::paper::paper_cases().unwrap();
     let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
-    let dmp = run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == "dmp").unwrap();
+    let dmp =
+        run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == Controller::Dmp).unwrap();
     let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
     let (p, runs) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
     let rows = runs.rows;
     let limit = p.limit_nm;
-    let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
+    let psm = run_of(&rows, Controller::Psm).unwrap();
     let m = psm.metrics.as_ref().unwrap_or_else(|| panic!("{}", psm.fit));
     assert_eq!(
         m.limit_held,
@@ -114,12 +116,12 @@ fn fitted_torque_limit_holds_in_the_physics() {
     let peak = m.peak_abs_torque.iter().fold(0.0f64, |a, b| a.max(*b));
     assert!(peak <= limit && peak > 0.9 * limit, "peak {peak} N m under {limit} N m: the limit should bind");
     assert!(m.time_to_goal_s.is_some() && m.final_error_rad < 1e-2);
-    let dmp = rows.iter().find(|r| r.controller == "dmp").unwrap().metrics.as_ref().unwrap();
+    let dmp = run_of(&rows, Controller::Dmp).unwrap().metrics.as_ref().unwrap();
     assert!(dmp.limit_violations > 0 && dmp.limit_held == Some(false));
     // The imitation preset cannot meet 16 N m on the real scaption repetition at 1 kg: a named error.
     let case = Case::new("scaption", scaption(), 1.0, Some(16.0)).unwrap();
     let rows = run_case(&case, &RunOptions::default(), None);
-    let psm = rows.iter().find(|r| r.controller == "psm").unwrap();
+    let psm = run_of(&rows, Controller::Psm).unwrap();
     assert!(
         psm.metrics.is_none()
             && matches!(&psm.fit, psm::experiments::FitOutcome::Infeasible { families, .. } if families.contains(&psm::phase_space::fit::qp::Family::TorqueLimits)),
@@ -237,8 +239,8 @@ fn calibrated_limit_is_held_by_the_psm_and_broken_by_the_dmp() {
     let peak = dmp_peak(&scaption(), 1.0, &opts).unwrap();
     let c = calibrated(&Case::new("scaption", scaption(), 1.0, None).unwrap(), peak, &opts).unwrap();
     assert!(c.paper_ratio_held && (c.limit_nm - PAPER_LIMIT_RATIO * peak).abs() < 0.01, "{:?}", c.probes);
-    let m = |ctl: &str| c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.clone()).unwrap();
-    let (psm, dmp) = (m("psm"), m("dmp"));
+    let m = |ctl: Controller| run_of(&c.runs.rows, ctl).and_then(|r| r.metrics.clone()).unwrap();
+    let (psm, dmp) = (m(Controller::Psm), m(Controller::Dmp));
     assert_eq!(psm.limit_violations, 0);
     assert!(psm.peak_abs_torque.iter().all(|&t| t <= c.limit_nm));
     assert!(dmp.limit_violations > 0 && dmp.peak_abs_torque.iter().any(|&t| t > c.limit_nm));

@@ -9,6 +9,7 @@ use psm::demo::corpus::{vicon, vicon_files};
 use psm::demo::derive::{all, derived_recording, parse_list, raw_options, Derivation, NOISE_SEED};
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
+use psm::experiments::Controller;
 use psm::Arm;
 
 const FILE: &str = "m10_s01_e01_positions.txt.gz";
@@ -236,7 +237,7 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
         &RunOptions::default(),
     )
     .unwrap();
-    let psm = rows.iter().find(|r| r.run.controller == "psm").unwrap().run.metrics.as_ref().expect("a run");
+    let psm = rows.iter().find(|r| r.run.controller == Controller::Psm).unwrap().run.metrics.as_ref().expect("a run");
     assert!(psm.time_to_goal_s.is_some() && psm.saturations == 0, "{psm:?}");
     let d = noisy("m10_s03_e03_positions.txt.gz");
     let model = psm::Model::yumi(d.arm).unwrap().with_payload(psm::Payload::new(1.0)).unwrap();

@@ -7,6 +7,7 @@ use psm::closed_loop::{run, PsmPolicy, Record, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::vicon;
 use psm::demo::uiprmd::{read, ReadOptions};
+use psm::experiments::Controller;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::robot::model::{Arm, Model, Payload};
@@ -105,7 +106,7 @@ fn the_entry_from_rest_has_no_torque_step() {
         None,
     )
     .into_iter()
-    .find(|r| r.controller == "dmp")
+    .find(|r| r.controller == Controller::Dmp)
     .unwrap()
     .metrics
     .unwrap();
@@ -165,7 +166,7 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
     }
     let broken = |f: &dyn Fn(&mut psm::closed_loop::Metrics)| {
         let mut r = rows.clone();
-        let psm = r.iter_mut().find(|r| r.run.controller == "psm").unwrap();
+        let psm = r.iter_mut().find(|r| r.run.controller == Controller::Psm).unwrap();
         f(psm.run.metrics.as_mut().unwrap());
         r
     };
@@ -253,7 +254,7 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
         None,
     )
     .into_iter()
-    .find(|r| r.controller == "dmp")
+    .find(|r| r.controller == Controller::Dmp)
     .unwrap()
     .metrics
     .unwrap();

@@ -9,6 +9,7 @@
 //! worst error, tolerance, pass/fail), writes `results/model_checks.{json,md}` (or `--out DIR`).
 //! With `--demo` or `--motion`: one case on that input instead. Exits non-zero when a check
 //! fails. A progress bar shows on a terminal.
+use psm::experiments::Controller;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -193,7 +194,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
 fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
     let dmp = rows
         .iter()
-        .find(|r| r.run == case.run_name("dmp"))
+        .find(|r| r.run == case.run_name(Controller::Dmp))
         .and_then(|r| r.metrics.as_ref())
         .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
     limits::calibrated(case, psm::closed_loop::metrics::peak(dmp), opts)

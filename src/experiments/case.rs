@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::output;
+use super::run_key::Controller;
 use super::task::{self, PourOutcome, Task};
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Correspondence, Mapping, Options};
@@ -78,12 +79,17 @@ impl Case {
         self.config.constraints.torque_limit
     }
 
-    /// The name of this case's run of `controller` (`psm`, `dmp`); with `""`, the case's stem.
-    pub fn run_name(&self, controller: &str) -> String {
+    /// The case's stem: motion, payload, limit, preset and push (`scaption-1kg-16nm-push`).
+    pub fn stem(&self) -> String {
         let lim = self.torque_limit_nm().map_or(String::new(), |l| format!("-{l}nm"));
         let preset = self.preset.as_ref().map_or(String::new(), |p| format!("-{p}-preset"));
         let push = if self.push.is_some() { "-push" } else { "" };
-        format!("{}-{}kg{lim}{preset}{push}-{controller}", self.motion, self.payload_kg())
+        format!("{}-{}kg{lim}{preset}{push}", self.motion, self.payload_kg())
+    }
+
+    /// The name of this case's run of `controller`: the stem and the controller.
+    pub fn run_name(&self, controller: Controller) -> String {
+        format!("{}-{controller}", self.stem())
     }
 }
 
@@ -158,8 +164,8 @@ pub struct RunSummary {
     pub motion: String,
     /// The demonstration (path relative to the repository, or `synthetic:<motion>`).
     pub demo: String,
-    /// `psm` or `dmp`.
-    pub controller: String,
+    /// The controller of the run.
+    pub controller: Controller,
     /// Robot arm.
     pub arm: String,
     /// Payload [kg].
@@ -189,7 +195,7 @@ struct SummaryRow<'a> {
     run: &'a str,
     motion: &'a str,
     demo: &'a str,
-    controller: &'a str,
+    controller: Controller,
     arm: &'a str,
     payload_kg: f64,
     torque_limit_nm: Option<f64>,
@@ -209,7 +215,7 @@ impl RunSummary {
             run: &self.run,
             motion: &self.motion,
             demo: &self.demo,
-            controller: &self.controller,
+            controller: self.controller,
             arm: &self.arm,
             payload_kg: self.payload_kg,
             torque_limit_nm: self.torque_limit_nm,
@@ -238,12 +244,12 @@ struct Target {
     goal: Vec7,
 }
 
-fn row(case: &Case, controller: &str, fit: FitOutcome, metrics: Option<Metrics>) -> RunSummary {
+fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Metrics>) -> RunSummary {
     RunSummary {
         run: case.run_name(controller),
         motion: case.motion.clone(),
         demo: case.demo.source.display().to_string(),
-        controller: controller.into(),
+        controller,
         arm: case.demo.arm.to_string(),
         payload_kg: case.payload_kg(),
         torque_limit_nm: case.torque_limit_nm(),
@@ -260,7 +266,7 @@ fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     let c = &target.c;
     let (policy, report) = match fit(&rig.model, &c.t, &c.q, &case.config) {
         Ok(fitted) => fitted,
-        Err(e) => return (row(case, "psm", FitOutcome::of(&e), None), None),
+        Err(e) => return (row(case, Controller::Psm, FitOutcome::of(&e), None), None),
     };
     let fitted = FitOutcome::Fitted { status: report.status() };
     let mut controller = PsmPolicy { controller: policy.controller(), duration: case.demo.duration() };
@@ -269,7 +275,7 @@ fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     let (q0, qd0) = policy.start_state();
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
-    (row(case, "psm", fitted, Some(m)), Some(rec))
+    (row(case, Controller::Psm, fitted, Some(m)), Some(rec))
 }
 
 /// Learns the DMP from the same Q (it knows no payload or limit; the limit is checked against
@@ -294,7 +300,7 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
         DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
-    (row(case, "dmp", FitOutcome::LeastSquares, Some(m)), rec)
+    (row(case, Controller::Dmp, FitOutcome::LeastSquares, Some(m)), rec)
 }
 
 /// Sample step of the DMP's reference [s] (the simulator's).
@@ -350,7 +356,7 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
         Err(e) => {
             let bad = || FitOutcome::BadInput { message: e.to_string() };
             return CaseRuns {
-                rows: vec![row(case, "psm", bad(), None), row(case, "dmp", bad(), None)],
+                rows: vec![row(case, Controller::Psm, bad(), None), row(case, Controller::Dmp, bad(), None)],
                 records: Vec::new(),
                 target: None,
                 model: None,

@@ -2,6 +2,7 @@
 //! PSM fit of the corpus and of the synthetic motions solved with its constraints held and its
 //! offline closed loop at the goal, and every MuJoCo run at its goal within the limit it was
 //! fitted with.
+use super::run_key::Controller;
 use rayon::prelude::*;
 
 use super::case::{FitOutcome, RunSummary};
@@ -176,7 +177,7 @@ pub fn run_checks(rows: &[RunSummary]) -> Vec<CheckResult> {
             detail: format!("time to goal {:?} s", m.time_to_goal_s),
             open: false,
         });
-        if let (true, Some(held)) = (r.controller == "psm", m.limit_held) {
+        if let (true, Some(held)) = (r.controller == Controller::Psm, m.limit_held) {
             let excess = m.worst_violation.map_or(0.0, |w| w.0);
             checks.push(CheckResult {
                 name: format!("MuJoCo run {}: fitted torque limit held", r.run),

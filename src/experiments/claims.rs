@@ -4,6 +4,7 @@
 //! command measures (`limits/lowest_limits.csv`, `coriolis_speed.csv`, `perturbation.csv`).
 //! `claims.json` and `claims.md` (docs/results.md). The rules are in [`judge`]; each states its
 //! threshold in the claim's `rule`.
+use super::run_key::Controller;
 use serde::Serialize;
 
 use super::coriolis_speed::{breaks_at, SpeedRow};
@@ -367,9 +368,12 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     }
     // 6. Time invariance and perturbation recovery.
     {
-        let psm: Vec<&PushRow> =
-            i.pushes.iter().filter(|r| r.controller == "psm" && r.force_n > 0.0 && r.saturations == 0).collect();
-        let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == "dmp" && r.force_n == f);
+        let psm: Vec<&PushRow> = i
+            .pushes
+            .iter()
+            .filter(|r| r.controller == Controller::Psm && r.force_n > 0.0 && r.saturations == 0)
+            .collect();
+        let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == Controller::Dmp && r.force_n == f);
         let verdict = if psm.is_empty() {
             Verdict::NotTested
         } else if psm.iter().all(|r| r.time_to_goal_s.is_some()) {

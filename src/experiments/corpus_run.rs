@@ -2,6 +2,7 @@
 //! preset, PSM and DMP in the same MuJoCo loop, in parallel; `corpus.csv` (one row per
 //! recording, payload and controller, every metric) and `corpus.md` (PSM against the DMP on the
 //! same file: the figures of docs/results.md, the worst cases, per-subject figures).
+use super::run_key::Controller;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -232,7 +233,7 @@ pub fn corpus_csv(rows: &[CorpusRow]) -> String {
             r.part.to_string(),
             csv_text(r.derived.as_deref().unwrap_or("")),
             format!("{:?}", r.run.payload_kg),
-            csv_text(&r.run.controller),
+            csv_text(r.run.controller.as_str()),
             csv_text(&r.run.fit.to_string()),
         ];
         cells.extend(metric_cells(r.run.metrics.as_ref()));
@@ -339,11 +340,11 @@ impl Pair<'_> {
 /// order of the DMP rows: `(psm, dmp)`.
 pub fn psm_dmp_rows(rows: &[CorpusRow]) -> Vec<(&CorpusRow, &CorpusRow)> {
     rows.iter()
-        .filter(|r| r.run.controller == "dmp")
+        .filter(|r| r.run.controller == Controller::Dmp)
         .filter_map(|dmp| {
             rows.iter()
                 .find(|r| {
-                    r.run.controller == "psm"
+                    r.run.controller == Controller::Psm
                         && r.recording == dmp.recording
                         && r.derived == dmp.derived
                         && r.run.payload_kg == dmp.run.payload_kg

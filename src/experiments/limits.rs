@@ -3,6 +3,7 @@
 //! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
 //! and the calibrated cases of `validate` (scaption and pour at 1 kg): the paper's ratio of our
 //! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
+use super::run_key::{run_of, Controller};
 use serde::Serialize;
 
 use super::case::{run_case, run_case_kept, Case, CaseRuns, RunSummary};
@@ -69,7 +70,7 @@ pub fn limited(template: &Case, limit_nm: f64) -> Case {
 pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, CaseRuns), String> {
     let limit_nm = round_limit(limit_nm);
     let runs = run_case_kept(&limited(template, limit_nm), opts);
-    let psm = runs.rows.iter().find(|r| r.controller == "psm").ok_or("no PSM row")?;
+    let psm = run_of(&runs.rows, Controller::Psm).ok_or("no PSM row")?;
     let steps_over = psm.metrics.as_ref().map(|m| m.limit_violations);
     Ok((Probe { limit_nm, held: steps_over == Some(0), fit: psm.fit.to_string(), steps_over }, runs))
 }
@@ -77,8 +78,7 @@ pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
 pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
     let rows = run_case(&imitation(demo, payload_kg)?, opts, None);
-    rows.iter()
-        .find(|r| r.controller == "dmp")
+    run_of(&rows, Controller::Dmp)
         .and_then(|r| r.metrics.as_ref())
         .map(peak)
         .ok_or_else(|| "the DMP run failed".to_string())
@@ -232,10 +232,8 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
 /// which knows no limit, went over it.
 pub fn calibrated_check(c: &Calibrated) -> CheckResult {
     let case = c.runs.rows.first().map_or("?".to_string(), |r| format!("{} {} kg", r.motion, r.payload_kg));
-    let over = |ctl: &str| {
-        c.runs.rows.iter().find(|r| r.controller == ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations)
-    };
-    let (psm, dmp) = (over("psm"), over("dmp"));
+    let over = |ctl: Controller| run_of(&c.runs.rows, ctl).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations);
+    let (psm, dmp) = (over(Controller::Psm), over(Controller::Dmp));
     let how = if c.paper_ratio_held {
         format!("the paper's ratio {:.3} of the DMP's peak {:.2} N m", PAPER_LIMIT_RATIO, c.dmp_peak_nm)
     } else {

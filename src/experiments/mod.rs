@@ -19,6 +19,7 @@ pub mod paper;
 pub mod perturbation;
 pub mod plots;
 pub mod report;
+pub mod run_key;
 pub mod stats;
 pub mod strips;
 pub mod table3;
@@ -27,3 +28,4 @@ pub mod tradeoff;
 
 pub use case::{run_case, summary_json, Case, FitOutcome, RunSummary};
 pub use report::{report, table_iii};
+pub use run_key::{run_of, Controller};

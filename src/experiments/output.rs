@@ -70,7 +70,7 @@ pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, ru
     }
     let series: Vec<super::plots::Series> =
         runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
-    let stem = case.run_name("").trim_end_matches('-').to_string();
+    let stem = case.stem();
     // The human beside each run, at a few instants on the run's clock.
     let frames = strips::instants(c.t.len());
     let times: Vec<f64> = frames.iter().map(|&l| c.t[l] - c.t[0]).collect();

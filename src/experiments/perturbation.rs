@@ -4,6 +4,7 @@
 //! largest time-free distance to the demonstrated path (which the learned path follows to a few
 //! mrad) against the same controller unpushed, and whether the goal is reached.
 //! `perturbation.csv` (docs/results.md).
+use super::run_key::Controller;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -20,8 +21,8 @@ pub const FORCES_N: [f64; 7] = [0.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0];
 pub struct PushRow {
     /// Downward force [N] (0: unpushed).
     pub force_n: f64,
-    /// `psm` or `dmp`.
-    pub controller: String,
+    /// The controller.
+    pub controller: Controller,
     /// Steps with a motor at its effort.
     pub saturations: usize,
     /// Largest time-free distance to the demonstrated path [rad].
@@ -57,7 +58,7 @@ pub fn perturbation(
     for r in runs {
         all.extend(r?);
     }
-    let base = |ctl: &str| {
+    let base = |ctl: Controller| {
         all.iter()
             .find(|(f, r)| *f == 0.0 && r.controller == ctl)
             .and_then(|(_, r)| r.metrics.as_ref())
@@ -70,10 +71,10 @@ pub fn perturbation(
         };
         out.push(PushRow {
             force_n: *f,
-            controller: r.controller.clone(),
+            controller: r.controller,
             saturations: m.saturations,
             path_error_max_rad: m.path_error_max_rad,
-            unpushed_path_error_max_rad: base(&r.controller).unwrap_or(f64::NAN),
+            unpushed_path_error_max_rad: base(r.controller).unwrap_or(f64::NAN),
             time_to_goal_s: m.time_to_goal_s,
             final_error_rad: m.final_error_rad,
         });
@@ -106,7 +107,7 @@ pub fn perturbation_md(rows: &[PushRow]) -> String {
         s.push_str(&format!(
             "| {} | {} | {} | {:.3} | {:.4} | {} |\n",
             r.force_n,
-            r.controller.to_uppercase(),
+            r.controller.label(),
             r.saturations,
             r.path_error_max_rad,
             r.unpushed_path_error_max_rad,

@@ -1,5 +1,6 @@
 //! `report.md` of the paper's experiments and the Table III analogue beside the paper's numbers.
 use super::case::RunSummary;
+use super::run_key::Controller;
 
 /// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).
 pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [
@@ -11,7 +12,7 @@ pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [
 
 /// The run of `controller` on the plain case of `motion` at `kg`: no limit, no other preset, no
 /// push (what Table III and experiment 2 compare).
-fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: &str) -> Option<&'a RunSummary> {
+fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: Controller) -> Option<&'a RunSummary> {
     rows.iter().find(|r| {
         r.motion == motion
             && r.payload_kg == kg
@@ -29,15 +30,15 @@ pub fn table_iii(rows: &[RunSummary]) -> String {
     let mut s = String::from(
         "| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n",
     );
-    let find = |m: &str, kg: f64, c: &str| plain(rows, m, kg, c);
+    let find = |m: &str, kg: f64, c: Controller| plain(rows, m, kg, c);
     let val = |r: Option<&RunSummary>| {
         r.and_then(|r| r.metrics.as_ref()).map_or("-".to_string(), |m| format!("{:.1}", m.mean_sq_torque_norm))
     };
     for (m, kg, p, d) in PAPER_TABLE_III {
         s.push_str(&format!(
             "| {m} | {kg} kg | {} | {} | {p} | {d} |\n",
-            val(find(m, kg, "psm")),
-            val(find(m, kg, "dmp"))
+            val(find(m, kg, Controller::Psm)),
+            val(find(m, kg, Controller::Dmp))
         ));
     }
     s
@@ -48,14 +49,14 @@ pub fn table_iii(rows: &[RunSummary]) -> String {
 /// end-effector path error, tracking by time), jerk and the pour task (`experiments::task`).
 pub fn experiment_2(rows: &[RunSummary]) -> String {
     let mut s = String::from("| payload | PSM / DMP mean ||tau||^2 | saving (ours) | saving (paper) | PSM ee path error [m] | PSM tracking RMS [rad] | jerk RMS PSM / DMP [rad/s^3] | pour: PSM (dwell [s]) | pour: DMP (dwell [s]) |\n|---|---|---|---|---|---|---|---|---|\n");
-    let find = |kg: f64, c: &str| plain(rows, "pour", kg, c);
+    let find = |kg: f64, c: Controller| plain(rows, "pour", kg, c);
     let task = |r: &RunSummary| {
         r.task.as_ref().map_or("-".to_string(), |t| {
             format!("{} ({:.2} of {:.2})", if t.success { "done" } else { "failed" }, t.dwell_s, t.demo_dwell_s)
         })
     };
     for (_, kg, pp, pd) in PAPER_TABLE_III.iter().filter(|p| p.0 == "pour") {
-        let (Some(p), Some(d)) = (find(*kg, "psm"), find(*kg, "dmp")) else { continue };
+        let (Some(p), Some(d)) = (find(*kg, Controller::Psm), find(*kg, Controller::Dmp)) else { continue };
         let (Some(pm), Some(dm)) = (&p.metrics, &d.metrics) else {
             s.push_str(&format!(
                 "| {kg} kg | no PSM run: {} | - | {:.0}% | - | - | - | - | {} |\n",
@@ -80,8 +81,9 @@ pub fn experiment_2(rows: &[RunSummary]) -> String {
         ));
     }
     // How heavy the pour is beside scaption, for the DMP (which replays each demonstration).
-    let dmp =
-        |m: &str, kg: f64| plain(rows, m, kg, "dmp").and_then(|r| r.metrics.as_ref()).map(|m| m.mean_sq_torque_norm);
+    let dmp = |m: &str, kg: f64| {
+        plain(rows, m, kg, Controller::Dmp).and_then(|r| r.metrics.as_ref()).map(|m| m.mean_sq_torque_norm)
+    };
     let paper = |m: &str, kg: f64| PAPER_TABLE_III.iter().find(|p| p.0 == m && p.1 == kg).map(|p| p.3);
     let ratios: Vec<String> = [0.0, 1.0]
         .iter()

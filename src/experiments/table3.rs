@@ -4,6 +4,7 @@
 //! (the recordings resampled with replacement, PSM and DMP of a recording kept together;
 //! [`BOOTSTRAP_RESAMPLES`], fixed seed [`BOOTSTRAP_SEED`], so a rerun gives the same figures),
 //! per subject and over all subjects. `table3.csv` and `table3.md` (docs/results.md).
+use super::run_key::Controller;
 use std::collections::BTreeMap;
 
 use rand::{Rng, SeedableRng};
@@ -103,10 +104,9 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
             .or_default()
             .entry(r.recording.clone())
             .or_default();
-        match r.run.controller.as_str() {
-            "psm" => e.0 = r.run.metrics.as_ref(),
-            "dmp" => e.1 = r.run.metrics.as_ref(),
-            _ => {}
+        match r.run.controller {
+            Controller::Psm => e.0 = r.run.metrics.as_ref(),
+            Controller::Dmp => e.1 = r.run.metrics.as_ref(),
         }
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);

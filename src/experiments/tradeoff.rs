@@ -5,6 +5,7 @@
 //! The family is [`PsmConfig::trade_off`]: C2 and C3 of both subproblems at `weight` times
 //! `config::TORQUE_WEIGHTS` against C1 and C4 at 1; `weight` 0 is pure imitation, a large one
 //! torque-dominant.
+use super::run_key::{run_of, Controller};
 use std::path::Path;
 
 use rayon::prelude::*;
@@ -63,17 +64,17 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
             run_case(&case, &RunOptions::default(), None)
         })
         .collect();
-    let metric = |rows: &[RunSummary], c: &str| rows.iter().find(|r| r.controller == c).and_then(|r| r.metrics.clone());
+    let metric = |rows: &[RunSummary], c: Controller| run_of(rows, c).and_then(|r| r.metrics.clone());
     let pairs: Vec<(Option<Metrics>, Metrics, bool)> = runs
         .iter()
         .map(|rows| {
-            let psm = rows.iter().find(|r| r.controller == "psm");
+            let psm = run_of(rows, Controller::Psm);
             let done = match (task, psm) {
                 (Some(_), Some(r)) => r.task.as_ref().is_some_and(|t| t.success),
                 (None, Some(r)) => r.metrics.as_ref().is_some_and(|m| m.time_to_goal_s.is_some()),
                 _ => false,
             };
-            (metric(rows, "psm"), metric(rows, "dmp").expect("the DMP always runs"), done)
+            (metric(rows, Controller::Psm), metric(rows, Controller::Dmp).expect("the DMP always runs"), done)
         })
         .collect();
     let ran: Vec<(&Metrics, &Metrics)> = pairs.iter().filter_map(|(p, d, _)| p.as_ref().map(|p| (p, d))).collect();

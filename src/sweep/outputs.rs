@@ -2,6 +2,7 @@
 //! and controller, every metric), `sweep.svg` (four panels against the first axis) and
 //! `report.md` (where the PSM fit first becomes infeasible and where each controller first
 //! breaks the limit).
+use crate::experiments::Controller;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -56,7 +57,7 @@ fn csv(axes: &[Axis], found: &[&CaseFile]) -> String {
         for row in &c.rows {
             let mut cells = vec![c.index.to_string(), c.key.clone()];
             cells.extend(c.values.iter().map(|(_, v)| cell(v)));
-            cells.push(csv_text(&row.controller));
+            cells.push(csv_text(row.controller.as_str()));
             cells.push(csv_text(&row.fit.to_string()));
             cells.extend(metric_cells(row.metrics.as_ref()));
             csv.push_str(&cells.join(","));
@@ -80,7 +81,7 @@ fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
             let Some(m) = &row.metrics else { continue };
             let label = format!(
                 "{}{}",
-                row.controller.to_uppercase(),
+                row.controller.label(),
                 if rest.is_empty() { String::new() } else { format!(" {rest}") }
             );
             lines
@@ -97,7 +98,7 @@ fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
 fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
     let mut s = String::from("# Sweep report\n\n");
     s.push_str(&format!("Axes: {}. Cases finished: {}. Every case: a PSM fitted under its configuration and the DMP, both run closed-loop in MuJoCo (docs/sweeps.md); all metrics in `sweep.csv`, plots in `sweep.svg`.\n\n", axes.iter().map(|a| format!("`{}` ({} values)", a.key, a.values.len())).collect::<Vec<_>>().join(" x "), found.len()));
-    let first = |pred: &dyn Fn(&RunSummary) -> bool, controller: &str| -> Option<String> {
+    let first = |pred: &dyn Fn(&RunSummary) -> bool, controller: Controller| -> Option<String> {
         found
             .iter()
             .find(|c| c.rows.iter().any(|r| r.controller == controller && pred(r)))
@@ -106,9 +107,9 @@ fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
     let any_limit = limit.is_some() || found.iter().any(|c| c.config.constraints.torque_limit.is_some());
     if any_limit {
         let never = || "never in this grid".to_string();
-        let infeasible = first(&|r| r.fit.is_infeasible(), "psm");
-        let dmp_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_violations > 0), "dmp");
-        let psm_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_held == Some(false)), "psm");
+        let infeasible = first(&|r| r.fit.is_infeasible(), Controller::Psm);
+        let dmp_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_violations > 0), Controller::Dmp);
+        let psm_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_held == Some(false)), Controller::Psm);
         s.push_str("## Torque limit\n\n");
         s.push_str(&format!("- PSM fit first infeasible under the limit at: {}\n", infeasible.unwrap_or_else(never)));
         s.push_str(&format!("- DMP first breaks the limit at: {}\n", dmp_breaks.unwrap_or_else(never)));
