@@ -20,7 +20,7 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
     let d = scaption();
     for kg in [0.0, 1.0] {
         let case = Case::new("scaption", d.clone(), kg, None).unwrap();
-        let rows = run_case(&case, &RunOptions::default(), None);
+        let rows = run_case(&case, &RunOptions::default());
         assert_eq!(rows.len(), 2);
         for r in rows {
             let m = r.metrics.as_ref().unwrap_or_else(|| panic!("{}: {}", r.run, r.fit));
@@ -44,8 +44,8 @@ fn both_controllers_reach_the_goal_at_0_and_1_kg() {
 #[test]
 fn same_inputs_give_byte_identical_summaries() {
     let case = Case::new("scaption", scaption(), 1.0, None).unwrap();
-    let a = serde_json::to_string(&run_case(&case, &RunOptions::default(), None)).unwrap();
-    let b = serde_json::to_string(&run_case(&case, &RunOptions::default(), None)).unwrap();
+    let a = serde_json::to_string(&run_case(&case, &RunOptions::default())).unwrap();
+    let b = serde_json::to_string(&run_case(&case, &RunOptions::default())).unwrap();
     assert_eq!(a, b);
 }
 
@@ -97,8 +97,7 @@ fn fitted_torque_limit_holds_in_the_physics() {
     use psm::experiments::limits::probe;
     let cases = psm::experiments::paper::paper_cases().unwrap();
     let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
-    let dmp =
-        run_case(plain, &RunOptions::default(), None).into_iter().find(|r| r.controller == Controller::Dmp).unwrap();
+    let dmp = run_case(plain, &RunOptions::default()).into_iter().find(|r| r.controller == Controller::Dmp).unwrap();
     let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
     let (p, runs) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
     let rows = runs.rows;
@@ -120,7 +119,7 @@ fn fitted_torque_limit_holds_in_the_physics() {
     assert!(dmp.limit_violations > 0 && dmp.limit_held == Some(false));
     // The imitation preset cannot meet 16 N m on the real scaption repetition at 1 kg: a named error.
     let case = Case::new("scaption", scaption(), 1.0, Some(16.0)).unwrap();
-    let rows = run_case(&case, &RunOptions::default(), None);
+    let rows = run_case(&case, &RunOptions::default());
     let psm = run_of(&rows, Controller::Psm).unwrap();
     assert!(
         psm.metrics.is_none()
@@ -136,7 +135,7 @@ fn mcap_output_reads_back() {
     let out = std::env::temp_dir().join(format!("psm-mcap-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let case = Case::new("scaption", scaption(), 0.0, None).unwrap();
-    let rows = psm::experiments::run_case(&case, &RunOptions::default(), Some(&out));
+    let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &out);
     for r in &rows {
         let bytes = std::fs::read(out.join("mcap").join(format!("{}.mcap", r.run))).unwrap();
         let mut counts = std::collections::BTreeMap::new();

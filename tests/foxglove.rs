@@ -10,7 +10,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use psm::closed_loop::{Record, RunOptions};
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::experiments::foxglove::{FRAME_TRANSFORMS_SCHEMA, SCENE_UPDATE_SCHEMA};
-use psm::experiments::{report, run_case, Case, RunSummary};
+use psm::experiments::{report, Case, RunSummary};
 use psm::mujoco::sim::Sim;
 use psm::robot::fk::{forward_kinematics, frame_pose};
 use psm::robot::model::{Arm, Model};
@@ -26,7 +26,7 @@ fn shared_case() -> &'static (PathBuf, Vec<RunSummary>) {
         let demo =
             read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
         let case = Case::new("scaption", demo, 0.0, None).unwrap();
-        let rows = run_case(&case, &RunOptions::default(), Some(&dir));
+        let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &dir);
         assert!(
             rows.iter().all(|r| r.metrics.is_some()),
             "both runs ran: {:?}",

@@ -98,3 +98,265 @@ fn the_scan_finds_a_backward_import() {
     let paths: Vec<String> = crate_paths(text).into_iter().map(|(_, p)| p).collect();
     assert_eq!(paths, ["robot::Model", "experiments::Case"]);
 }
+
+/// The module of a source file (`experiments/case.rs` -> `experiments::case`, `sweep/mod.rs` ->
+/// `sweep`).
+fn module_of(rel: &str) -> Vec<String> {
+    let mut parts: Vec<String> = rel.trim_end_matches(".rs").split('/').map(String::from).collect();
+    if parts.last().is_some_and(|p| p == "mod") {
+        parts.pop();
+    }
+    parts
+}
+
+/// The code of `text` without its comments (line comments; a `//` inside a string ends the line
+/// early, which at worst hides a path, never invents one).
+fn code_of(text: &str) -> String {
+    text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n")
+}
+
+/// Every path of `use` trees in `code`, expanded (`use a::{b, c::{d}}` -> `a::b`, `a::c::d`), with
+/// its line, and whether it is a `pub use`.
+fn use_paths(code: &str) -> Vec<(usize, String, bool)> {
+    fn expand(prefix: &str, tree: &str, out: &mut Vec<String>) {
+        let tree = tree.trim();
+        if let Some(open) = tree.find('{') {
+            let head = tree[..open].trim().trim_end_matches("::");
+            let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
+            let base = if head.is_empty() { prefix.to_string() } else { join(prefix, head) };
+            let (mut depth, mut start) = (0, 0);
+            for (i, ch) in inner.char_indices() {
+                match ch {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        expand(&base, &inner[start..i], out);
+                        start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+            expand(&base, &inner[start..], out);
+        } else if !tree.is_empty() {
+            let item = tree.split(" as ").next().unwrap_or(tree).trim();
+            out.push(if item == "self" { prefix.to_string() } else { join(prefix, item) });
+        }
+    }
+    fn join(a: &str, b: &str) -> String {
+        if a.is_empty() {
+            b.to_string()
+        } else {
+            format!("{a}::{b}")
+        }
+    }
+    let mut found = Vec::new();
+    let mut at = 0;
+    while let Some(i) = code[at..].find("use ") {
+        let start = at + i;
+        let before = code[..start].chars().next_back();
+        at = start + 4;
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_') {
+            continue;
+        }
+        let Some(end) = code[at..].find(';') else { break };
+        let line = code[..start].matches('\n').count() + 1;
+        let public = code[..start].trim_end().ends_with("pub") || code[..start].trim_end().ends_with(')');
+        let mut paths = Vec::new();
+        expand("", &code[at..at + end], &mut paths);
+        found.extend(paths.into_iter().map(|p| (line, p, public)));
+        at += end;
+    }
+    found
+}
+
+/// Every `crate::`/`super::` path written in code outside `use` (`super::plots::joints(...)`),
+/// with its line.
+fn inline_paths(code: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    for (k, line) in code.lines().enumerate() {
+        if line.trim_start().starts_with("use ") || line.trim_start().starts_with("pub use ") {
+            continue;
+        }
+        let mut rest = line;
+        while let Some(i) = rest.find("crate::").into_iter().chain(rest.find("super::")).min() {
+            let before = rest[..i].chars().next_back();
+            let tail = &rest[i..];
+            let path: String =
+                tail.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == ':').collect();
+            if !before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
+                found.push((k + 1, path.trim_end_matches(':').to_string()));
+            }
+            rest = &tail[path.len().max(1)..];
+        }
+    }
+    found
+}
+
+/// The edges between modules of the sources `files` (path under `src/`, text): each import of
+/// `crate::` or `super::` (or, in a `mod.rs`, of a child) resolved to the module that defines the
+/// item (through a parent's `pub use` of a child), with the file and line. Edges between a module
+/// and one of its ancestors are left out: a parent declares and re-exports its children.
+fn module_edges(files: &[(String, String)]) -> Vec<(Vec<String>, Vec<String>, String)> {
+    let modules: Vec<Vec<String>> = files.iter().map(|(rel, _)| module_of(rel)).collect();
+    let is_module = |m: &[String]| modules.iter().any(|x| x.as_slice() == m);
+    // A parent's re-exports: (parent, item) -> child module.
+    let mut reexports: Vec<(Vec<String>, String, Vec<String>)> = Vec::new();
+    for (rel, text) in files {
+        if !rel.ends_with("mod.rs") {
+            continue;
+        }
+        let parent = module_of(rel);
+        for (_, path, public) in use_paths(&code_of(text)) {
+            let segs: Vec<&str> = path.split("::").collect();
+            if public && segs.len() >= 2 && !["crate", "super", "self"].contains(&segs[0]) {
+                let child: Vec<String> = parent.iter().cloned().chain([segs[0].to_string()]).collect();
+                reexports.push((parent.clone(), segs[segs.len() - 1].to_string(), child));
+            }
+        }
+    }
+    let resolve = |from: &[String], is_mod_rs: bool, path: &str| -> Option<Vec<String>> {
+        let segs: Vec<&str> = path.split("::").filter(|s| !s.is_empty()).collect();
+        let mut base: Vec<String> = match segs.first() {
+            Some(&"crate") => Vec::new(),
+            Some(&"super") => {
+                let mut b = from.to_vec();
+                b.pop();
+                b
+            }
+            Some(&"self") => from.to_vec(),
+            // A child of a `mod.rs` named without a prefix.
+            Some(first) if is_mod_rs && is_module(&[from, &[first.to_string()]].concat()) => from.to_vec(),
+            _ => return None,
+        };
+        let mut rest = if matches!(segs.first(), Some(&"crate") | Some(&"super") | Some(&"self")) {
+            &segs[1..]
+        } else {
+            &segs[..]
+        };
+        while let Some((&"super", tail)) = rest.split_first() {
+            base.pop();
+            rest = tail;
+        }
+        for s in rest {
+            let next: Vec<String> = base.iter().cloned().chain([s.to_string()]).collect();
+            if is_module(&next) {
+                base = next;
+            } else {
+                if let Some((_, _, child)) = reexports.iter().find(|(p, item, _)| *p == base && item == s) {
+                    base = child.clone();
+                }
+                break;
+            }
+        }
+        Some(base)
+    };
+    let mut edges = Vec::new();
+    for (rel, text) in files {
+        let from = module_of(rel);
+        let code = code_of(text);
+        let paths = use_paths(&code).into_iter().map(|(l, p, _)| (l, p)).chain(inline_paths(&code));
+        for (line, path) in paths {
+            let Some(to) = resolve(&from, rel.ends_with("mod.rs"), &path) else { continue };
+            if to.is_empty() || to.starts_with(&from) || from.starts_with(&to) {
+                continue;
+            }
+            edges.push((from.clone(), to, format!("src/{rel}:{line}: {path}")));
+        }
+    }
+    edges
+}
+
+/// Every import circle among the modules of `files`: each as the modules around it, with the
+/// file and line of each edge.
+fn import_circles(files: &[(String, String)]) -> Vec<String> {
+    let edges = module_edges(files);
+    let mut nodes: Vec<Vec<String>> = edges.iter().flat_map(|(a, b, _)| [a.clone(), b.clone()]).collect();
+    nodes.sort();
+    nodes.dedup();
+    let id = |m: &Vec<String>| nodes.binary_search(m).unwrap();
+    let mut next: Vec<Vec<(usize, &str)>> = vec![Vec::new(); nodes.len()];
+    for (a, b, at) in &edges {
+        if !next[id(a)].iter().any(|(t, _)| *t == id(b)) {
+            next[id(a)].push((id(b), at));
+        }
+    }
+    // A circle through each node, found by a breadth-first search back to it; each circle once.
+    let mut circles: Vec<(Vec<usize>, String)> = Vec::new();
+    for start in 0..nodes.len() {
+        let mut came: Vec<Option<(usize, &str)>> = vec![None; nodes.len()];
+        let mut queue = std::collections::VecDeque::from([start]);
+        let mut closing = None;
+        'search: while let Some(n) = queue.pop_front() {
+            for &(t, at) in &next[n] {
+                if t == start {
+                    closing = Some((n, at));
+                    break 'search;
+                }
+                if came[t].is_none() && t != start {
+                    came[t] = Some((n, at));
+                    queue.push_back(t);
+                }
+            }
+        }
+        let Some((mut n, at)) = closing else { continue };
+        let mut ring = vec![(start, at.to_string())];
+        while n != start {
+            let (p, at) = came[n].unwrap();
+            ring.push((n, at.to_string()));
+            n = p;
+        }
+        ring.reverse();
+        let mut key: Vec<usize> = ring.iter().map(|(n, _)| *n).collect();
+        key.sort();
+        if circles.iter().any(|(k, _)| *k == key) {
+            continue;
+        }
+        // Each entry is a module and the import that leads into it from the one before.
+        let text = ring
+            .iter()
+            .fold(nodes[start].join("::"), |text, (n, at)| format!("{text} -> {} [{at}]", nodes[*n].join("::")));
+        circles.push((key, text));
+    }
+    circles.into_iter().map(|(_, t)| t).collect()
+}
+
+fn sources() -> Vec<(String, String)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    files
+        .into_iter()
+        .filter_map(|f| {
+            let rel = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+            (!rel.starts_with("bin/") && rel != "lib.rs").then(|| (rel, std::fs::read_to_string(&f).unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+fn no_module_imports_itself_in_a_circle() {
+    let files = sources();
+    let edges = module_edges(&files);
+    assert!(edges.len() > 200, "only {} module edges found: is the scan broken?", edges.len());
+    let circles = import_circles(&files);
+    assert!(circles.is_empty(), "import circles ({}):\n{}", circles.len(), circles.join("\n"));
+}
+
+#[test]
+fn the_scan_finds_a_circle_through_super_and_a_re_export() {
+    let file = |rel: &str, text: &str| (rel.to_string(), text.to_string());
+    let files = [
+        file("a/mod.rs", "pub mod b;\npub mod c;\npub use c::Thing;\n"),
+        file("a/b.rs", "use super::{Thing, other};\n"),
+        file("a/c.rs", "fn f() { super::b::g(); }\n"),
+        file("a/other.rs", ""),
+        file("d.rs", "use crate::a::b;\n"),
+    ];
+    let circles = import_circles(&files);
+    assert_eq!(circles.len(), 1, "{circles:?}");
+    assert!(circles[0].contains("a::b") && circles[0].contains("a::c"), "{circles:?}");
+    assert!(circles[0].contains("src/a/c.rs:1") && circles[0].contains("src/a/b.rs:1"), "{circles:?}");
+    // Without the edge back, no circle.
+    let acyclic = [file("a/mod.rs", "pub mod b;\npub mod c;\n"), file("a/b.rs", "use super::c;\n"), file("a/c.rs", "")];
+    assert!(import_circles(&acyclic).is_empty());
+}

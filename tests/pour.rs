@@ -171,7 +171,7 @@ fn validate_pour_holds_the_pour_bounds_in_mujoco() {
         let case =
             paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == kg && c.torque_limit_nm().is_none()).unwrap();
         assert_eq!((case.task, case.mapping), (Some(Task::Pour), Mapping::Hand));
-        let rows = run_case(case, &Default::default(), None);
+        let rows = run_case(case, &Default::default());
         let (p, d) = (&rows[0], &rows[1]);
         let (pm, dm) = (p.metrics.as_ref().unwrap(), d.metrics.as_ref().unwrap());
         assert!(p.task.as_ref().unwrap().success, "{kg} kg: {:?}", p.task);
@@ -186,7 +186,7 @@ fn validate_pour_holds_the_pour_bounds_in_mujoco() {
     }
     // Without the hand mapping the wrist cannot tilt: the same PSM fails the pour.
     let case = paper.iter().find(|c| c.motion == "pour" && c.payload_kg() == 0.0).unwrap();
-    let rows = run_case(&Case { mapping: Mapping::Paper, ..case.clone() }, &Default::default(), None);
+    let rows = run_case(&Case { mapping: Mapping::Paper, ..case.clone() }, &Default::default());
     assert!(!rows[0].task.as_ref().unwrap().success);
 }
 

@@ -103,7 +103,6 @@ fn the_entry_from_rest_has_no_torque_step() {
     let dmp = psm::experiments::run_case(
         &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
         &RunOptions::default(),
-        None,
     )
     .into_iter()
     .find(|r| r.controller == Controller::Dmp)
@@ -251,7 +250,6 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let dmp = psm::experiments::run_case(
         &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
         &RunOptions::default(),
-        None,
     )
     .into_iter()
     .find(|r| r.controller == Controller::Dmp)

@@ -69,7 +69,7 @@ fn payload_sweep_resume_threads_and_shards() {
     assert!(torque(0) < torque(2) && torque(2) < torque(4) && torque(1) < torque(3) && torque(3) < torque(5));
     // The 0 kg rows are validate's runs of the same case (experiments::run_case), number for number.
     let case = psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap();
-    let validate_rows = psm::experiments::run_case(&case, &psm::closed_loop::RunOptions::default(), None);
+    let validate_rows = psm::experiments::run_case(&case, &psm::closed_loop::RunOptions::default());
     for (k, r) in validate_rows.iter().enumerate() {
         let m = r.metrics.as_ref().unwrap();
         assert_eq!(torque(k), m.mean_sq_torque_norm, "{}", r.run);

@@ -9,7 +9,6 @@
 //! worst error, tolerance, pass/fail), writes `results/model_checks.{json,md}` (or `--out DIR`).
 //! With `--demo` or `--motion`: one case on that input instead. Exits non-zero when a check
 //! fails. A progress bar shows on a terminal.
-use psm::experiments::Controller;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -20,9 +19,11 @@ use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
 use psm::experiments::corpus_run::CorpusSpec;
+use psm::experiments::output::{run_and_write, write_case};
 use psm::experiments::task::Task;
+use psm::experiments::Controller;
 use psm::experiments::{
-    corpus_run, hand_error, limits, paper, report, run_case, summary_json, table3, table_iii, Case, RunSummary,
+    corpus_run, hand_error, limits, paper, report, summary_json, table3, table_iii, Case, RunSummary,
 };
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
@@ -138,7 +139,7 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
 fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
     let case = single_case_of(args)?;
     out_dir(&args.out)?;
-    let rows = run_case(&case, &RunOptions::default(), Some(&args.out));
+    let rows = run_and_write(&case, &RunOptions::default(), &args.out);
     write(&args.out.join("summary.json"), &summary_json(&rows))?;
     write(&args.out.join("report.md"), &report(&rows, &case.demo.source.display().to_string()))?;
     Ok(run_checks(&rows))
@@ -158,7 +159,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     let per_case: Vec<Vec<RunSummary>> = cases
         .par_iter()
         .map(|c| {
-            let r = run_case(c, &opts, Some(out));
+            let r = run_and_write(c, &opts, out);
             bar.inc(1);
             r
         })
@@ -170,7 +171,7 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
         let c = calibrated_case(paper::plain_1kg(&cases, motion)?, &rows, &opts)?;
         write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
         // The files of the runs at the calibrated limit (the probes write none).
-        c.write(out);
+        write_case(out, c.case(), &c.runs);
         rows.extend(c.runs.rows.iter().cloned());
         calibrations.push(c);
     }

@@ -4,7 +4,8 @@
 //! with each repair switched on alone, then our preset (all of them), on every recording given,
 //! PSM and DMP in MuJoCo: fits solved, runs with motor clamps, goal reached, mean ||tau||^2
 //! against the DMP on the same file, path error. `ablation.csv`, `ablation.md` (docs/results.md).
-use super::run_key::{run_of, Controller};
+use super::case::run_of;
+use super::run_key::Controller;
 use rayon::prelude::*;
 
 use super::case::{run_case, Case, RunSummary};
@@ -81,7 +82,7 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
                 preset: Some(variant.replace(' ', "")),
                 ..Case::with_config("scaption", demo.clone(), cfg.clone().with_payload(payload_kg))
             };
-            let rows = run_case(&case, opts, None);
+            let rows = run_case(&case, opts);
             let psm = run_of(&rows, Controller::Psm)?.clone();
             let dmp = run_of(&rows, Controller::Dmp)?.clone();
             Some(AblationRun { variant, recording: name.clone(), psm, dmp })

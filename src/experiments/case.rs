@@ -1,12 +1,10 @@
 //! One case of an experiment: a demonstration, the PSM configuration it is learned with (payload
 //! and torque limit included, held here once), and an optional push. [`run_case`] fits the PSM,
 //! learns the DMP from the same joint trajectories and runs both closed-loop in MuJoCo on one
-//! rig, built once per case; [`RunSummary`] is one run's row of `summary.json`.
-use std::path::Path;
-
+//! rig, built once per case; [`RunSummary`] is one run's row of `summary.json`. The files of a
+//! case's runs are written by `experiments::output` from its [`CaseRuns`].
 use serde::{Deserialize, Serialize};
 
-use super::output;
 use super::run_key::Controller;
 use super::task::{self, PourOutcome, Task};
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
@@ -230,6 +228,11 @@ impl RunSummary {
     }
 }
 
+/// The run of `controller` among `rows` (the first, when a slice holds several cases).
+pub fn run_of(rows: &[RunSummary], controller: Controller) -> Option<&RunSummary> {
+    rows.iter().find(|r| r.controller == controller)
+}
+
 /// `summary.json` for the runs.
 pub fn summary_json(rows: &[RunSummary]) -> String {
     let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
@@ -239,9 +242,11 @@ pub fn summary_json(rows: &[RunSummary]) -> String {
 
 /// The demonstration mapped onto the robot, and its goal (the last frame).
 #[derive(Debug, Clone)]
-struct Target {
-    c: Correspondence,
-    goal: Vec7,
+pub struct Target {
+    /// The correspondence (t [s], Q [rad]).
+    pub c: Correspondence,
+    /// The last frame of Q [rad].
+    pub goal: Vec7,
 }
 
 fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Metrics>) -> RunSummary {
@@ -308,7 +313,8 @@ const DMP_SAMPLE_S: f64 = 0.001;
 /// How far the DMP's reference runs past the run's end [s], so the last step has a sample.
 const DMP_REFERENCE_MARGIN_S: f64 = 0.01;
 
-/// A case's two runs: their rows, and what their files are written from ([`CaseRuns::write`]).
+/// A case's two runs: their rows, and what their files are written from
+/// (`experiments::output::write_case`).
 #[derive(Debug, Clone)]
 pub struct CaseRuns {
     /// The PSM's and the DMP's rows.
@@ -321,29 +327,35 @@ pub struct CaseRuns {
     model: Option<crate::robot::Model>,
 }
 
+/// One run that took place: its row (name, controller, metrics) and its record.
+#[derive(Debug, Clone, Copy)]
+pub struct Ran<'a> {
+    /// The run's row.
+    pub row: &'a RunSummary,
+    /// Its metrics.
+    pub metrics: &'a Metrics,
+    /// Its record at the simulator's step.
+    pub record: &'a Record,
+}
+
 impl CaseRuns {
-    /// Writes each run's trajectory CSV, MCAP log and the case's plots and strip under `out`
-    /// (`output`).
-    pub fn write(&self, case: &Case, out: &Path) {
-        let (Some(target), Some(model)) = (&self.target, &self.model) else { return };
-        let mut runs: Vec<output::Ran> = Vec::new();
-        for ((label, row), rec) in ["PSM", "DMP"].iter().zip(&self.rows).zip(&self.records) {
-            if let (Some(rec), Some(m)) = (rec, &row.metrics) {
-                runs.push((label, row, m, rec));
-            }
-        }
-        output::write_case(out, case, &target.c, model, &runs);
+    /// The runs that took place, the demonstration on the robot and the moving arm with the
+    /// case's payload (none when no rig could be built).
+    pub fn ran(&self) -> Option<(Vec<Ran<'_>>, &Target, &crate::robot::Model)> {
+        let (Some(target), Some(model)) = (&self.target, &self.model) else { return None };
+        let runs = self
+            .rows
+            .iter()
+            .zip(&self.records)
+            .filter_map(|(row, rec)| Some(Ran { row, metrics: row.metrics.as_ref()?, record: rec.as_ref()? }))
+            .collect();
+        Some((runs, target, model))
     }
 }
 
-/// Runs PSM and DMP on `case` on one rig (MuJoCo and our model, built once). With `out`, writes
-/// each run's trajectory CSV, MCAP log and the case's plots under it (`output`).
-pub fn run_case(case: &Case, opts: &RunOptions, out: Option<&Path>) -> Vec<RunSummary> {
-    let runs = run_case_kept(case, opts);
-    if let Some(out) = out {
-        runs.write(case, out);
-    }
-    runs.rows
+/// Runs PSM and DMP on `case` on one rig (MuJoCo and our model, built once): their rows.
+pub fn run_case(case: &Case, opts: &RunOptions) -> Vec<RunSummary> {
+    run_case_kept(case, opts).rows
 }
 
 /// As [`run_case`], keeping what the files are written from, to write them later (or not).

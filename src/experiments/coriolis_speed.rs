@@ -6,7 +6,8 @@
 //! The limit at each speed is [`BINDING_FRACTION`] of the peak |tau| of the unconstrained full-model
 //! PSM at that speed in MuJoCo, so that it binds at every speed. `coriolis_speed.csv`,
 //! `coriolis_speed.svg` (docs/results.md).
-use super::run_key::{run_of, Controller};
+use super::case::run_of;
+use super::run_key::Controller;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -65,7 +66,7 @@ pub fn coriolis_speed(
         .map(|&speed| {
             let d = time_scaled(demo, speed);
             let free = Case::new("scaption", d.clone(), payload_kg, None).map_err(|e| e.to_string())?;
-            let rows = run_case(&free, opts, None);
+            let rows = run_case(&free, opts);
             let psm = run_of(&rows, Controller::Psm)
                 .and_then(|r| r.metrics.as_ref())
                 .ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
@@ -75,7 +76,7 @@ pub fn coriolis_speed(
                 let mut case =
                     Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
                 case.config.coriolis = coriolis;
-                let rows = run_case(&case, opts, None);
+                let rows = run_case(&case, opts);
                 let r = run_of(&rows, Controller::Psm).ok_or("no PSM row")?;
                 let m = r.metrics.as_ref();
                 out.push(SpeedRow {

@@ -207,7 +207,7 @@ pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Re
         .par_iter()
         .map(|(name, derived, case)| {
             let part = part_of(name);
-            let rows = run_case(case, opts, None)
+            let rows = run_case(case, opts)
                 .into_iter()
                 .map(|run| CorpusRow { recording: name.clone(), part, derived: derived.clone(), run })
                 .collect();

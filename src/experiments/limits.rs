@@ -3,7 +3,8 @@
 //! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
 //! and the calibrated cases of `validate` (scaption and pour at 1 kg): the paper's ratio of our
 //! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
-use super::run_key::{run_of, Controller};
+use super::case::run_of;
+use super::run_key::Controller;
 use serde::Serialize;
 
 use super::case::{run_case, run_case_kept, Case, CaseRuns, RunSummary};
@@ -77,7 +78,7 @@ pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe
 
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
 pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
-    let rows = run_case(&imitation(demo, payload_kg)?, opts, None);
+    let rows = run_case(&imitation(demo, payload_kg)?, opts);
     run_of(&rows, Controller::Dmp)
         .and_then(|r| r.metrics.as_ref())
         .map(peak)
@@ -183,9 +184,9 @@ fn rows_of<S: serde::Serializer>(runs: &CaseRuns, s: S) -> Result<S::Ok, S::Erro
 }
 
 impl Calibrated {
-    /// Writes the files of the runs at `limit_nm` (trajectories, logs, plots, strip) under `out`.
-    pub fn write(&self, out: &std::path::Path) {
-        self.runs.write(&self.case, out);
+    /// The case at `limit_nm` (whose runs are `runs`).
+    pub fn case(&self) -> &Case {
+        &self.case
     }
 }
 

@@ -26,6 +26,6 @@ pub mod table3;
 pub mod task;
 pub mod tradeoff;
 
-pub use case::{run_case, summary_json, Case, FitOutcome, RunSummary};
+pub use case::{run_case, run_of, summary_json, Case, FitOutcome, RunSummary};
 pub use report::{report, table_iii};
-pub use run_key::{run_of, Controller};
+pub use run_key::Controller;

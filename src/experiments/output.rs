@@ -8,18 +8,31 @@ use std::path::Path;
 
 use plotters::style::RGBColor;
 
-use super::case::{Case, RunSummary};
+use super::case::{run_case_kept, Case, CaseRuns, Ran, RunSummary};
 use super::mcap_log::{self, Demonstrated, RobotScene};
+use super::run_key::Controller;
 use super::strips;
-use crate::closed_loop::{Metrics, Record};
+use crate::closed_loop::{Record, RunOptions};
 use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
-use crate::correspondence::Correspondence;
 use crate::io::write_atomic;
 use crate::mujoco::sim::Sim;
-use crate::robot::{Data, Model};
+use crate::robot::Data;
 
-/// The colours of the runs in a case's plots, in order (PSM, DMP).
-const RUN_COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
+/// The colour of a controller's runs in a case's plots.
+fn colour(controller: Controller) -> RGBColor {
+    match controller {
+        Controller::Psm => RGBColor(31, 119, 180),
+        Controller::Dmp => RGBColor(214, 39, 40),
+    }
+}
+
+/// Runs PSM and DMP on `case` (`experiments::case::run_case`) and writes their files under `out`
+/// ([`write_case`]): their rows.
+pub fn run_and_write(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
+    let runs = run_case_kept(case, opts);
+    write_case(out, case, &runs);
+    runs.rows
+}
 
 /// A run's trajectory as CSV.
 pub fn trajectory_csv(rec: &Record) -> String {
@@ -42,18 +55,17 @@ pub fn trajectory_csv(rec: &Record) -> String {
     s
 }
 
-/// One run that took place: its label in the plots, its row (name, metrics) and its record.
-pub type Ran<'a> = (&'a str, &'a RunSummary, &'a Metrics, &'a Record);
-
 /// Writes every file of one case under `out`: per run, its trajectory and log; then the case's
 /// plots of the runs and its strip of the human and the robot (`plots/<case>-strip.svg`).
-/// `model` is the moving arm with the case's payload.
-pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, runs: &[Ran]) {
+/// Nothing when no rig could be built for the case.
+pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) {
+    let Some((runs, target, model)) = case_runs.ran() else { return };
+    let c = &target.c;
     let human = human_on_robot(model, &case.demo, &c.q);
     let end_effector = mcap_log::end_effector_path(model, &c.q);
     let demo = Demonstrated { t: &c.t, human: &human, end_effector: &end_effector };
     let mut sim = Sim::yumi();
-    for (_, row, metrics, rec) in runs {
+    for Ran { row, metrics, record: rec } in &runs {
         let path = out.join("trajectories").join(format!("{}.csv", row.run));
         if let Err(e) = write_atomic(&path, trajectory_csv(rec).as_bytes()) {
             eprintln!("validate: cannot write {}: {e}", path.display());
@@ -69,7 +81,7 @@ pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, ru
         }
     }
     let series: Vec<super::plots::Series> =
-        runs.iter().enumerate().map(|(k, (label, _, _, rec))| (*label, *rec, RUN_COLOURS[k % 2])).collect();
+        runs.iter().map(|r| (r.row.controller.label(), r.record, colour(r.row.controller))).collect();
     let stem = case.stem();
     // The human beside each run, at a few instants on the run's clock.
     let frames = strips::instants(c.t.len());
@@ -77,12 +89,11 @@ pub fn write_case(out: &Path, case: &Case, c: &Correspondence, model: &Model, ru
     let mut data = Data::new(model);
     let rows: Vec<strips::RobotRow> = runs
         .iter()
-        .enumerate()
-        .map(|(k, (label, _, _, rec))| {
+        .map(|Ran { row, record: rec, .. }| {
             let dt = if rec.t.len() > 1 { rec.t[1] - rec.t[0] } else { 1.0 };
             (
-                *label,
-                RUN_COLOURS[k % 2],
+                row.controller.label(),
+                colour(row.controller),
                 times
                     .iter()
                     .map(|t| robot_arm(model, &mut data, &rec.q[((t / dt).round() as usize).min(rec.q.len() - 1)]))

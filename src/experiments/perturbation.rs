@@ -51,7 +51,7 @@ pub fn perturbation(
                 push.force = [0.0, 0.0, -f];
                 case.push = Some(push);
             }
-            Ok(run_case(&case, opts, None).into_iter().map(|r| (f, r)).collect())
+            Ok(run_case(&case, opts).into_iter().map(|r| (f, r)).collect())
         })
         .collect();
     let mut all = Vec::new();

@@ -1,8 +1,6 @@
 //! What names a run: the [`Controller`] that drove it. Studies and reports find a case's runs by
-//! this value ([`run_of`]), never by parsing a run's name.
+//! this value (`experiments::case::run_of`), never by parsing a run's name.
 use serde::{Deserialize, Serialize};
-
-use super::case::RunSummary;
 
 /// The controller of a run. In `summary.json`, CSV files and run names: `psm`, `dmp`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -39,9 +37,4 @@ impl std::fmt::Display for Controller {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
     }
-}
-
-/// The run of `controller` among `rows` (the first, when a slice holds several cases).
-pub fn run_of(rows: &[RunSummary], controller: Controller) -> Option<&RunSummary> {
-    rows.iter().find(|r| r.controller == controller)
 }

@@ -5,7 +5,8 @@
 //! The family is [`PsmConfig::trade_off`]: C2 and C3 of both subproblems at `weight` times
 //! `config::TORQUE_WEIGHTS` against C1 and C4 at 1; `weight` 0 is pure imitation, a large one
 //! torque-dominant.
-use super::run_key::{run_of, Controller};
+use super::case::run_of;
+use super::run_key::Controller;
 use std::path::Path;
 
 use rayon::prelude::*;
@@ -61,7 +62,7 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
                 Some(t) => case.with_task(t),
                 None => case,
             };
-            run_case(&case, &RunOptions::default(), None)
+            run_case(&case, &RunOptions::default())
         })
         .collect();
     let metric = |rows: &[RunSummary], c: Controller| run_of(rows, c).and_then(|r| r.metrics.clone());

@@ -6,13 +6,12 @@
 //! the joint `origin` in the parent link frame, turning about `axis` (the child's z for the
 //! YuMi). Links joined by fixed joints (gripper, payload) are folded into the movable link
 //! they hang from, as MuJoCo does for dynamics, and kept as named [`Frame`]s.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::urdf::{chain, parse_urdf, Chain};
-use crate::error::{InputError, ModelError};
+use crate::error::InputError;
 use crate::robot::spatial::{Inertia, Pose};
 
 /// Where the shipped YuMi URDF is.
@@ -177,6 +176,20 @@ pub struct Frame {
     pub placement: Pose,
 }
 
+/// A serial chain as a robot description gives it (`robot::urdf` reads one), before the model
+/// adds its payload.
+pub(crate) struct Chain {
+    pub(crate) source: PathBuf,
+    pub(crate) joints: Vec<Joint>,
+    pub(crate) base_pose: Pose,
+    pub(crate) base_link: String,
+    pub(crate) placement: Vec<Pose>,
+    pub(crate) axis: Vec<Vector3<f64>>,
+    pub(crate) link_inertia: Vec<Inertia>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) payload_frame: Option<usize>,
+}
+
 /// The robot model of one serial chain. Sizes: `nv` joints, in kinematic order.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -209,27 +222,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Reads one arm of the shipped YuMi URDF.
-    pub fn yumi(arm: Arm) -> Result<Model, ModelError> {
-        Model::from_urdf_file(YUMI_URDF, &arm.chain())
-    }
-
-    /// Reads the chain `spec` of the URDF at `path`.
-    pub fn from_urdf_file(path: impl AsRef<Path>, spec: &ChainSpec) -> Result<Model, ModelError> {
-        let path = path.as_ref();
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
-        Model::from_urdf_str(&text, path, spec)
-    }
-
-    /// Reads the chain `spec` of a URDF held in `text`; `path` names it in errors.
-    pub fn from_urdf_str(text: &str, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
-        let robot = parse_urdf(text, path)?;
-        Ok(Model::from_chain(chain(&robot, path, spec)?))
-    }
-
-    /// The model of a chain read from a URDF, holding no payload.
-    fn from_chain(c: Chain) -> Model {
+    /// The model of a chain read from a URDF (`robot::urdf`), holding no payload.
+    pub(crate) fn from_chain(c: Chain) -> Model {
         let nv = c.joints.len();
         let mut model = Model {
             source: c.source,

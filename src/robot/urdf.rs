@@ -2,11 +2,11 @@
 //! a [`Model`](super::model::Model), checking every number for physical sense and naming the
 //! file, joint or link in each error.
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::model::{ChainSpec, Frame, Joint};
+use super::model::{Arm, Chain, ChainSpec, Frame, Joint, Model, YUMI_URDF};
 use crate::error::ModelError;
 use crate::robot::spatial::{Inertia, Pose};
 
@@ -45,19 +45,6 @@ pub fn urdf_inertia(link: &urdf_rs::Link, path: &Path) -> Result<Inertia, ModelE
         return Err(bad(format!("inertia (principal moments {a:.3e}, {b:.3e}, {c:.3e} kg m^2) is not physical: each must be >= 0 and at most the sum of the other two")));
     }
     Ok(Inertia { mass: i.mass.value, com: o.pos, rot: o.rot * about_com * o.rot.transpose() })
-}
-
-/// A serial chain as a URDF gives it, before the model adds its payload and workspace.
-pub(crate) struct Chain {
-    pub(crate) source: PathBuf,
-    pub(crate) joints: Vec<Joint>,
-    pub(crate) base_pose: Pose,
-    pub(crate) base_link: String,
-    pub(crate) placement: Vec<Pose>,
-    pub(crate) axis: Vec<Vector3<f64>>,
-    pub(crate) link_inertia: Vec<Inertia>,
-    pub(crate) frames: Vec<Frame>,
-    pub(crate) payload_frame: Option<usize>,
 }
 
 /// The links of a URDF by name and the joint above each, checked: every joint's links exist,
@@ -278,4 +265,26 @@ fn fold_fixed(tree: &Tree, chain_links: &[&str], path: &Path, spec: &ChainSpec) 
         });
     }
     Ok((link_inertia, frames, payload_frame))
+}
+
+/// The model read from a URDF: the parser builds the model, the model never reads a file.
+impl Model {
+    /// Reads one arm of the shipped YuMi URDF.
+    pub fn yumi(arm: Arm) -> Result<Model, ModelError> {
+        Model::from_urdf_file(YUMI_URDF, &arm.chain())
+    }
+
+    /// Reads the chain `spec` of the URDF at `path`.
+    pub fn from_urdf_file(path: impl AsRef<Path>, spec: &ChainSpec) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+        Model::from_urdf_str(&text, path, spec)
+    }
+
+    /// Reads the chain `spec` of a URDF held in `text`; `path` names it in errors.
+    pub fn from_urdf_str(text: &str, path: &Path, spec: &ChainSpec) -> Result<Model, ModelError> {
+        let robot = parse_urdf(text, path)?;
+        Ok(Model::from_chain(chain(&robot, path, spec)?))
+    }
 }

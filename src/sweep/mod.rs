@@ -206,7 +206,7 @@ fn run_one(spec: &Spec, demo: &Demonstration, case: &CaseSpec) -> CaseFile {
         Some(t) => c.with_task(t),
         None => c,
     };
-    let rows = run_case(&c, &options(spec), None);
+    let rows = run_case(&c, &options(spec));
     CaseFile {
         format: CASE_FORMAT.into(),
         version: CASE_VERSION,

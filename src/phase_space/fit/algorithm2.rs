@@ -20,13 +20,13 @@ use rayon::prelude::*;
 use super::certificate::{certify, holdable};
 use super::entry;
 use super::problem::{
-    constraint_points, energy_grid, every_torque_cut, pstf_problem, speed_floor_points, spline_imitation_terms,
-    spline_problem_from, Active, PstfRows, TorqueCut, JOINT_POINTS, TORQUE_POINTS,
+    constraint_points, energy_grid, pstf_problem, speed_floor_points, spline_imitation_terms, spline_problem_from,
+    Active, PstfRows, JOINT_POINTS, TORQUE_POINTS,
 };
 use super::qp::{Family, Lsq, Solution, SolveStatus, SolverCache, DEFAULT_MAX_ITER};
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
-use super::torque_rows::model_torque;
+use super::torque_rows::{every_torque_cut, model_torque, TorqueCut};
 use super::verify::{verify_and_terms, worst_of};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::controller::{Psm, SubMovement, POLICY_VERSION};
@@ -508,7 +508,7 @@ impl SubFit<'_> {
                     let tau = model_torque(model, data, &sub.transform, pstf, sp, x, cfg.coriolis);
                     (0..7)
                         .filter(|&j| tau[j].abs() > TORQUE_MARGIN * lim[j])
-                        .map(|j| (l, j, tau[j] > 0.0))
+                        .map(|j| TorqueCut { point: l, joint: j, upper: tau[j] > 0.0 })
                         .filter(|cut| !have.contains(cut))
                         .collect()
                 },

@@ -20,7 +20,7 @@
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use super::torque_rows::{
-    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows,
+    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows, TorqueCut,
 };
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::phase::segment;
@@ -40,17 +40,6 @@ pub fn constraint_points(sub: &SubDemo, per_interval: usize) -> Vec<f64> {
     }
     p.push(x[x.len() - 1]);
     p
-}
-
-/// A row of eq. 14 at a constraint point: (index into [`constraint_points`] with
-/// [`TORQUE_POINTS`], joint, side), the side `true` for tau_j <= limit_j and `false` for
-/// -tau_j <= limit_j. The learner adds the side the torque approaches; the other is two limits
-/// away, and is added only if the torque goes there (the check after every solve covers both).
-pub type TorqueCut = (usize, usize, bool);
-
-/// Both sides of eq. 14 at every (point, joint) of `points` constraint points.
-pub fn every_torque_cut(points: usize) -> Vec<TorqueCut> {
-    (0..points).flat_map(|l| (0..7).flat_map(move |j| [(l, j, true), (l, j, false)])).collect()
 }
 
 /// Constraint points per sample interval for joint limits.

@@ -4,7 +4,6 @@
 //! [`super::problem`] for the derivation). Also C2/C3 (eq. 12) from those rows and eq. 14's limit rows.
 use nalgebra::SMatrix;
 
-use super::problem::TorqueCut;
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use crate::phase_space::config::PsmConfig;
@@ -149,12 +148,32 @@ pub(super) fn add_torque_terms(lsq: &mut Lsq, rows: &TorqueRows, w2: f64, w3: f6
     }
 }
 
+/// A row of eq. 14 at a constraint point. The learner adds the side the torque approaches; the
+/// other is two limits away, and is added only if the torque goes there (the check after every
+/// solve covers both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TorqueCut {
+    /// Index into `problem::constraint_points` with `problem::TORQUE_POINTS`.
+    pub point: usize,
+    /// The joint (0-based).
+    pub joint: usize,
+    /// `true` for tau_j <= limit_j, `false` for -tau_j <= limit_j.
+    pub upper: bool,
+}
+
+/// Both sides of eq. 14 at every (point, joint) of `points` constraint points.
+pub fn every_torque_cut(points: usize) -> Vec<TorqueCut> {
+    (0..points)
+        .flat_map(|point| (0..7).flat_map(move |joint| [true, false].map(|upper| TorqueCut { point, joint, upper })))
+        .collect()
+}
+
 /// The distinct constraint points named by `cuts`: a map from point index to its position in the
 /// returned list of phases.
 fn distinct_points(cuts: &[TorqueCut], pts: &[f64]) -> (std::collections::HashMap<usize, usize>, Vec<f64>) {
     let mut which = std::collections::HashMap::new();
     let mut at = Vec::new();
-    for &(p, _, _) in cuts {
+    for &TorqueCut { point: p, .. } in cuts {
         which.entry(p).or_insert_with(|| {
             at.push(pts[p]);
             at.len() - 1
@@ -174,7 +193,7 @@ pub(super) fn add_torque_limit_rows(
 ) {
     let (which, at) = distinct_points(cuts, points);
     let rows = rows_at(&at);
-    for &(p, j, upper) in cuts {
+    for &TorqueCut { point: p, joint: j, upper } in cuts {
         let (row, c) = &rows[which[&p]][j];
         if upper {
             lsq.add_le(row.clone(), limit[j] - c, Family::TorqueLimits);
