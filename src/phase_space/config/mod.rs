@@ -5,6 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
 
+mod validate;
+
 /// Which matrix's eigenvectors give the transform V of eq. 2.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -395,119 +397,5 @@ impl PsmConfig {
         })?;
         c.validate()?;
         Ok(c)
-    }
-
-    /// Checks every field; the error names it.
-    pub fn validate(&self) -> Result<(), InputError> {
-        let bad = |name: &'static str, value: f64, message: &str| {
-            Err(InputError::OutOfRange { name, value, message: message.into() })
-        };
-        if self.cut_points < 2 {
-            return bad("cut_points", self.cut_points as f64, "must be at least 2");
-        }
-        if !(3..=12).contains(&self.degree) {
-            return bad("degree", self.degree as f64, "must be from 3 to 12");
-        }
-        for (k, w) in self.weights.wp.iter().chain(&self.weights.ws).enumerate() {
-            if !(w.is_finite() && *w >= 0.0) {
-                return bad(
-                    [
-                        "weights.wp[0]",
-                        "weights.wp[1]",
-                        "weights.wp[2]",
-                        "weights.ws[0]",
-                        "weights.ws[1]",
-                        "weights.ws[2]",
-                    ][k],
-                    *w,
-                    "must be finite and >= 0",
-                );
-            }
-        }
-        if self.weights.wp.iter().all(|w| *w == 0.0) {
-            return bad("weights.wp", 0.0, "at least one PSTF weight must be > 0");
-        }
-        if self.weights.ws.iter().all(|w| *w == 0.0) {
-            return bad("weights.ws", 0.0, "at least one spline weight must be > 0");
-        }
-        if !(self.theta > 0.0 && self.theta <= 1.0) {
-            return bad("theta", self.theta, "must be in (0, 1]");
-        }
-        if self.alternations == 0 {
-            return bad("alternations", 0.0, "must be at least 1");
-        }
-        if !(self.epsilon > 0.0 && self.epsilon.is_finite()) {
-            return bad("epsilon", self.epsilon, "must be > 0");
-        }
-        if !(0.0..=crate::robot::Payload::MAX_MASS).contains(&self.payload_kg) {
-            return bad(
-                "payload_kg",
-                self.payload_kg,
-                &format!(
-                    "must be a mass from 0 to {} kg (no YuMi motor could hold more at reach)",
-                    crate::robot::Payload::MAX_MASS
-                ),
-            );
-        }
-        if !(self.constraints.effort_margin >= 0.0 && self.constraints.effort_margin < 0.5) {
-            return bad("constraints.effort_margin", self.constraints.effort_margin, "must be in [0, 0.5)");
-        }
-        if !(self.constraints.torque_margin >= 0.0 && self.constraints.torque_margin < 0.5) {
-            return bad("constraints.torque_margin", self.constraints.torque_margin, "must be in [0, 0.5)");
-        }
-        if let Some(t) = self.constraints.torque_limit {
-            if !(t > 0.0 && t.is_finite()) {
-                return bad("constraints.torque_limit", t, "must be > 0 N m");
-            }
-        }
-        if let Some(f) = self.entry_torque_change.filter(|f| !(f.is_finite() && *f > 0.0)) {
-            return bad("entry_torque_change", f, "must be above 0 (or none)");
-        }
-        if !(self.entry_min_s.is_finite() && self.entry_min_s > 0.0 && self.entry_min_s <= MAX_ENTRY_S) {
-            return bad("entry_min_s", self.entry_min_s, "must be above 0 and at most 3 s");
-        }
-        if !(self.reversal_fraction >= 0.0 && self.reversal_fraction < 1.0) {
-            return bad("reversal_fraction", self.reversal_fraction, "must be in [0, 1)");
-        }
-        if let Some(f) = self.constraints.speed_floor {
-            if !(f.is_finite() && f > 0.0 && f < 1.0) {
-                return Err(InputError::OutOfRange {
-                    name: "constraints.speed_floor",
-                    value: f,
-                    message: "must be above 0 and below 1 (a fraction of the demonstrated speed), or null: no floor"
-                        .into(),
-                });
-            }
-        }
-        if let Some(hz) = self.smoothing_hz {
-            if !(hz.is_finite() && hz > 0.0) {
-                return Err(InputError::OutOfRange {
-                    name: "smoothing_hz",
-                    value: hz,
-                    message: "must be above 0 (or null: no smoothing)".into(),
-                });
-            }
-        }
-        if !(self.ridge >= 0.0 && self.tolerance >= 0.0 && self.roughness >= 0.0) {
-            return bad("ridge", self.ridge, "ridge and tolerance must be >= 0");
-        }
-        let g = &self.gains;
-        for (name, v) in [
-            ("gains.p", g.p),
-            ("gains.d", g.d),
-            ("gains.portrait", g.portrait),
-            ("gains.b", g.b),
-            ("gains.goal_p", g.goal_p),
-            ("gains.goal_d", g.goal_d),
-            ("gains.goal_region", g.goal_region),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v, "must be finite and >= 0");
-            }
-        }
-        if g.goal_region >= 1.0 {
-            return bad("gains.goal_region", g.goal_region, "must be below 1");
-        }
-        Ok(())
     }
 }
