@@ -13,5 +13,6 @@ pub mod problem;
 pub mod qp;
 pub mod report;
 pub mod sub_demo;
+mod sub_fit;
 pub mod torque_rows;
 pub mod verify;

@@ -20,6 +20,9 @@ pub use status::{Family, SolveStatus};
 /// A sparse row: (variable index, coefficient).
 pub type Row = Vec<(usize, f64)>;
 
+/// A constraint: its row, right-hand side and family.
+pub type Constraint = (Row, f64, Family);
+
 /// A least-squares problem under construction.
 #[derive(Debug, Clone, Default)]
 pub struct Lsq {
@@ -34,9 +37,9 @@ pub struct Lsq {
     /// Largest diagonal of the Hessian seen, to scale the ridge.
     scale: f64,
     /// Equalities (row, rhs, family).
-    pub eq: Vec<(Row, f64, Family)>,
+    pub eq: Vec<Constraint>,
     /// Inequalities row . x <= rhs.
-    pub le: Vec<(Row, f64, Family)>,
+    pub le: Vec<Constraint>,
     /// Clarabel's feasibility tolerance `tol_feas` for this problem (relative, on the scaled
     /// rows); [`DEFAULT_FEASIBILITY_TOL`] unless the problem's builder sets another.
     pub feasibility_tol: f64,

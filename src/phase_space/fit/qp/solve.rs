@@ -7,7 +7,7 @@ use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, Nonnegat
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{Family, Lsq, Row, SolveStatus};
+use super::{Constraint, Family, Lsq, SolveStatus};
 
 /// Clarabel's direct LDL^T backends (its `direct_solve_method`). The default is QDLDL: on the
 /// learner's problems faer's supernodal LDL^T was no faster (criterion group `qp_backend`,
@@ -157,7 +157,7 @@ impl Lsq {
         cache: &mut SolverCache,
     ) -> Solution {
         let start = Instant::now();
-        let imposed_le = |k: usize, c: &(Row, f64, Family)| !skip.contains(&c.2) && keep.is_none_or(|keep| keep[k]);
+        let imposed_le = |k: usize, c: &Constraint| !skip.contains(&c.2) && keep.is_none_or(|keep| keep[k]);
         let sc = self.scaled(ridge, skip, &imposed_le);
         let pattern = Pattern {
             size: sc.size,
@@ -208,7 +208,7 @@ impl Lsq {
     /// The problem as Clarabel sees it: the variables scaled by the inverse square root of the
     /// Hessian's diagonal (x = D y: the scaled Hessian has a unit diagonal; its minimiser does not
     /// change under this change of variables) and every imposed constraint row to unit length.
-    fn scaled(&self, ridge: f64, skip: &[Family], imposed_le: &dyn Fn(usize, &(Row, f64, Family)) -> bool) -> Scaled {
+    fn scaled(&self, ridge: f64, skip: &[Family], imposed_le: &dyn Fn(usize, &Constraint) -> bool) -> Scaled {
         let n = self.n;
         let r = 2.0 * ridge * self.scale.max(1e-12);
         let hess = &self.hess;

@@ -1,0 +1,200 @@
+//! The PSTF problem (k, c) of a sub-movement: its cutting-plane loop over the torque-limit rows,
+//! eq. 23's rows and the speed floor, and the demonstration's own timing (C1 alone).
+use std::time::Instant;
+
+use super::{SubFit, CUT_ROUNDS};
+use crate::phase_space::fit::problem::{
+    constraint_points, energy_grid, pstf_problem, speed_floor_points, PstfRows, TORQUE_POINTS,
+};
+use crate::phase_space::fit::qp::{Family, Solution, DEFAULT_MAX_ITER};
+use crate::phase_space::fit::report::FitError;
+use crate::phase_space::fit::torque_rows::{every_torque_cut, TorqueCut};
+use crate::phase_space::policy::pstf::Pstf;
+use crate::phase_space::policy::spline::Splines;
+
+/// Verification-grid points per sample interval where eq. 23 is checked (besides
+/// [`energy_grid`]).
+const ENERGY_CHECK_POINTS: usize = 10;
+/// Eq. 23's rows are added where E_1 is below this multiple of its bound epsilon / 2 (twice the
+/// bound: eq. 22's final energy epsilon).
+const ENERGY_MARGIN: f64 = 2.0;
+
+/// The rows the PSTF problem's cutting-plane loop has added.
+#[derive(Default)]
+pub(super) struct PstfPlanes {
+    /// Torque-limit rows.
+    pub(super) torque: Vec<TorqueCut>,
+    /// Phases where eq. 23 is imposed [rad].
+    pub(super) energy: Vec<f64>,
+}
+
+impl SubFit<'_> {
+    /// The timing of the demonstration: the PSTF of C1 alone (w^p = (1, 0, 0), no torque rows),
+    /// with its smoothing term taken along `along` and the splines `sp` when given. Where that
+    /// problem has no solution, the flat PSTF E_1 = e0 (it only sets the speed the smoothing terms
+    /// follow; the fit's own PSTF problems report their outcome).
+    pub(super) fn demonstrated_timing(&mut self, sp: &Splines, along: Option<&Pstf>) -> Pstf {
+        let sub = self.sub;
+        let mut c1 = self.cfg.clone();
+        c1.weights.wp = [1.0, 0.0, 0.0];
+        // Eq. 23 at [`energy_grid`], imposed lazily as in the fit's PSTF problems (the same
+        // solution): rows where E_1 comes within ENERGY_MARGIN of the bound, until it holds.
+        let grid: Vec<f64> = if c1.constraints.positive_energy {
+            energy_grid(sub).into_iter().filter(|&x| x > sub.cuts[0]).collect()
+        } else {
+            Vec::new()
+        };
+        let mut imposed: Vec<f64> = Vec::new();
+        // A solve that fails with some of the rows goes to every row (where the loop would end).
+        let mut round = 0;
+        loop {
+            let every_row = round >= CUT_ROUNDS;
+            let energy = if every_row { None } else { Some(&imposed[..]) };
+            let out = pstf_problem(
+                self.model,
+                self.data,
+                sub,
+                sp,
+                &c1,
+                PstfRows { timing: along, energy, ..PstfRows::default() },
+            )
+            .solve(c1.ridge);
+            if !out.ok {
+                if every_row {
+                    return Pstf::flat(sub.cuts.clone(), sub.e0);
+                }
+                round = CUT_ROUNDS;
+                continue;
+            }
+            let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
+            let (near, dips) = energy_rows_near(&pstf, &grid, &imposed, c1.epsilon);
+            if every_row || !dips {
+                return pstf;
+            }
+            imposed.extend(near);
+            round += 1;
+        }
+    }
+
+    /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
+    /// alternation) a problem infeasible only because of the torque limits is solved without
+    /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
+    /// timing may meet the limit, and it is the spline problem's part to move the path.
+    ///
+    /// Eq. 23 is imposed lazily, as the limits are: the rows of the inactive points would make up
+    /// most of the problem and of its interior-point work (a strictly convex problem whose
+    /// solution meets the rows left out has the same solution with them). After every solve E_1
+    /// is checked at [`energy_grid`] and the verification grid; where it falls below the bound,
+    /// rows are added where it is within [`ENERGY_MARGIN`] of it and the problem is solved again.
+    /// The rows stay for the next alternations.
+    pub(super) fn solve_pstf(
+        &mut self,
+        sp: &Splines,
+        final_solve: bool,
+        alt: usize,
+        planes: &mut PstfPlanes,
+    ) -> Result<(Pstf, Solution), FitError> {
+        let (sub, cfg) = (self.sub, self.cfg);
+        // The two grids share the samples: each point once, so that no row is added twice.
+        let mut energy_checked: Vec<f64> = if cfg.constraints.positive_energy {
+            energy_grid(sub)
+                .into_iter()
+                .chain(constraint_points(sub, ENERGY_CHECK_POINTS))
+                .filter(|&x| x > sub.cuts[0])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        energy_checked.sort_by(f64::total_cmp);
+        energy_checked.dedup();
+        // Speed-floor rows where the solution falls below (most samples keep it on their own).
+        let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
+        let mut floor: Vec<(f64, f64)> = Vec::new();
+        for _ in 0..CUT_ROUNDS {
+            let t0 = Instant::now();
+            let lsq = pstf_problem(
+                self.model,
+                self.data,
+                sub,
+                sp,
+                cfg,
+                PstfRows {
+                    torque: &planes.torque,
+                    energy: Some(&planes.energy),
+                    floor: Some(&floor),
+                    timing: Some(&self.timing),
+                },
+            );
+            self.timer.assembly += t0.elapsed().as_secs_f64();
+            let out = lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp);
+            self.timer.solve += out.solve_s;
+            if !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
+                let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
+                self.timer.solve += relaxed.solve_s;
+                if relaxed.ok {
+                    let out = Solution { relaxed_from: Some(out.status), ..relaxed };
+                    return Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out));
+                }
+            }
+            // As in the spline problem: a breakdown with some of the rows goes to every row.
+            if out.status.is_failure() {
+                break;
+            }
+            self.check(&out, &lsq, alt, "PSTF (k, c)")?;
+            let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x);
+            // Eq. 23 where it is not imposed: rows where E_1 comes near the bound, and a new solve
+            // if it falls below.
+            let (near, dips) = energy_rows_near(&pstf, &energy_checked, &planes.energy, cfg.epsilon);
+            planes.energy.extend(near);
+            if dips {
+                continue;
+            }
+            let below: Vec<(f64, f64)> = floor_all
+                .iter()
+                .filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e)))
+                .copied()
+                .collect();
+            if !below.is_empty() {
+                floor.extend(below);
+                continue;
+            }
+            let t0 = Instant::now();
+            let near = self.torque_pairs_near_limit(
+                &pstf,
+                sp,
+                cfg,
+                cfg.constraints.fit_torque_limits(&self.model.effort()),
+                &planes.torque,
+            );
+            self.timer.assembly += t0.elapsed().as_secs_f64();
+            if near.is_empty() {
+                return Ok((pstf, out));
+            }
+            planes.torque.extend(near);
+        }
+        // The loop did not settle: every row at once.
+        let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
+        let lsq = pstf_problem(
+            self.model,
+            self.data,
+            sub,
+            sp,
+            cfg,
+            PstfRows { torque: &all, energy: Some(&energy_checked), floor: None, timing: Some(&self.timing) },
+        );
+        let out = lsq.solve(cfg.ridge);
+        self.check(&out, &lsq, alt, "PSTF (k, c)")?;
+        Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
+    }
+}
+
+/// Eq. 23's lazy rows: the points of `checked` not in `imposed` where E_1 of `pstf` is within
+/// [`ENERGY_MARGIN`] of the bound epsilon / 2, and whether it falls below the bound at any of them
+/// (then the problem is solved again with their rows).
+fn energy_rows_near(pstf: &Pstf, checked: &[f64], imposed: &[f64], epsilon: f64) -> (Vec<f64>, bool) {
+    let bound = 0.5 * epsilon;
+    let near: Vec<f64> =
+        checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
+    let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
+    (near, dips)
+}
