@@ -360,3 +360,17 @@ fn the_scan_finds_a_circle_through_super_and_a_re_export() {
     let acyclic = [file("a/mod.rs", "pub mod b;\npub mod c;\n"), file("a/b.rs", "use super::c;\n"), file("a/c.rs", "")];
     assert!(import_circles(&acyclic).is_empty());
 }
+
+/// The longest a source file may be [lines]: a file longer than this holds more than one concept.
+const MAX_FILE_LINES: usize = 450;
+
+#[test]
+fn no_source_file_is_longer_than_450_lines() {
+    let long: Vec<String> = sources()
+        .iter()
+        .map(|(rel, text)| (rel, text.lines().count()))
+        .filter(|(_, n)| *n > MAX_FILE_LINES)
+        .map(|(rel, n)| format!("src/{rel}: {n} lines"))
+        .collect();
+    assert!(long.is_empty(), "files over {MAX_FILE_LINES} lines (split them by concept):\n{}", long.join("\n"));
+}

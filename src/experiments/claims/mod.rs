@@ -1,0 +1,215 @@
+//! The paper's claims, each with a verdict from a rule on measured figures, and the files the
+//! figures come from: Table III over the corpus (`corpus/table3.csv`, from `validate`), the default
+//! experiments (`summary.json`, `calibrated_limit.json`, from `validate`), and what the `claims`
+//! command measures (`limits/lowest_limits.csv`, `coriolis_speed.csv`, `perturbation.csv`).
+//! `claims.json` and `claims.md` (docs/results.md). The rules are in [`judge`]; each states its
+//! threshold in the claim's `rule`.
+use serde::Serialize;
+
+mod rules;
+
+use super::coriolis_speed::SpeedRow;
+use super::limits::LowestLimit;
+use super::perturbation::PushRow;
+
+/// One figure behind a verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evidence {
+    /// The file under results/ it comes from.
+    pub file: String,
+    /// What it is.
+    pub figure: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// A verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The figures meet the claim.
+    Reproduced,
+    /// They meet part of it.
+    Partly,
+    /// They contradict it.
+    Refuted,
+    /// No figure measures it.
+    NotTested,
+}
+
+impl Verdict {
+    fn word(self) -> &'static str {
+        match self {
+            Self::Reproduced => "reproduced",
+            Self::Partly => "partly",
+            Self::Refuted => "refuted",
+            Self::NotTested => "not tested",
+        }
+    }
+}
+
+/// One claim of the paper.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// Short key.
+    pub id: &'static str,
+    /// The claim, in the paper's terms.
+    pub claim: &'static str,
+    /// The paper's own figure.
+    pub paper: &'static str,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The rule that gave it.
+    pub rule: &'static str,
+    /// What the figures say, in words.
+    pub finding: String,
+    /// The figures.
+    pub evidence: Vec<Evidence>,
+}
+
+/// One row of `corpus/table3.csv` as the claims read it.
+#[derive(Debug, Clone)]
+pub struct T3 {
+    /// Movement.
+    pub motion: String,
+    /// Payload [kg].
+    pub payload_kg: f64,
+    /// Metric.
+    pub metric: String,
+    /// Subject or `all`.
+    pub subject: String,
+    /// Recordings.
+    pub n: usize,
+    /// Means.
+    pub psm_mean: f64,
+    /// See `psm_mean`.
+    pub dmp_mean: f64,
+    /// PSM / DMP - 1 and its interval.
+    pub rel_diff: f64,
+    /// See `rel_diff`.
+    pub ci_low: f64,
+    /// See `rel_diff`.
+    pub ci_high: f64,
+}
+
+/// Reads `table3.csv` text (the columns of `table3::table3_csv`); the error names the line.
+pub fn read_table3(text: &str, file: &str) -> Result<Vec<T3>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| -> Result<f64, String> {
+            c.get(k)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| format!("{file}: line {}: column {} is not a number", i + 1, k + 1))
+        };
+        if c.len() < 10 {
+            return Err(format!(
+                "{file}: line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)",
+                i + 1,
+                c.len()
+            ));
+        }
+        out.push(T3 {
+            motion: c[0].into(),
+            payload_kg: num(1)?,
+            n: num(2)? as usize,
+            psm_mean: num(3)?,
+            dmp_mean: num(4)?,
+            rel_diff: num(5)?,
+            ci_low: num(6)?,
+            ci_high: num(7)?,
+            metric: c[8].into(),
+            subject: c[9].into(),
+        });
+    }
+    Ok(out)
+}
+
+/// What the claims are judged on.
+pub struct Inputs<'a> {
+    /// `corpus/table3.csv`.
+    pub table3: &'a [T3],
+    /// `summary.json` (validate's default experiments).
+    pub summary: &'a serde_json::Value,
+    /// `calibrated_limit.json`.
+    pub calibrated: &'a serde_json::Value,
+    /// The lowest feasible limits, one per recording (recording name, result).
+    pub lowest: &'a [(String, LowestLimit)],
+    /// `coriolis_speed.csv`'s rows.
+    pub coriolis: &'a [SpeedRow],
+    /// `perturbation.csv`'s rows.
+    pub pushes: &'a [PushRow],
+}
+
+const T3_FILE: &str = "corpus/table3.csv";
+
+fn ev(file: &str, figure: impl Into<String>, value: f64) -> Evidence {
+    Evidence { file: file.into(), figure: figure.into(), value }
+}
+
+fn t3<'a>(rows: &'a [T3], metric: &str, kg: f64) -> Option<&'a T3> {
+    rows.iter().find(|r| r.motion == "scaption" && r.metric == metric && r.subject == "all" && r.payload_kg == kg)
+}
+
+fn run<'a>(summary: &'a serde_json::Value, name: &str) -> Option<&'a serde_json::Value> {
+    summary["runs"].as_array()?.iter().find(|r| r["run"] == name)
+}
+
+/// Every claim, judged (the rules: `rules`, one function per claim).
+pub fn judge(i: &Inputs) -> Vec<Claim> {
+    vec![
+        rules::imitation_accuracy(i),
+        rules::torque_equal_imitating(i),
+        rules::less_torque_optimising(i),
+        rules::limits_respected(i),
+        rules::payload_adaptation(i),
+        rules::perturbation_recovery(i),
+        rules::coriolis_small(i),
+    ]
+}
+
+/// A relative difference as a signed percentage.
+fn pct(x: f64) -> String {
+    format!("{:+.1}%", 100.0 * x)
+}
+
+/// A row's relative difference with its interval.
+fn rel(r: &T3) -> String {
+    format!("{} ({} .. {})", pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high))
+}
+
+/// `claims.json`.
+pub fn claims_json(claims: &[Claim]) -> String {
+    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-claims", "version": 1, "claims": claims }))
+        .expect("serialisable")
+}
+
+/// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
+pub fn claims_table(claims: &[Claim]) -> String {
+    let mut s = String::from("| claim | paper | verdict | what we measured |\n|---|---|---|---|\n");
+    for c in claims {
+        s.push_str(&format!("| {} | {} | **{}** | {} |\n", c.claim, c.paper, c.verdict.word(), c.finding));
+    }
+    s
+}
+
+/// `claims.md`.
+pub fn claims_md(claims: &[Claim]) -> String {
+    let mut s = String::from("# The paper's claims, measured (`cargo run --release --bin claims`)\n\nEach verdict follows from its rule on the figures named, which come from the files under `results/` (`validate` writes `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`; `claims` the rest). Method and discussion: docs/results.md.\n\n");
+    s.push_str(&claims_table(claims));
+    s.push_str("\n## Rules and figures\n\n");
+    for c in claims {
+        s.push_str(&format!(
+            "### {} (`{}`): {}\n\nRule: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            c.claim,
+            c.id,
+            c.verdict.word(),
+            c.rule
+        ));
+        for e in &c.evidence {
+            s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));
+        }
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,296 @@
+//! The rule of each claim ([`super::judge`]): the figures it reads from [`Inputs`], its verdict,
+//! what was found and the evidence, one function per claim.
+use super::{ev, pct, rel, run, t3, Claim, Evidence, Inputs, Verdict, T3, T3_FILE};
+use crate::experiments::coriolis_speed::breaks_at;
+use crate::experiments::limits::PAPER_LIMIT_RATIO;
+use crate::experiments::perturbation::PushRow;
+use crate::experiments::report::PAPER_TABLE_III;
+use crate::experiments::run_key::Controller;
+use crate::experiments::stats::median;
+
+/// Claim 1: Imitation accuracy.
+pub(super) fn imitation_accuracy(i: &Inputs) -> Claim {
+    let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "path_error", kg)).collect();
+    let verdict = if rows.is_empty() {
+        Verdict::NotTested
+    } else if rows.iter().all(|r| r.ci_high <= 0.1) {
+        Verdict::Reproduced
+    } else if rows.iter().any(|r| r.ci_low > 0.1) {
+        Verdict::Refuted
+    } else {
+        Verdict::Partly
+    };
+    let finding = rows
+        .iter()
+        .map(|r| {
+            format!(
+                "{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}",
+                r.payload_kg,
+                r.psm_mean,
+                r.dmp_mean,
+                r.n,
+                rel(r)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let evidence = rows
+        .iter()
+        .flat_map(|r| {
+            [
+                ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean),
+                ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean),
+                ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high),
+            ]
+        })
+        .collect();
+    Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence }
+}
+
+/// Claim 2: Torque equal when imitating.
+pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
+    let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "mean_sq_torque", kg)).collect();
+    let verdict = if rows.is_empty() {
+        Verdict::NotTested
+    } else if rows.iter().all(|r| r.ci_low >= -0.1 && r.ci_high <= 0.1) {
+        Verdict::Reproduced
+    } else if rows.iter().all(|r| r.rel_diff.abs() <= 0.1) {
+        Verdict::Partly
+    } else {
+        Verdict::Refuted
+    };
+    let finding = rows
+        .iter()
+        .map(|r| {
+            format!(
+                "{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}",
+                r.payload_kg,
+                r.psm_mean,
+                r.dmp_mean,
+                r.n,
+                rel(r)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let evidence = rows
+        .iter()
+        .flat_map(|r| {
+            [
+                ev(T3_FILE, format!("scaption {} kg mean_sq_torque rel_diff", r.payload_kg), r.rel_diff),
+                ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_low", r.payload_kg), r.ci_low),
+                ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_high", r.payload_kg), r.ci_high),
+            ]
+        })
+        .collect();
+    Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence }
+}
+
+/// Claim 3: Less torque when optimising.
+pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
+    let mut evidence = Vec::new();
+    let mut less = Vec::new();
+    let mut deviation = Vec::new();
+    let mut poured = Vec::new();
+    let mut times = Vec::new();
+    let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
+    for kg in ["0", "1"] {
+        let goal = |ctl: &str| run(i.summary, &format!("pour-{kg}kg-{ctl}")).and_then(|r| r["time_to_goal_s"].as_f64());
+        if let (Some(p), Some(d)) = (goal("psm"), goal("dmp")) {
+            times.push(p / d);
+            evidence.push(ev("summary.json", format!("pour-{kg}kg time_to_goal_s PSM / DMP"), p / d));
+        }
+        let (p, d) = (run(i.summary, &format!("pour-{kg}kg-psm")), run(i.summary, &format!("pour-{kg}kg-dmp")));
+        if let (Some(p), Some(d)) =
+            (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64()))
+        {
+            less.push(p / d - 1.0);
+            evidence.push(ev("summary.json", format!("pour-{kg}kg-psm mean_sq_torque_norm [N^2 m^2]"), p));
+            evidence.push(ev("summary.json", format!("pour-{kg}kg-dmp mean_sq_torque_norm [N^2 m^2]"), d));
+        }
+        if let Some(e) = p.and_then(|r| r["ee_path_error_mean_m"].as_f64()) {
+            deviation.push(e);
+            evidence.push(ev("summary.json", format!("pour-{kg}kg-psm ee_path_error_mean_m"), e));
+        }
+        poured.push(p.and_then(|r| r["task_success"].as_bool()) == Some(true));
+    }
+    let verdict = if less.is_empty() {
+        Verdict::NotTested
+    } else if less.iter().any(|&x| x >= 0.0) {
+        Verdict::Refuted
+    } else if times.len() == less.len() && times.iter().all(|&t| t <= 1.25) && poured.iter().all(|&p| p) {
+        Verdict::Reproduced
+    } else {
+        Verdict::Partly
+    };
+    let finding = format!(
+        "PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); time to goal PSM / DMP {}; the PSM's end-effector path error {} m, the pour {}: the demonstrated motion within 3 cm, where the paper's path differed significantly",
+        less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
+        paper_pour.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
+        times.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "),
+        deviation.iter().map(|e| format!("{e:.3}")).collect::<Vec<_>>().join(", "),
+        poured.iter().map(|&p| if p { "done" } else { "failed" }).collect::<Vec<_>>().join(", ")
+    );
+    Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque or more; reproduced when it needs less, does the pour (experiments::task) and reaches its goal within 1.25 times the DMP's time; partly when it needs less but takes longer or fails the pour (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence }
+}
+
+/// Claim 4: Limits respected.
+pub(super) fn limits_respected(i: &Inputs) -> Claim {
+    let c = i.calibrated;
+    let limit = c["limit_nm"].as_f64();
+    let paper_held = c["paper_ratio_held"].as_bool();
+    let over = |ctl: &str| {
+        c["runs"]
+            .as_array()
+            .and_then(|rs| rs.iter().find(|r| r["controller"] == ctl))
+            .and_then(|r| r["metrics"]["limit_violations"].as_f64())
+    };
+    let (psm_over, dmp_over) = (over("psm"), over("dmp"));
+    let ratios: Vec<f64> = i.lowest.iter().filter_map(|(_, l)| l.ratio).collect();
+    let med = median(&ratios);
+    let mut evidence = Vec::new();
+    for (k, v) in [
+        ("limit_nm", limit),
+        ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()),
+        ("PSM steps over", psm_over),
+        ("DMP steps over", dmp_over),
+    ] {
+        if let Some(v) = v {
+            evidence.push(ev("calibrated_limit.json", k, v));
+        }
+    }
+    if let Some(m) = med {
+        evidence.push(ev("limits/lowest_limits.csv", "median lowest feasible limit / DMP peak", m));
+        evidence.push(ev("limits/lowest_limits.csv", "recordings with a feasible limit", ratios.len() as f64));
+    }
+    let held = psm_over == Some(0.0) && dmp_over.is_some_and(|d| d > 0.0);
+    let verdict = match (held, paper_held) {
+        (true, Some(true)) if med.is_none_or(|m| m <= PAPER_LIMIT_RATIO) => Verdict::Reproduced,
+        (true, _) => Verdict::Partly,
+        (false, _) if limit.is_none() => Verdict::NotTested,
+        _ => Verdict::Refuted,
+    };
+    let finding = format!(
+        "scaption 1 kg (m10 s01 e01) under {} N m ({}): PSM {} steps over, DMP {}; the lowest limit the PSM holds, as a fraction of the DMP's peak on the same file: median {} over {} of {} recordings (the paper's ratio {:.3})",
+        limit.map_or("-".into(), |l| format!("{l:.2}")),
+        if paper_held == Some(true) { "the paper's ratio of our DMP's peak" } else { "the lowest feasible limit: the paper's ratio is not" },
+        psm_over.map_or("-".into(), |v| format!("{v}")),
+        dmp_over.map_or("-".into(), |v| format!("{v}")),
+        med.map_or("-".into(), |m| format!("{m:.3}")),
+        ratios.len(),
+        i.lowest.len(),
+        PAPER_LIMIT_RATIO
+    );
+    Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit", finding, evidence }
+}
+
+/// Claim 5: Payload adaptation.
+pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
+    let (m0, m1, g1) =
+        (t3(i.table3, "mean_sq_torque", 0.0), t3(i.table3, "mean_sq_torque", 1.0), t3(i.table3, "time_to_goal", 1.0));
+    let (verdict, finding, evidence) = match (m0, m1, g1) {
+        (Some(m0), Some(m1), Some(g1)) => {
+            let (fp, fd) = (m1.psm_mean / m0.psm_mean, m1.dmp_mean / m0.dmp_mean);
+            let all = g1.n == m1.n;
+            let v = if all && (fp / fd - 1.0).abs() <= 0.1 {
+                Verdict::Reproduced
+            } else if all {
+                Verdict::Partly
+            } else {
+                Verdict::Refuted
+            };
+            let paper = |c: usize| {
+                PAPER_TABLE_III
+                    .iter()
+                    .find(|p| p.0 == "scaption" && p.1 == 1.0)
+                    .zip(PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 0.0))
+                    .map_or(f64::NAN, |(a, b)| if c == 0 { a.2 / b.2 } else { a.3 / b.3 })
+            };
+            (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x{:.2}, x{:.2}, its PSM at 1 kg under its 16 N m limit)", g1.n, m1.n, paper(0), paper(1)), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
+        }
+        _ => (Verdict::NotTested, "no corpus table".into(), vec![]),
+    };
+    Claim { id: "payload-adaptation", claim: "The PSM adapts to a payload", paper: "section IV-C, Table III: the PSM refitted with 1 kg added; both controllers' torque rises by about the same factor", verdict, rule: "reproduced when every PSM refitted at 1 kg reaches its goal and its torque grows by the DMP's factor within 10%", finding, evidence }
+}
+
+/// Claim 6: Time invariance and perturbation recovery.
+pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
+    let psm: Vec<&PushRow> =
+        i.pushes.iter().filter(|r| r.controller == Controller::Psm && r.force_n > 0.0 && r.saturations == 0).collect();
+    let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == Controller::Dmp && r.force_n == f);
+    let verdict = if psm.is_empty() {
+        Verdict::NotTested
+    } else if psm.iter().all(|r| r.time_to_goal_s.is_some()) {
+        Verdict::Reproduced
+    } else {
+        Verdict::Refuted
+    };
+    let mut evidence = Vec::new();
+    for r in &psm {
+        evidence.push(ev(
+            "perturbation.csv",
+            format!("{} N push, PSM path_error_max_rad (unpushed {:.4})", r.force_n, r.unpushed_path_error_max_rad),
+            r.path_error_max_rad,
+        ));
+        if let Some(d) = dmp(r.force_n) {
+            evidence.push(ev(
+                "perturbation.csv",
+                format!("{} N push, DMP path_error_max_rad", r.force_n),
+                d.path_error_max_rad,
+            ));
+        }
+    }
+    let largest = psm.iter().map(|r| r.force_n).fold(0.0, f64::max);
+    let finding = format!(
+        "pushes below motor saturation up to {largest} N: the PSM reaches the goal after {} of {}; largest time-free distance to the demonstrated path {}",
+        psm.iter().filter(|r| r.time_to_goal_s.is_some()).count(),
+        psm.len(),
+        psm.iter().map(|r| format!("{} N: PSM {:.3} rad, DMP {}", r.force_n, r.path_error_max_rad, dmp(r.force_n).map_or("-".into(), |d| format!("{:.3} rad", d.path_error_max_rad)))).collect::<Vec<_>>().join("; ")
+    );
+    Claim { id: "perturbation-recovery", claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal", paper: "sections I-III: small perturbations are handled by the time-invariant dynamic system (not measured in the paper)", verdict, rule: "reproduced when the PSM reaches its goal after every push that saturates no motor (time-free: distance to the path, not to a clock)", finding, evidence }
+}
+
+/// Claim 7: Coriolis small.
+pub(super) fn coriolis_small(i: &Inputs) -> Claim {
+    let margin = crate::phase_space::config::Constraints::default().torque_margin;
+    let (strict, beyond, full) =
+        (breaks_at(i.coriolis, "eq11", 0.0), breaks_at(i.coriolis, "eq11", margin), breaks_at(i.coriolis, "full", 0.0));
+    let at1 = |model: &str| i.coriolis.iter().find(|r| r.model == model && r.speed == 1.0);
+    let verdict = match (i.coriolis.is_empty(), strict, beyond) {
+        (true, _, _) => Verdict::NotTested,
+        (false, None, _) => Verdict::Reproduced,
+        (false, Some(_), b) if b.is_none_or(|b| b > 1.0) => Verdict::Partly,
+        _ => Verdict::Refuted,
+    };
+    let mut evidence: Vec<Evidence> = Vec::new();
+    for r in i.coriolis {
+        if let (Some(s), Some(e)) = (r.steps_over, r.worst_excess_nm) {
+            evidence.push(ev(
+                "coriolis_speed.csv",
+                format!("{}x speed, {} fit under {:.2} N m: steps over", r.speed, r.model, r.limit_nm),
+                s as f64,
+            ));
+            evidence.push(ev(
+                "coriolis_speed.csv",
+                format!("{}x speed, {} fit: worst excess [N m]", r.speed, r.model),
+                e,
+            ));
+        }
+    }
+    evidence.extend(i.coriolis.iter().filter(|r| r.model == "full").filter_map(|r| {
+        r.coriolis_share.map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share", r.speed), c))
+    }));
+    let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
+    let finding = format!(
+        "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
+        speed(strict),
+        at1("eq11").and_then(|r| r.steps_over).map_or("-".into(), |v| v.to_string()),
+        at1("eq11").and_then(|r| r.worst_excess_nm).map_or("-".into(), |v| format!("{v:.2}")),
+        at1("eq11").map_or("-".into(), |r| format!("{:.2}", r.limit_nm)),
+        at1("full").and_then(|r| r.coriolis_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
+        100.0 * margin,
+        speed(beyond),
+        speed(full)
+    );
+    Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence }
+}
