@@ -53,6 +53,44 @@ pub fn replace_marked_block(path: &Path, name: &str, content: &str) -> Result<()
     Ok(())
 }
 
+/// A block of a document written by the command that measures it: `<!-- NAME:begin ... -->`
+/// to `<!-- NAME:end -->` in each of `docs` (paths from the repository's root).
+#[derive(Debug, Clone)]
+pub struct DocBlock {
+    /// The block's marker name.
+    pub name: &'static str,
+    /// The documents that hold it (e.g. `README.md`, `docs/results.md`).
+    pub docs: &'static [&'static str],
+    /// Its text.
+    pub text: String,
+}
+
+/// Writes each block to `out/blocks/NAME.md` (a result like any other, so that the documents can
+/// be checked against the committed results) and, with `root` (a command's `--write-docs`), into
+/// the documents under `root` that hold it. Nothing outside `out` is written without `root`.
+pub fn write_doc_blocks(out: &Path, blocks: &[DocBlock], root: Option<&Path>) -> Result<(), String> {
+    for b in blocks {
+        let path = out.join("blocks").join(format!("{}.md", b.name));
+        write_atomic(&path, b.text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        if let Some(root) = root {
+            for doc in b.docs {
+                replace_marked_block(&root.join(doc), b.name, &b.text)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The text of the marked block `name` of the Markdown `text` (between its `begin` line and its
+/// `end` marker), if it has one.
+pub fn marked_block<'a>(text: &'a str, name: &str) -> Option<&'a str> {
+    let begin = format!("<!-- {name}:begin");
+    let start = text.find(&begin)?;
+    let body = start + text[start..].find('\n')? + 1;
+    let stop = body + text[body..].find(&format!("<!-- {name}:end -->"))?;
+    Some(&text[body..stop])
+}
+
 /// A text cell of a CSV file: as it is, or quoted (quotes doubled) when it holds a comma, a quote
 /// or a line break.
 pub fn csv_text(s: &str) -> String {

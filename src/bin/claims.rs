@@ -17,6 +17,7 @@ use psm::closed_loop::RunOptions;
 use psm::demo::uiprmd::{read_any, ReadOptions};
 use psm::demo::Demonstration;
 use psm::experiments::{ablation, claims, coriolis_speed, limits, perturbation};
+use psm::io::{write_doc_blocks, DocBlock};
 use rayon::prelude::*;
 
 /// The paper's claims, measured and judged.
@@ -33,6 +34,10 @@ struct Args {
     /// The recording of the speed and push studies (default: the shipped m10 s01 e01).
     #[arg(long)]
     demo: Option<PathBuf>,
+    /// Also write the verdicts' and studies' blocks (`results/blocks/`) into docs/results.md;
+    /// only with `--out` the repository's own results/.
+    #[arg(long)]
+    write_docs: bool,
 }
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
@@ -118,15 +123,27 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;
+    const RESULTS: &[&str] = &["docs/results.md"];
+    let blocks = [
+        DocBlock { name: "claims", docs: RESULTS, text: claims::claims_table(&judged) },
+        DocBlock { name: "ablation", docs: RESULTS, text: ablation::ablation_md(&figs) },
+        DocBlock { name: "coriolis-speed", docs: RESULTS, text: coriolis_speed::coriolis_speed_md(&speed) },
+        DocBlock { name: "lowest-limits", docs: RESULTS, text: limits::lowest_limits_md(&lowest) },
+        DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&pushes) },
+    ];
     let root = psm::demo::corpus::repo_root();
-    if out.canonicalize().ok() == root.join("results").canonicalize().ok() {
-        let doc = root.join("docs/results.md");
-        psm::io::replace_marked_block(&doc, "claims", &claims::claims_table(&judged))?;
-        psm::io::replace_marked_block(&doc, "ablation", &ablation::ablation_md(&figs))?;
-        psm::io::replace_marked_block(&doc, "coriolis-speed", &coriolis_speed::coriolis_speed_md(&speed))?;
-        psm::io::replace_marked_block(&doc, "lowest-limits", &limits::lowest_limits_md(&lowest))?;
-        psm::io::replace_marked_block(&doc, "perturbation", &perturbation::perturbation_md(&pushes))?;
-    }
+    let docs = if args.write_docs {
+        if out.canonicalize().ok() != root.join("results").canonicalize().ok() {
+            return Err(format!(
+                "--write-docs writes docs/results.md from the repository's own results/, not from --out {}",
+                out.display()
+            ));
+        }
+        Some(root)
+    } else {
+        None
+    };
+    write_doc_blocks(out, &blocks, docs)?;
     Ok(judged)
 }
 

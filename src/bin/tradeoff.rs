@@ -13,6 +13,7 @@ use psm::demo::uiprmd::{read, ReadOptions};
 use psm::demo::{corpus, input};
 use psm::experiments::task::Task;
 use psm::experiments::tradeoff::{self, Row};
+use psm::io::{write_doc_blocks, DocBlock};
 use psm::phase_space::config::POUR_WEIGHT;
 
 /// Measures the trade-off between imitation and torque and chooses the pour preset from it.
@@ -25,6 +26,10 @@ struct Args {
     /// Only the pour (no scaption corpus): a quicker look at the curve.
     #[arg(long)]
     pour_only: bool,
+    /// Also write the curve's block (`results/tradeoff/blocks/tradeoff.md`) into docs/results.md;
+    /// only with the default `--out` and the whole curve.
+    #[arg(long)]
+    write_docs: bool,
 }
 
 fn main() -> ExitCode {
@@ -95,13 +100,20 @@ fn run(args: &Args) -> Result<bool, String> {
     psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes())
         .map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
     let root = psm::demo::corpus::repo_root();
-    if !args.pour_only && args.out.canonicalize().ok() == root.join("results/tradeoff").canonicalize().ok() {
-        psm::io::replace_marked_block(
-            &root.join("docs/results.md"),
-            "tradeoff",
-            md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n"),
-        )?;
-    }
+    let docs = if args.write_docs {
+        if args.pour_only || args.out.canonicalize().ok() != root.join("results/tradeoff").canonicalize().ok() {
+            return Err(format!(
+                "--write-docs writes docs/results.md from the whole curve in the repository's results/tradeoff, not from --out {}{}",
+                args.out.display(),
+                if args.pour_only { " with --pour-only" } else { "" }
+            ));
+        }
+        Some(root)
+    } else {
+        None
+    };
+    let text = md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n").to_string();
+    write_doc_blocks(&args.out, &[DocBlock { name: "tradeoff", docs: &["docs/results.md"], text }], docs)?;
     println!("{md}");
     Ok(chosen == Some(POUR_WEIGHT))
 }

@@ -25,6 +25,7 @@ use psm::experiments::Controller;
 use psm::experiments::{
     corpus_run, hand_error, limits, paper, report, summary_json, table3, table_iii, Case, RunSummary,
 };
+use psm::io::{write_doc_blocks, DocBlock};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
@@ -90,6 +91,11 @@ struct Args {
     /// markers). Default: `pour` for the synthetic pour, none otherwise.
     #[arg(long, value_enum)]
     task: Option<Task>,
+    /// Also write the figures' blocks (`results/blocks/`) into README.md and docs/, which quote
+    /// them; only with `--out` the repository's own results/ (a test compares the documents with
+    /// the committed blocks).
+    #[arg(long)]
+    write_docs: bool,
 }
 
 /// The folder for the outputs, created; the error names it.
@@ -145,10 +151,10 @@ fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
     Ok(run_checks(&rows))
 }
 
-/// The paper's experiments in MuJoCo: writes summary.json, report.md and trajectories/ under
-/// `out` (and, for the repository's own results/, the Table III in README.md and
-/// docs/results.md), and returns the checks of the runs.
-fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
+/// The paper's experiments in MuJoCo: writes summary.json, report.md, trajectories/ and the
+/// blocks of the Table III and experiment 2 under `out` (with `docs`, the repository's root, into
+/// README.md and docs/results.md too), and returns the checks of the runs.
+fn experiments(out: &Path, docs: Option<&Path>) -> Result<Vec<CheckResult>, String> {
     let cases = paper::paper_cases()?;
     let opts = RunOptions::default();
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
@@ -177,14 +183,11 @@ fn experiments(out: &Path) -> Result<Vec<CheckResult>, String> {
     }
     write(&out.join("summary.json"), &summary_json(&rows))?;
     write(&out.join("report.md"), &report(&rows, psm::demo::corpus::DEFAULT_SCAPTION))?;
-    let root = psm::demo::corpus::repo_root();
-    if out.canonicalize().ok() == root.join("results").canonicalize().ok() {
-        let table = table_iii(&rows);
-        for doc in ["README.md", "docs/results.md"] {
-            psm::io::replace_marked_block(&root.join(doc), "table-iii", &table)?;
-        }
-        psm::io::replace_marked_block(&root.join("docs/results.md"), "experiment-2", &report::experiment_2(&rows))?;
-    }
+    let blocks = [
+        DocBlock { name: "table-iii", docs: &["README.md", "docs/results.md"], text: table_iii(&rows) },
+        DocBlock { name: "experiment-2", docs: &["docs/results.md"], text: report::experiment_2(&rows) },
+    ];
+    write_doc_blocks(out, &blocks, docs)?;
     let mut checks = run_checks(&rows);
     checks.extend(calibrations.iter().map(limits::calibrated_check));
     Ok(checks)
@@ -272,22 +275,45 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     out_dir(&args.out)?;
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
-    results.extend(experiments(&args.out).map_err(|e| format!("experiments: {e}"))?);
+    let root = psm::demo::corpus::repo_root();
+    let docs = docs_root(args, root)?;
+    results.extend(experiments(&args.out, docs).map_err(|e| format!("experiments: {e}"))?);
     let spec = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
     let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus"))
         .map_err(|e| format!("corpus: {e}"))?;
     results.extend(checks);
-    let root = psm::demo::corpus::repo_root();
-    if args.out.canonicalize().ok() == root.join("results").canonicalize().ok() && args.payload.is_empty() {
-        psm::io::replace_marked_block(&root.join("docs/results.md"), "corpus-figures", &figures)?;
-        psm::io::replace_marked_block(&root.join("docs/results.md"), "table3-corpus", &t3)?;
-        psm::io::replace_marked_block(&root.join("docs/correspondence.md"), "hand-error", &hands)?;
-    }
+    let blocks = [
+        DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: figures },
+        DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: t3 },
+        DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: hands },
+    ];
+    write_doc_blocks(&args.out, &blocks, docs)?;
     Ok(results)
+}
+
+/// The repository's root when `--write-docs` asks for its documents to be written: only from
+/// its own results/ (an error otherwise, naming the flag).
+fn docs_root<'a>(args: &Args, root: &'a Path) -> Result<Option<&'a Path>, String> {
+    if !args.write_docs {
+        return Ok(None);
+    }
+    if args.out.canonicalize().ok() != root.join("results").canonicalize().ok() {
+        return Err(format!(
+            "--write-docs writes README.md and docs/ from the repository's own results/, not from --out {}",
+            args.out.display()
+        ));
+    }
+    Ok(Some(root))
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    if args.write_docs && (!args.corpus.is_empty() || args.demo.is_some() || args.motion.is_some()) {
+        eprintln!(
+            "validate: --write-docs writes the documents from the default run; drop --corpus, --demo and --motion"
+        );
+        return ExitCode::FAILURE;
+    }
     if !args.corpus.is_empty() {
         return match corpus_spec(&args, &[], None).and_then(|spec| corpus(&args.corpus, &spec, &args.out)) {
             Ok((results, ..)) => finish(&args, results),
