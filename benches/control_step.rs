@@ -35,7 +35,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("control step: PSM command + computed torque (full RNEA, clamp)", |b| {
         b.iter(|| {
             let (qdd, _) = policy.command(0.0, black_box(&q), &qd);
-            black_box(computed_torque(&model, &mut data, &q, &qd, &qdd, true, &effort).tau[0])
+            black_box(computed_torque(&model, &mut data, &q, &qd, &qdd, true, &effort).expect("finite state").tau[0])
         })
     });
     let mut sim = Sim::yumi().unwrap();

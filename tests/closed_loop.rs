@@ -244,3 +244,41 @@ fn calibrated_limit_is_held_by_the_psm_and_broken_by_the_dmp() {
     assert!(psm.peak_abs_torque.iter().all(|&t| t <= c.limit_nm));
     assert!(dmp.limit_violations > 0 && dmp.peak_abs_torque.iter().any(|&t| t > c.limit_nm));
 }
+
+/// A policy that holds its start pose by PD and, from `nan_after_s` on, commands NaN (a controller
+/// that blew up).
+struct BlowsUp {
+    hold: Vec7,
+    nan_after_s: f64,
+}
+
+impl psm::closed_loop::Policy for BlowsUp {
+    fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7) {
+        let qdd = 100.0 * (self.hold - q) - 20.0 * qd;
+        (if t >= self.nan_after_s { qdd * f64::NAN } else { qdd }, self.hold)
+    }
+    fn nominal_end(&self) -> f64 {
+        0.5
+    }
+}
+
+#[test]
+fn a_run_that_diverges_ends_with_its_reason_instead_of_a_panic() {
+    let d = scaption();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let (q0, _) = demo_start(&c.t, &c.q);
+    let mut rig = psm::closed_loop::Rig::yumi(d.arm, Payload::none()).unwrap();
+    let opts = RunOptions { settle_s: 0.0, ..RunOptions::default() };
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    // The control: the same policy without the blow-up runs to its end.
+    let whole = run(&mut rig, &mut BlowsUp { hold: q0, nan_after_s: f64::INFINITY }, &q0, &Vec7::zeros(), &opts);
+    assert!(whole.diverged.is_none() && whole.t.len() == 501, "{:?} {}", whole.diverged, whole.t.len());
+    let rec = run(&mut rig, &mut BlowsUp { hold: q0, nan_after_s: 0.1 }, &q0, &Vec7::zeros(), &opts);
+    let d = rec.diverged.as_ref().expect("the run diverged");
+    assert!((d.t_s - 0.1).abs() < 1.5e-3 && d.reason.contains("qdd"), "{d:?}");
+    assert_eq!(rec.t.len(), 100, "the steps before the divergence are kept");
+    let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+    assert_eq!(m.diverged.as_ref(), Some(d));
+    assert!(m.time_to_goal_s.is_none());
+}

@@ -350,6 +350,7 @@ fn killed_writer_child() {
         coriolis_share: vec![0.0; n],
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
+        diverged: None,
     };
     let model = Model::yumi(Arm::Right).unwrap();
     let metrics =

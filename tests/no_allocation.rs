@@ -50,7 +50,7 @@ fn a_thousand_control_steps_allocate_nothing() {
     let mut lp = Loop::start(&mut rig, &q0, &qd0);
     let dt = rig.sim.model().opt().timestep;
     let mut step = |k: usize, rig: &mut Rig| {
-        let s = lp.step(rig, &mut policy, k as f64 * dt, &opts);
+        let s = lp.step(rig, &mut policy, k as f64 * dt, &opts).expect("a finite run");
         rig.sim.data.step();
         s.torque.tau
     };

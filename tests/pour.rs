@@ -35,6 +35,7 @@ fn record(q: Vec<[f64; 7]>, dt: f64) -> Record {
         coriolis_share: vec![0.0; n],
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
+        diverged: None,
     }
 }
 

@@ -25,6 +25,7 @@ fn record(q: [f64; 7], n: usize, tau: impl Fn(usize) -> [f64; 7]) -> Record {
         coriolis_share: vec![0.0; n],
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
+        diverged: None,
     }
 }
 

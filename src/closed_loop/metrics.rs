@@ -101,6 +101,9 @@ pub struct Metrics {
     /// rest before it [N m]: the sharpest torque change the controller makes anywhere.
     #[serde(default)]
     pub torque_change_nm: f64,
+    /// When and why the run ended early (`Record::diverged`); absent for a run that did not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diverged: Option<super::Divergence>,
 }
 
 /// The figures of `rec` against the demonstration (t, Q) with goal `goal`, for the arm of
@@ -148,7 +151,8 @@ pub fn metrics(
         tracking_rms_rad,
         tracking_max_rad,
         ee_rms_m,
-        time_to_goal_s: time_to_goal,
+        // A run that diverged did not arrive, wherever its last finite state was.
+        time_to_goal_s: time_to_goal.filter(|_| rec.diverged.is_none()),
         final_error_rad: err(n - 1),
         path_error_mean_rad,
         path_error_max_rad,
@@ -164,6 +168,7 @@ pub fn metrics(
         end_peak_nm: end.0,
         end_step_nm: end.1,
         torque_change_nm: whole.1,
+        diverged: rec.diverged.clone(),
     }
 }
 

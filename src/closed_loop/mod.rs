@@ -71,6 +71,17 @@ pub struct Record {
     /// The held (other) arm's joint angles [rad] (MuJoCo), so that every body's pose can be
     /// replayed (`mujoco::scene`).
     pub other_q: Vec<[f64; 7]>,
+    /// Set when the run diverged and ended early.
+    pub diverged: Option<Divergence>,
+}
+
+/// When and why a run ended early: its state or its policy's command was no longer finite.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Divergence {
+    /// The control step's time [s].
+    pub t_s: f64,
+    /// What was not finite.
+    pub reason: String,
 }
 
 /// What a run needs, built once per case and reused by every run on it: MuJoCo's YuMi holding
@@ -146,21 +157,29 @@ impl Loop {
 
     /// One control step at time `t` [s]: reads the state from MuJoCo, asks the policy, applies the
     /// computed torques (clamped at the motors), holds the other arm, applies the push if it is on.
-    /// MuJoCo is not stepped (the caller does, `rig.sim.data.step()`).
-    pub fn step(&mut self, rig: &mut Rig, policy: &mut dyn Policy, t: f64, opts: &RunOptions) -> Sample {
+    /// MuJoCo is not stepped (the caller does, `rig.sim.data.step()`). An error, and no torque
+    /// applied, when the measured state or the policy's command is not finite: the run diverged.
+    pub fn step(
+        &mut self,
+        rig: &mut Rig,
+        policy: &mut dyn Policy,
+        t: f64,
+        opts: &RunOptions,
+    ) -> Result<Sample, Divergence> {
         let (arm, other) = (rig.arm, rig.arm.other());
         let sim = &mut rig.sim;
         let q = Vec7::from(sim.arm_q(arm));
         let qd = Vec7::from(sim.arm_qd(arm));
         let (qdd, q_ref) = policy.command(t, &q, &qd);
-        let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort);
+        let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort)
+            .map_err(|e| Divergence { t_s: t, reason: e.to_string() })?;
         sim.set_arm_ctrl(arm, torque.tau.as_slice()).expect("sized");
         let other_q = sim.arm_q(other);
         let hold = hold_torque(&self.g_home, &other_q, &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
-        Sample { q, q_ref, qdd, torque, other_q }
+        Ok(Sample { q, q_ref, qdd, torque, other_q })
     }
 }
 
@@ -179,7 +198,8 @@ impl Record {
 
 /// Runs `policy` on the rig's arm from (q0, qd0), the other arm held at home, until the policy's
 /// nominal end plus `opts.settle_s`: MuJoCo is reset to its home keyframe first, so every run on
-/// a rig starts alike.
+/// a rig starts alike. A run that diverges (`Loop::step`'s error) ends there: the record holds the
+/// steps before it and [`Record::diverged`] says when and why.
 pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: &RunOptions) -> Record {
     let mut lp = Loop::start(rig, q0, qd0);
     let dt = rig.sim.model().opt().timestep;
@@ -187,7 +207,13 @@ pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: 
     let mut rec = Record::default();
     for k in 0..=steps {
         let t = k as f64 * dt;
-        let sample = lp.step(rig, policy, t, opts);
+        let sample = match lp.step(rig, policy, t, opts) {
+            Ok(sample) => sample,
+            Err(d) => {
+                rec.diverged = Some(d);
+                break;
+            }
+        };
         rec.push(t, &sample);
         if k < steps {
             rig.sim.data.step();

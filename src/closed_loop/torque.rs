@@ -1,4 +1,5 @@
 //! The computed-torque law every policy runs under, and the hold of the other arm.
+use crate::error::InputError;
 use crate::robot::rnea::rnea_full_and_eq11;
 use crate::robot::{Data, Model, Vec7};
 
@@ -17,7 +18,8 @@ pub struct TorqueStep {
 
 /// The computed-torque law: the torques for desired accelerations `qdd` at (q, qd) by our RNEA
 /// (full, or eq. 11 when `coriolis` is false), clamped at the motors' `effort` [N m]. The same
-/// law for every policy. Allocates nothing (`tests/no_allocation.rs`).
+/// law for every policy. Allocates nothing (`tests/no_allocation.rs`). An error when the state or
+/// the command is not finite (a run that diverged), naming the vector.
 pub fn computed_torque(
     model: &Model,
     data: &mut Data,
@@ -26,7 +28,7 @@ pub fn computed_torque(
     qdd: &Vec7,
     coriolis: bool,
     effort: &[f64],
-) -> TorqueStep {
+) -> Result<TorqueStep, InputError> {
     let (mut full, mut no_coriolis) = (Vec7::zeros(), Vec7::zeros());
     rnea_full_and_eq11(
         model,
@@ -36,8 +38,7 @@ pub fn computed_torque(
         qdd.as_slice(),
         full.as_mut_slice(),
         no_coriolis.as_mut_slice(),
-    )
-    .expect("finite state");
+    )?;
     let mut tau = if coriolis { full } else { no_coriolis };
     let mut clamps = 0u8;
     for j in 0..7 {
@@ -46,7 +47,7 @@ pub fn computed_torque(
             clamps += 1;
         }
     }
-    TorqueStep { tau, full, no_coriolis, clamps }
+    Ok(TorqueStep { tau, full, no_coriolis, clamps })
 }
 
 /// Torques that hold an arm at `home` [rad]: `g_home`, its gravity torques there [N m], plus

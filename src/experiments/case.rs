@@ -279,8 +279,8 @@ fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     // `Psm::entry_s`, docs/psm.md); the DMP at rest at the demonstration's first pose.
     let (q0, qd0) = policy.start_state();
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
-    let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
-    (row(case, Controller::Psm, fitted, Some(m)), Some(rec))
+    let m = figures(&rec, &rig.model, target, case);
+    (row(case, Controller::Psm, fitted, m), Some(rec))
 }
 
 /// Learns the DMP from the same Q (it knows no payload or limit; the limit is checked against
@@ -304,8 +304,14 @@ fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (R
     let mut controller =
         DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
-    let m = metrics(&rec, &rig.model, &c.t, &c.q, &target.goal, case.torque_limit_nm());
-    (row(case, Controller::Dmp, FitOutcome::LeastSquares, Some(m)), rec)
+    let m = figures(&rec, &rig.model, target, case);
+    (row(case, Controller::Dmp, FitOutcome::LeastSquares, m), rec)
+}
+
+/// A run's metrics against the demonstration; none for a run that diverged within its first two
+/// steps (nothing to measure; `Record::diverged` says why).
+fn figures(rec: &Record, model: &crate::robot::Model, target: &Target, case: &Case) -> Option<Metrics> {
+    (rec.t.len() >= 2).then(|| metrics(rec, model, &target.c.t, &target.c.q, &target.goal, case.torque_limit_nm()))
 }
 
 /// Sample step of the DMP's reference [s] (the simulator's).
