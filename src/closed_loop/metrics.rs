@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::Record;
-use crate::robot::fk::{forward_kinematics, frame_pose};
+use crate::robot::fk::payload_position;
 use crate::robot::rnea::gravity;
 use crate::robot::{Data, Model, Vec7};
 
@@ -232,8 +232,8 @@ impl<'a> EndEffector<'a> {
     }
 
     fn at(&mut self, q: &[f64; 7]) -> Vector3<f64> {
-        forward_kinematics(self.model, &mut self.data, q).expect("finite");
-        frame_pose(self.model, &self.data, self.model.payload_frame().expect("payload frame")).pos
+        // A record holds finite states only (`closed_loop::run` ends a run that diverges).
+        payload_position(self.model, &mut self.data, q).unwrap_or_else(|_| Vector3::repeat(f64::NAN))
     }
 }
 

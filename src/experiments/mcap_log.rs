@@ -52,13 +52,7 @@ pub struct Demonstrated<'a> {
 /// The payload frame's world position [m] along the joint angles `q`, by our FK.
 pub fn end_effector_path(model: &Model, q: &[[f64; 7]]) -> Vec<Vector3<f64>> {
     let mut data = Data::new(model);
-    let payload = model.payload_frame().expect("the YuMi has a payload frame");
-    q.iter()
-        .map(|q| {
-            crate::robot::fk::forward_kinematics(model, &mut data, q).expect("finite joint angles");
-            crate::robot::fk::frame_pose(model, &data, payload).pos
-        })
-        .collect()
+    q.iter().map_while(|q| crate::robot::fk::payload_position(model, &mut data, q).ok()).collect()
 }
 
 /// The YuMi as MuJoCo has it, for a log's frames and scene: its bodies, geoms, and every body's

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::closed_loop::Record;
 use crate::correspondence::{hand_angle, robot_hand_axes};
 use crate::demo::HandAxes;
-use crate::robot::fk::{forward_kinematics, frame_pose};
+use crate::robot::fk::payload_position;
 use crate::robot::{Data, Model};
 
 /// The pour pose's position tolerance [m].
@@ -81,8 +81,7 @@ struct Pose {
 }
 
 fn pose(model: &Model, data: &mut Data, q: &[f64; 7]) -> Pose {
-    forward_kinematics(model, data, q).expect("finite joint angles");
-    let pos = frame_pose(model, data, model.payload_frame().expect("a YuMi model has a payload frame")).pos;
+    let pos = payload_position(model, data, q).unwrap_or_else(|_| nalgebra::Vector3::repeat(f64::NAN));
     Pose { pos, hand: robot_hand_axes(data) }
 }
 

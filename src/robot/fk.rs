@@ -34,3 +34,14 @@ pub fn frame_pose(model: &Model, data: &Data, frame: usize) -> Pose {
     let f = &model.frames[frame];
     data.link_pose[f.parent].compose(&f.placement)
 }
+
+/// The payload point's world position [m] at `q` [rad] (FK into `data`): the end effector the
+/// metrics, the task and the logs follow. A chain without a payload frame gives its last link's
+/// origin. An error for a `q` of the wrong size or not finite.
+pub fn payload_position(model: &Model, data: &mut Data, q: &[f64]) -> Result<nalgebra::Vector3<f64>, InputError> {
+    forward_kinematics(model, data, q)?;
+    Ok(match model.payload_frame() {
+        Some(f) => frame_pose(model, data, f).pos,
+        None => data.link_pose[model.nv() - 1].pos,
+    })
+}
