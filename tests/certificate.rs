@@ -1,8 +1,9 @@
 //! The static torque certificate (`phase_space::fit::certificate`) against its oracles: MuJoCo's
 //! inverse dynamics at rest (the gravity torque of a held pose), and a brute-force search over the
 //! acceleration along the path (the minimax at a turning point).
+mod common;
+
 use psm::correspondence::{correspond, Options};
-use psm::demo::uiprmd::{read, ReadOptions};
 use psm::mujoco::sim::Sim;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::{fit, FitError};
@@ -20,7 +21,7 @@ use psm::phase_space::policy::phase::RADIANS;
 /// worst fixed pose the certificate passes.
 #[test]
 fn held_start_needs_mujocos_gravity_torque() {
-    let demo = read(&psm::demo::corpus::vicon("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let demo = common::recording("m10_s01_e01_positions.txt.gz");
     let payload = Payload::new(1.0);
     let model = Model::yumi(demo.arm).unwrap().with_payload(payload).unwrap();
     let c = correspond(&model, &demo, &Options::default());

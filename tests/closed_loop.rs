@@ -1,19 +1,17 @@
 //! PSM and DMP executed in MuJoCo: both reach the goal at 0 and 1 kg, the PSM recovers from a
 //! push, a fitted torque limit is checked against the physics, and runs are deterministic.
 
+mod common;
+
 use psm::closed_loop::{metrics, run, PsmPolicy, Push, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::demo::uiprmd::{read, ReadOptions};
 use psm::experiments::{run_case, Case};
 use psm::experiments::{run_of, Controller};
 use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
 use psm::robot::model::{Model, Payload};
 use psm::robot::Vec7;
 
-fn scaption() -> psm::demo::Demonstration {
-    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
-    read(&p, &ReadOptions::default()).unwrap()
-}
+use common::scaption;
 
 #[test]
 fn both_controllers_reach_the_goal_at_0_and_1_kg() {

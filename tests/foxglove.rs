@@ -2,13 +2,14 @@
 //! by MuJoCo's body poses and our FK, and by the `mcap` crate reading them back; a writer killed
 //! midway leaves no file under the log's name. One real case (the scaption repetition at 0 kg,
 //! PSM and DMP closed-loop in MuJoCo) is run once and its files shared by the tests.
+mod common;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use psm::closed_loop::{Record, RunOptions};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::closed_loop::RunOptions;
 use psm::experiments::foxglove::{FRAME_TRANSFORMS_SCHEMA, SCENE_UPDATE_SCHEMA};
 use psm::experiments::{report, Case, RunSummary};
 use psm::mujoco::sim::Sim;
@@ -23,8 +24,7 @@ fn shared_case() -> &'static (PathBuf, Vec<RunSummary>) {
     CASE.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("foxglove-case");
         let _ = std::fs::remove_dir_all(&dir);
-        let demo =
-            read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
+        let demo = common::scaption();
         let case = Case::new("scaption", demo, 0.0, None).unwrap();
         let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &dir);
         assert!(
@@ -134,8 +134,7 @@ fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
         // 200 Hz over the run (4.6 s here), the demonstration's 162 frames of 3 markers each.
         assert!(counts["/tf"] > 900, "{counts:?}");
         assert_eq!(counts["/tf"], counts["/joint_states"]);
-        let demo =
-            read(&psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION), &ReadOptions::default()).unwrap();
+        let demo = common::scaption();
         let per_frame = if demo.hand.is_some() { 4 } else { 3 };
         assert_eq!(
             markers,
@@ -341,17 +340,7 @@ fn killed_writer_child() {
     }
     let n = 2000;
     let home = psm::mujoco::mjcf::YUMI_HOME_RIGHT;
-    let rec = Record {
-        t: (0..n).map(|k| k as f64 * 1e-3).collect(),
-        q_ref: vec![home; n],
-        q: vec![home; n],
-        tau: vec![[0.0; 7]; n],
-        qdd_des: vec![[0.0; 7]; n],
-        coriolis_share: vec![0.0; n],
-        clamps: vec![0; n],
-        other_q: vec![[0.0; 7]; n],
-        diverged: None,
-    };
+    let rec = common::record(vec![home; n], 1e-3, |_| [0.0; 7]);
     let model = Model::yumi(Arm::Right).unwrap();
     let metrics =
         psm::closed_loop::metrics(&rec, &model, &[0.0, 1.0], &[home, home], &psm::robot::Vec7::from(home), None);

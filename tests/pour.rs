@@ -1,6 +1,8 @@
 //! Experiment 2 (the synthetic pour): the task measure against hand-made runs whose answer is
 //! known, the controller's pause against the synthetic dwell, the trade-off's choice at its
 //! thresholds, and the validate pour cases in MuJoCo against the pour's bounds.
+mod common;
+
 use psm::closed_loop::Record;
 use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::synthetic::{HumanArm, Motion, POUR_DWELL_S};
@@ -23,20 +25,9 @@ fn model() -> Model {
     Model::yumi(Arm::Right).unwrap()
 }
 
-/// A record that executes the joint angles `q` at step `dt`.
+/// A record that executes the joint angles `q` at step `dt`, without torque.
 fn record(q: Vec<[f64; 7]>, dt: f64) -> Record {
-    let n = q.len();
-    Record {
-        t: (0..n).map(|k| k as f64 * dt).collect(),
-        q_ref: q.clone(),
-        q,
-        tau: vec![[0.0; 7]; n],
-        qdd_des: vec![[0.0; 7]; n],
-        coriolis_share: vec![0.0; n],
-        clamps: vec![0; n],
-        other_q: vec![[0.0; 7]; n],
-        diverged: None,
-    }
+    common::record(q, dt, |_| [0.0; 7])
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! records, the PSM's entry from rest and its arrival in MuJoCo on real recordings, each against
 //! a control that must fail it (the same policy without an entry; the fit without the arrival
 //! row), and the corpus's open bounds failing on a run that breaks them.
+mod common;
+
 use psm::closed_loop::metrics::{metrics, STEP_SPAN_S};
 use psm::closed_loop::{run, PsmPolicy, Record, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
@@ -16,17 +18,7 @@ use psm::robot::{Data, Vec7};
 
 /// A record of `n` steps of 1 ms at rest at `q`, with the torque `tau(k)`.
 fn record(q: [f64; 7], n: usize, tau: impl Fn(usize) -> [f64; 7]) -> Record {
-    Record {
-        t: (0..n).map(|k| k as f64 * 0.001).collect(),
-        q_ref: vec![q; n],
-        q: vec![q; n],
-        tau: (0..n).map(tau).collect(),
-        qdd_des: vec![[0.0; 7]; n],
-        coriolis_share: vec![0.0; n],
-        clamps: vec![0; n],
-        other_q: vec![[0.0; 7]; n],
-        diverged: None,
-    }
+    common::record(vec![q; n], 0.001, tau)
 }
 
 #[test]
@@ -76,7 +68,7 @@ fn start_and_end_measures_against_closed_forms() {
 /// starts at rest, and the PSM's entry takes it onto its portrait without a torque step.
 #[test]
 fn the_entry_from_rest_has_no_torque_step() {
-    let d = read(&vicon("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = common::recording("m10_s01_e01_positions.txt.gz");
     let model = Model::yumi(d.arm).unwrap();
     let c = correspond(&model, &d, &Options::default());
     let (policy, report) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
@@ -245,7 +237,7 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
 #[test]
 fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     use psm::experiments::corpus_run::bounds::START_END_RATIO;
-    let d = read(&vicon("m10_s04_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = common::recording("m10_s04_e03_positions.txt.gz");
     let model = Model::yumi(d.arm).unwrap();
     let c = correspond(&model, &d, &Options::default());
     let dmp = psm::experiments::run_case(

@@ -1,16 +1,14 @@
 //! Sweeps: a small payload sweep gives the expected rows; a resumed sweep, a sweep on another
 //! thread count, and two merged shards give byte-identical `sweep.csv`; bad `--set` arguments
 //! are clear errors listing what is valid.
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, merge, parse_set, parse_shard, run, Spec, SweepError};
 
-fn demo() -> psm::demo::Demonstration {
-    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
-    read(&p, &ReadOptions::default()).unwrap()
-}
+use common::scaption as demo;
 
 fn spec(d: &psm::demo::Demonstration) -> Spec {
     let base = PsmConfig::scaption();
