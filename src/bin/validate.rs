@@ -19,18 +19,15 @@ use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
 use psm::experiments::checks::{fit_checks, run_checks};
 use psm::experiments::corpus_run::CorpusSpec;
-use psm::experiments::output::{run_and_write, write_case};
+use psm::experiments::default_run::{self, CorpusReports};
+use psm::experiments::output::run_and_write;
 use psm::experiments::task::Task;
-use psm::experiments::Controller;
-use psm::experiments::{
-    corpus_run, hand_error, limits, paper, report, summary_json, table3, table_iii, Case, RunSummary,
-};
+use psm::experiments::{paper, report, summary_json, Case};
 use psm::io::{write_doc_blocks, DocBlock};
 use psm::mujoco::checks::CheckResult;
 use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
 use psm::Arm;
-use rayon::prelude::*;
 
 /// Run the harness's validation.
 #[derive(Parser)]
@@ -151,96 +148,6 @@ fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
     Ok(run_checks(&rows))
 }
 
-/// The paper's experiments in MuJoCo: writes summary.json, report.md, trajectories/ and the
-/// blocks of the Table III and experiment 2 under `out` (with `docs`, the repository's root, into
-/// README.md and docs/results.md too), and returns the checks of the runs.
-fn experiments(out: &Path, docs: Option<&Path>) -> Result<Vec<CheckResult>, String> {
-    let cases = paper::paper_cases()?;
-    let opts = RunOptions::default();
-    let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
-    );
-    // The cases are independent (each writes its own files): run side by side, kept in order.
-    let per_case: Vec<Vec<RunSummary>> = cases
-        .par_iter()
-        .map(|c| {
-            let r = run_and_write(c, &opts, out);
-            bar.inc(1);
-            r
-        })
-        .collect();
-    let mut rows: Vec<RunSummary> = per_case.into_iter().flatten().collect();
-    bar.finish_and_clear();
-    let mut calibrations = Vec::new();
-    for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
-        let c = calibrated_case(paper::plain_1kg(&cases, motion)?, &rows, &opts)?;
-        write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
-        // The files of the runs at the calibrated limit (the probes write none).
-        write_case(out, c.case(), &c.runs);
-        rows.extend(c.runs.rows.iter().cloned());
-        calibrations.push(c);
-    }
-    write(&out.join("summary.json"), &summary_json(&rows))?;
-    write(&out.join("report.md"), &report(&rows, psm::demo::corpus::DEFAULT_SCAPTION))?;
-    let blocks = [
-        DocBlock { name: "table-iii", docs: &["README.md", "docs/results.md"], text: table_iii(&rows) },
-        DocBlock { name: "experiment-2", docs: &["docs/results.md"], text: report::experiment_2(&rows) },
-    ];
-    write_doc_blocks(out, &blocks, docs)?;
-    let mut checks = run_checks(&rows);
-    checks.extend(calibrations.iter().map(limits::calibrated_check));
-    Ok(checks)
-}
-
-/// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
-/// DMP's peak in `rows` (or the lowest limit held where that is not).
-fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
-    let dmp = rows
-        .iter()
-        .find(|r| r.run == case.run_name(Controller::Dmp))
-        .and_then(|r| r.metrics.as_ref())
-        .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
-    limits::calibrated(case, psm::closed_loop::metrics::peak(dmp), opts)
-}
-
-/// The corpus run of `files` at `payloads` [kg]: `out/corpus.csv`, `out/corpus.md`,
-/// `out/table3.csv`, `out/table3.md`, and the hand's orientation under both mappings of the
-/// correspondence (`out/hand_error.csv`, `out/hand_error.md`); prints how many PSM runs are
-/// outside the bounds. Returns the checks, the corpus figures, Table III at scale and the
-/// per-subject hand errors (the tables of the docs' blocks).
-fn corpus(
-    files: &[PathBuf],
-    spec: &CorpusSpec,
-    out: &Path,
-) -> Result<(Vec<CheckResult>, String, String, String), String> {
-    let files = corpus_run::recordings(files)?;
-    corpus_run::check_payloads(&spec.payloads)?;
-    out_dir(out)?;
-    let hands = hand_error::hand_errors(&files)?;
-    let hand_md = hand_error::hand_error_md(&hands);
-    write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
-    write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
-    let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
-    write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
-    let md = corpus_run::corpus_md(&rows, &spec.payloads);
-    write(&out.join("corpus.md"), &md)?;
-    let recorded: Vec<corpus_run::CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).cloned().collect();
-    let t3 = table3::table3(&recorded);
-    write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
-    let t3_md = table3::table3_md(&t3);
-    write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
-    if let Some(line) = md.lines().find(|l| l.starts_with("## PSM runs outside the bounds")) {
-        println!(
-            "corpus ({} recordings): {}; {}",
-            files.len(),
-            line.trim_start_matches("## "),
-            out.join("corpus.md").display()
-        );
-    }
-    Ok((corpus_run::corpus_checks(&rows), corpus_run::corpus_figures(&rows), t3_md, hand_md))
-}
-
 /// The corpus run's spec from the arguments: payloads (default 0 and 1 kg), `--derive` (every
 /// recording, or `sample` recordings per kind), `--set`.
 fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) -> Result<CorpusSpec, String> {
@@ -260,6 +167,20 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     Ok(spec)
 }
 
+/// The corpus run of `files` under `spec` into `out` (`experiments::default_run::corpus_reports`),
+/// with how many PSM runs are outside a bound printed.
+fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, String> {
+    let r = default_run::corpus_reports(files, spec, out)?;
+    println!(
+        "corpus ({} recordings): PSM runs outside the bounds: {} of {}; {}",
+        r.recordings,
+        r.outside.0,
+        r.outside.1,
+        out.join("corpus.md").display()
+    );
+    Ok(r)
+}
+
 /// Recordings per derived kind in the default run's seeded sample.
 const DERIVED_SAMPLE: usize = 2;
 
@@ -277,15 +198,22 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     results.extend(fit_checks());
     let root = psm::demo::corpus::repo_root();
     let docs = docs_root(args, root)?;
-    results.extend(experiments(&args.out, docs).map_err(|e| format!("experiments: {e}"))?);
+    let cases = paper::paper_cases()?;
+    let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
+    );
+    let experiments = default_run::paper_experiments(&cases, &args.out, docs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    results.extend(experiments.map_err(|e| format!("experiments: {e}"))?);
     let spec = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
-    let (checks, figures, t3, hands) = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus"))
+    let corpus = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus"))
         .map_err(|e| format!("corpus: {e}"))?;
-    results.extend(checks);
+    results.extend(corpus.checks);
     let blocks = [
-        DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: figures },
-        DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: t3 },
-        DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: hands },
+        DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures },
+        DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: corpus.table3_md },
+        DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: corpus.hand_md },
     ];
     write_doc_blocks(&args.out, &blocks, docs)?;
     Ok(results)
@@ -316,7 +244,7 @@ fn main() -> ExitCode {
     }
     if !args.corpus.is_empty() {
         return match corpus_spec(&args, &[], None).and_then(|spec| corpus(&args.corpus, &spec, &args.out)) {
-            Ok((results, ..)) => finish(&args, results),
+            Ok(reports) => finish(&args, reports.checks),
             Err(e) => {
                 eprintln!("validate: {e}");
                 ExitCode::FAILURE

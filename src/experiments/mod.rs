@@ -10,6 +10,7 @@ pub mod checks;
 pub mod claims;
 pub mod coriolis_speed;
 pub mod corpus_run;
+pub mod default_run;
 pub mod foxglove;
 pub mod hand_error;
 pub mod limits;

@@ -234,3 +234,10 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     }
     s
 }
+
+/// How many PSM runs of `rows` are outside a bound (gate or open), of how many (the count of
+/// `corpus.md`'s list).
+pub fn runs_outside(rows: &[CorpusRow]) -> (usize, usize) {
+    let all = pairs(rows);
+    (all.iter().filter(|p| !p.failures().is_empty()).count(), all.len())
+}

@@ -1,0 +1,122 @@
+//! The pipeline of `validate`'s default run beside its model and fit checks: the paper's
+//! experiments in MuJoCo ([`paper_experiments`]) and a corpus run with its reports
+//! ([`corpus_reports`]). The command parses its arguments, shows progress and prints; these run
+//! the cases and write the files.
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use super::case::{summary_json, Case, RunSummary};
+use super::checks::run_checks;
+use super::corpus_run::{self, CorpusSpec};
+use super::output::{run_and_write, write_case};
+use super::report::{self, report, table_iii};
+use super::run_key::Controller;
+use super::{hand_error, limits, paper, table3};
+use crate::closed_loop::RunOptions;
+use crate::io::{write_doc_blocks, DocBlock};
+use crate::mujoco::checks::CheckResult;
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    crate::io::write_atomic(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The paper's experiments in MuJoCo, the cases of `paper::paper_cases`: writes summary.json,
+/// report.md, trajectories/ and the blocks of the Table III and experiment 2 under `out` (with
+/// `docs`, the repository's root, into README.md and docs/results.md too), and returns the checks
+/// of the runs. `done` is called as each case finishes (a progress bar).
+pub fn paper_experiments(
+    cases: &[Case],
+    out: &Path,
+    docs: Option<&Path>,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<CheckResult>, String> {
+    let opts = RunOptions::default();
+    // The cases are independent (each writes its own files): run side by side, kept in order.
+    let per_case: Vec<Vec<RunSummary>> = cases
+        .par_iter()
+        .map(|c| {
+            let r = run_and_write(c, &opts, out);
+            done();
+            r
+        })
+        .collect();
+    let mut rows: Vec<RunSummary> = per_case.into_iter().flatten().collect();
+    let mut calibrations = Vec::new();
+    for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
+        let c = calibrated_case(paper::plain_1kg(cases, motion)?, &rows, &opts)?;
+        write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
+        // The files of the runs at the calibrated limit (the probes write none).
+        write_case(out, c.case(), &c.runs);
+        rows.extend(c.runs.rows.iter().cloned());
+        calibrations.push(c);
+    }
+    write(&out.join("summary.json"), &summary_json(&rows))?;
+    write(&out.join("report.md"), &report(&rows, crate::demo::corpus::DEFAULT_SCAPTION))?;
+    let blocks = [
+        DocBlock { name: "table-iii", docs: &["README.md", "docs/results.md"], text: table_iii(&rows) },
+        DocBlock { name: "experiment-2", docs: &["docs/results.md"], text: report::experiment_2(&rows) },
+    ];
+    write_doc_blocks(out, &blocks, docs)?;
+    let mut checks = run_checks(&rows);
+    checks.extend(calibrations.iter().map(limits::calibrated_check));
+    Ok(checks)
+}
+
+/// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
+/// DMP's peak in `rows` (or the lowest limit held where that is not).
+fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
+    let dmp = rows
+        .iter()
+        .find(|r| r.run == case.run_name(Controller::Dmp))
+        .and_then(|r| r.metrics.as_ref())
+        .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
+    limits::calibrated(case, crate::closed_loop::metrics::peak(dmp), opts)
+}
+
+/// What a corpus run gives besides its files.
+#[derive(Debug, Clone)]
+pub struct CorpusReports {
+    /// The checks of its runs (gates and open bounds).
+    pub checks: Vec<CheckResult>,
+    /// The corpus figures (docs/results.md's block).
+    pub figures: String,
+    /// Table III at scale (docs/results.md's block).
+    pub table3_md: String,
+    /// The hand's orientation per subject (docs/correspondence.md's block).
+    pub hand_md: String,
+    /// Recordings run (as recorded).
+    pub recordings: usize,
+    /// PSM runs outside a bound, and PSM runs.
+    pub outside: (usize, usize),
+}
+
+/// The corpus run of `files` under `spec`: `out/corpus.csv`, `out/corpus.md`, `out/table3.csv`,
+/// `out/table3.md`, and the hand's orientation under both mappings of the correspondence
+/// (`out/hand_error.csv`, `out/hand_error.md`).
+pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, String> {
+    let files = corpus_run::recordings(files)?;
+    corpus_run::check_payloads(&spec.payloads)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("--out {}: cannot create the folder: {e}", out.display()))?;
+    let hands = hand_error::hand_errors(&files)?;
+    let hand_md = hand_error::hand_error_md(&hands);
+    write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
+    write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
+    let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
+    write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
+    let md = corpus_run::corpus_md(&rows, &spec.payloads);
+    write(&out.join("corpus.md"), &md)?;
+    let recorded: Vec<corpus_run::CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).cloned().collect();
+    let t3 = table3::table3(&recorded);
+    write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
+    let t3_md = table3::table3_md(&t3);
+    write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
+    Ok(CorpusReports {
+        checks: corpus_run::corpus_checks(&rows),
+        figures: corpus_run::corpus_figures(&rows),
+        table3_md: t3_md,
+        hand_md,
+        recordings: files.len(),
+        outside: corpus_run::runs_outside(&rows),
+    })
+}
