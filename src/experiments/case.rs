@@ -184,6 +184,15 @@ pub struct RunSummary {
     pub task: Option<PourOutcome>,
     /// The metrics (null when there was no run).
     pub metrics: Option<Metrics>,
+    /// The case's stem (`Case::stem`): the run's name without its controller.
+    #[serde(default)]
+    pub case: String,
+    /// The preset's name when it is not the motion's own (`Case::preset`).
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// Whether the run was pushed (`Case::push`).
+    #[serde(default)]
+    pub pushed: bool,
 }
 
 /// A [`RunSummary`] as `summary.json` holds it (schema: docs/results.md): the outcome as text in
@@ -263,6 +272,9 @@ fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Met
         hand_error_max_deg: None,
         task: None,
         metrics,
+        case: case.stem(),
+        preset: case.preset.clone(),
+        pushed: case.push.is_some(),
     }
 }
 

@@ -68,7 +68,7 @@ pub fn paper_experiments(
 fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
     let dmp = rows
         .iter()
-        .find(|r| r.run == case.run_name(Controller::Dmp))
+        .find(|r| r.case == case.stem() && r.controller == Controller::Dmp)
         .and_then(|r| r.metrics.as_ref())
         .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
     limits::calibrated(case, crate::closed_loop::metrics::peak(dmp), opts)

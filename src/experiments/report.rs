@@ -18,8 +18,8 @@ fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: Controll
             && r.payload_kg == kg
             && r.controller == controller
             && r.torque_limit_nm.is_none()
-            && !r.run.contains("-preset")
-            && !r.run.contains("-push")
+            && r.preset.is_none()
+            && !r.pushed
     })
 }
 
@@ -134,13 +134,12 @@ pub fn report(rows: &[RunSummary], scaption_demo: &str) -> String {
     s
 }
 
-/// The cases of `rows` in order (a run's name without its controller).
+/// The cases of `rows` in order (their stems).
 fn cases(rows: &[RunSummary]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for r in rows {
-        let stem = r.run.strip_suffix(&format!("-{}", r.controller)).unwrap_or(&r.run).to_string();
-        if !out.contains(&stem) {
-            out.push(stem);
+        if !out.contains(&r.case) {
+            out.push(r.case.clone());
         }
     }
     out
