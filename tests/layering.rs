@@ -374,3 +374,40 @@ fn no_source_file_is_longer_than_450_lines() {
         .collect();
     assert!(long.is_empty(), "files over {MAX_FILE_LINES} lines (split them by concept):\n{}", long.join("\n"));
 }
+
+/// Inside `experiments/`, the roles in order: running a case, the studies (which run cases), the
+/// outputs (which write what both leave). A role uses only the roles before it.
+const ROLES: [&str; 3] = ["run", "studies", "outputs"];
+
+/// Every edge of `edges` from an `experiments` role to a later one, with its file and line.
+fn role_violations(edges: &[(Vec<String>, Vec<String>, String)]) -> Vec<String> {
+    let role =
+        |m: &[String]| (m.len() >= 2 && m[0] == "experiments").then(|| ROLES.iter().position(|r| *r == m[1])).flatten();
+    edges
+        .iter()
+        .filter_map(|(from, to, at)| match (role(from), role(to)) {
+            (Some(a), Some(b)) if b > a => {
+                Some(format!("{at}: `{}` uses `{}`, a later role", from.join("::"), to.join("::")))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn the_experiments_roles_import_one_way() {
+    let wrong = role_violations(&module_edges(&sources()));
+    assert!(wrong.is_empty(), "imports against the roles {ROLES:?}:\n{}", wrong.join("\n"));
+    // The control: a study that writes a plot.
+    let file = |rel: &str, text: &str| (rel.to_string(), text.to_string());
+    let files = [
+        file("experiments/mod.rs", "pub mod outputs;\npub mod studies;\n"),
+        file("experiments/outputs/mod.rs", "pub mod plots;\n"),
+        file("experiments/outputs/plots.rs", ""),
+        file("experiments/studies/mod.rs", "pub mod limits;\n"),
+        file("experiments/studies/limits.rs", "use crate::experiments::outputs::plots;\n"),
+    ];
+    let found = role_violations(&module_edges(&files));
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!(found[0].contains("src/experiments/studies/limits.rs:1"), "{found:?}");
+}

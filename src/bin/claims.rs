@@ -91,7 +91,7 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     write(&out.join("coriolis_speed.csv"), &coriolis_speed::coriolis_speed_csv(&speed))?;
     std::fs::create_dir_all(out.join("plots"))
         .map_err(|e| format!("cannot create {}: {e}", out.join("plots").display()))?;
-    coriolis_speed::coriolis_speed_plot(&out.join("plots/coriolis_speed.svg"), &speed)?;
+    psm::experiments::plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
 
     eprintln!("claims: the method as printed against each repair ({} recordings)", demos.len());
     let figs = ablation::figures(&ablation::ablation(&demos, 1.0, &opts));

@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::case::{summary_json, Case, RunSummary};
-use super::checks::run_checks;
-use super::corpus_run::{self, CorpusSpec};
-use super::output::{run_and_write, write_case};
-use super::report::{self, report, table_iii};
-use super::run_key::Controller;
-use super::{hand_error, limits, paper, table3};
+use super::outputs::output::{run_and_write, write_case};
+use super::outputs::report::{self, report, table_iii};
+use super::run::case::{summary_json, Case, RunSummary};
+use super::run::checks::run_checks;
+use super::run::paper;
+use super::run::run_key::Controller;
+use super::studies::corpus_run::{self, CorpusSpec};
+use super::studies::{hand_error, limits, table3};
 use crate::closed_loop::RunOptions;
 use crate::io::{write_doc_blocks, DocBlock};
 use crate::mujoco::checks::CheckResult;

@@ -16,9 +16,9 @@ pub const FRAME_TRANSFORMS: &str = "foxglove.FrameTransforms";
 /// Name of the schema `foxglove.SceneUpdate`.
 pub const SCENE_UPDATE: &str = "foxglove.SceneUpdate";
 /// The JSON schema of `foxglove.FrameTransforms`, as Foxglove publishes it.
-pub const FRAME_TRANSFORMS_SCHEMA: &str = include_str!("../../schemas/foxglove/FrameTransforms.json");
+pub const FRAME_TRANSFORMS_SCHEMA: &str = include_str!("../../../schemas/foxglove/FrameTransforms.json");
 /// The JSON schema of `foxglove.SceneUpdate`, as Foxglove publishes it.
-pub const SCENE_UPDATE_SCHEMA: &str = include_str!("../../schemas/foxglove/SceneUpdate.json");
+pub const SCENE_UPDATE_SCHEMA: &str = include_str!("../../../schemas/foxglove/SceneUpdate.json");
 
 /// A time stamp: seconds and nanoseconds since the run's start (`time` in the schemas).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

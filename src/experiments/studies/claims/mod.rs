@@ -8,9 +8,9 @@ use serde::Serialize;
 
 mod rules;
 
-use super::coriolis_speed::SpeedRow;
-use super::limits::LowestLimit;
-use super::perturbation::PushRow;
+use crate::experiments::studies::coriolis_speed::SpeedRow;
+use crate::experiments::studies::limits::LowestLimit;
+use crate::experiments::studies::perturbation::PushRow;
 
 /// One figure behind a verdict.
 #[derive(Debug, Clone, Serialize)]

@@ -14,13 +14,13 @@ pub use checks::corpus_checks;
 pub use pairs::psm_dmp_rows;
 pub use tables::{corpus_figures, corpus_md, runs_outside};
 
-use super::case::{run_case, Case, RunSummary};
 use crate::closed_loop::metrics::{metric_cells, METRIC_COLUMNS};
 use crate::closed_loop::RunOptions;
 use crate::correspondence::Mapping;
 use crate::demo::corpus::{part_of, Part, UiPrmdName};
 use crate::demo::derive::{derived_recording, Derivation};
 use crate::demo::uiprmd::ReadOptions;
+use crate::experiments::run::case::{run_case, Case, RunSummary};
 use crate::io::csv_text;
 use crate::phase_space::config::PsmConfig;
 

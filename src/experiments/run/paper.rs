@@ -5,12 +5,12 @@
 //! and, after these, scaption and pouring at 1 kg under the paper's ratio of limit to DMP peak
 //! (the calibrated cases: a fitted limit checked in the physics; the paper's 16 N m does not bind
 //! on our pour, which needs less than our scaption).
-use super::case::Case;
-use super::task::Task;
 use crate::closed_loop::Push;
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input};
+use crate::experiments::run::case::Case;
+use crate::experiments::run::task::Task;
 
 /// The paper's torque limit on scaption at 1 kg [N m].
 pub const PAPER_TORQUE_LIMIT_NM: f64 = 16.0;
@@ -55,3 +55,11 @@ pub fn plain_1kg<'a>(cases: &'a [Case], motion: &str) -> Result<&'a Case, String
         .find(|c| c.motion == motion && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none())
         .ok_or_else(|| format!("no plain {motion} case at 1 kg"))
 }
+
+/// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).
+pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [
+    ("scaption", 0.0, 107.9, 109.9),
+    ("scaption", 1.0, 188.9, 190.6),
+    ("pour", 0.0, 31.4, 38.2),
+    ("pour", 1.0, 84.6, 110.6),
+];

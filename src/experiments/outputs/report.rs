@@ -1,14 +1,7 @@
 //! `report.md` of the paper's experiments and the Table III analogue beside the paper's numbers.
-use super::case::RunSummary;
-use super::run_key::Controller;
-
-/// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).
-pub const PAPER_TABLE_III: [(&str, f64, f64, f64); 4] = [
-    ("scaption", 0.0, 107.9, 109.9),
-    ("scaption", 1.0, 188.9, 190.6),
-    ("pour", 0.0, 31.4, 38.2),
-    ("pour", 1.0, 84.6, 110.6),
-];
+use crate::experiments::run::case::RunSummary;
+use crate::experiments::run::paper::PAPER_TABLE_III;
+use crate::experiments::run::run_key::Controller;
 
 /// The run of `controller` on the plain case of `motion` at `kg`: no limit, no other preset, no
 /// push (what Table III and experiment 2 compare).

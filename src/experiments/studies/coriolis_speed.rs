@@ -6,17 +6,16 @@
 //! The limit at each speed is [`BINDING_FRACTION`] of the peak |tau| of the unconstrained full-model
 //! PSM at that speed in MuJoCo, so that it binds at every speed. `coriolis_speed.csv`,
 //! `coriolis_speed.svg` (docs/results.md).
-use super::case::run_of;
-use super::run_key::Controller;
+use crate::experiments::run::case::run_of;
+use crate::experiments::run::run_key::Controller;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::case::{run_case, Case};
-use super::limits::round_limit;
-use super::plots::{panels4, SweepSeries};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
+use crate::experiments::run::case::{run_case, Case};
+use crate::experiments::studies::limits::round_limit;
 
 /// The speed factors of the default run.
 pub const SPEEDS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];
@@ -138,46 +137,6 @@ pub fn breaks_at(rows: &[SpeedRow], model: &str, fraction: f64) -> Option<f64> {
         })
         .map(|r| r.speed)
         .fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))
-}
-
-/// `coriolis_speed.svg`: steps over, worst excess, Coriolis share and tracking against speed, per model.
-pub fn coriolis_speed_plot(path: &std::path::Path, rows: &[SpeedRow]) -> Result<(), String> {
-    let series: Vec<SweepSeries> = ["eq11", "full"]
-        .iter()
-        .map(|model| {
-            let pts = rows
-                .iter()
-                .filter(|r| r.model == *model)
-                .map(|r| {
-                    (
-                        r.speed,
-                        [
-                            r.steps_over.map_or(f64::NAN, |v| v as f64),
-                            r.worst_excess_nm.unwrap_or(f64::NAN),
-                            r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v),
-                            r.tracking_rms_rad.unwrap_or(f64::NAN),
-                        ],
-                    )
-                })
-                .collect();
-            (
-                format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" }),
-                pts,
-            )
-        })
-        .collect();
-    panels4(
-        path,
-        "Coriolis against speed: the PSM under a binding limit in MuJoCo",
-        "speed factor",
-        [
-            "steps over the limit",
-            "worst excess [N m]",
-            "Coriolis share of the torque [%]",
-            "tracking RMS by time [rad]",
-        ],
-        &series,
-    )
 }
 
 /// The table of `coriolis_speed.csv` (docs/results.md).

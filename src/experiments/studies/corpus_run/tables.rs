@@ -6,7 +6,7 @@ use super::pairs::{pairs, ratios, timing, timing_of_duration, Pair, Ratios};
 use super::{bounds, subject, CorpusRow, Group};
 use crate::closed_loop::metrics::{START_WINDOW_S, STEP_SPAN_S};
 use crate::closed_loop::Metrics;
-use crate::experiments::stats::median;
+use crate::experiments::studies::stats::median;
 
 /// Median and largest of `v` ("-" when empty).
 fn median_max(v: Vec<f64>, digits: usize) -> String {

@@ -3,7 +3,7 @@
 use super::{bounds, CorpusRow, Group};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::Metrics;
-use crate::experiments::run_key::Controller;
+use crate::experiments::run::run_key::Controller;
 
 /// A PSM run beside the DMP run of the same recording (as recorded or derived) and payload.
 pub(super) struct Pair<'a> {

@@ -5,17 +5,17 @@
 //! The family is [`PsmConfig::trade_off`]: C2 and C3 of both subproblems at `weight` times
 //! `config::TORQUE_WEIGHTS` against C1 and C4 at 1; `weight` 0 is pure imitation, a large one
 //! torque-dominant.
-use super::case::run_of;
-use super::run_key::Controller;
+use crate::experiments::run::case::run_of;
+use crate::experiments::run::run_key::Controller;
 use std::path::Path;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::case::{run_case, Case, RunSummary};
-use super::task::Task;
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::Demonstration;
+use crate::experiments::run::case::{run_case, Case, RunSummary};
+use crate::experiments::run::task::Task;
 use crate::phase_space::config::PsmConfig;
 
 /// The weights swept, from pure imitation (0) to torque-dominant.

@@ -1,12 +1,12 @@
 //! The rule of each claim ([`super::judge`]): the figures it reads from [`Inputs`], its verdict,
 //! what was found and the evidence, one function per claim.
 use super::{ev, pct, rel, run, t3, Claim, Evidence, Inputs, Verdict, T3, T3_FILE};
-use crate::experiments::coriolis_speed::breaks_at;
-use crate::experiments::limits::PAPER_LIMIT_RATIO;
-use crate::experiments::perturbation::PushRow;
-use crate::experiments::report::PAPER_TABLE_III;
-use crate::experiments::run_key::Controller;
-use crate::experiments::stats::median;
+use crate::experiments::run::paper::PAPER_TABLE_III;
+use crate::experiments::run::run_key::Controller;
+use crate::experiments::studies::coriolis_speed::breaks_at;
+use crate::experiments::studies::limits::PAPER_LIMIT_RATIO;
+use crate::experiments::studies::perturbation::PushRow;
+use crate::experiments::studies::stats::median;
 
 /// Claim 1: Imitation accuracy.
 pub(super) fn imitation_accuracy(i: &Inputs) -> Claim {

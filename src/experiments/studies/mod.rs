@@ -1,0 +1,16 @@
+//! The paper's studies over cases: every recording against the DMP ([`corpus_run`]), Table III
+//! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the lowest feasible
+//! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
+//! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the imitation-
+//! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]); [`stats`] mean and median.
+//! Studies run cases and return typed rows; they write no files.
+pub mod ablation;
+pub mod claims;
+pub mod coriolis_speed;
+pub mod corpus_run;
+pub mod hand_error;
+pub mod limits;
+pub mod perturbation;
+pub mod stats;
+pub mod table3;
+pub mod tradeoff;
