@@ -3,7 +3,8 @@
 //! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
 //! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the imitation-
 //! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]); [`stats`] mean and median.
-//! Studies run cases and return typed rows; they write no files.
+//! Studies run cases and return typed rows and their tables as text; the commands write them
+//! (only `tradeoff::write_csv` writes a file itself).
 pub mod ablation;
 pub mod claims;
 pub mod coriolis_speed;
