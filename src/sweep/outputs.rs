@@ -2,7 +2,6 @@
 //! and controller, every metric), `sweep.svg` (four panels against the first axis) and
 //! `report.md` (where the PSM fit first becomes infeasible and where each controller first
 //! breaks the limit).
-use crate::experiments::Controller;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -10,6 +9,7 @@ use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
+use crate::experiments::Controller;
 use crate::experiments::RunSummary;
 use crate::io::csv_text;
 

@@ -17,11 +17,9 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
+use super::foxglove::{self, Color, LinePrimitive, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Time};
 use crate::closed_loop::{Metrics, Record};
 use crate::correspondence::overlay::HumanArm;
-use crate::experiments::outputs::foxglove::{
-    self, Color, LinePrimitive, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Time,
-};
 use crate::mujoco::scene::{Body, BodyPose, Geom};
 use crate::mujoco::sim::Sim;
 use crate::robot::{Arm, Data, Model};

@@ -1,17 +1,17 @@
 //! What a case leaves on disk besides its rows: each run's trajectory
 //! (`trajectories/<run>.csv`: `t,qref1..qref7,q1..q7,tau1..tau7` at 1 kHz), its MCAP log
-//! (`mcap/<run>.mcap`, for Foxglove: [`crate::experiments::outputs::mcap_log`]) and the case's plots
+//! (`mcap/<run>.mcap`, for Foxglove: [`super::mcap_log`]) and the case's plots
 //! (`plots/<case>-joints.svg`, `-torques.svg`, and `-strip.svg`, the human and the robot side by
-//! side: [`crate::experiments::outputs::strips`]). A file that cannot be written is reported on stderr with its path;
+//! side: [`super::strips`]). A file that cannot be written is reported on stderr with its path;
 //! the rows stand.
 use std::path::Path;
 
 use plotters::style::RGBColor;
 
+use super::mcap_log::{self, Demonstrated, RobotScene};
+use super::strips;
 use crate::closed_loop::{Record, RunOptions};
 use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
-use crate::experiments::outputs::mcap_log::{self, Demonstrated, RobotScene};
-use crate::experiments::outputs::strips;
 use crate::experiments::run::case::{run_case_kept, Case, CaseRuns, Ran, RunSummary};
 use crate::experiments::run::run_key::Controller;
 use crate::io::write_atomic;
@@ -80,7 +80,7 @@ pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) {
             eprintln!("validate: mcap {}: {e}", path.display());
         }
     }
-    let series: Vec<crate::experiments::outputs::plots::Series> =
+    let series: Vec<super::plots::Series> =
         runs.iter().map(|r| (r.row.controller.label(), r.record, colour(r.row.controller))).collect();
     let stem = case.stem();
     // The human beside each run, at a few instants on the run's clock.
@@ -120,14 +120,8 @@ pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) {
             &shown,
             &rows,
         ),
-        crate::experiments::outputs::plots::joints(
-            &out.join("plots").join(format!("{stem}-joints.svg")),
-            &title,
-            &c.t,
-            &c.q,
-            &series,
-        ),
-        crate::experiments::outputs::plots::torques(
+        super::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series),
+        super::plots::torques(
             &out.join("plots").join(format!("{stem}-torques.svg")),
             &title,
             &series,

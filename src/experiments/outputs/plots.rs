@@ -7,6 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::closed_loop::Record;
+use crate::experiments::studies::coriolis_speed::SpeedRow;
+use crate::experiments::studies::tradeoff::{Row, MAX_EE_PATH_ERROR_M};
 
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
@@ -230,21 +232,16 @@ pub fn panels4(
 /// Saving against deviation: one line with markers per series of trade-off rows, the PSM's
 /// saving in mean ||tau||^2 against the DMP [%] over its time-free end-effector path error [m],
 /// each point labelled with its weight; the 3 cm bound of the pour preset's choice dashed.
-pub fn tradeoff(
-    path: &Path,
-    title: &str,
-    series: &[(String, &[crate::experiments::studies::tradeoff::Row])],
-) -> Result<(), String> {
+pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[Row])]) -> Result<(), String> {
     let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
-    let pts = |rows: &[crate::experiments::studies::tradeoff::Row]| -> Vec<(f64, f64, f64)> {
+    let pts = |rows: &[Row]| -> Vec<(f64, f64, f64)> {
         rows.iter()
             .filter(|r| r.psm_msq.is_finite())
             .map(|r| (r.ee_path_error_mean_m, 100.0 * r.saving(), r.weight))
             .collect()
     };
     let all: Vec<(f64, f64, f64)> = series.iter().flat_map(|s| pts(s.1)).collect();
-    let (x_lo, x_hi) =
-        range(all.iter().map(|p| p.0).chain([0.0, crate::experiments::studies::tradeoff::MAX_EE_PATH_ERROR_M]));
+    let (x_lo, x_hi) = range(all.iter().map(|p| p.0).chain([0.0, MAX_EE_PATH_ERROR_M]));
     let (y_lo, y_hi) = range(all.iter().map(|p| p.1).chain([0.0]));
     register_font();
     let mut svg = String::new();
@@ -265,7 +262,7 @@ pub fn tradeoff(
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(|e| e.to_string())?;
-        let bound = crate::experiments::studies::tradeoff::MAX_EE_PATH_ERROR_M;
+        let bound = MAX_EE_PATH_ERROR_M;
         chart
             .draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1)))
             .map_err(|e| e.to_string())?;
@@ -298,10 +295,7 @@ pub fn tradeoff(
 }
 
 /// `coriolis_speed.svg`: steps over, worst excess, Coriolis share and tracking against speed, per model.
-pub fn coriolis_speed(
-    path: &std::path::Path,
-    rows: &[crate::experiments::studies::coriolis_speed::SpeedRow],
-) -> Result<(), String> {
+pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), String> {
     let series: Vec<SweepSeries> = ["eq11", "full"]
         .iter()
         .map(|model| {

@@ -51,7 +51,7 @@ fn projection(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>, Vector3<f
 /// Writes the strip to `path`: `human` at the demonstration frames `frames` (times `times` [s]
 /// on the run's clock) and each run's robot points at the same instants.
 pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: &[RobotRow]) -> Result<(), String> {
-    crate::experiments::outputs::plots::register_font();
+    super::plots::register_font();
     let mut all: Vec<Vector3<f64>> = human.iter().flat_map(|h| h.points()).collect();
     all.extend(runs.iter().flat_map(|(_, _, at)| at.iter().flatten().copied()));
     let (c, right, up) = projection(&all);

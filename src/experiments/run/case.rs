@@ -5,13 +5,13 @@
 //! case's runs are written by `experiments::output` from its [`CaseRuns`].
 use serde::{Deserialize, Serialize};
 
+use super::run_key::Controller;
+use super::task::{self, PourOutcome, Task};
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Correspondence, Mapping, Options};
 use crate::demo::Demonstration;
 use crate::dmp::{Dmp, DmpConfig};
 use crate::error::InputError;
-use crate::experiments::run::run_key::Controller;
-use crate::experiments::run::task::{self, PourOutcome, Task};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::algorithm2::{fit, FitError, FitStatus};
 use crate::phase_space::fit::qp::Family;

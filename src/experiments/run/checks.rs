@@ -2,15 +2,15 @@
 //! PSM fit of the corpus and of the synthetic motions solved with its constraints held and its
 //! offline closed loop at the goal, and every MuJoCo run at its goal within the limit it was
 //! fitted with.
-use crate::experiments::run::run_key::Controller;
 use rayon::prelude::*;
 
+use super::case::{FitOutcome, RunSummary};
+use super::run_key::Controller;
 use crate::closed_loop::GOAL_TOL_RAD;
 use crate::correspondence::{correspond, Options};
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input, Demonstration};
-use crate::experiments::run::case::{FitOutcome, RunSummary};
 use crate::mujoco::checks::CheckResult;
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::algorithm2::fit;

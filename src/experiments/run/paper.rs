@@ -5,12 +5,12 @@
 //! and, after these, scaption and pouring at 1 kg under the paper's ratio of limit to DMP peak
 //! (the calibrated cases: a fitted limit checked in the physics; the paper's 16 N m does not bind
 //! on our pour, which needs less than our scaption).
+use super::case::Case;
+use super::task::Task;
 use crate::closed_loop::Push;
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input};
-use crate::experiments::run::case::Case;
-use crate::experiments::run::task::Task;
 
 /// The paper's torque limit on scaption at 1 kg [N m].
 pub const PAPER_TORQUE_LIMIT_NM: f64 = 16.0;

@@ -4,14 +4,13 @@
 //! with each repair switched on alone, then our preset (all of them), on every recording given,
 //! PSM and DMP in MuJoCo: fits solved, runs with motor clamps, goal reached, mean ||tau||^2
 //! against the DMP on the same file, path error. `ablation.csv`, `ablation.md` (docs/results.md).
-use crate::experiments::run::case::run_of;
-use crate::experiments::run::run_key::Controller;
 use rayon::prelude::*;
 
+use super::stats::median;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{run_case, Case, RunSummary};
-use crate::experiments::studies::stats::median;
+use crate::experiments::run::case::{run_case, run_of, Case, RunSummary};
+use crate::experiments::run::run_key::Controller;
 use crate::phase_space::config::{Basis, PsmConfig};
 
 /// The variants: name, what it changes, the config.

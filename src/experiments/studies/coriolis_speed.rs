@@ -6,16 +6,15 @@
 //! The limit at each speed is [`BINDING_FRACTION`] of the peak |tau| of the unconstrained full-model
 //! PSM at that speed in MuJoCo, so that it binds at every speed. `coriolis_speed.csv`,
 //! `coriolis_speed.svg` (docs/results.md).
-use crate::experiments::run::case::run_of;
-use crate::experiments::run::run_key::Controller;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::limits::round_limit;
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{run_case, Case};
-use crate::experiments::studies::limits::round_limit;
+use crate::experiments::run::case::{run_case, run_of, Case};
+use crate::experiments::run::run_key::Controller;
 
 /// The speed factors of the default run.
 pub const SPEEDS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];

@@ -5,11 +5,11 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use super::corpus_run::subject;
+use super::stats::mean;
+use super::table3::movement;
 use crate::correspondence::{correspond, Mapping, Options};
 use crate::demo::uiprmd::{read_any, ReadOptions};
-use crate::experiments::studies::corpus_run::subject;
-use crate::experiments::studies::stats::mean;
-use crate::experiments::studies::table3::movement;
 use crate::io::csv_text;
 use crate::robot::model::Model;
 

@@ -3,14 +3,13 @@
 //! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
 //! and the calibrated cases of `validate` (scaption and pour at 1 kg): the paper's ratio of our
 //! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
-use crate::experiments::run::case::run_of;
-use crate::experiments::run::run_key::Controller;
 use serde::Serialize;
 
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{run_case, run_case_kept, Case, CaseRuns, RunSummary};
+use crate::experiments::run::case::{run_case, run_case_kept, run_of, Case, CaseRuns, RunSummary};
+use crate::experiments::run::run_key::Controller;
 use crate::mujoco::checks::CheckResult;
 
 /// The paper's limit over its DMP's peak on scaption at 1 kg (16 N m / 19.5 N m).

@@ -4,7 +4,6 @@
 //! largest time-free distance to the demonstrated path (which the learned path follows to a few
 //! mrad) against the same controller unpushed, and whether the goal is reached.
 //! `perturbation.csv` (docs/results.md).
-use crate::experiments::run::run_key::Controller;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -12,6 +11,7 @@ use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::run::case::{run_case, Case};
 use crate::experiments::run::paper::downward_push;
+use crate::experiments::run::run_key::Controller;
 
 /// The push forces of the default run [N, downward].
 pub const FORCES_N: [f64; 7] = [0.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0];

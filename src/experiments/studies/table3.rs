@@ -4,16 +4,16 @@
 //! (the recordings resampled with replacement, PSM and DMP of a recording kept together;
 //! [`BOOTSTRAP_RESAMPLES`], fixed seed [`BOOTSTRAP_SEED`], so a rerun gives the same figures),
 //! per subject and over all subjects. `table3.csv` and `table3.md` (docs/results.md).
-use crate::experiments::run::run_key::Controller;
 use std::collections::BTreeMap;
 
 use rand::{Rng, SeedableRng};
 
+use super::corpus_run::{subject, CorpusRow};
+use super::stats::{mean, median};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::Metrics;
 use crate::experiments::run::paper::PAPER_TABLE_III;
-use crate::experiments::studies::corpus_run::{subject, CorpusRow};
-use crate::experiments::studies::stats::{mean, median};
+use crate::experiments::run::run_key::Controller;
 
 /// Bootstrap resamples per interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 10_000;

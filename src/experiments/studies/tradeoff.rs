@@ -5,8 +5,6 @@
 //! The family is [`PsmConfig::trade_off`]: C2 and C3 of both subproblems at `weight` times
 //! `config::TORQUE_WEIGHTS` against C1 and C4 at 1; `weight` 0 is pure imitation, a large one
 //! torque-dominant.
-use crate::experiments::run::case::run_of;
-use crate::experiments::run::run_key::Controller;
 use std::path::Path;
 
 use rayon::prelude::*;
@@ -14,7 +12,8 @@ use serde::Serialize;
 
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{run_case, Case, RunSummary};
+use crate::experiments::run::case::{run_case, run_of, Case, RunSummary};
+use crate::experiments::run::run_key::Controller;
 use crate::experiments::run::task::Task;
 use crate::phase_space::config::PsmConfig;
 
