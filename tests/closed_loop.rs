@@ -95,7 +95,8 @@ fn fitted_torque_limit_holds_in_the_physics() {
     use psm::experiments::limits::probe;
     let cases = psm::experiments::paper::paper_cases().unwrap();
     let plain = psm::experiments::paper::plain_1kg(&cases, "pour").unwrap();
-    let dmp = run_case(plain, &RunOptions::default()).into_iter().find(|r| r.controller == Controller::Dmp).unwrap();
+    let dmp = run_case(plain, &RunOptions::default());
+    let dmp = run_of(&dmp, Controller::Dmp).unwrap();
     let dmp_peak = psm::closed_loop::metrics::peak(dmp.metrics.as_ref().unwrap());
     let (p, runs) = probe(plain, 0.98 * dmp_peak, &RunOptions::default()).unwrap();
     let rows = runs.rows;

@@ -93,15 +93,7 @@ fn the_entry_from_rest_has_no_torque_step() {
     assert!(first < 1e-9, "first step {first} N m");
     // Over the first 0.1 s its sharpest 20 ms change stays within the corpus's bound of the DMP's
     // sharpest change anywhere in its run on the same file (the DMP also starts at rest).
-    let dmp = psm::experiments::run_case(
-        &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
-        &RunOptions::default(),
-    )
-    .into_iter()
-    .find(|r| r.controller == Controller::Dmp)
-    .unwrap()
-    .metrics
-    .unwrap();
+    let dmp = common::dmp_metrics(&d, 0.0);
     assert!(
         m.start_step_nm <= psm::experiments::corpus_run::bounds::START_END_RATIO * dmp.torque_change_nm,
         "start step {} N m, the DMP's sharpest {} N m",
@@ -240,15 +232,7 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let d = common::recording("m10_s04_e03_positions.txt.gz");
     let model = Model::yumi(d.arm).unwrap();
     let c = correspond(&model, &d, &Options::default());
-    let dmp = psm::experiments::run_case(
-        &psm::experiments::Case::new("scaption", d.clone(), 0.0, None).unwrap(),
-        &RunOptions::default(),
-    )
-    .into_iter()
-    .find(|r| r.controller == Controller::Dmp)
-    .unwrap()
-    .metrics
-    .unwrap();
+    let dmp = common::dmp_metrics(&d, 0.0);
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let start = |cfg: &PsmConfig| {
         let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();

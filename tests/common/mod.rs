@@ -2,7 +2,7 @@
 //! it needs): the shipped recordings read as the pipeline reads them, and hand-made records.
 #![allow(dead_code)]
 
-use psm::closed_loop::Record;
+use psm::closed_loop::{Metrics, Record, RunOptions};
 use psm::demo::uiprmd::{read, ReadOptions};
 use psm::demo::Demonstration;
 
@@ -32,4 +32,14 @@ pub fn record(q: Vec<[f64; 7]>, dt: f64, tau: impl Fn(usize) -> [f64; 7]) -> Rec
         other_q: vec![[0.0; 7]; n],
         diverged: None,
     }
+}
+
+/// The DMP's metrics on `demo` at `payload_kg` [kg] (the imitation case, validate's loop): the
+/// baseline a PSM run is held to.
+pub fn dmp_metrics(demo: &Demonstration, payload_kg: f64) -> Metrics {
+    let case = psm::experiments::Case::new("scaption", demo.clone(), payload_kg, None).unwrap();
+    let rows = psm::experiments::run_case(&case, &RunOptions::default());
+    psm::experiments::run_of(&rows, psm::experiments::Controller::Dmp)
+        .and_then(|r| r.metrics.clone())
+        .expect("the DMP ran")
 }
