@@ -8,9 +8,34 @@ use crate::experiments::studies::limits::PAPER_LIMIT_RATIO;
 use crate::experiments::studies::perturbation::PushRow;
 use crate::experiments::studies::stats::median;
 
+/// Table III's scaption rows of `metric` over every subject, at 0 and 1 kg (those present).
+fn scaption_rows<'a>(i: &Inputs<'a>, metric: &str) -> Vec<&'a T3> {
+    [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, metric, kg)).collect()
+}
+
+/// Each row of `rows` described by `line`, joined by "; ".
+fn each(rows: &[&T3], line: impl Fn(&T3) -> String) -> String {
+    rows.iter().map(|r| line(r)).collect::<Vec<_>>().join("; ")
+}
+
+/// A column of Table III's rows: its label in the evidence and its value.
+type Column = (&'static str, fn(&T3) -> f64);
+
+/// The `columns` (label, value) of each row of `rows` as evidence from Table III, named
+/// `scaption <kg> kg <metric> <label>`.
+fn t3_evidence(rows: &[&T3], metric: &str, columns: &[Column]) -> Vec<Evidence> {
+    rows.iter()
+        .flat_map(|r| {
+            columns.iter().map(move |(label, value)| {
+                ev(T3_FILE, format!("scaption {} kg {metric} {label}", r.payload_kg), value(r))
+            })
+        })
+        .collect()
+}
+
 /// Claim 1: Imitation accuracy.
 pub(super) fn imitation_accuracy(i: &Inputs) -> Claim {
-    let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "path_error", kg)).collect();
+    let rows = scaption_rows(i, "path_error");
     let verdict = if rows.is_empty() {
         Verdict::NotTested
     } else if rows.iter().all(|r| r.ci_high <= 0.1) {
@@ -20,36 +45,27 @@ pub(super) fn imitation_accuracy(i: &Inputs) -> Claim {
     } else {
         Verdict::Partly
     };
-    let finding = rows
-        .iter()
-        .map(|r| {
-            format!(
-                "{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}",
-                r.payload_kg,
-                r.psm_mean,
-                r.dmp_mean,
-                r.n,
-                rel(r)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ");
-    let evidence = rows
-        .iter()
-        .flat_map(|r| {
-            [
-                ev(T3_FILE, format!("scaption {} kg path_error psm_mean [rad]", r.payload_kg), r.psm_mean),
-                ev(T3_FILE, format!("scaption {} kg path_error dmp_mean [rad]", r.payload_kg), r.dmp_mean),
-                ev(T3_FILE, format!("scaption {} kg path_error ci_high", r.payload_kg), r.ci_high),
-            ]
-        })
-        .collect();
+    let finding = each(&rows, |r| {
+        format!(
+            "{} kg: PSM path error {:.4} rad vs DMP {:.4} rad over {} scaption recordings, {}",
+            r.payload_kg,
+            r.psm_mean,
+            r.dmp_mean,
+            r.n,
+            rel(r)
+        )
+    });
+    let evidence = t3_evidence(
+        &rows,
+        "path_error",
+        &[("psm_mean [rad]", |r| r.psm_mean), ("dmp_mean [rad]", |r| r.dmp_mean), ("ci_high", |r| r.ci_high)],
+    );
     Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "reproduced when the 95% interval of the PSM's mean time-free path error relative to the DMP's is below +10% at 0 and 1 kg; refuted when it is above +10%", finding, evidence }
 }
 
 /// Claim 2: Torque equal when imitating.
 pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
-    let rows: Vec<&T3> = [0.0, 1.0].iter().filter_map(|&kg| t3(i.table3, "mean_sq_torque", kg)).collect();
+    let rows = scaption_rows(i, "mean_sq_torque");
     let verdict = if rows.is_empty() {
         Verdict::NotTested
     } else if rows.iter().all(|r| r.ci_low >= -0.1 && r.ci_high <= 0.1) {
@@ -59,30 +75,21 @@ pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
     } else {
         Verdict::Refuted
     };
-    let finding = rows
-        .iter()
-        .map(|r| {
-            format!(
-                "{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}",
-                r.payload_kg,
-                r.psm_mean,
-                r.dmp_mean,
-                r.n,
-                rel(r)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ");
-    let evidence = rows
-        .iter()
-        .flat_map(|r| {
-            [
-                ev(T3_FILE, format!("scaption {} kg mean_sq_torque rel_diff", r.payload_kg), r.rel_diff),
-                ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_low", r.payload_kg), r.ci_low),
-                ev(T3_FILE, format!("scaption {} kg mean_sq_torque ci_high", r.payload_kg), r.ci_high),
-            ]
-        })
-        .collect();
+    let finding = each(&rows, |r| {
+        format!(
+            "{} kg: PSM {:.1} vs DMP {:.1} N^2 m^2 over {} recordings, {}",
+            r.payload_kg,
+            r.psm_mean,
+            r.dmp_mean,
+            r.n,
+            rel(r)
+        )
+    });
+    let evidence = t3_evidence(
+        &rows,
+        "mean_sq_torque",
+        &[("rel_diff", |r| r.rel_diff), ("ci_low", |r| r.ci_low), ("ci_high", |r| r.ci_high)],
+    );
     Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence }
 }
 
