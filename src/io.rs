@@ -39,13 +39,7 @@ pub fn write_atomic_with(
 /// the command that measures them. An error names the file and the missing marker.
 pub fn replace_marked_block(path: &Path, name: &str, content: &str) -> Result<(), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let begin = format!("<!-- {name}:begin");
-    let end = format!("<!-- {name}:end -->");
-    let start = text.find(&begin).ok_or_else(|| format!("{}: no line starting `{begin}`", path.display()))?;
-    let body =
-        start + text[start..].find('\n').ok_or_else(|| format!("{}: `{begin}` ends the file", path.display()))? + 1;
-    let stop =
-        body + text[body..].find(&end).ok_or_else(|| format!("{}: no `{end}` after `{begin}`", path.display()))?;
+    let (body, stop) = block_range(&text, name).map_err(|e| format!("{}: {e}", path.display()))?;
     let new = format!("{}{}{}", &text[..body], content, &text[stop..]);
     if new != text {
         write_atomic(path, new.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -84,11 +78,34 @@ pub fn write_doc_blocks(out: &Path, blocks: &[DocBlock], root: Option<&Path>) ->
 /// The text of the marked block `name` of the Markdown `text` (between its `begin` line and its
 /// `end` marker), if it has one.
 pub fn marked_block<'a>(text: &'a str, name: &str) -> Option<&'a str> {
+    block_range(text, name).ok().map(|(body, stop)| &text[body..stop])
+}
+
+/// Where the marked block `name` of `text` is: from after its `begin` line to its `end` marker
+/// (byte offsets); an error names the missing marker.
+fn block_range(text: &str, name: &str) -> Result<(usize, usize), String> {
     let begin = format!("<!-- {name}:begin");
-    let start = text.find(&begin)?;
-    let body = start + text[start..].find('\n')? + 1;
-    let stop = body + text[body..].find(&format!("<!-- {name}:end -->"))?;
-    Some(&text[body..stop])
+    let end = format!("<!-- {name}:end -->");
+    let start = text.find(&begin).ok_or_else(|| format!("no line starting `{begin}`"))?;
+    let body = start + text[start..].find('\n').ok_or_else(|| format!("`{begin}` ends the file"))? + 1;
+    let stop = body + text[body..].find(&end).ok_or_else(|| format!("no `{end}` after `{begin}`"))?;
+    Ok((body, stop))
+}
+
+/// Where a command's `--write-docs` writes: the repository's root, when the command's `out` is the
+/// repository's own results folder `results` (relative to `root`); none without the flag; an
+/// error naming the flag when `out` is another folder (the documents quote the committed results).
+pub fn docs_root<'a>(write_docs: bool, out: &Path, results: &str, root: &'a Path) -> Result<Option<&'a Path>, String> {
+    if !write_docs {
+        return Ok(None);
+    }
+    if out.canonicalize().ok() != root.join(results).canonicalize().ok() {
+        return Err(format!(
+            "--write-docs writes README.md and docs/ from the repository's own {results}/ only, not from --out {}",
+            out.display()
+        ));
+    }
+    Ok(Some(root))
 }
 
 /// A text cell of a CSV file: as it is, or quoted (quotes doubled) when it holds a comma, a quote

@@ -89,3 +89,13 @@ fn a_changed_figure_or_a_missing_block_is_found() {
     let other = "<!-- other:begin -->\nx\n<!-- other:end -->\n";
     assert!(differences("d.md", other, &blocks)[0].contains("no results/**/blocks/other.md"));
 }
+
+#[test]
+fn write_docs_only_from_the_repositorys_own_results() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let elsewhere = std::env::temp_dir();
+    assert_eq!(psm::io::docs_root(false, &elsewhere, "results", root), Ok(None));
+    assert_eq!(psm::io::docs_root(true, &root.join("results"), "results", root), Ok(Some(root)));
+    let e = psm::io::docs_root(true, &elsewhere, "results", root).unwrap_err();
+    assert!(e.contains("--write-docs") && e.contains(&elsewhere.display().to_string()), "{e}");
+}

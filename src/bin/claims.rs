@@ -68,6 +68,9 @@ fn load(path: &Path) -> Result<(String, Demonstration), String> {
 
 fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
     let out = &args.out;
+    // Checked before the studies run: --write-docs only from the repository's own results/.
+    let root = psm::demo::corpus::repo_root();
+    let docs = psm::io::docs_root(args.write_docs, out, "results", root)?;
     // validate's outputs first: a missing one is an error before any long run.
     let table3 = claims::read_table3(&read_text(&out.join("corpus/table3.csv"))?, "corpus/table3.csv")?;
     let summary = read_json(&out.join("summary.json"))?;
@@ -131,18 +134,6 @@ fn main_inner(args: &Args) -> Result<Vec<claims::Claim>, String> {
         DocBlock { name: "lowest-limits", docs: RESULTS, text: limits::lowest_limits_md(&lowest) },
         DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&pushes) },
     ];
-    let root = psm::demo::corpus::repo_root();
-    let docs = if args.write_docs {
-        if out.canonicalize().ok() != root.join("results").canonicalize().ok() {
-            return Err(format!(
-                "--write-docs writes docs/results.md from the repository's own results/, not from --out {}",
-                out.display()
-            ));
-        }
-        Some(root)
-    } else {
-        None
-    };
     write_doc_blocks(out, &blocks, docs)?;
     Ok(judged)
 }

@@ -48,8 +48,14 @@ fn progress(what: &str) -> impl Fn(usize, usize) + '_ {
 }
 
 fn run(args: &Args) -> Result<bool, String> {
+    if args.write_docs && args.pour_only {
+        return Err("--write-docs writes docs/results.md from the whole curve: drop --pour-only".into());
+    }
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("--out {}: cannot create the folder: {e}", args.out.display()))?;
+    // Checked before the curve runs: --write-docs only from the repository's own results/tradeoff.
+    let root = psm::demo::corpus::repo_root();
+    let docs = psm::io::docs_root(args.write_docs, &args.out, "results/tradeoff", root)?;
     let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())
         .map_err(|e| e.to_string())?;
     let pour0 = tradeoff::sweep(std::slice::from_ref(&pour), 0.0, Some(Task::Pour), "pour", &progress("pour 0 kg"));
@@ -99,19 +105,6 @@ fn run(args: &Args) -> Result<bool, String> {
     md.push_str(&format!("\nChosen: the largest saving (the smaller of 0 and 1 kg) whose end-effector path error is within {} m and whose pour succeeds at both. {verdict}\n", tradeoff::MAX_EE_PATH_ERROR_M));
     psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes())
         .map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
-    let root = psm::demo::corpus::repo_root();
-    let docs = if args.write_docs {
-        if args.pour_only || args.out.canonicalize().ok() != root.join("results/tradeoff").canonicalize().ok() {
-            return Err(format!(
-                "--write-docs writes docs/results.md from the whole curve in the repository's results/tradeoff, not from --out {}{}",
-                args.out.display(),
-                if args.pour_only { " with --pour-only" } else { "" }
-            ));
-        }
-        Some(root)
-    } else {
-        None
-    };
     let text = md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n").to_string();
     write_doc_blocks(&args.out, &[DocBlock { name: "tradeoff", docs: &["docs/results.md"], text }], docs)?;
     println!("{md}");

@@ -193,11 +193,12 @@ fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
 }
 
 fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
+    // Before anything is written or run: --write-docs only from the repository's own results/.
+    let root = psm::demo::corpus::repo_root();
+    let docs = psm::io::docs_root(args.write_docs, &args.out, "results", root)?;
     out_dir(&args.out)?;
     let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
     results.extend(fit_checks());
-    let root = psm::demo::corpus::repo_root();
-    let docs = docs_root(args, root)?;
     let cases = paper::paper_cases()?;
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
     bar.set_style(
@@ -217,21 +218,6 @@ fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
     ];
     write_doc_blocks(&args.out, &blocks, docs)?;
     Ok(results)
-}
-
-/// The repository's root when `--write-docs` asks for its documents to be written: only from
-/// its own results/ (an error otherwise, naming the flag).
-fn docs_root<'a>(args: &Args, root: &'a Path) -> Result<Option<&'a Path>, String> {
-    if !args.write_docs {
-        return Ok(None);
-    }
-    if args.out.canonicalize().ok() != root.join("results").canonicalize().ok() {
-        return Err(format!(
-            "--write-docs writes README.md and docs/ from the repository's own results/, not from --out {}",
-            args.out.display()
-        ));
-    }
-    Ok(Some(root))
 }
 
 fn main() -> ExitCode {
