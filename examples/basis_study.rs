@@ -12,7 +12,7 @@ use psm::phase_space::policy::rollout::{rms_by_time, rollout};
 use psm::Model;
 
 fn main() -> Result<(), String> {
-    let files = corpus::vicon_files(Some("m10"))?;
+    let files = corpus::vicon_files(Some("m10")).map_err(|e| e.to_string())?;
     for basis in [Basis::Uncentred, Basis::AboutGoal, Basis::Centred] {
         let (mut dropped, mut frames, mut solved) = (0usize, 0usize, 0usize);
         let mut rms = Vec::new();

@@ -35,7 +35,7 @@ fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let only = args.windows(2).find(|w| w[0] == "--only").map(|w| w[1].clone());
     let kind = match args.windows(2).find(|w| w[0] == "--derive") {
-        Some(w) => Some(psm::demo::derive::parse_list(&[w[1].clone()])?[0]),
+        Some(w) => Some(psm::demo::derive::parse_list(&[w[1].clone()]).map_err(|e| e.to_string())?[0]),
         None => None,
     };
     for w in args.windows(2).filter(|w| w[0] == "--set") {
@@ -44,7 +44,7 @@ fn main() -> Result<(), String> {
             .map_err(|e| e.to_string())?;
     }
     println!("recording,part,entry_s,v0,start_nm,start_t,any_nm,any_t,any_joint,end_nm,end_t_rel,dmp_any_nm,dmp_any_t,time_to_goal_ratio,entry_change_nm,demo_change_nm,start_frame_s,tracking_rad,a0,demo_speed_at_0.1s_over_0.1s,cut1,cut2");
-    for file in vicon_files(None)? {
+    for file in vicon_files(None).map_err(|e| e.to_string())? {
         let name = file.file_name().unwrap().to_string_lossy().to_string();
         if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
             continue;

@@ -31,7 +31,8 @@ fn main() -> Result<(), String> {
             .map_err(|e| e.to_string())?;
     }
     // The tuning part; with `--detail NAME`, the recordings whose name contains NAME, of either part.
-    let files: Vec<_> = vicon_files(None)?
+    let files: Vec<_> = vicon_files(None)
+        .map_err(|e| e.to_string())?
         .into_iter()
         .filter(|f| match &detail {
             Some(d) => f.to_string_lossy().contains(d.as_str()),

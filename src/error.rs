@@ -197,3 +197,36 @@ pub enum DemoError {
         message: String,
     },
 }
+
+/// A PSM configuration that cannot be used: from a file (`--config`), a preset or a flag.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// The file is not a valid configuration.
+    #[error("{path}: {source}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        source: InputError,
+    },
+    /// A flag's value makes the configuration invalid.
+    #[error("{flag}: {source}")]
+    Flag {
+        /// The flag with its value (`--payload 3`).
+        flag: String,
+        /// What is wrong.
+        source: InputError,
+    },
+    /// A preset name or a value out of range.
+    #[error(transparent)]
+    Input(#[from] InputError),
+}

@@ -1,9 +1,12 @@
 //! The claims' machinery against closed forms and its own stated rules: the paired bootstrap of
 //! Table III at scale (a constant PSM/DMP ratio has a zero-width interval at that ratio), the CSV
 //! read back, and each verdict rule on figures just inside and just outside its threshold.
+use std::path::Path;
+
 use psm::experiments::claims::{judge, read_table3, Inputs, Verdict, T3};
 use psm::experiments::coriolis_speed::SpeedRow;
 use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
+use psm::experiments::{read_summary, Controller};
 use rand::SeedableRng;
 
 #[test]
@@ -38,13 +41,11 @@ fn row(metric: &'static str, kg: f64, rel: f64, lo: f64, hi: f64) -> Table3Row {
 }
 
 fn read(rows: &[Table3Row]) -> Vec<T3> {
-    read_table3(&table3_csv(rows), "table3.csv").unwrap()
+    read_table3(&table3_csv(rows), Path::new("table3.csv")).unwrap()
 }
 
 fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
-    let summary = serde_json::json!({ "runs": [] });
-    let calibrated = serde_json::json!({});
-    judge(&Inputs { table3: table, summary: &summary, calibrated: &calibrated, lowest: &[], coriolis, pushes: &[] })
+    judge(&Inputs { table3: table, summary: &[], calibrated: None, lowest: &[], coriolis, pushes: &[] })
         .into_iter()
         .find(|c| c.id == id)
         .unwrap()
@@ -104,25 +105,49 @@ fn coriolis_rule_separates_small_and_large_excess() {
 /// reproduce it; a failed pour or a slower run make it partly; as much torque refutes it.
 #[test]
 fn optimising_rule_needs_less_torque_the_pour_and_the_time() {
+    // validate's committed runs, read back typed; the plain pour runs' figures set per case.
+    let committed = read_summary(&Path::new(env!("CARGO_MANIFEST_DIR")).join("results/summary.json")).unwrap();
     let judge_with = |psm_msq: f64, task: bool, psm_time: f64| {
-        let row = |ctl: &str, kg: u8, msq: f64, t: f64, task: Option<bool>| serde_json::json!({ "run": format!("pour-{kg}kg-{ctl}"), "mean_sq_torque_norm": msq, "time_to_goal_s": t, "ee_path_error_mean_m": 0.01, "task_success": task });
-        let summary = serde_json::json!({ "runs": [row("psm", 0, psm_msq, psm_time, Some(task)), row("dmp", 0, 100.0, 4.0, Some(true)), row("psm", 1, psm_msq, psm_time, Some(true)), row("dmp", 1, 100.0, 4.0, Some(true))] });
-        let calibrated = serde_json::json!({});
-        judge(&Inputs {
-            table3: &[],
-            summary: &summary,
-            calibrated: &calibrated,
-            lowest: &[],
-            coriolis: &[],
-            pushes: &[],
-        })
-        .into_iter()
-        .find(|c| c.id == "less-torque-optimising")
-        .unwrap()
-        .verdict
+        let mut summary = committed.clone();
+        let plain_pours = summary.iter_mut().filter(|r| r.motion == "pour" && r.torque_limit_nm.is_none());
+        for r in plain_pours {
+            let psm = r.controller == Controller::Psm;
+            let m = r.metrics.as_mut().expect("the committed pour runs ran");
+            m.mean_sq_torque_norm = if psm { psm_msq } else { 100.0 };
+            m.time_to_goal_s = Some(if psm { psm_time } else { 4.0 });
+            m.ee_path_error_mean_m = 0.01;
+            r.task_success = Some(!psm || r.payload_kg != 0.0 || task);
+        }
+        judge(&Inputs { table3: &[], summary: &summary, calibrated: None, lowest: &[], coriolis: &[], pushes: &[] })
+            .into_iter()
+            .find(|c| c.id == "less-torque-optimising")
+            .unwrap()
+            .verdict
     };
     assert_eq!(judge_with(90.0, true, 5.0), Verdict::Reproduced);
     assert_eq!(judge_with(90.0, true, 5.01), Verdict::Partly);
     assert_eq!(judge_with(90.0, false, 4.0), Verdict::Partly);
     assert_eq!(judge_with(100.0, true, 4.0), Verdict::Refuted);
+}
+
+/// Without the pour runs the optimising claim is not tested; a summary of another format is an
+/// error naming the file and the command that writes it.
+#[test]
+fn the_summary_is_read_typed_or_refused() {
+    let verdict =
+        judge(&Inputs { table3: &[], summary: &[], calibrated: None, lowest: &[], coriolis: &[], pushes: &[] })
+            .into_iter()
+            .find(|c| c.id == "less-torque-optimising")
+            .unwrap()
+            .verdict;
+    assert_eq!(verdict, Verdict::NotTested);
+    let dir = std::env::temp_dir().join(format!("psm-summary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let old = dir.join("summary.json");
+    std::fs::write(&old, r#"{"format": "psm-validate-summary", "version": 1, "runs": []}"#).unwrap();
+    let e = read_summary(&old).unwrap_err().to_string();
+    assert!(e.contains(&old.display().to_string()) && e.contains("version 1") && e.contains("--bin validate"), "{e}");
+    let e = read_summary(&dir.join("missing.json")).unwrap_err().to_string();
+    assert!(e.contains("missing.json") && e.contains("--bin validate"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

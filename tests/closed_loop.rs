@@ -134,7 +134,7 @@ fn mcap_output_reads_back() {
     let out = std::env::temp_dir().join(format!("psm-mcap-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let case = Case::new("scaption", scaption(), 0.0, None).unwrap();
-    let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &out);
+    let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &out).unwrap();
     for r in &rows {
         let bytes = std::fs::read(out.join("mcap").join(format!("{}.mcap", r.run))).unwrap();
         let mut counts = std::collections::BTreeMap::new();

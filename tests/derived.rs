@@ -113,8 +113,8 @@ fn kinds_by_name_and_bad_names() {
         parse_list(&["cut10".into(), "mirror".into()]).unwrap(),
         vec![Derivation::Cut { fraction: 0.1 }, Derivation::Mirror]
     );
-    let e = parse_list(&["cut33".into()]).unwrap_err();
-    assert!(e.contains("--derive cut33") && e.contains("noise5mm") && e.contains("rate200"), "{e}");
+    let e = parse_list(&["cut33".into()]).unwrap_err().to_string();
+    assert!(e.contains("--derive") && e.contains("`cut33`") && e.contains("noise5mm") && e.contains("rate200"), "{e}");
     // A cut of half the recording or more is an error naming the recording, not a panic.
     let d = raw();
     let short = Derivation::Cut { fraction: 0.6 }.apply(&d).unwrap_err().to_string();

@@ -1,11 +1,11 @@
 //! The documents quote the results: every marked block of README.md and docs/*.md
 //! (`<!-- NAME:begin ... -->` to `<!-- NAME:end -->`) is, character for character, the block the
 //! command that measures it wrote under results/ (`results/**/blocks/NAME.md`,
-//! `psm::io::write_doc_blocks`). A figure typed into a document, or a document not rewritten
+//! `psm::experiments::doc_blocks::write_doc_blocks`). A figure typed into a document, or a document not rewritten
 //! after its results changed (`--write-docs`), fails here.
 use std::path::{Path, PathBuf};
 
-use psm::io::marked_block;
+use psm::experiments::doc_blocks::{docs_root, marked_block};
 
 /// The names of the marked blocks of a Markdown text, in order.
 fn block_names(text: &str) -> Vec<String> {
@@ -94,8 +94,8 @@ fn a_changed_figure_or_a_missing_block_is_found() {
 fn write_docs_only_from_the_repositorys_own_results() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let elsewhere = std::env::temp_dir();
-    assert_eq!(psm::io::docs_root(false, &elsewhere, "results", root), Ok(None));
-    assert_eq!(psm::io::docs_root(true, &root.join("results"), "results", root), Ok(Some(root)));
-    let e = psm::io::docs_root(true, &elsewhere, "results", root).unwrap_err();
+    assert_eq!(docs_root(false, &elsewhere, "results", root).unwrap(), None);
+    assert_eq!(docs_root(true, &root.join("results"), "results", root).unwrap(), Some(root));
+    let e = docs_root(true, &elsewhere, "results", root).unwrap_err().to_string();
     assert!(e.contains("--write-docs") && e.contains(&elsewhere.display().to_string()), "{e}");
 }

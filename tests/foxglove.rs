@@ -26,7 +26,7 @@ fn shared_case() -> &'static (PathBuf, Vec<RunSummary>) {
         let _ = std::fs::remove_dir_all(&dir);
         let demo = common::scaption();
         let case = Case::new("scaption", demo, 0.0, None).unwrap();
-        let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &dir);
+        let rows = psm::experiments::output::run_and_write(&case, &RunOptions::default(), &dir).unwrap();
         assert!(
             rows.iter().all(|r| r.metrics.is_some()),
             "both runs ran: {:?}",

@@ -185,10 +185,10 @@ fn validate_pour_holds_the_pour_bounds_in_mujoco() {
 #[test]
 fn pour_task_needs_hand_markers_and_is_the_synthetic_pours_default() {
     let pour = pour();
-    assert_eq!(Task::of_input(None, Some(Motion::Pour), &pour), Ok(Some(Task::Pour)));
-    assert_eq!(Task::of_input(None, Some(Motion::Scaption), &pour), Ok(None));
+    assert_eq!(Task::of_input(None, Some(Motion::Pour), &pour).unwrap(), Some(Task::Pour));
+    assert_eq!(Task::of_input(None, Some(Motion::Scaption), &pour).unwrap(), None);
     let no_hand = Demonstration { hand: None, ..pour };
-    let err = Task::of_input(Some(Task::Pour), None, &no_hand).unwrap_err();
+    let err = Task::of_input(Some(Task::Pour), None, &no_hand).unwrap_err().to_string();
     assert!(err.contains("--task pour") && err.contains("synthetic:pour") && err.contains("no hand markers"), "{err}");
-    assert_eq!(Task::of_input(None, None, &no_hand), Ok(None));
+    assert_eq!(Task::of_input(None, None, &no_hand).unwrap(), None);
 }

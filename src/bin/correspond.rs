@@ -19,7 +19,8 @@ use psm::demo::filter::LowPass;
 use psm::demo::input::DemoArgs;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::{BodyFrame, ReadOptions};
-use psm::io::write_atomic;
+use psm::experiments::error::write_text;
+use psm::experiments::ExperimentError;
 use psm::robot::model::Model;
 
 /// Turn a human demonstration into YuMi joint trajectories.
@@ -67,14 +68,14 @@ struct Args {
     export_csv: Option<PathBuf>,
 }
 
-fn run(args: &Args) -> Result<(), String> {
+fn run(args: &Args) -> Result<(), ExperimentError> {
     let filter = (!args.no_filter).then_some(LowPass { order: args.filter_order, cutoff_hz: args.cutoff });
     // UI-PRMD markers are low-passed on reading, CSV and synthetic demonstrations after it.
     let opts = ReadOptions { max_gap_s: args.max_gap, frame: args.frame, filter, ..Default::default() };
     let human = HumanArm { noise_m: args.noise, seed: args.seed, ..Default::default() };
-    let demo = args.input.load(opts, &human).map_err(|e| e.to_string())?;
+    let demo = args.input.load(opts, &human)?;
     let demo = if args.mirror { demo.mirrored() } else { demo };
-    let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
+    let model = Model::yumi(demo.arm)?;
     let opts = Options { solver: args.solver, mapping: args.mapping, ..Default::default() };
     let start = std::time::Instant::now();
     let c = correspond(&model, &demo, &opts);
@@ -103,15 +104,12 @@ fn run(args: &Args) -> Result<(), String> {
         "notes": demo.notes,
     });
     // Everything is computed: now write.
-    let write = |name: &str, text: &str| {
-        write_atomic(&args.out.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", args.out.join(name).display()))
-    };
+    let write = |name: &str, text: &str| write_text(&args.out.join(name), text);
     write("q.csv", &c.to_csv())?;
     write("frames.csv", &c.frames_csv())?;
     write("summary.json", &serde_json::to_string_pretty(&json).expect("serialisable"))?;
     if let Some(p) = &args.export_csv {
-        demo.write_csv(p).map_err(|e| e.to_string())?;
+        demo.write_csv(p)?;
     }
     let synthetic = if demo.synthetic { " (synthetic)" } else { "" };
     println!(

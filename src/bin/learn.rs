@@ -19,7 +19,8 @@ use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::input::DemoArgs;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
-use psm::io::write_atomic;
+use psm::experiments::error::write_text;
+use psm::experiments::ExperimentError;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::policy::rollout::{rms_by_time, rollout};
 use psm::robot::model::{Model, Payload};
@@ -52,16 +53,14 @@ struct Args {
     mapping: Mapping,
 }
 
-fn run(a: &Args) -> Result<(), String> {
+fn run(a: &Args) -> Result<(), ExperimentError> {
     let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?
         .with_flags(a.payload, a.torque_limit)?;
-    let demo = a.input.load(ReadOptions::default(), &HumanArm::default()).map_err(|e| e.to_string())?;
-    let model = Model::yumi(demo.arm)
-        .map_err(|e| e.to_string())?
-        .with_payload(Payload::new(cfg.payload_kg))
-        .map_err(|e| e.to_string())?;
+    let demo = a.input.load(ReadOptions::default(), &HumanArm::default())?;
+    let model = Model::yumi(demo.arm)?.with_payload(Payload::new(cfg.payload_kg))?;
     let c = correspond(&model, &demo, &Options { mapping: a.mapping, ..Options::default() });
-    let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
+    let (mut policy, report) = fit(&model, &c.t, &c.q, &cfg)
+        .map_err(|source| ExperimentError::Fit { what: demo.source.display().to_string(), source })?;
     policy.arm = Some(demo.arm);
     let (q0, qd0) = policy.start_state();
     let r = rollout(&policy, q0, qd0, 0.001, 3.0 * demo.duration(), None);
@@ -78,10 +77,7 @@ fn run(a: &Args) -> Result<(), String> {
         "report": report,
         "rollout": { "time_to_goal_s": r.time_to_goal_s, "final_error_rad": r.final_error_rad, "rms_by_time_rad": rms_by_time(&r, &c.t, &c.q), "demo_duration_s": demo.duration() },
     });
-    let write = |name: &str, text: &str| {
-        write_atomic(&a.out.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", a.out.join(name).display()))
-    };
+    let write = |name: &str, text: &str| write_text(&a.out.join(name), text);
     write("policy.json", &policy.to_json())?;
     write("fit.json", &serde_json::to_string_pretty(&fit_json).expect("serialisable"))?;
     write("config.json", &serde_json::to_string_pretty(&cfg).expect("serialisable"))?;

@@ -15,8 +15,10 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
+use psm::error::ConfigError;
+use psm::experiments::ExperimentError;
 use psm::robot::model::Arm;
-use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec};
+use psm::sweep::{merge, parse_set, parse_shard, run, Axis, Spec, SweepError};
 
 /// Sweep studies over config fields: PSM and DMP in MuJoCo per case.
 #[derive(Parser)]
@@ -84,10 +86,16 @@ struct RunArgs {
     task: Option<psm::experiments::task::Task>,
 }
 
-fn run_sweep(a: &RunArgs) -> Result<(), String> {
-    let out = a.out.clone().ok_or("--out DIR is required (where the case files, sweep.csv, plots and report go)")?;
+fn run_sweep(a: &RunArgs) -> Result<(), SweepError> {
+    let out = a.out.clone().ok_or_else(|| {
+        ExperimentError::flag("--out", "DIR is required (where the case files, sweep.csv, plots and report go)")
+    })?;
     let base = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.motion)
-        .map_err(|e| if a.config.is_none() { format!("--motion {}: {e}", a.motion) } else { e })?;
+        .map_err(|e| match (&a.config, e) {
+            (None, ConfigError::Input(source)) => ConfigError::Flag { flag: format!("--motion {}", a.motion), source },
+            (_, e) => e,
+        })
+        .map_err(ExperimentError::from)?;
     let mut sets: Vec<String> = Vec::new();
     if let Some(p) = &a.payload {
         sets.push(format!("payload_kg={p}"));
@@ -96,15 +104,17 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         sets.push(format!("constraints.torque_limit={t}"));
     }
     sets.extend(a.set.iter().cloned());
-    let axes: Vec<Axis> =
-        sets.iter().map(|s| parse_set(s, &base)).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    let axes: Vec<Axis> = sets.iter().map(|s| parse_set(s, &base)).collect::<Result<_, _>>()?;
     if axes.is_empty() {
-        return Err("nothing to sweep: give --payload, --torque-limit or --set key=values".into());
+        return Err(SweepError::BadValues {
+            arg: "(none)".into(),
+            message: "nothing to sweep: give --payload, --torque-limit or --set key=values".into(),
+        });
     }
-    let shard = a.shard.as_deref().map(parse_shard).transpose().map_err(|e| e.to_string())?.unwrap_or((0, 1));
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
     let synthetic = match &a.demo {
         Some(_) => None,
-        None => Some(psm::demo::input::synthetic_motion(&a.motion)?),
+        None => Some(psm::demo::input::synthetic_motion(&a.motion).map_err(ExperimentError::from)?),
     };
     let demo = psm::demo::input::load(
         a.demo.as_deref(),
@@ -112,9 +122,9 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
         &ReadOptions { arm: a.arm, ..Default::default() },
         &HumanArm::default(),
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(ExperimentError::from)?;
     if !(a.settle >= 0.0 && a.settle.is_finite()) {
-        return Err(format!("--settle {}: must be >= 0 s", a.settle));
+        return Err(ExperimentError::flag(format!("--settle {}", a.settle), "must be >= 0 s").into());
     }
     let demo_name = match &a.demo {
         Some(p) => p.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(),
@@ -133,7 +143,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
     };
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let t0 = std::time::Instant::now();
-    let o = run(&spec, &demo, &out, threads, shard).map_err(|e| e.to_string())?;
+    let o = run(&spec, &demo, &out, threads, shard)?;
     eprintln!(
         "sweep: {} cases in the grid, {} in shard {}/{}: {} run, {} already done ({:.1} s, {threads} threads); {} written",
         o.grid, o.shard, shard.0, shard.1, o.ran, o.skipped, t0.elapsed().as_secs_f64(), out.join("sweep.csv").display()
@@ -144,7 +154,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Some(Command::Merge { dirs, out }) => merge(dirs, out).map_err(|e| e.to_string()).map(|(n, missing)| {
+        Some(Command::Merge { dirs, out }) => merge(dirs, out).map(|(n, missing)| {
             eprintln!(
                 "sweep merge: {n} cases into {}{}",
                 out.display(),

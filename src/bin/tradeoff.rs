@@ -8,13 +8,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{read, ReadOptions};
-use psm::demo::{corpus, input};
-use psm::experiments::task::Task;
-use psm::experiments::tradeoff::{self, Row};
-use psm::io::{write_doc_blocks, DocBlock};
-use psm::phase_space::config::POUR_WEIGHT;
+use psm::experiments::doc_blocks::docs_root;
+use psm::experiments::tradeoff_run::{trade_off_curve, TradeOff};
+use psm::experiments::ExperimentError;
 
 /// Measures the trade-off between imitation and torque and chooses the pour preset from it.
 #[derive(Parser, Debug)]
@@ -43,70 +39,18 @@ fn main() -> ExitCode {
     }
 }
 
-fn progress(what: &str) -> impl Fn(usize, usize) + '_ {
-    move |k, n| eprintln!("{what}: weight {k} of {n}")
-}
-
-fn run(args: &Args) -> Result<bool, String> {
+fn run(args: &Args) -> Result<bool, ExperimentError> {
     if args.write_docs && args.pour_only {
-        return Err("--write-docs writes docs/results.md from the whole curve: drop --pour-only".into());
-    }
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| format!("--out {}: cannot create the folder: {e}", args.out.display()))?;
-    // Checked before the curve runs: --write-docs only from the repository's own results/tradeoff.
-    let root = psm::demo::corpus::repo_root();
-    let docs = psm::io::docs_root(args.write_docs, &args.out, "results/tradeoff", root)?;
-    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())
-        .map_err(|e| e.to_string())?;
-    let pour0 = tradeoff::sweep(std::slice::from_ref(&pour), 0.0, Some(Task::Pour), "pour", &progress("pour 0 kg"));
-    let pour1 = tradeoff::sweep(std::slice::from_ref(&pour), 1.0, Some(Task::Pour), "pour", &progress("pour 1 kg"));
-    let chosen = tradeoff::choose(&[&pour0, &pour1]);
-    let mut md = String::from("<!-- written by `cargo run --release --bin tradeoff` -->\n\n");
-    md.push_str(&tradeoff::markdown("Synthetic pour, 0 kg", &pour0, chosen));
-    md.push('\n');
-    md.push_str(&tradeoff::markdown("Synthetic pour, 1 kg", &pour1, chosen));
-    tradeoff::write_csv(&args.out, "pour", &pour0)?;
-    tradeoff::write_csv(&args.out, "pour-1kg", &pour1)?;
-    let mut series: Vec<(String, &[Row])> = vec![("pour 0 kg".into(), &pour0), ("pour 1 kg".into(), &pour1)];
-    psm::experiments::plots::tradeoff(
-        &args.out.join("pour.svg"),
-        "Synthetic pour: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error",
-        &series,
-    )?;
-    let scaption;
-    if !args.pour_only {
-        let files = corpus::vicon_files(Some("m10"))?;
-        let demos = files
-            .iter()
-            .map(|f| read(f, &ReadOptions::default()).map_err(|e| e.to_string()))
-            .collect::<Result<Vec<_>, _>>()?;
-        scaption = tradeoff::sweep(&demos, 0.0, None, "scaption", &progress("scaption 0 kg"));
-        tradeoff::write_csv(&args.out, "scaption", &scaption)?;
-        md.push('\n');
-        md.push_str(&tradeoff::markdown(
-            &format!("UI-PRMD scaption, {} recordings, 0 kg (task: reaching the goal)", demos.len()),
-            &scaption,
-            None,
+        return Err(ExperimentError::flag(
+            "--write-docs",
+            "writes docs/results.md from the whole curve: drop --pour-only",
         ));
-        series = vec![("scaption 0 kg".into(), &scaption)];
-        psm::experiments::plots::tradeoff(
-            &args.out.join("scaption.svg"),
-            "UI-PRMD scaption: PSM saving in mean ||tau||^2 against the DMP vs end-effector path error",
-            &series,
-        )?;
     }
-    let verdict = match chosen {
-        Some(w) if w == POUR_WEIGHT => format!("The pour preset's weight {POUR_WEIGHT} is the curve's choice."),
-        Some(w) => format!(
-            "The curve chooses weight {w}, but the pour preset has {POUR_WEIGHT}: set `config::POUR_WEIGHT` to {w}."
-        ),
-        None => "No weight keeps the end-effector path error within 3 cm and does the pour at 0 and 1 kg.".into(),
-    };
-    md.push_str(&format!("\nChosen: the largest saving (the smaller of 0 and 1 kg) whose end-effector path error is within {} m and whose pour succeeds at both. {verdict}\n", tradeoff::MAX_EE_PATH_ERROR_M));
-    psm::io::write_atomic(&args.out.join("tradeoff.md"), md.as_bytes())
-        .map_err(|e| format!("cannot write tradeoff.md: {e}"))?;
-    let text = md.trim_start_matches("<!-- written by `cargo run --release --bin tradeoff` -->\n\n").to_string();
-    write_doc_blocks(&args.out, &[DocBlock { name: "tradeoff", docs: &["docs/results.md"], text }], docs)?;
-    println!("{md}");
-    Ok(chosen == Some(POUR_WEIGHT))
+    // Checked before the curve runs: --write-docs only from the repository's own results/tradeoff.
+    std::fs::create_dir_all(&args.out).map_err(ExperimentError::write(&args.out))?;
+    let docs = docs_root(args.write_docs, &args.out, "results/tradeoff", psm::demo::corpus::repo_root())?;
+    let progress = |what: &str, k: usize, n: usize| eprintln!("{what}: weight {k} of {n}");
+    let curve: TradeOff = trade_off_curve(&args.out, args.pour_only, docs, &progress)?;
+    println!("{}", curve.md);
+    Ok(curve.confirms_preset())
 }

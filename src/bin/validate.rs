@@ -13,20 +13,18 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::closed_loop::RunOptions;
 use psm::correspondence::Mapping;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
-use psm::experiments::checks::{fit_checks, run_checks};
+use psm::error::ConfigError;
 use psm::experiments::corpus_run::CorpusSpec;
-use psm::experiments::default_run::{self, CorpusReports};
-use psm::experiments::output::run_and_write;
+use psm::experiments::default_run::{self, CorpusReports, DefaultRun};
+use psm::experiments::doc_blocks::docs_root;
 use psm::experiments::task::Task;
-use psm::experiments::{paper, report, summary_json, Case};
-use psm::io::{write_doc_blocks, DocBlock};
+use psm::experiments::{Case, ExperimentError};
 use psm::mujoco::checks::CheckResult;
-use psm::mujoco::suite::model_checks;
 use psm::phase_space::config::PsmConfig;
+use psm::sweep::SweepError;
 use psm::Arm;
 
 /// Run the harness's validation.
@@ -95,17 +93,8 @@ struct Args {
     write_docs: bool,
 }
 
-/// The folder for the outputs, created; the error names it.
-fn out_dir(out: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("--out {}: cannot create the folder: {e}", out.display()))
-}
-
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    psm::io::write_atomic(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
-}
-
 /// The case `--demo`/`--motion`/`--preset` name; every argument checked, errors naming it.
-fn single_case_of(args: &Args) -> Result<Case, String> {
+fn single_case_of(args: &Args) -> Result<Case, ExperimentError> {
     let motion = args.motion.clone().unwrap_or_else(|| "scaption".into());
     let synthetic = match &args.demo {
         Some(_) => None,
@@ -119,18 +108,22 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     let payload = match args.payload[..] {
         [] => 0.0,
         [kg] => kg,
-        _ => return Err(format!("--payload {:?}: one case takes one payload (lists are for --corpus)", args.payload)),
+        _ => {
+            return Err(ExperimentError::flag(
+                format!("--payload {:?}", args.payload),
+                "one case takes one payload (lists are for --corpus)",
+            ))
+        }
     };
     let config = PsmConfig::preset(&preset)
-        .map_err(|e| format!("--preset/--motion: {e}"))?
+        .map_err(|source| ConfigError::Flag { flag: "--preset/--motion".into(), source })?
         .with_flags(Some(payload), args.torque_limit)?;
     let demo = psm::demo::input::load(
         args.demo.as_deref(),
         synthetic,
         &ReadOptions { arm: args.arm, ..Default::default() },
         &HumanArm::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let case = Case { mapping: args.mapping, ..Case::with_config(&preset, demo, config) };
     Ok(match Task::of_input(args.task, synthetic, &case.demo)? {
         Some(t) => case.with_task(t),
@@ -138,19 +131,9 @@ fn single_case_of(args: &Args) -> Result<Case, String> {
     })
 }
 
-/// One case on any input: fit, both controllers in MuJoCo, reports.
-fn single_case(args: &Args) -> Result<Vec<CheckResult>, String> {
-    let case = single_case_of(args)?;
-    out_dir(&args.out)?;
-    let rows = run_and_write(&case, &RunOptions::default(), &args.out);
-    write(&args.out.join("summary.json"), &summary_json(&rows))?;
-    write(&args.out.join("report.md"), &report(&rows, &case.demo.source.display().to_string()))?;
-    Ok(run_checks(&rows))
-}
-
 /// The corpus run's spec from the arguments: payloads (default 0 and 1 kg), `--derive` (every
 /// recording, or `sample` recordings per kind), `--set`.
-fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) -> Result<CorpusSpec, String> {
+fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) -> Result<CorpusSpec, ExperimentError> {
     let mut spec = CorpusSpec::new(&payloads_or(args, &[0.0, 1.0]));
     let kinds = if args.derive.is_empty() { default_derive } else { &args.derive[..] };
     spec.derive = psm::demo::derive::parse_list(kinds)?;
@@ -158,19 +141,21 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     spec.mapping = args.mapping;
     // The sweep's grammar for a key and its values (each checked there); a corpus run takes one.
     for kv in &args.set {
-        let axis = psm::sweep::grid::parse_set(kv, &spec.config).map_err(|e| e.to_string())?;
+        let bad = |e: SweepError| ExperimentError::flag(format!("--set {kv}"), e.to_string());
+        let axis = psm::sweep::grid::parse_set(kv, &spec.config).map_err(bad)?;
         let [value] = &axis.values[..] else {
-            return Err(format!("--set {kv}: one value for a corpus run (grids are `sweep`'s)"));
+            return Err(ExperimentError::flag(
+                format!("--set {kv}"),
+                "one value for a corpus run (grids are `sweep`'s)",
+            ));
         };
-        spec.config = psm::sweep::grid::apply(&spec.config, &axis.key, value).map_err(|e| e.to_string())?;
+        spec.config = psm::sweep::grid::apply(&spec.config, &axis.key, value).map_err(bad)?;
     }
     Ok(spec)
 }
 
-/// The corpus run of `files` under `spec` into `out` (`experiments::default_run::corpus_reports`),
-/// with how many PSM runs are outside a bound printed.
-fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, String> {
-    let r = default_run::corpus_reports(files, spec, out)?;
+/// Prints how many PSM runs of a corpus run (written to `out`) are outside a bound.
+fn print_corpus(r: &CorpusReports, out: &Path) {
     println!(
         "corpus ({} recordings): PSM runs outside the bounds: {} of {}; {}",
         r.recordings,
@@ -178,7 +163,6 @@ fn corpus(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusRepo
         r.outside.1,
         out.join("corpus.md").display()
     );
-    Ok(r)
 }
 
 /// Recordings per derived kind in the default run's seeded sample.
@@ -192,32 +176,21 @@ fn payloads_or(args: &Args, default: &[f64]) -> Vec<f64> {
     }
 }
 
-fn default_run(args: &Args) -> Result<Vec<CheckResult>, String> {
+fn default(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
     // Before anything is written or run: --write-docs only from the repository's own results/.
-    let root = psm::demo::corpus::repo_root();
-    let docs = psm::io::docs_root(args.write_docs, &args.out, "results", root)?;
-    out_dir(&args.out)?;
-    let mut results = model_checks(args.states, args.seed).map_err(|e| e.to_string())?;
-    results.extend(fit_checks());
-    let cases = paper::paper_cases()?;
-    let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
-    );
-    let experiments = default_run::paper_experiments(&cases, &args.out, docs, &|| bar.inc(1));
-    bar.finish_and_clear();
-    results.extend(experiments.map_err(|e| format!("experiments: {e}"))?);
-    let spec = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
-    let corpus = corpus(&[psm::demo::corpus::vicon_dir()], &spec, &args.out.join("corpus"))
-        .map_err(|e| format!("corpus: {e}"))?;
-    results.extend(corpus.checks);
-    let blocks = [
-        DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures },
-        DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: corpus.table3_md },
-        DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: corpus.hand_md },
-    ];
-    write_doc_blocks(&args.out, &blocks, docs)?;
-    Ok(results)
+    let docs = docs_root(args.write_docs, &args.out, "results", psm::demo::corpus::repo_root())?;
+    let corpus = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
+    let spec = DefaultRun { out: &args.out, docs, states: args.states, seed: args.seed, corpus };
+    let (checks, reports) = default_run::default_run(&spec)?;
+    print_corpus(&reports, &args.out.join("corpus"));
+    Ok(checks)
+}
+
+fn corpus(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
+    let spec = corpus_spec(args, &[], None)?;
+    let reports = default_run::corpus_reports(&args.corpus, &spec, &args.out)?;
+    print_corpus(&reports, &args.out);
+    Ok(reports.checks)
 }
 
 fn main() -> ExitCode {
@@ -228,16 +201,13 @@ fn main() -> ExitCode {
         );
         return ExitCode::FAILURE;
     }
-    if !args.corpus.is_empty() {
-        return match corpus_spec(&args, &[], None).and_then(|spec| corpus(&args.corpus, &spec, &args.out)) {
-            Ok(reports) => finish(&args, reports.checks),
-            Err(e) => {
-                eprintln!("validate: {e}");
-                ExitCode::FAILURE
-            }
-        };
-    }
-    let results = if args.demo.is_some() || args.motion.is_some() { single_case(&args) } else { default_run(&args) };
+    let results = if !args.corpus.is_empty() {
+        corpus(&args)
+    } else if args.demo.is_some() || args.motion.is_some() {
+        single_case_of(&args).and_then(|case| default_run::single_case(&case, &args.out))
+    } else {
+        default(&args)
+    };
     match results {
         Ok(results) => finish(&args, results),
         Err(e) => {
@@ -249,21 +219,9 @@ fn main() -> ExitCode {
 
 /// Prints the table, writes the check reports, and gives the exit code.
 fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
-    let mut md = String::from(
-        "| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n",
-    );
     println!("{:<72} {:>7} {:>10} {:>10}  result", "check", "samples", "worst", "tolerance");
     for r in &results {
-        let verdict = match (r.passed, r.open) {
-            (true, _) => "pass",
-            (false, false) => "FAIL",
-            (false, true) => "fail (open)",
-        };
-        println!("{:<72} {:>7} {:>10.2e} {:>10.2e}  {verdict}", r.name, r.samples, r.worst, r.tolerance);
-        md.push_str(&format!(
-            "| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n",
-            r.name, r.samples, r.worst, r.tolerance, r.unit, verdict, r.detail
-        ));
+        println!("{:<72} {:>7} {:>10.2e} {:>10.2e}  {}", r.name, r.samples, r.worst, r.tolerance, r.verdict());
     }
     let failed = results.iter().filter(|r| r.fails()).count();
     let open = results.iter().filter(|r| !r.passed && r.open).count();
@@ -271,12 +229,9 @@ fn finish(args: &Args, results: Vec<CheckResult>) -> ExitCode {
     if open > 0 {
         println!("{open} open bounds not met (reported, not failing): docs/results.md, \"Open bounds\"");
     }
-    let json = serde_json::to_string_pretty(&serde_json::json!({ "model_checks": results })).expect("serialisable");
-    for (name, text) in [("model_checks.json", json.as_str()), ("model_checks.md", md.as_str())] {
-        if let Err(e) = write(&args.out.join(name), text) {
-            eprintln!("validate: {e}");
-            return ExitCode::FAILURE;
-        }
+    if let Err(e) = default_run::write_checks(&args.out, &results) {
+        eprintln!("validate: {e}");
+        return ExitCode::FAILURE;
     }
     if failed > 0 {
         ExitCode::FAILURE

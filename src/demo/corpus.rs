@@ -3,6 +3,7 @@
 //! to the repository in every output file (so that every clone writes the same bytes).
 use std::path::{Path, PathBuf};
 
+use crate::error::DemoError;
 use sha2::{Digest, Sha256};
 
 /// The repository's root folder (where `Cargo.toml` is).
@@ -32,13 +33,13 @@ pub fn vicon(name: &str) -> PathBuf {
 
 /// The shipped recordings of one movement (`"m10"` = scaption, `"m07"`, `"m09"`), sorted by
 /// name; `None` for all of them. An error names the folder when it cannot be listed.
-pub fn vicon_files(movement: Option<&str>) -> Result<Vec<PathBuf>, String> {
+pub fn vicon_files(movement: Option<&str>) -> Result<Vec<PathBuf>, DemoError> {
     let dir = vicon_dir();
-    let entries =
-        std::fs::read_dir(&dir).map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?;
+    let io = |source| DemoError::Io { path: dir.clone(), source };
+    let entries = std::fs::read_dir(&dir).map_err(io)?;
     let mut files = Vec::new();
     for entry in entries {
-        let path = entry.map_err(|e| format!("cannot list the recordings in {}: {e}", dir.display()))?.path();
+        let path = entry.map_err(io)?.path();
         let Some(name) = path.file_name().and_then(|n| n.to_str()) else { continue };
         if name.ends_with(".txt.gz") && movement.is_none_or(|m| name.starts_with(&format!("{m}_"))) {
             files.push(path);

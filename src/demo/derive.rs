@@ -17,7 +17,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::uiprmd::{read_any, ReadOptions};
 use super::Demonstration;
-use crate::error::DemoError;
+use crate::error::{DemoError, InputError};
 
 /// One way of deriving a recording from another.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,7 +74,7 @@ pub fn names() -> Vec<String> {
 
 /// The kinds a `--derive` list names (`cut10,noise2mm` or `all`); an unknown name is an error
 /// listing the valid ones.
-pub fn parse_list(list: &[String]) -> Result<Vec<Derivation>, String> {
+pub fn parse_list(list: &[String]) -> Result<Vec<Derivation>, InputError> {
     let mut out = Vec::new();
     for name in list {
         if name == "all" {
@@ -83,7 +83,13 @@ pub fn parse_list(list: &[String]) -> Result<Vec<Derivation>, String> {
         }
         match all().into_iter().find(|d| d.name() == *name) {
             Some(d) => out.push(d),
-            None => return Err(format!("--derive {name}: unknown kind; valid: all, {}", names().join(", "))),
+            None => {
+                return Err(InputError::UnknownChoice {
+                    what: "--derive kind",
+                    name: name.clone(),
+                    valid: format!("all, {}", names().join(", ")),
+                })
+            }
         }
     }
     out.dedup();

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
-use crate::error::DemoError;
+use crate::error::{DemoError, InputError};
 use crate::robot::model::Arm;
 
 /// Command-line arguments naming a demonstration (flattened into each binary's own).
@@ -57,11 +57,10 @@ impl DemoArgs {
 
 /// The synthetic motion named by `--motion NAME` (the error lists the names, and the way to give
 /// a recording instead).
-pub fn synthetic_motion(name: &str) -> Result<Motion, String> {
-    Motion::from_name(name).ok_or_else(|| {
-        format!(
-            "--motion {name}: no such synthetic motion (one of {}); or give a recording with --demo PATH",
-            Motion::ALL.map(|m| m.name()).join(", ")
-        )
+pub fn synthetic_motion(name: &str) -> Result<Motion, InputError> {
+    Motion::from_name(name).ok_or_else(|| InputError::UnknownChoice {
+        what: "synthetic motion (--motion)",
+        name: name.into(),
+        valid: format!("{}; or give a recording with --demo PATH", Motion::ALL.map(|m| m.name()).join(", ")),
     })
 }

@@ -1,11 +1,13 @@
-//! The pipeline of `validate`'s default run beside its model and fit checks: the paper's
-//! experiments in MuJoCo ([`paper_experiments`]) and a corpus run with its reports
-//! ([`corpus_reports`]). The command parses its arguments, shows progress and prints; these run
-//! the cases and write the files.
+//! The pipeline of `validate`: the default run ([`default_run`]: the model and fit checks, the
+//! paper's experiments in MuJoCo ([`paper_experiments`]) and a corpus run with its reports
+//! ([`corpus_reports`])), one case ([`single_case`]) and the checks' report ([`write_checks`]).
+//! The command parses its arguments and prints; these run the cases and write the files.
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use super::error::{write_text as write, ExperimentError};
+use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::output::{run_and_write, write_case};
 use super::outputs::report::{self, report, table_iii};
 use super::run::case::{summary_json, Case, RunSummary};
@@ -15,12 +17,8 @@ use super::run::run_key::Controller;
 use super::studies::corpus_run::{self, CorpusSpec};
 use super::studies::{hand_error, limits, table3};
 use crate::closed_loop::RunOptions;
-use crate::io::{write_doc_blocks, DocBlock};
 use crate::mujoco::checks::CheckResult;
-
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    crate::io::write_atomic(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
-}
+use crate::mujoco::suite::model_checks;
 
 /// The paper's experiments in MuJoCo, the cases of `paper::paper_cases`: writes summary.json,
 /// report.md, trajectories/ and the blocks of the Table III and experiment 2 under `out` (with
@@ -31,7 +29,7 @@ pub fn paper_experiments(
     out: &Path,
     docs: Option<&Path>,
     done: &(dyn Fn() + Sync),
-) -> Result<Vec<CheckResult>, String> {
+) -> Result<Vec<CheckResult>, ExperimentError> {
     let opts = RunOptions::default();
     // The cases are independent (each writes its own files): run side by side, kept in order.
     let per_case: Vec<Vec<RunSummary>> = cases
@@ -41,14 +39,14 @@ pub fn paper_experiments(
             done();
             r
         })
-        .collect();
+        .collect::<Result<_, _>>()?;
     let mut rows: Vec<RunSummary> = per_case.into_iter().flatten().collect();
     let mut calibrations = Vec::new();
     for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
         let c = calibrated_case(paper::plain_1kg(cases, motion)?, &rows, &opts)?;
         write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
         // The files of the runs at the calibrated limit (the probes write none).
-        write_case(out, c.case(), &c.runs);
+        write_case(out, c.case(), &c.runs)?;
         rows.extend(c.runs.rows.iter().cloned());
         calibrations.push(c);
     }
@@ -66,12 +64,14 @@ pub fn paper_experiments(
 
 /// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
 /// DMP's peak in `rows` (or the lowest limit held where that is not).
-fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, String> {
+fn calibrated_case(case: &Case, rows: &[RunSummary], opts: &RunOptions) -> Result<limits::Calibrated, ExperimentError> {
     let dmp = rows
         .iter()
         .find(|r| r.case == case.stem() && r.controller == Controller::Dmp)
         .and_then(|r| r.metrics.as_ref())
-        .ok_or_else(|| format!("the {} DMP run at 1 kg failed", case.motion))?;
+        .ok_or_else(|| {
+            ExperimentError::run(format!("the {} DMP at 1 kg", case.motion), "it failed (summary.json says why)")
+        })?;
     limits::calibrated(case, crate::closed_loop::metrics::peak(dmp), opts)
 }
 
@@ -95,10 +95,10 @@ pub struct CorpusReports {
 /// The corpus run of `files` under `spec`: `out/corpus.csv`, `out/corpus.md`, `out/table3.csv`,
 /// `out/table3.md`, and the hand's orientation under both mappings of the correspondence
 /// (`out/hand_error.csv`, `out/hand_error.md`).
-pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, String> {
+pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, ExperimentError> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(&spec.payloads)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("--out {}: cannot create the folder: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
     let hands = hand_error::hand_errors(&files)?;
     let hand_md = hand_error::hand_error_md(&hands);
     write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
@@ -120,4 +120,83 @@ pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Resul
         recordings: files.len(),
         outside: corpus_run::runs_outside(&rows),
     })
+}
+
+/// What `validate`'s default run runs and where it writes.
+#[derive(Debug, Clone)]
+pub struct DefaultRun<'a> {
+    /// The results folder.
+    pub out: &'a Path,
+    /// The repository's root, to write the documents' blocks (`--write-docs`); none: only
+    /// `out/blocks/`.
+    pub docs: Option<&'a Path>,
+    /// Random joint states per arm of the model checks.
+    pub states: usize,
+    /// Their seed.
+    pub seed: u64,
+    /// The corpus run (into `out/corpus`).
+    pub corpus: CorpusSpec,
+}
+
+/// `validate`'s default run: the model checks against MuJoCo, the fit checks, the paper's
+/// experiments and the corpus run over the shipped recordings, with a progress bar on a
+/// terminal; the checks of all, and the corpus run's reports.
+pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports), ExperimentError> {
+    std::fs::create_dir_all(spec.out).map_err(ExperimentError::write(spec.out))?;
+    let mut results = model_checks(spec.states, spec.seed)?;
+    results.extend(super::run::checks::fit_checks());
+    let cases = paper::paper_cases()?;
+    let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
+    );
+    let experiments = paper_experiments(&cases, spec.out, spec.docs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    results.extend(experiments?);
+    let corpus = corpus_reports(&[crate::demo::corpus::vicon_dir()], &spec.corpus, &spec.out.join("corpus"))?;
+    results.extend(corpus.checks.iter().cloned());
+    let blocks = [
+        DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures.clone() },
+        DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: corpus.table3_md.clone() },
+        DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: corpus.hand_md.clone() },
+    ];
+    write_doc_blocks(spec.out, &blocks, spec.docs)?;
+    Ok((results, corpus))
+}
+
+/// One case on any input: the PSM fitted, both controllers in MuJoCo, `summary.json`,
+/// `report.md` and the runs' files under `out`; the checks of the runs.
+pub fn single_case(case: &Case, out: &Path) -> Result<Vec<CheckResult>, ExperimentError> {
+    std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
+    let rows = run_and_write(case, &RunOptions::default(), out)?;
+    write(&out.join("summary.json"), &summary_json(&rows))?;
+    write(&out.join("report.md"), &report(&rows, &case.demo.source.display().to_string()))?;
+    Ok(run_checks(&rows))
+}
+
+/// The checks as a Markdown table (`model_checks.md`).
+pub fn checks_md(results: &[CheckResult]) -> String {
+    let mut md = String::from(
+        "| check | samples | worst | tolerance | unit | result | detail |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        md.push_str(&format!(
+            "| {} | {} | {:.2e} | {:.2e} | {} | {} | {} |\n",
+            r.name,
+            r.samples,
+            r.worst,
+            r.tolerance,
+            r.unit,
+            r.verdict(),
+            r.detail
+        ));
+    }
+    md
+}
+
+/// Writes `model_checks.json` and `model_checks.md` under `out`.
+pub fn write_checks(out: &Path, results: &[CheckResult]) -> Result<(), ExperimentError> {
+    let json = serde_json::to_string_pretty(&serde_json::json!({ "model_checks": results })).expect("serialisable");
+    write(&out.join("model_checks.json"), &json)?;
+    write(&out.join("model_checks.md"), &checks_md(results))
 }

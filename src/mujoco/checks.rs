@@ -96,6 +96,15 @@ impl CheckResult {
     pub fn fails(&self) -> bool {
         !self.passed && !self.open
     }
+
+    /// The check's result as reports show it: `pass`, `FAIL`, or `fail (open)` for an open bound.
+    pub fn verdict(&self) -> &'static str {
+        match (self.passed, self.open) {
+            (true, _) => "pass",
+            (false, false) => "FAIL",
+            (false, true) => "fail (open)",
+        }
+    }
 }
 
 /// A random state inside the joint limits: q uniform in [lower, upper], qd uniform within

@@ -64,6 +64,9 @@ pub enum SweepError {
     /// `--shard` that cannot be read.
     #[error("--shard {0}: expected i/n with 0 <= i < n (e.g. 0/4, the Slurm array index and the array size)")]
     BadShard(String),
+    /// What the experiments layer below refused (a recording, a configuration, a flag, a file).
+    #[error(transparent)]
+    Experiment(#[from] crate::experiments::ExperimentError),
     /// Files that cannot be read, written, or merged.
     #[error("{path}: {message}")]
     File {

@@ -20,6 +20,7 @@ use nalgebra::Vector3;
 use super::foxglove::{self, Color, LinePrimitive, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Time};
 use crate::closed_loop::{Metrics, Record};
 use crate::correspondence::overlay::HumanArm;
+use crate::experiments::error::ExperimentError;
 use crate::mujoco::scene::{Body, BodyPose, Geom};
 use crate::mujoco::sim::Sim;
 use crate::robot::{Arm, Data, Model};
@@ -69,12 +70,13 @@ pub struct RobotScene {
 impl RobotScene {
     /// The poses of every body at the logged steps of `rec` (the moving `arm` at its executed
     /// q, the other at its recorded q), by MuJoCo's kinematics on `sim`.
-    pub fn of_run(sim: &mut Sim, arm: Arm, rec: &Record) -> Result<RobotScene, String> {
+    /// An error names the step whose state MuJoCo could not take.
+    pub fn of_run(sim: &mut Sim, arm: Arm, rec: &Record) -> Result<RobotScene, ExperimentError> {
         let mut poses = Vec::with_capacity(rec.t.len() / LOG_EVERY + 1);
         for k in (0..rec.t.len()).step_by(LOG_EVERY) {
             poses.push(
                 sim.body_poses(&[(arm, &rec.q[k]), (arm.other(), &rec.other_q[k])])
-                    .map_err(|e| format!("step {k}: {e}"))?,
+                    .map_err(|e| ExperimentError::run(format!("step {k} of the run"), e.to_string()))?,
             );
         }
         Ok(RobotScene { bodies: sim.bodies(), geoms: sim.geoms(), poses })
@@ -94,11 +96,11 @@ pub fn write(
     scene: &RobotScene,
     model: &Model,
     demo: &Demonstrated,
-) -> Result<(), String> {
+) -> Result<(), ExperimentError> {
     crate::io::write_atomic_with(path, |w| {
         write_log(w, rec, metrics, scene, model, demo).map_err(std::io::Error::other)
     })
-    .map_err(|e| format!("{}: {e}", path.display()))
+    .map_err(|e| ExperimentError::Log { path: path.to_path_buf(), message: e.to_string() })
 }
 
 /// The messages of a log, in time order, to `w`.
@@ -109,19 +111,15 @@ pub fn write_log<W: Write + Seek>(
     scene: &RobotScene,
     model: &Model,
     demo: &Demonstrated,
-) -> Result<(), String> {
-    let err = |e: mcap::McapError| e.to_string();
-    let mut w =
-        mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("").create(w).map_err(err)?;
-    let vec_schema = w.add_schema("psm.JointVector", "jsonschema", VECTOR_SCHEMA.as_bytes()).map_err(err)?;
-    let metrics_schema = w.add_schema("psm.Metrics", "jsonschema", br#"{"type":"object"}"#).map_err(err)?;
-    let tf_schema = w
-        .add_schema(foxglove::FRAME_TRANSFORMS, "jsonschema", foxglove::FRAME_TRANSFORMS_SCHEMA.as_bytes())
-        .map_err(err)?;
-    let scene_schema =
-        w.add_schema(foxglove::SCENE_UPDATE, "jsonschema", foxglove::SCENE_UPDATE_SCHEMA.as_bytes()).map_err(err)?;
+) -> Result<(), mcap::McapError> {
+    let mut w = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("").create(w)?;
+    let vec_schema = w.add_schema("psm.JointVector", "jsonschema", VECTOR_SCHEMA.as_bytes())?;
+    let metrics_schema = w.add_schema("psm.Metrics", "jsonschema", br#"{"type":"object"}"#)?;
+    let tf_schema =
+        w.add_schema(foxglove::FRAME_TRANSFORMS, "jsonschema", foxglove::FRAME_TRANSFORMS_SCHEMA.as_bytes())?;
+    let scene_schema = w.add_schema(foxglove::SCENE_UPDATE, "jsonschema", foxglove::SCENE_UPDATE_SCHEMA.as_bytes())?;
     let meta = BTreeMap::new();
-    let mut channel = |schema: u16, topic: &str| w.add_channel(schema, topic, "json", &meta).map_err(err);
+    let mut channel = |schema: u16, topic: &str| w.add_channel(schema, topic, "json", &meta);
     let tf = channel(tf_schema, "/tf")?;
     let robot = channel(scene_schema, "/scene/robot")?;
     let human = channel(scene_schema, "/scene/human")?;
@@ -130,13 +128,12 @@ pub fn write_log<W: Write + Seek>(
         ["/joint_states", "/reference", "/torque"].iter().map(|t| channel(vec_schema, t)).collect::<Result<_, _>>()?;
     let metrics_ch = channel(metrics_schema, "/metrics")?;
     let mut seq = 0u32;
-    let mut put = |w: &mut mcap::Writer<W>, ch: u16, t: f64, msg: &dyn erased::Json| -> Result<(), String> {
+    let mut put = |w: &mut mcap::Writer<W>, ch: u16, t: f64, msg: &dyn erased::Json| -> Result<(), mcap::McapError> {
         let ns = Time::nanos(t);
         w.write_to_known_channel(
             &mcap::records::MessageHeader { channel_id: ch, sequence: seq, log_time: ns, publish_time: ns },
             &msg.to_json(),
-        )
-        .map_err(err)?;
+        )?;
         seq += 1;
         Ok(())
     };
@@ -160,7 +157,7 @@ pub fn write_log<W: Write + Seek>(
     }
     let end = rec.t[rec.t.len() - 1];
     put(&mut w, metrics_ch, end, &serde_json::to_value(metrics).expect("serialisable"))?;
-    w.finish().map_err(err)?;
+    w.finish()?;
     Ok(())
 }
 

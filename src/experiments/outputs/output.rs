@@ -12,9 +12,9 @@ use super::mcap_log::{self, Demonstrated, RobotScene};
 use super::strips;
 use crate::closed_loop::{Record, RunOptions};
 use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
+use crate::experiments::error::{write_text, ExperimentError};
 use crate::experiments::run::case::{run_case_kept, Case, CaseRuns, Ran, RunSummary};
 use crate::experiments::run::run_key::Controller;
-use crate::io::write_atomic;
 use crate::mujoco::sim::Sim;
 use crate::robot::Data;
 
@@ -28,10 +28,10 @@ fn colour(controller: Controller) -> RGBColor {
 
 /// Runs PSM and DMP on `case` (`experiments::case::run_case`) and writes their files under `out`
 /// ([`write_case`]): their rows.
-pub fn run_and_write(case: &Case, opts: &RunOptions, out: &Path) -> Vec<RunSummary> {
+pub fn run_and_write(case: &Case, opts: &RunOptions, out: &Path) -> Result<Vec<RunSummary>, ExperimentError> {
     let runs = run_case_kept(case, opts);
-    write_case(out, case, &runs);
-    runs.rows
+    write_case(out, case, &runs)?;
+    Ok(runs.rows)
 }
 
 /// A run's trajectory as CSV.
@@ -57,28 +57,19 @@ pub fn trajectory_csv(rec: &Record) -> String {
 
 /// Writes every file of one case under `out`: per run, its trajectory and log; then the case's
 /// plots of the runs and its strip of the human and the robot (`plots/<case>-strip.svg`).
-/// Nothing when no rig could be built for the case.
-pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) {
-    let Some((runs, target, model)) = case_runs.ran() else { return };
+/// Nothing when no rig could be built for the case. The first file that cannot be written is the
+/// error (the files before it stay: each is whole, written atomically).
+pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) -> Result<(), ExperimentError> {
+    let Some((runs, target, model)) = case_runs.ran() else { return Ok(()) };
     let c = &target.c;
     let human = human_on_robot(model, &case.demo, &c.q);
     let end_effector = mcap_log::end_effector_path(model, &c.q);
     let demo = Demonstrated { t: &c.t, human: &human, end_effector: &end_effector };
-    let mut sim = Sim::yumi();
+    let mut sim = Sim::yumi()?;
     for Ran { row, metrics, record: rec } in &runs {
-        let path = out.join("trajectories").join(format!("{}.csv", row.run));
-        if let Err(e) = write_atomic(&path, trajectory_csv(rec).as_bytes()) {
-            eprintln!("validate: cannot write {}: {e}", path.display());
-        }
-        let path = out.join("mcap").join(format!("{}.mcap", row.run));
-        let logged = sim
-            .as_mut()
-            .map_err(|e| e.to_string())
-            .and_then(|sim| RobotScene::of_run(sim, case.demo.arm, rec))
-            .and_then(|scene| mcap_log::write(&path, rec, metrics, &scene, model, &demo));
-        if let Err(e) = logged {
-            eprintln!("validate: mcap {}: {e}", path.display());
-        }
+        write_text(&out.join("trajectories").join(format!("{}.csv", row.run)), &trajectory_csv(rec))?;
+        let scene = RobotScene::of_run(&mut sim, case.demo.arm, rec)?;
+        mcap_log::write(&out.join("mcap").join(format!("{}.mcap", row.run)), rec, metrics, &scene, model, &demo)?;
     }
     let series: Vec<super::plots::Series> =
         runs.iter().map(|r| (r.row.controller.label(), r.record, colour(r.row.controller))).collect();
@@ -112,24 +103,18 @@ pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) {
         case.payload_kg(),
         case.torque_limit_nm().map_or(String::new(), |l| format!(", {l} N m limit"))
     );
-    for result in [
-        strips::strip(
-            &out.join("plots").join(format!("{stem}-strip.svg")),
-            &format!("{title}: the human and the robot"),
-            &times,
-            &shown,
-            &rows,
-        ),
-        super::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series),
-        super::plots::torques(
-            &out.join("plots").join(format!("{stem}-torques.svg")),
-            &title,
-            &series,
-            case.torque_limit_nm(),
-        ),
-    ] {
-        if let Err(e) = result {
-            eprintln!("validate: plot: {e}");
-        }
-    }
+    strips::strip(
+        &out.join("plots").join(format!("{stem}-strip.svg")),
+        &format!("{title}: the human and the robot"),
+        &times,
+        &shown,
+        &rows,
+    )?;
+    super::plots::joints(&out.join("plots").join(format!("{stem}-joints.svg")), &title, &c.t, &c.q, &series)?;
+    super::plots::torques(
+        &out.join("plots").join(format!("{stem}-torques.svg")),
+        &title,
+        &series,
+        case.torque_limit_nm(),
+    )
 }

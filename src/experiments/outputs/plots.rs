@@ -1,24 +1,15 @@
 //! SVG plots of the experiments (plotters): joint trajectories of the demonstration, the PSM and
 //! the DMP over time, like the paper's Figs. 4-5, and the applied torques with the torque limit.
-//! Text uses the DejaVu Sans font shipped in `assets/fonts` (no system font needed). Each plot is
-//! rendered to a string and written through a temporary file and a rename.
+//! Each is drawn on [`super::svg`]'s canvas.
 use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::svg::{legend, render, Area, DrawError, PALETTE};
 use crate::closed_loop::Record;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
 use crate::experiments::studies::tradeoff::{Row, MAX_EE_PATH_ERROR_M};
-
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
-/// Registers the shipped font as `sans-serif` (once).
-pub(crate) fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
 
 /// ABB joint numbers in kinematic order.
 const JOINTS: [&str; 7] = ["1", "2", "7", "3", "4", "5", "6"];
@@ -32,23 +23,19 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn draw<F>(path: &Path, title: &str, panels: usize, body: F) -> Result<(), String>
+/// `panels` panels in two columns under `title`, panel `j` drawn by `body(j, area)`.
+fn draw<F>(path: &Path, title: &str, panels: usize, body: F) -> Result<(), ExperimentError>
 where
-    F: Fn(usize, &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+    F: Fn(usize, &Area) -> Result<(), DrawError>,
 {
-    register_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1400, 1000)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    render(path, (1400, 1000), |root| {
+        let root = root.titled(title, ("sans-serif", 22))?;
         let areas = root.split_evenly((panels.div_ceil(2), 2));
         for (j, area) in areas.iter().enumerate().take(panels) {
             body(j, area)?;
         }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        Ok(())
+    })
 }
 
 type Panel<'a, 'b> = ChartContext<
@@ -59,20 +46,19 @@ type Panel<'a, 'b> = ChartContext<
 
 /// One panel: caption, time axis [0, t_end], y range, mesh drawn.
 fn panel<'a, 'b>(
-    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    area: &'a Area<'b>,
     caption: String,
     t_end: f64,
     lo: f64,
     hi: f64,
-) -> Result<Panel<'a, 'b>, String> {
+) -> Result<Panel<'a, 'b>, DrawError> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 16))
         .margin(6)
         .x_label_area_size(24)
         .y_label_area_size(48)
-        .build_cartesian_2d(0.0..t_end, lo..hi)
-        .map_err(|e| e.to_string())?;
-    chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+        .build_cartesian_2d(0.0..t_end, lo..hi)?;
+    chart.configure_mesh().x_desc("t [s]").label_style(("sans-serif", 12)).draw()?;
     Ok(chart)
 }
 
@@ -82,33 +68,32 @@ fn lines<'a, 'b: 'a>(
     chart: &mut Panel<'a, 'b>,
     runs: &[Series],
     value: impl Fn(&Record, usize) -> f64,
-    legend: bool,
-) -> Result<(), String> {
+    with_legend: bool,
+) -> Result<(), DrawError> {
     for (label, rec, colour) in runs {
         let c = *colour;
         chart
             .draw_series(LineSeries::new(
                 (0..rec.t.len()).step_by(5).map(|k| (rec.t[k], value(rec, k))),
                 c.stroke_width(1),
-            ))
-            .map_err(|e| e.to_string())?
+            ))?
             .label(*label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
     }
-    if legend {
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+    if with_legend {
+        legend(chart)?;
     }
     Ok(())
 }
 
 /// Joint angles over time: the demonstration (black) and each run, one panel per joint.
-pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], runs: &[Series]) -> Result<(), String> {
+pub fn joints(
+    path: &Path,
+    title: &str,
+    demo_t: &[f64],
+    demo_q: &[[f64; 7]],
+    runs: &[Series],
+) -> Result<(), ExperimentError> {
     let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
     draw(path, title, 7, |j, area| {
         let (lo, hi) =
@@ -118,8 +103,7 @@ pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], run
             .draw_series(LineSeries::new(
                 demo_t.iter().zip(demo_q).map(|(t, q)| (t - demo_t[0], q[j])),
                 BLACK.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
+            ))?
             .label("demonstration (Q)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
         lines(&mut chart, runs, |r, k| r.q[k][j], j == 0)
@@ -127,7 +111,7 @@ pub fn joints(path: &Path, title: &str, demo_t: &[f64], demo_q: &[[f64; 7]], run
 }
 
 /// Applied torques over time per joint, each run, with +-limit drawn when given.
-pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) -> Result<(), String> {
+pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) -> Result<(), ExperimentError> {
     let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(0.0, f64::max);
     draw(path, title, 7, |j, area| {
         let (mut lo, mut hi) = range(runs.iter().flat_map(|r| r.1.tau.iter().map(move |t| t[j])));
@@ -139,9 +123,7 @@ pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) ->
         // The limit lines, where they fall inside this panel's range.
         if let Some(l) = limit {
             for s in [-l, l].into_iter().filter(|s| (lo..=hi).contains(s)) {
-                chart
-                    .draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1)))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new([(0.0, s), (t_end, s)], RED.stroke_width(1)))?;
             }
         }
         lines(&mut chart, runs, |r, k| r.tau[k][j], j == 0)
@@ -153,7 +135,7 @@ pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
 
 /// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
 /// violations and tracking RMS, one line (with markers) per series.
-pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), String> {
+pub fn sweep(path: &Path, title: &str, x_label: &str, series: &[SweepSeries]) -> Result<(), ExperimentError> {
     panels4(
         path,
         title,
@@ -176,22 +158,10 @@ pub fn panels4(
     x_label: &str,
     captions: [&str; 4],
     series: &[SweepSeries],
-) -> Result<(), String> {
-    let palette = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-        RGBColor(255, 127, 14),
-        RGBColor(140, 86, 75),
-    ];
+) -> Result<(), ExperimentError> {
     let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
-    register_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    render(path, (1400, 900), |root| {
+        let root = root.titled(title, ("sans-serif", 22))?;
         let areas = root.split_evenly((2, 2));
         for (m, area) in areas.iter().enumerate() {
             let (lo, hi) = range(series.iter().flat_map(|s| s.1.iter().map(move |p| p.1[m])).filter(|v| v.is_finite()));
@@ -201,39 +171,29 @@ pub fn panels4(
                 .margin(8)
                 .x_label_area_size(30)
                 .y_label_area_size(56)
-                .build_cartesian_2d(x_lo..x_hi, lo..hi)
-                .map_err(|e| e.to_string())?;
-            chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 12)).draw().map_err(|e| e.to_string())?;
+                .build_cartesian_2d(x_lo..x_hi, lo..hi)?;
+            chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 12)).draw()?;
             for (k, (label, points)) in series.iter().enumerate() {
-                let c = palette[k % palette.len()];
+                let c = PALETTE[k % PALETTE.len()];
                 let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1[m])).filter(|p| p.1.is_finite()).collect();
                 chart
-                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                     .label(label.as_str())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
-                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled()))).map_err(|e| e.to_string())?;
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
             }
             if m == 0 {
-                chart
-                    .configure_series_labels()
-                    .label_font(("sans-serif", 12))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                legend(&mut chart)?;
             }
         }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        Ok(())
+    })
 }
 
 /// Saving against deviation: one line with markers per series of trade-off rows, the PSM's
 /// saving in mean ||tau||^2 against the DMP [%] over its time-free end-effector path error [m],
 /// each point labelled with its weight; the 3 cm bound of the pour preset's choice dashed.
-pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[Row])]) -> Result<(), String> {
-    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[Row])]) -> Result<(), ExperimentError> {
     let pts = |rows: &[Row]| -> Vec<(f64, f64, f64)> {
         rows.iter()
             .filter(|r| r.psm_msq.is_finite())
@@ -243,59 +203,39 @@ pub fn tradeoff(path: &Path, title: &str, series: &[(String, &[Row])]) -> Result
     let all: Vec<(f64, f64, f64)> = series.iter().flat_map(|s| pts(s.1)).collect();
     let (x_lo, x_hi) = range(all.iter().map(|p| p.0).chain([0.0, MAX_EE_PATH_ERROR_M]));
     let (y_lo, y_hi) = range(all.iter().map(|p| p.1).chain([0.0]));
-    register_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (1100, 750)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
+    render(path, (1100, 750), |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
         chart
             .configure_mesh()
             .x_desc("time-free end-effector path error, mean [m]")
             .y_desc("saving in mean ||tau||^2 vs the DMP [%]")
             .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let bound = MAX_EE_PATH_ERROR_M;
-        chart
-            .draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1)))
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(DashedLineSeries::new([(bound, y_lo), (bound, y_hi)], 6, 4, BLACK.stroke_width(1)))?;
         for (k, (label, rows)) in series.iter().enumerate() {
-            let c = palette[k % palette.len()];
+            let c = PALETTE[k % PALETTE.len()];
             let p = pts(rows);
             chart
-                .draw_series(LineSeries::new(p.iter().map(|q| (q.0, q.1)), c.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .draw_series(LineSeries::new(p.iter().map(|q| (q.0, q.1)), c.stroke_width(2)))?
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
-            chart.draw_series(p.iter().map(|q| Circle::new((q.0, q.1), 4, c.filled()))).map_err(|e| e.to_string())?;
-            chart
-                .draw_series(
-                    p.iter()
-                        .map(|q| Text::new(format!("{}", q.2), (q.0, q.1), ("sans-serif", 11).into_font().color(&c))),
-                )
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(p.iter().map(|q| Circle::new((q.0, q.1), 4, c.filled())))?;
+            chart.draw_series(
+                p.iter().map(|q| Text::new(format!("{}", q.2), (q.0, q.1), ("sans-serif", 11).into_font().color(&c))),
+            )?;
         }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        legend(&mut chart)
+    })
 }
 
 /// `coriolis_speed.svg`: steps over, worst excess, Coriolis share and tracking against speed, per model.
-pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), String> {
+pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), ExperimentError> {
     let series: Vec<SweepSeries> = ["eq11", "full"]
         .iter()
         .map(|model| {

@@ -11,7 +11,9 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 use plotters::prelude::*;
 
+use super::svg::render;
 use crate::correspondence::overlay::HumanArm;
+use crate::experiments::error::ExperimentError;
 
 /// Instants per strip.
 pub const INSTANTS: usize = 5;
@@ -50,8 +52,13 @@ fn projection(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>, Vector3<f
 
 /// Writes the strip to `path`: `human` at the demonstration frames `frames` (times `times` [s]
 /// on the run's clock) and each run's robot points at the same instants.
-pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: &[RobotRow]) -> Result<(), String> {
-    super::plots::register_font();
+pub fn strip(
+    path: &Path,
+    title: &str,
+    times: &[f64],
+    human: &[HumanArm],
+    runs: &[RobotRow],
+) -> Result<(), ExperimentError> {
     let mut all: Vec<Vector3<f64>> = human.iter().flat_map(|h| h.points()).collect();
     all.extend(runs.iter().flat_map(|(_, _, at)| at.iter().flatten().copied()));
     let (c, right, up) = projection(&all);
@@ -66,19 +73,15 @@ pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: 
     let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-3);
     let mid = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
     let rows = 1 + runs.len();
-    let mut svg = String::new();
-    {
-        let size = (PANEL * times.len() as u32 + LABELS, PANEL * rows as u32 + 40);
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root.titled(title, ("sans-serif", 18)).map_err(|e| e.to_string())?;
+    let size = (PANEL * times.len() as u32 + LABELS, PANEL * rows as u32 + 40);
+    render(path, size, |root| {
+        let root = root.titled(title, ("sans-serif", 18))?;
         let (labels, panels) = root.split_horizontally(LABELS);
         let label_rows = labels.split_evenly((rows, 1));
         let grey = RGBColor(190, 190, 190);
         for (r, area) in label_rows.iter().enumerate() {
             let text = if r == 0 { "human (mapped)" } else { runs[r - 1].0 };
-            area.draw_text(text, &("sans-serif", 15).into_text_style(area), (6, PANEL as i32 / 2))
-                .map_err(|e| e.to_string())?;
+            area.draw_text(text, &("sans-serif", 15).into_text_style(area), (6, PANEL as i32 / 2))?;
         }
         let cells = panels.split_evenly((rows, times.len()));
         for (i, cell) in cells.iter().enumerate() {
@@ -87,9 +90,8 @@ pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: 
             let mut chart = ChartBuilder::on(cell)
                 .caption(caption, ("sans-serif", 14))
                 .margin(4)
-                .build_cartesian_2d((mid.0 - half)..(mid.0 + half), (mid.1 - half)..(mid.1 + half))
-                .map_err(|e| e.to_string())?;
-            chart.plotting_area().fill(&RGBColor(248, 248, 248)).map_err(|e| e.to_string())?;
+                .build_cartesian_2d((mid.0 - half)..(mid.0 + half), (mid.1 - half)..(mid.1 + half))?;
+            chart.plotting_area().fill(&RGBColor(248, 248, 248))?;
             let h: Vec<(f64, f64)> = human[col].points().iter().map(to2).collect();
             let (pts, colour, width) = if r == 0 {
                 (h.clone(), RGBColor(217, 84, 26), 3)
@@ -97,16 +99,11 @@ pub fn strip(path: &Path, title: &str, times: &[f64], human: &[HumanArm], runs: 
                 (runs[r - 1].2[col].iter().map(to2).collect(), runs[r - 1].1, 4)
             };
             if r > 0 {
-                chart
-                    .draw_series(LineSeries::new(h.iter().copied(), grey.stroke_width(2)))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new(h.iter().copied(), grey.stroke_width(2)))?;
             }
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(width)))
-                .map_err(|e| e.to_string())?;
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(width)))?;
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
         }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    crate::io::write_atomic(path, svg.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        Ok(())
+    })
 }

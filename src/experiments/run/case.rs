@@ -1,20 +1,18 @@
 //! One case of an experiment: a demonstration, the PSM configuration it is learned with (payload
 //! and torque limit included, held here once), and an optional push. [`run_case`] fits the PSM,
 //! learns the DMP from the same joint trajectories and runs both closed-loop in MuJoCo on one
-//! rig, built once per case; [`RunSummary`] is one run's row of `summary.json`. The files of a
+//! rig, built once per case; each run gives a [`RunSummary`] (`super::summary`). The files of a
 //! case's runs are written by `experiments::output` from its [`CaseRuns`].
-use serde::{Deserialize, Serialize};
-
-use super::run_key::Controller;
-use super::task::{self, PourOutcome, Task};
+use super::run_key::{Controller, RunKey};
+pub use super::summary::{read_summary, run_of, summary_json, FitOutcome, RunSummary, SummaryRow, SUMMARY_FORMAT};
+use super::task::{self, Task};
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Correspondence, Mapping, Options};
 use crate::demo::Demonstration;
 use crate::dmp::{Dmp, DmpConfig};
 use crate::error::InputError;
 use crate::phase_space::config::PsmConfig;
-use crate::phase_space::fit::algorithm2::{fit, FitError, FitStatus};
-use crate::phase_space::fit::qp::Family;
+use crate::phase_space::fit::algorithm2::fit;
 use crate::phase_space::policy::rollout::demo_start;
 use crate::robot::{Payload, Vec7};
 
@@ -77,176 +75,28 @@ impl Case {
         self.config.constraints.torque_limit
     }
 
-    /// The case's stem: motion, payload, limit, preset and push (`scaption-1kg-16nm-push`).
+    /// The key of this case's run of `controller`.
+    pub fn key(&self, controller: Controller) -> RunKey {
+        RunKey {
+            motion: self.motion.clone(),
+            recording: self.demo.source.display().to_string(),
+            payload_kg: self.payload_kg(),
+            torque_limit_nm: self.torque_limit_nm(),
+            preset: self.preset.clone(),
+            pushed: self.push.is_some(),
+            controller,
+        }
+    }
+
+    /// The case's stem ([`RunKey::stem`], `scaption-1kg-16nm-push`).
     pub fn stem(&self) -> String {
-        let lim = self.torque_limit_nm().map_or(String::new(), |l| format!("-{l}nm"));
-        let preset = self.preset.as_ref().map_or(String::new(), |p| format!("-{p}-preset"));
-        let push = if self.push.is_some() { "-push" } else { "" };
-        format!("{}-{}kg{lim}{preset}{push}", self.motion, self.payload_kg())
+        self.key(Controller::Psm).stem()
     }
 
-    /// The name of this case's run of `controller`: the stem and the controller.
+    /// The name of this case's run of `controller` ([`RunKey::name`]).
     pub fn run_name(&self, controller: Controller) -> String {
-        format!("{}-{controller}", self.stem())
+        self.key(controller).name()
     }
-}
-
-/// What became of a run's learning step.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum FitOutcome {
-    /// The PSM fit returned a policy, with this status.
-    Fitted {
-        /// How the fit went.
-        status: FitStatus,
-    },
-    /// The PSM fit is infeasible because of these constraint families.
-    Infeasible {
-        /// The families whose removal alone makes it feasible.
-        families: Vec<Family>,
-        /// The fit's message (sub-movement, alternation, subproblem).
-        message: String,
-    },
-    /// The solver broke down.
-    SolverFailed {
-        /// The fit's message.
-        message: String,
-    },
-    /// The demonstration or configuration cannot be learned (no run).
-    BadInput {
-        /// What is wrong.
-        message: String,
-    },
-    /// The DMP: weights by least squares, no status.
-    LeastSquares,
-}
-
-impl FitOutcome {
-    fn of(e: &FitError) -> Self {
-        match e {
-            FitError::Infeasible { families, .. } => {
-                Self::Infeasible { families: families.clone(), message: e.to_string() }
-            }
-            FitError::StaticallyInfeasible(_) => {
-                Self::Infeasible { families: vec![Family::TorqueLimits], message: e.to_string() }
-            }
-            FitError::Solver { .. } => Self::SolverFailed { message: e.to_string() },
-            _ => Self::BadInput { message: e.to_string() },
-        }
-    }
-
-    /// The fit ended infeasible.
-    pub fn is_infeasible(&self) -> bool {
-        matches!(self, Self::Infeasible { .. })
-    }
-}
-
-impl std::fmt::Display for FitOutcome {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Fitted { status } => write!(f, "{status}"),
-            Self::Infeasible { message, .. } => write!(f, "infeasible: {message}"),
-            Self::SolverFailed { message } => write!(f, "solver failed: {message}"),
-            Self::BadInput { message } => write!(f, "bad input: {message}"),
-            Self::LeastSquares => write!(f, "n/a (least squares)"),
-        }
-    }
-}
-
-/// One run (PSM or DMP on one case): the case, the fit's outcome, the metrics.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RunSummary {
-    /// Run name (file stem of its trajectory).
-    pub run: String,
-    /// The motion.
-    pub motion: String,
-    /// The demonstration (path relative to the repository, or `synthetic:<motion>`).
-    pub demo: String,
-    /// The controller of the run.
-    pub controller: Controller,
-    /// Robot arm.
-    pub arm: String,
-    /// Payload [kg].
-    pub payload_kg: f64,
-    /// Torque limit of the fit [N m] (null if none).
-    pub torque_limit_nm: Option<f64>,
-    /// The learning step's outcome.
-    pub fit: FitOutcome,
-    /// Mean hand orientation error of the case's correspondence [deg] (null without hand
-    /// markers; docs/correspondence.md).
-    #[serde(default)]
-    pub hand_error_mean_deg: Option<f64>,
-    /// Largest hand orientation error of the correspondence [deg] (null without hand markers).
-    #[serde(default)]
-    pub hand_error_max_deg: Option<f64>,
-    /// The task measure of the run (null when the case has no task or there was no run).
-    #[serde(default)]
-    pub task: Option<PourOutcome>,
-    /// The metrics (null when there was no run).
-    pub metrics: Option<Metrics>,
-    /// The case's stem (`Case::stem`): the run's name without its controller.
-    #[serde(default)]
-    pub case: String,
-    /// The preset's name when it is not the motion's own (`Case::preset`).
-    #[serde(default)]
-    pub preset: Option<String>,
-    /// Whether the run was pushed (`Case::push`).
-    #[serde(default)]
-    pub pushed: bool,
-}
-
-/// A [`RunSummary`] as `summary.json` holds it (schema: docs/results.md): the outcome as text in
-/// `fit_status`, the metrics inline.
-#[derive(Serialize)]
-struct SummaryRow<'a> {
-    run: &'a str,
-    motion: &'a str,
-    demo: &'a str,
-    controller: Controller,
-    arm: &'a str,
-    payload_kg: f64,
-    torque_limit_nm: Option<f64>,
-    fit_status: String,
-    hand_error_mean_deg: Option<f64>,
-    hand_error_max_deg: Option<f64>,
-    task_success: Option<bool>,
-    task: &'a Option<PourOutcome>,
-    #[serde(flatten)]
-    metrics: &'a Option<Metrics>,
-}
-
-impl RunSummary {
-    /// The row as `summary.json` holds it.
-    pub fn to_json(&self) -> serde_json::Value {
-        let row = SummaryRow {
-            run: &self.run,
-            motion: &self.motion,
-            demo: &self.demo,
-            controller: self.controller,
-            arm: &self.arm,
-            payload_kg: self.payload_kg,
-            torque_limit_nm: self.torque_limit_nm,
-            fit_status: self.fit.to_string(),
-            hand_error_mean_deg: self.hand_error_mean_deg,
-            hand_error_max_deg: self.hand_error_max_deg,
-            task_success: self.task.as_ref().map(|t| t.success),
-            task: &self.task,
-            metrics: &self.metrics,
-        };
-        serde_json::to_value(row).expect("serialisable")
-    }
-}
-
-/// The run of `controller` among `rows` (the first, when a slice holds several cases).
-pub fn run_of(rows: &[RunSummary], controller: Controller) -> Option<&RunSummary> {
-    rows.iter().find(|r| r.controller == controller)
-}
-
-/// `summary.json` for the runs.
-pub fn summary_json(rows: &[RunSummary]) -> String {
-    let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
-    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-validate-summary", "version": 1, "runs": runs }))
-        .expect("serialisable")
 }
 
 /// The demonstration mapped onto the robot, and its goal (the last frame).

@@ -11,6 +11,7 @@ use crate::correspondence::{correspond, Options};
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input, Demonstration};
+use crate::experiments::error::ExperimentError;
 use crate::mujoco::checks::CheckResult;
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::algorithm2::fit;
@@ -20,26 +21,34 @@ use crate::robot::Model;
 /// Largest constraint residual accepted of a fit's result (its verification at the samples).
 pub const FIT_RESIDUAL_TOL: f64 = 1e-7;
 
-/// One fit's figures: worst constraint residual, offline RMS by time [rad], solved and at goal.
-type FitFigures = (f64, f64, bool);
+/// One fit's figures.
+struct FitFigures {
+    /// Worst constraint residual of the result at the samples.
+    worst_residual: f64,
+    /// The offline closed loop's RMS by time against the demonstration [rad].
+    rms_by_time_rad: f64,
+    /// Solved, and the offline closed loop at its goal.
+    reached: bool,
+}
 
-fn fit_one(d: &Demonstration, preset: &str) -> Result<FitFigures, String> {
-    let model = Model::yumi(d.arm).map_err(|e| e.to_string())?;
+fn fit_one(d: &Demonstration, preset: &str) -> Result<FitFigures, ExperimentError> {
+    let model = Model::yumi(d.arm)?;
     let c = correspond(&model, d, &Options::default());
-    let cfg = PsmConfig::preset(preset).map_err(|e| e.to_string())?;
-    let (policy, rep) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| format!("{}: {e}", d.source.display()))?;
+    let cfg = PsmConfig::preset(preset)?;
+    let (policy, rep) = fit(&model, &c.t, &c.q, &cfg)
+        .map_err(|source| ExperimentError::Fit { what: d.source.display().to_string(), source })?;
     let worst = rep.sub_movements.iter().map(|s| s.verification.worst_residual()).fold(0.0, f64::max);
     let (q0, qd0) = policy.start_state();
     let r = rollout(&policy, q0, qd0, 0.001, 3.0 * d.duration(), None);
     let reached = r.time_to_goal_s.is_some() && r.final_error_rad < GOAL_TOL_RAD && rep.status().is_solved();
-    Ok((worst, rms_by_time(&r, &c.t, &c.q), reached))
+    Ok(FitFigures { worst_residual: worst, rms_by_time_rad: rms_by_time(&r, &c.t, &c.q), reached })
 }
 
 /// The demonstrations of the fit checks, with their group; what could not be read is listed.
 fn fit_demos() -> (Vec<(&'static str, Demonstration)>, Vec<String>) {
     let (mut demos, mut errors) = (Vec::new(), Vec::new());
     match corpus::vicon_files(Some("m10")) {
-        Err(e) => errors.push(e),
+        Err(e) => errors.push(e.to_string()),
         Ok(files) => {
             for f in files {
                 match read(&f, &ReadOptions::default()) {
@@ -69,7 +78,7 @@ pub fn fit_checks() -> Vec<CheckResult> {
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
     );
-    let outcomes: Vec<Result<FitFigures, String>> = jobs
+    let outcomes: Vec<Result<FitFigures, ExperimentError>> = jobs
         .par_iter()
         .map(|&(i, preset)| {
             let out = fit_one(&demos[i].1, preset);
@@ -81,7 +90,7 @@ pub fn fit_checks() -> Vec<CheckResult> {
     let mut rows = vec![recordings_check(read_errors)];
     for group in ["UI-PRMD scaption", "synthetic"] {
         for preset in ["scaption", "pour"] {
-            let mine: Vec<(&Demonstration, &Result<FitFigures, String>)> = jobs
+            let mine: Vec<(&Demonstration, &Result<FitFigures, ExperimentError>)> = jobs
                 .iter()
                 .zip(&outcomes)
                 .filter(|((i, p), _)| *p == preset && demos[*i].0 == group)
@@ -93,17 +102,23 @@ pub fn fit_checks() -> Vec<CheckResult> {
     rows
 }
 
-fn fit_group_check(group: &str, preset: &str, mine: &[(&Demonstration, &Result<FitFigures, String>)]) -> CheckResult {
+fn fit_group_check(
+    group: &str,
+    preset: &str,
+    mine: &[(&Demonstration, &Result<FitFigures, ExperimentError>)],
+) -> CheckResult {
     let failed: Vec<String> = mine
         .iter()
         .filter_map(|(d, o)| match o {
-            Err(e) => Some(e.clone()),
-            Ok((_, _, false)) => Some(format!("{}: not Solved or goal not reached", d.source.display())),
+            Err(e) => Some(e.to_string()),
+            Ok(FitFigures { reached: false, .. }) => {
+                Some(format!("{}: not Solved or goal not reached", d.source.display()))
+            }
             _ => None,
         })
         .collect();
-    let worst = mine.iter().filter_map(|(_, o)| o.as_ref().ok().map(|r| r.0)).fold(0.0, f64::max);
-    let mut rms: Vec<f64> = mine.iter().filter_map(|(_, o)| o.as_ref().ok().map(|r| r.1)).collect();
+    let worst = mine.iter().filter_map(|(_, o)| o.as_ref().ok().map(|r| r.worst_residual)).fold(0.0, f64::max);
+    let mut rms: Vec<f64> = mine.iter().filter_map(|(_, o)| o.as_ref().ok().map(|r| r.rms_by_time_rad)).collect();
     rms.sort_by(f64::total_cmp);
     let median = rms.get(rms.len() / 2).copied().unwrap_or(f64::NAN);
     CheckResult {

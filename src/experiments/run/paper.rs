@@ -11,6 +11,7 @@ use crate::closed_loop::Push;
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input};
+use crate::experiments::error::ExperimentError;
 
 /// The paper's torque limit on scaption at 1 kg [N m].
 pub const PAPER_TORQUE_LIMIT_NM: f64 = 16.0;
@@ -23,13 +24,11 @@ pub fn downward_push(duration_s: f64) -> Push {
 
 /// The cases, in the order `summary.json` lists them. An error names the recording that cannot
 /// be read.
-pub fn paper_cases() -> Result<Vec<Case>, String> {
-    let scaption =
-        read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &ReadOptions::default()).map_err(|e| e.to_string())?;
-    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())
-        .map_err(|e| e.to_string())?;
+pub fn paper_cases() -> Result<Vec<Case>, ExperimentError> {
+    let scaption = read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &ReadOptions::default())?;
+    let pour = input::load(None, Some(Motion::Pour), &ReadOptions::default(), &HumanArm::default())?;
     let case = |motion: &str, demo: &crate::demo::Demonstration, kg: f64, limit: Option<f64>| {
-        Case::new(motion, demo.clone(), kg, limit).map_err(|e| e.to_string())
+        Case::new(motion, demo.clone(), kg, limit)
     };
     let mut cases = Vec::new();
     for kg in [0.0, 1.0] {
@@ -49,11 +48,11 @@ pub fn paper_cases() -> Result<Vec<Case>, String> {
 }
 
 /// The plain case of `motion` at 1 kg (no limit, no push): the template of its calibrated case.
-pub fn plain_1kg<'a>(cases: &'a [Case], motion: &str) -> Result<&'a Case, String> {
+pub fn plain_1kg<'a>(cases: &'a [Case], motion: &str) -> Result<&'a Case, ExperimentError> {
     cases
         .iter()
         .find(|c| c.motion == motion && c.payload_kg() == 1.0 && c.torque_limit_nm().is_none() && c.push.is_none())
-        .ok_or_else(|| format!("no plain {motion} case at 1 kg"))
+        .ok_or_else(|| ExperimentError::run(format!("the plain {motion} case at 1 kg"), "not among the cases"))
 }
 
 /// The paper's Table III [N^2 m^2]: (motion, payload kg, PSM, DMP).

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::closed_loop::Record;
 use crate::correspondence::{hand_angle, robot_hand_axes};
 use crate::demo::HandAxes;
+use crate::experiments::error::ExperimentError;
 use crate::robot::fk::payload_position;
 use crate::robot::{Data, Model};
 
@@ -41,10 +42,16 @@ impl Task {
         flag: Option<Task>,
         synthetic: Option<crate::demo::synthetic::Motion>,
         demo: &crate::demo::Demonstration,
-    ) -> Result<Option<Task>, String> {
+    ) -> Result<Option<Task>, ExperimentError> {
         let task = flag.or((synthetic == Some(crate::demo::synthetic::Motion::Pour)).then_some(Task::Pour));
         match (task, &demo.hand) {
-            (Some(Task::Pour), None) => Err(format!("--task pour: {} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)", demo.source.display())),
+            (Some(Task::Pour), None) => Err(ExperimentError::flag(
+                "--task pour",
+                format!(
+                    "{} has no hand markers (the pour is judged on the hand's tilt; UI-PRMD's WRA, WRB, FIN or the CSV's hand columns)",
+                    demo.source.display()
+                ),
+            )),
             _ => Ok(task),
         }
     }

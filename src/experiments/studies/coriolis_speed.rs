@@ -13,6 +13,7 @@ use super::limits::round_limit;
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, run_of, Case};
 use crate::experiments::run::run_key::Controller;
 
@@ -58,24 +59,24 @@ pub fn coriolis_speed(
     payload_kg: f64,
     speeds: &[f64],
     opts: &RunOptions,
-) -> Result<Vec<SpeedRow>, String> {
-    let per_speed: Vec<Result<Vec<SpeedRow>, String>> = speeds
+) -> Result<Vec<SpeedRow>, ExperimentError> {
+    let per_speed: Vec<Result<Vec<SpeedRow>, ExperimentError>> = speeds
         .par_iter()
         .map(|&speed| {
             let d = time_scaled(demo, speed);
-            let free = Case::new("scaption", d.clone(), payload_kg, None).map_err(|e| e.to_string())?;
+            let free = Case::new("scaption", d.clone(), payload_kg, None)?;
             let rows = run_case(&free, opts);
-            let psm = run_of(&rows, Controller::Psm)
-                .and_then(|r| r.metrics.as_ref())
-                .ok_or_else(|| format!("speed {speed}: the unconstrained PSM did not run ({})", rows[0].fit))?;
+            let psm = run_of(&rows, Controller::Psm).and_then(|r| r.metrics.as_ref()).ok_or_else(|| {
+                ExperimentError::run(format!("speed {speed}, the PSM without a limit"), rows[0].fit.to_string())
+            })?;
             let limit_nm = round_limit(BINDING_FRACTION * peak(psm));
             let mut out = Vec::new();
             for (model, coriolis) in [("eq11", false), ("full", true)] {
-                let mut case =
-                    Case::new("scaption", d.clone(), payload_kg, Some(limit_nm)).map_err(|e| e.to_string())?;
+                let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm))?;
                 case.config.coriolis = coriolis;
                 let rows = run_case(&case, opts);
-                let r = run_of(&rows, Controller::Psm).ok_or("no PSM row")?;
+                let r = run_of(&rows, Controller::Psm)
+                    .ok_or_else(|| ExperimentError::run(format!("speed {speed}, {model}"), "no PSM row"))?;
                 let m = r.metrics.as_ref();
                 out.push(SpeedRow {
                     speed,

@@ -10,6 +10,7 @@ use super::stats::mean;
 use super::table3::movement;
 use crate::correspondence::{correspond, Mapping, Options};
 use crate::demo::uiprmd::{read_any, ReadOptions};
+use crate::experiments::error::ExperimentError;
 use crate::io::csv_text;
 use crate::robot::model::Model;
 
@@ -30,14 +31,14 @@ pub struct HandRow {
 
 /// Both mappings on every recording of `files` that has hand markers (the others are skipped:
 /// the error is not defined there). An unreadable file is an error naming it.
-pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, String> {
+pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, ExperimentError> {
     let mut rows = Vec::new();
     for f in files {
-        let demo = read_any(f, &ReadOptions::default()).map_err(|e| e.to_string())?;
+        let demo = read_any(f, &ReadOptions::default())?;
         if demo.hand.is_none() {
             continue;
         }
-        let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
+        let model = Model::yumi(demo.arm)?;
         // The demonstration has hand markers, so either mapping reports the error.
         let of = |mapping: Mapping| {
             correspond(&model, &demo, &Options { mapping, ..Default::default() })

@@ -3,11 +3,14 @@
 //! DMP's peak on the same file (the paper: 16 N m against its DMP's 19.5 N m, [`PAPER_LIMIT_RATIO`]);
 //! and the calibrated cases of `validate` (scaption and pour at 1 kg): the paper's ratio of our
 //! DMP's peak, or the lowest feasible limit where that ratio is infeasible.
-use serde::Serialize;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, run_case_kept, run_of, Case, CaseRuns, RunSummary};
 use crate::experiments::run::run_key::Controller;
 use crate::mujoco::checks::CheckResult;
@@ -20,7 +23,7 @@ pub const BISECTION_RESOLUTION_NM: f64 = 0.25;
 pub const BRACKET_LOW: f64 = 0.5;
 
 /// One limit tried.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Probe {
     /// The limit [N m].
     pub limit_nm: f64,
@@ -56,8 +59,8 @@ pub fn round_limit(limit_nm: f64) -> f64 {
 }
 
 /// The imitation case of `demo` at `payload_kg`, no limit: what the corpus's limits are probed on.
-pub fn imitation(demo: &Demonstration, payload_kg: f64) -> Result<Case, String> {
-    Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())
+pub fn imitation(demo: &Demonstration, payload_kg: f64) -> Result<Case, ExperimentError> {
+    Ok(Case::new("scaption", demo.clone(), payload_kg, None)?)
 }
 
 /// `template` (a case) with its limit replaced by `limit_nm` [N m].
@@ -67,21 +70,23 @@ pub fn limited(template: &Case, limit_nm: f64) -> Case {
 
 /// Runs `template` (a case, its limit replaced) under `limit_nm` (rounded, [`round_limit`]): the
 /// PSM held it, and the runs (their files not written).
-pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, CaseRuns), String> {
+pub fn probe(template: &Case, limit_nm: f64, opts: &RunOptions) -> Result<(Probe, CaseRuns), ExperimentError> {
     let limit_nm = round_limit(limit_nm);
     let runs = run_case_kept(&limited(template, limit_nm), opts);
-    let psm = run_of(&runs.rows, Controller::Psm).ok_or("no PSM row")?;
+    let psm = run_of(&runs.rows, Controller::Psm)
+        .ok_or_else(|| ExperimentError::run(format!("{} at {limit_nm} N m", template.stem()), "no PSM row"))?;
     let steps_over = psm.metrics.as_ref().map(|m| m.limit_violations);
     Ok((Probe { limit_nm, held: steps_over == Some(0), fit: psm.fit.to_string(), steps_over }, runs))
 }
 
 /// The DMP's peak |tau| [N m] on `demo` at `payload_kg`, no limit.
-pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, String> {
-    let rows = run_case(&imitation(demo, payload_kg)?, opts);
+pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Result<f64, ExperimentError> {
+    let case = imitation(demo, payload_kg)?;
+    let rows = run_case(&case, opts);
     run_of(&rows, Controller::Dmp)
         .and_then(|r| r.metrics.as_ref())
         .map(peak)
-        .ok_or_else(|| "the DMP run failed".to_string())
+        .ok_or_else(|| ExperimentError::run(format!("{}, DMP", case.stem()), "the run failed"))
 }
 
 /// The lowest limit held, by bisection between [`BRACKET_LOW`] and 1 times the DMP's peak `dmp_peak_nm`
@@ -91,7 +96,7 @@ pub fn lowest_feasible_limit(
     payload_kg: f64,
     dmp_peak_nm: f64,
     opts: &RunOptions,
-) -> Result<LowestLimit, String> {
+) -> Result<LowestLimit, ExperimentError> {
     let template = imitation(demo, payload_kg)?;
     let mut probes = Vec::new();
     let (p, rows_hi) = probe(&template, dmp_peak_nm, opts)?;
@@ -139,7 +144,7 @@ fn bisect(
     mut best: CaseRuns,
     opts: &RunOptions,
     probes: &mut Vec<Probe>,
-) -> Result<(f64, CaseRuns), String> {
+) -> Result<(f64, CaseRuns), ExperimentError> {
     while hi - lo > BISECTION_RESOLUTION_NM {
         let mid = 0.5 * (lo + hi);
         let (p, rows) = probe(template, mid, opts)?;
@@ -177,6 +182,34 @@ pub struct Calibrated {
     case: Case,
 }
 
+/// A calibrated case as `calibrated_limit.json` holds it (what [`Calibrated`] writes), read back
+/// by `claims`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct CalibratedRecord {
+    /// The DMP's peak, no limit [N m].
+    pub dmp_peak_nm: f64,
+    /// PAPER_LIMIT_RATIO x dmp_peak_nm [N m].
+    pub paper_ratio_limit_nm: f64,
+    /// The limit of the runs [N m].
+    pub limit_nm: f64,
+    /// The paper's ratio was held.
+    pub paper_ratio_held: bool,
+    /// The PSM and DMP runs at `limit_nm`.
+    pub runs: Vec<RunSummary>,
+    /// Every limit tried.
+    pub probes: Vec<Probe>,
+}
+
+/// The calibrated case of `calibrated_limit.json` at `path`; the error names the file and says
+/// to run `validate`.
+pub fn read_calibrated(path: &Path) -> Result<CalibratedRecord, ExperimentError> {
+    let rerun = "run `cargo run --release --bin validate` to write it";
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ExperimentError::results(path, format!("cannot read: {e}; {rerun}")))?;
+    serde_json::from_str(&text)
+        .map_err(|e| ExperimentError::results(path, format!("not a calibrated case: {e}; {rerun}")))
+}
+
 /// The rows of `runs`, as `runs` is serialised.
 fn rows_of<S: serde::Serializer>(runs: &CaseRuns, s: S) -> Result<S::Ok, S::Error> {
     runs.rows.serialize(s)
@@ -190,7 +223,7 @@ impl Calibrated {
 }
 
 /// The calibrated case of `template` (its limit replaced) given its DMP's peak.
-pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, String> {
+pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Result<Calibrated, ExperimentError> {
     let paper_ratio_limit_nm = PAPER_LIMIT_RATIO * dmp_peak_nm;
     let (p, runs) = probe(template, paper_ratio_limit_nm, opts)?;
     if p.held {
@@ -211,9 +244,9 @@ pub fn calibrated(template: &Case, dmp_peak_nm: f64, opts: &RunOptions) -> Resul
     let (held_hi, hi) = (ph.held, ph.limit_nm);
     probes.push(ph);
     if !held_hi {
-        return Err(format!(
-            "the {} PSM holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m",
-            template.config.name
+        return Err(ExperimentError::run(
+            format!("the {} PSM", template.config.name),
+            format!("holds no limit up to the DMP's peak {dmp_peak_nm:.2} N m"),
         ));
     }
     let (hi, best) = bisect(template, (lo, hi), rows_hi, opts, &mut probes)?;

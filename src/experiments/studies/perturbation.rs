@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, Case};
 use crate::experiments::run::paper::downward_push;
 use crate::experiments::run::run_key::Controller;
@@ -41,11 +42,11 @@ pub fn perturbation(
     payload_kg: f64,
     forces: &[f64],
     opts: &RunOptions,
-) -> Result<Vec<PushRow>, String> {
-    let runs: Vec<Result<Vec<(f64, crate::experiments::RunSummary)>, String>> = forces
+) -> Result<Vec<PushRow>, ExperimentError> {
+    let runs: Vec<Result<Vec<(f64, crate::experiments::RunSummary)>, ExperimentError>> = forces
         .par_iter()
         .map(|&f| {
-            let mut case = Case::new("scaption", demo.clone(), payload_kg, None).map_err(|e| e.to_string())?;
+            let mut case = Case::new("scaption", demo.clone(), payload_kg, None)?;
             if f > 0.0 {
                 let mut push = downward_push(demo.duration());
                 push.force = [0.0, 0.0, -f];
@@ -67,7 +68,7 @@ pub fn perturbation(
     let mut out = Vec::new();
     for (f, r) in &all {
         let Some(m) = &r.metrics else {
-            return Err(format!("push {f} N: the {} did not run ({})", r.controller, r.fit));
+            return Err(ExperimentError::run(format!("push {f} N, {}", r.controller.label()), r.fit.to_string()));
         };
         out.push(PushRow {
             force_n: *f,

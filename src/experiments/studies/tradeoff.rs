@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::Demonstration;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, run_of, Case, RunSummary};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::run::task::Task;
@@ -169,7 +170,7 @@ pub fn markdown(title: &str, rows: &[Row], chosen: Option<f64>) -> String {
 }
 
 /// Writes `name.csv` under `out`.
-pub fn write_csv(out: &Path, name: &str, rows: &[Row]) -> Result<(), String> {
+pub fn write_csv(out: &Path, name: &str, rows: &[Row]) -> Result<(), ExperimentError> {
     let path = out.join(format!("{name}.csv"));
-    crate::io::write_atomic(&path, csv(rows).as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::experiments::error::write_text(&path, &csv(rows))
 }

@@ -3,7 +3,7 @@
 //! experiments: [`PsmConfig::scaption`] and [`PsmConfig::pour`].
 use serde::{Deserialize, Serialize};
 
-use crate::error::InputError;
+use crate::error::{ConfigError, InputError};
 
 mod validate;
 
@@ -363,28 +363,28 @@ impl PsmConfig {
 
     /// The configuration of `--config FILE` (JSON, as `learn` writes `config.json`; validated),
     /// or else the preset named `preset`. Errors name the file or list the presets.
-    pub fn from_file_or_preset(config: Option<&std::path::Path>, preset: &str) -> Result<Self, String> {
+    pub fn from_file_or_preset(config: Option<&std::path::Path>, preset: &str) -> Result<Self, ConfigError> {
         match config {
             Some(p) => {
-                Self::from_json(&std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?)
-                    .map_err(|e| format!("{}: {e}", p.display()))
+                let text = std::fs::read_to_string(p).map_err(|source| ConfigError::Io { path: p.into(), source })?;
+                Self::from_json(&text).map_err(|source| ConfigError::File { path: p.into(), source })
             }
-            None => Self::preset(preset).map_err(|e| e.to_string()),
+            None => Ok(Self::preset(preset)?),
         }
     }
 
     /// The same with the command line's `--payload KG` and `--torque-limit NM` applied (each
     /// only if given), validated; an error names the flag.
-    pub fn with_flags(mut self, payload_kg: Option<f64>, torque_limit_nm: Option<f64>) -> Result<Self, String> {
+    pub fn with_flags(mut self, payload_kg: Option<f64>, torque_limit_nm: Option<f64>) -> Result<Self, ConfigError> {
         if let Some(kg) = payload_kg {
             self.payload_kg = kg;
-            self.validate().map_err(|e| format!("--payload {kg}: {e}"))?;
+            self.validate().map_err(|source| ConfigError::Flag { flag: format!("--payload {kg}"), source })?;
         }
         if let Some(nm) = torque_limit_nm {
             self.constraints.torque_limit = Some(nm);
-            self.validate().map_err(|e| format!("--torque-limit {nm}: {e}"))?;
+            self.validate().map_err(|source| ConfigError::Flag { flag: format!("--torque-limit {nm}"), source })?;
         }
-        self.validate().map_err(|e| e.to_string())?;
+        self.validate()?;
         Ok(self)
     }
 

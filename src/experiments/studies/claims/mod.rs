@@ -4,12 +4,17 @@
 //! command measures (`limits/lowest_limits.csv`, `coriolis_speed.csv`, `perturbation.csv`).
 //! `claims.json` and `claims.md` (docs/results.md). The rules are in [`judge`]; each states its
 //! threshold in the claim's `rule`.
+use std::path::Path;
+
 use serde::Serialize;
 
 mod rules;
 
+use crate::experiments::error::ExperimentError;
+use crate::experiments::run::case::SummaryRow;
+use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
-use crate::experiments::studies::limits::LowestLimit;
+use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit};
 use crate::experiments::studies::perturbation::PushRow;
 
 /// One figure behind a verdict.
@@ -93,20 +98,23 @@ pub struct T3 {
 }
 
 /// Reads `table3.csv` text (the columns of `table3::table3_csv`); the error names the line.
-pub fn read_table3(text: &str, file: &str) -> Result<Vec<T3>, String> {
+pub fn read_table3(text: &str, file: &Path) -> Result<Vec<T3>, ExperimentError> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| -> Result<f64, String> {
-            c.get(k)
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| format!("{file}: line {}: column {} is not a number", i + 1, k + 1))
+        let num = |k: usize| -> Result<f64, ExperimentError> {
+            c.get(k).and_then(|v| v.parse().ok()).ok_or_else(|| {
+                ExperimentError::results(file, format!("line {}: column {} is not a number", i + 1, k + 1))
+            })
         };
         if c.len() < 10 {
-            return Err(format!(
-                "{file}: line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)",
-                i + 1,
-                c.len()
+            return Err(ExperimentError::results(
+                file,
+                format!(
+                    "line {}: {} columns, expected 12 (rerun `cargo run --release --bin validate`)",
+                    i + 1,
+                    c.len()
+                ),
             ));
         }
         out.push(T3 {
@@ -129,10 +137,10 @@ pub fn read_table3(text: &str, file: &str) -> Result<Vec<T3>, String> {
 pub struct Inputs<'a> {
     /// `corpus/table3.csv`.
     pub table3: &'a [T3],
-    /// `summary.json` (validate's default experiments).
-    pub summary: &'a serde_json::Value,
-    /// `calibrated_limit.json`.
-    pub calibrated: &'a serde_json::Value,
+    /// `summary.json`'s runs (validate's default experiments).
+    pub summary: &'a [SummaryRow],
+    /// `calibrated_limit.json` (none: not measured).
+    pub calibrated: Option<&'a CalibratedRecord>,
     /// The lowest feasible limits, one per recording (recording name, result).
     pub lowest: &'a [(String, LowestLimit)],
     /// `coriolis_speed.csv`'s rows.
@@ -151,8 +159,14 @@ fn t3<'a>(rows: &'a [T3], metric: &str, kg: f64) -> Option<&'a T3> {
     rows.iter().find(|r| r.motion == "scaption" && r.metric == metric && r.subject == "all" && r.payload_kg == kg)
 }
 
-fn run<'a>(summary: &'a serde_json::Value, name: &str) -> Option<&'a serde_json::Value> {
-    summary["runs"].as_array()?.iter().find(|r| r["run"] == name)
+/// The plain run of `controller` on `motion` at `payload_kg` among `summary`'s.
+fn plain<'a>(
+    summary: &'a [SummaryRow],
+    motion: &str,
+    payload_kg: f64,
+    controller: Controller,
+) -> Option<&'a SummaryRow> {
+    summary.iter().find(|r| r.key().matches_plain(motion, payload_kg, controller))
 }
 
 /// Every claim, judged (the rules: `rules`, one function per claim).

@@ -1,6 +1,7 @@
 //! The rule of each claim ([`super::judge`]): the figures it reads from [`Inputs`], its verdict,
 //! what was found and the evidence, one function per claim.
-use super::{ev, pct, rel, run, t3, Claim, Evidence, Inputs, Verdict, T3, T3_FILE};
+use super::{ev, pct, plain, rel, t3, Claim, Evidence, Inputs, Verdict, T3, T3_FILE};
+use crate::experiments::run::case::run_of;
 use crate::experiments::run::paper::PAPER_TABLE_III;
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::coriolis_speed::breaks_at;
@@ -101,25 +102,25 @@ pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
     let mut poured = Vec::new();
     let mut times = Vec::new();
     let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
-    for kg in ["0", "1"] {
-        let goal = |ctl: &str| run(i.summary, &format!("pour-{kg}kg-{ctl}")).and_then(|r| r["time_to_goal_s"].as_f64());
-        if let (Some(p), Some(d)) = (goal("psm"), goal("dmp")) {
+    for kg in [0.0, 1.0] {
+        let (p, d) = (plain(i.summary, "pour", kg, Controller::Psm), plain(i.summary, "pour", kg, Controller::Dmp));
+        let (pm, dm) = (p.and_then(|r| r.metrics.as_ref()), d.and_then(|r| r.metrics.as_ref()));
+        let case = p.or(d).map_or(String::new(), |r| r.key().stem());
+        if let (Some(p), Some(d)) = (pm.and_then(|m| m.time_to_goal_s), dm.and_then(|m| m.time_to_goal_s)) {
             times.push(p / d);
-            evidence.push(ev("summary.json", format!("pour-{kg}kg time_to_goal_s PSM / DMP"), p / d));
+            evidence.push(ev("summary.json", format!("{case} time_to_goal_s PSM / DMP"), p / d));
         }
-        let (p, d) = (run(i.summary, &format!("pour-{kg}kg-psm")), run(i.summary, &format!("pour-{kg}kg-dmp")));
-        if let (Some(p), Some(d)) =
-            (p.and_then(|r| r["mean_sq_torque_norm"].as_f64()), d.and_then(|r| r["mean_sq_torque_norm"].as_f64()))
-        {
+        if let (Some(pm), Some(dm)) = (pm, dm) {
+            let (p, d) = (pm.mean_sq_torque_norm, dm.mean_sq_torque_norm);
             less.push(p / d - 1.0);
-            evidence.push(ev("summary.json", format!("pour-{kg}kg-psm mean_sq_torque_norm [N^2 m^2]"), p));
-            evidence.push(ev("summary.json", format!("pour-{kg}kg-dmp mean_sq_torque_norm [N^2 m^2]"), d));
+            evidence.push(ev("summary.json", format!("{case}-psm mean_sq_torque_norm [N^2 m^2]"), p));
+            evidence.push(ev("summary.json", format!("{case}-dmp mean_sq_torque_norm [N^2 m^2]"), d));
         }
-        if let Some(e) = p.and_then(|r| r["ee_path_error_mean_m"].as_f64()) {
+        if let Some(e) = pm.map(|m| m.ee_path_error_mean_m) {
             deviation.push(e);
-            evidence.push(ev("summary.json", format!("pour-{kg}kg-psm ee_path_error_mean_m"), e));
+            evidence.push(ev("summary.json", format!("{case}-psm ee_path_error_mean_m"), e));
         }
-        poured.push(p.and_then(|r| r["task_success"].as_bool()) == Some(true));
+        poured.push(p.and_then(|r| r.task_success) == Some(true));
     }
     let verdict = if less.is_empty() {
         Verdict::NotTested
@@ -144,21 +145,18 @@ pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
 /// Claim 4: Limits respected.
 pub(super) fn limits_respected(i: &Inputs) -> Claim {
     let c = i.calibrated;
-    let limit = c["limit_nm"].as_f64();
-    let paper_held = c["paper_ratio_held"].as_bool();
-    let over = |ctl: &str| {
-        c["runs"]
-            .as_array()
-            .and_then(|rs| rs.iter().find(|r| r["controller"] == ctl))
-            .and_then(|r| r["metrics"]["limit_violations"].as_f64())
+    let limit = c.map(|c| c.limit_nm);
+    let paper_held = c.map(|c| c.paper_ratio_held);
+    let over = |ctl: Controller| {
+        c.and_then(|c| run_of(&c.runs, ctl)).and_then(|r| r.metrics.as_ref()).map(|m| m.limit_violations as f64)
     };
-    let (psm_over, dmp_over) = (over("psm"), over("dmp"));
+    let (psm_over, dmp_over) = (over(Controller::Psm), over(Controller::Dmp));
     let ratios: Vec<f64> = i.lowest.iter().filter_map(|(_, l)| l.ratio).collect();
     let med = median(&ratios);
     let mut evidence = Vec::new();
     for (k, v) in [
         ("limit_nm", limit),
-        ("dmp_peak_nm", c["dmp_peak_nm"].as_f64()),
+        ("dmp_peak_nm", c.map(|c| c.dmp_peak_nm)),
         ("PSM steps over", psm_over),
         ("DMP steps over", dmp_over),
     ] {

@@ -20,6 +20,8 @@ use crate::correspondence::Mapping;
 use crate::demo::corpus::{part_of, Part, UiPrmdName};
 use crate::demo::derive::{derived_recording, Derivation};
 use crate::demo::uiprmd::ReadOptions;
+use crate::error::ConfigError;
+use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, Case, RunSummary};
 use crate::io::csv_text;
 use crate::phase_space::config::PsmConfig;
@@ -47,22 +49,25 @@ pub mod bounds {
 
 /// The recordings named by `paths`: files as given, folders expanded to their UI-PRMD
 /// (`.txt`, `.txt.gz`) and CSV files, sorted. An error names a path that is neither.
-pub fn recordings(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+pub fn recordings(paths: &[PathBuf]) -> Result<Vec<PathBuf>, ExperimentError> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {
-            let entries = std::fs::read_dir(p).map_err(|e| format!("--corpus {}: cannot list: {e}", p.display()))?;
+            let entries = std::fs::read_dir(p).map_err(ExperimentError::read(p))?;
             let mut files: Vec<PathBuf> =
                 entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.is_file() && is_recording(f)).collect();
             files.sort();
             if files.is_empty() {
-                return Err(format!("--corpus {}: no recordings (.txt, .txt.gz, .csv) in this folder", p.display()));
+                return Err(ExperimentError::flag(
+                    format!("--corpus {}", p.display()),
+                    "no recordings (.txt, .txt.gz, .csv) in this folder",
+                ));
             }
             out.extend(files);
         } else if p.is_file() {
             out.push(p.clone());
         } else {
-            return Err(format!("--corpus {}: no such file or folder", p.display()));
+            return Err(ExperimentError::flag(format!("--corpus {}", p.display()), "no such file or folder"));
         }
     }
     Ok(out)
@@ -75,7 +80,7 @@ fn is_recording(p: &Path) -> bool {
 
 /// Every payload of a corpus run checked (0-10 kg), the error naming `--payload`: before any
 /// recording is read or any folder made.
-pub fn check_payloads(payloads: &[f64]) -> Result<(), String> {
+pub fn check_payloads(payloads: &[f64]) -> Result<(), ExperimentError> {
     for &kg in payloads {
         PsmConfig::scaption().with_flags(Some(kg), None)?;
     }
@@ -184,7 +189,7 @@ fn derived_files(files: &[PathBuf], kinds: &[Derivation], sample: Option<usize>)
 /// Runs every recording at every payload, PSM and DMP, and each derived kind on its recordings,
 /// in parallel, with a progress bar on a terminal. A recording that cannot be read (or derived) is
 /// an error naming it.
-pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, String> {
+pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, ExperimentError> {
     check_payloads(&spec.payloads)?;
     let mut jobs: Vec<(PathBuf, Option<Derivation>)> =
         if spec.recorded { files.iter().map(|f| (f.clone(), None)).collect() } else { Vec::new() };
@@ -193,11 +198,11 @@ pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Re
     }
     let mut cases = Vec::new();
     for (f, kind) in &jobs {
-        let demo = derived_recording(f, &ReadOptions::default(), *kind).map_err(|e| e.to_string())?;
+        let demo = derived_recording(f, &ReadOptions::default(), *kind)?;
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
         for &kg in &spec.payloads {
             let config = spec.config.clone().with_payload(kg);
-            config.validate().map_err(|e| format!("--payload {kg}: {e}"))?;
+            config.validate().map_err(|source| ConfigError::Flag { flag: format!("--payload {kg}"), source })?;
             let case = Case { mapping: spec.mapping, ..Case::with_config("scaption", demo.clone(), config) };
             cases.push((name.clone(), kind.map(|k| k.name()), case));
         }
