@@ -63,7 +63,9 @@ pub(super) fn first_frame_start(model: &Model, data: &mut Data, tg: &Targets, op
 /// joint limits. Returns (iterations, capped).
 pub fn solve_fast(model: &Model, data: &mut Data, tg: &Targets, q: &mut [f64; 7], opts: &Options) -> (usize, bool) {
     let axes = [(ELBOW_AXIS, model.axis[ELBOW_AXIS]), (WRIST_AXIS, model.axis[WRIST_AXIS])];
-    solve_axes(model, data, ARM_JOINTS, &axes, &[tg.elbow, tg.wrist], &limits(model), None, q, opts)
+    let problem =
+        AxesProblem { joints: ARM_JOINTS, axes, targets: [tg.elbow, tg.wrist], bounds: limits(model), prior: None };
+    solve_axes(model, data, &problem, q, opts)
 }
 
 /// Levenberg-Marquardt over the wrist joints 5-7 on the hand's two axes (module docs), projected
@@ -86,52 +88,48 @@ pub fn solve_hand(
             bounds[j] = (bounds[j].0.max(q[j] - reach), bounds[j].1.min(q[j] + reach));
         }
     }
-    let prev = *q;
-    solve_axes(model, data, HAND_JOINTS, &axes, &[hand.long, hand.across], &bounds, Some(&prev), q, opts)
+    let problem = AxesProblem { joints: HAND_JOINTS, axes, targets: [hand.long, hand.across], bounds, prior: Some(*q) };
+    solve_axes(model, data, &problem, q, opts)
 }
 
-/// Levenberg-Marquardt on r(q) = [a_1(q) - d_1; a_2(q) - d_2] over the joints `joints`, where
-/// a_i is the unit vector `axes[i].1` fixed in link `axes[i].0` (world coordinates after FK) and
-/// d_i the target; the exact Jacobian column of joint j is z_j x a_i for a joint before or at
-/// that link (0 after it). The damping is raised until a step lowers the cost; each step is
-/// projected onto `bounds` [rad] (the joint limits, or tighter). With `prior` (the
-/// previous frame's answer) the cost gains [`STEP_WEIGHT`] |q_J - prior_J|^2. Stops when both
-/// angles are below `opts.tolerance_rad`, the gradient vanishes, or no step descends.
-#[allow(clippy::too_many_arguments)]
-fn solve_axes<const K: usize>(
-    model: &Model,
-    data: &mut Data,
+/// Two link-fixed unit vectors to turn onto two targets with the joints `joints`: the problem of
+/// [`solve_axes`].
+struct AxesProblem<const K: usize> {
+    /// The joints that move (kinematic indices).
     joints: [usize; K],
-    axes: &[(usize, Vector3<f64>); 2],
-    targets: &[Vector3<f64>; 2],
-    bounds: &[(f64, f64); 7],
-    prior: Option<&[f64; 7]>,
-    q: &mut [f64; 7],
-    opts: &Options,
-) -> (usize, bool) {
-    let current = |data: &Data| -> [Vector3<f64>; 2] {
-        [data.link_pose[axes[0].0].rot * axes[0].1, data.link_pose[axes[1].0].rot * axes[1].1]
-    };
-    let (q0, rho) = prior.map_or((*q, 0.0), |p| (*p, STEP_WEIGHT));
-    let pull = |q: &[f64; 7]| rho * joints.iter().map(|&j| (q[j] - q0[j]).powi(2)).sum::<f64>();
-    let axes_cost = |a: &[Vector3<f64>; 2]| (a[0] - targets[0]).norm_squared() + (a[1] - targets[1]).norm_squared();
-    let mut mu = 1e-6;
-    forward_kinematics_unchecked(model, data, q);
-    let mut a = current(data);
-    let mut cost = axes_cost(&a) + pull(q);
-    for it in 0..opts.fast_max_iterations {
-        if angle(&a[0], &targets[0]).max(angle(&a[1], &targets[1])) < opts.tolerance_rad {
-            return (it, false);
-        }
-        // J^T J and J^T r over the joints; column j: [z_j x a_1; z_j x a_2] (0 past the link).
+    /// Each vector: the link it is fixed in and its direction in that link's frame.
+    axes: [(usize, Vector3<f64>); 2],
+    /// The world directions they should take (unit vectors).
+    targets: [Vector3<f64>; 2],
+    /// Joint bounds [rad] (the limits, or tighter).
+    bounds: [(f64, f64); 7],
+    /// The previous frame's answer, pulled towards with [`STEP_WEIGHT`].
+    prior: Option<[f64; 7]>,
+}
+
+impl<const K: usize> AxesProblem<K> {
+    /// The two vectors in world coordinates at `data`'s pose.
+    fn current(&self, data: &Data) -> [Vector3<f64>; 2] {
+        let [a, b] = &self.axes;
+        [data.link_pose[a.0].rot * a.1, data.link_pose[b.0].rot * b.1]
+    }
+
+    /// J^T J and J^T r over the joints at `data`'s pose with the vectors at `a`; column j of J:
+    /// [z_j x a_1; z_j x a_2] (0 for a joint past the vector's link).
+    fn normal_equations(
+        &self,
+        model: &Model,
+        data: &Data,
+        a: &[Vector3<f64>; 2],
+    ) -> (nalgebra::SMatrix<f64, K, K>, nalgebra::SVector<f64, K>) {
         let mut jtj = nalgebra::SMatrix::<f64, K, K>::zeros();
         let mut jtr = nalgebra::SVector::<f64, K>::zeros();
-        let r = [a[0] - targets[0], a[1] - targets[1]];
+        let r = [a[0] - self.targets[0], a[1] - self.targets[1]];
         let mut cols = [[Vector3::zeros(); 2]; K];
-        for (col, &j) in cols.iter_mut().zip(&joints) {
+        for (col, &j) in cols.iter_mut().zip(&self.joints) {
             let z = data.link_pose[j].rot * model.axis[j];
             for i in 0..2 {
-                col[i] = if j <= axes[i].0 { z.cross(&a[i]) } else { Vector3::zeros() };
+                col[i] = if j <= self.axes[i].0 { z.cross(&a[i]) } else { Vector3::zeros() };
             }
         }
         for i in 0..K {
@@ -140,6 +138,37 @@ fn solve_axes<const K: usize>(
                 jtj[(i, k)] = cols[i][0].dot(&cols[k][0]) + cols[i][1].dot(&cols[k][1]);
             }
         }
+        (jtj, jtr)
+    }
+}
+
+/// Levenberg-Marquardt on r(q) = [a_1(q) - d_1; a_2(q) - d_2] over the problem's joints, where
+/// a_i is the unit vector `axes[i].1` fixed in link `axes[i].0` (world coordinates after FK) and
+/// d_i the target; the exact Jacobian column of joint j is z_j x a_i for a joint before or at
+/// that link (0 after it). The damping is raised until a step lowers the cost; each step is
+/// projected onto `bounds` [rad] (the joint limits, or tighter). With `prior` (the
+/// previous frame's answer) the cost gains [`STEP_WEIGHT`] |q_J - prior_J|^2. Stops when both
+/// angles are below `opts.tolerance_rad`, the gradient vanishes, or no step descends.
+fn solve_axes<const K: usize>(
+    model: &Model,
+    data: &mut Data,
+    p: &AxesProblem<K>,
+    q: &mut [f64; 7],
+    opts: &Options,
+) -> (usize, bool) {
+    let (joints, targets) = (p.joints, &p.targets);
+    let (q0, rho) = p.prior.map_or((*q, 0.0), |prior| (prior, STEP_WEIGHT));
+    let pull = |q: &[f64; 7]| rho * joints.iter().map(|&j| (q[j] - q0[j]).powi(2)).sum::<f64>();
+    let axes_cost = |a: &[Vector3<f64>; 2]| (a[0] - targets[0]).norm_squared() + (a[1] - targets[1]).norm_squared();
+    let mut mu = 1e-6;
+    forward_kinematics_unchecked(model, data, q);
+    let mut a = p.current(data);
+    let mut cost = axes_cost(&a) + pull(q);
+    for it in 0..opts.fast_max_iterations {
+        if angle(&a[0], &targets[0]).max(angle(&a[1], &targets[1])) < opts.tolerance_rad {
+            return (it, false);
+        }
+        let (mut jtj, mut jtr) = p.normal_equations(model, data, &a);
         if rho > 0.0 {
             for (i, &j) in joints.iter().enumerate() {
                 jtr[i] += rho * (q[j] - q0[j]);
@@ -162,10 +191,10 @@ fn solve_axes<const K: usize>(
             };
             let mut trial = *q;
             for (i, &j) in joints.iter().enumerate() {
-                trial[j] = (trial[j] + step[i]).clamp(bounds[j].0, bounds[j].1);
+                trial[j] = (trial[j] + step[i]).clamp(p.bounds[j].0, p.bounds[j].1);
             }
             forward_kinematics_unchecked(model, data, &trial);
-            let ta = current(data);
+            let ta = p.current(data);
             let tcost = axes_cost(&ta) + pull(&trial);
             if tcost < cost {
                 *q = trial;

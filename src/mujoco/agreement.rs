@@ -1,16 +1,16 @@
 //! The compiled MJCF against our model: every quantity both hold.
-use nalgebra::{Matrix3, Vector3};
+use mujoco_rs::wrappers::mj_model::MjModel;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use super::sim::Sim;
 use crate::error::ModelError;
 use crate::robot::model::{Arm, Model};
+use crate::robot::spatial::{Inertia, Pose};
 
 /// The compiled MJCF against our model of `arm`: joint names and order, axes, body placements,
 /// joint limits, motor ranges, masses, centres of mass and inertias (fixed attachments folded
 /// into their link, as our model does, so that payload and gripper are covered).
 pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Result<f64, ModelError> {
-    use crate::robot::spatial::{Inertia, Pose};
-    use nalgebra::{Quaternion, UnitQuaternion};
     let m = sim.model();
     let idx = sim.arm(arm);
     let path = sim.path.clone();
@@ -40,25 +40,6 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
             mjcf: format!("dof addresses {dofs:?}"),
         });
     }
-    let nbody = m.ffi().nbody as usize;
-    let parent = m.body_parentid();
-    let pose_of_body = |b: usize| {
-        let q = m.body_quat()[b];
-        let r =
-            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
-        Pose { rot: r, pos: Vector3::from(m.body_pos()[b]) }
-    };
-    let inertia_of_body = |b: usize| {
-        let q = m.body_iquat()[b];
-        let r =
-            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner();
-        let d = m.body_inertia()[b];
-        Inertia {
-            mass: m.body_mass()[b],
-            com: Vector3::from(m.body_ipos()[b]),
-            rot: r * Matrix3::from_diagonal(&Vector3::from(d)) * r.transpose(),
-        }
-    };
     for (i, j) in model.joints.iter().enumerate() {
         let jid =
             m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_JOINT, &j.name).expect("resolved at load");
@@ -80,35 +61,68 @@ pub fn mjcf_agreement(sim: &Sim, arm: Arm, model: &Model, tolerance: f64) -> Res
         check(&j.name, "motor ctrlrange [N m]", &[-j.effort, j.effort], &m.actuator_ctrlrange()[a])?;
         check(&j.name, "motor forcerange [N m]", &[-j.effort, j.effort], &m.actuator_forcerange()[a])?;
         // Placement: body pose in its parent, composed up to the previous movable link (or base).
-        let mut pose = pose_of_body(b);
-        let mut p = parent[b] as usize;
         let stop = if i == 0 { None } else { Some(idx.bodies[i - 1]) };
-        while Some(p) != stop
-            && p != 0
-            && m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, &model.base_link) != Some(p)
-        {
-            pose = pose_of_body(p).compose(&pose);
-            p = parent[p] as usize;
-        }
+        let pose = placement(m, b, stop, &model.base_link);
         let ours = model.placement[i];
         check(&j.name, "origin xyz [m]", ours.pos.as_slice(), pose.pos.as_slice())?;
         check(&j.name, "origin rotation", ours.rot.as_slice(), pose.rot.as_slice())?;
-        // Inertia: the body plus every jointless body below it, in the link frame.
-        let mut total = inertia_of_body(b);
-        let mut stack = vec![(b, Pose::identity())];
-        while let Some((pb, pp)) = stack.pop() {
-            for (c, &pc) in parent.iter().enumerate().take(nbody) {
-                if pc as usize == pb && c != pb && m.body_jntnum()[c] == 0 {
-                    let cp = pp.compose(&pose_of_body(c));
-                    total = total.combine(&inertia_of_body(c).to_parent(&cp));
-                    stack.push((c, cp));
-                }
-            }
-        }
+        let total = lumped_inertia(m, b);
         let mine = model.body_inertia(i);
         check(&j.link, "mass [kg]", &[mine.mass], &[total.mass])?;
         check(&j.link, "centre of mass [m]", mine.com.as_slice(), total.com.as_slice())?;
         check(&j.link, "inertia [kg m^2]", mine.rot.as_slice(), total.rot.as_slice())?;
     }
     Ok(worst)
+}
+
+/// A rotation from MuJoCo's quaternion (w, x, y, z).
+fn rotation(q: [f64; 4]) -> Matrix3<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().into_inner()
+}
+
+/// Body `b`'s pose in its parent body.
+fn pose_of_body(m: &MjModel, b: usize) -> Pose {
+    Pose { rot: rotation(m.body_quat()[b]), pos: Vector3::from(m.body_pos()[b]) }
+}
+
+/// Body `b`'s own inertia in its frame.
+fn inertia_of_body(m: &MjModel, b: usize) -> Inertia {
+    let r = rotation(m.body_iquat()[b]);
+    Inertia {
+        mass: m.body_mass()[b],
+        com: Vector3::from(m.body_ipos()[b]),
+        rot: r * Matrix3::from_diagonal(&Vector3::from(m.body_inertia()[b])) * r.transpose(),
+    }
+}
+
+/// Body `b`'s pose composed up its parents to `stop` (the previous movable link; none: the
+/// world), the body named `base_link` or the world, whichever comes first.
+fn placement(m: &MjModel, b: usize, stop: Option<usize>, base_link: &str) -> Pose {
+    let parent = m.body_parentid();
+    let base = m.name_to_id(mujoco_rs::wrappers::mj_model::MjtObjBase::mjOBJ_BODY, base_link);
+    let mut pose = pose_of_body(m, b);
+    let mut p = parent[b] as usize;
+    while Some(p) != stop && p != 0 && base != Some(p) {
+        pose = pose_of_body(m, p).compose(&pose);
+        p = parent[p] as usize;
+    }
+    pose
+}
+
+/// Body `b`'s inertia with every jointless body below it lumped in, in `b`'s frame (what a URDF
+/// link is when fixed joints are merged).
+fn lumped_inertia(m: &MjModel, b: usize) -> Inertia {
+    let (nbody, parent) = (m.ffi().nbody as usize, m.body_parentid());
+    let mut total = inertia_of_body(m, b);
+    let mut stack = vec![(b, Pose::identity())];
+    while let Some((pb, pp)) = stack.pop() {
+        for (c, &pc) in parent.iter().enumerate().take(nbody) {
+            if pc as usize == pb && c != pb && m.body_jntnum()[c] == 0 {
+                let cp = pp.compose(&pose_of_body(m, c));
+                total = total.combine(&inertia_of_body(m, c).to_parent(&cp));
+                stack.push((c, cp));
+            }
+        }
+    }
+    total
 }

@@ -225,31 +225,55 @@ impl Writer<'_> {
         )
         .unwrap();
         if let Some(j) = joint {
-            match j.joint_type {
-                urdf_rs::JointType::Fixed => {}
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    let a = Vector3::from(j.axis.xyz.0).normalize();
-                    let range = if matches!(j.joint_type, urdf_rs::JointType::Revolute) {
-                        format!(" range=\"{:?} {:?}\"", j.limit.lower, j.limit.upper)
-                    } else {
-                        String::new()
-                    };
-                    let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-                    writeln!(self.out, "{pad}  <joint name=\"{}\" type=\"hinge\" axis=\"{}\"{range} damping=\"{:?}\" armature=\"{:?}\"/>", esc(&j.name), v3(&a), damping, self.opts.armature).unwrap();
-                    self.motors.push((j.name.clone(), j.limit.effort));
-                }
-                ref other => {
-                    return Err(ModelError::BadChain {
-                        path: self.path.into(),
-                        message: format!(
-                            "joint `{}` is {:?}; only revolute, continuous and fixed joints are supported",
-                            j.name, other
-                        ),
-                    });
-                }
-            }
+            self.joint(j, &pad)?;
         }
         let link = self.links[name];
+        self.inertial(link, &pad)?;
+        self.capsules(name, &pad, tree);
+        self.visuals(name, link, &pad)?;
+        self.children_of(name, depth + 1, tree)?;
+        writeln!(self.out, "{pad}</body>").unwrap();
+        Ok(())
+    }
+
+    /// The `<joint>` of a body's URDF joint `j` (none for a fixed one); its motor is recorded.
+    fn joint(&mut self, j: &urdf_rs::Joint, pad: &str) -> Result<(), ModelError> {
+        match j.joint_type {
+            urdf_rs::JointType::Fixed => {}
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                let a = Vector3::from(j.axis.xyz.0).normalize();
+                let range = if matches!(j.joint_type, urdf_rs::JointType::Revolute) {
+                    format!(" range=\"{:?} {:?}\"", j.limit.lower, j.limit.upper)
+                } else {
+                    String::new()
+                };
+                let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+                writeln!(
+                    self.out,
+                    "{pad}  <joint name=\"{}\" type=\"hinge\" axis=\"{}\"{range} damping=\"{:?}\" armature=\"{:?}\"/>",
+                    esc(&j.name),
+                    v3(&a),
+                    damping,
+                    self.opts.armature
+                )
+                .unwrap();
+                self.motors.push((j.name.clone(), j.limit.effort));
+            }
+            ref other => {
+                return Err(ModelError::BadChain {
+                    path: self.path.into(),
+                    message: format!(
+                        "joint `{}` is {:?}; only revolute, continuous and fixed joints are supported",
+                        j.name, other
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The `<inertial>` of `link` (none for a massless one).
+    fn inertial(&mut self, link: &urdf_rs::Link, pad: &str) -> Result<(), ModelError> {
         let inertia = urdf_inertia(link, self.path)?;
         if inertia.mass > 0.0 {
             let i = inertia.rot;
@@ -267,7 +291,12 @@ impl Writer<'_> {
             )
             .unwrap();
         }
-        // Collision capsules, link origin to each child joint origin.
+        Ok(())
+    }
+
+    /// Collision capsules of body `name`, from the link's origin to each child joint's origin,
+    /// colliding with every kinematic tree but its own (`tree`; none: the base).
+    fn capsules(&mut self, name: &str, pad: &str, tree: Option<u32>) {
         let bit = match tree {
             Some(t) => 1u32 << t,
             None => BASE_BIT,
@@ -279,8 +308,11 @@ impl Writer<'_> {
                 writeln!(self.out, "{pad}  <geom name=\"{}_capsule{k}\" type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{:?}\" contype=\"{bit}\" conaffinity=\"{affinity}\"/>", esc(name), v3(&to), self.opts.capsule_radius).unwrap();
             }
         }
-        // Visual geoms (boxes, spheres, cylinders): drawn only (group 1), no contact, no mass
-        // (inertiafromgeom is off).
+    }
+
+    /// Visual geoms of `link` (boxes, spheres, cylinders): drawn only (group 1), no contact, no
+    /// mass (inertiafromgeom is off).
+    fn visuals(&mut self, name: &str, link: &urdf_rs::Link, pad: &str) -> Result<(), ModelError> {
         for (k, vis) in link.visual.iter().enumerate() {
             let size = match &vis.geometry {
                 urdf_rs::Geometry::Box { size } => {
@@ -307,8 +339,6 @@ impl Writer<'_> {
             });
             writeln!(self.out, "{pad}  <geom name=\"{}_visual{k}\" {size} pos=\"{}\" quat=\"{:?} {:?} {:?} {:?}\"{rgba} group=\"1\" contype=\"0\" conaffinity=\"0\"/>", esc(name), v3(&at.pos), qv.w, qv.i, qv.j, qv.k).unwrap();
         }
-        self.children_of(name, depth + 1, tree)?;
-        writeln!(self.out, "{pad}</body>").unwrap();
         Ok(())
     }
 }

@@ -25,7 +25,18 @@ pub fn verify_and_terms(
     dense_grid: bool,
 ) -> (Verification, ObjectiveTerms) {
     let tau = sample_torques(model, data, sub, pstf, sp, cfg.coriolis);
-    (verify_with(model, data, sub, pstf, sp, cfg, dense_grid, &tau), terms_with(sub, pstf, sp, &tau))
+    let candidate = Candidate { sub, pstf, sp, cfg };
+    (verify_with(model, data, &candidate, dense_grid, &tau), terms_with(sub, pstf, sp, &tau))
+}
+
+/// A sub-movement's result under check: its demonstration, PSTF and splines, and the
+/// configuration it was fitted under.
+#[derive(Clone, Copy)]
+struct Candidate<'a> {
+    sub: &'a SubDemo,
+    pstf: &'a Pstf,
+    sp: &'a Splines,
+    cfg: &'a PsmConfig,
 }
 
 /// The model torque at every sample (`model_torque`).
@@ -56,25 +67,7 @@ fn terms_with(sub: &SubDemo, pstf: &Pstf, sp: &Splines, tau: &[Vec7]) -> Objecti
 }
 
 /// The checks of [`verify_and_terms`] with `at_samples` the model torque at the samples.
-#[allow(clippy::too_many_arguments)]
-fn verify_with(
-    model: &Model,
-    data: &mut Data,
-    sub: &SubDemo,
-    pstf: &Pstf,
-    sp: &Splines,
-    cfg: &PsmConfig,
-    dense_grid: bool,
-    at_samples: &[Vec7],
-) -> Verification {
-    let x = sub.x();
-    let mut dense = Vec::new();
-    if dense_grid {
-        for w in x.windows(2) {
-            dense.extend((0..10).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 10.0));
-        }
-        dense.push(x[x.len() - 1]);
-    }
+fn verify_with(model: &Model, data: &mut Data, c: &Candidate, dense_grid: bool, at_samples: &[Vec7]) -> Verification {
     let mut v = Verification {
         joint_limit_samples: f64::NEG_INFINITY,
         joint_limit_dense: f64::NEG_INFINITY,
@@ -83,6 +76,30 @@ fn verify_with(
         min_energy: f64::INFINITY,
         ..Default::default()
     };
+    limits_on_grids(&mut v, model, data, c, dense_grid, at_samples);
+    continuity_and_boundaries(&mut v, c);
+    v
+}
+
+/// Joint and torque limits at the samples (`at_samples`: their torques) and, with `dense_grid`,
+/// ten points a sample interval; the least energy there and on the energy grid.
+fn limits_on_grids(
+    v: &mut Verification,
+    model: &Model,
+    data: &mut Data,
+    c: &Candidate,
+    dense_grid: bool,
+    at_samples: &[Vec7],
+) {
+    let Candidate { sub, pstf, sp, cfg } = *c;
+    let x = sub.x();
+    let mut dense = Vec::new();
+    if dense_grid {
+        for w in x.windows(2) {
+            dense.extend((0..10).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 10.0));
+        }
+        dense.push(x[x.len() - 1]);
+    }
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     for (grid, samples) in [(&x, true), (&dense, false)] {
         for (l, &xl) in grid.iter().enumerate() {
@@ -116,6 +133,12 @@ fn verify_with(
     for &xg in &energy_grid(sub) {
         v.min_energy = v.min_energy.min(pstf.energy(xg));
     }
+}
+
+/// Continuity of the splines and of qdd'_1 at the interior cut points, the speed floor, the
+/// departure and arrival, the boundary values and directions, eq. 22's final energy.
+fn continuity_and_boundaries(v: &mut Verification, c: &Candidate) {
+    let Candidate { sub, pstf, sp, cfg } = *c;
     for r in 1..sub.cuts.len() - 1 {
         let p = sub.cuts[r];
         for i in 0..6 {
@@ -153,7 +176,6 @@ fn verify_with(
         }
     }
     v.final_energy = (pstf.energy(x1) - cfg.epsilon).abs();
-    v
 }
 
 /// The worst violation in a verification and its family (samples only).

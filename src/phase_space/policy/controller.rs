@@ -260,19 +260,7 @@ impl Controller<'_> {
                 None => true,
             };
             if qp[0] >= -g.goal_region * s.pstf.cuts[0].abs() && ready() {
-                // This sub-movement's goal: hand over, same state.
-                if self.current + 1 < self.psm.sub_movements.len() {
-                    self.current += 1;
-                    self.obstacle = None;
-                    let next = &self.psm.sub_movements[self.current];
-                    if next.pause_s > 0.0 {
-                        let (start, _) =
-                            crate::phase_space::policy::path::path_point(&next.pstf, &next.splines, next.pstf.cuts[0]);
-                        self.hold = Some((next.transform.from_phase(&start), t + next.pause_s));
-                    }
-                } else {
-                    self.done = true;
-                }
+                self.hand_over(t);
                 continue;
             }
             let qdp = s.transform.phase_velocity(qd);
@@ -285,31 +273,7 @@ impl Controller<'_> {
             } else {
                 x
             };
-            // The entry (first sub-movement, t < T_e): the portrait's energy scaled by sigma^2, fed
-            // forward as d(sigma v)/dt = sigma' v + sigma^2 qdd'_1; at rest at t = 0 the command is 0.
-            let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 {
-                entry_ramp(t_entry / self.psm.entry_s)
-            } else {
-                (1.0, 0.0)
-            };
-            let x1 = if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
-                -xd * xd.max(0.0) / (2.0 * (q_ob - x))
-            } else if sigma < 1.0 {
-                let xs = x.max(s.pstf.cuts[0]);
-                let e = sigma * sigma * s.pstf.energy(xs) - 0.5 * xd * xd.abs();
-                dsigma / self.psm.entry_s * s.pstf.velocity(xs)
-                    + sigma * sigma * s.pstf.accel(xs)
-                    + g.portrait * e / xd.abs().max(PORTRAIT_FLOOR)
-            } else if xd < 0.0 {
-                g.b
-            } else {
-                // Energy pull: with e = E_1(x) - qd'^2/2, de/dt = -portrait * e whatever qdd'_1.
-                // Behind the first cut point (a push, or a demonstration that starts backwards) the
-                // PSTF holds its start: E_1 = e0 and qdd'_1 as at P'_1, driving the state forward.
-                let xs = x.max(s.pstf.cuts[0]);
-                let e = s.pstf.energy(xs) - 0.5 * xd * xd;
-                s.pstf.accel(xs) + g.portrait * e / xd.max(PORTRAIT_FLOOR)
-            };
+            let x1 = self.leading_accel(s, x, xd, t_entry);
             let mut a = Vec7::zeros();
             a[0] = x1;
             for i in 0..6 {
@@ -317,6 +281,55 @@ impl Controller<'_> {
                 a[i + 1] = ddf * xd * xd + df * x1 + g.p * (f - qp[i + 1]) + g.d * (df * xd - qdp[i + 1]);
             }
             return s.transform.v * a;
+        }
+    }
+
+    /// The sub-movement's leading phase acceleration qdd'_1 [rad/s^2] at x = q'_1, xd = qd'_1:
+    /// braking before an obstacle, the entry's scaled portrait, the brake `b` when running
+    /// backwards, else the PSTF's acceleration with the energy pull (eq. 9).
+    fn leading_accel(&self, s: &SubMovement, x: f64, xd: f64, t_entry: f64) -> f64 {
+        let g = self.psm.gains;
+        // The entry (first sub-movement, t < T_e): the portrait's energy scaled by sigma^2, fed
+        // forward as d(sigma v)/dt = sigma' v + sigma^2 qdd'_1; at rest at t = 0 the command is 0.
+        let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 {
+            entry_ramp(t_entry / self.psm.entry_s)
+        } else {
+            (1.0, 0.0)
+        };
+        if let Some(q_ob) = self.obstacle.filter(|&o| x < o) {
+            -xd * xd.max(0.0) / (2.0 * (q_ob - x))
+        } else if sigma < 1.0 {
+            let xs = x.max(s.pstf.cuts[0]);
+            let e = sigma * sigma * s.pstf.energy(xs) - 0.5 * xd * xd.abs();
+            dsigma / self.psm.entry_s * s.pstf.velocity(xs)
+                + sigma * sigma * s.pstf.accel(xs)
+                + g.portrait * e / xd.abs().max(PORTRAIT_FLOOR)
+        } else if xd < 0.0 {
+            g.b
+        } else {
+            // Energy pull: with e = E_1(x) - qd'^2/2, de/dt = -portrait * e whatever qdd'_1.
+            // Behind the first cut point (a push, or a demonstration that starts backwards) the
+            // PSTF holds its start: E_1 = e0 and qdd'_1 as at P'_1, driving the state forward.
+            let xs = x.max(s.pstf.cuts[0]);
+            let e = s.pstf.energy(xs) - 0.5 * xd * xd;
+            s.pstf.accel(xs) + g.portrait * e / xd.max(PORTRAIT_FLOOR)
+        }
+    }
+
+    /// At a sub-movement's goal: hand over to the next one (same state; with its demonstrated
+    /// pause, holding its start until `t` + the pause), or, after the last, done.
+    fn hand_over(&mut self, t: f64) {
+        if self.current + 1 < self.psm.sub_movements.len() {
+            self.current += 1;
+            self.obstacle = None;
+            let next = &self.psm.sub_movements[self.current];
+            if next.pause_s > 0.0 {
+                let (start, _) =
+                    crate::phase_space::policy::path::path_point(&next.pstf, &next.splines, next.pstf.cuts[0]);
+                self.hold = Some((next.transform.from_phase(&start), t + next.pause_s));
+            }
+        } else {
+            self.done = true;
         }
     }
 }

@@ -34,7 +34,6 @@ fn figures(pairs: &[&Pair]) -> String {
     let dmp: Vec<&Metrics> = pairs.iter().map(|p| p.dmp).collect();
     let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
     let r: Vec<Ratios> = pairs.iter().filter_map(|p| p.psm.map(|m| ratios(m, p.dmp))).collect();
-    let col = |f: fn(&Ratios) -> f64| r.iter().map(f).collect::<Vec<_>>();
     let mut s = format!("| figure ({} runs) | PSM | DMP |\n|---|---|---|\n", pairs.len());
     s.push_str(&format!("| runs without a PSM run (fit failed) | {} | - |\n", pairs.len() - psm.len()));
     s.push_str(&format!(
@@ -51,6 +50,15 @@ fn figures(pairs: &[&Pair]) -> String {
         count(&psm, &|m| m.time_to_goal_s.is_none()),
         count(&dmp, &|m| m.time_to_goal_s.is_none())
     ));
+    s.push_str(&torque_figures(&r, &psm, &dmp));
+    s.push_str(&timing_and_path_figures(&psm, &dmp));
+    s
+}
+
+/// The torque rows of [`figures`]: PSM against DMP per pair (`r`), and each controller's own.
+fn torque_figures(r: &[Ratios], psm: &[&Metrics], dmp: &[&Metrics]) -> String {
+    let col = |f: fn(&Ratios) -> f64| r.iter().map(f).collect::<Vec<_>>();
+    let mut s = String::new();
     s.push_str(&format!(
         "| peak abs torque / the DMP's on the same file, median (worst) | {} | 1 |\n",
         median_max(col(|x| x.peak), 2)
@@ -87,6 +95,13 @@ fn figures(pairs: &[&Pair]) -> String {
         median_max(psm.iter().map(|m| m.torque_change_nm).collect(), 2),
         median_max(dmp.iter().map(|m| m.torque_change_nm).collect(), 2)
     ));
+    s
+}
+
+/// The timing and path rows of [`figures`].
+fn timing_and_path_figures(psm: &[&Metrics], dmp: &[&Metrics]) -> String {
+    let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
+    let mut s = String::new();
     s.push_str(&format!(
         "| time to goal / the demonstration's own time to goal, least / median / most | {} | {} |\n",
         range(psm.iter().map(|m| timing(m)).collect(), 2),
@@ -106,8 +121,8 @@ fn figures(pairs: &[&Pair]) -> String {
     s.push_str(&format!(
         "| time-free path error > {} rad (mean) | {} runs | {} runs |\n",
         bounds::PATH_ERROR_RAD,
-        over(&psm),
-        over(&dmp)
+        over(psm),
+        over(dmp)
     ));
     s.push_str(&format!(
         "| time-free path error, median (worst) [rad] | {} | {} |\n",

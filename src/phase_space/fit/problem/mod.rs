@@ -119,6 +119,14 @@ pub fn pstf_problem(
             pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at)
         });
     }
+    add_pstf_boundary_rows(&mut lsq, sub, cfg);
+    add_energy_bounds(&mut lsq, sub, cfg, floor, energy);
+    lsq
+}
+
+/// The PSTF problem's boundary and continuity rows, each as `cfg.constraints` asks: qdd'_1
+/// continuous at interior cut points, the departure and the arrival, eq. 22's final energy.
+fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
     if cfg.constraints.accel_continuity {
         // qdd'_1 = k x + c continuous at each interior cut point P_r (E_1 then C2 in x).
         for r in 1..sub.cuts.len() - 1 {
@@ -145,6 +153,17 @@ pub fn pstf_problem(
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
     }
+}
+
+/// The PSTF problem's energy bounds, each as `cfg.constraints` asks: the speed floor (at `floor`'s
+/// samples, or every sample's) and a positive energy (at `energy`'s points, or the grid's).
+fn add_energy_bounds(
+    lsq: &mut Lsq,
+    sub: &SubDemo,
+    cfg: &PsmConfig,
+    floor: Option<&[(f64, f64)]>,
+    energy: Option<&[f64]>,
+) {
     if let Some(fraction) = cfg.constraints.speed_floor {
         // E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last segment (the first
         // is e0, the last segment brakes to eq. 22's epsilon).
@@ -181,7 +200,6 @@ pub fn pstf_problem(
             }
         }
     }
-    lsq
 }
 
 /// The samples where the speed floor (`Constraints::speed_floor`) binds, with the energy it

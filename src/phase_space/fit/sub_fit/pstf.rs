@@ -3,11 +3,13 @@
 use std::time::Instant;
 
 use super::{SubFit, CUT_ROUNDS};
+use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::problem::{
     constraint_points, energy_grid, pstf_problem, speed_floor_points, PstfRows, TORQUE_POINTS,
 };
 use crate::phase_space::fit::qp::{Family, Solution, DEFAULT_MAX_ITER};
 use crate::phase_space::fit::report::FitError;
+use crate::phase_space::fit::sub_demo::SubDemo;
 use crate::phase_space::fit::torque_rows::{every_torque_cut, TorqueCut};
 use crate::phase_space::policy::pstf::Pstf;
 use crate::phase_space::policy::spline::Splines;
@@ -95,18 +97,7 @@ impl SubFit<'_> {
         planes: &mut PstfPlanes,
     ) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
-        // The two grids share the samples: each point once, so that no row is added twice.
-        let mut energy_checked: Vec<f64> = if cfg.constraints.positive_energy {
-            energy_grid(sub)
-                .into_iter()
-                .chain(constraint_points(sub, ENERGY_CHECK_POINTS))
-                .filter(|&x| x > sub.cuts[0])
-                .collect()
-        } else {
-            Vec::new()
-        };
-        energy_checked.sort_by(f64::total_cmp);
-        energy_checked.dedup();
+        let energy_checked = energy_check_points(sub, cfg);
         // Speed-floor rows where the solution falls below (most samples keep it on their own).
         let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
         let mut floor: Vec<(f64, f64)> = Vec::new();
@@ -173,6 +164,17 @@ impl SubFit<'_> {
             planes.torque.extend(near);
         }
         // The loop did not settle: every row at once.
+        self.solve_pstf_every_row(sp, alt, &energy_checked)
+    }
+
+    /// The PSTF problem with every torque row and the energy rows at `energy_checked`, solved once.
+    fn solve_pstf_every_row(
+        &mut self,
+        sp: &Splines,
+        alt: usize,
+        energy_checked: &[f64],
+    ) -> Result<(Pstf, Solution), FitError> {
+        let (sub, cfg) = (self.sub, self.cfg);
         let all = every_torque_cut(constraint_points(sub, TORQUE_POINTS).len());
         let lsq = pstf_problem(
             self.model,
@@ -180,7 +182,7 @@ impl SubFit<'_> {
             sub,
             sp,
             cfg,
-            PstfRows { torque: &all, energy: Some(&energy_checked), floor: None, timing: Some(&self.timing) },
+            PstfRows { torque: &all, energy: Some(energy_checked), floor: None, timing: Some(&self.timing) },
         );
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
@@ -197,4 +199,21 @@ fn energy_rows_near(pstf: &Pstf, checked: &[f64], imposed: &[f64], epsilon: f64)
         checked.iter().copied().filter(|&x| pstf.energy(x) < ENERGY_MARGIN * bound && !imposed.contains(&x)).collect();
     let dips = near.iter().any(|&x| pstf.energy(x) < bound * (1.0 - 1e-6));
     (near, dips)
+}
+
+/// Where eq. 23 (E_1 > 0) is checked after each solve: the energy grid and the constraint points
+/// after the first cut, each once (the two grids share samples; no row is added twice). None
+/// when the constraint is off.
+fn energy_check_points(sub: &SubDemo, cfg: &PsmConfig) -> Vec<f64> {
+    if !cfg.constraints.positive_energy {
+        return Vec::new();
+    }
+    let mut points: Vec<f64> = energy_grid(sub)
+        .into_iter()
+        .chain(constraint_points(sub, ENERGY_CHECK_POINTS))
+        .filter(|&x| x > sub.cuts[0])
+        .collect();
+    points.sort_by(f64::total_cmp);
+    points.dedup();
+    points
 }
