@@ -183,7 +183,7 @@ fn gravity_jacobian_and_pose_terms_vs_rnea() {
 /// one by one, on both arms with and without a payload, with and without the velocity terms.
 #[test]
 fn path_torque_parts_vs_mass_matrix_and_rnea() {
-    use psm::robot::at_pose::path_torque_parts;
+    use psm::robot::at_pose::{path_torque_parts, PathTorqueParts};
     at_random_poses(13, |arm, mass, m, data, q, rng| {
         let u: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
         let w: Vec<f64> = (0..7).map(|_| rng.gen_range(-2.0..2.0)).collect();
@@ -194,7 +194,8 @@ fn path_torque_parts_vs_mass_matrix_and_rnea() {
         let g_ref = gravity(m, data, q).unwrap().to_vec();
         for velocity in [true, false] {
             let (mut mu, mut mwc, mut g) = (vec![0.0; 7], vec![0.0; 7], vec![0.0; 7]);
-            path_torque_parts(m, data, q, &u, &w, velocity, &mut mu, &mut mwc, &mut g).unwrap();
+            let out = PathTorqueParts { mu: &mut mu, mwc: &mut mwc, g: &mut g };
+            path_torque_parts(m, data, q, &u, &w, velocity, out).unwrap();
             let scale = mu_ref.iter().chain(mw_ref.iter()).chain(&c).fold(1.0f64, |a, v| a.max(v.abs()));
             for i in 0..7 {
                 let mwc_ref = mw_ref[i] + if velocity { c[i] } else { 0.0 };

@@ -363,16 +363,79 @@ fn the_scan_finds_a_circle_through_super_and_a_re_export() {
 
 /// The longest a source file may be [lines]: a file longer than this holds more than one concept.
 const MAX_FILE_LINES: usize = 450;
+/// The longest a function may be [lines, its first line to its closing brace]: a longer one does
+/// more than one thing.
+const MAX_FN_LINES: usize = 80;
+
+/// Every file of `files` longer than `max` lines, with its length.
+fn long_files(files: &[(String, String)], max: usize) -> Vec<String> {
+    files
+        .iter()
+        .map(|(rel, text)| (rel, text.lines().count()))
+        .filter(|(_, n)| *n > max)
+        .map(|(rel, n)| format!("src/{rel}: {n} lines"))
+        .collect()
+}
+
+/// Every function of `files` longer than `max` lines: from its `fn` line to the first line after
+/// it that is its indentation and `}` (rustfmt's layout), with its file, line and length.
+fn long_functions(files: &[(String, String)], max: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    for (rel, text) in files {
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let code = line.trim_start();
+            let indent = &line[..line.len() - code.len()];
+            let after_qualifiers = ["pub(crate) ", "pub(super) ", "pub ", "const ", "unsafe ", "async "]
+                .iter()
+                .fold(code, |c, q| c.strip_prefix(q).unwrap_or(c));
+            let Some(rest) = after_qualifiers.strip_prefix("fn ") else { continue };
+            let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            let close = format!("{indent}}}");
+            // A declaration without a body (a trait's) ends at its `;` before any `{`.
+            let body = lines[i..].iter().position(|l| l.contains('{') || l.trim_end().ends_with(';'));
+            if body.is_none_or(|b| !lines[i + b].contains('{')) || line.trim_end().ends_with('}') {
+                continue;
+            }
+            if let Some(end) = lines[i + 1..].iter().position(|l| *l == close) {
+                let n = end + 2;
+                if n > max {
+                    out.push(format!("src/{rel}:{}: fn {name}, {n} lines", i + 1));
+                }
+            }
+        }
+    }
+    out
+}
 
 #[test]
 fn no_source_file_is_longer_than_450_lines() {
-    let long: Vec<String> = sources()
-        .iter()
-        .map(|(rel, text)| (rel, text.lines().count()))
-        .filter(|(_, n)| *n > MAX_FILE_LINES)
-        .map(|(rel, n)| format!("src/{rel}: {n} lines"))
-        .collect();
+    let long = long_files(&sources(), MAX_FILE_LINES);
     assert!(long.is_empty(), "files over {MAX_FILE_LINES} lines (split them by concept):\n{}", long.join("\n"));
+}
+
+#[test]
+fn no_function_is_longer_than_80_lines() {
+    let long = long_functions(&sources(), MAX_FN_LINES);
+    assert!(long.is_empty(), "functions over {MAX_FN_LINES} lines (split them by step):\n{}", long.join("\n"));
+}
+
+/// The controls: a file one line over the bound and a function one line over it are found (with
+/// where they are); at the bound, neither is.
+#[test]
+fn the_length_checks_find_what_is_too_long() {
+    let file = |rel: &str, text: String| (rel.to_string(), text);
+    let body = |n: usize| "    let x = 1;\n".repeat(n);
+    // A function of 80 lines: its `fn` line, 78 lines of body and its brace.
+    let at_bound = format!("/// Doc.\npub fn short() {{\n{}}}\n", body(MAX_FN_LINES - 2));
+    let over = format!("impl A {{\n    pub(crate) fn long(&self) -> u8 {{\n{}    }}\n}}\n", body(MAX_FN_LINES - 1));
+    let trait_decl = "trait T {\n    fn f(&self);\n}\n".to_string();
+    let files = [file("a.rs", at_bound.clone()), file("b.rs", over), file("c.rs", trait_decl)];
+    let found = long_functions(&files, MAX_FN_LINES);
+    assert_eq!(found, vec![format!("src/b.rs:2: fn long, {} lines", MAX_FN_LINES + 1)]);
+    let lines = |n: usize| "//\n".repeat(n);
+    let files = [file("ok.rs", lines(MAX_FILE_LINES)), file("long.rs", lines(MAX_FILE_LINES + 1))];
+    assert_eq!(long_files(&files, MAX_FILE_LINES), vec![format!("src/long.rs: {} lines", MAX_FILE_LINES + 1)]);
 }
 
 /// Inside `experiments/`, the roles in order: running a case, the studies (which run cases), the

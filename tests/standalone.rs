@@ -174,3 +174,15 @@ fn the_readme_split_is_the_code_split() {
     assert_eq!(part_of("data/ui-prmd/vicon/m10_s02_e01_positions.txt.gz~cut10"), Part::Tuning);
     assert_eq!(part_of("m10_s05_e01_positions.txt.gz"), Part::Evaluation);
 }
+
+/// A recording's movement and subject come from its UI-PRMD name, a derived one's too; any other
+/// name is its own subject of an unnamed movement.
+#[test]
+fn movement_and_subject_by_name() {
+    use psm::demo::corpus::{movement_of, subject_of};
+    assert_eq!(movement_of("data/ui-prmd/vicon/m07_s10_e03_positions_inc.txt.gz"), "abduction");
+    assert_eq!(subject_of("data/ui-prmd/vicon/m07_s10_e03_positions_inc.txt.gz"), "s10");
+    assert_eq!(movement_of("m10_s02_e01_positions.txt.gz~cut10"), "scaption");
+    assert_eq!(movement_of("m09_s01_e01_positions.txt.gz"), "rotation");
+    assert_eq!((movement_of("m10_take2.csv"), subject_of("m10_take2.csv")), ("recording", "m10_take2.csv".into()));
+}

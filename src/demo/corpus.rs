@@ -192,6 +192,22 @@ impl UiPrmdName {
     }
 }
 
+/// The subject of a UI-PRMD file name (`m10_s04_e02_...` -> `s04`), or the whole name.
+pub fn subject_of(recording: &str) -> String {
+    UiPrmdName::parse(recording).map_or_else(|| recording.to_string(), |n| n.subject)
+}
+
+/// The movement of a UI-PRMD file name (`m10_...` -> `scaption`, `m07` -> `abduction`, `m09` ->
+/// `rotation`), else `recording` (any other name, or a movement we have no name for).
+pub fn movement_of(recording: &str) -> &'static str {
+    match UiPrmdName::parse(recording).as_ref().map(|n| n.movement.as_str()) {
+        Some("m10") => "scaption",
+        Some("m07") => "abduction",
+        Some("m09") => "rotation",
+        _ => "recording",
+    }
+}
+
 /// Which part of the declared split a recording is in (`data/ui-prmd/README.md`, "Tuning and
 /// evaluation"): the method's defaults are chosen on the tuning part only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]

@@ -113,7 +113,6 @@ pub struct Demonstration {
 
 impl Demonstration {
     /// Builds and validates a demonstration.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         source: PathBuf,
         arm: Arm,

@@ -67,13 +67,22 @@ pub fn terms_at_pose<'d>(
     Ok(&data.mass_matrix)
 }
 
+/// Where [`path_torque_parts`] writes [N m each, `nv`].
+#[derive(Debug)]
+pub struct PathTorqueParts<'a> {
+    /// M(q) u.
+    pub mu: &'a mut [f64],
+    /// M(q) w + c(q, u), damping excluded (M(q) w without the velocity terms).
+    pub mwc: &'a mut [f64],
+    /// g(q).
+    pub g: &'a mut [f64],
+}
+
 /// The parts of the torque along a path at joint angles `q` [rad] (`nv`), for a motion whose
 /// velocity is `u s` and acceleration `u a + w s^2` (u, w per unit of a path speed s and
-/// acceleration a; `nv` each): `tau = a M(q) u + s^2 (M(q) w + c(q, u)) + g(q)`. Writes M u into
-/// `mu`, M w + c(q, u) (damping excluded; without `velocity_terms`, M w) into `mwc`, and g into
-/// `g` [N m each, `nv`]: three RNEA passes after one forward-kinematics pass, instead of M by
-/// CRBA and the products.
-#[allow(clippy::too_many_arguments)]
+/// acceleration a; `nv` each): `tau = a M(q) u + s^2 (M(q) w + c(q, u)) + g(q)`, written into
+/// `out` (c(q, u) only with `velocity_terms`): three RNEA passes after one forward-kinematics
+/// pass, instead of M by CRBA and the products.
 pub fn path_torque_parts(
     model: &Model,
     data: &mut Data,
@@ -81,10 +90,9 @@ pub fn path_torque_parts(
     u: &[f64],
     w: &[f64],
     velocity_terms: bool,
-    mu: &mut [f64],
-    mwc: &mut [f64],
-    g: &mut [f64],
+    out: PathTorqueParts,
 ) -> Result<(), InputError> {
+    let PathTorqueParts { mu, mwc, g } = out;
     let nv = model.nv();
     for (name, v) in [("q", q), ("u", u), ("w", w)] {
         check_vector(name, v, nv)?;

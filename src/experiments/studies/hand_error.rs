@@ -5,10 +5,9 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use super::corpus_run::subject;
 use super::stats::mean;
-use super::table3::movement;
 use crate::correspondence::{correspond, Mapping, Options};
+use crate::demo::corpus::{movement_of as movement, subject_of as subject};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::experiments::error::ExperimentError;
 use crate::io::csv_text;

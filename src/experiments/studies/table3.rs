@@ -8,10 +8,11 @@ use std::collections::BTreeMap;
 
 use rand::{Rng, SeedableRng};
 
-use super::corpus_run::{subject, CorpusRow};
+use super::corpus_run::CorpusRow;
 use super::stats::{mean, median};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::Metrics;
+use crate::demo::corpus::{movement_of as movement, subject_of as subject};
 use crate::experiments::run::paper::PAPER_TABLE_III;
 use crate::experiments::run::run_key::Controller;
 
@@ -59,17 +60,6 @@ pub struct Table3Row {
     pub ci_low: f64,
     /// See `ci_low`.
     pub ci_high: f64,
-}
-
-/// The movement of a UI-PRMD file name (`m10_...` -> `scaption`, `m07` -> `abduction`, `m09` ->
-/// `rotation`), else `recording`.
-pub fn movement(recording: &str) -> &'static str {
-    match recording.split('_').next() {
-        Some("m10") => "scaption",
-        Some("m07") => "abduction",
-        Some("m09") => "rotation",
-        _ => "recording",
-    }
 }
 
 /// The paired bootstrap interval of mean(psm) / mean(dmp) - 1 (pairs resampled together).

@@ -11,7 +11,7 @@ use crate::phase_space::policy::path::{path_point, path_state};
 use crate::phase_space::policy::phase::{segment, Transform};
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
-use crate::robot::at_pose::{path_torque_parts, terms_at_pose};
+use crate::robot::at_pose::{path_torque_parts, terms_at_pose, PathTorqueParts};
 use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea, Terms};
 use crate::robot::{Data, Mat7, Model, Vec7};
 
@@ -240,9 +240,7 @@ pub(super) fn pstf_torque_rows(
                 u.as_slice(),
                 w.as_slice(),
                 with_coriolis,
-                &mut mu,
-                &mut mwc,
-                &mut g,
+                PathTorqueParts { mu: &mut mu, mwc: &mut mwc, g: &mut g },
             )
             .expect("sized");
             std::array::from_fn(|j| (combine(&[(mu[j], &a1), (2.0 * mwc[j], &ecoef)]), 2.0 * mwc[j] * e0 + g[j]))

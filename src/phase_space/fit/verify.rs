@@ -1,6 +1,6 @@
 //! The checks of a fit's result (every constraint at the samples and on a dense grid) and its
 //! objective terms C1-C4.
-use super::problem::{energy_grid, speed_floor_points};
+use super::problem::{energy_grid, speed_floor_points, Iterate};
 use super::qp::Family;
 use super::report::{ObjectiveTerms, Verification};
 use super::sub_demo::SubDemo;
@@ -25,18 +25,8 @@ pub fn verify_and_terms(
     dense_grid: bool,
 ) -> (Verification, ObjectiveTerms) {
     let tau = sample_torques(model, data, sub, pstf, sp, cfg.coriolis);
-    let candidate = Candidate { sub, pstf, sp, cfg };
+    let candidate = Iterate { sub, pstf, sp, cfg };
     (verify_with(model, data, &candidate, dense_grid, &tau), terms_with(sub, pstf, sp, &tau))
-}
-
-/// A sub-movement's result under check: its demonstration, PSTF and splines, and the
-/// configuration it was fitted under.
-#[derive(Clone, Copy)]
-struct Candidate<'a> {
-    sub: &'a SubDemo,
-    pstf: &'a Pstf,
-    sp: &'a Splines,
-    cfg: &'a PsmConfig,
 }
 
 /// The model torque at every sample (`model_torque`).
@@ -67,7 +57,7 @@ fn terms_with(sub: &SubDemo, pstf: &Pstf, sp: &Splines, tau: &[Vec7]) -> Objecti
 }
 
 /// The checks of [`verify_and_terms`] with `at_samples` the model torque at the samples.
-fn verify_with(model: &Model, data: &mut Data, c: &Candidate, dense_grid: bool, at_samples: &[Vec7]) -> Verification {
+fn verify_with(model: &Model, data: &mut Data, c: &Iterate, dense_grid: bool, at_samples: &[Vec7]) -> Verification {
     let mut v = Verification {
         joint_limit_samples: f64::NEG_INFINITY,
         joint_limit_dense: f64::NEG_INFINITY,
@@ -87,11 +77,11 @@ fn limits_on_grids(
     v: &mut Verification,
     model: &Model,
     data: &mut Data,
-    c: &Candidate,
+    c: &Iterate,
     dense_grid: bool,
     at_samples: &[Vec7],
 ) {
-    let Candidate { sub, pstf, sp, cfg } = *c;
+    let Iterate { sub, pstf, sp, cfg } = *c;
     let x = sub.x();
     let mut dense = Vec::new();
     if dense_grid {
@@ -137,8 +127,8 @@ fn limits_on_grids(
 
 /// Continuity of the splines and of qdd'_1 at the interior cut points, the speed floor, the
 /// departure and arrival, the boundary values and directions, eq. 22's final energy.
-fn continuity_and_boundaries(v: &mut Verification, c: &Candidate) {
-    let Candidate { sub, pstf, sp, cfg } = *c;
+fn continuity_and_boundaries(v: &mut Verification, c: &Iterate) {
+    let Iterate { sub, pstf, sp, cfg } = *c;
     for r in 1..sub.cuts.len() - 1 {
         let p = sub.cuts[r];
         for i in 0..6 {

@@ -17,7 +17,7 @@ pub use tables::{corpus_figures, corpus_md, runs_outside};
 use crate::closed_loop::metrics::{metric_cells, METRIC_COLUMNS};
 use crate::closed_loop::RunOptions;
 use crate::correspondence::Mapping;
-use crate::demo::corpus::{part_of, Part, UiPrmdName};
+use crate::demo::corpus::{part_of, Part};
 use crate::demo::derive::{derived_recording, Derivation};
 use crate::demo::uiprmd::ReadOptions;
 use crate::error::ConfigError;
@@ -250,9 +250,4 @@ pub fn corpus_csv(rows: &[CorpusRow]) -> String {
         s.push('\n');
     }
     s
-}
-
-/// The subject of a UI-PRMD file name (`m10_s04_e02_...` -> `s04`), or the whole name.
-pub fn subject(recording: &str) -> String {
-    UiPrmdName::parse(recording).map_or_else(|| recording.to_string(), |n| n.subject)
 }

@@ -3,9 +3,10 @@
 use std::collections::BTreeMap;
 
 use super::pairs::{pairs, ratios, timing, timing_of_duration, Pair, Ratios};
-use super::{bounds, subject, CorpusRow, Group};
+use super::{bounds, CorpusRow, Group};
 use crate::closed_loop::metrics::{START_WINDOW_S, STEP_SPAN_S};
 use crate::closed_loop::Metrics;
+use crate::demo::corpus::subject_of as subject;
 use crate::experiments::studies::stats::median;
 
 /// Median and largest of `v` ("-" when empty).

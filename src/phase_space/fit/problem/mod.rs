@@ -247,7 +247,22 @@ pub fn spline_problem(
     active: &Active,
 ) -> Lsq {
     let base = spline_imitation_terms(sub, sp0, cfg, active.timing.as_ref().unwrap_or(pstf));
-    spline_problem_from(base, model, data, sub, pstf, sp0, cfg, active)
+    spline_problem_from(base, model, data, &Iterate { sub, pstf, sp: sp0, cfg }, active)
+}
+
+/// A sub-movement at an iterate of Algorithm 2: its demonstration, the PSTF and splines, and the
+/// configuration it is fitted under (what the spline problem is built at and a result is
+/// checked on).
+#[derive(Debug, Clone, Copy)]
+pub struct Iterate<'a> {
+    /// The sub-movement's demonstration.
+    pub sub: &'a SubDemo,
+    /// The PSTF (k, c).
+    pub pstf: &'a Pstf,
+    /// The splines.
+    pub sp: &'a Splines,
+    /// The configuration.
+    pub cfg: &'a PsmConfig,
 }
 
 /// The terms of the spline problem that do not depend on the iterate: C4 and its minimum-jerk
@@ -271,19 +286,10 @@ pub fn spline_imitation_terms(sub: &SubDemo, sp0: &Splines, cfg: &PsmConfig, tim
     lsq
 }
 
-/// The spline problem on top of `base`, its [`spline_imitation_terms`] for the same
-/// sub-movement, splines layout and config.
-#[allow(clippy::too_many_arguments)]
-pub fn spline_problem_from(
-    base: Lsq,
-    model: &Model,
-    data: &mut Data,
-    sub: &SubDemo,
-    pstf: &Pstf,
-    sp0: &Splines,
-    cfg: &PsmConfig,
-    active: &Active,
-) -> Lsq {
+/// The spline problem at `it` (its splines: the current `sp0`) on top of `base`, its
+/// [`spline_imitation_terms`] for the same sub-movement, splines layout and config.
+pub fn spline_problem_from(base: Lsq, model: &Model, data: &mut Data, it: &Iterate, active: &Active) -> Lsq {
+    let Iterate { sub, pstf, sp: sp0, cfg } = *it;
     let mut lsq = base;
     let x = sub.x();
     let w = cfg.weights.ws;

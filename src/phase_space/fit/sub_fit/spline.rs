@@ -5,7 +5,7 @@ use std::time::Instant;
 use super::{ImitationKey, SubFit, CUT_ROUNDS};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::problem::{
-    constraint_points, spline_imitation_terms, spline_problem_from, Active, JOINT_POINTS, TORQUE_POINTS,
+    constraint_points, spline_imitation_terms, spline_problem_from, Active, Iterate, JOINT_POINTS, TORQUE_POINTS,
 };
 use crate::phase_space::fit::qp::{Solution, SolveStatus, DEFAULT_MAX_ITER};
 use crate::phase_space::fit::report::FitError;
@@ -71,7 +71,8 @@ impl SubFit<'_> {
                 self.imitation_terms = Some((key, spline_imitation_terms(sub, sp0, cfg, timing)));
             }
             let base = self.imitation_terms.as_ref().expect("set above").1.clone();
-            let lsq = spline_problem_from(base, self.model, self.data, sub, pstf, sp0, cfg, active);
+            let it = Iterate { sub, pstf, sp: sp0, cfg };
+            let lsq = spline_problem_from(base, self.model, self.data, &it, active);
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let out = lsq.solve_cached(
                 cfg.ridge,
