@@ -18,7 +18,7 @@ fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: Controll
 
 /// The Table III analogue as a Markdown table: ours (mean ||tau||^2 [N^2 m^2] of the plain cases,
 /// no limit, no push) beside the paper's. `report.md` holds it, `validate` writes it as the block
-/// `table-iii` that README.md and docs/results.md quote (`io::write_doc_blocks`).
+/// `table-iii` that README.md and docs/results.md quote (`doc_blocks::write_doc_blocks`).
 pub fn table_iii(rows: &[RunSummary]) -> String {
     let mut s = String::from(
         "| motion | payload | PSM (ours) | DMP (ours) | PSM (paper) | DMP (paper) |\n|---|---|---|---|---|---|\n",

@@ -116,6 +116,22 @@ pub struct RunSummary {
     pub pushed: bool,
 }
 
+/// The key of a row that has the key's fields under their names (a [`RunSummary`], a
+/// [`SummaryRow`]; the recording is `demo`).
+macro_rules! key_of {
+    ($row:expr) => {
+        RunKey {
+            motion: $row.motion.clone(),
+            recording: $row.demo.clone(),
+            payload_kg: $row.payload_kg,
+            torque_limit_nm: $row.torque_limit_nm,
+            preset: $row.preset.clone(),
+            pushed: $row.pushed,
+            controller: $row.controller,
+        }
+    };
+}
+
 /// A [`RunSummary`] as `summary.json` holds it (schema: docs/results.md): the outcome as text in
 /// `fit_status`, the metrics inline. `claims` reads validate's runs back as these.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -156,30 +172,14 @@ pub struct SummaryRow {
 impl SummaryRow {
     /// The run's key.
     pub fn key(&self) -> RunKey {
-        RunKey {
-            motion: self.motion.clone(),
-            recording: self.demo.clone(),
-            payload_kg: self.payload_kg,
-            torque_limit_nm: self.torque_limit_nm,
-            preset: self.preset.clone(),
-            pushed: self.pushed,
-            controller: self.controller,
-        }
+        key_of!(self)
     }
 }
 
 impl RunSummary {
     /// The run's key.
     pub fn key(&self) -> RunKey {
-        RunKey {
-            motion: self.motion.clone(),
-            recording: self.demo.clone(),
-            payload_kg: self.payload_kg,
-            torque_limit_nm: self.torque_limit_nm,
-            preset: self.preset.clone(),
-            pushed: self.pushed,
-            controller: self.controller,
-        }
+        key_of!(self)
     }
 
     /// The row as `summary.json` holds it.
