@@ -159,8 +159,8 @@ fn print_corpus(r: &CorpusReports, out: &Path) {
     println!(
         "corpus ({} recordings): PSM runs outside the bounds: {} of {}; {}",
         r.recordings,
-        r.outside.0,
-        r.outside.1,
+        r.outside.outside,
+        r.outside.runs,
         out.join("corpus.md").display()
     );
 }

@@ -88,8 +88,8 @@ pub struct CorpusReports {
     pub hand_md: String,
     /// Recordings run (as recorded).
     pub recordings: usize,
-    /// PSM runs outside a bound, and PSM runs.
-    pub outside: (usize, usize),
+    /// PSM runs outside a bound, of how many.
+    pub outside: corpus_run::RunsOutside,
 }
 
 /// The corpus run of `files` under `spec`: `out/corpus.csv`, `out/corpus.md`, `out/table3.csv`,

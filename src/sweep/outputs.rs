@@ -9,6 +9,7 @@ use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
 use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
+use crate::experiments::plots::{SweepPoint, SweepSeries};
 use crate::experiments::Controller;
 use crate::experiments::RunSummary;
 use crate::io::csv_text;
@@ -67,12 +68,9 @@ fn csv(axes: &[Axis], found: &[&CaseFile]) -> String {
     csv
 }
 
-/// One point of a sweep plot: x, and [mean ||tau||^2, peak |tau|, violations, tracking RMS].
-type SweepPoint = (f64, [f64; 4]);
-
 /// Lines to plot against the first axis: one per controller and combination of the other axes'
 /// values; points (x, [mean ||tau||^2, peak |tau|, violations, tracking RMS]) where the run has metrics.
-fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
+fn series(found: &[&CaseFile]) -> Vec<SweepSeries> {
     let mut lines: BTreeMap<(String, String), Vec<SweepPoint>> = BTreeMap::new();
     for c in found {
         let Some(x) = c.values.first().and_then(|(_, v)| v.as_f64()) else { continue };
@@ -84,13 +82,13 @@ fn series(found: &[&CaseFile]) -> Vec<crate::experiments::plots::SweepSeries> {
                 row.controller.label(),
                 if rest.is_empty() { String::new() } else { format!(" {rest}") }
             );
-            lines
-                .entry((rest.clone(), label))
-                .or_default()
-                .push((x, [m.mean_sq_torque_norm, peak(m), m.limit_violations as f64, m.tracking_rms_rad]));
+            lines.entry((rest.clone(), label)).or_default().push(SweepPoint {
+                x,
+                values: [m.mean_sq_torque_norm, peak(m), m.limit_violations as f64, m.tracking_rms_rad],
+            });
         }
     }
-    lines.into_iter().map(|((_, label), points)| (label, points)).collect()
+    lines.into_iter().map(|((_, label), points)| SweepSeries { label, points }).collect()
 }
 
 /// `report.md`: the table of cases, and under a torque limit where the PSM fit first becomes

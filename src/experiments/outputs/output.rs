@@ -9,6 +9,7 @@ use std::path::Path;
 use plotters::style::RGBColor;
 
 use super::mcap_log::{self, Demonstrated, RobotScene};
+use super::plots::Series;
 use super::strips;
 use crate::closed_loop::{Record, RunOptions};
 use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
@@ -71,8 +72,10 @@ pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) -> Result<(), E
         let scene = RobotScene::of_run(&mut sim, case.demo.arm, rec)?;
         mcap_log::write(&out.join("mcap").join(format!("{}.mcap", row.run)), rec, metrics, &scene, model, &demo)?;
     }
-    let series: Vec<super::plots::Series> =
-        runs.iter().map(|r| (r.row.controller.label(), r.record, colour(r.row.controller))).collect();
+    let series: Vec<Series> = runs
+        .iter()
+        .map(|r| Series { label: r.row.controller.label(), record: r.record, colour: colour(r.row.controller) })
+        .collect();
     let stem = case.stem();
     // The human beside each run, at a few instants on the run's clock.
     let frames = strips::instants(c.t.len());
@@ -82,14 +85,14 @@ pub fn write_case(out: &Path, case: &Case, case_runs: &CaseRuns) -> Result<(), E
         .iter()
         .map(|Ran { row, record: rec, .. }| {
             let dt = if rec.t.len() > 1 { rec.t[1] - rec.t[0] } else { 1.0 };
-            (
-                row.controller.label(),
-                colour(row.controller),
-                times
+            strips::RobotRow {
+                label: row.controller.label(),
+                colour: colour(row.controller),
+                points: times
                     .iter()
                     .map(|t| robot_arm(model, &mut data, &rec.q[((t / dt).round() as usize).min(rec.q.len() - 1)]))
                     .collect(),
-            )
+            }
         })
         .collect();
     let shown: Vec<HumanArm> = frames.iter().map(|&l| human[l]).collect();

@@ -14,8 +14,16 @@ use crate::experiments::studies::tradeoff::{Row, MAX_EE_PATH_ERROR_M};
 /// ABB joint numbers in kinematic order.
 const JOINTS: [&str; 7] = ["1", "2", "7", "3", "4", "5", "6"];
 
-/// A run to draw: label, record, colour.
-pub type Series<'a> = (&'a str, &'a Record, RGBColor);
+/// A run to draw.
+#[derive(Debug, Clone, Copy)]
+pub struct Series<'a> {
+    /// Its legend entry.
+    pub label: &'a str,
+    /// The run.
+    pub record: &'a Record,
+    /// Its line's colour.
+    pub colour: RGBColor,
+}
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
@@ -70,7 +78,7 @@ fn lines<'a, 'b: 'a>(
     value: impl Fn(&Record, usize) -> f64,
     with_legend: bool,
 ) -> Result<(), DrawError> {
-    for (label, rec, colour) in runs {
+    for Series { label, record: rec, colour } in runs {
         let c = *colour;
         chart
             .draw_series(LineSeries::new(
@@ -94,10 +102,10 @@ pub fn joints(
     demo_q: &[[f64; 7]],
     runs: &[Series],
 ) -> Result<(), ExperimentError> {
-    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
+    let t_end = runs.iter().map(|r| r.record.t[r.record.t.len() - 1]).fold(demo_t[demo_t.len() - 1], f64::max);
     draw(path, title, 7, |j, area| {
         let (lo, hi) =
-            range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.1.q.iter().map(move |q| q[j]))));
+            range(demo_q.iter().map(|q| q[j]).chain(runs.iter().flat_map(|r| r.record.q.iter().map(move |q| q[j]))));
         let mut chart = panel(area, format!("joint {} [rad]", JOINTS[j]), t_end, lo, hi)?;
         chart
             .draw_series(LineSeries::new(
@@ -112,9 +120,9 @@ pub fn joints(
 
 /// Applied torques over time per joint, each run, with +-limit drawn when given.
 pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) -> Result<(), ExperimentError> {
-    let t_end = runs.iter().map(|r| r.1.t[r.1.t.len() - 1]).fold(0.0, f64::max);
+    let t_end = runs.iter().map(|r| r.record.t[r.record.t.len() - 1]).fold(0.0, f64::max);
     draw(path, title, 7, |j, area| {
-        let (mut lo, mut hi) = range(runs.iter().flat_map(|r| r.1.tau.iter().map(move |t| t[j])));
+        let (mut lo, mut hi) = range(runs.iter().flat_map(|r| r.record.tau.iter().map(move |t| t[j])));
         if let Some(l) = limit.filter(|l| *l < 2.0 * hi.abs().max(lo.abs())) {
             lo = lo.min(-l * 1.05);
             hi = hi.max(l * 1.05);
@@ -130,8 +138,24 @@ pub fn torques(path: &Path, title: &str, runs: &[Series], limit: Option<f64>) ->
     })
 }
 
-/// A sweep's line: label and points (x, [mean ||tau||^2, peak |tau|, limit violations, tracking RMS]).
-pub type SweepSeries = (String, Vec<(f64, [f64; 4])>);
+/// One point of a line of four panels: x, and the four panels' values at it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepPoint {
+    /// The swept value.
+    pub x: f64,
+    /// The four panels' values (a sweep's: mean ||tau||^2, peak |tau|, limit violations,
+    /// tracking RMS).
+    pub values: [f64; 4],
+}
+
+/// A line of four panels: its label and points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSeries {
+    /// Its legend entry.
+    pub label: String,
+    /// Its points, in order of x.
+    pub points: Vec<SweepPoint>,
+}
 
 /// Four panels against the swept value `x_label`: mean ||tau||^2, peak |tau|, torque-limit
 /// violations and tracking RMS, one line (with markers) per series.
@@ -159,12 +183,13 @@ pub fn panels4(
     captions: [&str; 4],
     series: &[SweepSeries],
 ) -> Result<(), ExperimentError> {
-    let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    let (x_lo, x_hi) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.x)));
     render(path, (1400, 900), |root| {
         let root = root.titled(title, ("sans-serif", 22))?;
         let areas = root.split_evenly((2, 2));
         for (m, area) in areas.iter().enumerate() {
-            let (lo, hi) = range(series.iter().flat_map(|s| s.1.iter().map(move |p| p.1[m])).filter(|v| v.is_finite()));
+            let (lo, hi) =
+                range(series.iter().flat_map(|s| s.points.iter().map(move |p| p.values[m])).filter(|v| v.is_finite()));
             let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
             let mut chart = ChartBuilder::on(area)
                 .caption(captions[m], ("sans-serif", 16))
@@ -173,9 +198,10 @@ pub fn panels4(
                 .y_label_area_size(56)
                 .build_cartesian_2d(x_lo..x_hi, lo..hi)?;
             chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 12)).draw()?;
-            for (k, (label, points)) in series.iter().enumerate() {
+            for (k, SweepSeries { label, points }) in series.iter().enumerate() {
                 let c = PALETTE[k % PALETTE.len()];
-                let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1[m])).filter(|p| p.1.is_finite()).collect();
+                let pts: Vec<(f64, f64)> =
+                    points.iter().map(|p| (p.x, p.values[m])).filter(|p| p.1.is_finite()).collect();
                 chart
                     .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                     .label(label.as_str())
@@ -239,25 +265,22 @@ pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), ExperimentEr
     let series: Vec<SweepSeries> = ["eq11", "full"]
         .iter()
         .map(|model| {
-            let pts = rows
+            let points = rows
                 .iter()
                 .filter(|r| r.model == *model)
-                .map(|r| {
-                    (
-                        r.speed,
-                        [
-                            r.steps_over.map_or(f64::NAN, |v| v as f64),
-                            r.worst_excess_nm.unwrap_or(f64::NAN),
-                            r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v),
-                            r.tracking_rms_rad.unwrap_or(f64::NAN),
-                        ],
-                    )
+                .map(|r| SweepPoint {
+                    x: r.speed,
+                    values: [
+                        r.steps_over.map_or(f64::NAN, |v| v as f64),
+                        r.worst_excess_nm.unwrap_or(f64::NAN),
+                        r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v),
+                        r.tracking_rms_rad.unwrap_or(f64::NAN),
+                    ],
                 })
                 .collect();
-            (
-                format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" }),
-                pts,
-            )
+            let label =
+                format!("PSM fitted with {}", if *model == "eq11" { "eq. 11 (no Coriolis)" } else { "the full model" });
+            SweepSeries { label, points }
         })
         .collect();
     panels4(

@@ -22,8 +22,16 @@ const PANEL: u32 = 230;
 /// Pixels of the row labels' column.
 const LABELS: u32 = 125;
 
-/// A run to draw: label, colour, and the robot's points along the arm at each instant.
-pub type RobotRow<'a> = (&'a str, RGBColor, Vec<Vec<Vector3<f64>>>);
+/// A run to draw in a row of the strip.
+#[derive(Debug, Clone)]
+pub struct RobotRow<'a> {
+    /// The row's label.
+    pub label: &'a str,
+    /// The arm's colour.
+    pub colour: RGBColor,
+    /// The robot's points along the arm [m], at each instant shown.
+    pub points: Vec<Vec<Vector3<f64>>>,
+}
 
 /// The demonstration frames shown: [`INSTANTS`] evenly spaced from the first to the last.
 pub fn instants(frames: usize) -> Vec<usize> {
@@ -60,7 +68,7 @@ pub fn strip(
     runs: &[RobotRow],
 ) -> Result<(), ExperimentError> {
     let mut all: Vec<Vector3<f64>> = human.iter().flat_map(|h| h.points()).collect();
-    all.extend(runs.iter().flat_map(|(_, _, at)| at.iter().flatten().copied()));
+    all.extend(runs.iter().flat_map(|r| r.points.iter().flatten().copied()));
     let (c, right, up) = projection(&all);
     let to2 = |p: &Vector3<f64>| ((p - c).dot(&right), (p - c).dot(&up));
     let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
@@ -80,7 +88,7 @@ pub fn strip(
         let label_rows = labels.split_evenly((rows, 1));
         let grey = RGBColor(190, 190, 190);
         for (r, area) in label_rows.iter().enumerate() {
-            let text = if r == 0 { "human (mapped)" } else { runs[r - 1].0 };
+            let text = if r == 0 { "human (mapped)" } else { runs[r - 1].label };
             area.draw_text(text, &("sans-serif", 15).into_text_style(area), (6, PANEL as i32 / 2))?;
         }
         let cells = panels.split_evenly((rows, times.len()));
@@ -96,7 +104,7 @@ pub fn strip(
             let (pts, colour, width) = if r == 0 {
                 (h.clone(), RGBColor(217, 84, 26), 3)
             } else {
-                (runs[r - 1].2[col].iter().map(to2).collect(), runs[r - 1].1, 4)
+                (runs[r - 1].points[col].iter().map(to2).collect(), runs[r - 1].colour, 4)
             };
             if r > 0 {
                 chart.draw_series(LineSeries::new(h.iter().copied(), grey.stroke_width(2)))?;

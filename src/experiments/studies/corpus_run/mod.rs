@@ -12,7 +12,7 @@ mod tables;
 
 pub use checks::corpus_checks;
 pub use pairs::psm_dmp_rows;
-pub use tables::{corpus_figures, corpus_md, runs_outside};
+pub use tables::{corpus_figures, corpus_md, runs_outside, RunsOutside};
 
 use crate::closed_loop::metrics::{metric_cells, METRIC_COLUMNS};
 use crate::closed_loop::RunOptions;

@@ -251,9 +251,17 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     s
 }
 
-/// How many PSM runs of `rows` are outside a bound (gate or open), of how many (the count of
-/// `corpus.md`'s list).
-pub fn runs_outside(rows: &[CorpusRow]) -> (usize, usize) {
+/// How many PSM runs of a corpus run are outside a bound (gate or open), of how many.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunsOutside {
+    /// Runs outside a bound (the count of `corpus.md`'s list).
+    pub outside: usize,
+    /// Runs (one per recording and payload, as recorded and derived).
+    pub runs: usize,
+}
+
+/// How many PSM runs of `rows` are outside a bound.
+pub fn runs_outside(rows: &[CorpusRow]) -> RunsOutside {
     let all = pairs(rows);
-    (all.iter().filter(|p| !p.failures().is_empty()).count(), all.len())
+    RunsOutside { outside: all.iter().filter(|p| !p.failures().is_empty()).count(), runs: all.len() }
 }
