@@ -18,6 +18,7 @@ pub use policy::{DmpPolicy, Policy, PsmPolicy};
 pub use torque::{computed_torque, hold_torque, TorqueStep};
 
 use crate::error::ModelError;
+use crate::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
 use crate::mujoco::sim::Sim;
 use crate::robot::rnea::gravity;
 use crate::robot::{Arm, Data, Model, Payload, Vec7};
@@ -101,7 +102,11 @@ pub struct Rig {
 impl Rig {
     /// The YuMi with `payload` on `arm`; an invalid payload is an error naming it.
     pub fn yumi(arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
-        let mut sim = Sim::yumi()?;
+        Rig::with_sim(Sim::yumi()?, arm, payload)
+    }
+
+    /// `sim` with `payload` on `arm`, beside our models of both arms (the URDF's, with the payload).
+    fn with_sim(mut sim: Sim, arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
         let bad_payload = |e: crate::error::InputError| ModelError::BadValue {
             path: crate::robot::model::YUMI_URDF.into(),
             element: "payload".into(),
@@ -111,6 +116,15 @@ impl Rig {
         let model = Model::yumi(arm)?.with_payload(payload).map_err(bad_payload)?;
         let other_model = Model::yumi(arm.other())?;
         Ok(Rig { arm, sim, model, other_model })
+    }
+
+    /// The same rig on a plant the controller does not know: MuJoCo's YuMi written from the URDF
+    /// with `plant`'s joint options (extra damping, friction, armature), while our model (the
+    /// controller's) keeps the URDF's. With default options the plant is the committed model.
+    pub fn on_plant(arm: Arm, payload: Payload, plant: &MjcfOptions) -> Result<Rig, ModelError> {
+        let xml = mjcf_from_urdf_file(std::path::Path::new(crate::robot::model::YUMI_URDF), plant)?;
+        let sim = Sim::from_mjcf_str(&xml, "the YuMi MJCF with plant options", &Arm::BOTH)?;
+        Rig::with_sim(sim, arm, payload)
     }
 }
 

@@ -6,7 +6,8 @@
 //!
 //! What the URDF does not hold is set here and documented in `models/yumi/README.md`:
 //! - a torque motor (gear 1) on every movable joint, control and force range +-`effort`;
-//! - timestep, integrator, rotor armature;
+//! - timestep, integrator, rotor armature; for a plant the controller does not know, viscous
+//!   damping beyond the URDF's and Coulomb friction (`frictionloss`), none in the committed model;
 //! - the URDF's visual boxes, spheres and cylinders as visual-only geoms (group 1, no contact);
 //! - collision capsules along each link (link origin to each child joint origin). Each arm (each
 //!   movable tree below the fixed base) collides with the base and with other arms, never with
@@ -30,6 +31,12 @@ pub struct MjcfOptions {
     pub integrator: String,
     /// Rotor armature on every joint [kg m^2].
     pub armature: f64,
+    /// Viscous damping added to the URDF's on every joint [N m s/rad]: a plant the controller's
+    /// model (the URDF's) does not know; 0 for the committed model.
+    pub extra_damping: f64,
+    /// Coulomb friction (MuJoCo's `frictionloss`) on every joint [N m]; 0 (not written) for the
+    /// committed model.
+    pub frictionloss: f64,
     /// Radius of the collision capsules [m].
     pub capsule_radius: f64,
     /// A keyframe `home`: joint name -> angle [rad]; joints not named are at 0.
@@ -42,6 +49,8 @@ impl Default for MjcfOptions {
             timestep: 0.001,
             integrator: "Euler".into(),
             armature: 0.0,
+            extra_damping: 0.0,
+            frictionloss: 0.0,
             capsule_radius: 0.035,
             home: yumi_home(),
         }
@@ -247,10 +256,15 @@ impl Writer<'_> {
                 } else {
                     String::new()
                 };
-                let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+                let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0) + self.opts.extra_damping;
+                let friction = if self.opts.frictionloss > 0.0 {
+                    format!(" frictionloss=\"{:?}\"", self.opts.frictionloss)
+                } else {
+                    String::new()
+                };
                 writeln!(
                     self.out,
-                    "{pad}  <joint name=\"{}\" type=\"hinge\" axis=\"{}\"{range} damping=\"{:?}\" armature=\"{:?}\"/>",
+                    "{pad}  <joint name=\"{}\" type=\"hinge\" axis=\"{}\"{range} damping=\"{:?}\" armature=\"{:?}\"{friction}/>",
                     esc(&j.name),
                     v3(&a),
                     damping,
