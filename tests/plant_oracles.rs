@@ -129,3 +129,35 @@ fn a_plant_the_controller_does_not_know_moves_the_outcome() {
     );
     assert!(rough_m.path_error_mean_rad > ideal_m.path_error_mean_rad, "{rough_m:?}");
 }
+
+/// A payload the controller does not know: the PSM learned and run believing there is none, on
+/// MuJoCo's arm carrying 0.5 and 1.5 kg, follows the demonstration worse the heavier the payload;
+/// told the true payload, the rig is the ideal one again and the run is the same step for step.
+#[test]
+fn an_unknown_payload_costs_tracking_and_the_truth_restores_it() {
+    use psm::closed_loop::{metrics, run, PsmPolicy, Rig, RunOptions};
+    use psm::correspondence::{correspond, Options};
+    use psm::phase_space::config::PsmConfig;
+    use psm::phase_space::fit::algorithm2::fit;
+    use psm::phase_space::policy::rollout::demo_start;
+    use psm::robot::{Model, Payload, Vec7};
+    let d = common::scaption();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let on = |mut rig: Rig| {
+        let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
+        let rec = run(&mut rig, &mut p, &q0, &qd0, &RunOptions::default());
+        let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+        (rec, m.tracking_rms_rad)
+    };
+    let unknown = |kg: f64| on(Rig::yumi(d.arm, Payload::new(kg)).unwrap().believing(Payload::none()).unwrap());
+    let (_, none) = on(Rig::yumi(d.arm, Payload::none()).unwrap());
+    let ((_, light), (_, heavy)) = (unknown(0.5), unknown(1.5));
+    assert!(none < light && light < heavy, "tracking RMS [rad]: 0 kg {none}, unknown 0.5 kg {light}, 1.5 kg {heavy}");
+    let (told, _) = on(Rig::yumi(d.arm, Payload::new(1.5)).unwrap().believing(Payload::new(1.5)).unwrap());
+    let (ideal, _) = on(Rig::yumi(d.arm, Payload::new(1.5)).unwrap());
+    assert_eq!(told.q, ideal.q, "told the true payload, the run is the ideal one");
+}

@@ -126,6 +126,18 @@ impl Rig {
         let sim = Sim::from_mjcf_str(&xml, "the YuMi MJCF with plant options", &Arm::BOTH)?;
         Rig::with_sim(sim, arm, payload)
     }
+
+    /// The same rig with the controller believing the payload is `believed` while MuJoCo keeps
+    /// the true one: a payload it does not know (`Payload::none()`) or misjudges. Told the truth,
+    /// the rig is what it was.
+    pub fn believing(self, believed: Payload) -> Result<Rig, ModelError> {
+        let model = Model::yumi(self.arm)?.with_payload(believed).map_err(|e| ModelError::BadValue {
+            path: crate::robot::model::YUMI_URDF.into(),
+            element: "believed payload".into(),
+            message: e.to_string(),
+        })?;
+        Ok(Rig { model, ..self })
+    }
 }
 
 /// What one control step measured and commanded.
