@@ -5,8 +5,15 @@
 mod common;
 
 use mujoco_rs::prelude::*;
+use psm::closed_loop::{metrics, run, Metrics, PsmPolicy, Record, Rig, RunOptions};
+use psm::correspondence::{correspond, Options};
+use psm::demo::Demonstration;
 use psm::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
+use psm::phase_space::config::PsmConfig;
+use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::policy::rollout::demo_start;
 use psm::robot::model::YUMI_URDF;
+use psm::robot::{Model, Payload, Vec7};
 
 /// Inertia about the hinge [kg m^2] of the one-joint model (its body's; armature adds to it).
 const I_ZZ: f64 = 0.05;
@@ -92,30 +99,30 @@ fn the_mjcf_writers_plant_options_reach_mujoco() {
     }
 }
 
+/// The imitation PSM of `d` (learned on our model, no payload), and a function that runs it on a
+/// rig from the demonstration's start and measures the run against the demonstration.
+fn psm_runs_on(d: &Demonstration) -> impl Fn(Rig) -> (Record, Metrics) + '_ {
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, d, &Options::default());
+    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let (q0, qd0) = demo_start(&c.t, &c.q);
+    let goal = Vec7::from(c.q[c.q.len() - 1]);
+    move |mut rig: Rig| {
+        let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
+        let rec = run(&mut rig, &mut p, &q0, &qd0, &RunOptions::default());
+        let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+        (rec, m)
+    }
+}
+
 /// Physics can disagree with the learner: the same PSM, run on a plant with joint friction and
 /// damping its model does not know, follows the demonstration less well than on the ideal plant;
 /// on a plant written with no mismatch (the control) it runs step for step as on the committed
 /// model.
 #[test]
 fn a_plant_the_controller_does_not_know_moves_the_outcome() {
-    use psm::closed_loop::{metrics, run, PsmPolicy, Rig, RunOptions};
-    use psm::correspondence::{correspond, Options};
-    use psm::phase_space::config::PsmConfig;
-    use psm::phase_space::fit::algorithm2::fit;
-    use psm::phase_space::policy::rollout::demo_start;
-    use psm::robot::{Model, Payload, Vec7};
     let d = common::scaption();
-    let model = Model::yumi(d.arm).unwrap();
-    let c = correspond(&model, &d, &Options::default());
-    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
-    let (q0, qd0) = demo_start(&c.t, &c.q);
-    let goal = Vec7::from(c.q[c.q.len() - 1]);
-    let on = |mut rig: Rig| {
-        let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-        let rec = run(&mut rig, &mut p, &q0, &qd0, &RunOptions::default());
-        let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
-        (rec, m)
-    };
+    let on = psm_runs_on(&d);
     let (ideal, ideal_m) = on(Rig::yumi(d.arm, Payload::none()).unwrap());
     let (same, _) = on(Rig::on_plant(d.arm, Payload::none(), &MjcfOptions::default()).unwrap());
     assert_eq!(ideal.q, same.q, "a plant with no mismatch is the committed model");
@@ -135,22 +142,10 @@ fn a_plant_the_controller_does_not_know_moves_the_outcome() {
 /// told the true payload, the rig is the ideal one again and the run is the same step for step.
 #[test]
 fn an_unknown_payload_costs_tracking_and_the_truth_restores_it() {
-    use psm::closed_loop::{metrics, run, PsmPolicy, Rig, RunOptions};
-    use psm::correspondence::{correspond, Options};
-    use psm::phase_space::config::PsmConfig;
-    use psm::phase_space::fit::algorithm2::fit;
-    use psm::phase_space::policy::rollout::demo_start;
-    use psm::robot::{Model, Payload, Vec7};
     let d = common::scaption();
-    let model = Model::yumi(d.arm).unwrap();
-    let c = correspond(&model, &d, &Options::default());
-    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
-    let (q0, qd0) = demo_start(&c.t, &c.q);
-    let goal = Vec7::from(c.q[c.q.len() - 1]);
-    let on = |mut rig: Rig| {
-        let mut p = PsmPolicy { controller: policy.controller(), duration: d.duration() };
-        let rec = run(&mut rig, &mut p, &q0, &qd0, &RunOptions::default());
-        let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
+    let runs = psm_runs_on(&d);
+    let on = |rig: Rig| {
+        let (rec, m) = runs(rig);
         (rec, m.tracking_rms_rad)
     };
     let unknown = |kg: f64| on(Rig::yumi(d.arm, Payload::new(kg)).unwrap().believing(Payload::none()).unwrap());
