@@ -107,13 +107,8 @@ impl Rig {
 
     /// `sim` with `payload` on `arm`, beside our models of both arms (the URDF's, with the payload).
     fn with_sim(mut sim: Sim, arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
-        let bad_payload = |e: crate::error::InputError| ModelError::BadValue {
-            path: crate::robot::model::YUMI_URDF.into(),
-            element: "payload".into(),
-            message: e.to_string(),
-        };
-        sim.set_payload(arm, payload).map_err(bad_payload)?;
-        let model = Model::yumi(arm)?.with_payload(payload).map_err(bad_payload)?;
+        sim.set_payload(arm, payload).map_err(bad_payload("payload"))?;
+        let model = controller_model(arm, payload, "payload")?;
         let other_model = Model::yumi(arm.other())?;
         Ok(Rig { arm, sim, model, other_model })
     }
@@ -131,12 +126,22 @@ impl Rig {
     /// the true one: a payload it does not know (`Payload::none()`) or misjudges. Told the truth,
     /// the rig is what it was.
     pub fn believing(self, believed: Payload) -> Result<Rig, ModelError> {
-        let model = Model::yumi(self.arm)?.with_payload(believed).map_err(|e| ModelError::BadValue {
-            path: crate::robot::model::YUMI_URDF.into(),
-            element: "believed payload".into(),
-            message: e.to_string(),
-        })?;
-        Ok(Rig { model, ..self })
+        Ok(Rig { model: controller_model(self.arm, believed, "believed payload")?, ..self })
+    }
+}
+
+/// Our model of `arm` with `payload` (the controller's); a bad payload is an error naming it as
+/// `what`.
+fn controller_model(arm: Arm, payload: Payload, what: &'static str) -> Result<Model, ModelError> {
+    Model::yumi(arm)?.with_payload(payload).map_err(bad_payload(what))
+}
+
+/// A payload (named `what`) that the model or MuJoCo refused, as a model error on the URDF.
+fn bad_payload(what: &'static str) -> impl Fn(crate::error::InputError) -> ModelError {
+    move |e| ModelError::BadValue {
+        path: crate::robot::model::YUMI_URDF.into(),
+        element: what.into(),
+        message: e.to_string(),
     }
 }
 

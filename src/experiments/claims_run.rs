@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::error::{write_text as write, ExperimentError};
+use super::error::{read_validate_output, write_text as write, ExperimentError};
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::plots;
 use super::run::case::read_summary;
@@ -40,13 +40,7 @@ fn load(path: &Path) -> Result<(String, Demonstration), ExperimentError> {
 pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<claims::Claim>, ExperimentError> {
     let out = spec.out;
     let table3_path = out.join("corpus/table3.csv");
-    let table3_text = std::fs::read_to_string(&table3_path).map_err(|e| {
-        ExperimentError::results(
-            &table3_path,
-            format!("cannot read: {e}; run `cargo run --release --bin validate` to write it"),
-        )
-    })?;
-    let table3 = claims::read_table3(&table3_text, &table3_path)?;
+    let table3 = claims::read_table3(&read_validate_output(&table3_path)?, &table3_path)?;
     let summary = read_summary(&out.join("summary.json"))?;
     let calibrated = limits::read_calibrated(&out.join("calibrated_limit.json"))?;
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;

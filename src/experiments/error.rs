@@ -143,6 +143,28 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), ExperimentError> {
     crate::io::write_atomic(path, text.as_bytes()).map_err(ExperimentError::write(path))
 }
 
+/// What to do about a missing or malformed file that `validate` writes.
+const RERUN_VALIDATE: &str = "run `cargo run --release --bin validate` to write it";
+
+/// The text of `path`, a file `validate` writes; the error names it and says to run `validate`.
+pub fn read_validate_output(path: &Path) -> Result<String, ExperimentError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| ExperimentError::results(path, format!("cannot read: {e}; {RERUN_VALIDATE}")))
+}
+
+/// `path`, a JSON file `validate` writes, read as a `what` (`T`); the error names the file, says
+/// what it is not and to run `validate`.
+pub fn read_validate_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T, ExperimentError> {
+    serde_json::from_str(&read_validate_output(path)?)
+        .map_err(|e| ExperimentError::results(path, format!("not {what}: {e}; {RERUN_VALIDATE}")))
+}
+
+/// A results file of `validate`'s at `path` that is not what it should be (`message`); the error
+/// says to run `validate`.
+pub fn not_validate_output(path: &Path, message: &str) -> ExperimentError {
+    ExperimentError::results(path, format!("{message}; {RERUN_VALIDATE}"))
+}
+
 /// The text of `path`; the error names the file.
 pub fn read_text(path: &Path) -> Result<String, ExperimentError> {
     std::fs::read_to_string(path).map_err(ExperimentError::read(path))

@@ -11,6 +11,7 @@ use plotters::style::RGBColor;
 use super::mcap_log::{self, Demonstrated, RobotScene};
 use super::plots::Series;
 use super::strips;
+use super::svg::PALETTE;
 use crate::closed_loop::{Record, RunOptions};
 use crate::correspondence::overlay::{human_on_robot, robot_arm, HumanArm};
 use crate::experiments::error::{write_text, ExperimentError};
@@ -19,11 +20,11 @@ use crate::experiments::run::run_key::Controller;
 use crate::mujoco::sim::Sim;
 use crate::robot::Data;
 
-/// The colour of a controller's runs in a case's plots.
+/// The colour of a controller's runs in a case's plots (the palette's first two).
 fn colour(controller: Controller) -> RGBColor {
     match controller {
-        Controller::Psm => RGBColor(31, 119, 180),
-        Controller::Dmp => RGBColor(214, 39, 40),
+        Controller::Psm => PALETTE[0],
+        Controller::Dmp => PALETTE[1],
     }
 }
 

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::run_key::{Controller, RunKey};
 use super::task::PourOutcome;
 use crate::closed_loop::Metrics;
-use crate::experiments::error::ExperimentError;
+use crate::experiments::error::{not_validate_output, read_validate_json, ExperimentError};
 use crate::phase_space::fit::algorithm2::{FitError, FitStatus};
 use crate::phase_space::fit::qp::Family;
 
@@ -223,16 +223,12 @@ struct SummaryFile {
 /// The runs of `summary.json` at `path`, typed; the error names the file and says to run
 /// `validate` (a missing file, another format or version, a row that is not a run).
 pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, ExperimentError> {
-    let rerun = "run `cargo run --release --bin validate` to write it";
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ExperimentError::results(path, format!("cannot read: {e}; {rerun}")))?;
-    let file: SummaryFile = serde_json::from_str(&text)
-        .map_err(|e| ExperimentError::results(path, format!("not a summary of runs: {e}; {rerun}")))?;
+    let file: SummaryFile = read_validate_json(path, "a summary of runs")?;
     if (file.format.as_str(), file.version) != SUMMARY_FORMAT {
-        return Err(ExperimentError::results(
+        return Err(not_validate_output(
             path,
-            format!(
-                "format {} version {}, expected {} version {}; {rerun}",
+            &format!(
+                "format {} version {}, expected {} version {}",
                 file.format, file.version, SUMMARY_FORMAT.0, SUMMARY_FORMAT.1
             ),
         ));

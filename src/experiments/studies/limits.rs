@@ -203,11 +203,7 @@ pub struct CalibratedRecord {
 /// The calibrated case of `calibrated_limit.json` at `path`; the error names the file and says
 /// to run `validate`.
 pub fn read_calibrated(path: &Path) -> Result<CalibratedRecord, ExperimentError> {
-    let rerun = "run `cargo run --release --bin validate` to write it";
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ExperimentError::results(path, format!("cannot read: {e}; {rerun}")))?;
-    serde_json::from_str(&text)
-        .map_err(|e| ExperimentError::results(path, format!("not a calibrated case: {e}; {rerun}")))
+    crate::experiments::error::read_validate_json(path, "a calibrated case")
 }
 
 /// The rows of `runs`, as `runs` is serialised.
