@@ -9,19 +9,22 @@
 //! rig and the loop. Uses `robot`, `mujoco`, `phase_space::policy`, `dmp`.
 use serde::Serialize;
 
+pub mod interface;
 pub mod metrics;
+pub mod plant;
 pub mod policy;
+pub mod rig;
 pub mod torque;
 
 pub use metrics::{metrics, Metrics, GOAL_TOL_RAD};
+pub use plant::{Draw, Plant};
 pub use policy::{DmpPolicy, Policy, PsmPolicy};
+pub use rig::Rig;
 pub use torque::{computed_torque, hold_torque, TorqueStep};
 
-use crate::error::ModelError;
-use crate::mujoco::mjcf::{mjcf_from_urdf_file, MjcfOptions};
-use crate::mujoco::sim::Sim;
 use crate::robot::rnea::gravity;
-use crate::robot::{Arm, Data, Model, Payload, Vec7};
+use crate::robot::{Data, Vec7};
+use interface::{Interface, Sensor};
 
 /// A push: an external force on the arm's payload body for a short time (MuJoCo xfrc_applied).
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -85,89 +88,49 @@ pub struct Divergence {
     pub reason: String,
 }
 
-/// What a run needs, built once per case and reused by every run on it: MuJoCo's YuMi holding
-/// the payload on `arm`, our model of that arm with the same payload (the computed-torque law,
-/// the metrics), and our model of the other arm (held at home).
-pub struct Rig {
-    /// The arm that moves.
-    pub arm: Arm,
-    /// MuJoCo.
-    pub sim: Sim,
-    /// Our model of `arm`, with the payload.
-    pub model: Model,
-    /// Our model of the other arm.
-    pub other_model: Model,
-}
-
-impl Rig {
-    /// The YuMi with `payload` on `arm`; an invalid payload is an error naming it.
-    pub fn yumi(arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
-        Rig::with_sim(Sim::yumi()?, arm, payload)
-    }
-
-    /// `sim` with `payload` on `arm`, beside our models of both arms (the URDF's, with the payload).
-    fn with_sim(mut sim: Sim, arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
-        sim.set_payload(arm, payload).map_err(bad_payload("payload"))?;
-        let model = controller_model(arm, payload, "payload")?;
-        let other_model = Model::yumi(arm.other())?;
-        Ok(Rig { arm, sim, model, other_model })
-    }
-
-    /// The same rig on a plant the controller does not know: MuJoCo's YuMi written from the URDF
-    /// with `plant`'s joint options (extra damping, friction, armature), while our model (the
-    /// controller's) keeps the URDF's. With default options the plant is the committed model.
-    pub fn on_plant(arm: Arm, payload: Payload, plant: &MjcfOptions) -> Result<Rig, ModelError> {
-        let xml = mjcf_from_urdf_file(std::path::Path::new(crate::robot::model::YUMI_URDF), plant)?;
-        let sim = Sim::from_mjcf_str(&xml, "the YuMi MJCF with plant options", &Arm::BOTH)?;
-        Rig::with_sim(sim, arm, payload)
-    }
-
-    /// The same rig with the controller believing the payload is `believed` while MuJoCo keeps
-    /// the true one: a payload it does not know (`Payload::none()`) or misjudges. Told the truth,
-    /// the rig is what it was.
-    pub fn believing(self, believed: Payload) -> Result<Rig, ModelError> {
-        Ok(Rig { model: controller_model(self.arm, believed, "believed payload")?, ..self })
-    }
-}
-
-/// Our model of `arm` with `payload` (the controller's); a bad payload is an error naming it as
-/// `what`.
-fn controller_model(arm: Arm, payload: Payload, what: &'static str) -> Result<Model, ModelError> {
-    Model::yumi(arm)?.with_payload(payload).map_err(bad_payload(what))
-}
-
-/// A payload (named `what`) that the model or MuJoCo refused, as a model error on the URDF.
-fn bad_payload(what: &'static str) -> impl Fn(crate::error::InputError) -> ModelError {
-    move |e| ModelError::BadValue {
-        path: crate::robot::model::YUMI_URDF.into(),
-        element: what.into(),
-        message: e.to_string(),
-    }
-}
-
 /// What one control step measured and commanded.
 #[derive(Debug, Clone, Copy)]
 pub struct Sample {
-    /// Measured joint angles [rad].
+    /// The joint angles [rad] (MuJoCo's, true: what the encoders read may differ).
     pub q: Vec7,
-    /// The policy's reference [rad].
+    /// The policy's reference [rad], of the command on the motors.
     pub q_ref: Vec7,
-    /// Desired accelerations [rad/s^2].
+    /// Desired accelerations [rad/s^2], of the command on the motors.
     pub qdd: Vec7,
-    /// The computed-torque step (applied torques after the clamp, full and eq. 11 torques).
+    /// The computed-torque step on the motors (applied torques after the clamp, full and eq. 11
+    /// torques).
     pub torque: TorqueStep,
     /// The held arm's measured joint angles [rad].
     pub other_q: [f64; 7],
 }
 
-/// A run in progress on a rig: the workspaces and the held arm's state, made once so that a
-/// control step allocates nothing (`tests/no_allocation.rs`).
+/// A run in progress on a rig: the workspaces, the held arm's state, the sensor and the
+/// commands on their way to the motors, made once so that a control step allocates nothing
+/// (`tests/no_allocation.rs`).
 pub struct Loop {
     data: Data,
     effort: Vec<f64>,
     home: [f64; 7],
     g_home: [f64; 7],
     payload_body: usize,
+    interface: Interface,
+    sensor: Sensor,
+    /// MuJoCo steps taken since the start.
+    steps: usize,
+    /// The commands computed and not yet applied, oldest at `next` (the delay line: as many as
+    /// the interface's delay).
+    pending: [Option<Command>; plant::MAX_DELAY_PERIODS],
+    next: usize,
+    /// The command on the motors (held between control instants).
+    applied: Option<Command>,
+}
+
+/// What the controller computed at a control instant.
+#[derive(Debug, Clone, Copy)]
+struct Command {
+    q_ref: Vec7,
+    qdd: Vec7,
+    torque: TorqueStep,
 }
 
 impl Loop {
@@ -183,13 +146,29 @@ impl Loop {
         let g_home: [f64; 7] =
             gravity(&rig.other_model, &mut other_data, &home).expect("finite").try_into().expect("7 joints");
         let payload_body = sim.arm(arm).payload_body.expect("payload body");
-        Loop { data: Data::new(&rig.model), effort: rig.model.effort(), home, g_home, payload_body }
+        Loop {
+            data: Data::new(&rig.model),
+            effort: rig.model.effort(),
+            home,
+            g_home,
+            payload_body,
+            interface: rig.interface,
+            sensor: Sensor::new(&rig.interface, qd0),
+            steps: 0,
+            pending: [None; plant::MAX_DELAY_PERIODS],
+            next: 0,
+            applied: None,
+        }
     }
 
-    /// One control step at time `t` [s]: reads the state from MuJoCo, asks the policy, applies the
-    /// computed torques (clamped at the motors), holds the other arm, applies the push if it is on.
-    /// MuJoCo is not stepped (the caller does, `rig.sim.data.step()`). An error, and no torque
-    /// applied, when the measured state or the policy's command is not finite: the run diverged.
+    /// One MuJoCo step at time `t` [s]. At a control instant (every step on the ideal interface,
+    /// every period otherwise) the controller reads the state (exactly, or through the
+    /// encoders), asks the policy and computes the torques (clamped at the motors); the torque
+    /// that reaches the motors is the one computed `delay` periods before (the first one until
+    /// then: the robot at rest before the start computed the same), held until the next
+    /// instant. The other arm is held every step on its true state; the push is applied if it is
+    /// on. MuJoCo is not stepped (the caller does, `rig.sim.data.step()`). An error, and no torque
+    /// applied, when the state read or the policy's command is not finite: the run diverged.
     pub fn step(
         &mut self,
         rig: &mut Rig,
@@ -199,18 +178,39 @@ impl Loop {
     ) -> Result<Sample, Divergence> {
         let (arm, other) = (rig.arm, rig.arm.other());
         let sim = &mut rig.sim;
-        let q = Vec7::from(sim.arm_q(arm));
-        let qd = Vec7::from(sim.arm_qd(arm));
-        let (qdd, q_ref) = policy.command(t, &q, &qd);
-        let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort)
-            .map_err(|e| Divergence { t_s: t, reason: e.to_string() })?;
-        sim.set_arm_ctrl(arm, torque.tau.as_slice()).expect("sized");
+        let q_true = Vec7::from(sim.arm_q(arm));
+        if self.steps.is_multiple_of(self.interface.period_steps) || self.applied.is_none() {
+            let (q, qd) = self.sensor.read(&q_true, &Vec7::from(sim.arm_qd(arm)));
+            let (qdd, q_ref) = policy.command(t, &q, &qd);
+            let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort)
+                .map_err(|e| Divergence { t_s: t, reason: e.to_string() })?;
+            let applied = self.delayed(Command { q_ref, qdd, torque });
+            sim.set_arm_ctrl(arm, applied.torque.tau.as_slice()).expect("sized");
+            self.applied = Some(applied);
+        }
+        self.steps += 1;
+        let applied = self.applied.expect("set at the first step");
         let other_q = sim.arm_q(other);
         let hold = hold_torque(&self.g_home, &other_q, &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
-        Ok(Sample { q, q_ref, qdd, torque, other_q })
+        Ok(Sample { q: q_true, q_ref: applied.q_ref, qdd: applied.qdd, torque: applied.torque, other_q })
+    }
+
+    /// The command that reaches the motors now, `cmd` having just been computed: `cmd` itself
+    /// without delay, else the oldest in the delay line (which `cmd` joins).
+    fn delayed(&mut self, cmd: Command) -> Command {
+        let d = self.interface.delay_periods;
+        if d == 0 {
+            return cmd;
+        }
+        if self.applied.is_none() {
+            self.pending[..d].fill(Some(cmd));
+        }
+        let out = self.pending[self.next].replace(cmd).expect("the line is filled at the first instant");
+        self.next = (self.next + 1) % d;
+        out
     }
 }
 

@@ -115,6 +115,112 @@ impl Sim {
         Ok(())
     }
 
+    /// Adds joint effects the URDF does not hold to `arm`'s joints (7 entries each, kinematic
+    /// order): viscous damping [N m s/rad] and rotor armature [kg m^2] on top of the model's,
+    /// Coulomb friction (`frictionloss`) [N m] in place of the model's. A negative or non-finite
+    /// entry is an error naming it.
+    pub fn add_joint_effects(
+        &mut self,
+        arm: Arm,
+        damping: &[f64],
+        frictionloss: &[f64],
+        armature: &[f64],
+    ) -> Result<(), InputError> {
+        for (name, v) in [("damping", damping), ("frictionloss", frictionloss), ("armature", armature)] {
+            check_vector(name, v, 7)?;
+            non_negative(name, v)?;
+        }
+        let dofs = self.arm(arm).dof.clone();
+        // SAFETY: values only.
+        let m = unsafe { self.data.model_mut() };
+        for (k, &d) in dofs.iter().enumerate() {
+            m.dof_damping_mut()[d] += damping[k];
+            m.dof_frictionloss_mut()[d] = frictionloss[k];
+            m.dof_armature_mut()[d] += armature[k];
+        }
+        self.data.set_const();
+        Ok(())
+    }
+
+    /// Scales link `k` of `arm` (kinematic order, 0-based): its mass and its principal inertias by
+    /// `factor` (> 0: the inertia stays positive definite and meets the triangle inequality, a
+    /// uniform change of density), and moves its centre of mass by `shift` [m] in the body's
+    /// frame (the inertia about the centre of mass kept). An invalid factor is an error.
+    pub fn scale_link(&mut self, arm: Arm, k: usize, factor: f64, shift: [f64; 3]) -> Result<(), InputError> {
+        if !(factor.is_finite() && factor > 0.0) || shift.iter().any(|s| !s.is_finite()) {
+            return Err(InputError::OutOfRange {
+                name: "link mass factor",
+                value: factor,
+                message: "must be finite and > 0, with a finite centre-of-mass shift".into(),
+            });
+        }
+        let body = *self.arm(arm).bodies.get(k).ok_or(InputError::OutOfRange {
+            name: "link index",
+            value: k as f64,
+            message: "an arm has 7 links (0-6)".into(),
+        })?;
+        // SAFETY: values of an existing body only.
+        let m = unsafe { self.data.model_mut() };
+        m.body_mass_mut()[body] *= factor;
+        for i in &mut m.body_inertia_mut()[body] {
+            *i *= factor;
+        }
+        for (p, s) in m.body_ipos_mut()[body].iter_mut().zip(shift) {
+            *p += s;
+        }
+        self.data.set_const();
+        Ok(())
+    }
+
+    /// Moves the centre of mass of `arm`'s payload by `shift` [m] in the payload body's frame
+    /// (after [`Sim::set_payload`], which puts it at the body's origin).
+    pub fn shift_payload_com(&mut self, arm: Arm, shift: [f64; 3]) -> Result<(), InputError> {
+        all_finite("payload centre-of-mass shift", &shift)?;
+        let body = self
+            .arm(arm)
+            .payload_body
+            .ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
+        // SAFETY: values of an existing body only.
+        let m = unsafe { self.data.model_mut() };
+        for (p, s) in m.body_ipos_mut()[body].iter_mut().zip(shift) {
+            *p += s;
+        }
+        self.data.set_const();
+        Ok(())
+    }
+
+    /// Scales the motor limits of `arm` (MuJoCo's `ctrlrange` and `forcerange`, +-effort in the
+    /// committed model) by `factor` (> 0): the plant's motors, which the controller's clamp at
+    /// its own efforts does not know.
+    pub fn scale_motor_limits(&mut self, arm: Arm, factor: f64) -> Result<(), InputError> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(InputError::OutOfRange {
+                name: "motor limit factor",
+                value: factor,
+                message: "must be finite and > 0".into(),
+            });
+        }
+        let act: [usize; 7] = std::array::from_fn(|k| self.arm(arm).actuators[k]);
+        // SAFETY: values only.
+        let m = unsafe { self.data.model_mut() };
+        for a in act {
+            for r in &mut m.actuator_ctrlrange_mut()[a] {
+                *r *= factor;
+            }
+            for r in &mut m.actuator_forcerange_mut()[a] {
+                *r *= factor;
+            }
+        }
+        Ok(())
+    }
+
+    /// The force `arm`'s motors applied at the last step [N m] (MuJoCo's `actuator_force`, after
+    /// its `forcerange`).
+    pub fn arm_actuator_force(&self, arm: Arm) -> [f64; 7] {
+        let idx = self.arm(arm);
+        std::array::from_fn(|k| self.data.actuator_force()[idx.actuators[k]])
+    }
+
     /// Writes `q` [rad] and `qd` [rad/s] (7 each, kinematic order) of `arm` into qpos, qvel.
     pub fn set_arm_state(&mut self, arm: Arm, q: &[f64], qd: &[f64]) -> Result<(), InputError> {
         check_vector("q", q, 7)?;
@@ -187,6 +293,26 @@ impl Sim {
     /// Number of active contacts after the last forward pass.
     pub fn contacts(&self) -> usize {
         self.data.ffi().ncon as usize
+    }
+}
+
+/// An error naming `name` when an entry of `v` is negative or not finite.
+fn non_negative(name: &'static str, v: &[f64]) -> Result<(), InputError> {
+    match v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+        Some(k) => Err(InputError::OutOfRange {
+            name,
+            value: v[k],
+            message: format!("entry {} (joint {} in kinematic order) must be finite and >= 0", k, k + 1),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// An error naming `name` when an entry of `v` is not finite.
+fn all_finite(name: &'static str, v: &[f64]) -> Result<(), InputError> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(&x) => Err(InputError::OutOfRange { name, value: x, message: "every entry must be finite".into() }),
+        None => Ok(()),
     }
 }
 
