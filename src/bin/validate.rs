@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
+use psm::closed_loop::Plant;
 use psm::correspondence::Mapping;
 use psm::demo::synthetic::HumanArm;
 use psm::demo::uiprmd::ReadOptions;
@@ -20,6 +21,7 @@ use psm::error::ConfigError;
 use psm::experiments::corpus_run::CorpusSpec;
 use psm::experiments::default_run::{self, CorpusReports, DefaultRun};
 use psm::experiments::doc_blocks::docs_root;
+use psm::experiments::plant_trials::TrialSpec;
 use psm::experiments::task::Task;
 use psm::experiments::{Case, ExperimentError};
 use psm::mujoco::checks::CheckResult;
@@ -34,9 +36,22 @@ struct Args {
     /// Random states per check and arm and payload.
     #[arg(long, default_value_t = 1000)]
     states: usize,
-    /// Seed of the random states.
+    /// Seed of the random states and of the plant draws.
     #[arg(long, default_value_t = 20261213)]
     seed: u64,
+    /// Also run PSM and DMP on draws of a plant the controller does not know (docs/plants.md):
+    /// `ideal`, `yumi`, `payload-unknown` or a FILE.json; on the paper's cases by default, on the
+    /// case of --demo/--motion or the recordings of --corpus; writes plant.csv and plant.md. The
+    /// default run draws `yumi` a few times on the paper's cases.
+    #[arg(long)]
+    plant: Option<String>,
+    /// Draws of the plant per case (default 10 with --plant, 4 in the default run; one for a
+    /// plant whose draws are all the same), 1-1000.
+    #[arg(long)]
+    trials: Option<usize>,
+    /// With --plant: the payload the controller believes [kg] (0-10), instead of the plant's.
+    #[arg(long)]
+    payload_belief: Option<f64>,
     /// Folder for the reports.
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -165,6 +180,47 @@ fn print_corpus(r: &CorpusReports, out: &Path) {
     );
 }
 
+/// Draws of the `yumi` plant per case in the default run.
+const DEFAULT_RUN_TRIALS: usize = 4;
+/// Draws per case with an explicit --plant.
+const PLANT_TRIALS: usize = 10;
+
+/// The Monte Carlo asked for: --plant (or `yumi` in the default run, `default_plant`), --trials,
+/// --seed, --payload-belief; none without --plant outside the default run.
+fn trial_spec(args: &Args, default_plant: bool) -> Result<Option<TrialSpec>, ExperimentError> {
+    let (name, trials) = match (&args.plant, default_plant) {
+        (Some(p), _) => (p.as_str(), args.trials.unwrap_or(PLANT_TRIALS)),
+        (None, true) => ("yumi", args.trials.unwrap_or(DEFAULT_RUN_TRIALS)),
+        (None, false) => {
+            if args.trials.is_some() || args.payload_belief.is_some() {
+                return Err(ExperimentError::flag("--trials/--payload-belief", "they need --plant"));
+            }
+            return Ok(None);
+        }
+    };
+    let plant =
+        Plant::from_name_or_file(name).map_err(|e| ExperimentError::flag(format!("--plant {name}"), e.to_string()))?;
+    if !(1..=1000).contains(&trials) {
+        return Err(ExperimentError::flag(format!("--trials {trials}"), "from 1 to 1000 draws per case"));
+    }
+    if let Some(kg) = args.payload_belief {
+        psm::robot::Payload::new(kg)
+            .validate()
+            .map_err(|e| ExperimentError::flag(format!("--payload-belief {kg}"), e.to_string()))?;
+    }
+    Ok(Some(TrialSpec { plant, trials, seed: args.seed, believed_kg: args.payload_belief }))
+}
+
+/// Prints where the Monte Carlo's table went.
+fn print_plant(spec: &TrialSpec, out: &Path) {
+    println!(
+        "plant {} ({} draws per case): PSM and DMP with 95% intervals in {}",
+        spec.plant.name,
+        spec.draws(),
+        out.join("plant.md").display()
+    );
+}
+
 /// Recordings per derived kind in the default run's seeded sample.
 const DERIVED_SAMPLE: usize = 2;
 
@@ -180,17 +236,38 @@ fn default(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
     // Before anything is written or run: --write-docs only from the repository's own results/.
     let docs = docs_root(args.write_docs, &args.out, "results", psm::demo::corpus::repo_root())?;
     let corpus = corpus_spec(args, &["all".to_string()], Some(DERIVED_SAMPLE))?;
-    let spec = DefaultRun { out: &args.out, docs, states: args.states, seed: args.seed, corpus };
+    let plant = trial_spec(args, true)?.expect("the default run always has a plant");
+    let spec = DefaultRun { out: &args.out, docs, states: args.states, seed: args.seed, corpus, plant };
     let (checks, reports) = default_run::default_run(&spec)?;
     print_corpus(&reports, &args.out.join("corpus"));
+    print_plant(&spec.plant, &args.out.join("plant"));
     Ok(checks)
 }
 
 fn corpus(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
+    let plant = trial_spec(args, false)?;
     let spec = corpus_spec(args, &[], None)?;
     let reports = default_run::corpus_reports(&args.corpus, &spec, &args.out)?;
     print_corpus(&reports, &args.out);
+    if let Some(plant) = plant {
+        let files = psm::experiments::corpus_run::recordings(&args.corpus)?;
+        let cases: Vec<Case> =
+            psm::experiments::corpus_run::corpus_cases(&files, &spec)?.into_iter().map(|(_, _, c)| c).collect();
+        default_run::plant_reports(&cases, &plant, &args.out)?;
+        print_plant(&plant, &args.out);
+    }
     Ok(reports.checks)
+}
+
+fn one_case(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
+    let plant = trial_spec(args, false)?;
+    let case = single_case_of(args)?;
+    let checks = default_run::single_case(&case, &args.out)?;
+    if let Some(plant) = plant {
+        default_run::plant_reports(std::slice::from_ref(&case), &plant, &args.out)?;
+        print_plant(&plant, &args.out);
+    }
+    Ok(checks)
 }
 
 fn main() -> ExitCode {
@@ -204,7 +281,7 @@ fn main() -> ExitCode {
     let results = if !args.corpus.is_empty() {
         corpus(&args)
     } else if args.demo.is_some() || args.motion.is_some() {
-        single_case_of(&args).and_then(|case| default_run::single_case(&case, &args.out))
+        one_case(&args)
     } else {
         default(&args)
     };

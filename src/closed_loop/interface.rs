@@ -12,6 +12,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::InputError;
 use crate::robot::Vec7;
 
+/// MuJoCo's step [s], the finest control period.
+pub const SIM_STEP_S: f64 = 0.001;
+/// The longest delay an interface may have [control periods].
+pub const MAX_DELAY_PERIODS: usize = 4;
+
 /// Joint encoders.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,30 +48,24 @@ pub struct Interface {
 impl Interface {
     /// The ideal interface: exact state, every 1 ms step, no delay.
     pub fn ideal() -> Interface {
-        Interface {
-            period_steps: 1,
-            period_s: super::plant::SIM_STEP_S,
-            delay_periods: 0,
-            encoder: None,
-            noise_seed: 0,
-        }
+        Interface { period_steps: 1, period_s: SIM_STEP_S, delay_periods: 0, encoder: None, noise_seed: 0 }
     }
 
     /// Checks the period (a whole number of MuJoCo's 1 ms steps, 1-50 ms), the delay (at most
-    /// [`super::plant::MAX_DELAY_PERIODS`]) and the encoders (resolution and noise >= 0, cut-off
+    /// [`MAX_DELAY_PERIODS`]) and the encoders (resolution and noise >= 0, cut-off
     /// > 0 and below the sampling's Nyquist rate).
     pub fn validate(&self) -> Result<(), InputError> {
         let bad =
             |name: &'static str, value: f64, message: String| Err(InputError::OutOfRange { name, value, message });
-        let steps = self.period_s / super::plant::SIM_STEP_S;
+        let steps = self.period_s / SIM_STEP_S;
         if !(self.period_s.is_finite() && (1.0..=50.0).contains(&steps) && (steps - steps.round()).abs() < 1e-9) {
             return bad("control_period_s", self.period_s, "a whole number of 1 ms steps from 0.001 to 0.05 s".into());
         }
-        if self.delay_periods > super::plant::MAX_DELAY_PERIODS {
+        if self.delay_periods > MAX_DELAY_PERIODS {
             return bad(
                 "delay_periods",
                 self.delay_periods as f64,
-                format!("at most {} control periods", super::plant::MAX_DELAY_PERIODS),
+                format!("at most {} control periods", MAX_DELAY_PERIODS),
             );
         }
         if let Some(e) = self.encoder {

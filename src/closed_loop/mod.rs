@@ -119,7 +119,7 @@ pub struct Loop {
     steps: usize,
     /// The commands computed and not yet applied, oldest at `next` (the delay line: as many as
     /// the interface's delay).
-    pending: [Option<Command>; plant::MAX_DELAY_PERIODS],
+    pending: [Option<Command>; interface::MAX_DELAY_PERIODS],
     next: usize,
     /// The command on the motors (held between control instants).
     applied: Option<Command>,
@@ -155,7 +155,7 @@ impl Loop {
             interface: rig.interface,
             sensor: Sensor::new(&rig.interface, qd0),
             steps: 0,
-            pending: [None; plant::MAX_DELAY_PERIODS],
+            pending: [None; interface::MAX_DELAY_PERIODS],
             next: 0,
             applied: None,
         }

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::interface::{Encoder, Interface};
+use super::interface::{Encoder, Interface, SIM_STEP_S};
 use crate::error::{ConfigError, InputError};
 
 /// A plant as a distribution of draws. Every field defaults to the ideal plant's (a JSON file
@@ -55,11 +55,6 @@ impl Default for Plant {
         Plant::ideal()
     }
 }
-
-/// MuJoCo's step [s], the finest control period.
-pub const SIM_STEP_S: f64 = 0.001;
-/// The longest delay a plant may ask [control periods].
-pub const MAX_DELAY_PERIODS: usize = 4;
 
 impl Plant {
     /// The ideal plant: the controller's model exactly, its state read exactly, torque at every

@@ -33,6 +33,7 @@ impl Policy for PsmPolicy<'_> {
 }
 
 /// The DMP as a policy: its reference, tracked with gains (p, d).
+#[derive(Debug, Clone)]
 pub struct DmpPolicy {
     /// The reference (sampled at `dt`).
     pub reference: Trajectory,

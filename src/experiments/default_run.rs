@@ -15,6 +15,7 @@ use super::run::checks::run_checks;
 use super::run::paper;
 use super::run::run_key::Controller;
 use super::studies::corpus_run::{self, CorpusSpec};
+use super::studies::plant_trials::{self, TrialSpec};
 use super::studies::{hand_error, limits, table3};
 use crate::closed_loop::RunOptions;
 use crate::mujoco::checks::CheckResult;
@@ -23,13 +24,14 @@ use crate::mujoco::suite::model_checks;
 /// The paper's experiments in MuJoCo, the cases of `paper::paper_cases`: writes summary.json,
 /// report.md, trajectories/ and the blocks of the Table III and experiment 2 under `out` (with
 /// `docs`, the repository's root, into README.md and docs/results.md too), and returns the checks
-/// of the runs. `done` is called as each case finishes (a progress bar).
+/// of the runs and the calibrated cases (built from the DMP's runs). `done` is called as each
+/// case finishes (a progress bar).
 pub fn paper_experiments(
     cases: &[Case],
     out: &Path,
     docs: Option<&Path>,
     done: &(dyn Fn() + Sync),
-) -> Result<Vec<CheckResult>, ExperimentError> {
+) -> Result<(Vec<CheckResult>, Vec<Case>), ExperimentError> {
     let opts = RunOptions::default();
     // The cases are independent (each writes its own files): run side by side, kept in order.
     let per_case: Vec<Vec<RunSummary>> = cases
@@ -59,7 +61,39 @@ pub fn paper_experiments(
     write_doc_blocks(out, &blocks, docs)?;
     let mut checks = run_checks(&rows);
     checks.extend(calibrations.iter().map(limits::calibrated_check));
-    Ok(checks)
+    Ok((checks, calibrations.iter().map(|c| c.case().clone()).collect()))
+}
+
+/// The Monte Carlo of `spec`'s plant on `cases` (named by their recordings): `out/plant.csv` and
+/// `out/plant.md`, with a progress bar on a terminal; the table of `plant.md`.
+pub fn plant_reports(cases: &[Case], spec: &TrialSpec, out: &Path) -> Result<String, ExperimentError> {
+    let named: Vec<(String, Case)> = cases
+        .iter()
+        .map(|c| (c.demo.source.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(), c.clone()))
+        .collect();
+    let bar = indicatif::ProgressBar::new((named.len() * spec.draws()) as u64)
+        .with_message(format!("plant {}", spec.plant.name));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
+    );
+    let rows = plant_trials::run_trials(&named, spec, &RunOptions::default(), &|| bar.inc(1));
+    bar.finish_and_clear();
+    let rows = rows?;
+    std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
+    write(&out.join("plant.csv"), &plant_trials::trials_csv(&rows))?;
+    let table = plant_trials::trials_table(&rows);
+    let plant_json = serde_json::to_string(&spec.plant).expect("serialisable");
+    write(
+        &out.join("plant.md"),
+        &format!(
+            "# PSM and DMP on a plant the controller does not know (`cargo run --release --bin validate`)\n\nPlant `{}`, {} draws per case (seed {}; docs/plants.md gives each figure's source): the PSM fitted and the DMP learned once per case on the controller's model (the URDF's with the payload it believes), both run on the same draws. Each figure: the mean over the draws with its 95% interval (Student's t; shares: Wilson). Per draw: `plant.csv`.\n\nThe plant: `{}`\n\n{table}",
+            spec.plant.name,
+            spec.draws(),
+            spec.seed,
+            plant_json
+        ),
+    )?;
+    Ok(table)
 }
 
 /// The model-calibrated limit case of `case` (a plain case at 1 kg): the paper's ratio of our
@@ -136,6 +170,8 @@ pub struct DefaultRun<'a> {
     pub seed: u64,
     /// The corpus run (into `out/corpus`).
     pub corpus: CorpusSpec,
+    /// The Monte Carlo on the paper's cases (into `out/plant`).
+    pub plant: TrialSpec,
 }
 
 /// `validate`'s default run: the model checks against MuJoCo, the fit checks, the paper's
@@ -152,13 +188,17 @@ pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports
     );
     let experiments = paper_experiments(&cases, spec.out, spec.docs, &|| bar.inc(1));
     bar.finish_and_clear();
-    results.extend(experiments?);
+    let (checks, calibrated) = experiments?;
+    results.extend(checks);
+    let all: Vec<Case> = cases.into_iter().chain(calibrated).collect();
+    let plant_table = plant_reports(&all, &spec.plant, &spec.out.join("plant"))?;
     let corpus = corpus_reports(&[crate::demo::corpus::vicon_dir()], &spec.corpus, &spec.out.join("corpus"))?;
     results.extend(corpus.checks.iter().cloned());
     let blocks = [
         DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures.clone() },
         DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: corpus.table3_md.clone() },
         DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: corpus.hand_md.clone() },
+        DocBlock { name: "plant-paper", docs: &["docs/results.md"], text: plant_table },
     ];
     write_doc_blocks(spec.out, &blocks, spec.docs)?;
     Ok((results, corpus))

@@ -2,7 +2,9 @@
 //! (`tests/layering.rs`): [`run`] runs a case (a [`Case`] as a PSM and a DMP, each on its own
 //! rig, at once: [`run_case`], each run a [`RunSummary`]); [`studies`] run cases and return
 //! typed rows; [`outputs`], below them, write what the runs and studies leave on disk.
-//! [`default_run`] is `validate`'s pipeline over all three, [`claims_run`] the `claims` command's [`tradeoff_run`] the `tradeoff` command's and [`benchmarks_run`] the `benchmarks` command's. The modules are re-exported here
+//! [`default_run`] is `validate`'s pipeline over all three, [`claims_run`] the `claims` command's,
+//! [`tradeoff_run`] the `tradeoff` command's, [`robustness_run`] the `robustness` command's and
+//! [`benchmarks_run`] the `benchmarks` command's. The modules are re-exported here
 //! under their own names (`experiments::case`, `experiments::plots`, ...). Every fallible step
 //! returns an [`ExperimentError`] ([`error`]).
 //!
@@ -12,6 +14,7 @@ pub mod claims_run;
 pub mod default_run;
 pub mod error;
 pub mod outputs;
+pub mod robustness_run;
 pub mod run;
 pub mod studies;
 pub mod tradeoff_run;
@@ -19,7 +22,8 @@ pub mod tradeoff_run;
 pub use outputs::{doc_blocks, foxglove, mcap_log, output, plots, report, strips, svg};
 pub use run::{case, checks, paper, run_key, task};
 pub use studies::{
-    ablation, claims, coriolis_speed, corpus_run, hand_error, limits, perturbation, stats, table3, tradeoff,
+    ablation, claims, coriolis_speed, corpus_run, hand_error, limits, perturbation, plant_trials, robustness, stats,
+    table3, tradeoff,
 };
 
 pub use case::{read_summary, run_case, run_of, summary_json, Case, FitOutcome, RunSummary, SummaryRow};

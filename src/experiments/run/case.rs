@@ -128,44 +128,95 @@ fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Met
     }
 }
 
+/// The PSM of a case, fitted once on the controller's model and run on any number of rigs: the
+/// policy and how its fit went, or why there is none.
+pub type FittedPsm = Result<(crate::phase_space::policy::controller::Psm, FitOutcome), FitOutcome>;
+
+/// Fits the PSM under the case's configuration on `model` (the controller's: the URDF's with the
+/// payload it believes).
+pub fn fit_psm(case: &Case, model: &crate::robot::Model, target: &Target) -> FittedPsm {
+    let c = &target.c;
+    match fit(model, &c.t, &c.q, &case.config) {
+        Ok((policy, report)) => Ok((policy, FitOutcome::Fitted { status: report.status() })),
+        Err(e) => Err(FitOutcome::of(&e)),
+    }
+}
+
 /// Fits the PSM under the case's configuration and runs it; no record when the fit failed.
 fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Option<Record>) {
-    let c = &target.c;
-    let (policy, report) = match fit(&rig.model, &c.t, &c.q, &case.config) {
+    let fitted = fit_psm(case, &rig.model, target);
+    run_psm(case, &fitted, rig, target, opts)
+}
+
+/// Runs the fitted PSM of `case` on `rig` (from rest at the start of its path) and measures it;
+/// the fit's failure as the row when there is no PSM.
+pub fn run_psm(
+    case: &Case,
+    fitted: &FittedPsm,
+    rig: &mut Rig,
+    target: &Target,
+    opts: &RunOptions,
+) -> (RunSummary, Option<Record>) {
+    let (policy, outcome) = match fitted {
         Ok(fitted) => fitted,
-        Err(e) => return (row(case, Controller::Psm, FitOutcome::of(&e), None), None),
+        Err(outcome) => return (row(case, Controller::Psm, outcome.clone(), None), None),
     };
-    let fitted = FitOutcome::Fitted { status: report.status() };
     let mut controller = PsmPolicy { controller: policy.controller(), duration: case.demo.duration() };
     // The PSM starts at rest at the start of its path and enters its portrait (`Psm::start_state`,
     // `Psm::entry_s`, docs/psm.md); the DMP at rest at the demonstration's first pose.
     let (q0, qd0) = policy.start_state();
     let rec = run(rig, &mut controller, &q0, &qd0, opts);
     let m = figures(&rec, &rig.model, target, case);
-    (row(case, Controller::Psm, fitted, m), Some(rec))
+    (row(case, Controller::Psm, outcome.clone(), m), Some(rec))
 }
 
-/// Learns the DMP from the same Q (it knows no payload or limit; the limit is checked against
-/// it) and runs it with the PSM's feedback gains.
-fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Record) {
+/// The DMP of a case, learned once from the demonstration on the robot: its policy (the
+/// reference rolled out from rest at the first pose) and that pose.
+#[derive(Debug, Clone)]
+pub struct LearnedDmp {
+    /// The policy (reference and the PSM's feedback gains).
+    pub policy: DmpPolicy,
+    /// Where it starts, at rest [rad].
+    pub q0: Vec7,
+}
+
+/// Learns the DMP from the case's Q (it knows no payload or limit; the limit is checked against
+/// it), its reference long enough for a run with `opts`.
+pub fn learn_dmp(case: &Case, target: &Target, opts: &RunOptions) -> LearnedDmp {
     let c = &target.c;
     let q: Vec<Vec<f64>> = c.q.iter().map(|r| r.to_vec()).collect();
     let dmp = Dmp::fit(&c.t, &q, DmpConfig::default());
     // The robot starts at rest (a recording cut from a session does not): the DMP's rollout from
     // the demonstration's first pose at rest, as for the PSM.
     let (q0, _) = demo_start(&c.t, &c.q);
-    let qd0 = Vec7::zeros();
     let reference = dmp.rollout(
         &dmp.y0,
-        qd0.as_slice(),
+        Vec7::zeros().as_slice(),
         &dmp.goal,
         dmp.tau,
         DMP_SAMPLE_S,
         dmp.tau + opts.settle_s + DMP_REFERENCE_MARGIN_S,
     );
-    let mut controller =
+    let policy =
         DmpPolicy { reference, dt: DMP_SAMPLE_S, gains: (case.config.gains.p, case.config.gains.d), tau: dmp.tau };
-    let rec = run(rig, &mut controller, &q0, &qd0, opts);
+    LearnedDmp { policy, q0 }
+}
+
+/// Learns the DMP and runs it with the PSM's feedback gains.
+fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Record) {
+    run_dmp(case, &learn_dmp(case, target, opts), rig, target, opts)
+}
+
+/// Runs the learned DMP of `case` on `rig` and measures it.
+pub fn run_dmp(
+    case: &Case,
+    dmp: &LearnedDmp,
+    rig: &mut Rig,
+    target: &Target,
+    opts: &RunOptions,
+) -> (RunSummary, Record) {
+    let mut controller = dmp.policy.clone();
+    let rec = run(rig, &mut controller, &dmp.q0, &Vec7::zeros(), opts);
     let m = figures(&rec, &rig.model, target, case);
     (row(case, Controller::Dmp, FitOutcome::LeastSquares, m), rec)
 }

@@ -2,7 +2,9 @@
 //! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the lowest feasible
 //! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
 //! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the imitation-
-//! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]); [`stats`] mean and median.
+//! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]), Monte Carlo over a plant the
+//! controller does not know ([`plant_trials`]) and one mismatch at a time ([`robustness`]);
+//! [`stats`] means, medians and intervals.
 //! Studies run cases and return typed rows and their tables as text; the commands write them
 //! (only `tradeoff::write_csv` writes a file itself).
 pub mod ablation;
@@ -12,6 +14,8 @@ pub mod corpus_run;
 pub mod hand_error;
 pub mod limits;
 pub mod perturbation;
+pub mod plant_trials;
+pub mod robustness;
 pub mod stats;
 pub mod table3;
 pub mod tradeoff;

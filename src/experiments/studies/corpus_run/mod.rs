@@ -186,10 +186,13 @@ fn derived_files(files: &[PathBuf], kinds: &[Derivation], sample: Option<usize>)
         .collect()
 }
 
-/// Runs every recording at every payload, PSM and DMP, and each derived kind on its recordings,
-/// in parallel, with a progress bar on a terminal. A recording that cannot be read (or derived) is
-/// an error naming it.
-pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, ExperimentError> {
+/// The cases of a corpus run: per recording (as recorded and each derived kind of `spec`) and
+/// payload, the recording's file name, its derived kind's name and the case (imitation preset
+/// with `spec`'s fields, the mapping of `spec`). An error names the recording or the payload.
+pub fn corpus_cases(
+    files: &[PathBuf],
+    spec: &CorpusSpec,
+) -> Result<Vec<(String, Option<String>, Case)>, ExperimentError> {
     check_payloads(&spec.payloads)?;
     let mut jobs: Vec<(PathBuf, Option<Derivation>)> =
         if spec.recorded { files.iter().map(|f| (f.clone(), None)).collect() } else { Vec::new() };
@@ -207,6 +210,14 @@ pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Re
             cases.push((name.clone(), kind.map(|k| k.name()), case));
         }
     }
+    Ok(cases)
+}
+
+/// Runs every recording at every payload, PSM and DMP, and each derived kind on its recordings,
+/// in parallel, with a progress bar on a terminal. A recording that cannot be read (or derived) is
+/// an error naming it.
+pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, ExperimentError> {
+    let cases = corpus_cases(files, spec)?;
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("corpus");
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})")
