@@ -101,6 +101,12 @@ struct Args {
     /// markers). Default: `pour` for the synthetic pour, none otherwise.
     #[arg(long, value_enum)]
     task: Option<Task>,
+    /// One case (--demo or --motion): also run this joint trajectory (CSV: t,q1..q7[,qd1..qd7
+    /// [,qdd1..qdd7]] in s and rad, kinematic order; README's format) under the DMP's law, the same
+    /// plant and metrics as PSM and DMP: another method's or library's output on equal terms;
+    /// `reference.md`.
+    #[arg(long)]
+    reference: Option<PathBuf>,
     /// Also write the figures' blocks (`results/blocks/`) into README.md and docs/, which quote
     /// them; only with `--out` the repository's own results/ (a test compares the documents with
     /// the committed blocks).
@@ -139,7 +145,14 @@ fn single_case_of(args: &Args) -> Result<Case, ExperimentError> {
         &ReadOptions { arm: args.arm, ..Default::default() },
         &HumanArm::default(),
     )?;
-    let case = Case { mapping: args.mapping, ..Case::with_config(&preset, demo, config) };
+    let reference = match &args.reference {
+        Some(path) => Some(std::sync::Arc::new(psm::experiments::reference::JointReference::read(
+            path,
+            &psm::robot::Model::yumi(demo.arm)?,
+        )?)),
+        None => None,
+    };
+    let case = Case { mapping: args.mapping, reference, ..Case::with_config(&preset, demo, config) };
     Ok(match Task::of_input(args.task, synthetic, &case.demo)? {
         Some(t) => case.with_task(t),
         None => case,
@@ -261,8 +274,11 @@ fn corpus(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
 
 fn one_case(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
     let plant = trial_spec(args, false)?;
+    // --write-docs in a single case writes the reference comparison, from results/reference only.
+    std::fs::create_dir_all(&args.out).map_err(ExperimentError::write(&args.out))?;
+    let docs = docs_root(args.write_docs, &args.out, "results/reference", psm::demo::corpus::repo_root())?;
     let case = single_case_of(args)?;
-    let checks = default_run::single_case(&case, &args.out)?;
+    let checks = default_run::single_case(&case, &args.out, docs)?;
     if let Some(plant) = plant {
         default_run::plant_reports(std::slice::from_ref(&case), &plant, &args.out)?;
         print_plant(&plant, &args.out);
@@ -272,10 +288,15 @@ fn one_case(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    if args.write_docs && (!args.corpus.is_empty() || args.demo.is_some() || args.motion.is_some()) {
+    let single = args.demo.is_some() || args.motion.is_some();
+    if args.write_docs && (!args.corpus.is_empty() || (single && args.reference.is_none())) {
         eprintln!(
-            "validate: --write-docs writes the documents from the default run; drop --corpus, --demo and --motion"
+            "validate: --write-docs writes the documents from the default run (or a --reference comparison); drop --corpus, --demo and --motion"
         );
+        return ExitCode::FAILURE;
+    }
+    if args.reference.is_some() && !single {
+        eprintln!("validate: --reference runs beside one case: give --demo (the demonstration it is judged against) or --motion");
         return ExitCode::FAILURE;
     }
     let results = if !args.corpus.is_empty() {

@@ -204,13 +204,25 @@ pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports
     Ok((results, corpus))
 }
 
-/// One case on any input: the PSM fitted, both controllers in MuJoCo, `summary.json`,
-/// `report.md` and the runs' files under `out`; the checks of the runs.
-pub fn single_case(case: &Case, out: &Path) -> Result<Vec<CheckResult>, ExperimentError> {
+/// One case on any input: the PSM fitted, both controllers (and the case's given reference, if
+/// any) in MuJoCo, `summary.json`, `report.md` and the runs' files under `out`; with a reference,
+/// `reference.md` and its block `reference-comparison` (with `docs`, into docs/results.md); the
+/// checks of the runs.
+pub fn single_case(case: &Case, out: &Path, docs: Option<&Path>) -> Result<Vec<CheckResult>, ExperimentError> {
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
     let rows = run_and_write(case, &RunOptions::default(), out)?;
     write(&out.join("summary.json"), &summary_json(&rows))?;
     write(&out.join("report.md"), &report(&rows, &case.demo.source.display().to_string()))?;
+    if let Some(reference) = &case.reference {
+        let table = report::controllers_table(&rows);
+        let source = reference.source.display();
+        write(&out.join("reference.md"), &format!("# A given trajectory beside PSM and DMP (`validate --reference`)\n\n`{source}` run under the DMP's law (its samples by time plus the PD (100, 20), computed torque with the controller's model), on {}, with PSM and DMP learned from it, the same metrics (docs/results.md, \"Any trajectory in the same loop\").\n\n{table}", case.demo.source.display()))?;
+        write_doc_blocks(
+            out,
+            &[DocBlock { name: "reference-comparison", docs: &["docs/results.md"], text: table }],
+            docs,
+        )?;
+    }
     Ok(run_checks(&rows))
 }
 

@@ -20,7 +20,7 @@ pub mod studies;
 pub mod tradeoff_run;
 
 pub use outputs::{doc_blocks, foxglove, mcap_log, output, plots, report, strips, svg};
-pub use run::{case, checks, paper, run_key, task};
+pub use run::{case, checks, paper, reference, run_key, task};
 pub use studies::{
     ablation, claims, coriolis_speed, corpus_run, hand_error, limits, perturbation, plant_trials, robustness, stats,
     table3, tradeoff,

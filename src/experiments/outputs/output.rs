@@ -20,11 +20,12 @@ use crate::experiments::run::run_key::Controller;
 use crate::mujoco::sim::Sim;
 use crate::robot::Data;
 
-/// The colour of a controller's runs in a case's plots (the palette's first two).
+/// The colour of a controller's runs in a case's plots (the palette's first three).
 fn colour(controller: Controller) -> RGBColor {
     match controller {
         Controller::Psm => PALETTE[0],
         Controller::Dmp => PALETTE[1],
+        Controller::Reference => PALETTE[2],
     }
 }
 

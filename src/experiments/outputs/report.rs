@@ -5,6 +5,31 @@ use crate::experiments::run::run_key::Controller;
 
 /// The run of `controller` on the plain case of `motion` at `kg`: no limit, no other preset, no
 /// push (what Table III and experiment 2 compare).
+/// Every run of one case side by side (a row per controller): goal, time to goal, by-time
+/// tracking, time-free path error, peak and mean squared torque, clamps, jerk.
+pub fn controllers_table(rows: &[RunSummary]) -> String {
+    let mut md = String::from("| controller | reaches the goal | time to goal [s] | by-time tracking RMS [rad] | path error [rad] | peak torque [N m] | mean ||tau||^2 [N^2 m^2] | motor clamps | jerk RMS [rad/s^3] |\n|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let Some(m) = &r.metrics else {
+            md.push_str(&format!("| {} | no run ({}) | - | - | - | - | - | - | - |\n", r.controller.label(), r.fit));
+            continue;
+        };
+        md.push_str(&format!(
+            "| {} | {} | {} | {:.4} | {:.4} | {:.2} | {:.1} | {} | {:.0} |\n",
+            r.controller.label(),
+            if m.time_to_goal_s.is_some() { "yes" } else { "no" },
+            m.time_to_goal_s.map_or("-".into(), |t| format!("{t:.3}")),
+            m.tracking_rms_rad,
+            m.path_error_mean_rad,
+            crate::closed_loop::metrics::peak(m),
+            m.mean_sq_torque_norm,
+            m.saturations,
+            m.jerk_rms
+        ));
+    }
+    md
+}
+
 fn plain<'a>(rows: &'a [RunSummary], motion: &str, kg: f64, controller: Controller) -> Option<&'a RunSummary> {
     rows.iter().find(|r| {
         r.motion == motion

@@ -3,6 +3,7 @@
 //! learns the DMP from the same joint trajectories and runs both closed-loop in MuJoCo on one
 //! rig, built once per case; each run gives a [`RunSummary`] (`super::summary`). The files of a
 //! case's runs are written by `experiments::output` from its [`CaseRuns`].
+use super::reference::JointReference;
 use super::run_key::{Controller, RunKey};
 pub use super::summary::{read_summary, run_of, summary_json, FitOutcome, RunSummary, SummaryRow, SUMMARY_FORMAT};
 use super::task::{self, Task};
@@ -34,6 +35,8 @@ pub struct Case {
     pub mapping: Mapping,
     /// The task the runs are judged on beside the imitation, if any.
     pub task: Option<Task>,
+    /// A joint trajectory run beside PSM and DMP under the DMP's law (`--reference`), if any.
+    pub reference: Option<std::sync::Arc<JointReference>>,
 }
 
 impl Case {
@@ -53,7 +56,16 @@ impl Case {
     /// A case learned under `config` as it is (not checked here: the fit reports a bad one), named
     /// `motion`, no push, the paper's mapping and no task.
     pub fn with_config(motion: &str, demo: Demonstration, config: PsmConfig) -> Case {
-        Case { motion: motion.into(), preset: None, demo, config, push: None, mapping: Mapping::Paper, task: None }
+        Case {
+            motion: motion.into(),
+            preset: None,
+            demo,
+            config,
+            push: None,
+            mapping: Mapping::Paper,
+            task: None,
+            reference: None,
+        }
     }
 
     /// The case judged on `task` too. A task on the hand (pouring) maps the hand
@@ -221,6 +233,22 @@ pub fn run_dmp(
     (row(case, Controller::Dmp, FitOutcome::LeastSquares, m), rec)
 }
 
+/// Runs the case's given reference (`--reference`), if it has one, on `rig` from rest at its first
+/// pose, under the DMP's law with the PSM's gains, and measures it.
+pub fn run_reference(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> Option<(RunSummary, Record)> {
+    let reference = case.reference.as_ref()?;
+    let mut policy = reference.policy(
+        DMP_SAMPLE_S,
+        reference.duration() + opts.settle_s + DMP_REFERENCE_MARGIN_S,
+        (case.config.gains.p, case.config.gains.d),
+    );
+    let q0 = Vec7::from(reference.q[0]);
+    let rec = run(rig, &mut policy, &q0, &Vec7::zeros(), opts);
+    let m = figures(&rec, &rig.model, target, case);
+    let fit = FitOutcome::Given { source: reference.source.display().to_string() };
+    Some((row(case, Controller::Reference, fit, m), rec))
+}
+
 /// A run's metrics against the demonstration; none for a run that diverged within its first two
 /// steps (nothing to measure; `Record::diverged` says why).
 fn figures(rec: &Record, model: &crate::robot::Model, target: &Target, case: &Case) -> Option<Metrics> {
@@ -297,20 +325,20 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
     let c = correspond(&rig.model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
     let goal = Vec7::from(c.q[c.q.len() - 1]);
     let target = Target { c, goal };
-    let ((mut psm_row, psm_rec), (mut dmp_row, dmp_rec)) =
+    let ((psm_row, psm_rec), (dmp_row, dmp_rec)) =
         rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
+    let (mut rows, mut records) = (vec![psm_row, dmp_row], vec![psm_rec, Some(dmp_rec)]);
+    if let Some((row, rec)) = run_reference(case, &mut rig, &target, &opts) {
+        rows.push(row);
+        records.push(Some(rec));
+    }
     let hand_error = target.c.hand_error_deg().unzip();
     let hand = case.task.and(case.demo.hand_axes());
-    for (r, rec) in [(&mut psm_row, psm_rec.as_ref()), (&mut dmp_row, Some(&dmp_rec))] {
+    for (r, rec) in rows.iter_mut().zip(&records) {
         (r.hand_error_mean_deg, r.hand_error_max_deg) = hand_error;
         if let (Some(Task::Pour), Some(rec), Some(hand)) = (case.task, rec, &hand) {
             r.task = Some(task::pour(rec, &rig.model, &target.c.t, &target.c.q, hand));
         }
     }
-    CaseRuns {
-        rows: vec![psm_row, dmp_row],
-        records: vec![psm_rec, Some(dmp_rec)],
-        target: Some(target),
-        model: Some(rig.model),
-    }
+    CaseRuns { rows, records, target: Some(target), model: Some(rig.model) }
 }

@@ -50,7 +50,8 @@ impl RunKey {
     }
 }
 
-/// The controller of a run. In `summary.json`, CSV files and run names: `psm`, `dmp`.
+/// The controller of a run. In `summary.json`, CSV files and run names: `psm`, `dmp`,
+/// `reference`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Controller {
@@ -58,10 +59,12 @@ pub enum Controller {
     Psm,
     /// The dynamic movement primitive learned from the same joint trajectories.
     Dmp,
+    /// A joint trajectory given with `--reference` (another method's output), under the DMP's law.
+    Reference,
 }
 
 impl Controller {
-    /// Every controller, in the order a case runs them.
+    /// The learned controllers, in the order a case runs them (a given reference runs after them).
     pub const ALL: [Controller; 2] = [Controller::Psm, Controller::Dmp];
 
     /// The name in files and run names (`psm`, `dmp`).
@@ -69,6 +72,7 @@ impl Controller {
         match self {
             Controller::Psm => "psm",
             Controller::Dmp => "dmp",
+            Controller::Reference => "reference",
         }
     }
 
@@ -77,6 +81,7 @@ impl Controller {
         match self {
             Controller::Psm => "PSM",
             Controller::Dmp => "DMP",
+            Controller::Reference => "reference",
         }
     }
 }

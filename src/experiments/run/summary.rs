@@ -40,6 +40,11 @@ pub enum FitOutcome {
     },
     /// The DMP: weights by least squares, no status.
     LeastSquares,
+    /// A trajectory given, not learned (`--reference`).
+    Given {
+        /// Its file.
+        source: String,
+    },
 }
 
 impl FitOutcome {
@@ -70,6 +75,7 @@ impl std::fmt::Display for FitOutcome {
             Self::SolverFailed { message } => write!(f, "solver failed: {message}"),
             Self::BadInput { message } => write!(f, "bad input: {message}"),
             Self::LeastSquares => write!(f, "n/a (least squares)"),
+            Self::Given { source } => write!(f, "given ({source})"),
         }
     }
 }

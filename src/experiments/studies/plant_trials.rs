@@ -12,7 +12,7 @@ use crate::closed_loop::metrics::peak;
 use crate::closed_loop::{Plant, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Options};
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, Case, RunSummary, Target};
+use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, run_reference, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
 use crate::robot::{Model, Payload, Vec7};
 
@@ -193,8 +193,17 @@ fn draw_runs(
     let (mut psm_rig, mut dmp_rig) = (rig()?, rig()?);
     let (psm, psm_rec) = run_psm(p.case, &p.psm, &mut psm_rig, &p.target, &opts);
     let (dmp, dmp_rec) = run_dmp(p.case, &p.dmp, &mut dmp_rig, &p.target, &opts);
-    let runs = [(&psm, psm_rec.as_ref()), (&dmp, Some(&dmp_rec))];
-    Ok(runs.into_iter().map(|r| trial_row(r, p.recording, spec, trial, p.believed.mass)).collect())
+    let mut rows: Vec<TrialRow> = [(&psm, psm_rec.as_ref()), (&dmp, Some(&dmp_rec))]
+        .into_iter()
+        .map(|r| trial_row(r, p.recording, spec, trial, p.believed.mass))
+        .collect();
+    if p.case.reference.is_some() {
+        let mut reference_rig = rig()?;
+        if let Some((run, rec)) = run_reference(p.case, &mut reference_rig, &p.target, &opts) {
+            rows.push(trial_row((&run, Some(&rec)), p.recording, spec, trial, p.believed.mass));
+        }
+    }
+    Ok(rows)
 }
 
 /// `plant.csv`: one row per draw, case and controller.
@@ -332,9 +341,11 @@ pub fn trials_table(rows: &[TrialRow]) -> String {
         line(label, *controller, &g);
     }
     if groups.len() > 2 {
-        for controller in [Controller::Psm, Controller::Dmp] {
+        for controller in [Controller::Psm, Controller::Dmp, Controller::Reference] {
             let g: Vec<&TrialRow> = rows.iter().filter(|r| r.controller == controller).collect();
-            line("every case", controller, &g);
+            if !g.is_empty() {
+                line("every case", controller, &g);
+            }
         }
     }
     md

@@ -97,6 +97,7 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
         match r.run.controller {
             Controller::Psm => e.0 = r.run.metrics.as_ref(),
             Controller::Dmp => e.1 = r.run.metrics.as_ref(),
+            Controller::Reference => {}
         }
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
