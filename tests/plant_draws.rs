@@ -212,3 +212,52 @@ fn bad_plants_are_errors_naming_the_field() {
     let p = Plant::from_json(r#"{"name": "slow", "control_period_s": 0.008}"#).unwrap();
     assert_eq!((p.name.as_str(), p.draw(0, 0).interface.period_steps), ("slow", 8));
 }
+
+/// The true payload's centre of mass, moved by s from where the controller believes it, changes
+/// the static torques MuJoCo needs (`mj_inverse` at rest) by the closed form
+/// -(z_i x s) . (m g) at every joint i (z_i its axis in the world): none for a shift along gravity,
+/// and the one the formula gives for a horizontal one.
+#[test]
+fn the_payloads_centre_of_mass_moves_the_static_torques_as_the_closed_form() {
+    let (arm, kg) = (Arm::Right, 1.0);
+    let q = [0.3, -1.0, 0.5, 0.2, 0.4, 0.3, 0.1];
+    let torques = |world_shift: [f64; 3]| {
+        let mut rig = Rig::yumi(arm, Payload::new(kg)).unwrap();
+        rig.sim.set_arm_state(arm, &q, &[0.0; 7]).unwrap();
+        rig.sim.data.forward();
+        // The shift is given in the world; the plant takes it in the payload body's frame.
+        let body = rig.sim.arm(arm).payload_body.unwrap();
+        let r = rig.sim.data.xmat()[body];
+        let local: [f64; 3] = std::array::from_fn(|c| (0..3).map(|k| r[3 * k + c] * world_shift[k]).sum());
+        rig.sim.shift_payload_com(arm, local).unwrap();
+        let tau = rig.sim.inverse(arm, &q, &[0.0; 7], &[0.0; 7]).unwrap();
+        let dofs = rig.sim.arm(arm).dof.clone();
+        let axes: Vec<[f64; 3]> =
+            dofs.iter().map(|&d| rig.sim.data.xaxis()[rig.sim.model().dof_jntid()[d] as usize]).collect();
+        let g = rig.sim.model().opt().gravity;
+        (tau, axes, g)
+    };
+    let (base, axes, g) = torques([0.0; 3]);
+    let (vertical, _, _) = torques([0.0, 0.0, 0.04]);
+    for j in 0..7 {
+        assert!(
+            (vertical[j] - base[j]).abs() < 1e-9,
+            "joint {j}: a shift along gravity moved {}",
+            vertical[j] - base[j]
+        );
+    }
+    let s = [0.03, -0.02, 0.0];
+    let (moved, _, _) = torques(s);
+    let cross =
+        |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    for j in 0..7 {
+        let zs = cross(axes[j], s);
+        let expected = -(0..3).map(|k| zs[k] * kg * g[k]).sum::<f64>();
+        assert!(
+            (moved[j] - base[j] - expected).abs() < 1e-9,
+            "joint {j}: {} vs the closed form {expected}",
+            moved[j] - base[j]
+        );
+    }
+    assert!((0..7).any(|j| (moved[j] - base[j]).abs() > 0.05), "the horizontal shift moves some joint's torque");
+}

@@ -121,3 +121,31 @@ fn the_intervals_cover_as_often_as_they_claim() {
     assert!((t_975_expansion(30) - t_975(30)).abs() < 2e-3, "{} vs {}", t_975_expansion(30), t_975(30));
     assert!(t_975(31) < t_975(30) && t_975(1000) > 1.96 && t_975(1000) < 1.965);
 }
+
+/// Each option of a plant, alone, moves the loop off the controller's own reference, for both
+/// controllers: link masses, armature, damping, friction, the payload's centre of mass, weaker
+/// motors, encoder noise (the ideal plant is the floor; its runs are the control). The payload's
+/// centre of mass: `tests/plant_draws.rs`.
+#[test]
+fn each_mismatch_alone_moves_both_controllers_off_their_reference() {
+    // At 0 kg neither controller saturates on the ideal plant (at 1 kg the DMP's clamps set its
+    // distance to its reference, and a mismatch can move it either way).
+    let case = scaption_case(0.0);
+    let ideal = trials(&case, Plant::ideal(), 1, None);
+    let yumi = Plant::yumi();
+    let options = [
+        Plant { name: "masses".into(), mass_spread: 0.3, ..Plant::ideal() },
+        Plant { name: "armature".into(), armature_kgm2: yumi.armature_kgm2, ..Plant::ideal() },
+        Plant { name: "damping".into(), damping_nms: yumi.damping_nms, ..Plant::ideal() },
+        Plant { name: "friction".into(), frictionloss_nm: yumi.frictionloss_nm, ..Plant::ideal() },
+        Plant { name: "weak-motors".into(), motor_limit: 0.3, ..Plant::ideal() },
+        Plant { name: "encoders".into(), encoder: yumi.encoder, ..Plant::ideal() },
+    ];
+    for plant in options {
+        let rows = trials(&case, plant.clone(), 1, None);
+        for c in [Controller::Psm, Controller::Dmp] {
+            let (i, p) = (of(&ideal, c).reference_rms_rad, of(&rows, c).reference_rms_rad);
+            assert!(p > i, "{}: {c} reference RMS {p} rad, ideal {i} rad", plant.name);
+        }
+    }
+}
