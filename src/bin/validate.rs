@@ -227,7 +227,7 @@ fn trial_spec(args: &Args, default_plant: bool) -> Result<Option<TrialSpec>, Exp
 /// Prints where the Monte Carlo's table went.
 fn print_plant(spec: &TrialSpec, out: &Path) {
     println!(
-        "plant {} ({} draws per case): PSM and DMP with 95% intervals in {}",
+        "plant {} (draws per case: {}): PSM and DMP with 95% intervals in {}",
         spec.plant.name,
         spec.draws(),
         out.join("plant.md").display()

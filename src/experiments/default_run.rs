@@ -86,7 +86,7 @@ pub fn plant_reports(cases: &[Case], spec: &TrialSpec, out: &Path) -> Result<Str
     write(
         &out.join("plant.md"),
         &format!(
-            "# PSM and DMP on a plant the controller does not know (`cargo run --release --bin validate`)\n\nPlant `{}`, {} draws per case (seed {}; docs/plants.md gives each figure's source): the PSM fitted and the DMP learned once per case on the controller's model (the URDF's with the payload it believes), both run on the same draws. Each figure: the mean over the draws with its 95% interval (Student's t; shares: Wilson). Per draw: `plant.csv`.\n\nThe plant: `{}`\n\n{table}",
+            "# PSM and DMP on a plant the controller does not know (`cargo run --release --bin validate`)\n\nPlant `{}`, {} draws per case (seed {}; docs/plants.md gives each figure's source): the PSM fitted and the DMP learned once per case on the controller's model (the URDF's with the payload it believes), both run on the same draws. Each figure: the mean over the draws with its 95% interval (Student's t, its lower end clipped at 0 for figures that cannot be negative; shares: Wilson). Per draw: `plant.csv`.\n\nThe plant: `{}`\n\n{table}",
             spec.plant.name,
             spec.draws(),
             spec.seed,

@@ -269,7 +269,9 @@ pub struct TrialFigures {
 pub fn figures(rows: &[&TrialRow]) -> TrialFigures {
     let ran: Vec<&&TrialRow> = rows.iter().filter(|r| r.ran).collect();
     let n = ran.len();
-    let of = |f: &dyn Fn(&TrialRow) -> f64| mean_interval(&ran.iter().map(|r| f(r)).collect::<Vec<_>>());
+    // Every figure here is >= 0: the t interval's lower end is clipped at 0.
+    let non_negative = |i: Option<Interval>| i.map(|i| Interval { lo: i.lo.max(0.0), ..i });
+    let of = |f: &dyn Fn(&TrialRow) -> f64| non_negative(mean_interval(&ran.iter().map(|r| f(r)).collect::<Vec<_>>()));
     let limited: Vec<&&&TrialRow> = ran.iter().filter(|r| r.limit_nm.is_some()).collect();
     TrialFigures {
         ran: (n, rows.len()),
@@ -280,7 +282,7 @@ pub fn figures(rows: &[&TrialRow]) -> TrialFigures {
         path: of(&|r| r.path_error_mean_rad),
         peak: of(&|r| r.peak_nm),
         mean_sq: of(&|r| r.mean_sq_torque),
-        time_to_goal: mean_interval(&ran.iter().filter_map(|r| r.time_to_goal_ratio).collect::<Vec<_>>()),
+        time_to_goal: non_negative(mean_interval(&ran.iter().filter_map(|r| r.time_to_goal_ratio).collect::<Vec<_>>())),
         final_error: of(&|r| r.final_error_rad),
         reference: of(&|r| r.reference_rms_rad),
     }
