@@ -83,9 +83,30 @@ fn speed(speed: f64, model: &'static str, steps: usize, excess: f64) -> SpeedRow
         steps_over: Some(steps),
         worst_excess_nm: Some(excess),
         coriolis_share: Some(0.1),
+        coriolis_rms_share: Some(0.1),
         tracking_rms_rad: Some(0.01),
         path_error_rad: Some(0.001),
     }
+}
+
+/// The Coriolis share as a ratio of integrals against its closed form on a hand-made record: a
+/// step of 10 N m with 1% Coriolis and one of 0.01 N m that is all Coriolis give
+/// sqrt((0.1^2 + 0.01^2) / (10^2 + 0.01^2)), about 1%, where the mean of the per-step ratios says
+/// 50.5% (the control: the second step dominates it by its count, not its torque). Only the steps
+/// of the window count.
+#[test]
+fn coriolis_share_is_a_ratio_of_integrals() {
+    let mut rec = psm::closed_loop::Record::default();
+    for (share, norm) in [(0.01, 10.0), (1.0, 0.01), (1.0, 100.0)] {
+        rec.coriolis_share.push(share);
+        rec.full_torque_norm.push(norm);
+    }
+    let expected = ((0.1f64.powi(2) + 0.01f64.powi(2)) / (100.0 + 1e-4)).sqrt();
+    let got = psm::closed_loop::metrics::coriolis_rms_share(&rec, 2);
+    assert!((got - expected).abs() < 1e-15, "{got} vs {expected}");
+    let mean_of_ratios = rec.coriolis_share[..2].iter().sum::<f64>() / 2.0;
+    assert!(mean_of_ratios > 50.0 * got, "{mean_of_ratios} vs {got}");
+    assert!(psm::closed_loop::metrics::coriolis_rms_share(&rec, 3) > 0.9, "the third step is in a longer window");
 }
 
 #[test]

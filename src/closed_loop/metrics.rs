@@ -354,6 +354,25 @@ pub fn peak(m: &Metrics) -> f64 {
     m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
 }
 
+/// The Coriolis and centrifugal torque's share of the full torque over the first `steps` of `rec`,
+/// as a ratio of integrals: sqrt(sum ||tau_full - tau_eq11||^2 / sum ||tau_full||^2). Unlike the
+/// mean of per-step ratios ([`Metrics::coriolis_share`]), steps near zero torque weigh by their
+/// torque, not by their count. 0 without torque.
+pub fn coriolis_rms_share(rec: &Record, steps: usize) -> f64 {
+    let n = steps.min(rec.full_torque_norm.len());
+    let (mut gap, mut full) = (0.0, 0.0);
+    for k in 0..n {
+        let f = rec.full_torque_norm[k];
+        gap += (rec.coriolis_share[k] * f).powi(2);
+        full += f * f;
+    }
+    if full > 0.0 {
+        (gap / full).sqrt()
+    } else {
+        0.0
+    }
+}
+
 /// The CSV cells of one run's metrics (see [`METRIC_COLUMNS`]; numbers as Rust prints an f64; `peak_abs_torque` as 7 numbers joined
 /// by `;`); empty cells when there was no run.
 pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {

@@ -70,6 +70,9 @@ pub struct Record {
     pub qdd_des: Vec<[f64; 7]>,
     /// ||tau_full - tau_eq11|| / ||tau_full|| at each step.
     pub coriolis_share: Vec<f64>,
+    /// ||tau_full|| at each step [N m] (the full inverse dynamics of the command, before the
+    /// clamp): with `coriolis_share`, the Coriolis torque's size ([`metrics::coriolis_rms_share`]).
+    pub full_torque_norm: Vec<f64>,
     /// Motor clamps at each step (joints clamped).
     pub clamps: Vec<u8>,
     /// The held (other) arm's joint angles [rad] (MuJoCo), so that every body's pose can be
@@ -222,6 +225,7 @@ impl Record {
         self.tau.push(s.torque.tau.into());
         self.qdd_des.push(s.qdd.into());
         self.coriolis_share.push((s.torque.full - s.torque.no_coriolis).norm() / s.torque.full.norm().max(1e-12));
+        self.full_torque_norm.push(s.torque.full.norm());
         self.clamps.push(s.torque.clamps);
         self.other_q.push(s.other_q);
     }

@@ -28,6 +28,7 @@ pub fn record(q: Vec<[f64; 7]>, dt: f64, tau: impl Fn(usize) -> [f64; 7]) -> Rec
         tau: (0..n).map(tau).collect(),
         qdd_des: vec![[0.0; 7]; n],
         coriolis_share: vec![0.0; n],
+        full_torque_norm: vec![0.0; n],
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
         diverged: None,

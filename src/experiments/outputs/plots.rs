@@ -273,7 +273,7 @@ pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), ExperimentEr
                     values: [
                         r.steps_over.map_or(f64::NAN, |v| v as f64),
                         r.worst_excess_nm.unwrap_or(f64::NAN),
-                        r.coriolis_share.map_or(f64::NAN, |v| 100.0 * v),
+                        r.coriolis_rms_share.map_or(f64::NAN, |v| 100.0 * v),
                         r.tracking_rms_rad.unwrap_or(f64::NAN),
                     ],
                 })
@@ -290,7 +290,7 @@ pub fn coriolis_speed(path: &Path, rows: &[SpeedRow]) -> Result<(), ExperimentEr
         [
             "steps over the limit",
             "worst excess [N m]",
-            "Coriolis share of the torque [%]",
+            "Coriolis share of the torque, ratio of integrals [%]",
             "tracking RMS by time [rad]",
         ],
         &series,

@@ -2,7 +2,8 @@
 //! (eq. 11) because they are small. Here a recording is time-scaled (each speed factor divides its
 //! time stamps), the imitation PSM is fitted under a binding limit once with eq. 11
 //! (`coriolis: false`) and once with the full model, and both run in MuJoCo (full dynamics):
-//! steps over the limit, the worst excess, the Coriolis share of the torque and the tracking.
+//! steps over the limit, the worst excess, the Coriolis share of the torque (a ratio of integrals
+//! over the demonstration's window, `closed_loop::metrics::coriolis_rms_share`) and the tracking.
 //! The limit at each speed is [`BINDING_FRACTION`] of the peak |tau| of the unconstrained full-model
 //! PSM at that speed in MuJoCo, so that it binds at every speed. `coriolis_speed.csv`,
 //! `coriolis_speed.svg` (docs/results.md).
@@ -10,11 +11,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::limits::round_limit;
-use crate::closed_loop::metrics::peak;
+use crate::closed_loop::metrics::{coriolis_rms_share, peak};
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{run_case, run_of, Case};
+use crate::experiments::run::case::{run_case, run_case_kept, run_of, Case};
 use crate::experiments::run::run_key::Controller;
 
 /// The speed factors of the default run.
@@ -37,8 +38,12 @@ pub struct SpeedRow {
     pub steps_over: Option<usize>,
     /// Largest excess over the limit [N m] (0 when held; none: no run).
     pub worst_excess_nm: Option<f64>,
-    /// Mean ||tau_full - tau_eq11|| / ||tau_full|| along the run.
+    /// Mean ||tau_full - tau_eq11|| / ||tau_full|| along the run (per-step ratios: steps near
+    /// zero torque count as much as any).
     pub coriolis_share: Option<f64>,
+    /// sqrt(sum ||tau_full - tau_eq11||^2 / sum ||tau_full||^2) over the demonstration's window:
+    /// the Coriolis torque's share as a ratio of integrals.
+    pub coriolis_rms_share: Option<f64>,
     /// Tracking RMS by time against the (time-scaled) demonstration [rad].
     pub tracking_rms_rad: Option<f64>,
     /// Time-free path error, mean [rad].
@@ -74,10 +79,16 @@ pub fn coriolis_speed(
             for (model, coriolis) in [("eq11", false), ("full", true)] {
                 let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm))?;
                 case.config.coriolis = coriolis;
-                let rows = run_case(&case, opts);
-                let r = run_of(&rows, Controller::Psm)
+                let runs = run_case_kept(&case, opts);
+                let r = run_of(&runs.rows, Controller::Psm)
                     .ok_or_else(|| ExperimentError::run(format!("speed {speed}, {model}"), "no PSM row"))?;
                 let m = r.metrics.as_ref();
+                let rms = runs.ran().and_then(|(ran, _, _)| {
+                    ran.iter().find(|x| x.row.controller == Controller::Psm).map(|x| {
+                        let window = (x.metrics.demo_duration_s / record_step(x.record)).round() as usize + 1;
+                        coriolis_rms_share(x.record, window)
+                    })
+                });
                 out.push(SpeedRow {
                     speed,
                     model,
@@ -86,6 +97,7 @@ pub fn coriolis_speed(
                     steps_over: m.map(|m| m.limit_violations),
                     worst_excess_nm: m.map(|m| m.worst_violation.map_or(0.0, |w| w.0)),
                     coriolis_share: m.map(|m| m.coriolis_share),
+                    coriolis_rms_share: rms,
                     tracking_rms_rad: m.map(|m| m.tracking_rms_rad),
                     path_error_rad: m.map(|m| m.path_error_mean_rad),
                 });
@@ -100,6 +112,11 @@ pub fn coriolis_speed(
     Ok(rows)
 }
 
+/// A record's step [s].
+fn record_step(rec: &crate::closed_loop::Record) -> f64 {
+    rec.t[1] - rec.t[0]
+}
+
 fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {
     v.map_or(String::new(), |v| format!("{v:?}"))
 }
@@ -107,17 +124,18 @@ fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {
 /// `coriolis_speed.csv`: the study's columns, then the fit, tracking and path error.
 pub fn coriolis_speed_csv(rows: &[SpeedRow]) -> String {
     let mut s = String::from(
-        "speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,tracking_rms_rad,path_error_rad,fit\n",
+        "speed,model,limit_nm,steps_over,worst_excess_nm,coriolis_share,coriolis_rms_share,tracking_rms_rad,path_error_rad,fit\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "{:?},{},{:?},{},{},{},{},{},{}\n",
+            "{:?},{},{:?},{},{},{},{},{},{},{}\n",
             r.speed,
             r.model,
             r.limit_nm,
             cell(r.steps_over),
             cell(r.worst_excess_nm),
             cell(r.coriolis_share),
+            cell(r.coriolis_rms_share),
             cell(r.tracking_rms_rad),
             cell(r.path_error_rad),
             crate::io::csv_text(&r.fit)
@@ -141,16 +159,17 @@ pub fn breaks_at(rows: &[SpeedRow], model: &str, fraction: f64) -> Option<f64> {
 
 /// The table of `coriolis_speed.csv` (docs/results.md).
 pub fn coriolis_speed_md(rows: &[SpeedRow]) -> String {
-    let mut s = String::from("| speed | fit model | limit [N m] | steps over | worst excess [N m] | Coriolis share | tracking RMS [rad] | path error [rad] |\n|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("| speed | fit model | limit [N m] | steps over | worst excess [N m] | Coriolis share (ratio of integrals) | mean of per-step ratios | tracking RMS [rad] | path error [rad] |\n|---|---|---|---|---|---|---|---|---|\n");
     let f = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
     for r in rows {
         s.push_str(&format!(
-            "| {}x | {} | {:.2} | {} | {} | {} | {} | {} |\n",
+            "| {}x | {} | {:.2} | {} | {} | {} | {} | {} | {} |\n",
             r.speed,
             if r.model == "eq11" { "eq. 11" } else { "full" },
             r.limit_nm,
             r.steps_over.map_or("-".into(), |v| v.to_string()),
             f(r.worst_excess_nm, 2),
+            r.coriolis_rms_share.map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
             r.coriolis_share.map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
             f(r.tracking_rms_rad, 3),
             f(r.path_error_rad, 4)

@@ -283,16 +283,17 @@ pub(super) fn coriolis_small(i: &Inputs) -> Claim {
         }
     }
     evidence.extend(i.coriolis.iter().filter(|r| r.model == "full").filter_map(|r| {
-        r.coriolis_share.map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share", r.speed), c))
+        r.coriolis_rms_share
+            .map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share (ratio of integrals)", r.speed), c))
     }));
     let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
     let finding = format!(
-        "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
+        "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share of the torque, a ratio of integrals, {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
         speed(strict),
         at1("eq11").and_then(|r| r.steps_over).map_or("-".into(), |v| v.to_string()),
         at1("eq11").and_then(|r| r.worst_excess_nm).map_or("-".into(), |v| format!("{v:.2}")),
         at1("eq11").map_or("-".into(), |r| format!("{:.2}", r.limit_nm)),
-        at1("full").and_then(|r| r.coriolis_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
+        at1("full").and_then(|r| r.coriolis_rms_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
         100.0 * margin,
         speed(beyond),
         speed(full)
