@@ -3,7 +3,7 @@
 //! read back, and each verdict rule on figures just inside and just outside its threshold.
 use std::path::Path;
 
-use psm::experiments::claims::{judge, read_table3, Inputs, Verdict, T3};
+use psm::experiments::claims::{judge, read_table3, ImitationPour, Inputs, Verdict, T3};
 use psm::experiments::coriolis_speed::SpeedRow;
 use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
 use psm::experiments::{read_summary, Controller};
@@ -45,11 +45,19 @@ fn read(rows: &[Table3Row]) -> Vec<T3> {
 }
 
 fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
-    judge(&Inputs { table3: table, summary: &[], calibrated: None, lowest: &[], coriolis, pushes: &[] })
-        .into_iter()
-        .find(|c| c.id == id)
-        .unwrap()
-        .verdict
+    judge(&Inputs {
+        table3: table,
+        summary: &[],
+        calibrated: None,
+        lowest: &[],
+        coriolis,
+        pushes: &[],
+        imitation_pour: &[],
+    })
+    .into_iter()
+    .find(|c| c.id == id)
+    .unwrap()
+    .verdict
 }
 
 #[test]
@@ -122,13 +130,16 @@ fn coriolis_rule_separates_small_and_large_excess() {
     assert_eq!(verdict_of(&[], &[], "coriolis-small"), Verdict::NotTested);
 }
 
-/// The optimising claim at its thresholds: less torque, the pour done and the time within 1.25x
-/// reproduce it; a failed pour or a slower run make it partly; as much torque refutes it.
+/// The optimising claim at its thresholds: less torque than the DMP, at least as much of it bought
+/// by the optimisation as imitation alone saves (against the weight-0 PSM), the pour done and the
+/// time within 0.8-1.25x reproduce it; a failed pour, a time outside, or a saving that is mostly
+/// imitation's make it partly; as much torque refutes it. The control: the weight-0 PSM in the
+/// optimised PSM's place is not reproduced, and the finding says so.
 #[test]
-fn optimising_rule_needs_less_torque_the_pour_and_the_time() {
+fn optimising_rule_needs_the_optimisation_the_pour_and_the_same_time() {
     // validate's committed runs, read back typed; the plain pour runs' figures set per case.
     let committed = read_summary(&Path::new(env!("CARGO_MANIFEST_DIR")).join("results/summary.json")).unwrap();
-    let judge_with = |psm_msq: f64, task: bool, psm_time: f64| {
+    let judge_with = |psm_msq: f64, task: bool, psm_time: f64, imitation: Option<f64>| {
         let mut summary = committed.clone();
         let plain_pours = summary.iter_mut().filter(|r| r.motion == "pour" && r.torque_limit_nm.is_none());
         for r in plain_pours {
@@ -139,28 +150,54 @@ fn optimising_rule_needs_less_torque_the_pour_and_the_time() {
             m.ee_path_error_mean_m = 0.01;
             r.task_success = Some(!psm || r.payload_kg != 0.0 || task);
         }
-        judge(&Inputs { table3: &[], summary: &summary, calibrated: None, lowest: &[], coriolis: &[], pushes: &[] })
-            .into_iter()
-            .find(|c| c.id == "less-torque-optimising")
-            .unwrap()
-            .verdict
+        let control: Vec<ImitationPour> = imitation
+            .map(|msq| [0.0, 1.0].map(|kg| ImitationPour { payload_kg: kg, psm_msq: msq, dmp_msq: 100.0 }).to_vec())
+            .unwrap_or_default();
+        let inputs = Inputs {
+            table3: &[],
+            summary: &summary,
+            calibrated: None,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+            imitation_pour: &control,
+        };
+        let claim = judge(&inputs).into_iter().find(|c| c.id == "less-torque-optimising").unwrap();
+        (claim.verdict, claim.finding)
     };
-    assert_eq!(judge_with(90.0, true, 5.0), Verdict::Reproduced);
-    assert_eq!(judge_with(90.0, true, 5.01), Verdict::Partly);
-    assert_eq!(judge_with(90.0, false, 4.0), Verdict::Partly);
-    assert_eq!(judge_with(100.0, true, 4.0), Verdict::Refuted);
+    let verdict = |psm: f64, task: bool, time: f64, imitation: Option<f64>| judge_with(psm, task, time, imitation).0;
+    assert_eq!(verdict(80.0, true, 4.0, Some(95.0)), Verdict::Reproduced);
+    assert_eq!(verdict(80.0, true, 3.2, Some(95.0)), Verdict::Reproduced, "0.8x the DMP's time");
+    assert_eq!(verdict(80.0, true, 5.0, Some(95.0)), Verdict::Reproduced, "1.25x");
+    assert_eq!(verdict(80.0, true, 5.01, Some(95.0)), Verdict::Partly);
+    assert_eq!(verdict(80.0, true, 3.19, Some(95.0)), Verdict::Partly, "faster than 0.8x is not the same time");
+    assert_eq!(verdict(80.0, false, 4.0, Some(95.0)), Verdict::Partly);
+    assert_eq!(verdict(90.0, true, 4.0, Some(93.0)), Verdict::Partly, "imitation saves 7%, the optimisation 3%");
+    assert_eq!(verdict(80.0, true, 4.0, None), Verdict::Partly, "no control measured");
+    assert_eq!(verdict(100.0, true, 4.0, Some(95.0)), Verdict::Refuted);
+    // The control: the weight-0 PSM as the optimised one buys nothing over itself.
+    assert_eq!(verdict(95.0, true, 4.0, Some(95.0)), Verdict::Partly);
+    let (_, finding) = judge_with(80.0, true, 4.0, Some(95.0));
+    assert!(finding.ends_with("judged by the same rule: partly"), "{finding}");
 }
 
 /// Without the pour runs the optimising claim is not tested; a summary of another format is an
 /// error naming the file and the command that writes it.
 #[test]
 fn the_summary_is_read_typed_or_refused() {
-    let verdict =
-        judge(&Inputs { table3: &[], summary: &[], calibrated: None, lowest: &[], coriolis: &[], pushes: &[] })
-            .into_iter()
-            .find(|c| c.id == "less-torque-optimising")
-            .unwrap()
-            .verdict;
+    let verdict = judge(&Inputs {
+        table3: &[],
+        summary: &[],
+        calibrated: None,
+        lowest: &[],
+        coriolis: &[],
+        pushes: &[],
+        imitation_pour: &[],
+    })
+    .into_iter()
+    .find(|c| c.id == "less-torque-optimising")
+    .unwrap()
+    .verdict;
     assert_eq!(verdict, Verdict::NotTested);
     let dir = std::env::temp_dir().join(format!("psm-summary-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -171,4 +208,16 @@ fn the_summary_is_read_typed_or_refused() {
     let e = read_summary(&dir.join("missing.json")).unwrap_err().to_string();
     assert!(e.contains("missing.json") && e.contains("--bin validate"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The optimising claim's control comes from the trade-off's weight-0 row; a table without one
+/// is an error naming the file and the command that writes it.
+#[test]
+fn the_weight_zero_control_is_read_or_refused() {
+    use psm::experiments::tradeoff::weight_zero;
+    let path = Path::new("tradeoff/pour.csv");
+    let text = "weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success\n0.0001,80.0,86.0,0.003,99.0,1.0\n0.0,82.5,86.0,0.0001,105.0,1.0\n";
+    assert_eq!(weight_zero(text, path).unwrap(), (82.5, 86.0));
+    let e = weight_zero("weight,psm_msq,dmp_msq\n0.5,1,2\n", path).unwrap_err().to_string();
+    assert!(e.contains("tradeoff/pour.csv") && e.contains("no weight-0 row") && e.contains("--bin tradeoff"), "{e}");
 }

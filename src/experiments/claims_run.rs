@@ -10,7 +10,7 @@ use super::error::{read_validate_output, write_text as write, ExperimentError};
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::plots;
 use super::run::case::read_summary;
-use super::studies::{ablation, claims, coriolis_speed, limits, perturbation};
+use super::studies::{ablation, claims, coriolis_speed, limits, perturbation, tradeoff};
 use crate::closed_loop::RunOptions;
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
@@ -43,6 +43,15 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let table3 = claims::read_table3(&read_validate_output(&table3_path)?, &table3_path)?;
     let summary = read_summary(&out.join("summary.json"))?;
     let calibrated = limits::read_calibrated(&out.join("calibrated_limit.json"))?;
+    let mut imitation_pour = Vec::new();
+    for (kg, file) in [(0.0, "tradeoff/pour.csv"), (1.0, "tradeoff/pour-1kg.csv")] {
+        let path = out.join(file);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            ExperimentError::results(&path, format!("cannot read: {e}; run `cargo run --release --bin tradeoff`"))
+        })?;
+        let (psm_msq, dmp_msq) = tradeoff::weight_zero(&text, &path)?;
+        imitation_pour.push(claims::ImitationPour { payload_kg: kg, psm_msq, dmp_msq });
+    }
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let one = load(spec.demo)?.1;
     let opts = RunOptions::default();
@@ -72,6 +81,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         lowest: &lowest,
         coriolis: &speed,
         pushes: &pushes,
+        imitation_pour: &imitation_pour,
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;

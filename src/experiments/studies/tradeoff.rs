@@ -49,6 +49,26 @@ impl Row {
     }
 }
 
+/// The weight-0 row (pure imitation) of a trade-off CSV written by [`csv`] (`text`, read from
+/// `path`): its PSM's and DMP's mean ||tau||^2 [N^2 m^2]. An error names the file and says to run
+/// `tradeoff`.
+pub fn weight_zero(text: &str, path: &Path) -> Result<(f64, f64), ExperimentError> {
+    let bad =
+        |m: &str| ExperimentError::results(path, format!("{m}; run `cargo run --release --bin tradeoff` to write it"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| bad(&format!("no `{name}` column")));
+    let (w, p, d) = (col("weight")?, col("psm_msq")?, col("dmp_msq")?);
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| cells.get(k).and_then(|c| c.parse::<f64>().ok());
+        if num(w) == Some(0.0) {
+            return num(p).zip(num(d)).ok_or_else(|| bad("the weight-0 row's torques are not numbers"));
+        }
+    }
+    Err(bad("no weight-0 row"))
+}
+
 /// The runs of one weight on `demos` at `payload_kg`, `task` judged where given.
 fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option<Task>, motion: &str) -> Row {
     let runs: Vec<Vec<RunSummary>> = demos

@@ -43,7 +43,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    fn word(self) -> &'static str {
+    pub(super) fn word(self) -> &'static str {
         match self {
             Self::Reproduced => "reproduced",
             Self::Partly => "partly",
@@ -147,6 +147,21 @@ pub struct Inputs<'a> {
     pub coriolis: &'a [SpeedRow],
     /// `perturbation.csv`'s rows.
     pub pushes: &'a [PushRow],
+    /// The pure-imitation (weight-0) PSM on the pour, per payload, from the trade-off
+    /// (`tradeoff/pour.csv`, `tradeoff/pour-1kg.csv`): the control of the optimising claim.
+    pub imitation_pour: &'a [ImitationPour],
+}
+
+/// The weight-0 PSM (pure imitation, no torque or jerk term) on the synthetic pour, beside the
+/// DMP, at one payload: what the PSM saves without optimising.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImitationPour {
+    /// Payload [kg].
+    pub payload_kg: f64,
+    /// The weight-0 PSM's mean ||tau||^2 [N^2 m^2].
+    pub psm_msq: f64,
+    /// The DMP's on the same pour [N^2 m^2].
+    pub dmp_msq: f64,
 }
 
 const T3_FILE: &str = "corpus/table3.csv";

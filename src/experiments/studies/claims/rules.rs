@@ -94,52 +94,96 @@ pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
     Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence }
 }
 
-/// Claim 3: Less torque when optimising.
+/// The execution time the optimising claim allows, PSM / DMP time to goal: "in the same time",
+/// bounded on both sides.
+pub const SAME_TIME: (f64, f64) = (0.8, 1.25);
+
+/// The optimising claim's figures at one payload.
+#[derive(Debug, Clone, Copy)]
+struct Optimised {
+    /// PSM / DMP - 1 of the mean squared torque.
+    less: f64,
+    /// PSM / weight-0 PSM - 1: what the optimisation buys (none without the control's run).
+    bought: Option<f64>,
+    /// Weight-0 PSM / DMP - 1: what imitation alone saves.
+    own: Option<f64>,
+    /// PSM / DMP time to goal.
+    time: Option<f64>,
+    /// The pour done.
+    poured: bool,
+}
+
+/// The optimising claim's verdict on `figs` (one per payload): refuted when the PSM needs as much
+/// torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what
+/// imitation alone saves, the pour is done and the time is within [`SAME_TIME`]; partly otherwise.
+fn optimising_verdict(figs: &[Optimised]) -> Verdict {
+    if figs.is_empty() {
+        Verdict::NotTested
+    } else if figs.iter().any(|f| f.less >= 0.0) {
+        Verdict::Refuted
+    } else if figs.iter().all(|f| {
+        let bought = matches!((f.bought, f.own), (Some(b), Some(o)) if b < 0.0 && b <= o);
+        let timed = f.time.is_some_and(|t| (SAME_TIME.0..=SAME_TIME.1).contains(&t));
+        bought && timed && f.poured
+    }) {
+        Verdict::Reproduced
+    } else {
+        Verdict::Partly
+    }
+}
+
+/// Claim 3: Less torque when optimising; its control, the weight-0 PSM judged by the same rule.
 pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
     let mut evidence = Vec::new();
-    let mut less = Vec::new();
+    let mut figs = Vec::new();
     let mut deviation = Vec::new();
-    let mut poured = Vec::new();
-    let mut times = Vec::new();
     let paper_pour: Vec<f64> = PAPER_TABLE_III.iter().filter(|p| p.0 == "pour").map(|p| p.2 / p.3 - 1.0).collect();
     for kg in [0.0, 1.0] {
         let (p, d) = (plain(i.summary, "pour", kg, Controller::Psm), plain(i.summary, "pour", kg, Controller::Dmp));
         let (pm, dm) = (p.and_then(|r| r.metrics.as_ref()), d.and_then(|r| r.metrics.as_ref()));
         let case = p.or(d).map_or(String::new(), |r| r.key().stem());
-        if let (Some(p), Some(d)) = (pm.and_then(|m| m.time_to_goal_s), dm.and_then(|m| m.time_to_goal_s)) {
-            times.push(p / d);
-            evidence.push(ev("summary.json", format!("{case} time_to_goal_s PSM / DMP"), p / d));
+        let (Some(pm), Some(dm)) = (pm, dm) else { continue };
+        let time = pm.time_to_goal_s.zip(dm.time_to_goal_s).map(|(p, d)| p / d);
+        if let Some(t) = time {
+            evidence.push(ev("summary.json", format!("{case} time_to_goal_s PSM / DMP"), t));
         }
-        if let (Some(pm), Some(dm)) = (pm, dm) {
-            let (p, d) = (pm.mean_sq_torque_norm, dm.mean_sq_torque_norm);
-            less.push(p / d - 1.0);
-            evidence.push(ev("summary.json", format!("{case}-psm mean_sq_torque_norm [N^2 m^2]"), p));
-            evidence.push(ev("summary.json", format!("{case}-dmp mean_sq_torque_norm [N^2 m^2]"), d));
+        let (p_msq, d_msq) = (pm.mean_sq_torque_norm, dm.mean_sq_torque_norm);
+        evidence.push(ev("summary.json", format!("{case}-psm mean_sq_torque_norm [N^2 m^2]"), p_msq));
+        evidence.push(ev("summary.json", format!("{case}-dmp mean_sq_torque_norm [N^2 m^2]"), d_msq));
+        let control = i.imitation_pour.iter().find(|c| c.payload_kg == kg);
+        if let Some(c) = control {
+            let file = if kg == 0.0 { "tradeoff/pour.csv" } else { "tradeoff/pour-1kg.csv" };
+            evidence.push(ev(file, format!("{case} weight-0 PSM mean ||tau||^2 [N^2 m^2]"), c.psm_msq));
         }
-        if let Some(e) = pm.map(|m| m.ee_path_error_mean_m) {
-            deviation.push(e);
-            evidence.push(ev("summary.json", format!("{case}-psm ee_path_error_mean_m"), e));
-        }
-        poured.push(p.and_then(|r| r.task_success) == Some(true));
+        deviation.push(pm.ee_path_error_mean_m);
+        evidence.push(ev("summary.json", format!("{case}-psm ee_path_error_mean_m"), pm.ee_path_error_mean_m));
+        figs.push(Optimised {
+            less: p_msq / d_msq - 1.0,
+            bought: control.map(|c| p_msq / c.psm_msq - 1.0),
+            own: control.map(|c| c.psm_msq / c.dmp_msq - 1.0),
+            time,
+            poured: p.and_then(|r| r.task_success) == Some(true),
+        });
     }
-    let verdict = if less.is_empty() {
-        Verdict::NotTested
-    } else if less.iter().any(|&x| x >= 0.0) {
-        Verdict::Refuted
-    } else if times.len() == less.len() && times.iter().all(|&t| t <= 1.25) && poured.iter().all(|&p| p) {
-        Verdict::Reproduced
-    } else {
-        Verdict::Partly
-    };
+    let verdict = optimising_verdict(&figs);
+    // The control: the weight-0 PSM in the optimised PSM's place (it buys nothing over itself).
+    let control: Vec<Optimised> =
+        figs.iter().filter_map(|f| f.own.map(|own| Optimised { less: own, bought: Some(0.0), ..*f })).collect();
+    let list = |v: Vec<String>| v.join(", ");
     let finding = format!(
-        "PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); time to goal PSM / DMP {}; the PSM's end-effector path error {} m, the pour {}: the demonstrated motion within 3 cm, where the paper's path differed significantly",
-        less.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
-        paper_pour.iter().map(|&x| pct(x)).collect::<Vec<_>>().join(", "),
-        times.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", "),
-        deviation.iter().map(|e| format!("{e:.3}")).collect::<Vec<_>>().join(", "),
-        poured.iter().map(|&p| if p { "done" } else { "failed" }).collect::<Vec<_>>().join(", ")
+        "PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); of which the optimisation buys {} against the weight-0 PSM, which alone saves {}; time to goal PSM / DMP {} (allowed {}-{}); the PSM's end-effector path error {} m, the pour {}: the demonstrated motion within 3 cm, where the paper's path differed significantly. Control, the weight-0 PSM judged by the same rule: {}",
+        list(figs.iter().map(|f| pct(f.less)).collect()),
+        list(paper_pour.iter().map(|&x| pct(x)).collect()),
+        list(figs.iter().map(|f| f.bought.map_or("-".into(), pct)).collect()),
+        list(figs.iter().map(|f| f.own.map_or("-".into(), pct)).collect()),
+        list(figs.iter().map(|f| f.time.map_or("-".into(), |t| format!("{t:.2}"))).collect()),
+        SAME_TIME.0,
+        SAME_TIME.1,
+        list(deviation.iter().map(|e| format!("{e:.3}")).collect()),
+        list(figs.iter().map(|f| if f.poured { "done" } else { "failed" }.to_string()).collect()),
+        if control.is_empty() { "not measured" } else { optimising_verdict(&control).word() }
     );
-    Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque or more; reproduced when it needs less, does the pour (experiments::task) and reaches its goal within 1.25 times the DMP's time; partly when it needs less but takes longer or fails the pour (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence }
+    Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what imitation alone saves (its saving against the weight-0 PSM of the trade-off is at least the weight-0 PSM's own against the DMP), it does the pour (experiments::task) and its time to goal is 0.8-1.25 times the DMP's; partly otherwise. The control, the weight-0 PSM in its place, must not be reproduced (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence }
 }
 
 /// Claim 4: Limits respected.
