@@ -11,13 +11,13 @@ use super::run::paper;
 use super::studies::robustness::{curve_csv, curves, series_of, CurvePoint, Mismatch, PANELS};
 
 /// The outcome a mismatch's compact table shows (an index of [`PANELS`]): the believed payload
-/// moves the tracking by time, friction the final distance to the goal, the period the loop's
-/// following of its own reference.
+/// moves the tracking by time, friction the final distance to the goal, the period, damping,
+/// armature and the encoders' noise the loop's following of its own reference.
 fn headline(m: Mismatch) -> usize {
     match m {
         Mismatch::PayloadBelief => 1,
         Mismatch::Friction => 2,
-        Mismatch::Period => 0,
+        Mismatch::Period | Mismatch::Damping | Mismatch::Armature | Mismatch::EncoderNoise => 0,
     }
 }
 

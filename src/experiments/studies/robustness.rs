@@ -1,11 +1,13 @@
 //! Robustness curves: one outcome of PSM and DMP against the size of one mismatch between plant
 //! and controller, the rest ideal: the payload the controller believes (-100% to +100% of the
-//! true one), the joints' Coulomb friction (0 to 3x the `yumi` plant's), the control period
-//! (1-8 ms, with a delay of one period). Each point is one run of each controller on the
-//! deterministic plant of that size (`plant_trials`).
+//! true one), the joints' Coulomb friction, viscous damping and rotor armature (each 0 to 3x the
+//! `yumi` plant's assumption), the control period (1-8 ms, with a delay of one period), the
+//! encoders' noise (0-10x the `yumi` plant's). Each point is one run of each controller on the
+//! plant of that size (`plant_trials`; the encoders' noise drawn with seed 0).
 use serde::Serialize;
 
 use super::plant_trials::{run_trials, TrialRow, TrialSpec};
+use crate::closed_loop::interface::Encoder;
 use crate::closed_loop::{Plant, RunOptions};
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::Case;
@@ -21,11 +23,24 @@ pub enum Mismatch {
     Friction,
     /// The control period [ms], delay one period.
     Period,
+    /// Viscous damping, a factor of the `yumi` plant's.
+    Damping,
+    /// Rotor armature, a factor of the `yumi` plant's.
+    Armature,
+    /// The encoders' noise, a factor of the `yumi` plant's (its resolution and velocity filter).
+    EncoderNoise,
 }
 
 impl Mismatch {
     /// Every mismatch, in the order of the files.
-    pub const ALL: [Mismatch; 3] = [Mismatch::PayloadBelief, Mismatch::Friction, Mismatch::Period];
+    pub const ALL: [Mismatch; 6] = [
+        Mismatch::PayloadBelief,
+        Mismatch::Friction,
+        Mismatch::Period,
+        Mismatch::Damping,
+        Mismatch::Armature,
+        Mismatch::EncoderNoise,
+    ];
 
     /// Its name (the files' stem).
     pub fn name(self) -> &'static str {
@@ -33,6 +48,9 @@ impl Mismatch {
             Mismatch::PayloadBelief => "payload-belief",
             Mismatch::Friction => "friction",
             Mismatch::Period => "period",
+            Mismatch::Damping => "damping",
+            Mismatch::Armature => "armature",
+            Mismatch::EncoderNoise => "encoder-noise",
         }
     }
 
@@ -42,6 +60,9 @@ impl Mismatch {
             Mismatch::PayloadBelief => "believed payload - true payload [% of the true payload]",
             Mismatch::Friction => "Coulomb friction [x the yumi plant's]",
             Mismatch::Period => "control period [ms] (delay: one period)",
+            Mismatch::Damping => "viscous damping [x the yumi plant's]",
+            Mismatch::Armature => "rotor armature [x the yumi plant's]",
+            Mismatch::EncoderNoise => "encoder noise [x the yumi plant's]",
         }
     }
 
@@ -49,7 +70,8 @@ impl Mismatch {
     pub fn sizes(self) -> Vec<f64> {
         match self {
             Mismatch::PayloadBelief => (-4..=4).map(|k| 25.0 * k as f64).collect(),
-            Mismatch::Friction => (0..=6).map(|k| 0.5 * k as f64).collect(),
+            Mismatch::Friction | Mismatch::Damping | Mismatch::Armature => (0..=6).map(|k| 0.5 * k as f64).collect(),
+            Mismatch::EncoderNoise => vec![0.0, 1.0, 2.0, 5.0, 10.0],
             Mismatch::Period => (1..=8).map(f64::from).collect(),
         }
     }
@@ -57,12 +79,19 @@ impl Mismatch {
     /// The ideal plant with this mismatch of `size`.
     pub fn plant(self, size: f64) -> Plant {
         let name = format!("{}={size}", self.name());
+        let yumi = Plant::yumi();
         match self {
             Mismatch::PayloadBelief => Plant { name, payload_belief: 1.0 + size / 100.0, ..Plant::ideal() },
             Mismatch::Friction => {
-                Plant { name, frictionloss_nm: Plant::yumi().frictionloss_nm.map(|f| f * size), ..Plant::ideal() }
+                Plant { name, frictionloss_nm: yumi.frictionloss_nm.map(|f| f * size), ..Plant::ideal() }
             }
             Mismatch::Period => Plant { name, control_period_s: size / 1000.0, delay_periods: 1, ..Plant::ideal() },
+            Mismatch::Damping => Plant { name, damping_nms: yumi.damping_nms.map(|d| d * size), ..Plant::ideal() },
+            Mismatch::Armature => Plant { name, armature_kgm2: yumi.armature_kgm2.map(|a| a * size), ..Plant::ideal() },
+            Mismatch::EncoderNoise => {
+                let encoder = yumi.encoder.map(|e| Encoder { noise_rad: e.noise_rad * size, ..e });
+                Plant { name, encoder, ..Plant::ideal() }
+            }
         }
     }
 }
