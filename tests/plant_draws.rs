@@ -99,7 +99,7 @@ fn clock_run(interface: Interface) -> (Record, Clock) {
 /// every step and applies its answer at once.
 #[test]
 fn the_control_period_holds_the_torque_and_delays_it_one_period() {
-    let slow = Interface { period_steps: 4, period_s: 0.004, delay_periods: 1, ..Interface::ideal() };
+    let slow = Interface { period_steps: 4, delay_periods: 1, ..Interface::ideal() };
     slow.validate().unwrap();
     let (rec, clock) = clock_run(slow);
     let (t, qdd) = (&rec.t, &rec.qdd_des);
@@ -149,7 +149,7 @@ fn the_velocity_estimate_is_a_first_order_low_pass_of_the_readings() {
     let (period, w, amp) = (0.004, 2.0 * std::f64::consts::PI * 20.0, 0.1);
     let amplitude = |fc: f64| {
         let enc = Encoder { resolution_rad: 0.0, noise_rad: 0.0, velocity_cutoff_hz: fc };
-        let i = Interface { period_steps: 4, period_s: period, encoder: Some(enc), ..Interface::ideal() };
+        let i = Interface { period_steps: 4, encoder: Some(enc), ..Interface::ideal() };
         let mut s = Sensor::new(&i, &Vec7::repeat(amp * w));
         // The estimate's sine and cosine parts over 80 whole periods of the sine, after 1000 samples.
         let (mut a, mut b, n) = (0.0, 0.0, 1000);

@@ -18,7 +18,7 @@ fn scaption_case(kg: f64) -> Case {
 
 fn trials(case: &Case, plant: Plant, trials: usize, believed_kg: Option<f64>) -> Vec<TrialRow> {
     let spec = TrialSpec { plant, trials, seed: 3, believed_kg };
-    run_trials(&[("m10".into(), case.clone())], &spec, &RunOptions::default(), &|| ()).unwrap()
+    run_trials(std::slice::from_ref(case), &spec, &RunOptions::default(), &|| ()).unwrap()
 }
 
 fn of(rows: &[TrialRow], c: Controller) -> &TrialRow {
@@ -98,7 +98,7 @@ fn draws_of_a_random_plant_are_shared_by_both_controllers() {
     }
     assert_ne!(rows[0].tracking_rms_rad, rows[2].tracking_rms_rad, "draws differ");
     assert_eq!(trials_csv(&rows).lines().count(), 7);
-    assert!(trials_table(&rows).contains("| m10 scaption-0kg | psm | 3/3 |"));
+    assert!(trials_table(&rows).contains("| m10_s01_e01_positions.txt.gz scaption-0kg | psm | 3/3 |"));
 }
 
 /// Of 2,000 samples of 8 normal draws with mean 1, the t interval covers 1 in 95% of them

@@ -127,7 +127,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), SweepError> {
         return Err(ExperimentError::flag(format!("--settle {}", a.settle), "must be >= 0 s").into());
     }
     let demo_name = match &a.demo {
-        Some(p) => p.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(),
+        Some(p) => psm::demo::corpus::recording_name(p),
         None => format!("synthetic:{}", a.motion),
     };
     let task = psm::experiments::task::Task::of_input(a.task, synthetic, &demo)?;

@@ -274,10 +274,11 @@ fn corpus(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
 
 fn one_case(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
     let plant = trial_spec(args, false)?;
-    // --write-docs in a single case writes the reference comparison, from results/reference only.
+    let case = single_case_of(args)?;
+    // --write-docs in a single case writes the reference comparison, from results/reference only
+    // (checked before anything runs; a bad input above leaves no folder behind).
     std::fs::create_dir_all(&args.out).map_err(ExperimentError::write(&args.out))?;
     let docs = docs_root(args.write_docs, &args.out, "results/reference", psm::demo::corpus::repo_root())?;
-    let case = single_case_of(args)?;
     let checks = default_run::single_case(&case, &args.out, docs)?;
     if let Some(plant) = plant {
         default_run::plant_reports(std::slice::from_ref(&case), &plant, &args.out)?;

@@ -35,8 +35,6 @@ pub struct Encoder {
 pub struct Interface {
     /// The control period in MuJoCo steps (1: every step).
     pub period_steps: usize,
-    /// The control period [s].
-    pub period_s: f64,
     /// Periods between a measurement and its torque reaching the motors.
     pub delay_periods: usize,
     /// The encoders; none: MuJoCo's exact state.
@@ -48,18 +46,22 @@ pub struct Interface {
 impl Interface {
     /// The ideal interface: exact state, every 1 ms step, no delay.
     pub fn ideal() -> Interface {
-        Interface { period_steps: 1, period_s: SIM_STEP_S, delay_periods: 0, encoder: None, noise_seed: 0 }
+        Interface { period_steps: 1, delay_periods: 0, encoder: None, noise_seed: 0 }
     }
 
-    /// Checks the period (a whole number of MuJoCo's 1 ms steps, 1-50 ms), the delay (at most
+    /// The control period [s].
+    pub fn period_s(&self) -> f64 {
+        self.period_steps as f64 * SIM_STEP_S
+    }
+
+    /// Checks the period (1-50 of MuJoCo's 1 ms steps), the delay (at most
     /// [`MAX_DELAY_PERIODS`]) and the encoders (resolution and noise >= 0, cut-off
     /// > 0 and below the sampling's Nyquist rate).
     pub fn validate(&self) -> Result<(), InputError> {
         let bad =
             |name: &'static str, value: f64, message: String| Err(InputError::OutOfRange { name, value, message });
-        let steps = self.period_s / SIM_STEP_S;
-        if !(self.period_s.is_finite() && (1.0..=50.0).contains(&steps) && (steps - steps.round()).abs() < 1e-9) {
-            return bad("control_period_s", self.period_s, "a whole number of 1 ms steps from 0.001 to 0.05 s".into());
+        if !(1..=50).contains(&self.period_steps) {
+            return bad("period_steps", self.period_steps as f64, "from 1 to 50 MuJoCo steps of 1 ms".into());
         }
         if self.delay_periods > MAX_DELAY_PERIODS {
             return bad(
@@ -80,7 +82,7 @@ impl Interface {
                     "resolution and noise finite and >= 0 [rad]".into(),
                 );
             }
-            let nyquist = 0.5 / self.period_s;
+            let nyquist = 0.5 / self.period_s();
             if !(e.velocity_cutoff_hz > 0.0 && e.velocity_cutoff_hz < nyquist) {
                 return bad(
                     "encoder.velocity_cutoff_hz",
@@ -110,7 +112,7 @@ impl Sensor {
     pub fn new(interface: &Interface, qd0: &Vec7) -> Sensor {
         Sensor {
             encoder: interface.encoder,
-            period_s: interface.period_s,
+            period_s: interface.period_s(),
             rng: ChaCha8Rng::seed_from_u64(interface.noise_seed),
             last: None,
             velocity: *qd0,

@@ -123,7 +123,7 @@ pub fn metrics(
     let settled_within = |tol: f64| (0..n).rev().take_while(|&k| err(k) < tol).last().map(|k| rec.t[k]);
     let time_to_goal = settled_within(GOAL_TOL_RAD);
     let arrival = settled_within(ARRIVAL_TOL_RAD);
-    let motion_end = ((((t_demo[t_demo.len() - 1] - t_demo[0]) / dt).round() as usize) + 1).min(n);
+    let motion_end = window_steps(t_demo[t_demo.len() - 1] - t_demo[0], dt, n);
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
     let (peak, violations, worst) = torque_peaks(rec, limit);
     let mut ee = EndEffector::new(model);
@@ -354,10 +354,17 @@ pub fn peak(m: &Metrics) -> f64 {
     m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
 }
 
-/// The Coriolis and centrifugal torque's share of the full torque over the first `steps` of `rec`,
-/// as a ratio of integrals: sqrt(sum ||tau_full - tau_eq11||^2 / sum ||tau_full||^2). Unlike the
-/// mean of per-step ratios ([`Metrics::coriolis_share`]), steps near zero torque weigh by their
-/// torque, not by their count. 0 without torque.
+/// The steps of a record of `n` steps of `dt` [s] that lie in a window of `duration_s` [s] from
+/// its start (both ends included): "over the motion" when the window is the demonstration's.
+pub fn window_steps(duration_s: f64, dt: f64, n: usize) -> usize {
+    ((duration_s / dt).round() as usize + 1).min(n)
+}
+
+/// The Coriolis and centrifugal torque's share of the full torque over the first `steps` of `rec`
+/// (over the motion: [`window_steps`]), as a ratio of integrals:
+/// sqrt(sum ||tau_full - tau_eq11||^2 / sum ||tau_full||^2). Unlike the mean of per-step ratios
+/// ([`Metrics::coriolis_share`]), steps near zero torque weigh by their torque, not by their
+/// count. 0 without torque.
 pub fn coriolis_rms_share(rec: &Record, steps: usize) -> f64 {
     let n = steps.min(rec.full_torque_norm.len());
     let (mut gap, mut full) = (0.0, 0.0);

@@ -182,7 +182,7 @@ impl Loop {
         let (arm, other) = (rig.arm, rig.arm.other());
         let sim = &mut rig.sim;
         let q_true = Vec7::from(sim.arm_q(arm));
-        if self.steps.is_multiple_of(self.interface.period_steps) || self.applied.is_none() {
+        if self.steps.is_multiple_of(self.interface.period_steps) {
             let (q, qd) = self.sensor.read(&q_true, &Vec7::from(sim.arm_qd(arm)));
             let (qdd, q_ref) = policy.command(t, &q, &qd);
             let torque = computed_torque(&rig.model, &mut self.data, &q, &qd, &qdd, opts.coriolis, &self.effort)
@@ -192,7 +192,7 @@ impl Loop {
             self.applied = Some(applied);
         }
         self.steps += 1;
-        let applied = self.applied.expect("set at the first step");
+        let applied = self.applied.expect("set at step 0, a control instant");
         let other_q = sim.arm_q(other);
         let hold = hold_torque(&self.g_home, &other_q, &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");

@@ -181,6 +181,10 @@ impl Plant {
         if !(self.motor_limit.is_finite() && self.motor_limit > 0.0 && self.motor_limit <= 2.0) {
             return bad("motor_limit", self.motor_limit, "a fraction of the efforts in (0, 2]");
         }
+        let steps = self.control_period_s / SIM_STEP_S;
+        if !(steps.is_finite() && (1.0..=50.0).contains(&steps) && (steps - steps.round()).abs() < 1e-9) {
+            return bad("control_period_s", self.control_period_s, "a whole number of 1 ms steps from 0.001 to 0.05 s");
+        }
         self.interface(0).validate()
     }
 
@@ -188,7 +192,6 @@ impl Plant {
     fn interface(&self, seed: u64) -> Interface {
         Interface {
             period_steps: (self.control_period_s / SIM_STEP_S).round() as usize,
-            period_s: self.control_period_s,
             delay_periods: self.delay_periods,
             encoder: self.encoder,
             noise_seed: seed,

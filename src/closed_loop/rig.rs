@@ -28,13 +28,15 @@ pub struct Rig {
 impl Rig {
     /// The YuMi with `payload` on `arm`; an invalid payload is an error naming it.
     pub fn yumi(arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
-        Rig::with_sim(Sim::yumi()?, arm, payload)
+        Rig::with_sim(Sim::yumi()?, arm, payload, payload)
     }
 
-    /// `sim` with `payload` on `arm`, beside our models of both arms (the URDF's, with the payload).
-    fn with_sim(mut sim: Sim, arm: Arm, payload: Payload) -> Result<Rig, ModelError> {
+    /// `sim` with `payload` on `arm`, beside our models of both arms (the URDF's; the moving
+    /// arm's with the `believed` payload), on the ideal interface.
+    fn with_sim(mut sim: Sim, arm: Arm, payload: Payload, believed: Payload) -> Result<Rig, ModelError> {
         sim.set_payload(arm, payload).map_err(bad_payload("payload"))?;
-        let model = controller_model(arm, payload, "payload")?;
+        let what = if believed == payload { "payload" } else { "believed payload" };
+        let model = controller_model(arm, believed, what)?;
         let other_model = Model::yumi(arm.other())?;
         Ok(Rig { arm, sim, model, other_model, interface: Interface::ideal() })
     }
@@ -45,19 +47,18 @@ impl Rig {
     /// `payload`, or `believed` when given); the draw's interface. A value MuJoCo or the model
     /// refuses is an error naming it.
     pub fn drawn(arm: Arm, payload: Payload, believed: Option<Payload>, draw: &Draw) -> Result<Rig, ModelError> {
-        let mut sim = Sim::yumi()?;
-        sim.set_payload(arm, payload).map_err(bad_payload("payload"))?;
         let bad = bad_payload("plant draw");
+        draw.interface.validate().map_err(&bad)?;
+        let believed = believed.unwrap_or(Payload { mass: payload.mass * draw.payload_belief, ..payload });
+        let mut rig = Rig::with_sim(Sim::yumi()?, arm, payload, believed)?;
+        let sim = &mut rig.sim;
         sim.add_joint_effects(arm, &draw.damping_nms, &draw.frictionloss_nm, &draw.armature_kgm2).map_err(&bad)?;
         for k in 0..7 {
             sim.scale_link(arm, k, draw.mass_factor[k], draw.com_shift_m[k]).map_err(&bad)?;
         }
         sim.shift_payload_com(arm, draw.payload_com_shift_m).map_err(&bad)?;
         sim.scale_motor_limits(arm, draw.motor_limit).map_err(&bad)?;
-        let believed = believed.unwrap_or(Payload { mass: payload.mass * draw.payload_belief, ..payload });
-        let model = controller_model(arm, believed, "believed payload")?;
-        draw.interface.validate().map_err(&bad)?;
-        Ok(Rig { arm, sim, model, other_model: Model::yumi(arm.other())?, interface: draw.interface })
+        Ok(Rig { interface: draw.interface, ..rig })
     }
 
     /// The same rig on a plant the controller does not know: MuJoCo's YuMi written from the URDF
@@ -66,7 +67,7 @@ impl Rig {
     pub fn on_plant(arm: Arm, payload: Payload, plant: &MjcfOptions) -> Result<Rig, ModelError> {
         let xml = mjcf_from_urdf_file(std::path::Path::new(crate::robot::model::YUMI_URDF), plant)?;
         let sim = Sim::from_mjcf_str(&xml, "the YuMi MJCF with plant options", &Arm::BOTH)?;
-        Rig::with_sim(sim, arm, payload)
+        Rig::with_sim(sim, arm, payload, payload)
     }
 
     /// The same rig with the controller believing the payload is `believed` while MuJoCo keeps

@@ -192,6 +192,12 @@ impl UiPrmdName {
     }
 }
 
+/// A recording's name in tables and rows: its file name (`m10_s01_e01_positions.txt.gz`, a
+/// derived one's with its kind, `...~cut10`), or `?` when the path has none.
+pub fn recording_name(path: &std::path::Path) -> String {
+    path.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string()
+}
+
 /// The subject of a UI-PRMD file name (`m10_s04_e02_...` -> `s04`), or the whole name.
 pub fn subject_of(recording: &str) -> String {
     UiPrmdName::parse(recording).map_or_else(|| recording.to_string(), |n| n.subject)

@@ -31,7 +31,7 @@ pub struct ClaimsSpec<'a> {
 
 fn load(path: &Path) -> Result<(String, Demonstration), ExperimentError> {
     let d = read_any(path, &ReadOptions::default())?;
-    Ok((path.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(), d))
+    Ok((crate::demo::corpus::recording_name(path), d))
 }
 
 /// Measures the claims' studies, judges every claim and writes `claims.json`, `claims.md`, the

@@ -64,19 +64,15 @@ pub fn paper_experiments(
     Ok((checks, calibrations.iter().map(|c| c.case().clone()).collect()))
 }
 
-/// The Monte Carlo of `spec`'s plant on `cases` (named by their recordings): `out/plant.csv` and
-/// `out/plant.md`, with a progress bar on a terminal; the table of `plant.md`.
+/// The Monte Carlo of `spec`'s plant on `cases`: `out/plant.csv` and `out/plant.md`, with a
+/// progress bar on a terminal; the table of `plant.md`.
 pub fn plant_reports(cases: &[Case], spec: &TrialSpec, out: &Path) -> Result<String, ExperimentError> {
-    let named: Vec<(String, Case)> = cases
-        .iter()
-        .map(|c| (c.demo.source.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string(), c.clone()))
-        .collect();
-    let bar = indicatif::ProgressBar::new((named.len() * spec.draws()) as u64)
+    let bar = indicatif::ProgressBar::new((cases.len() * spec.draws()) as u64)
         .with_message(format!("plant {}", spec.plant.name));
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
     );
-    let rows = plant_trials::run_trials(&named, spec, &RunOptions::default(), &|| bar.inc(1));
+    let rows = plant_trials::run_trials(cases, spec, &RunOptions::default(), &|| bar.inc(1));
     bar.finish_and_clear();
     let rows = rows?;
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;

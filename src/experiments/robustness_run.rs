@@ -30,16 +30,12 @@ pub fn robustness_curves(
     progress: &(dyn Fn(Mismatch, f64) + Sync),
 ) -> Result<String, ExperimentError> {
     let cases = paper::paper_cases()?;
-    let named: Vec<(String, Case)> = ["scaption", "pour"]
+    let plain: Vec<Case> = ["scaption", "pour"]
         .iter()
-        .map(|m| {
-            let c = paper::plain_1kg(&cases, m)?;
-            let name = c.demo.source.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
-            Ok((name, c.clone()))
-        })
+        .map(|m| paper::plain_1kg(&cases, m).cloned())
         .collect::<Result<_, ExperimentError>>()?;
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
-    let points = curves(&named, &Mismatch::ALL, progress)?;
+    let points = curves(&plain, &Mismatch::ALL, progress)?;
     let mut md = String::new();
     for m in Mismatch::ALL {
         let of: Vec<CurvePoint> = points.iter().filter(|p| p.mismatch == m).cloned().collect();

@@ -87,10 +87,7 @@ impl Sim {
     /// then `mj_setConst` so derived constants follow.
     pub fn set_payload(&mut self, arm: Arm, payload: Payload) -> Result<(), InputError> {
         payload.validate()?;
-        let body = self
-            .arm(arm)
-            .payload_body
-            .ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
+        let body = self.payload_body(arm)?;
         let i = payload.inertia();
         // SAFETY: only values of existing bodies change; no size, index or address does.
         let m = unsafe { self.data.model_mut() };
@@ -113,6 +110,13 @@ impl Sim {
         }
         self.data.set_const();
         Ok(())
+    }
+
+    /// The body id of `arm`'s payload; an error when the MJCF has none.
+    fn payload_body(&self, arm: Arm) -> Result<usize, InputError> {
+        self.arm(arm)
+            .payload_body
+            .ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })
     }
 
     /// Adds joint effects the URDF does not hold to `arm`'s joints (7 entries each, kinematic
@@ -145,15 +149,16 @@ impl Sim {
     /// Scales link `k` of `arm` (kinematic order, 0-based): its mass and its principal inertias by
     /// `factor` (> 0: the inertia stays positive definite and meets the triangle inequality, a
     /// uniform change of density), and moves its centre of mass by `shift` [m] in the body's
-    /// frame (the inertia about the centre of mass kept). An invalid factor is an error.
+    /// frame (the inertia about the centre of mass kept). An invalid factor or shift is an error.
     pub fn scale_link(&mut self, arm: Arm, k: usize, factor: f64, shift: [f64; 3]) -> Result<(), InputError> {
-        if !(factor.is_finite() && factor > 0.0) || shift.iter().any(|s| !s.is_finite()) {
+        if !(factor.is_finite() && factor > 0.0) {
             return Err(InputError::OutOfRange {
                 name: "link mass factor",
                 value: factor,
-                message: "must be finite and > 0, with a finite centre-of-mass shift".into(),
+                message: "must be finite and > 0".into(),
             });
         }
+        check_vector("link centre-of-mass shift", &shift, 3)?;
         let body = *self.arm(arm).bodies.get(k).ok_or(InputError::OutOfRange {
             name: "link index",
             value: k as f64,
@@ -175,11 +180,8 @@ impl Sim {
     /// Moves the centre of mass of `arm`'s payload by `shift` [m] in the payload body's frame
     /// (after [`Sim::set_payload`], which puts it at the body's origin).
     pub fn shift_payload_com(&mut self, arm: Arm, shift: [f64; 3]) -> Result<(), InputError> {
-        all_finite("payload centre-of-mass shift", &shift)?;
-        let body = self
-            .arm(arm)
-            .payload_body
-            .ok_or_else(|| InputError::UnknownName { kind: "body", name: format!("payload_{}", arm.suffix()) })?;
+        check_vector("payload centre-of-mass shift", &shift, 3)?;
+        let body = self.payload_body(arm)?;
         // SAFETY: values of an existing body only.
         let m = unsafe { self.data.model_mut() };
         for (p, s) in m.body_ipos_mut()[body].iter_mut().zip(shift) {
@@ -296,22 +298,14 @@ impl Sim {
     }
 }
 
-/// An error naming `name` when an entry of `v` is negative or not finite.
+/// An error naming `name` when an entry of `v` (checked finite by `check_vector`) is negative.
 fn non_negative(name: &'static str, v: &[f64]) -> Result<(), InputError> {
-    match v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+    match v.iter().position(|x| *x < 0.0) {
         Some(k) => Err(InputError::OutOfRange {
             name,
             value: v[k],
-            message: format!("entry {} (joint {} in kinematic order) must be finite and >= 0", k, k + 1),
+            message: format!("entry {} (joint {} in kinematic order) must be >= 0", k, k + 1),
         }),
-        None => Ok(()),
-    }
-}
-
-/// An error naming `name` when an entry of `v` is not finite.
-fn all_finite(name: &'static str, v: &[f64]) -> Result<(), InputError> {
-    match v.iter().find(|x| !x.is_finite()) {
-        Some(&x) => Err(InputError::OutOfRange { name, value: x, message: "every entry must be finite".into() }),
         None => Ok(()),
     }
 }

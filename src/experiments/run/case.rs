@@ -120,6 +120,15 @@ pub struct Target {
     pub goal: Vec7,
 }
 
+impl Target {
+    /// `case`'s demonstration mapped onto the arm of `model` under the case's mapping.
+    pub fn of(case: &Case, model: &crate::robot::Model) -> Target {
+        let c = correspond(model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
+        let goal = Vec7::from(c.q[c.q.len() - 1]);
+        Target { c, goal }
+    }
+}
+
 fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Metrics>) -> RunSummary {
     RunSummary {
         run: case.run_name(controller),
@@ -144,11 +153,11 @@ fn row(case: &Case, controller: Controller, fit: FitOutcome, metrics: Option<Met
 /// policy and how its fit went, or why there is none.
 pub type FittedPsm = Result<(crate::phase_space::policy::controller::Psm, FitOutcome), FitOutcome>;
 
-/// Fits the PSM under the case's configuration on `model` (the controller's: the URDF's with the
-/// payload it believes).
-pub fn fit_psm(case: &Case, model: &crate::robot::Model, target: &Target) -> FittedPsm {
+/// Fits the PSM under `config` on `model` (the controller's: the URDF's with the payload it
+/// believes, which `config`'s payload must be).
+pub fn fit_psm(config: &PsmConfig, model: &crate::robot::Model, target: &Target) -> FittedPsm {
     let c = &target.c;
-    match fit(model, &c.t, &c.q, &case.config) {
+    match fit(model, &c.t, &c.q, config) {
         Ok((policy, report)) => Ok((policy, FitOutcome::Fitted { status: report.status() })),
         Err(e) => Err(FitOutcome::of(&e)),
     }
@@ -156,7 +165,7 @@ pub fn fit_psm(case: &Case, model: &crate::robot::Model, target: &Target) -> Fit
 
 /// Fits the PSM under the case's configuration and runs it; no record when the fit failed.
 fn psm_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Option<Record>) {
-    let fitted = fit_psm(case, &rig.model, target);
+    let fitted = fit_psm(&case.config, &rig.model, target);
     run_psm(case, &fitted, rig, target, opts)
 }
 
@@ -322,9 +331,7 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
             };
         }
     };
-    let c = correspond(&rig.model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
-    let goal = Vec7::from(c.q[c.q.len() - 1]);
-    let target = Target { c, goal };
+    let target = Target::of(case, &rig.model);
     let ((psm_row, psm_rec), (dmp_row, dmp_rec)) =
         rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
     let (mut rows, mut records) = (vec![psm_row, dmp_row], vec![psm_rec, Some(dmp_rec)]);

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::limits::round_limit;
-use crate::closed_loop::metrics::{coriolis_rms_share, peak};
+use crate::closed_loop::metrics::{coriolis_rms_share, peak, window_steps};
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
@@ -85,8 +85,8 @@ pub fn coriolis_speed(
                 let m = r.metrics.as_ref();
                 let rms = runs.ran().and_then(|(ran, _, _)| {
                     ran.iter().find(|x| x.row.controller == Controller::Psm).map(|x| {
-                        let window = (x.metrics.demo_duration_s / record_step(x.record)).round() as usize + 1;
-                        coriolis_rms_share(x.record, window)
+                        let (t, n) = (&x.record.t, x.record.t.len());
+                        coriolis_rms_share(x.record, window_steps(x.metrics.demo_duration_s, t[1] - t[0], n))
                     })
                 });
                 out.push(SpeedRow {
@@ -110,11 +110,6 @@ pub fn coriolis_speed(
         rows.extend(r?);
     }
     Ok(rows)
-}
-
-/// A record's step [s].
-fn record_step(rec: &crate::closed_loop::Record) -> f64 {
-    rec.t[1] - rec.t[0]
 }
 
 fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {

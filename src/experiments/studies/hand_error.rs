@@ -45,7 +45,7 @@ pub fn hand_errors(files: &[PathBuf]) -> Result<Vec<HandRow>, ExperimentError> {
                 .expect("hand markers")
         };
         let ((paper_mean_deg, paper_max_deg), (hand_mean_deg, hand_max_deg)) = (of(Mapping::Paper), of(Mapping::Hand));
-        let recording = f.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
+        let recording = crate::demo::corpus::recording_name(f);
         rows.push(HandRow { recording, paper_mean_deg, paper_max_deg, hand_mean_deg, hand_max_deg });
     }
     Ok(rows)

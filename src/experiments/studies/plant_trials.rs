@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::stats::{mean_interval, share_interval, Interval};
 use crate::closed_loop::metrics::peak;
 use crate::closed_loop::{Plant, Record, Rig, RunOptions};
-use crate::correspondence::{correspond, Options};
+use crate::demo::corpus::recording_name;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, run_reference, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
@@ -127,7 +127,7 @@ fn trial_row(
 /// A case prepared once for every draw: the demonstration on the robot, the PSM fitted and the
 /// DMP learned on the controller's model.
 struct Prepared<'a> {
-    recording: &'a str,
+    recording: String,
     case: &'a Case,
     believed: Payload,
     target: Target,
@@ -135,39 +135,30 @@ struct Prepared<'a> {
     dmp: crate::experiments::run::case::LearnedDmp,
 }
 
-fn prepare<'a>(
-    recording: &'a str,
-    case: &'a Case,
-    spec: &TrialSpec,
-    opts: &RunOptions,
-) -> Result<Prepared<'a>, ExperimentError> {
+fn prepare<'a>(case: &'a Case, spec: &TrialSpec, opts: &RunOptions) -> Result<Prepared<'a>, ExperimentError> {
     let payload = Payload::new(case.payload_kg());
     let believed = Payload::new(spec.believed_kg.unwrap_or(spec.plant.payload_belief * payload.mass));
     believed
         .validate()
         .map_err(|e| ExperimentError::flag(format!("--payload-belief {}", believed.mass), e.to_string()))?;
     let model = Model::yumi(case.demo.arm)?.with_payload(believed)?;
-    let c = correspond(&model, &case.demo, &Options { mapping: case.mapping, ..Options::default() });
-    let goal = Vec7::from(c.q[c.q.len() - 1]);
-    let target = Target { c, goal };
+    let target = Target::of(case, &model);
     // The fit knows only what the controller believes (its model's payload is the config's).
-    let believing = Case { config: case.config.clone().with_payload(believed.mass), ..case.clone() };
-    let psm = fit_psm(&believing, &model, &target);
+    let psm = fit_psm(&case.config.clone().with_payload(believed.mass), &model, &target);
     let dmp = learn_dmp(case, &target, opts);
-    Ok(Prepared { recording, case, believed, target, psm, dmp })
+    Ok(Prepared { recording: recording_name(&case.demo.source), case, believed, target, psm, dmp })
 }
 
-/// Runs `cases` (each with its recording's name) on `spec`'s draws, PSM and DMP on the same
-/// draw, in parallel; `done` is called as each (case, draw) finishes. Rows in the order of the
+/// Runs `cases` on `spec`'s draws, PSM and DMP (and a case's given reference) on the same draw,
+/// in parallel, each row named by its recording's file name; `done` is called as each (case, draw) finishes. Rows in the order of the
 /// cases, then the draws, PSM before DMP. An error names the case whose rig cannot be built.
 pub fn run_trials(
-    cases: &[(String, Case)],
+    cases: &[Case],
     spec: &TrialSpec,
     opts: &RunOptions,
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<TrialRow>, ExperimentError> {
-    let prepared: Vec<Prepared> =
-        cases.par_iter().map(|(name, case)| prepare(name, case, spec, opts)).collect::<Result<_, _>>()?;
+    let prepared: Vec<Prepared> = cases.par_iter().map(|case| prepare(case, spec, opts)).collect::<Result<_, _>>()?;
     let jobs: Vec<(&Prepared, usize)> = prepared.iter().flat_map(|p| (0..spec.draws()).map(move |t| (p, t))).collect();
     let rows: Vec<Vec<TrialRow>> = jobs
         .par_iter()
@@ -195,12 +186,12 @@ fn draw_runs(
     let (dmp, dmp_rec) = run_dmp(p.case, &p.dmp, &mut dmp_rig, &p.target, &opts);
     let mut rows: Vec<TrialRow> = [(&psm, psm_rec.as_ref()), (&dmp, Some(&dmp_rec))]
         .into_iter()
-        .map(|r| trial_row(r, p.recording, spec, trial, p.believed.mass))
+        .map(|r| trial_row(r, &p.recording, spec, trial, p.believed.mass))
         .collect();
     if p.case.reference.is_some() {
         let mut reference_rig = rig()?;
         if let Some((run, rec)) = run_reference(p.case, &mut reference_rig, &p.target, &opts) {
-            rows.push(trial_row((&run, Some(&rec)), p.recording, spec, trial, p.believed.mass));
+            rows.push(trial_row((&run, Some(&rec)), &p.recording, spec, trial, p.believed.mass));
         }
     }
     Ok(rows)
@@ -237,16 +228,33 @@ pub fn trials_csv(rows: &[TrialRow]) -> String {
     out
 }
 
+/// k of n, and its 95% Wilson interval (none when n is 0).
+#[derive(Debug, Clone, Copy)]
+pub struct Share {
+    /// How many.
+    pub k: usize,
+    /// Of how many.
+    pub n: usize,
+    /// The interval of k / n.
+    pub interval: Option<Interval>,
+}
+
+impl Share {
+    fn of(k: usize, n: usize) -> Share {
+        Share { k, n, interval: share_interval(k, n) }
+    }
+}
+
 /// The figures of one group of rows (a case and controller, or every case of a controller) with
 /// 95% intervals over its draws.
 #[derive(Debug, Clone)]
 pub struct TrialFigures {
     /// Runs (draws with a run) / draws.
     pub ran: (usize, usize),
-    /// Share of runs that reached the goal.
-    pub goal: Option<Interval>,
-    /// Share of runs with no step over the fitted limit (none without a limit).
-    pub limit_held: Option<Interval>,
+    /// Runs that reached the goal.
+    pub goal: Share,
+    /// Runs with a fitted limit and no step over it.
+    pub limit_held: Share,
     /// Clamps per run.
     pub clamps: Option<Interval>,
     /// By-time tracking RMS [rad].
@@ -275,8 +283,8 @@ pub fn figures(rows: &[&TrialRow]) -> TrialFigures {
     let limited: Vec<&&&TrialRow> = ran.iter().filter(|r| r.limit_nm.is_some()).collect();
     TrialFigures {
         ran: (n, rows.len()),
-        goal: share_interval(ran.iter().filter(|r| r.goal_reached).count(), n),
-        limit_held: share_interval(limited.iter().filter(|r| r.steps_over_limit == 0).count(), limited.len()),
+        goal: Share::of(ran.iter().filter(|r| r.goal_reached).count(), n),
+        limit_held: Share::of(limited.iter().filter(|r| r.steps_over_limit == 0).count(), limited.len()),
         clamps: of(&|r| r.clamps as f64),
         tracking: of(&|r| r.tracking_rms_rad),
         path: of(&|r| r.path_error_mean_rad),
@@ -296,10 +304,10 @@ fn cell(i: Option<Interval>, digits: usize) -> String {
     }
 }
 
-fn share(i: Option<Interval>, k_of_n: (usize, usize)) -> String {
-    match i {
+fn share(s: Share) -> String {
+    match s.interval {
         None => "-".into(),
-        Some(i) => format!("{}/{} [{:.2}, {:.2}]", k_of_n.0, k_of_n.1, i.lo, i.hi),
+        Some(i) => format!("{}/{} [{:.2}, {:.2}]", s.k, s.n, i.lo, i.hi),
     }
 }
 
@@ -316,15 +324,12 @@ pub fn trials_table(rows: &[TrialRow]) -> String {
     }
     let mut line = |label: &str, controller: Controller, g: &[&TrialRow]| {
         let f = figures(g);
-        let goals = g.iter().filter(|r| r.ran && r.goal_reached).count();
-        let held = g.iter().filter(|r| r.ran && r.limit_nm.is_some() && r.steps_over_limit == 0).count();
-        let limited = g.iter().filter(|r| r.ran && r.limit_nm.is_some()).count();
         md.push_str(&format!(
             "| {label} | {controller} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             f.ran.0,
             f.ran.1,
-            share(f.goal, (goals, f.ran.0)),
-            share(f.limit_held, (held, limited)),
+            share(f.goal),
+            share(f.limit_held),
             cell(f.clamps, 1),
             cell(f.reference, 4),
             cell(f.tracking, 4),
@@ -342,7 +347,9 @@ pub fn trials_table(rows: &[TrialRow]) -> String {
             .collect();
         line(label, *controller, &g);
     }
-    if groups.len() > 2 {
+    let mut labels: Vec<&String> = groups.iter().map(|(label, _)| label).collect();
+    labels.dedup();
+    if labels.len() > 1 {
         for controller in [Controller::Psm, Controller::Dmp, Controller::Reference] {
             let g: Vec<&TrialRow> = rows.iter().filter(|r| r.controller == controller).collect();
             if !g.is_empty() {

@@ -107,10 +107,10 @@ pub struct CurvePoint {
     pub run: TrialRow,
 }
 
-/// Every curve of `mismatches` on `cases` (named by their recordings): one run per controller,
-/// case and size; `done` is called after each mismatch's size.
+/// Every curve of `mismatches` on `cases`: one run per controller, case and size; `done` is
+/// called after each mismatch's size.
 pub fn curves(
-    cases: &[(String, Case)],
+    cases: &[Case],
     mismatches: &[Mismatch],
     done: &(dyn Fn(Mismatch, f64) + Sync),
 ) -> Result<Vec<CurvePoint>, ExperimentError> {

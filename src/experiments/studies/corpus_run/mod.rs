@@ -202,7 +202,7 @@ pub fn corpus_cases(
     let mut cases = Vec::new();
     for (f, kind) in &jobs {
         let demo = derived_recording(f, &ReadOptions::default(), *kind)?;
-        let name = f.file_name().and_then(|n| n.to_str()).unwrap_or("?").to_string();
+        let name = crate::demo::corpus::recording_name(f);
         for &kg in &spec.payloads {
             let config = spec.config.clone().with_payload(kg);
             config.validate().map_err(|source| ConfigError::Flag { flag: format!("--payload {kg}"), source })?;
