@@ -3,8 +3,13 @@
 //! read back, and each verdict rule on figures just inside and just outside its threshold.
 use std::path::Path;
 
-use psm::experiments::claims::{judge, read_table3, ImitationPour, Inputs, Verdict, T3};
+use psm::experiments::claims::{
+    judge, judge_holds, judge_refit, read_table3, ImitationPour, Inputs, Verdict, SKIP_MARGIN, T3,
+};
 use psm::experiments::coriolis_speed::SpeedRow;
+use psm::experiments::studies::hold::{HoldController, HoldRow};
+use psm::experiments::studies::limits::{read_retimed, RetimedRow};
+use psm::experiments::studies::payload_refit::{RefitController, RefitRow};
 use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
 use psm::experiments::{read_summary, Controller};
 use rand::SeedableRng;
@@ -52,6 +57,9 @@ fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
         lowest: &[],
         coriolis,
         pushes: &[],
+        holds: &[],
+        refit: &[],
+        retimed: &[],
         imitation_pour: &[],
     })
     .into_iter()
@@ -160,6 +168,9 @@ fn optimising_rule_needs_the_optimisation_the_pour_and_the_same_time() {
             lowest: &[],
             coriolis: &[],
             pushes: &[],
+            holds: &[],
+            refit: &[],
+            retimed: &[],
             imitation_pour: &control,
         };
         let claim = judge(&inputs).into_iter().find(|c| c.id == "less-torque-optimising").unwrap();
@@ -192,6 +203,9 @@ fn the_summary_is_read_typed_or_refused() {
         lowest: &[],
         coriolis: &[],
         pushes: &[],
+        holds: &[],
+        refit: &[],
+        retimed: &[],
         imitation_pour: &[],
     })
     .into_iter()
@@ -220,4 +234,143 @@ fn the_weight_zero_control_is_read_or_refused() {
     assert_eq!(weight_zero(text, path).unwrap(), (82.5, 86.0));
     let e = weight_zero("weight,psm_msq,dmp_msq\n0.5,1,2\n", path).unwrap_err().to_string();
     assert!(e.contains("tradeoff/pour.csv") && e.contains("no weight-0 row") && e.contains("--bin tradeoff"), "{e}");
+}
+
+fn hold_row(ctl: HoldController, hold_s: f64, skipped: f64, reached: bool) -> HoldRow {
+    HoldRow {
+        hold_s,
+        at_fraction: if hold_s > 0.0 { 0.5 } else { 0.0 },
+        controller: ctl,
+        skipped_share: skipped,
+        held_drift_rad: 0.01,
+        lead_at_release_rad: 0.0,
+        torque_jump_nm: 1.0,
+        peak_torque_nm: 20.0,
+        saturations: 0,
+        time_to_goal_s: reached.then_some(3.0),
+        final_error_rad: if reached { 0.0 } else { 0.5 },
+    }
+}
+
+#[test]
+fn time_invariance_rule_needs_every_goal_and_the_path_taken_up_where_held() {
+    let verdict = |holds: &[HoldRow]| {
+        judge(&Inputs {
+            table3: &[],
+            summary: &[],
+            calibrated: None,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+            holds,
+            refit: &[],
+            retimed: &[],
+            imitation_pour: &[],
+        })
+        .into_iter()
+        .find(|c| c.id == "perturbation-recovery")
+        .unwrap()
+        .verdict
+    };
+    let psm = |skipped: f64, reached: bool| {
+        vec![hold_row(HoldController::Psm, 0.0, 0.002, true), hold_row(HoldController::Psm, 1.0, skipped, reached)]
+    };
+    assert_eq!(verdict(&[]), Verdict::NotTested);
+    assert_eq!(verdict(&psm(0.0, true)), Verdict::Reproduced);
+    assert_eq!(verdict(&psm(0.002 + SKIP_MARGIN, true)), Verdict::Reproduced, "at the margin over its unheld run");
+    assert_eq!(verdict(&psm(0.002 + SKIP_MARGIN + 1e-6, true)), Verdict::Partly);
+    assert_eq!(verdict(&psm(0.0, false)), Verdict::Refuted, "a held run that never reaches its goal");
+    // The control: the time-indexed DMP's rows (it cuts the corner to its clock) as the PSM's.
+    let dmp = [hold_row(HoldController::Dmp, 0.0, 0.0, true), hold_row(HoldController::Dmp, 1.0, 0.14, true)];
+    let as_psm: Vec<HoldRow> = dmp.iter().map(|r| HoldRow { controller: HoldController::Psm, ..r.clone() }).collect();
+    assert_eq!(verdict(&as_psm), Verdict::Partly);
+    assert!(!judge_holds(&dmp, HoldController::Dmp).unwrap().time_invariant());
+}
+
+#[test]
+fn toppra_rows_are_read_and_judged_by_the_limit_rule() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/limits/toppra.csv");
+    let committed = read_retimed(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+    assert!(committed.iter().any(|r| r.controller == "toppra" && r.steps_over.is_some()));
+    let finding = |rows: &[RetimedRow]| {
+        judge(&Inputs {
+            table3: &[],
+            summary: &[],
+            calibrated: None,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+            holds: &[],
+            refit: &[],
+            retimed: rows,
+            imitation_pour: &[],
+        })
+        .into_iter()
+        .find(|c| c.id == "limits-respected")
+        .unwrap()
+        .finding
+    };
+    let toppra = |over: usize| RetimedRow {
+        recording: "m10_s01_e01".into(),
+        limit_nm: 23.5,
+        controller: "toppra".into(),
+        steps_over: Some(over),
+        peak_nm: Some(23.6),
+        time_to_goal_s: Some(1.76),
+    };
+    assert!(finding(&[toppra(0)]).contains("holds 1 of 1 limits"), "{}", finding(&[toppra(0)]));
+    assert!(finding(&[toppra(1)]).contains("holds 0 of 1 limits"));
+    assert!(finding(&[]).contains("not measured"));
+    let err = read_retimed("recording,limit_nm,controller\nm10,23.5,toppra\n", Path::new("toppra.csv")).unwrap_err();
+    assert!(err.to_string().contains("limit_violations") && err.to_string().contains("toppra.csv"), "{err}");
+}
+
+fn refit_row(payload_kg: f64, controller: RefitController, steps_over: usize, reached: bool) -> RefitRow {
+    RefitRow {
+        payload_kg,
+        limit_nm: 23.5,
+        controller,
+        steps_over: Some(steps_over),
+        peak_nm: Some(23.0),
+        time_to_goal_s: reached.then_some(2.0),
+        mean_sq_torque: Some(300.0),
+        fit: "solved".into(),
+    }
+}
+
+#[test]
+fn payload_rule_needs_the_refit_to_hold_where_the_unrefitted_psm_does_not() {
+    let verdict = |refit: &[RefitRow]| {
+        judge(&Inputs {
+            table3: &[],
+            summary: &[],
+            calibrated: None,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+            holds: &[],
+            refit,
+            retimed: &[],
+            imitation_pour: &[],
+        })
+        .into_iter()
+        .find(|c| c.id == "payload-adaptation")
+        .unwrap()
+        .verdict
+    };
+    let rows = |refitted_over: usize, refitted_reached: bool, control_over: usize| {
+        vec![
+            refit_row(0.0, RefitController::Refitted, 0, true),
+            refit_row(1.0, RefitController::Refitted, refitted_over, refitted_reached),
+            refit_row(0.0, RefitController::NotRefitted, 0, true),
+            refit_row(1.0, RefitController::NotRefitted, control_over, true),
+        ]
+    };
+    assert_eq!(verdict(&[]), Verdict::NotTested);
+    assert_eq!(verdict(&rows(0, true, 12)), Verdict::Reproduced);
+    assert_eq!(verdict(&rows(0, true, 0)), Verdict::Partly, "the limit needed no adaptation");
+    assert_eq!(verdict(&rows(1, true, 12)), Verdict::Refuted, "the refit breaks the limit by one step");
+    assert_eq!(verdict(&rows(0, false, 12)), Verdict::Refuted, "the refit misses its goal");
+    // The control: the PSM not refitted, judged as the refitted one, fails.
+    assert!(!judge_refit(&rows(0, true, 12), RefitController::NotRefitted).unwrap().adapts());
 }

@@ -3,12 +3,14 @@
 //! Measures what `validate` does not: the lowest torque limit the imitation PSM holds in MuJoCo
 //! per scaption recording at 1 kg, by bisection (`limits/lowest_limits.csv`); eq. 11 against the
 //! full model on m10 s01 e01 time-scaled (`coriolis_speed.csv`, `plots/coriolis_speed.svg`);
-//! pushes of growing force (`perturbation.csv`); the method as printed against each repair on
+//! pushes of growing force (`perturbation.csv`); the arm held still and released, PSM against the
+//! DMP and the DMP with phase stopping (`hold.csv`); under the lowest limit held at 1 kg, the PSM
+//! refitted for each payload against the PSM not refitted (`payload_refit.csv`); the method as printed against each repair on
 //! every scaption recording at 1 kg (`ablation.csv`, `ablation.md`). Then judges every claim on
 //! those and on `validate`'s `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`
 //! (read from `--out`; run `validate` first): `claims.json`, `claims.md`; for the repository's
-//! own results/, the tables in docs/results.md's marked blocks. About 20 minutes on the
-//! 2-core machine (docs/results.md).
+//! own results/, the tables in docs/results.md's marked blocks. Several minutes on the 2-core
+//! machine.
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -18,7 +18,7 @@ pub mod torque;
 
 pub use metrics::{metrics, Metrics, GOAL_TOL_RAD};
 pub use plant::{Draw, Plant};
-pub use policy::{DmpPolicy, Policy, PsmPolicy};
+pub use policy::{DmpPolicy, PhaseStoppingDmp, Policy, PsmPolicy};
 pub use rig::Rig;
 pub use torque::{computed_torque, hold_torque, TorqueStep};
 
@@ -37,6 +37,38 @@ pub struct Push {
     pub force: [f64; 3],
 }
 
+/// A hold: the arm held still for a while and released, a temporal perturbation (a hand that
+/// stops the robot). From `at_s` on, a stiff joint-space spring-damper to the pose at `at_s`
+/// (MuJoCo `qfrc_applied` on the moving arm's joints, -K (q - q_held) - D qd); removed after
+/// `duration_s`. Each joint's K is its motor's effort over `give_rad`, so a motor pushing at
+/// full effort moves its held joint by `give_rad`; D damps it critically on the joint's own
+/// inertia (the diagonal of the mass matrix at the held pose). The motors keep acting: what the
+/// controller commands while held is measured.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Hold {
+    /// Start [s].
+    pub at_s: f64,
+    /// Duration [s].
+    pub duration_s: f64,
+    /// How far a motor at full effort moves its held joint [rad].
+    pub give_rad: f64,
+}
+
+impl Hold {
+    /// The give of [`Hold::stiff`] [rad].
+    pub const GIVE_RAD: f64 = 0.01;
+
+    /// A stiff hold from `at_s` [s] for `duration_s` [s].
+    pub fn stiff(at_s: f64, duration_s: f64) -> Hold {
+        Hold { at_s, duration_s, give_rad: Self::GIVE_RAD }
+    }
+
+    /// True while held at time `t` [s].
+    pub fn on(&self, t: f64) -> bool {
+        t >= self.at_s && t < self.at_s + self.duration_s
+    }
+}
+
 /// How to run.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -47,11 +79,13 @@ pub struct RunOptions {
     pub settle_s: f64,
     /// A push, if any.
     pub push: Option<Push>,
+    /// A hold, if any.
+    pub hold: Option<Hold>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { coriolis: true, settle_s: 3.0, push: None }
+        RunOptions { coriolis: true, settle_s: 3.0, push: None, hold: None }
     }
 }
 
@@ -126,6 +160,8 @@ pub struct Loop {
     next: usize,
     /// The command on the motors (held between control instants).
     applied: Option<Command>,
+    /// True from the hold's first step on.
+    held: bool,
 }
 
 /// What the controller computed at a control instant.
@@ -142,6 +178,7 @@ impl Loop {
     pub fn start(rig: &mut Rig, q0: &Vec7, qd0: &Vec7) -> Loop {
         let (arm, other) = (rig.arm, rig.arm.other());
         let sim = &mut rig.sim;
+        sim.release_joints();
         sim.data.reset_keyframe(0).expect("home keyframe");
         sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).expect("sized");
         let home = sim.arm_q(other);
@@ -161,6 +198,7 @@ impl Loop {
             pending: [None; interface::MAX_DELAY_PERIODS],
             next: 0,
             applied: None,
+            held: false,
         }
     }
 
@@ -198,7 +236,24 @@ impl Loop {
         sim.set_arm_ctrl(other, &hold).expect("sized");
         let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
+        self.hold(rig, opts, t, &q_true);
         Ok(Sample { q: q_true, q_ref: applied.q_ref, qdd: applied.qdd, torque: applied.torque, other_q })
+    }
+
+    /// The hold's springs on the arm's joints from its first step (made then) to its release.
+    fn hold(&mut self, rig: &mut Rig, opts: &RunOptions, t: f64, q: &Vec7) {
+        let Some(h) = opts.hold else { return };
+        match (h.on(t), self.held) {
+            (true, false) => {
+                let m = crate::robot::crba::mass_matrix(&rig.model, &mut self.data, q.as_slice()).expect("finite");
+                let k = Vec7::from_fn(|i, _| self.effort[i] / h.give_rad);
+                let d = Vec7::from_fn(|i, _| 2.0 * (k[i] * m[(i, i)]).sqrt());
+                rig.sim.hold_joints(rig.arm, q.as_slice(), k.as_slice(), d.as_slice()).expect("sized, non-negative");
+                self.held = true;
+            }
+            (false, true) => rig.sim.release_joints(),
+            _ => {}
+        }
     }
 
     /// The command that reaches the motors now, `cmd` having just been computed: `cmd` itself

@@ -57,3 +57,66 @@ impl Policy for DmpPolicy {
         self.tau
     }
 }
+
+/// The DMP with phase stopping (Ijspeert et al. 2013, among its online modulations): its clock slowed by the
+/// tracking error, so a held arm stops the movement instead of letting the reference run away.
+/// tau is stretched online by (1 + alpha_e ||q - y||^2) in all three equations (canonical and
+/// transformation systems alike), which is the learned reference read at a phase time s with
+/// ds/dt = 1 / (1 + alpha_e ||q - y(s)||^2); velocity and acceleration are scaled by ds/dt and
+/// (ds/dt)^2. Unperturbed (q on y) it is the plain [`DmpPolicy`]. The reference is interpolated
+/// linearly between its samples (s is not on the sample grid).
+#[derive(Debug, Clone)]
+pub struct PhaseStoppingDmp {
+    /// The plain DMP (its reference, gains and tau).
+    pub dmp: DmpPolicy,
+    /// alpha_e [1/rad^2].
+    pub alpha_err_per_rad2: f64,
+    /// The phase time s [s].
+    phase_s: f64,
+    /// The time of the last command [s].
+    last_t: Option<f64>,
+}
+
+impl PhaseStoppingDmp {
+    /// alpha_e of [`PhaseStoppingDmp::new`]: a tracking error of 0.05 rad (2.9 deg) halves the
+    /// clock's rate, 0.2 rad slows it 17 times.
+    pub const ALPHA_ERR_PER_RAD2: f64 = 400.0;
+
+    /// `dmp` with phase stopping at [`Self::ALPHA_ERR_PER_RAD2`], its clock at 0.
+    pub fn new(dmp: DmpPolicy) -> Self {
+        PhaseStoppingDmp { dmp, alpha_err_per_rad2: Self::ALPHA_ERR_PER_RAD2, phase_s: 0.0, last_t: None }
+    }
+
+    /// The phase time s [s] the reference was last read at.
+    pub fn phase_s(&self) -> f64 {
+        self.phase_s
+    }
+
+    /// The reference's (y, yd, ydd) at phase time `s` [s], interpolated.
+    fn at(&self, s: f64) -> (Vec7, Vec7, Vec7) {
+        let r = &self.dmp.reference;
+        let x = (s / self.dmp.dt).clamp(0.0, (r.len() - 1) as f64);
+        let (k, w) = (x.floor() as usize, x.fract());
+        let k1 = (k + 1).min(r.len() - 1);
+        let lerp = |a: &[f64], b: &[f64]| Vec7::from_fn(|i, _| a[i] + w * (b[i] - a[i]));
+        (lerp(r.y(k), r.y(k1)), lerp(r.yd(k), r.yd(k1)), lerp(r.ydd(k), r.ydd(k1)))
+    }
+}
+
+impl Policy for PhaseStoppingDmp {
+    fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7) {
+        let dt = t - self.last_t.unwrap_or(t);
+        self.last_t = Some(t);
+        // The error against where the reference would be now at full rate (against the last
+        // step's reference it would count a step of the motion as error).
+        let (y, _, _) = self.at(self.phase_s + dt);
+        let rate = 1.0 / (1.0 + self.alpha_err_per_rad2 * (q - y).norm_squared());
+        self.phase_s += rate * dt;
+        let (y, yd, ydd) = self.at(self.phase_s);
+        let (p, d) = self.dmp.gains;
+        (ydd * (rate * rate) + (yd * rate - qd) * d + (y - q) * p, y)
+    }
+    fn nominal_end(&self) -> f64 {
+        self.dmp.tau
+    }
+}

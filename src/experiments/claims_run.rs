@@ -10,7 +10,7 @@ use super::error::{read_validate_output, write_text as write, ExperimentError};
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::plots;
 use super::run::case::read_summary;
-use super::studies::{ablation, claims, coriolis_speed, limits, perturbation, tradeoff};
+use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
 use crate::closed_loop::RunOptions;
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
@@ -52,6 +52,13 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         let (psm_msq, dmp_msq) = tradeoff::weight_zero(&text, &path)?;
         imitation_pour.push(claims::ImitationPour { payload_kg: kg, psm_msq, dmp_msq });
     }
+    // TOPP-RA beside the PSM needs toppra and Pinocchio (scripts/compare-toppra.sh): read when
+    // it has been run, reported as not measured otherwise.
+    let toppra_path = out.join("limits/toppra.csv");
+    let retimed = match std::fs::read_to_string(&toppra_path) {
+        Ok(text) => limits::read_retimed(&text, &toppra_path)?,
+        Err(_) => Vec::new(),
+    };
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let one = load(spec.demo)?.1;
     let opts = RunOptions::default();
@@ -59,6 +66,10 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     stage("pushes");
     let pushes = perturbation::perturbation(&one, 0.0, &perturbation::FORCES_N, &opts)?;
     write(&out.join("perturbation.csv"), &perturbation::perturbation_csv(&pushes))?;
+
+    stage("holds");
+    let holds = hold::hold(&one, 0.0, &hold::HOLD_S, &hold::AT)?;
+    write(&out.join("hold.csv"), &hold::hold_csv(&holds))?;
 
     stage("Coriolis against speed");
     let speed = coriolis_speed::coriolis_speed(&one, 1.0, &coriolis_speed::SPEEDS, &opts)?;
@@ -74,6 +85,10 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let lowest = lowest_limits(&demos, &opts)?;
     write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
 
+    stage("payload adaptation under a binding limit");
+    let refit = refit_under_lowest(spec.demo, &one, &lowest, &opts)?;
+    write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
+
     let judged = claims::judge(&claims::Inputs {
         table3: &table3,
         summary: &summary,
@@ -81,6 +96,9 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         lowest: &lowest,
         coriolis: &speed,
         pushes: &pushes,
+        holds: &holds,
+        refit: &refit,
+        retimed: &retimed,
         imitation_pour: &imitation_pour,
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
@@ -92,12 +110,38 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         DocBlock { name: "coriolis-speed", docs: RESULTS, text: coriolis_speed::coriolis_speed_md(&speed) },
         DocBlock { name: "lowest-limits", docs: RESULTS, text: limits::lowest_limits_md(&lowest) },
         DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&pushes) },
+        DocBlock { name: "hold", docs: RESULTS, text: hold::hold_md(&holds) },
+        DocBlock { name: "payload-refit", docs: RESULTS, text: payload_refit::payload_refit_md(&refit) },
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
 }
 
-/// The lowest feasible limit of each recording at 1 kg, in parallel with a progress bar; an error
+/// The payload study on `one` (the recording at `path`) under the lowest limit its PSM holds at
+/// the heaviest payload, from `lowest` (measured there when `one` is not among them).
+fn refit_under_lowest(
+    path: &Path,
+    one: &Demonstration,
+    lowest: &[(String, limits::LowestLimit)],
+    opts: &RunOptions,
+) -> Result<Vec<payload_refit::RefitRow>, ExperimentError> {
+    let heaviest = payload_refit::PAYLOADS_KG.iter().copied().fold(0.0, f64::max);
+    let name = crate::demo::corpus::recording_name(path);
+    let found = lowest.iter().find(|(n, _)| *n == name && heaviest == LOWEST_LIMITS_KG).map(|(_, l)| l.clone());
+    let l = match found {
+        Some(l) => l,
+        None => limits::lowest_feasible_limit(one, heaviest, limits::dmp_peak(one, heaviest, opts)?, opts)?,
+    };
+    let limit = l.lowest_nm.ok_or_else(|| {
+        ExperimentError::run(format!("{name} at {heaviest} kg"), "no limit up to the DMP's peak is held".to_string())
+    })?;
+    payload_refit::payload_refit(one, limit, &payload_refit::PAYLOADS_KG, opts)
+}
+
+/// The payload of the lowest-limits study [kg] (the paper's limited case).
+const LOWEST_LIMITS_KG: f64 = 1.0;
+
+/// The lowest feasible limit of each recording at [`LOWEST_LIMITS_KG`], in parallel with a progress bar; an error
 /// names the recording.
 fn lowest_limits(
     demos: &[(String, Demonstration)],
@@ -111,8 +155,8 @@ fn lowest_limits(
     let lowest: Vec<Result<(String, limits::LowestLimit), ExperimentError>> = demos
         .par_iter()
         .map(|(name, d)| {
-            let peak = limits::dmp_peak(d, 1.0, opts).map_err(named(name))?;
-            let l = limits::lowest_feasible_limit(d, 1.0, peak, opts).map_err(named(name))?;
+            let peak = limits::dmp_peak(d, LOWEST_LIMITS_KG, opts).map_err(named(name))?;
+            let l = limits::lowest_feasible_limit(d, LOWEST_LIMITS_KG, peak, opts).map_err(named(name))?;
             bar.inc(1);
             Ok((name.clone(), l))
         })

@@ -15,6 +15,8 @@ use crate::robot::model::{Arm, Payload, YUMI_MJCF};
 pub struct ArmIndex {
     /// Joint names.
     pub joints: Vec<String>,
+    /// Joint ids.
+    pub jnt: Vec<usize>,
     /// Address of each joint in `qpos`.
     pub qpos: Vec<usize>,
     /// Address of each joint in `qvel` (and of its dof).
@@ -34,6 +36,17 @@ pub struct Sim {
     /// MuJoCo's data, owning its model.
     pub data: MjData<Box<MjModel>>,
     arms: Vec<(Arm, ArmIndex)>,
+    /// The joint springs and damping of a hold under way ([`Sim::hold_joints`]) as they were
+    /// before it, to restore at its release.
+    held: Option<(Arm, Springs)>,
+}
+
+/// One arm's joint stiffness [N m/rad], spring pose [rad] and damping [N m s/rad].
+#[derive(Debug, Clone, Copy)]
+struct Springs {
+    stiffness: [f64; 7],
+    pose: [f64; 7],
+    damping: [f64; 7],
 }
 
 impl Sim {
@@ -62,7 +75,7 @@ impl Sim {
             resolved.push((arm, resolve(&model, &path, arm)?));
         }
         let data = MjData::new(Box::new(model));
-        Ok(Sim { path, data, arms: resolved })
+        Ok(Sim { path, data, arms: resolved, held: None })
     }
 
     /// Loads MJCF text (`name` stands for it in errors), resolving `arms`.
@@ -292,6 +305,58 @@ impl Sim {
         Ok(())
     }
 
+    /// Holds `arm`'s joints with springs to `pose` [rad] of stiffness `k` [N m/rad] and added
+    /// viscous damping `d` [N m s/rad] (MuJoCo's joint springs and damping: its Euler step
+    /// integrates the damping implicitly, so a stiff hold stays stable), until
+    /// [`Sim::release_joints`]; the joints' own springs and damping are kept to restore then.
+    pub fn hold_joints(&mut self, arm: Arm, pose: &[f64], k: &[f64], d: &[f64]) -> Result<(), InputError> {
+        for (name, v) in [("hold pose", pose), ("hold stiffness", k), ("hold damping", d)] {
+            check_vector(name, v, 7)?;
+        }
+        non_negative("hold stiffness", k)?;
+        non_negative("hold damping", d)?;
+        self.release_joints();
+        let idx = self.arm(arm);
+        let (jnt, qpos, dof): ([usize; 7], [usize; 7], [usize; 7]) = (
+            std::array::from_fn(|i| idx.jnt[i]),
+            std::array::from_fn(|i| idx.qpos[i]),
+            std::array::from_fn(|i| idx.dof[i]),
+        );
+        // SAFETY: values only.
+        let m = unsafe { self.data.model_mut() };
+        let saved = Springs {
+            stiffness: jnt.map(|j| m.jnt_stiffness()[j]),
+            pose: qpos.map(|a| m.qpos_spring()[a]),
+            damping: dof.map(|a| m.dof_damping()[a]),
+        };
+        for i in 0..7 {
+            m.jnt_stiffness_mut()[jnt[i]] = k[i];
+            m.qpos_spring_mut()[qpos[i]] = pose[i];
+            m.dof_damping_mut()[dof[i]] = saved.damping[i] + d[i];
+        }
+        self.held = Some((arm, saved));
+        Ok(())
+    }
+
+    /// Ends a hold ([`Sim::hold_joints`]): the joints' own springs and damping, exactly as before
+    /// it. Nothing when no hold is under way.
+    pub fn release_joints(&mut self) {
+        let Some((arm, saved)) = self.held.take() else { return };
+        let idx = self.arm(arm);
+        let (jnt, qpos, dof): ([usize; 7], [usize; 7], [usize; 7]) = (
+            std::array::from_fn(|i| idx.jnt[i]),
+            std::array::from_fn(|i| idx.qpos[i]),
+            std::array::from_fn(|i| idx.dof[i]),
+        );
+        // SAFETY: values only.
+        let m = unsafe { self.data.model_mut() };
+        for i in 0..7 {
+            m.jnt_stiffness_mut()[jnt[i]] = saved.stiffness[i];
+            m.qpos_spring_mut()[qpos[i]] = saved.pose[i];
+            m.dof_damping_mut()[dof[i]] = saved.damping[i];
+        }
+    }
+
     /// Number of active contacts after the last forward pass.
     pub fn contacts(&self) -> usize {
         self.data.ffi().ncon as usize
@@ -319,6 +384,7 @@ fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelErro
     let joints: Vec<String> = arm.joint_names().to_vec();
     let mut idx = ArmIndex {
         joints: joints.clone(),
+        jnt: vec![],
         qpos: vec![],
         dof: vec![],
         bodies: vec![],
@@ -327,6 +393,7 @@ fn resolve(model: &MjModel, path: &Path, arm: Arm) -> Result<ArmIndex, ModelErro
     };
     for j in &joints {
         let jid = model.name_to_id(MjtObjBase::mjOBJ_JOINT, j).ok_or_else(|| missing("joint", j))?;
+        idx.jnt.push(jid);
         idx.qpos.push(model.jnt_qposadr()[jid] as usize);
         idx.dof.push(model.jnt_dofadr()[jid] as usize);
         idx.bodies.push(model.jnt_bodyid()[jid] as usize);

@@ -332,3 +332,62 @@ pub fn lowest_limits_md(rows: &[(String, LowestLimit)]) -> String {
     }
     s
 }
+
+/// One run of `limits/toppra.csv` (`scripts/compare-toppra.sh`): PSM, DMP or the demonstrated
+/// path retimed by TOPP-RA, under one limit, in MuJoCo.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RetimedRow {
+    /// The recording's name (`m10_s01_e01`).
+    pub recording: String,
+    /// The limit [N m].
+    pub limit_nm: f64,
+    /// `psm`, `dmp` or `toppra`.
+    pub controller: String,
+    /// MuJoCo steps over the limit (none: the run did not take place).
+    pub steps_over: Option<usize>,
+    /// Largest applied torque [N m].
+    pub peak_nm: Option<f64>,
+    /// Time to goal [s].
+    pub time_to_goal_s: Option<f64>,
+}
+
+/// Reads `limits/toppra.csv` text (its columns by name); the error names the line and column.
+pub fn read_retimed(text: &str, file: &Path) -> Result<Vec<RetimedRow>, ExperimentError> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).ok_or_else(|| {
+            ExperimentError::results(file, format!("no column `{name}`; rerun `bash scripts/compare-toppra.sh`"))
+        })
+    };
+    let (rec, lim, ctl, over, peak, time) = (
+        col("recording")?,
+        col("limit_nm")?,
+        col("controller")?,
+        col("limit_violations")?,
+        col("peak_nm")?,
+        col("time_to_goal_s")?,
+    );
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let c: Vec<&str> = line.split(',').collect();
+        let cell = |k: usize| c.get(k).copied().unwrap_or_default();
+        let opt = |k: usize| -> Result<Option<f64>, ExperimentError> {
+            match cell(k) {
+                "" => Ok(None),
+                v => v.parse().map(Some).map_err(|_| {
+                    ExperimentError::results(file, format!("line {}: column `{}` is not a number", i + 2, header[k]))
+                }),
+            }
+        };
+        out.push(RetimedRow {
+            recording: cell(rec).to_string(),
+            limit_nm: opt(lim)?.ok_or_else(|| ExperimentError::results(file, format!("line {}: no limit", i + 2)))?,
+            controller: cell(ctl).to_string(),
+            steps_over: opt(over)?.map(|v| v as usize),
+            peak_nm: opt(peak)?,
+            time_to_goal_s: opt(time)?,
+        });
+    }
+    Ok(out)
+}

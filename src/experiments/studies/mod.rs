@@ -1,7 +1,7 @@
 //! The paper's studies over cases: every recording against the DMP ([`corpus_run`]), Table III
 //! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the lowest feasible
 //! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
-//! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the imitation-
+//! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the arm held still ([`hold`]), payload adaptation under a binding limit against the PSM not refitted ([`payload_refit`]), the imitation-
 //! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]), Monte Carlo over a plant the
 //! controller does not know ([`plant_trials`]) and one mismatch at a time ([`robustness`]);
 //! [`stats`] means, medians and intervals.
@@ -12,7 +12,9 @@ pub mod claims;
 pub mod coriolis_speed;
 pub mod corpus_run;
 pub mod hand_error;
+pub mod hold;
 pub mod limits;
+pub mod payload_refit;
 pub mod perturbation;
 pub mod plant_trials;
 pub mod robustness;

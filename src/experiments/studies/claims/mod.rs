@@ -8,13 +8,19 @@ use std::path::Path;
 
 use serde::Serialize;
 
+mod payload;
+mod recovery;
+pub use payload::{judge_refit, RefitJudgement};
+pub use recovery::{judge_holds, HoldJudgement, SKIP_MARGIN};
 mod rules;
 
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::SummaryRow;
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
-use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit};
+use crate::experiments::studies::hold::HoldRow;
+use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit, RetimedRow};
+use crate::experiments::studies::payload_refit::RefitRow;
 use crate::experiments::studies::perturbation::PushRow;
 
 /// One figure behind a verdict.
@@ -147,6 +153,12 @@ pub struct Inputs<'a> {
     pub coriolis: &'a [SpeedRow],
     /// `perturbation.csv`'s rows.
     pub pushes: &'a [PushRow],
+    /// `hold.csv`'s rows.
+    pub holds: &'a [HoldRow],
+    /// `payload_refit.csv`'s rows.
+    pub refit: &'a [RefitRow],
+    /// `limits/toppra.csv`'s rows (`scripts/compare-toppra.sh`; empty: not measured).
+    pub retimed: &'a [RetimedRow],
     /// The pure-imitation (weight-0) PSM on the pour, per payload, from the trade-off
     /// (`tradeoff/pour.csv`, `tradeoff/pour-1kg.csv`): the control of the optimising claim.
     pub imitation_pour: &'a [ImitationPour],
@@ -191,8 +203,8 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         rules::torque_equal_imitating(i),
         rules::less_torque_optimising(i),
         rules::limits_respected(i),
-        rules::payload_adaptation(i),
-        rules::perturbation_recovery(i),
+        payload::payload_adaptation(i),
+        recovery::perturbation_recovery(i),
         rules::coriolis_small(i),
     ]
 }

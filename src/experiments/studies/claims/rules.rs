@@ -5,8 +5,7 @@ use crate::experiments::run::case::run_of;
 use crate::experiments::run::paper::PAPER_TABLE_III;
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::coriolis_speed::breaks_at;
-use crate::experiments::studies::limits::PAPER_LIMIT_RATIO;
-use crate::experiments::studies::perturbation::PushRow;
+use crate::experiments::studies::limits::{RetimedRow, PAPER_LIMIT_RATIO};
 use crate::experiments::studies::stats::median;
 
 /// Table III's scaption rows of `metric` over every subject, at 0 and 1 kg (those present).
@@ -229,74 +228,51 @@ pub(super) fn limits_respected(i: &Inputs) -> Claim {
         ratios.len(),
         i.lowest.len(),
         PAPER_LIMIT_RATIO
-    );
-    Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit", finding, evidence }
-}
-
-/// Claim 5: Payload adaptation.
-pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
-    let (m0, m1, g1) =
-        (t3(i.table3, "mean_sq_torque", 0.0), t3(i.table3, "mean_sq_torque", 1.0), t3(i.table3, "time_to_goal", 1.0));
-    let (verdict, finding, evidence) = match (m0, m1, g1) {
-        (Some(m0), Some(m1), Some(g1)) => {
-            let (fp, fd) = (m1.psm_mean / m0.psm_mean, m1.dmp_mean / m0.dmp_mean);
-            let all = g1.n == m1.n;
-            let v = if all && (fp / fd - 1.0).abs() <= 0.1 {
-                Verdict::Reproduced
-            } else if all {
-                Verdict::Partly
-            } else {
-                Verdict::Refuted
-            };
-            let paper = |c: usize| {
-                PAPER_TABLE_III
-                    .iter()
-                    .find(|p| p.0 == "scaption" && p.1 == 1.0)
-                    .zip(PAPER_TABLE_III.iter().find(|p| p.0 == "scaption" && p.1 == 0.0))
-                    .map_or(f64::NAN, |(a, b)| if c == 0 { a.2 / b.2 } else { a.3 / b.3 })
-            };
-            (v, format!("refitted at 1 kg, {} of {} PSM runs reach the goal; 1 kg over 0 kg mean squared torque: PSM x{fp:.2}, DMP x{fd:.2} (the paper's x{:.2}, x{:.2}, its PSM at 1 kg under its 16 N m limit)", g1.n, m1.n, paper(0), paper(1)), vec![ev(T3_FILE, "scaption 1 kg time_to_goal n (runs reaching the goal)", g1.n as f64), ev(T3_FILE, "scaption 1 kg mean_sq_torque n", m1.n as f64), ev(T3_FILE, "scaption PSM mean_sq_torque psm_mean 1 kg / 0 kg", fp), ev(T3_FILE, "scaption DMP mean_sq_torque dmp_mean 1 kg / 0 kg", fd)])
-        }
-        _ => (Verdict::NotTested, "no corpus table".into(), vec![]),
-    };
-    Claim { id: "payload-adaptation", claim: "The PSM adapts to a payload", paper: "section IV-C, Table III: the PSM refitted with 1 kg added; both controllers' torque rises by about the same factor", verdict, rule: "reproduced when every PSM refitted at 1 kg reaches its goal and its torque grows by the DMP's factor within 10%", finding, evidence }
-}
-
-/// Claim 6: Time invariance and perturbation recovery.
-pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
-    let psm: Vec<&PushRow> =
-        i.pushes.iter().filter(|r| r.controller == Controller::Psm && r.force_n > 0.0 && r.saturations == 0).collect();
-    let dmp = |f: f64| i.pushes.iter().find(|r| r.controller == Controller::Dmp && r.force_n == f);
-    let verdict = if psm.is_empty() {
-        Verdict::NotTested
-    } else if psm.iter().all(|r| r.time_to_goal_s.is_some()) {
-        Verdict::Reproduced
-    } else {
-        Verdict::Refuted
-    };
-    let mut evidence = Vec::new();
-    for r in &psm {
-        evidence.push(ev(
-            "perturbation.csv",
-            format!("{} N push, PSM path_error_max_rad (unpushed {:.4})", r.force_n, r.unpushed_path_error_max_rad),
-            r.path_error_max_rad,
-        ));
-        if let Some(d) = dmp(r.force_n) {
+    ) + &retimed_finding(i.retimed);
+    for r in i.retimed.iter().filter(|r| r.controller == "toppra") {
+        if let Some(s) = r.steps_over {
             evidence.push(ev(
-                "perturbation.csv",
-                format!("{} N push, DMP path_error_max_rad", r.force_n),
-                d.path_error_max_rad,
+                "limits/toppra.csv",
+                format!("{} under {:.2} N m, TOPP-RA steps over", r.recording, r.limit_nm),
+                s as f64,
             ));
         }
     }
-    let largest = psm.iter().map(|r| r.force_n).fold(0.0, f64::max);
-    let finding = format!(
-        "pushes below motor saturation up to {largest} N: the PSM reaches the goal after {} of {}; largest time-free distance to the demonstrated path {}",
-        psm.iter().filter(|r| r.time_to_goal_s.is_some()).count(),
-        psm.len(),
-        psm.iter().map(|r| format!("{} N: PSM {:.3} rad, DMP {}", r.force_n, r.path_error_max_rad, dmp(r.force_n).map_or("-".into(), |d| format!("{:.3} rad", d.path_error_max_rad)))).collect::<Vec<_>>().join("; ")
-    );
-    Claim { id: "perturbation-recovery", claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal", paper: "sections I-III: small perturbations are handled by the time-invariant dynamic system (not measured in the paper)", verdict, rule: "reproduced when the PSM reaches its goal after every push that saturates no motor (time-free: distance to the path, not to a clock)", finding, evidence }
+    Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit; the demonstrated path retimed by TOPP-RA under the same limits (`limits/toppra.csv`) is judged by the same 0-steps-over rule and reported beside it", finding, evidence }
+}
+
+/// What `limits/toppra.csv` says, as a clause of the limits finding: TOPP-RA's retiming judged by
+/// the same rule (0 MuJoCo steps over), its time to goal against the PSM's under each limit.
+fn retimed_finding(rows: &[RetimedRow]) -> String {
+    let find = |r: &RetimedRow, ctl: &str| {
+        rows.iter().find(|o| o.recording == r.recording && o.limit_nm == r.limit_nm && o.controller == ctl)
+    };
+    let toppra: Vec<&RetimedRow> = rows.iter().filter(|r| r.controller == "toppra").collect();
+    if toppra.is_empty() {
+        return "; TOPP-RA under the same limit not measured (`scripts/compare-toppra.sh`)".into();
+    }
+    let each = toppra
+        .iter()
+        .map(|r| {
+            let psm = find(r, "psm");
+            format!(
+                "{} under {:.2} N m: TOPP-RA {} steps over (peak {}), time to goal {} s against the PSM's {} ({} steps over)",
+                r.recording.replace('_', " "),
+                r.limit_nm,
+                r.steps_over.map_or("-".into(), |v| v.to_string()),
+                r.peak_nm.map_or("-".into(), |v| format!("{v:.2} N m")),
+                r.time_to_goal_s.map_or("-".into(), |v| format!("{v:.2}")),
+                psm.and_then(|p| p.time_to_goal_s).map_or("-".into(), |v| format!("{v:.2}")),
+                psm.and_then(|p| p.steps_over).map_or("-".into(), |v| v.to_string())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let held = toppra.iter().filter(|r| r.steps_over == Some(0)).count();
+    format!(
+        "; the demonstrated path retimed by TOPP-RA, judged by the same rule, holds {held} of {} limits: {each}",
+        toppra.len()
+    )
 }
 
 /// Claim 7: Coriolis small.
