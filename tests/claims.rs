@@ -1,6 +1,8 @@
 //! The claims' machinery against closed forms and its own stated rules: the paired bootstrap of
 //! Table III at scale (a constant PSM/DMP ratio has a zero-width interval at that ratio), the CSV
 //! read back, and each verdict rule on figures just inside and just outside its threshold.
+mod common;
+
 use std::path::Path;
 
 use psm::experiments::claims::{
@@ -50,41 +52,32 @@ fn read(rows: &[Table3Row]) -> Vec<T3> {
 }
 
 fn verdict_of(table: &[T3], coriolis: &[SpeedRow], id: &str) -> Verdict {
-    judge(&Inputs {
-        table3: table,
-        summary: &[],
-        calibrated: None,
-        lowest: &[],
-        coriolis,
-        pushes: &[],
-        holds: &[],
-        refit: &[],
-        retimed: &[],
-        imitation_pour: &[],
-    })
-    .into_iter()
-    .find(|c| c.id == id)
-    .unwrap()
-    .verdict
+    judge(&Inputs { table3: table, coriolis, ..Inputs::empty() }).into_iter().find(|c| c.id == id).unwrap().verdict
 }
 
 #[test]
 fn table3_reads_back_and_its_rules_hold_at_their_thresholds() {
-    let rows = vec![
-        row("path_error", 0.0, -0.5, -0.6, 0.09),
-        row("path_error", 1.0, -0.5, -0.6, 0.09),
-        row("mean_sq_torque", 0.0, -0.05, -0.09, 0.02),
-        row("mean_sq_torque", 1.0, -0.05, -0.09, 0.02),
-    ];
+    let accuracy = |metric: &'static str, hi: f64| [0.0, 1.0].map(|kg| row(metric, kg, hi - 0.1, hi - 0.2, hi));
+    let mut rows: Vec<Table3Row> = accuracy("window_path_error", 0.09).to_vec();
+    rows.extend(accuracy("tracking_by_time", 0.1));
+    rows.extend([row("mean_sq_torque", 0.0, -0.05, -0.09, 0.02), row("mean_sq_torque", 1.0, -0.05, -0.09, 0.02)]);
     let t = read(&rows);
-    assert_eq!(t.len(), 4);
-    assert!((t[2].ci_low + 0.09).abs() < 1e-15 && t[2].metric == "mean_sq_torque" && t[2].n == 38);
-    assert_eq!(verdict_of(&t, &[], "imitation-accuracy"), Verdict::Reproduced);
+    assert_eq!(t.len(), 6);
+    assert!((t[4].ci_low + 0.09).abs() < 1e-15 && t[4].metric == "mean_sq_torque" && t[4].n == 38);
+    assert_eq!(verdict_of(&t, &[], "imitation-accuracy"), Verdict::Reproduced, "at +10% by time");
     assert_eq!(verdict_of(&t, &[], "torque-equal-imitating"), Verdict::Reproduced);
-    let worse = read(&[row("path_error", 0.0, 0.05, -0.02, 0.11), row("path_error", 1.0, -0.5, -0.6, 0.09)]);
-    assert_eq!(verdict_of(&worse, &[], "imitation-accuracy"), Verdict::Partly);
-    let refuted = read(&[row("path_error", 0.0, 0.2, 0.11, 0.3)]);
-    assert_eq!(verdict_of(&refuted, &[], "imitation-accuracy"), Verdict::Refuted);
+    // Accuracy needs the matched window both time-free and by time.
+    let both = |free: f64, by_time: f64| {
+        let mut r: Vec<Table3Row> = accuracy("window_path_error", free).to_vec();
+        r.extend(accuracy("tracking_by_time", by_time));
+        verdict_of(&read(&r), &[], "imitation-accuracy")
+    };
+    assert_eq!(both(0.09, 0.1001), Verdict::Partly, "time-free only: the path, re-timed");
+    assert_eq!(both(0.1001, 0.09), Verdict::Partly);
+    assert_eq!(both(0.3, 0.3), Verdict::Refuted);
+    // The path error over each controller's own time to goal is not the matched window.
+    let own = read(&accuracy("path_error", 0.0));
+    assert_eq!(verdict_of(&own, &[], "imitation-accuracy"), Verdict::NotTested);
     let wide = read(&[row("mean_sq_torque", 0.0, -0.08, -0.12, -0.03)]);
     assert_eq!(verdict_of(&wide, &[], "torque-equal-imitating"), Verdict::Partly);
     assert_eq!(verdict_of(&[], &[], "torque-equal-imitating"), Verdict::NotTested);
@@ -161,18 +154,7 @@ fn optimising_rule_needs_the_optimisation_the_pour_and_the_same_time() {
         let control: Vec<ImitationPour> = imitation
             .map(|msq| [0.0, 1.0].map(|kg| ImitationPour { payload_kg: kg, psm_msq: msq, dmp_msq: 100.0 }).to_vec())
             .unwrap_or_default();
-        let inputs = Inputs {
-            table3: &[],
-            summary: &summary,
-            calibrated: None,
-            lowest: &[],
-            coriolis: &[],
-            pushes: &[],
-            holds: &[],
-            refit: &[],
-            retimed: &[],
-            imitation_pour: &control,
-        };
+        let inputs = Inputs { summary: &summary, imitation_pour: &control, ..Inputs::empty() };
         let claim = judge(&inputs).into_iter().find(|c| c.id == "less-torque-optimising").unwrap();
         (claim.verdict, claim.finding)
     };
@@ -196,22 +178,7 @@ fn optimising_rule_needs_the_optimisation_the_pour_and_the_same_time() {
 /// error naming the file and the command that writes it.
 #[test]
 fn the_summary_is_read_typed_or_refused() {
-    let verdict = judge(&Inputs {
-        table3: &[],
-        summary: &[],
-        calibrated: None,
-        lowest: &[],
-        coriolis: &[],
-        pushes: &[],
-        holds: &[],
-        refit: &[],
-        retimed: &[],
-        imitation_pour: &[],
-    })
-    .into_iter()
-    .find(|c| c.id == "less-torque-optimising")
-    .unwrap()
-    .verdict;
+    let verdict = judge(&Inputs::empty()).into_iter().find(|c| c.id == "less-torque-optimising").unwrap().verdict;
     assert_eq!(verdict, Verdict::NotTested);
     let dir = std::env::temp_dir().join(format!("psm-summary-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -255,22 +222,11 @@ fn hold_row(ctl: HoldController, hold_s: f64, skipped: f64, reached: bool) -> Ho
 #[test]
 fn time_invariance_rule_needs_every_goal_and_the_path_taken_up_where_held() {
     let verdict = |holds: &[HoldRow]| {
-        judge(&Inputs {
-            table3: &[],
-            summary: &[],
-            calibrated: None,
-            lowest: &[],
-            coriolis: &[],
-            pushes: &[],
-            holds,
-            refit: &[],
-            retimed: &[],
-            imitation_pour: &[],
-        })
-        .into_iter()
-        .find(|c| c.id == "perturbation-recovery")
-        .unwrap()
-        .verdict
+        judge(&Inputs { holds, ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "perturbation-recovery")
+            .unwrap()
+            .verdict
     };
     let psm = |skipped: f64, reached: bool| {
         vec![hold_row(HoldController::Psm, 0.0, 0.002, true), hold_row(HoldController::Psm, 1.0, skipped, reached)]
@@ -293,22 +249,11 @@ fn toppra_rows_are_read_and_judged_by_the_limit_rule() {
     let committed = read_retimed(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
     assert!(committed.iter().any(|r| r.controller == "toppra" && r.steps_over.is_some()));
     let finding = |rows: &[RetimedRow]| {
-        judge(&Inputs {
-            table3: &[],
-            summary: &[],
-            calibrated: None,
-            lowest: &[],
-            coriolis: &[],
-            pushes: &[],
-            holds: &[],
-            refit: &[],
-            retimed: rows,
-            imitation_pour: &[],
-        })
-        .into_iter()
-        .find(|c| c.id == "limits-respected")
-        .unwrap()
-        .finding
+        judge(&Inputs { retimed: rows, ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "limits-respected")
+            .unwrap()
+            .finding
     };
     let toppra = |over: usize| RetimedRow {
         recording: "m10_s01_e01".into(),
@@ -341,22 +286,7 @@ fn refit_row(payload_kg: f64, controller: RefitController, steps_over: usize, re
 #[test]
 fn payload_rule_needs_the_refit_to_hold_where_the_unrefitted_psm_does_not() {
     let verdict = |refit: &[RefitRow]| {
-        judge(&Inputs {
-            table3: &[],
-            summary: &[],
-            calibrated: None,
-            lowest: &[],
-            coriolis: &[],
-            pushes: &[],
-            holds: &[],
-            refit,
-            retimed: &[],
-            imitation_pour: &[],
-        })
-        .into_iter()
-        .find(|c| c.id == "payload-adaptation")
-        .unwrap()
-        .verdict
+        judge(&Inputs { refit, ..Inputs::empty() }).into_iter().find(|c| c.id == "payload-adaptation").unwrap().verdict
     };
     let rows = |refitted_over: usize, refitted_reached: bool, control_over: usize| {
         vec![
@@ -373,4 +303,34 @@ fn payload_rule_needs_the_refit_to_hold_where_the_unrefitted_psm_does_not() {
     assert_eq!(verdict(&rows(0, false, 12)), Verdict::Refuted, "the refit misses its goal");
     // The control: the PSM not refitted, judged as the refitted one, fails.
     assert!(!judge_refit(&rows(0, true, 12), RefitController::NotRefitted).unwrap().adapts());
+}
+
+#[test]
+fn the_method_as_printed_is_judged_by_each_claims_own_rule() {
+    use psm::closed_loop::RunOptions;
+    use psm::experiments::studies::ablation::AblationRun;
+    use psm::experiments::{run_case, run_of, Case};
+    let real = run_case(&Case::new("scaption", common::scaption(), 1.0, None).unwrap(), &RunOptions::default());
+    let (psm, dmp) = (run_of(&real, Controller::Psm).unwrap().clone(), run_of(&real, Controller::Dmp).unwrap().clone());
+    // Five recordings: the variant's PSM needs `ratio` times the DMP's mean squared torque.
+    let runs_of = |variant: &'static str, ratio: f64| {
+        (0..5)
+            .map(|k| {
+                let (mut p, mut d) = (psm.clone(), dmp.clone());
+                d.metrics.as_mut().unwrap().mean_sq_torque_norm = 100.0 + 10.0 * k as f64;
+                p.metrics.as_mut().unwrap().mean_sq_torque_norm = ratio * (100.0 + 10.0 * k as f64);
+                AblationRun { variant, recording: format!("r{k}"), psm: p, dmp: d }
+            })
+            .collect::<Vec<_>>()
+    };
+    let ablation: Vec<AblationRun> =
+        [runs_of("as printed", 1.3), runs_of("+ robustness rows", 1.0), runs_of("ours (all)", 1.0)].concat();
+    let judged = |ablation: &[AblationRun]| judge(&Inputs { ablation, ..Inputs::empty() });
+    let claims = judged(&ablation);
+    let printed = |id: &str| claims.iter().find(|c| c.id == id).unwrap().as_printed.clone().unwrap();
+    let torque = printed("torque-equal-imitating");
+    assert_eq!(torque.verdict, Verdict::Refuted, "{}", torque.finding);
+    assert!(torque.finding.contains("+ robustness rows: reproduced"), "{}", torque.finding);
+    assert_eq!(printed("coriolis-small").verdict, Verdict::NotTested);
+    assert_eq!(judged(&[])[1].as_printed.clone().unwrap().verdict, Verdict::NotTested);
 }

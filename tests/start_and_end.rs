@@ -315,3 +315,39 @@ fn the_psm_keeps_the_demonstrations_timing() {
         );
     }
 }
+
+/// The figures of the settling after the demonstration's window against their closed forms: a
+/// run on the demonstrated path by time until the window's end, then past the goal by
+/// 0.2 sin(pi (t - 1)) rad along the path's direction for a second, then at the goal.
+#[test]
+fn settling_after_the_window_against_closed_forms() {
+    let model = Model::yumi(Arm::Right).unwrap();
+    let (q0, dir) = ([0.3, -1.2, 0.4, 0.5, 0.2, 0.1, 0.0], Vec7::from([0.6, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    let at = |s: f64| -> [f64; 7] { (Vec7::from(q0) + dir * s).into() };
+    let t_demo: Vec<f64> = (0..=10).map(|l| 0.1 * l as f64).collect();
+    let q_demo: Vec<[f64; 7]> = t_demo.iter().map(|&t| at(t)).collect();
+    let goal = Vec7::from(at(1.0));
+    let qs: Vec<[f64; 7]> = (0..=3000)
+        .map(|k| {
+            let t = k as f64 * 0.001;
+            match t {
+                t if t <= 1.0 => at(t),
+                t if t < 2.0 => at(1.0 + 0.2 * (std::f64::consts::PI * (t - 1.0)).sin()),
+                _ => at(1.0),
+            }
+        })
+        .collect();
+    let m = metrics(&common::record(qs, 0.001, |_| [0.0; 7]), &model, &t_demo, &q_demo, &goal, None);
+    assert!((m.overshoot_rad - 0.2).abs() < 1e-12, "overshoot {}", m.overshoot_rad);
+    // At the goal within 0.01 rad from t = 2 - asin(0.05) / pi on (the first step after it).
+    let settle = 1.0 - (0.05f64).asin() / std::f64::consts::PI;
+    let got = m.settle_after_window_s.unwrap();
+    assert!((got - settle).abs() <= 0.001, "settles {got} s after the window, closed form {settle}");
+    // Over the window the run is on the path; over its own time to goal it is off it beyond the goal.
+    assert!(m.window_path_error_mean_rad < 1e-12, "{}", m.window_path_error_mean_rad);
+    assert!(m.path_error_mean_rad > 0.01, "{}", m.path_error_mean_rad);
+    // A run that never arrives has no overshoot and no settling.
+    let away: Vec<[f64; 7]> = (0..=3000).map(|_| at(0.0)).collect();
+    let m = metrics(&common::record(away, 0.001, |_| [0.0; 7]), &model, &t_demo, &q_demo, &goal, None);
+    assert_eq!((m.overshoot_rad, m.settle_after_window_s), (0.0, None));
+}

@@ -101,6 +101,19 @@ pub struct Metrics {
     /// rest before it [N m]: the sharpest torque change the controller makes anywhere.
     #[serde(default)]
     pub torque_change_nm: f64,
+    /// The mean time-free distance to the demonstrated path over the demonstration's window only
+    /// (the same window for every controller; [`Metrics::path_error_mean_rad`] runs on to the
+    /// controller's own time to goal) [rad].
+    #[serde(default)]
+    pub window_path_error_mean_rad: f64,
+    /// The largest distance to the goal after the run first arrived within [`ARRIVAL_TOL_RAD`]
+    /// of it [rad]: how far it overshoots or leaves the goal again (0 if it never arrives).
+    #[serde(default)]
+    pub overshoot_rad: f64,
+    /// How long after the demonstration's window the run reaches its goal ([`GOAL_TOL_RAD`]),
+    /// 0 when it is there by the window's end [s] (none: never).
+    #[serde(default)]
+    pub settle_after_window_s: Option<f64>,
     /// When and why the run ended early (`Record::diverged`); absent for a run that did not.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diverged: Option<super::Divergence>,
@@ -132,6 +145,10 @@ pub fn metrics(
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
     let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) =
         path_errors(&rec.q[..path_end], q_demo, &mut ee);
+    let window_path_error_mean_rad = path_errors(&rec.q[..motion_end], q_demo, &mut ee).0;
+    let first_arrival = (0..n).find(|&k| err(k) < ARRIVAL_TOL_RAD);
+    let overshoot_rad = first_arrival.map_or(0.0, |a| (a..n).map(err).fold(0.0, f64::max));
+    let demo_duration_s = t_demo[t_demo.len() - 1] - t_demo[0];
     let mut data = Data::new(model);
     let held: [f64; 7] =
         gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
@@ -160,7 +177,7 @@ pub fn metrics(
         jerk_rms: jerk_rms(&rec.qdd_des[..motion_end], dt),
         coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
         duration_s: rec.t[n - 1],
-        demo_duration_s: t_demo[t_demo.len() - 1] - t_demo[0],
+        demo_duration_s,
         demo_time_to_goal_s: demo_arrival(t_demo, q_demo, goal),
         start_peak_nm: start.0,
         start_step_nm: start.1,
@@ -168,6 +185,9 @@ pub fn metrics(
         end_peak_nm: end.0,
         end_step_nm: end.1,
         torque_change_nm: whole.1,
+        window_path_error_mean_rad,
+        overshoot_rad,
+        settle_after_window_s: time_to_goal.filter(|_| rec.diverged.is_none()).map(|t| (t - demo_duration_s).max(0.0)),
         diverged: rec.diverged.clone(),
     }
 }
@@ -309,46 +329,6 @@ fn jerk_rms(qdd: &[[f64; 7]], dt: f64) -> f64 {
     (sum / (samples.len() - 1) as f64).sqrt()
 }
 
-/// The metric columns of the CSV tables (`sweep.csv`, `corpus.csv`), in order.
-pub const METRIC_COLUMNS: [&str; 28] = [
-    "mean_sq_torque_norm",
-    "peak_abs_torque_max",
-    "peak_abs_torque",
-    "limit_violations",
-    "worst_violation_nm",
-    "worst_violation_joint",
-    "worst_violation_t_s",
-    "limit_held",
-    "saturations",
-    "tracking_rms_rad",
-    "tracking_max_rad",
-    "ee_rms_m",
-    "time_to_goal_s",
-    "final_error_rad",
-    "path_error_mean_rad",
-    "path_error_max_rad",
-    "ee_path_error_mean_m",
-    "jerk_rms",
-    "coriolis_share",
-    "duration_s",
-    "demo_duration_s",
-    "demo_time_to_goal_s",
-    "start_peak_nm",
-    "start_step_nm",
-    "arrival_s",
-    "end_peak_nm",
-    "end_step_nm",
-    "torque_change_nm",
-];
-
-fn num(v: f64) -> String {
-    format!("{v:?}")
-}
-
-fn opt_num(v: Option<f64>) -> String {
-    v.map_or(String::new(), num)
-}
-
 /// The largest |tau_j| of the run [N m].
 pub fn peak(m: &Metrics) -> f64 {
     m.peak_abs_torque.iter().fold(0.0, |a, b| a.max(*b))
@@ -378,41 +358,4 @@ pub fn coriolis_rms_share(rec: &Record, steps: usize) -> f64 {
     } else {
         0.0
     }
-}
-
-/// The CSV cells of one run's metrics (see [`METRIC_COLUMNS`]; numbers as Rust prints an f64; `peak_abs_torque` as 7 numbers joined
-/// by `;`); empty cells when there was no run.
-pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
-    let Some(m) = metrics else { return vec![String::new(); METRIC_COLUMNS.len()] };
-    let worst = m.worst_violation;
-    vec![
-        num(m.mean_sq_torque_norm),
-        num(peak(m)),
-        m.peak_abs_torque.iter().map(|v| num(*v)).collect::<Vec<_>>().join(";"),
-        m.limit_violations.to_string(),
-        opt_num(worst.map(|w| w.0)),
-        worst.map_or(String::new(), |w| w.1.to_string()),
-        opt_num(worst.map(|w| w.2)),
-        m.limit_held.map_or(String::new(), |h| h.to_string()),
-        m.saturations.to_string(),
-        num(m.tracking_rms_rad),
-        num(m.tracking_max_rad),
-        num(m.ee_rms_m),
-        opt_num(m.time_to_goal_s),
-        num(m.final_error_rad),
-        num(m.path_error_mean_rad),
-        num(m.path_error_max_rad),
-        num(m.ee_path_error_mean_m),
-        num(m.jerk_rms),
-        num(m.coriolis_share),
-        num(m.duration_s),
-        num(m.demo_duration_s),
-        num(m.demo_time_to_goal_s),
-        num(m.start_peak_nm),
-        num(m.start_step_nm),
-        opt_num(m.arrival_s),
-        num(m.end_peak_nm),
-        num(m.end_step_nm),
-        num(m.torque_change_nm),
-    ]
 }

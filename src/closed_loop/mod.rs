@@ -10,6 +10,7 @@
 use serde::Serialize;
 
 pub mod interface;
+pub mod metric_cells;
 pub mod metrics;
 pub mod plant;
 pub mod policy;
@@ -75,7 +76,7 @@ pub struct RunOptions {
     /// Full inverse dynamics (true) or the paper's eq. 11 without Coriolis.
     pub coriolis: bool,
     /// Run on this long after the policy's nominal end [s] (a DMP learned from a repetition that
-    /// ends in motion overshoots its goal and needs ~2.5 s to settle).
+    /// ends in motion overshoots its goal and needs seconds to settle).
     pub settle_s: f64,
     /// A push, if any.
     pub push: Option<Push>,

@@ -43,15 +43,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let table3 = claims::read_table3(&read_validate_output(&table3_path)?, &table3_path)?;
     let summary = read_summary(&out.join("summary.json"))?;
     let calibrated = limits::read_calibrated(&out.join("calibrated_limit.json"))?;
-    let mut imitation_pour = Vec::new();
-    for (kg, file) in [(0.0, "tradeoff/pour.csv"), (1.0, "tradeoff/pour-1kg.csv")] {
-        let path = out.join(file);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            ExperimentError::results(&path, format!("cannot read: {e}; run `cargo run --release --bin tradeoff`"))
-        })?;
-        let (psm_msq, dmp_msq) = tradeoff::weight_zero(&text, &path)?;
-        imitation_pour.push(claims::ImitationPour { payload_kg: kg, psm_msq, dmp_msq });
-    }
+    let imitation_pour = read_imitation_pour(out)?;
     // TOPP-RA beside the PSM needs toppra and Pinocchio (scripts/compare-toppra.sh): read when
     // it has been run, reported as not measured otherwise.
     let toppra_path = out.join("limits/toppra.csv");
@@ -77,7 +69,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
 
     stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
-    let figs = ablation::figures(&ablation::ablation(&demos, 1.0, &opts));
+    let ablation_runs = ablation::ablation(&demos, 1.0, &opts);
+    let figs = ablation::figures(&ablation_runs);
     write(&out.join("ablation.csv"), &ablation::ablation_csv(&figs))?;
     write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
 
@@ -98,6 +91,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         pushes: &pushes,
         holds: &holds,
         refit: &refit,
+        ablation: &ablation_runs,
         retimed: &retimed,
         imitation_pour: &imitation_pour,
     });
@@ -115,6 +109,21 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// The trade-off's weight-0 PSM on the pour at 0 and 1 kg (`tradeoff/pour.csv`,
+/// `tradeoff/pour-1kg.csv` under `out`): the optimising claim's control.
+fn read_imitation_pour(out: &Path) -> Result<Vec<claims::ImitationPour>, ExperimentError> {
+    let mut imitation_pour = Vec::new();
+    for (kg, file) in [(0.0, "tradeoff/pour.csv"), (1.0, "tradeoff/pour-1kg.csv")] {
+        let path = out.join(file);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            ExperimentError::results(&path, format!("cannot read: {e}; run `cargo run --release --bin tradeoff`"))
+        })?;
+        let (psm_msq, dmp_msq) = tradeoff::weight_zero(&text, &path)?;
+        imitation_pour.push(claims::ImitationPour { payload_kg: kg, psm_msq, dmp_msq });
+    }
+    Ok(imitation_pour)
 }
 
 /// The payload study on `one` (the recording at `path`) under the lowest limit its PSM holds at

@@ -17,7 +17,7 @@ use sha2::{Digest, Sha256};
 pub mod grid;
 pub mod outputs;
 
-pub use crate::closed_loop::metrics::METRIC_COLUMNS;
+pub use crate::closed_loop::metric_cells::METRIC_COLUMNS;
 pub use grid::{apply, cases, parse_set, parse_shard, parse_values, valid_keys};
 pub use outputs::write_outputs;
 

@@ -8,7 +8,8 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::{file_error, write_file, Axis, CaseFile, SweepError};
-use crate::closed_loop::metrics::{metric_cells, peak, METRIC_COLUMNS};
+use crate::closed_loop::metric_cells::{metric_cells, METRIC_COLUMNS};
+use crate::closed_loop::metrics::peak;
 use crate::experiments::plots::{SweepPoint, SweepSeries};
 use crate::experiments::Controller;
 use crate::experiments::RunSummary;

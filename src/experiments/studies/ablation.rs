@@ -3,15 +3,20 @@
 //! no roughness term, eq. 9 with d = K_e = 0, none of the robustness rows and smoothing of docs/psm.md), then
 //! with each repair switched on alone, then our preset (all of them), on every recording given,
 //! PSM and DMP in MuJoCo: fits solved, runs with motor clamps, goal reached, mean ||tau||^2
-//! against the DMP on the same file, path error. `ablation.csv`, `ablation.md` (docs/results.md).
+//! against the DMP on the same file, path error. The DMP is the baseline of every variant: learned
+//! once per recording and tracked with our gains (a variant's gains, e.g. the printed d = 0, are
+//! the PSM's and would leave the DMP's tracking undamped). `ablation.csv`, `ablation.md`
+//! (docs/results.md).
 use rayon::prelude::*;
 
 use super::stats::median;
+use crate::closed_loop::Rig;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{run_case, run_of, Case, RunSummary};
+use crate::experiments::run::case::{fit_psm, run_case, run_of, run_psm, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
 use crate::phase_space::config::{Basis, PsmConfig};
+use crate::robot::Payload;
 
 /// The variants: name, what it changes, the config.
 pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
@@ -65,26 +70,31 @@ pub struct AblationRun {
     pub recording: String,
     /// The PSM row.
     pub psm: RunSummary,
-    /// The DMP row (the same for every variant).
+    /// The DMP row (the same for every variant: our gains).
     pub dmp: RunSummary,
 }
 
-/// Every variant on every recording (`name`, demonstration) at `payload_kg`, in parallel.
+/// Every variant on every recording (`name`, demonstration) at `payload_kg`, in parallel: each
+/// variant's PSM beside the DMP of our preset's case on the same recording.
 pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOptions) -> Vec<AblationRun> {
     let vs = variants();
+    let case = |d: usize, v: usize| Case {
+        preset: Some(vs[v].0.replace(' ', "")),
+        ..Case::with_config("scaption", demos[d].1.clone(), vs[v].2.clone().with_payload(payload_kg))
+    };
+    let ours = vs.iter().position(|v| v.0 == "ours (all)").expect("our preset is a variant");
+    let baseline: Vec<Option<RunSummary>> = (0..demos.len())
+        .into_par_iter()
+        .map(|d| run_of(&run_case(&case(d, ours), opts), Controller::Dmp).cloned())
+        .collect();
     let jobs: Vec<(usize, usize)> = (0..demos.len()).flat_map(|d| (0..vs.len()).map(move |v| (d, v))).collect();
     jobs.par_iter()
         .filter_map(|&(d, v)| {
-            let (name, demo) = &demos[d];
-            let (variant, _, cfg) = &vs[v];
-            let case = Case {
-                preset: Some(variant.replace(' ', "")),
-                ..Case::with_config("scaption", demo.clone(), cfg.clone().with_payload(payload_kg))
-            };
-            let rows = run_case(&case, opts);
-            let psm = run_of(&rows, Controller::Psm)?.clone();
-            let dmp = run_of(&rows, Controller::Dmp)?.clone();
-            Some(AblationRun { variant, recording: name.clone(), psm, dmp })
+            let c = case(d, v);
+            let mut rig = Rig::yumi(c.demo.arm, Payload::new(payload_kg)).ok()?;
+            let target = Target::of(&c, &rig.model);
+            let (psm, _) = run_psm(&c, &fit_psm(&c.config, &rig.model, &target), &mut rig, &target, opts);
+            Some(AblationRun { variant: vs[v].0, recording: demos[d].0.clone(), psm, dmp: baseline[d].clone()? })
         })
         .collect()
 }

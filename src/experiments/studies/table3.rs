@@ -18,7 +18,7 @@ use crate::experiments::run::run_key::Controller;
 
 /// Bootstrap resamples per interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
-/// Seed of the bootstrap's generator (ChaCha8).
+/// Seed of the bootstrap's generators (ChaCha8), mixed with each row's key.
 pub const BOOTSTRAP_SEED: u64 = 20_261_216;
 
 /// A metric of the table: name, unit, value of a run.
@@ -26,10 +26,12 @@ pub type Metric = (&'static str, &'static str, fn(&Metrics) -> Option<f64>);
 
 /// The metrics of the table: name (the CSV's `metric`), unit, and the value of a run (`None`:
 /// the run has none, e.g. a goal never reached).
-pub const METRICS: [Metric; 4] = [
+pub const METRICS: [Metric; 6] = [
     ("mean_sq_torque", "N^2 m^2", |m| Some(m.mean_sq_torque_norm)),
     ("peak_torque", "N m", |m| Some(peak(m))),
     ("path_error", "rad", |m| Some(m.path_error_mean_rad)),
+    ("window_path_error", "rad", |m| Some(m.window_path_error_mean_rad)),
+    ("tracking_by_time", "rad", |m| Some(m.tracking_rms_rad)),
     ("time_to_goal", "s", |m| m.time_to_goal_s),
 ];
 
@@ -81,6 +83,13 @@ pub fn bootstrap_ci(psm: &[f64], dmp: &[f64], rng: &mut rand_chacha::ChaCha8Rng)
     (at(0.025), at(0.975))
 }
 
+/// The bootstrap seed of one row: [`BOOTSTRAP_SEED`] mixed with the FNV-1a hash of its key.
+fn row_seed(motion: &str, payload_kg: f64, metric: &str, subject: &str) -> u64 {
+    let key = format!("{motion}|{payload_kg:?}|{metric}|{subject}");
+    let hash = key.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    BOOTSTRAP_SEED ^ hash
+}
+
 /// A recording's PSM and DMP metrics.
 type Pair<'a> = (Option<&'a Metrics>, Option<&'a Metrics>);
 
@@ -100,7 +109,6 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
             Controller::Reference => {}
         }
     }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
     let mut out = Vec::new();
     for ((motion, kg), recs) in &groups {
         let payload_kg = f64::from_bits(*kg);
@@ -119,6 +127,8 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
             keys.push("all".into());
             for key in keys {
                 let Some((p, d)) = by_subject.get(&key) else { continue };
+                // Each row its own stream: a row's interval does not move when others are added.
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(row_seed(motion, payload_kg, metric, &key));
                 let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
                 let (pm, dm) = (mean(p), mean(d));
                 out.push(Table3Row {

@@ -9,6 +9,7 @@ use std::path::Path;
 use serde::Serialize;
 
 mod payload;
+mod printed;
 mod recovery;
 pub use payload::{judge_refit, RefitJudgement};
 pub use recovery::{judge_holds, HoldJudgement, SKIP_MARGIN};
@@ -17,6 +18,7 @@ mod rules;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::SummaryRow;
 use crate::experiments::run::run_key::Controller;
+use crate::experiments::studies::ablation::AblationRun;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
 use crate::experiments::studies::hold::HoldRow;
 use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit, RetimedRow};
@@ -76,6 +78,17 @@ pub struct Claim {
     pub finding: String,
     /// The figures.
     pub evidence: Vec<Evidence>,
+    /// The same rule on the method as printed (`printed`), set by [`judge`].
+    pub as_printed: Option<AsPrinted>,
+}
+
+/// A claim judged on the method as printed.
+#[derive(Debug, Clone, Serialize)]
+pub struct AsPrinted {
+    /// The verdict (not tested where no study runs the method as printed).
+    pub verdict: Verdict,
+    /// What the figures say, and the verdicts with each repair added alone.
+    pub finding: String,
 }
 
 /// One row of `corpus/table3.csv` as the claims read it.
@@ -157,11 +170,33 @@ pub struct Inputs<'a> {
     pub holds: &'a [HoldRow],
     /// `payload_refit.csv`'s rows.
     pub refit: &'a [RefitRow],
+    /// The ablation's runs (the method as printed and with each repair, 1 kg, every scaption
+    /// recording).
+    pub ablation: &'a [AblationRun],
     /// `limits/toppra.csv`'s rows (`scripts/compare-toppra.sh`; empty: not measured).
     pub retimed: &'a [RetimedRow],
     /// The pure-imitation (weight-0) PSM on the pour, per payload, from the trade-off
     /// (`tradeoff/pour.csv`, `tradeoff/pour-1kg.csv`): the control of the optimising claim.
     pub imitation_pour: &'a [ImitationPour],
+}
+
+impl Inputs<'_> {
+    /// No figures at all: every claim not tested (a start for inputs with a few figures set).
+    pub fn empty() -> Self {
+        Inputs {
+            table3: &[],
+            summary: &[],
+            calibrated: None,
+            lowest: &[],
+            coriolis: &[],
+            pushes: &[],
+            holds: &[],
+            refit: &[],
+            ablation: &[],
+            retimed: &[],
+            imitation_pour: &[],
+        }
+    }
 }
 
 /// The weight-0 PSM (pure imitation, no torque or jerk term) on the synthetic pour, beside the
@@ -198,7 +233,7 @@ fn plain<'a>(
 
 /// Every claim, judged (the rules: `rules`, one function per claim).
 pub fn judge(i: &Inputs) -> Vec<Claim> {
-    vec![
+    let mut claims = vec![
         rules::imitation_accuracy(i),
         rules::torque_equal_imitating(i),
         rules::less_torque_optimising(i),
@@ -206,7 +241,11 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         payload::payload_adaptation(i),
         recovery::perturbation_recovery(i),
         rules::coriolis_small(i),
-    ]
+    ];
+    for c in &mut claims {
+        c.as_printed = Some(printed::as_printed(c.id, i.ablation));
+    }
+    claims
 }
 
 /// A relative difference as a signed percentage.
@@ -227,9 +266,19 @@ pub fn claims_json(claims: &[Claim]) -> String {
 
 /// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
 pub fn claims_table(claims: &[Claim]) -> String {
-    let mut s = String::from("| claim | paper | verdict | what we measured |\n|---|---|---|---|\n");
+    let mut s =
+        String::from("| claim | paper | verdict | what we measured | the method as printed |\n|---|---|---|---|---|\n");
     for c in claims {
-        s.push_str(&format!("| {} | {} | **{}** | {} |\n", c.claim, c.paper, c.verdict.word(), c.finding));
+        let printed =
+            c.as_printed.as_ref().map_or("-".to_string(), |p| format!("**{}**: {}", p.verdict.word(), p.finding));
+        s.push_str(&format!(
+            "| {} | {} | **{}** | {} | {} |\n",
+            c.claim,
+            c.paper,
+            c.verdict.word(),
+            c.finding,
+            printed
+        ));
     }
     s
 }
@@ -241,11 +290,12 @@ pub fn claims_md(claims: &[Claim]) -> String {
     s.push_str("\n## Rules and figures\n\n");
     for c in claims {
         s.push_str(&format!(
-            "### {} (`{}`): {}\n\nRule: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            "### {} (`{}`): {}\n\nRule: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
             c.claim,
             c.id,
             c.verdict.word(),
-            c.rule
+            c.rule,
+            c.as_printed.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding))
         ));
         for e in &c.evidence {
             s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));

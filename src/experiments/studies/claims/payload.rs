@@ -110,5 +110,6 @@ pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
         rule: "reproduced when, under a limit that binds at the heaviest payload, the PSM refitted for each payload holds the limit (0 MuJoCo steps over) and reaches its goal at every payload while the PSM fitted without payload and not refitted (the control) does not; partly when the control holds too (the limit did not need the adaptation); refuted when the refitted PSM breaks the limit or misses a goal",
         finding,
         evidence,
+        as_printed: None,
     }
 }

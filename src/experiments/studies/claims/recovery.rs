@@ -113,5 +113,6 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
         rule: "reproduced when the PSM reaches its goal after every push (saturating or not) and every hold, and after every hold takes up the path where it was held (skips at most 1% more of the demonstrated path's arc length than unheld; a demonstrated sample is skipped when the run never passes within 0.05 rad of it); partly when it reaches every goal but skips path after a hold; refuted when it misses a goal. The same rule fails the DMP read by the clock",
         finding,
         evidence,
+        as_printed: None,
     }
 }

@@ -14,7 +14,7 @@ pub use checks::corpus_checks;
 pub use pairs::psm_dmp_rows;
 pub use tables::{corpus_figures, corpus_md, runs_outside, RunsOutside};
 
-use crate::closed_loop::metrics::{metric_cells, METRIC_COLUMNS};
+use crate::closed_loop::metric_cells::{metric_cells, METRIC_COLUMNS};
 use crate::closed_loop::RunOptions;
 use crate::correspondence::Mapping;
 use crate::demo::corpus::{part_of, Part};

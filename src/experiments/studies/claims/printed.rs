@@ -1,0 +1,99 @@
+//! Each claim judged on the method as printed, by the claim's own rule: the ablation's runs
+//! (`ablation`: every scaption recording at 1 kg, the method as printed and with each repair
+//! added alone, beside the DMP) turned into Table III rows with the same paired bootstrap, then
+//! the rule. The verdicts with each repair added alone say which repairs a verdict depends on.
+//! Claims whose studies run our method only are not tested for the method as printed.
+use super::{rules, AsPrinted, Inputs, Verdict, T3};
+use crate::closed_loop::Metrics;
+use crate::experiments::studies::ablation::{variants, AblationRun};
+use crate::experiments::studies::table3::{bootstrap_ci, METRICS};
+use rand::SeedableRng;
+
+/// The ablation's variant name of the method as printed, and of ours.
+const PRINTED: &str = "as printed";
+const OURS: &str = "ours (all)";
+/// The seed of the printed rows' bootstrap.
+const SEED: u64 = 20_261_220;
+
+/// Table III rows (scaption, every subject) of `variant` among `runs`: its PSM against the DMP
+/// on the same recordings, every metric of the table.
+fn rows_of(runs: &[AblationRun], variant: &str) -> Vec<T3> {
+    let pairs: Vec<(&Metrics, &Metrics)> = runs
+        .iter()
+        .filter(|r| r.variant == variant)
+        .filter_map(|r| Some((r.psm.metrics.as_ref()?, r.dmp.metrics.as_ref()?)))
+        .collect();
+    let payload_kg = runs.iter().find(|r| r.variant == variant).map_or(f64::NAN, |r| r.psm.payload_kg);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(SEED);
+    METRICS
+        .iter()
+        .filter_map(|(metric, _, value)| {
+            let (p, d): (Vec<f64>, Vec<f64>) = pairs.iter().filter_map(|(p, d)| Some((value(p)?, value(d)?))).unzip();
+            if p.is_empty() {
+                return None;
+            }
+            let (ci_low, ci_high) = bootstrap_ci(&p, &d, &mut rng);
+            let (pm, dm) = (p.iter().sum::<f64>() / p.len() as f64, d.iter().sum::<f64>() / d.len() as f64);
+            Some(T3 {
+                motion: "scaption".into(),
+                payload_kg,
+                metric: metric.to_string(),
+                subject: "all".into(),
+                n: p.len(),
+                psm_mean: pm,
+                dmp_mean: dm,
+                rel_diff: pm / dm - 1.0,
+                ci_low,
+                ci_high,
+            })
+        })
+        .collect()
+}
+
+/// The rule of the claim `id` on Table III rows `table3` alone; none for a claim whose rule
+/// reads other studies.
+fn verdict_on(id: &str, table3: &[T3]) -> Option<(Verdict, String)> {
+    let i = Inputs { table3, ..Inputs::empty() };
+    let c = match id {
+        "imitation-accuracy" => rules::imitation_accuracy(&i),
+        "torque-equal-imitating" => rules::torque_equal_imitating(&i),
+        _ => return None,
+    };
+    Some((c.verdict, c.finding))
+}
+
+/// Claim `id` judged on the method as printed.
+pub(super) fn as_printed(id: &str, runs: &[AblationRun]) -> AsPrinted {
+    let Some((verdict, finding)) = verdict_on(id, &rows_of(runs, PRINTED)) else {
+        return AsPrinted {
+            verdict: Verdict::NotTested,
+            finding: "the study behind this claim runs our method only".into(),
+        };
+    };
+    if runs.iter().all(|r| r.variant != PRINTED) {
+        return AsPrinted { verdict: Verdict::NotTested, finding: "no ablation run".into() };
+    }
+    let printed = runs.iter().filter(|r| r.variant == PRINTED);
+    let (n, reached, clamped) = printed.fold((0, 0, 0), |(n, g, c), r| {
+        let m = r.psm.metrics.as_ref();
+        (
+            n + 1,
+            g + usize::from(m.is_some_and(|m| m.time_to_goal_s.is_some())),
+            c + usize::from(m.is_some_and(|m| m.saturations > 0)),
+        )
+    });
+    let repairs = variants()
+        .iter()
+        .filter(|(v, _, _)| *v != PRINTED && *v != OURS)
+        .filter_map(|(v, _, _)| {
+            verdict_on(id, &rows_of(runs, v)).map(|(verdict, _)| format!("{v}: {}", verdict.word()))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    AsPrinted {
+        verdict,
+        finding: format!(
+            "{finding} (at 1 kg only; the PSM reaches its goal in {reached} of {n} runs, {clamped} with motor clamps). With each repair added alone: {repairs}"
+        ),
+    }
+}
