@@ -8,7 +8,7 @@ use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::synthetic::{HumanArm, Motion, POUR_DWELL_S};
 use psm::demo::Demonstration;
 use psm::experiments::task::{self, Task, POUR_DWELL_FRACTION};
-use psm::experiments::tradeoff::{choose, Row, WEIGHTS};
+use psm::experiments::tradeoff::{choose, dominated_by, Row, WEIGHTS};
 use psm::experiments::{run_case, Case};
 use psm::phase_space::config::{PsmConfig, POUR_WEIGHT};
 use psm::phase_space::fit::algorithm2::fit;
@@ -129,6 +129,7 @@ fn row(weight: f64, saving: f64, ee: f64, task: f64) -> Row {
         dmp_msq: 100.0,
         ee_path_error_mean_m: ee,
         jerk_rms: 1.0,
+        fit_msq: 100.0 * (1.0 - saving),
         task_success: task,
         failed: 0,
     }
@@ -151,6 +152,23 @@ fn trade_off_choice_at_its_thresholds() {
     assert_eq!(choose(&[&low, &high]), Some(b));
     assert_eq!(choose(&[&[row(a, 0.1, 0.05, 1.0)]]), None);
     assert!(WEIGHTS.contains(&POUR_WEIGHT), "the preset is a member of the swept family");
+}
+
+#[test]
+fn dominated_points_of_the_trade_off_are_marked() {
+    // (torque saving, path error): b saves less than a at a larger error, so a dominates it; c
+    // saves more at a larger error (the front); d ties a's error with less saving; e equals c.
+    let t = [
+        row(0.0, 0.10, 0.01, 1.0),
+        row(0.1, 0.05, 0.02, 1.0),
+        row(1.0, 0.30, 0.05, 1.0),
+        row(2.0, 0.08, 0.01, 1.0),
+        row(3.0, 0.30, 0.05, 1.0),
+    ];
+    assert_eq!(dominated_by(&t), vec![None, Some(0.0), None, Some(0.0), None]);
+    // A row without a run neither dominates nor is dominated.
+    let failed = Row { psm_msq: f64::NAN, ..row(5.0, 0.0, 0.0, 0.0) };
+    assert_eq!(dominated_by(&[row(0.0, 0.1, 0.01, 1.0), failed]), vec![None, None]);
 }
 
 #[test]

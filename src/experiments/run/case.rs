@@ -316,6 +316,13 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Vec<RunSummary> {
 
 /// As [`run_case`], keeping what the files are written from, to write them later (or not).
 pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
+    run_case_fitted(case, opts, None)
+}
+
+/// As [`run_case_kept`], the PSM `fitted` already (on the URDF's model with the case's payload,
+/// as `fit_psm` on the case's rig would) when given: a caller that needs the fit's report fits
+/// once.
+pub fn run_case_fitted(case: &Case, opts: &RunOptions, fitted: Option<&FittedPsm>) -> CaseRuns {
     let opts = RunOptions { push: case.push.or(opts.push), ..opts.clone() };
     // The two controllers are independent: each runs on its own rig, at once.
     let rig = || Rig::yumi(case.demo.arm, Payload::new(case.payload_kg()));
@@ -332,8 +339,13 @@ pub fn run_case_kept(case: &Case, opts: &RunOptions) -> CaseRuns {
         }
     };
     let target = Target::of(case, &rig.model);
-    let ((psm_row, psm_rec), (dmp_row, dmp_rec)) =
-        rayon::join(|| psm_run(case, &mut rig, &target, &opts), || dmp_run(case, &mut dmp_rig, &target, &opts));
+    let ((psm_row, psm_rec), (dmp_row, dmp_rec)) = rayon::join(
+        || match fitted {
+            Some(f) => run_psm(case, f, &mut rig, &target, &opts),
+            None => psm_run(case, &mut rig, &target, &opts),
+        },
+        || dmp_run(case, &mut dmp_rig, &target, &opts),
+    );
     let (mut rows, mut records) = (vec![psm_row, dmp_row], vec![psm_rec, Some(dmp_rec)]);
     if let Some((row, rec)) = run_reference(case, &mut rig, &target, &opts) {
         rows.push(row);

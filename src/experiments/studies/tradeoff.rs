@@ -10,13 +10,16 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::closed_loop::Rig;
 use crate::closed_loop::{Metrics, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{run_case, run_of, Case, RunSummary};
+use crate::experiments::run::case::{run_case, run_case_fitted, run_of, Case, FitOutcome, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::run::task::Task;
 use crate::phase_space::config::PsmConfig;
+use crate::phase_space::fit::algorithm2::fit;
+use crate::robot::Payload;
 
 /// The weights swept, from pure imitation (0) to torque-dominant.
 pub const WEIGHTS: [f64; 11] = [0.0, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 0.1, 1.0, 10.0];
@@ -34,6 +37,10 @@ pub struct Row {
     pub ee_path_error_mean_m: f64,
     /// PSM commanded jerk RMS [rad/s^3].
     pub jerk_rms: f64,
+    /// The fit's own squared torque (C2: the model's ||tau||^2 at the fit's samples along the
+    /// learned motion, eq. 11 or full model as configured), per sample, the mean over the
+    /// recordings [N^2 m^2]: what the optimisation sees, beside what MuJoCo measures (`psm_msq`).
+    pub fit_msq: f64,
     /// The share of the recordings whose PSM run did the task: the pour measure
     /// (`experiments::task`) on the pour; reaching the goal on scaption, which has no task beyond
     /// its path. Fits that fail count as failures.
@@ -71,7 +78,7 @@ pub fn weight_zero(text: &str, path: &Path) -> Result<(f64, f64), ExperimentErro
 
 /// The runs of one weight on `demos` at `payload_kg`, `task` judged where given.
 fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option<Task>, motion: &str) -> Row {
-    let runs: Vec<Vec<RunSummary>> = demos
+    let runs: Vec<(Vec<RunSummary>, Option<f64>)> = demos
         .par_iter()
         .map(|d| {
             let case = Case {
@@ -82,9 +89,22 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
                 Some(t) => case.with_task(t),
                 None => case,
             };
-            run_case(&case, &RunOptions::default())
+            let Ok(rig) = Rig::yumi(case.demo.arm, Payload::new(payload_kg)) else {
+                return (run_case(&case, &RunOptions::default()), None);
+            };
+            let target = Target::of(&case, &rig.model);
+            let (fitted, fit_msq) = match fit(&rig.model, &target.c.t, &target.c.q, &case.config) {
+                Ok((policy, report)) => {
+                    let msq = fit_torque_per_sample(&report);
+                    (Ok((policy, FitOutcome::Fitted { status: report.status() })), Some(msq))
+                }
+                Err(e) => (Err(FitOutcome::of(&e)), None),
+            };
+            (run_case_fitted(&case, &RunOptions::default(), Some(&fitted)).rows, fit_msq)
         })
         .collect();
+    let fit_msqs: Vec<f64> = runs.iter().filter_map(|(_, m)| *m).collect();
+    let runs: Vec<Vec<RunSummary>> = runs.into_iter().map(|(r, _)| r).collect();
     let metric = |rows: &[RunSummary], c: Controller| run_of(rows, c).and_then(|r| r.metrics.clone());
     let pairs: Vec<(Option<Metrics>, Metrics, bool)> = runs
         .iter()
@@ -112,9 +132,16 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
         dmp_msq: mean(&|(_, d)| d.mean_sq_torque_norm),
         ee_path_error_mean_m: mean(&|(p, _)| p.ee_path_error_mean_m),
         jerk_rms: mean(&|(p, _)| p.jerk_rms),
+        fit_msq: if fit_msqs.is_empty() { f64::NAN } else { fit_msqs.iter().sum::<f64>() / fit_msqs.len() as f64 },
         task_success: pairs.iter().filter(|p| p.2).count() as f64 / pairs.len() as f64,
         failed: pairs.len() - ran.len(),
     }
+}
+
+/// The fit's C2 per sample: the sub-movements' sums over the number of their samples.
+fn fit_torque_per_sample(report: &crate::phase_space::fit::report::FitReport) -> f64 {
+    let samples: usize = report.sub_movements.iter().map(|s| s.frames.1 - s.frames.0 + 1).sum();
+    report.sub_movements.iter().map(|s| s.terms.c2).sum::<f64>() / samples.max(1) as f64
 }
 
 /// The trade-off on `demos` (one row per weight of [`WEIGHTS`]), judged on `task` where given.
@@ -157,13 +184,38 @@ pub fn choose(tables: &[&[Row]]) -> Option<f64> {
     WEIGHTS.iter().copied().filter(|&w| ok(w)).max_by(|&a, &b| saving(a).total_cmp(&saving(b)))
 }
 
-/// A table as CSV: `weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success`.
+/// For each row of `rows`, the smallest weight of another row that dominates it: no more PSM
+/// torque and no more end-effector path error, and less of one (none: the row is on the front).
+/// Rows without a run (NaN figures) neither dominate nor are dominated.
+pub fn dominated_by(rows: &[Row]) -> Vec<Option<f64>> {
+    let ok = |r: &Row| r.psm_msq.is_finite() && r.ee_path_error_mean_m.is_finite();
+    rows.iter()
+        .map(|r| {
+            rows.iter()
+                .filter(|o| ok(o) && ok(r) && o.weight != r.weight)
+                .filter(|o| o.psm_msq <= r.psm_msq && o.ee_path_error_mean_m <= r.ee_path_error_mean_m)
+                .filter(|o| o.psm_msq < r.psm_msq || o.ee_path_error_mean_m < r.ee_path_error_mean_m)
+                .map(|o| o.weight)
+                .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.min(w))))
+        })
+        .collect()
+}
+
+/// A table as CSV: `weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success,dominated_by,fit_msq`.
 pub fn csv(rows: &[Row]) -> String {
-    let mut s = String::from("weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success\n");
-    for r in rows {
+    let mut s =
+        String::from("weight,psm_msq,dmp_msq,ee_path_error_mean_m,jerk_rms,task_success,dominated_by,fit_msq\n");
+    for (r, d) in rows.iter().zip(dominated_by(rows)) {
         s.push_str(&format!(
-            "{:?},{:?},{:?},{:?},{:?},{:?}\n",
-            r.weight, r.psm_msq, r.dmp_msq, r.ee_path_error_mean_m, r.jerk_rms, r.task_success
+            "{:?},{:?},{:?},{:?},{:?},{:?},{},{:?}\n",
+            r.weight,
+            r.psm_msq,
+            r.dmp_msq,
+            r.ee_path_error_mean_m,
+            r.jerk_rms,
+            r.task_success,
+            d.map_or(String::new(), |w| format!("{w:?}")),
+            r.fit_msq
         ));
     }
     s
@@ -171,11 +223,11 @@ pub fn csv(rows: &[Row]) -> String {
 
 /// A table as markdown, with the saving and the fits that failed.
 pub fn markdown(title: &str, rows: &[Row], chosen: Option<f64>) -> String {
-    let mut s = format!("### {title}\n\n| weight | PSM mean ||tau||^2 | DMP | saving | ee path error [m] | jerk RMS [rad/s^3] | task success | failed fits |\n|---|---|---|---|---|---|---|---|\n");
-    for r in rows {
+    let mut s = format!("### {title}\n\n| weight | PSM mean ||tau||^2 | DMP | saving | ee path error [m] | jerk RMS [rad/s^3] | task success | failed fits | dominated by | the fit's own ||tau||^2 per sample |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for (r, d) in rows.iter().zip(dominated_by(rows)) {
         let mark = if Some(r.weight) == chosen { " (chosen)" } else { "" };
         s.push_str(&format!(
-            "| {}{mark} | {:.1} | {:.1} | {:.1}% | {:.4} | {:.1} | {:.0}% | {} |\n",
+            "| {}{mark} | {:.1} | {:.1} | {:.1}% | {:.4} | {:.1} | {:.0}% | {} | {} | {:.1} |\n",
             r.weight,
             r.psm_msq,
             r.dmp_msq,
@@ -183,7 +235,9 @@ pub fn markdown(title: &str, rows: &[Row], chosen: Option<f64>) -> String {
             r.ee_path_error_mean_m,
             r.jerk_rms,
             100.0 * r.task_success,
-            r.failed
+            r.failed,
+            d.map_or("-".to_string(), |w| format!("weight {w}")),
+            r.fit_msq
         ));
     }
     s
