@@ -316,12 +316,7 @@ impl Sim {
         non_negative("hold stiffness", k)?;
         non_negative("hold damping", d)?;
         self.release_joints();
-        let idx = self.arm(arm);
-        let (jnt, qpos, dof): ([usize; 7], [usize; 7], [usize; 7]) = (
-            std::array::from_fn(|i| idx.jnt[i]),
-            std::array::from_fn(|i| idx.qpos[i]),
-            std::array::from_fn(|i| idx.dof[i]),
-        );
+        let (jnt, qpos, dof) = self.spring_indices(arm);
         // SAFETY: values only.
         let m = unsafe { self.data.model_mut() };
         let saved = Springs {
@@ -342,12 +337,7 @@ impl Sim {
     /// it. Nothing when no hold is under way.
     pub fn release_joints(&mut self) {
         let Some((arm, saved)) = self.held.take() else { return };
-        let idx = self.arm(arm);
-        let (jnt, qpos, dof): ([usize; 7], [usize; 7], [usize; 7]) = (
-            std::array::from_fn(|i| idx.jnt[i]),
-            std::array::from_fn(|i| idx.qpos[i]),
-            std::array::from_fn(|i| idx.dof[i]),
-        );
+        let (jnt, qpos, dof) = self.spring_indices(arm);
         // SAFETY: values only.
         let m = unsafe { self.data.model_mut() };
         for i in 0..7 {
@@ -355,6 +345,12 @@ impl Sim {
             m.qpos_spring_mut()[qpos[i]] = saved.pose[i];
             m.dof_damping_mut()[dof[i]] = saved.damping[i];
         }
+    }
+
+    /// `arm`'s joint ids, qpos addresses and dof addresses, copied (a hold allocates nothing).
+    fn spring_indices(&self, arm: Arm) -> ([usize; 7], [usize; 7], [usize; 7]) {
+        let idx = self.arm(arm);
+        (std::array::from_fn(|i| idx.jnt[i]), std::array::from_fn(|i| idx.qpos[i]), std::array::from_fn(|i| idx.dof[i]))
     }
 
     /// Number of active contacts after the last forward pass.
