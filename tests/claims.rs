@@ -334,3 +334,34 @@ fn the_method_as_printed_is_judged_by_each_claims_own_rule() {
     assert_eq!(printed("coriolis-small").verdict, Verdict::NotTested);
     assert_eq!(judged(&[])[1].as_printed.clone().unwrap().verdict, Verdict::NotTested);
 }
+
+#[test]
+fn every_claim_is_judged_again_on_the_evaluation_recordings() {
+    let on = |subject: &str, rel: f64| {
+        [0.0, 1.0]
+            .map(|kg| Table3Row { subject: subject.into(), ..row("mean_sq_torque", kg, rel, rel - 0.02, rel + 0.02) })
+    };
+    let mut rows = on("all", -0.03).to_vec();
+    rows.extend(on("evaluation", 0.3));
+    let t = read(&rows);
+    let claims = judge(&Inputs { table3: &t, ..Inputs::empty() });
+    let torque = claims.iter().find(|c| c.id == "torque-equal-imitating").unwrap();
+    assert_eq!(torque.verdict, Verdict::Reproduced, "over every recording");
+    assert_eq!(torque.on_evaluation.as_ref().unwrap().verdict, Verdict::Refuted, "held out it needs 30% more");
+    let coriolis = claims.iter().find(|c| c.id == "coriolis-small").unwrap();
+    assert_eq!(coriolis.on_evaluation.as_ref().unwrap().verdict, Verdict::NotTested);
+    // The table shows it in its own column, before the method as printed.
+    let table = psm::experiments::claims::claims_table(&claims);
+    assert!(table.starts_with(
+        "| claim | paper | verdict | what we measured | on the evaluation recordings | the method as printed |"
+    ));
+    assert!(
+        table.lines().nth(3).unwrap().contains("| **reproduced** | 0 kg: PSM")
+            && table.lines().nth(3).unwrap().contains("| **refuted**: 0 kg"),
+        "{table}"
+    );
+    // Without evaluation rows nothing is judged held out.
+    let only_all = read(&on("all", -0.03));
+    let claims = judge(&Inputs { table3: &only_all, ..Inputs::empty() });
+    assert_eq!(claims[1].on_evaluation.as_ref().unwrap().verdict, Verdict::NotTested);
+}

@@ -44,7 +44,7 @@ pub struct Table3Row {
     pub payload_kg: f64,
     /// The metric (one of [`METRICS`]).
     pub metric: &'static str,
-    /// The subject (`s01`, ...) or `all`.
+    /// The subject (`s01`, ...), a part of the declared split (`tuning`, `evaluation`) or `all`.
     pub subject: String,
     /// Recordings with both runs and the metric.
     pub n: usize,
@@ -116,15 +116,18 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
             let mut by_subject: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
             for (rec, (p, d)) in recs {
                 if let (Some(p), Some(d)) = (p.and_then(value), d.and_then(value)) {
-                    for key in [subject(rec), "all".to_string()] {
+                    let part = crate::demo::corpus::part_of(rec).to_string();
+                    for key in [subject(rec), part, "all".to_string()] {
                         let e = by_subject.entry(key).or_default();
                         e.0.push(p);
                         e.1.push(d);
                     }
                 }
             }
-            let mut keys: Vec<String> = by_subject.keys().filter(|k| *k != "all").cloned().collect();
-            keys.push("all".into());
+            // Subjects, then the parts of the declared split, then every recording.
+            let groups = ["tuning", "evaluation", "all"];
+            let mut keys: Vec<String> = by_subject.keys().filter(|k| !groups.contains(&k.as_str())).cloned().collect();
+            keys.extend(groups.iter().filter(|g| by_subject.contains_key(**g)).map(|g| g.to_string()));
             for key in keys {
                 let Some((p, d)) = by_subject.get(&key) else { continue };
                 // Each row its own stream: a row's interval does not move when others are added.

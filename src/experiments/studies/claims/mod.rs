@@ -79,12 +79,14 @@ pub struct Claim {
     /// The figures.
     pub evidence: Vec<Evidence>,
     /// The same rule on the method as printed (`printed`), set by [`judge`].
-    pub as_printed: Option<AsPrinted>,
+    pub as_printed: Option<Judgement>,
+    /// The same rule on the evaluation recordings of the declared split only, set by [`judge`].
+    pub on_evaluation: Option<Judgement>,
 }
 
-/// A claim judged on the method as printed.
+/// A claim judged again on other figures (the method as printed, the evaluation recordings).
 #[derive(Debug, Clone, Serialize)]
-pub struct AsPrinted {
+pub struct Judgement {
     /// The verdict (not tested where no study runs the method as printed).
     pub verdict: Verdict,
     /// What the figures say, and the verdicts with each repair added alone.
@@ -100,7 +102,7 @@ pub struct T3 {
     pub payload_kg: f64,
     /// Metric.
     pub metric: String,
-    /// Subject or `all`.
+    /// Subject, part of the split (`tuning`, `evaluation`) or `all`.
     pub subject: String,
     /// Recordings.
     pub n: usize,
@@ -244,6 +246,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     ];
     for c in &mut claims {
         c.as_printed = Some(printed::as_printed(c.id, i.ablation));
+        c.on_evaluation = Some(printed::on_evaluation(c.id, i.table3));
     }
     claims
 }
@@ -266,18 +269,19 @@ pub fn claims_json(claims: &[Claim]) -> String {
 
 /// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
 pub fn claims_table(claims: &[Claim]) -> String {
-    let mut s =
-        String::from("| claim | paper | verdict | what we measured | the method as printed |\n|---|---|---|---|---|\n");
+    let mut s = String::from("| claim | paper | verdict | what we measured | on the evaluation recordings | the method as printed |\n|---|---|---|---|---|---|\n");
+    let cell = |j: &Option<Judgement>| {
+        j.as_ref().map_or("-".to_string(), |p| format!("**{}**: {}", p.verdict.word(), p.finding))
+    };
     for c in claims {
-        let printed =
-            c.as_printed.as_ref().map_or("-".to_string(), |p| format!("**{}**: {}", p.verdict.word(), p.finding));
         s.push_str(&format!(
-            "| {} | {} | **{}** | {} | {} |\n",
+            "| {} | {} | **{}** | {} | {} | {} |\n",
             c.claim,
             c.paper,
             c.verdict.word(),
             c.finding,
-            printed
+            cell(&c.on_evaluation),
+            cell(&c.as_printed)
         ));
     }
     s
@@ -290,11 +294,12 @@ pub fn claims_md(claims: &[Claim]) -> String {
     s.push_str("\n## Rules and figures\n\n");
     for c in claims {
         s.push_str(&format!(
-            "### {} (`{}`): {}\n\nRule: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
             c.claim,
             c.id,
             c.verdict.word(),
             c.rule,
+            c.on_evaluation.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding)),
             c.as_printed.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding))
         ));
         for e in &c.evidence {

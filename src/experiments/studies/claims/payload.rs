@@ -111,5 +111,6 @@ pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
         finding,
         evidence,
         as_printed: None,
+        on_evaluation: None,
     }
 }

@@ -2,8 +2,9 @@
 //! (`ablation`: every scaption recording at 1 kg, the method as printed and with each repair
 //! added alone, beside the DMP) turned into Table III rows with the same paired bootstrap, then
 //! the rule. The verdicts with each repair added alone say which repairs a verdict depends on.
-//! Claims whose studies run our method only are not tested for the method as printed.
-use super::{rules, AsPrinted, Inputs, Verdict, T3};
+//! Claims whose studies run our method only are not tested for the method as printed. The same
+//! rules on Table III's evaluation rows judge each claim on the held-out recordings.
+use super::{rules, Inputs, Judgement, Verdict, T3};
 use crate::closed_loop::Metrics;
 use crate::experiments::studies::ablation::{variants, AblationRun};
 use crate::experiments::studies::table3::{bootstrap_ci, METRICS};
@@ -63,15 +64,15 @@ fn verdict_on(id: &str, table3: &[T3]) -> Option<(Verdict, String)> {
 }
 
 /// Claim `id` judged on the method as printed.
-pub(super) fn as_printed(id: &str, runs: &[AblationRun]) -> AsPrinted {
+pub(super) fn as_printed(id: &str, runs: &[AblationRun]) -> Judgement {
     let Some((verdict, finding)) = verdict_on(id, &rows_of(runs, PRINTED)) else {
-        return AsPrinted {
+        return Judgement {
             verdict: Verdict::NotTested,
             finding: "the study behind this claim runs our method only".into(),
         };
     };
     if runs.iter().all(|r| r.variant != PRINTED) {
-        return AsPrinted { verdict: Verdict::NotTested, finding: "no ablation run".into() };
+        return Judgement { verdict: Verdict::NotTested, finding: "no ablation run".into() };
     }
     let printed = runs.iter().filter(|r| r.variant == PRINTED);
     let (n, reached, clamped) = printed.fold((0, 0, 0), |(n, g, c), r| {
@@ -90,10 +91,31 @@ pub(super) fn as_printed(id: &str, runs: &[AblationRun]) -> AsPrinted {
         })
         .collect::<Vec<_>>()
         .join(", ");
-    AsPrinted {
+    Judgement {
         verdict,
         finding: format!(
             "{finding} (at 1 kg only; the PSM reaches its goal in {reached} of {n} runs, {clamped} with motor clamps). With each repair added alone: {repairs}"
         ),
+    }
+}
+
+/// Claim `id` judged on the evaluation recordings of the declared split: its rule on Table III's
+/// `evaluation` rows (scaption of the subjects not tuned on); not tested for a claim whose study
+/// runs the default recordings only.
+pub(super) fn on_evaluation(id: &str, table3: &[T3]) -> Judgement {
+    let rows: Vec<T3> = table3
+        .iter()
+        .filter(|r| r.subject == "evaluation")
+        .map(|r| T3 { subject: "all".into(), ..r.clone() })
+        .collect();
+    match verdict_on(id, &rows) {
+        Some(_) if rows.is_empty() => {
+            Judgement { verdict: Verdict::NotTested, finding: "no evaluation rows in corpus/table3.csv".into() }
+        }
+        Some((verdict, finding)) => Judgement { verdict, finding },
+        None => Judgement {
+            verdict: Verdict::NotTested,
+            finding: "the study behind this claim runs the repository's default recordings only".into(),
+        },
     }
 }

@@ -114,5 +114,6 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
         finding,
         evidence,
         as_printed: None,
+        on_evaluation: None,
     }
 }
