@@ -136,7 +136,10 @@ pub fn metrics(
     let settled_within = |tol: f64| (0..n).rev().take_while(|&k| err(k) < tol).last().map(|k| rec.t[k]);
     let time_to_goal = settled_within(GOAL_TOL_RAD);
     let arrival = settled_within(ARRIVAL_TOL_RAD);
-    let motion_end = window_steps(t_demo[t_demo.len() - 1] - t_demo[0], dt, n);
+    let demo_duration_s = t_demo[t_demo.len() - 1] - t_demo[0];
+    let motion_end = window_steps(demo_duration_s, dt, n);
+    // A run that diverged did not arrive, wherever its last finite state was.
+    let reached = time_to_goal.filter(|_| rec.diverged.is_none());
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
     let (peak, violations, worst) = torque_peaks(rec, limit);
     let mut ee = EndEffector::new(model);
@@ -148,7 +151,6 @@ pub fn metrics(
     let window_path_error_mean_rad = path_errors(&rec.q[..motion_end], q_demo, &mut ee).0;
     let first_arrival = (0..n).find(|&k| err(k) < ARRIVAL_TOL_RAD);
     let overshoot_rad = first_arrival.map_or(0.0, |a| (a..n).map(err).fold(0.0, f64::max));
-    let demo_duration_s = t_demo[t_demo.len() - 1] - t_demo[0];
     let mut data = Data::new(model);
     let held: [f64; 7] =
         gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
@@ -168,8 +170,7 @@ pub fn metrics(
         tracking_rms_rad,
         tracking_max_rad,
         ee_rms_m,
-        // A run that diverged did not arrive, wherever its last finite state was.
-        time_to_goal_s: time_to_goal.filter(|_| rec.diverged.is_none()),
+        time_to_goal_s: reached,
         final_error_rad: err(n - 1),
         path_error_mean_rad,
         path_error_max_rad,
@@ -187,7 +188,7 @@ pub fn metrics(
         torque_change_nm: whole.1,
         window_path_error_mean_rad,
         overshoot_rad,
-        settle_after_window_s: time_to_goal.filter(|_| rec.diverged.is_none()).map(|t| (t - demo_duration_s).max(0.0)),
+        settle_after_window_s: reached.map(|t| (t - demo_duration_s).max(0.0)),
         diverged: rec.diverged.clone(),
     }
 }

@@ -38,9 +38,17 @@ pub struct Push {
     pub force: [f64; 3],
 }
 
+impl Push {
+    /// True while pushing at time `t` [s].
+    pub fn on(&self, t: f64) -> bool {
+        t >= self.at_s && t < self.at_s + self.duration_s
+    }
+}
+
 /// A hold: the arm held still for a while and released, a temporal perturbation (a hand that
 /// stops the robot). From `at_s` on, a stiff joint-space spring-damper to the pose at `at_s`
-/// (MuJoCo `qfrc_applied` on the moving arm's joints, -K (q - q_held) - D qd); removed after
+/// (MuJoCo's joint springs and damping on the moving arm's joints, `Sim::hold_joints`:
+/// -K (q - q_held) - D qd, the damping implicit in MuJoCo's Euler step); removed after
 /// `duration_s`. Each joint's K is its motor's effort over `give_rad`, so a motor pushing at
 /// full effort moves its held joint by `give_rad`; D damps it critically on the joint's own
 /// inertia (the diagonal of the mass matrix at the held pose). The motors keep acting: what the
@@ -235,7 +243,7 @@ impl Loop {
         let other_q = sim.arm_q(other);
         let hold = hold_torque(&self.g_home, &other_q, &sim.arm_qd(other), &self.home);
         sim.set_arm_ctrl(other, &hold).expect("sized");
-        let force = opts.push.filter(|p| t >= p.at_s && t < p.at_s + p.duration_s).map_or([0.0; 3], |p| p.force);
+        let force = opts.push.filter(|p| p.on(t)).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
         self.hold(rig, opts, t, &q_true);
         Ok(Sample { q: q_true, q_ref: applied.q_ref, qdd: applied.qdd, torque: applied.torque, other_q })

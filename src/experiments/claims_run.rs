@@ -49,7 +49,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let toppra_path = out.join("limits/toppra.csv");
     let retimed = match std::fs::read_to_string(&toppra_path) {
         Ok(text) => limits::read_retimed(&text, &toppra_path)?,
-        Err(_) => Vec::new(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => return Err(ExperimentError::results(&toppra_path, format!("cannot read: {e}"))),
     };
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let one = load(spec.demo)?.1;

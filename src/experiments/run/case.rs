@@ -156,10 +156,19 @@ pub type FittedPsm = Result<(crate::phase_space::policy::controller::Psm, FitOut
 /// Fits the PSM under `config` on `model` (the controller's: the URDF's with the payload it
 /// believes, which `config`'s payload must be).
 pub fn fit_psm(config: &PsmConfig, model: &crate::robot::Model, target: &Target) -> FittedPsm {
+    fit_psm_reported(config, model, target).0
+}
+
+/// As [`fit_psm`], with the fit's report when it returned a policy.
+pub fn fit_psm_reported(
+    config: &PsmConfig,
+    model: &crate::robot::Model,
+    target: &Target,
+) -> (FittedPsm, Option<crate::phase_space::fit::report::FitReport>) {
     let c = &target.c;
     match fit(model, &c.t, &c.q, config) {
-        Ok((policy, report)) => Ok((policy, FitOutcome::Fitted { status: report.status() })),
-        Err(e) => Err(FitOutcome::of(&e)),
+        Ok((policy, report)) => (Ok((policy, FitOutcome::Fitted { status: report.status() })), Some(report)),
+        Err(e) => (Err(FitOutcome::of(&e)), None),
     }
 }
 

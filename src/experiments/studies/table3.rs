@@ -125,9 +125,9 @@ pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
                 }
             }
             // Subjects, then the parts of the declared split, then every recording.
-            let groups = ["tuning", "evaluation", "all"];
-            let mut keys: Vec<String> = by_subject.keys().filter(|k| !groups.contains(&k.as_str())).cloned().collect();
-            keys.extend(groups.iter().filter(|g| by_subject.contains_key(**g)).map(|g| g.to_string()));
+            let pooled = ["tuning", "evaluation", "all"];
+            let mut keys: Vec<String> = by_subject.keys().filter(|k| !pooled.contains(&k.as_str())).cloned().collect();
+            keys.extend(pooled.iter().filter(|g| by_subject.contains_key(**g)).map(|g| g.to_string()));
             for key in keys {
                 let Some((p, d)) = by_subject.get(&key) else { continue };
                 // Each row its own stream: a row's interval does not move when others are added.

@@ -10,15 +10,13 @@ use std::path::Path;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::closed_loop::Rig;
-use crate::closed_loop::{Metrics, RunOptions};
+use crate::closed_loop::{Metrics, Rig, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{run_case, run_case_fitted, run_of, Case, FitOutcome, RunSummary, Target};
+use crate::experiments::run::case::{fit_psm_reported, run_case, run_case_fitted, run_of, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::run::task::Task;
 use crate::phase_space::config::PsmConfig;
-use crate::phase_space::fit::algorithm2::fit;
 use crate::robot::Payload;
 
 /// The weights swept, from pure imitation (0) to torque-dominant.
@@ -92,15 +90,11 @@ fn at_weight(weight: f64, demos: &[Demonstration], payload_kg: f64, task: Option
             let Ok(rig) = Rig::yumi(case.demo.arm, Payload::new(payload_kg)) else {
                 return (run_case(&case, &RunOptions::default()), None);
             };
-            let target = Target::of(&case, &rig.model);
-            let (fitted, fit_msq) = match fit(&rig.model, &target.c.t, &target.c.q, &case.config) {
-                Ok((policy, report)) => {
-                    let msq = fit_torque_per_sample(&report);
-                    (Ok((policy, FitOutcome::Fitted { status: report.status() })), Some(msq))
-                }
-                Err(e) => (Err(FitOutcome::of(&e)), None),
-            };
-            (run_case_fitted(&case, &RunOptions::default(), Some(&fitted)).rows, fit_msq)
+            let (fitted, report) = fit_psm_reported(&case.config, &rig.model, &Target::of(&case, &rig.model));
+            (
+                run_case_fitted(&case, &RunOptions::default(), Some(&fitted)).rows,
+                report.as_ref().map(fit_torque_per_sample),
+            )
         })
         .collect();
     let fit_msqs: Vec<f64> = runs.iter().filter_map(|(_, m)| *m).collect();

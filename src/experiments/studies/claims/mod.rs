@@ -87,9 +87,10 @@ pub struct Claim {
 /// A claim judged again on other figures (the method as printed, the evaluation recordings).
 #[derive(Debug, Clone, Serialize)]
 pub struct Judgement {
-    /// The verdict (not tested where no study runs the method as printed).
+    /// The verdict (not tested where no study measures those figures).
     pub verdict: Verdict,
-    /// What the figures say, and the verdicts with each repair added alone.
+    /// What the figures say (for the method as printed, also the verdicts with each repair
+    /// added alone).
     pub finding: String,
 }
 
