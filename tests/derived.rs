@@ -170,6 +170,29 @@ fn cut_recordings_in_mujoco() {
     gate_bounds_hold("cut25");
 }
 
+/// A recording cut to start and end in motion cannot be executed in its own time from rest: its
+/// timing is judged against the achievable time (`closed_loop::achievable`: a start from rest and
+/// a stop at the goal at the demonstrator's largest path acceleration). On two tuning recordings
+/// cut by 25% the PSM arrives within the timing bound of that, where against the cut recording's
+/// own time (the control: the reference without the robot's rests) the same runs are over it.
+#[test]
+fn cut_recordings_are_timed_against_the_achievable_time() {
+    let files = [vicon("m10_s01_e03_positions.txt.gz"), vicon("m10_s03_e04_positions.txt.gz")];
+    let mut spec = CorpusSpec::new(&[0.0]);
+    spec.derive = parse_list(&["cut25".into()]).unwrap();
+    spec.recorded = false;
+    let rows = run_corpus(&files, &spec, &RunOptions::default()).unwrap();
+    for (psm, _) in psm_dmp_rows(&rows) {
+        let p = psm.run.metrics.as_ref().unwrap();
+        let arrived = p.time_to_goal_s.expect("reaches the goal");
+        let (achieved, own) = (arrived / p.demo_achievable_s, arrived / p.demo_time_to_goal_s);
+        let what = format!("{} ~cut25: {achieved:.3}x the achievable, {own:.3}x its own", psm.recording);
+        assert!((bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&achieved), "{what}");
+        assert!(own > bounds::TIME_TO_GOAL.1, "{what}");
+        assert_eq!(p.demo_slowdown, 1.0, "{what}: no slowdown at 0 kg");
+    }
+}
+
 #[test]
 fn time_scaled_recordings_in_mujoco() {
     gate_bounds_hold("time0.6");

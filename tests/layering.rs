@@ -13,7 +13,7 @@ const STAGES: [(&str, &[&str]); 11] = [
     ("correspondence", &["error", "robot", "demo"]),
     ("phase_space", &["error", "robot", "demo"]),
     ("dmp", &["error", "demo"]),
-    ("closed_loop", &["error", "robot", "mujoco", "phase_space", "dmp"]),
+    ("closed_loop", &["error", "robot", "mujoco", "demo", "phase_space", "dmp"]),
     ("experiments", &["error", "io", "robot", "mujoco", "demo", "correspondence", "phase_space", "dmp", "closed_loop"]),
     ("sweep", &["error", "io", "demo", "phase_space", "closed_loop", "experiments"]),
 ];

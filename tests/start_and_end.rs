@@ -169,9 +169,9 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
         ("end torque change", &|m| m.end_step_nm = 1e3),
         ("start peak", &|m| m.start_peak_nm = 1e3),
         ("end peak", &|m| m.end_peak_nm = 1e3),
-        ("by-time tracking", &|m| m.tracking_rms_rad = 2.0 * bounds::TRACKING_RMS_RAD),
-        ("time to goal outside", &|m| m.time_to_goal_s = Some(0.5 * m.demo_time_to_goal_s)),
-        ("time to goal outside", &|m| m.time_to_goal_s = Some(1.5 * m.demo_time_to_goal_s)),
+        ("by-time tracking", &|m| m.tracking_achievable_rms_rad = 2.0 * bounds::TRACKING_RMS_RAD),
+        ("time to goal outside", &|m| m.time_to_goal_s = Some(0.5 * m.demo_achievable_s)),
+        ("time to goal outside", &|m| m.time_to_goal_s = Some(1.5 * m.demo_achievable_s)),
     ] {
         let c = check(&broken(f), name);
         assert!(!c.passed && c.open && !c.fails(), "{name}: {c:?}");
@@ -272,8 +272,8 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
 }
 
 /// The demonstration's timing on real recordings in MuJoCo: the PSM's time to goal within the
-/// corpus's bound of the demonstration's own, and its by-time tracking within its bound, on three
-/// tuning recordings. The control: the same policy with every energy doubled (its portrait runs
+/// corpus's bound of the demonstration's achievable time (`closed_loop::achievable`), and its
+/// by-time tracking within its bound, on three tuning recordings. The control: the same policy with every energy doubled (its portrait runs
 /// sqrt 2 faster, a PSM told the wrong timing) breaks both.
 #[test]
 fn the_psm_keeps_the_demonstrations_timing() {
@@ -295,12 +295,12 @@ fn the_psm_keeps_the_demonstrations_timing() {
                 &RunOptions::default(),
             );
             let m = metrics(&rec, &model, &c.t, &c.q, &goal, None);
-            (m.time_to_goal_s.expect("reaches the goal") / m.demo_time_to_goal_s, m.tracking_rms_rad)
+            (m.time_to_goal_s.expect("reaches the goal") / m.demo_achievable_s, m.tracking_rms_rad)
         };
         let (ratio, tracking) = go(&policy);
         assert!(
             ratio >= TIME_TO_GOAL.0 && ratio <= TIME_TO_GOAL.1,
-            "{file}: time to goal {ratio:.3}x the demonstration's"
+            "{file}: time to goal {ratio:.3}x the demonstration's achievable"
         );
         assert!(tracking <= TRACKING_RMS_RAD, "{file}: by-time tracking {tracking:.3} rad");
         let mut fast = policy.clone();

@@ -2,7 +2,7 @@
 use super::metrics::{peak, Metrics};
 
 /// The metric columns of the CSV tables (`sweep.csv`, `corpus.csv`), in order.
-pub const METRIC_COLUMNS: [&str; 31] = [
+pub const METRIC_COLUMNS: [&str; 35] = [
     "mean_sq_torque_norm",
     "peak_abs_torque_max",
     "peak_abs_torque",
@@ -34,6 +34,10 @@ pub const METRIC_COLUMNS: [&str; 31] = [
     "window_path_error_mean_rad",
     "overshoot_rad",
     "settle_after_window_s",
+    "demo_achievable_s",
+    "demo_slowdown",
+    "demo_start_lag_s",
+    "tracking_achievable_rms_rad",
 ];
 
 fn num(v: f64) -> String {
@@ -81,5 +85,9 @@ pub fn metric_cells(metrics: Option<&Metrics>) -> Vec<String> {
         num(m.window_path_error_mean_rad),
         num(m.overshoot_rad),
         opt_num(m.settle_after_window_s),
+        num(m.demo_achievable_s),
+        num(m.demo_slowdown),
+        num(m.demo_start_lag_s),
+        num(m.tracking_achievable_rms_rad),
     ]
 }

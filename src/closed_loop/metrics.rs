@@ -79,6 +79,24 @@ pub struct Metrics {
     /// [s] (a recording that holds still at its end has arrived before it ends).
     #[serde(default)]
     pub demo_time_to_goal_s: f64,
+    /// The demonstration's achievable time to goal on this arm: its own, plus a start from rest
+    /// and a stop at the goal at its largest path acceleration, slowed as far as the motors'
+    /// efforts (or `limit`) need ([`super::achievable`]) [s]. The timing bound's reference.
+    #[serde(default)]
+    pub demo_achievable_s: f64,
+    /// The uniform slowdown of the demonstration that the motors need (1: none) [-].
+    #[serde(default)]
+    pub demo_slowdown: f64,
+    /// The lag of a start from rest at the demonstration's largest path acceleration, before
+    /// the slowdown (`closed_loop::achievable`) [s].
+    #[serde(default)]
+    pub demo_start_lag_s: f64,
+    /// By-time tracking RMS against the demonstration on its achievable timing: frame l compared
+    /// at `demo_slowdown (t_l - t_0 + demo_start_lag_s)` into the run (`tracking_rms_rad` where the
+    /// recording starts at rest and needs no slowdown; infinite where no slowdown is enough)
+    /// [rad]: the tracking bound's figure.
+    #[serde(default)]
+    pub tracking_achievable_rms_rad: f64,
     /// Peak |tau_j| over the first [`START_WINDOW_S`] [N m].
     #[serde(default)]
     pub start_peak_nm: f64,
@@ -143,7 +161,10 @@ pub fn metrics(
     let sq: Vec<f64> = rec.tau.iter().map(|t| t.iter().map(|v| v * v).sum()).collect();
     let (peak, violations, worst) = torque_peaks(rec, limit);
     let mut ee = EndEffector::new(model);
-    let (tracking_rms_rad, tracking_max_rad, ee_rms_m) = tracking_by_time(rec, t_demo, q_demo, dt, &mut ee);
+    let demo_arrival = demo_arrival(q_demo, goal);
+    let achievable = super::achievable::achievable(model, t_demo, q_demo, demo_arrival, limit);
+    let (tracking_rms_rad, tracking_max_rad, ee_rms_m, tracking_achievable_rms_rad) =
+        tracking(rec, t_demo, q_demo, &achievable, &mut ee);
     // The path errors over the motion, or until the goal is reached when that is later.
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
     let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) =
@@ -179,7 +200,11 @@ pub fn metrics(
         coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
         duration_s: rec.t[n - 1],
         demo_duration_s,
-        demo_time_to_goal_s: demo_arrival(t_demo, q_demo, goal),
+        demo_time_to_goal_s: t_demo[demo_arrival] - t_demo[0],
+        demo_achievable_s: achievable.seconds,
+        demo_slowdown: achievable.slowdown,
+        demo_start_lag_s: achievable.start_s,
+        tracking_achievable_rms_rad,
         start_peak_nm: start.0,
         start_step_nm: start.1,
         arrival_s: arrival,
@@ -193,15 +218,9 @@ pub fn metrics(
     }
 }
 
-/// The first time [s] after which the demonstration (t, Q) stays within [`GOAL_TOL_RAD`] of
-/// `goal`.
-fn demo_arrival(t: &[f64], q: &[[f64; 7]], goal: &Vec7) -> f64 {
-    let k = (0..q.len())
-        .rev()
-        .take_while(|&l| (Vec7::from(q[l]) - goal).norm() < GOAL_TOL_RAD)
-        .last()
-        .unwrap_or(q.len() - 1);
-    t[k] - t[0]
+/// The first frame after which the demonstration Q stays within [`GOAL_TOL_RAD`] of `goal`.
+fn demo_arrival(q: &[[f64; 7]], goal: &Vec7) -> usize {
+    (0..q.len()).rev().take_while(|&l| (Vec7::from(q[l]) - goal).norm() < GOAL_TOL_RAD).last().unwrap_or(q.len() - 1)
 }
 
 /// Over steps `a..=b` of `tau`: the peak |tau_j| and the largest |tau_j(k) - tau_j(k - span)|
@@ -258,19 +277,39 @@ impl<'a> EndEffector<'a> {
     }
 }
 
-/// Tracking against the demonstration compared by time: joint RMS and max [rad], end-effector
-/// RMS [m], at the demonstration's frames (the run's sample nearest each).
-fn tracking_by_time(
+/// By-time tracking on the demonstration's own timing (joint RMS and max [rad], end-effector RMS
+/// [m]) and the joint RMS on its achievable timing [rad] (see
+/// [`Metrics::tracking_achievable_rms_rad`]).
+fn tracking(
     rec: &Record,
     t_demo: &[f64],
     q_demo: &[[f64; 7]],
-    dt: f64,
+    achievable: &super::achievable::Achievable,
     ee: &mut EndEffector,
-) -> (f64, f64, f64) {
+) -> (f64, f64, f64, f64) {
+    let dt = rec.t[1] - rec.t[0];
+    let own: Vec<f64> = t_demo.iter().map(|t| t - t_demo[0]).collect();
+    let (rms, max, ee_rms) = tracking_by_time(rec, &own, q_demo, dt, ee);
+    let (c, lag) = (achievable.slowdown, achievable.start_s);
+    let on_achievable = if !c.is_finite() {
+        f64::INFINITY
+    } else if c == 1.0 && lag == 0.0 {
+        rms
+    } else {
+        let timed: Vec<f64> = own.iter().map(|t| c * (t + lag)).collect();
+        tracking_by_time(rec, &timed, q_demo, dt, ee).0
+    };
+    (rms, max, ee_rms, on_achievable)
+}
+
+/// Tracking against the demonstration compared by time: joint RMS and max [rad], end-effector
+/// RMS [m], with frame l of `q_demo` compared at `at[l]` [s] from the run's start (the run's
+/// sample nearest it).
+fn tracking_by_time(rec: &Record, at: &[f64], q_demo: &[[f64; 7]], dt: f64, ee: &mut EndEffector) -> (f64, f64, f64) {
     let n = rec.t.len();
     let (mut joint_sq, mut joint_max, mut ee_sq) = (0.0, 0.0f64, 0.0);
-    for (l, tl) in t_demo.iter().enumerate() {
-        let k = (((tl - t_demo[0]) / dt).round() as usize).min(n - 1);
+    for (l, tl) in at.iter().enumerate() {
+        let k = ((tl / dt).round() as usize).min(n - 1);
         for (executed, demonstrated) in rec.q[k].iter().zip(&q_demo[l]) {
             let e = executed - demonstrated;
             joint_sq += e * e;
@@ -278,7 +317,7 @@ fn tracking_by_time(
         }
         ee_sq += (ee.at(&rec.q[k]) - ee.at(&q_demo[l])).norm_squared();
     }
-    ((joint_sq / (7 * t_demo.len()) as f64).sqrt(), joint_max, (ee_sq / t_demo.len() as f64).sqrt())
+    ((joint_sq / (7 * at.len()) as f64).sqrt(), joint_max, (ee_sq / at.len() as f64).sqrt())
 }
 
 /// Distance from `p` to the polyline through `path` (Euclidean, in the points' own space).

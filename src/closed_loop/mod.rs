@@ -9,6 +9,7 @@
 //! rig and the loop. Uses `robot`, `mujoco`, `phase_space::policy`, `dmp`.
 use serde::Serialize;
 
+pub mod achievable;
 pub mod interface;
 pub mod metric_cells;
 pub mod metrics;

@@ -104,16 +104,16 @@ fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
         let (w, at) = worst_of(ps, &ratio_of(f));
         out.push(CheckResult::new(&format!("every run: {name}"), w, bounds::START_END_RATIO, n, "ratio", at));
     }
-    let (w, at) = worst_of(ps, &|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.tracking_rms_rad));
+    let (w, at) = worst_of(ps, &|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.tracking_achievable_rms_rad));
     out.push(CheckResult::new(
-        "every run: PSM by-time tracking RMS over the demonstration",
+        "every run: PSM by-time tracking RMS, the achievable timing",
         w,
         bounds::TRACKING_RMS_RAD,
         n,
         "rad",
         at,
     ));
-    // Time to goal against the demonstration's own: the distance outside the band (0 inside).
+    // Time to goal against the demonstration's achievable: the distance outside the band (0 inside).
     let (w, at) = worst_of(ps, &|p: &Pair| {
         p.psm.map_or(f64::INFINITY, |pm| {
             let r = timing(pm);
@@ -122,7 +122,7 @@ fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
     });
     out.push(CheckResult::new(
         &format!(
-            "every run: PSM time to goal outside {}-{} of the demonstration's",
+            "every run: PSM time to goal outside {}-{} of the achievable time",
             bounds::TIME_TO_GOAL.0,
             bounds::TIME_TO_GOAL.1
         ),

@@ -41,7 +41,8 @@ pub mod bounds {
     /// makes anywhere in its run (the DMP's own start and end windows are no scale: its torque
     /// at the hanging arm's start and goal is a few N m of gravity).
     pub const START_END_RATIO: f64 = 1.25;
-    /// Time to goal between these multiples of the demonstration's duration.
+    /// Time to goal between these multiples of the demonstration's achievable time to goal
+    /// (`closed_loop::achievable`).
     pub const TIME_TO_GOAL: (f64, f64) = (0.85, 1.25);
     /// By-time tracking RMS over the demonstration's window at most this [rad].
     pub const TRACKING_RMS_RAD: f64 = 0.15;

@@ -39,9 +39,16 @@ pub(super) fn ratios(p: &Metrics, d: &Metrics) -> Ratios {
     }
 }
 
-/// Time to goal over the demonstration's own (when it came within the goal tolerance of its last
-/// frame and stayed; infinite when the run never reaches the goal).
+/// Time to goal over the demonstration's achievable time to goal (its own, started and stopped at
+/// rest and within the motors' efforts: `closed_loop::achievable`; infinite when the run never
+/// reaches the goal): the timing bound's figure.
 pub(super) fn timing(m: &Metrics) -> f64 {
+    m.time_to_goal_s.map_or(f64::INFINITY, |t| t / m.demo_achievable_s)
+}
+
+/// Time to goal over the demonstration's own (when it came within the goal tolerance of its last
+/// frame and stayed).
+pub(super) fn timing_of_own(m: &Metrics) -> f64 {
     m.time_to_goal_s.map_or(f64::INFINITY, |t| t / m.demo_time_to_goal_s)
 }
 
@@ -89,10 +96,10 @@ impl Pair<'_> {
         }
         let tg = timing(p);
         if p.time_to_goal_s.is_some() && !(bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&tg) {
-            f.push(format!("time to goal {tg:.2}x the demonstration's"));
+            f.push(format!("time to goal {tg:.2}x the demonstration's achievable"));
         }
-        if p.tracking_rms_rad > bounds::TRACKING_RMS_RAD {
-            f.push(format!("by-time tracking {:.3} rad", p.tracking_rms_rad));
+        if p.tracking_achievable_rms_rad > bounds::TRACKING_RMS_RAD {
+            f.push(format!("by-time tracking {:.3} rad", p.tracking_achievable_rms_rad));
         }
         f
     }

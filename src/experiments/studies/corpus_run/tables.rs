@@ -2,7 +2,7 @@
 //! the runs outside a bound and the per-subject figures.
 use std::collections::BTreeMap;
 
-use super::pairs::{pairs, ratios, timing, timing_of_duration, Pair, Ratios};
+use super::pairs::{pairs, ratios, timing, timing_of_duration, timing_of_own, Pair, Ratios};
 use super::{bounds, CorpusRow, Group};
 use crate::closed_loop::metrics::{START_WINDOW_S, STEP_SPAN_S};
 use crate::closed_loop::Metrics;
@@ -104,9 +104,14 @@ fn timing_and_path_figures(psm: &[&Metrics], dmp: &[&Metrics]) -> String {
     let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
     let mut s = String::new();
     s.push_str(&format!(
-        "| time to goal / the demonstration's own time to goal, least / median / most | {} | {} |\n",
+        "| time to goal / the demonstration's achievable time to goal (the bound), least / median / most | {} | {} |\n",
         range(psm.iter().map(|m| timing(m)).collect(), 2),
         range(dmp.iter().map(|m| timing(m)).collect(), 2)
+    ));
+    s.push_str(&format!(
+        "| time to goal / the demonstration's own time to goal, least / median / most | {} | {} |\n",
+        range(psm.iter().map(|m| timing_of_own(m)).collect(), 2),
+        range(dmp.iter().map(|m| timing_of_own(m)).collect(), 2)
     ));
     s.push_str(&format!(
         "| time to goal / the demonstration's duration, least / median / most | {} | {} |\n",
@@ -117,6 +122,11 @@ fn timing_and_path_figures(psm: &[&Metrics], dmp: &[&Metrics]) -> String {
         "| by-time tracking RMS over the demonstration's window, median (worst) [rad] | {} | {} |\n",
         median_max(psm.iter().map(|m| m.tracking_rms_rad).collect(), 4),
         median_max(dmp.iter().map(|m| m.tracking_rms_rad).collect(), 4)
+    ));
+    s.push_str(&format!(
+        "| by-time tracking RMS against the demonstration slowed as far as the motors need (the bound), median (worst) [rad] | {} | {} |\n",
+        median_max(psm.iter().map(|m| m.tracking_achievable_rms_rad).collect(), 4),
+        median_max(dmp.iter().map(|m| m.tracking_achievable_rms_rad).collect(), 4)
     ));
     let over = |ms: &[&Metrics]| count(ms, &|m| m.path_error_mean_rad > bounds::PATH_ERROR_RAD);
     s.push_str(&format!(
@@ -140,6 +150,32 @@ fn groups<'a, 'b>(all: &'b [Pair<'a>]) -> BTreeMap<Group, Vec<&'b Pair<'a>>> {
         by.entry(p.group.clone()).or_default().push(p);
     }
     by
+}
+
+/// Per group, the runs outside the timing and tracking bounds against the achievable timing (the
+/// bounds' reference) and against the recording's own, for both controllers: what the reference
+/// changes, and that the DMP (the control) still breaks it.
+fn timing_references(all: &[Pair]) -> String {
+    let mut s = String::from("\n## Timing: the achievable time against the recording's own\n\nRuns outside the timing bound (time to goal within 0.85-1.25) and over the by-time tracking bound, judged against the achievable timing (`closed_loop::achievable`, the bounds' reference) and against the recording's own (docs/results.md, \"The timing reference\").\n\n| group | runs | PSM timing: achievable / own | DMP timing: achievable / own | PSM tracking: achievable / own | DMP tracking: achievable / own |\n|---|---|---|---|---|---|\n");
+    let outside = |r: f64| !(bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&r);
+    let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
+    for (group, ps) in groups(all) {
+        let psm: Vec<&Metrics> = ps.iter().filter_map(|p| p.psm).collect();
+        let dmp: Vec<&Metrics> = ps.iter().map(|p| p.dmp).collect();
+        let both = |ms: &[&Metrics]| {
+            (
+                format!("{} / {}", count(ms, &|m| outside(timing(m))), count(ms, &|m| outside(timing_of_own(m)))),
+                format!(
+                    "{} / {}",
+                    count(ms, &|m| m.tracking_achievable_rms_rad > bounds::TRACKING_RMS_RAD),
+                    count(ms, &|m| m.tracking_rms_rad > bounds::TRACKING_RMS_RAD)
+                ),
+            )
+        };
+        let ((pt, ptr), (dt, dtr)) = (both(&psm), both(&dmp));
+        s.push_str(&format!("| {group} | {} | {pt} | {dt} | {ptr} | {dtr} |\n", ps.len()));
+    }
+    s
 }
 
 /// The table of figures for each part of the split, over its runs as recorded.
@@ -167,7 +203,7 @@ pub fn corpus_figures(rows: &[CorpusRow]) -> String {
 /// One row per group (tuning, evaluation, each derived kind): runs, runs outside a bound and the
 /// worst of each bounded figure.
 fn group_table(all: &[Pair]) -> String {
-    let mut s = String::from("| group | runs | outside a bound | clamps | goal missed | peak ratio, median (worst) | mean ||tau||^2 ratio, median (worst) | start step ratio, median (worst) | end step ratio, median (worst) | time to goal / the demonstration's, least / median / most | by-time tracking, median (worst) [rad] | path error, median (worst) [rad] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("| group | runs | outside a bound | clamps | goal missed | peak ratio, median (worst) | mean ||tau||^2 ratio, median (worst) | start step ratio, median (worst) | end step ratio, median (worst) | time to goal / the demonstration's achievable, least / median / most | by-time tracking, median (worst) [rad] | path error, median (worst) [rad] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (group, ps) in groups(all) {
         let psm: Vec<&Metrics> = ps.iter().filter_map(|p| p.psm).collect();
         let r: Vec<Ratios> = ps.iter().filter_map(|p| p.psm.map(|m| ratios(m, p.dmp))).collect();
@@ -183,7 +219,7 @@ fn group_table(all: &[Pair]) -> String {
             median_max(col(|x| x.start_step), 2),
             median_max(col(|x| x.end_step), 2),
             range(psm.iter().map(|m| timing(m)).collect(), 2),
-            median_max(psm.iter().map(|m| m.tracking_rms_rad).collect(), 3),
+            median_max(psm.iter().map(|m| m.tracking_achievable_rms_rad).collect(), 3),
             median_max(psm.iter().map(|m| m.path_error_mean_rad).collect(), 4),
         ));
     }
@@ -197,7 +233,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     let recordings: std::collections::BTreeSet<&str> = all.iter().map(|p| p.recording).collect();
     let kg = payloads.iter().map(|k| format!("{k}")).collect::<Vec<_>>().join(", ");
     let mut s = format!(
-        "# Corpus run (`cargo run --release --bin validate`)\n\nEvery recording ({} files) at {kg} kg, imitation preset (`scaption`), PSM and DMP in the same MuJoCo loop, both from rest at the demonstration's first pose (docs/results.md); the split into tuning and evaluation recordings and the derived kinds: data/ui-prmd/README.md. Bounds on a PSM run against the DMP on the same run: no motor clamp, goal reached, peak |tau| <= {}x, jerk RMS <= {}x, mean ||tau||^2 <= {}x, the start's and the end's peak <= {}x the DMP's peak anywhere in its run and their largest torque change over 20 ms <= {}x the DMP's sharpest change anywhere in its run, time-free path error <= {} rad, time to goal within {}-{} of the demonstration's own (when it came within 0.01 rad of its last frame and stayed), by-time tracking RMS <= {} rad; `validate` checks each. All figures per run: `corpus.csv`.\n\n## By group\n\n",
+        "# Corpus run (`cargo run --release --bin validate`)\n\nEvery recording ({} files) at {kg} kg, imitation preset (`scaption`), PSM and DMP in the same MuJoCo loop, both from rest at the demonstration's first pose (docs/results.md); the split into tuning and evaluation recordings and the derived kinds: data/ui-prmd/README.md. Bounds on a PSM run against the DMP on the same run: no motor clamp, goal reached, peak |tau| <= {}x, jerk RMS <= {}x, mean ||tau||^2 <= {}x, the start's and the end's peak <= {}x the DMP's peak anywhere in its run and their largest torque change over 20 ms <= {}x the DMP's sharpest change anywhere in its run, time-free path error <= {} rad, time to goal within {}-{} of the demonstration's achievable time to goal (its own, when it came within 0.01 rad of its last frame and stayed, plus a start from rest and a stop at its goal at its largest path acceleration, slowed uniformly as far as the motors' efforts need), by-time tracking RMS against the demonstration slowed as far as the motors need (its own timing where they need no slowdown) <= {} rad; `validate` checks each. All figures per run: `corpus.csv`.\n\n## By group\n\n",
         recordings.len(),
         bounds::PEAK_TORQUE_RATIO,
         bounds::JERK_RATIO,
@@ -212,6 +248,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
     s.push_str(&group_table(&all));
     s.push('\n');
     s.push_str(&part_figures(&all));
+    s.push_str(&timing_references(&all));
     let mut failing: Vec<(&Pair, Vec<String>)> =
         all.iter().map(|p| (p, p.failures())).filter(|(_, f)| !f.is_empty()).collect();
     failing.sort_by(|a, b| {
@@ -238,7 +275,7 @@ pub fn corpus_md(rows: &[CorpusRow], payloads: &[f64]) -> String {
         let outside = ps.iter().filter(|p| !p.failures().is_empty()).count();
         let clamps = ps.iter().filter(|p| p.psm.is_some_and(|m| m.saturations > 0)).count();
         let path: Vec<f64> = ps.iter().filter_map(|p| p.psm.map(|m| m.path_error_mean_rad)).collect();
-        let track: Vec<f64> = ps.iter().filter_map(|p| p.psm.map(|m| m.tracking_rms_rad)).collect();
+        let track: Vec<f64> = ps.iter().filter_map(|p| p.psm.map(|m| m.tracking_achievable_rms_rad)).collect();
         s.push_str(&format!(
             "| {subj} | {} | {outside} | {clamps} | {} | {} | {} | {} |\n",
             ps.len(),
