@@ -353,7 +353,7 @@ fn every_claim_is_judged_again_on_the_evaluation_recordings() {
     // The table shows it in its own column, before the method as printed.
     let table = psm::experiments::claims::claims_table(&claims);
     assert!(table.starts_with(
-        "| claim | paper | verdict | what we measured | on the evaluation recordings | the method as printed |"
+        "| claim | paper | verdict | what we measured | on the evaluation recordings | under a plant the controller does not know | the method as printed |"
     ));
     assert!(
         table.lines().nth(3).unwrap().contains("| **reproduced** | 0 kg: PSM")
@@ -364,4 +364,45 @@ fn every_claim_is_judged_again_on_the_evaluation_recordings() {
     let only_all = read(&on("all", -0.03));
     let claims = judge(&Inputs { table3: &only_all, ..Inputs::empty() });
     assert_eq!(claims[1].on_evaluation.as_ref().unwrap().verdict, Verdict::NotTested);
+}
+
+/// The corpus claims under a plant the controller does not know: each recording's mean over its
+/// draws, then the claim's own rule. Six recordings, four draws each: a PSM whose torque equals
+/// the DMP's on every draw is reproduced; the control, one that needs 30% more on every draw, is
+/// refuted; claims whose studies run on the ideal plant only are not tested.
+#[test]
+fn the_corpus_claims_are_judged_again_under_a_plant_the_controller_does_not_know() {
+    use psm::closed_loop::RunOptions;
+    use psm::experiments::claims::{plant_rows, PlantRun};
+    use psm::experiments::{run_case, run_of, Case};
+    let real = run_case(&Case::new("scaption", common::scaption(), 0.0, None).unwrap(), &RunOptions::default());
+    let (psm, dmp) = (run_of(&real, Controller::Psm).unwrap(), run_of(&real, Controller::Dmp).unwrap());
+    let runs = |ratio: f64| {
+        let mut out = Vec::new();
+        for (rec, kg, trial) in
+            (0..6).flat_map(|r| [0.0, 1.0].into_iter().flat_map(move |kg| (0..4).map(move |t| (r, kg, t))))
+        {
+            let (mut p, mut d) = (psm.metrics.clone().unwrap(), dmp.metrics.clone().unwrap());
+            d.mean_sq_torque_norm = 100.0 + 10.0 * rec as f64 + trial as f64;
+            p.mean_sq_torque_norm = ratio * d.mean_sq_torque_norm;
+            out.push(PlantRun { recording: format!("r{rec}"), payload_kg: kg, trial, psm: Some(p), dmp: Some(d) });
+        }
+        out
+    };
+    // The rows are each recording's mean over its draws: 6 recordings, the ratio exactly.
+    let rows = plant_rows(&runs(1.3));
+    let msq = rows.iter().find(|r| r.metric == "mean_sq_torque" && r.payload_kg == 1.0).unwrap();
+    assert_eq!(msq.n, 6);
+    assert!((msq.rel_diff - 0.3).abs() < 1e-12 && (msq.ci_low - 0.3).abs() < 1e-12, "{msq:?}");
+    assert!((msq.dmp_mean - (125.0 + 1.5)).abs() < 1e-12, "{msq:?}");
+    let under = |runs: &[PlantRun], id: &str| {
+        let claims = judge(&Inputs { plant: ("yumi", runs), ..Inputs::empty() });
+        claims.into_iter().find(|c| c.id == id).unwrap().on_plant.unwrap()
+    };
+    let same = under(&runs(1.0), "torque-equal-imitating");
+    assert_eq!(same.verdict, Verdict::Reproduced, "{}", same.finding);
+    assert!(same.finding.contains("`yumi` plant, 4 draws"), "{}", same.finding);
+    assert_eq!(under(&runs(1.3), "torque-equal-imitating").verdict, Verdict::Refuted);
+    assert_eq!(under(&runs(1.0), "coriolis-small").verdict, Verdict::NotTested);
+    assert_eq!(under(&[], "torque-equal-imitating").verdict, Verdict::NotTested);
 }

@@ -10,10 +10,13 @@ use super::error::{read_validate_output, write_text as write, ExperimentError};
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::plots;
 use super::run::case::read_summary;
+use super::run::case::Case;
+use super::studies::plant_trials::{self, TrialSpec};
 use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
-use crate::closed_loop::RunOptions;
+use crate::closed_loop::{Plant, RunOptions};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
+use crate::phase_space::config::PsmConfig;
 
 /// What the claims are measured on and where they go.
 #[derive(Debug, Clone)]
@@ -83,6 +86,12 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let refit = refit_under_lowest(spec.demo, &one, &lowest, &opts)?;
     write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
 
+    stage(&format!(
+        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each)",
+        demos.len()
+    ));
+    let plant_runs = plant_study(&demos, out, &opts)?;
+
     let judged = claims::judge(&claims::Inputs {
         table3: &table3,
         summary: &summary,
@@ -95,6 +104,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         ablation: &ablation_runs,
         retimed: &retimed,
         imitation_pour: &imitation_pour,
+        plant: (PLANT, &plant_runs),
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;
@@ -110,6 +120,33 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// The plant the corpus claims are judged under too, the payloads [kg], the draws per recording
+/// and their seed (`validate`'s default).
+const PLANT: &str = "yumi";
+const PLANT_PAYLOADS_KG: [f64; 2] = [0.0, 1.0];
+const PLANT_DRAWS: usize = 4;
+const PLANT_SEED: u64 = 20_261_213;
+
+/// Every recording of `demos` at [`PLANT_PAYLOADS_KG`] under [`PLANT`], the imitation preset, PSM
+/// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims.
+fn plant_study(
+    demos: &[(String, Demonstration)],
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<Vec<claims::PlantRun>, ExperimentError> {
+    let cases: Vec<Case> = demos
+        .iter()
+        .flat_map(|(_, d)| {
+            PLANT_PAYLOADS_KG.map(|kg| Case::with_config("scaption", d.clone(), PsmConfig::scaption().with_payload(kg)))
+        })
+        .collect();
+    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
+    let spec = TrialSpec { plant, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
+    let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
+    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
+    Ok(claims::plant_runs(&rows))
 }
 
 /// The trade-off's weight-0 PSM on the pour at 0 and 1 kg (`tradeoff/pour.csv`,

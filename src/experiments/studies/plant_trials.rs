@@ -83,6 +83,10 @@ pub struct TrialRow {
     /// reference [rad]: how well the loop follows what the controller asks (what a slow or late
     /// loop degrades first).
     pub reference_rms_rad: f64,
+    /// Every figure of the run (none without one), for studies that judge more than these
+    /// columns (the claims under a plant); not in `plant.csv`.
+    #[serde(skip)]
+    pub metrics: Option<crate::closed_loop::Metrics>,
 }
 
 /// RMS over `rec` of |q - q_ref| [rad] (NaN without a record).
@@ -121,6 +125,7 @@ fn trial_row(
         time_to_goal_ratio: m.and_then(|m| m.time_to_goal_s.map(|t| t / m.demo_duration_s)),
         final_error_rad: num(&|m| m.final_error_rad),
         reference_rms_rad: reference_rms(rec),
+        metrics: m.cloned(),
     }
 }
 

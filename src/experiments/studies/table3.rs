@@ -84,7 +84,7 @@ pub fn bootstrap_ci(psm: &[f64], dmp: &[f64], rng: &mut rand_chacha::ChaCha8Rng)
 }
 
 /// The bootstrap seed of one row: [`BOOTSTRAP_SEED`] mixed with the FNV-1a hash of its key.
-fn row_seed(motion: &str, payload_kg: f64, metric: &str, subject: &str) -> u64 {
+pub fn row_seed(motion: &str, payload_kg: f64, metric: &str, subject: &str) -> u64 {
     let key = format!("{motion}|{payload_kg:?}|{metric}|{subject}");
     let hash = key.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     BOOTSTRAP_SEED ^ hash

@@ -8,10 +8,12 @@ use std::path::Path;
 
 use serde::Serialize;
 
+mod again;
 mod payload;
-mod printed;
+mod plant;
 mod recovery;
 pub use payload::{judge_refit, RefitJudgement};
+pub use plant::{plant_rows, plant_runs, PlantRun};
 pub use recovery::{judge_holds, HoldJudgement, SKIP_MARGIN};
 mod rules;
 
@@ -82,6 +84,9 @@ pub struct Claim {
     pub as_printed: Option<Judgement>,
     /// The same rule on the evaluation recordings of the declared split only, set by [`judge`].
     pub on_evaluation: Option<Judgement>,
+    /// The same rule under a plant the controller does not know ([`Inputs::plant`]), set by
+    /// [`judge`].
+    pub on_plant: Option<Judgement>,
 }
 
 /// A claim judged again on other figures (the method as printed, the evaluation recordings).
@@ -181,6 +186,9 @@ pub struct Inputs<'a> {
     /// The pure-imitation (weight-0) PSM on the pour, per payload, from the trade-off
     /// (`tradeoff/pour.csv`, `tradeoff/pour-1kg.csv`): the control of the optimising claim.
     pub imitation_pour: &'a [ImitationPour],
+    /// The plant the corpus claims are judged under too (its name), and its runs: every scaption
+    /// recording at 0 and 1 kg on seeded draws (empty: not measured).
+    pub plant: (&'a str, &'a [PlantRun]),
 }
 
 impl Inputs<'_> {
@@ -198,6 +206,7 @@ impl Inputs<'_> {
             ablation: &[],
             retimed: &[],
             imitation_pour: &[],
+            plant: ("yumi", &[]),
         }
     }
 }
@@ -246,8 +255,9 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         rules::coriolis_small(i),
     ];
     for c in &mut claims {
-        c.as_printed = Some(printed::as_printed(c.id, i.ablation));
-        c.on_evaluation = Some(printed::on_evaluation(c.id, i.table3));
+        c.as_printed = Some(again::as_printed(c.id, i.ablation));
+        c.on_evaluation = Some(again::on_evaluation(c.id, i.table3));
+        c.on_plant = Some(plant::under_plant(c.id, i.plant.0, i.plant.1));
     }
     claims
 }
@@ -270,22 +280,28 @@ pub fn claims_json(claims: &[Claim]) -> String {
 
 /// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
 pub fn claims_table(claims: &[Claim]) -> String {
-    let mut s = String::from("| claim | paper | verdict | what we measured | on the evaluation recordings | the method as printed |\n|---|---|---|---|---|---|\n");
+    let mut s = String::from("| claim | paper | verdict | what we measured | on the evaluation recordings | under a plant the controller does not know | the method as printed |\n|---|---|---|---|---|---|---|\n");
     let cell = |j: &Option<Judgement>| {
         j.as_ref().map_or("-".to_string(), |p| format!("**{}**: {}", p.verdict.word(), p.finding))
     };
     for c in claims {
         s.push_str(&format!(
-            "| {} | {} | **{}** | {} | {} | {} |\n",
+            "| {} | {} | **{}** | {} | {} | {} | {} |\n",
             c.claim,
             c.paper,
             c.verdict.word(),
             c.finding,
             cell(&c.on_evaluation),
+            cell(&c.on_plant),
             cell(&c.as_printed)
         ));
     }
     s
+}
+
+/// A judgement in words: the verdict and, in brackets, its figures.
+fn judged(j: &Option<Judgement>) -> String {
+    j.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding))
 }
 
 /// `claims.md`.
@@ -295,13 +311,14 @@ pub fn claims_md(claims: &[Claim]) -> String {
     s.push_str("\n## Rules and figures\n\n");
     for c in claims {
         s.push_str(&format!(
-            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nUnder a plant the controller does not know: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
             c.claim,
             c.id,
             c.verdict.word(),
             c.rule,
-            c.on_evaluation.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding)),
-            c.as_printed.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding))
+            judged(&c.on_evaluation),
+            judged(&c.on_plant),
+            judged(&c.as_printed)
         ));
         for e in &c.evidence {
             s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));

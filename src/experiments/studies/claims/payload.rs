@@ -112,5 +112,6 @@ pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
         evidence,
         as_printed: None,
         on_evaluation: None,
+        on_plant: None,
     }
 }

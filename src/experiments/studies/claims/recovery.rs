@@ -115,5 +115,6 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
         evidence,
         as_printed: None,
         on_evaluation: None,
+        on_plant: None,
     }
 }

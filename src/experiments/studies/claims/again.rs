@@ -1,4 +1,4 @@
-//! Each claim judged on the method as printed, by the claim's own rule: the ablation's runs
+//! Each claim judged again by its own rule on other figures. On the method as printed: the ablation's runs
 //! (`ablation`: every scaption recording at 1 kg, the method as printed and with each repair
 //! added alone, beside the DMP) turned into Table III rows with the same paired bootstrap, then
 //! the rule. The verdicts with each repair added alone say which repairs a verdict depends on.
@@ -7,14 +7,12 @@
 use super::{rules, Inputs, Judgement, Verdict, T3};
 use crate::closed_loop::Metrics;
 use crate::experiments::studies::ablation::{variants, AblationRun};
-use crate::experiments::studies::table3::{bootstrap_ci, METRICS};
+use crate::experiments::studies::table3::{bootstrap_ci, row_seed, METRICS};
 use rand::SeedableRng;
 
 /// The ablation's variant name of the method as printed, and of ours.
 const PRINTED: &str = "as printed";
 const OURS: &str = "ours (all)";
-/// The seed of the printed rows' bootstrap.
-const SEED: u64 = 20_261_220;
 
 /// Table III rows (scaption, every subject) of `variant` among `runs`: its PSM against the DMP
 /// on the same recordings, every metric of the table.
@@ -25,35 +23,43 @@ fn rows_of(runs: &[AblationRun], variant: &str) -> Vec<T3> {
         .filter_map(|r| Some((r.psm.metrics.as_ref()?, r.dmp.metrics.as_ref()?)))
         .collect();
     let payload_kg = runs.iter().find(|r| r.variant == variant).map_or(f64::NAN, |r| r.psm.payload_kg);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(SEED);
     METRICS
         .iter()
         .filter_map(|(metric, _, value)| {
             let (p, d): (Vec<f64>, Vec<f64>) = pairs.iter().filter_map(|(p, d)| Some((value(p)?, value(d)?))).unzip();
-            if p.is_empty() {
-                return None;
-            }
-            let (ci_low, ci_high) = bootstrap_ci(&p, &d, &mut rng);
-            let (pm, dm) = (p.iter().sum::<f64>() / p.len() as f64, d.iter().sum::<f64>() / d.len() as f64);
-            Some(T3 {
-                motion: "scaption".into(),
-                payload_kg,
-                metric: metric.to_string(),
-                subject: "all".into(),
-                n: p.len(),
-                psm_mean: pm,
-                dmp_mean: dm,
-                rel_diff: pm / dm - 1.0,
-                ci_low,
-                ci_high,
-            })
+            t3_row(metric, payload_kg, &p, &d, variant)
         })
         .collect()
 }
 
+/// The Table III row (scaption, every subject) of `metric` at `payload_kg` from paired values,
+/// one PSM and one DMP value per recording, with the paired bootstrap on the row's own stream
+/// (Table III's seed mixed with `stream` and the row's key: no row's interval moves when another
+/// is added); none without values.
+pub(super) fn t3_row(metric: &str, payload_kg: f64, p: &[f64], d: &[f64], stream: &str) -> Option<T3> {
+    if p.is_empty() {
+        return None;
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(row_seed("scaption", payload_kg, metric, stream));
+    let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
+    let (pm, dm) = (p.iter().sum::<f64>() / p.len() as f64, d.iter().sum::<f64>() / d.len() as f64);
+    Some(T3 {
+        motion: "scaption".into(),
+        payload_kg,
+        metric: metric.to_string(),
+        subject: "all".into(),
+        n: p.len(),
+        psm_mean: pm,
+        dmp_mean: dm,
+        rel_diff: pm / dm - 1.0,
+        ci_low,
+        ci_high,
+    })
+}
+
 /// The rule of the claim `id` on Table III rows `table3` alone; none for a claim whose rule
 /// reads other studies.
-fn verdict_on(id: &str, table3: &[T3]) -> Option<(Verdict, String)> {
+pub(super) fn verdict_on(id: &str, table3: &[T3]) -> Option<(Verdict, String)> {
     let i = Inputs { table3, ..Inputs::empty() };
     let c = match id {
         "imitation-accuracy" => rules::imitation_accuracy(&i),
