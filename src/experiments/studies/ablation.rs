@@ -13,8 +13,7 @@ use super::stats::median;
 use crate::closed_loop::Rig;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{fit_psm, run_case, run_of, run_psm, Case, RunSummary, Target};
-use crate::experiments::run::run_key::Controller;
+use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, Case, RunSummary, Target};
 use crate::phase_space::config::{Basis, PsmConfig};
 use crate::robot::Payload;
 
@@ -83,9 +82,15 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
         ..Case::with_config("scaption", demos[d].1.clone(), vs[v].2.clone().with_payload(payload_kg))
     };
     let ours = vs.iter().position(|v| v.0 == "ours (all)").expect("our preset is a variant");
+    // The DMP alone (our preset's case, whose PSM is a variant below: not fitted twice).
     let baseline: Vec<Option<RunSummary>> = (0..demos.len())
         .into_par_iter()
-        .map(|d| run_of(&run_case(&case(d, ours), opts), Controller::Dmp).cloned())
+        .map(|d| {
+            let c = case(d, ours);
+            let mut rig = Rig::yumi(c.demo.arm, Payload::new(payload_kg)).ok()?;
+            let target = Target::of(&c, &rig.model);
+            Some(run_dmp(&c, &learn_dmp(&c, &target, opts), &mut rig, &target, opts).0)
+        })
         .collect();
     let jobs: Vec<(usize, usize)> = (0..demos.len()).flat_map(|d| (0..vs.len()).map(move |v| (d, v))).collect();
     jobs.par_iter()

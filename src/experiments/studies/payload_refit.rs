@@ -88,8 +88,15 @@ pub fn payload_refit(
             let case = limited(&imitation(demo, kg)?, limit_nm);
             let mut rig = rig(kg)?;
             let target = Target::of(&case, &rig.model);
-            let refit = fit_psm(&case.config, &rig.model, &target);
-            let (refitted, _) = run_psm(&case, &refit, &mut rig, &target, opts);
+            // At the base payload the refit is the base fit (the same config and model).
+            let own;
+            let refit = if kg == payloads_kg[0] {
+                &base_fit
+            } else {
+                own = fit_psm(&case.config, &rig.model, &target);
+                &own
+            };
+            let (refitted, _) = run_psm(&case, refit, &mut rig, &target, opts);
             let (not_refitted, _) = run_psm(&case, &base_fit, &mut rig, &target, opts);
             let (dmp, _) = run_dmp(&case, &learn_dmp(&case, &target, opts), &mut rig, &target, opts);
             Ok(vec![
