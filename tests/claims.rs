@@ -364,6 +364,17 @@ fn every_claim_is_judged_again_on_the_evaluation_recordings() {
     let only_all = read(&on("all", -0.03));
     let claims = judge(&Inputs { table3: &only_all, ..Inputs::empty() });
     assert_eq!(claims[1].on_evaluation.as_ref().unwrap().verdict, Verdict::NotTested);
+    assert_eq!(claims[1].on_derived.as_ref().unwrap().verdict, Verdict::NotTested, "no derived rows");
+    // The derived recordings of the evaluation part: their own rows, their own verdict.
+    let mut derived = on("evaluation-derived", 0.3).to_vec();
+    derived.extend(on("tuning-derived", -0.03));
+    let derived = read(&derived);
+    let claims = judge(&Inputs { table3: &only_all, table3_derived: &derived, ..Inputs::empty() });
+    let torque = claims.iter().find(|c| c.id == "torque-equal-imitating").unwrap();
+    assert_eq!(torque.verdict, Verdict::Reproduced);
+    assert_eq!(torque.on_derived.as_ref().unwrap().verdict, Verdict::Refuted, "derived, it needs 30% more");
+    let table = psm::experiments::claims::claims_table(&claims);
+    assert!(table.contains("Their derived recordings: **refuted**"), "{table}");
 }
 
 /// The corpus claims under a plant the controller does not know: each recording's mean over its

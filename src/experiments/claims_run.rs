@@ -49,12 +49,10 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let imitation_pour = read_imitation_pour(out)?;
     // TOPP-RA beside the PSM needs toppra and Pinocchio (scripts/compare-toppra.sh): read when
     // it has been run, reported as not measured otherwise.
-    let toppra_path = out.join("limits/toppra.csv");
-    let retimed = match std::fs::read_to_string(&toppra_path) {
-        Ok(text) => limits::read_retimed(&text, &toppra_path)?,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(ExperimentError::results(&toppra_path, format!("cannot read: {e}"))),
-    };
+    let retimed = read_if_measured(&out.join("limits/toppra.csv"), limits::read_retimed)?;
+    // Table III over the derived recordings of the full `--derive all` run: read when it has been
+    // run, reported as not measured otherwise.
+    let table3_derived = read_if_measured(&out.join("corpus-derived/table3_derived.csv"), claims::read_table3)?;
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let one = load(spec.demo)?.1;
     let opts = RunOptions::default();
@@ -86,14 +84,11 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let refit = refit_under_lowest(spec.demo, &one, &lowest, &opts)?;
     write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
 
-    stage(&format!(
-        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each)",
-        demos.len()
-    ));
-    let plant_runs = plant_study(&demos, out, &opts)?;
+    let plant_runs = plant_study(&demos, out, &opts, stage)?;
 
     let judged = claims::judge(&claims::Inputs {
         table3: &table3,
+        table3_derived: &table3_derived,
         summary: &summary,
         calibrated: Some(&calibrated),
         lowest: &lowest,
@@ -122,6 +117,19 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     Ok(judged)
 }
 
+/// The rows of an optional input at `path` read by `parse`: none when the file does not exist (its
+/// study has not been run: the claims it feeds say "not measured"); another read error names it.
+fn read_if_measured<T>(
+    path: &Path,
+    parse: impl Fn(&str, &Path) -> Result<Vec<T>, ExperimentError>,
+) -> Result<Vec<T>, ExperimentError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse(&text, path),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(ExperimentError::results(path, format!("cannot read: {e}"))),
+    }
+}
+
 /// The plant the corpus claims are judged under too, the payloads [kg], the draws per recording
 /// and their seed (`validate`'s default).
 const PLANT: &str = "yumi";
@@ -135,7 +143,12 @@ fn plant_study(
     demos: &[(String, Demonstration)],
     out: &Path,
     opts: &RunOptions,
+    stage: &dyn Fn(&str),
 ) -> Result<Vec<claims::PlantRun>, ExperimentError> {
+    stage(&format!(
+        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each)",
+        demos.len()
+    ));
     let cases: Vec<Case> = demos
         .iter()
         .flat_map(|(_, d)| {

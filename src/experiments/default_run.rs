@@ -123,7 +123,7 @@ pub struct CorpusReports {
 }
 
 /// The corpus run of `files` under `spec`: `out/corpus.csv`, `out/corpus.md`, `out/table3.csv`,
-/// `out/table3.md`, and the hand's orientation under both mappings of the correspondence
+/// `out/table3.md` (`out/table3_derived.csv` over the derived recordings, if any), and the hand's orientation under both mappings of the correspondence
 /// (`out/hand_error.csv`, `out/hand_error.md`).
 pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, ExperimentError> {
     let files = corpus_run::recordings(files)?;
@@ -140,6 +140,12 @@ pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Resul
     let recorded: Vec<corpus_run::CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).cloned().collect();
     let t3 = table3::table3(&recorded);
     write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
+    // Table III over the derived recordings too, when the run made any (`claims` reads the full
+    // set's, `corpus-derived/table3_derived.csv`).
+    let t3_derived = table3::table3_derived(&rows);
+    if !t3_derived.is_empty() {
+        write(&out.join("table3_derived.csv"), &table3::table3_csv(&t3_derived))?;
+    }
     let t3_md = table3::table3_md(&t3);
     write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
     Ok(CorpusReports {

@@ -92,66 +92,97 @@ pub fn row_seed(motion: &str, payload_kg: f64, metric: &str, subject: &str) -> u
 
 /// A recording's PSM and DMP metrics.
 type Pair<'a> = (Option<&'a Metrics>, Option<&'a Metrics>);
+/// The units of one movement and payload: each unit's pair and the groups it counts in.
+type Units<'a> = BTreeMap<String, (Pair<'a>, Vec<String>)>;
 
-/// The rows: per movement, payload and metric, every subject then `all`.
+/// The rows: per movement, payload and metric, every subject then `all` (the recordings as
+/// recorded among `rows`).
 pub fn table3(rows: &[CorpusRow]) -> Vec<Table3Row> {
-    // (movement, payload bits, subject) -> recording -> (psm, dmp)
-    let mut groups: BTreeMap<(&'static str, u64), BTreeMap<String, Pair>> = BTreeMap::new();
+    let recorded: Vec<&CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).collect();
+    table3_by(&recorded, &|r| r.recording.clone(), &|r| {
+        vec![subject(&r.recording), crate::demo::corpus::part_of(&r.recording).to_string(), "all".into()]
+    })
+}
+
+/// The same over the derived recordings among `rows`: each (recording, kind) one unit of the
+/// bootstrap, grouped by the part of the recording it was derived from (`tuning-derived`,
+/// `evaluation-derived`) and all of them (`derived`).
+pub fn table3_derived(rows: &[CorpusRow]) -> Vec<Table3Row> {
+    let derived: Vec<&CorpusRow> = rows.iter().filter(|r| r.derived.is_some()).collect();
+    table3_by(&derived, &|r| format!("{}~{}", r.recording, r.derived.as_deref().unwrap_or("")), &|r| {
+        vec![format!("{}-derived", crate::demo::corpus::part_of(&r.recording)), "derived".into()]
+    })
+}
+
+/// The pooled groups, in the order rows are written after the subjects'.
+const POOLED: [&str; 6] = ["tuning", "evaluation", "all", "tuning-derived", "evaluation-derived", "derived"];
+
+/// Table III over `rows`, each `unit` one pair of the bootstrap, counted in each of its `keys`.
+fn table3_by(
+    rows: &[&CorpusRow],
+    unit: &dyn Fn(&CorpusRow) -> String,
+    keys: &dyn Fn(&CorpusRow) -> Vec<String>,
+) -> Vec<Table3Row> {
+    // (movement, payload bits) -> unit -> ((psm, dmp), its keys)
+    let mut groups: BTreeMap<(&'static str, u64), Units> = BTreeMap::new();
     for r in rows {
         let e = groups
             .entry((movement(&r.recording), r.run.payload_kg.to_bits()))
             .or_default()
-            .entry(r.recording.clone())
-            .or_default();
+            .entry(unit(r))
+            .or_insert_with(|| (Pair::default(), keys(r)));
         match r.run.controller {
-            Controller::Psm => e.0 = r.run.metrics.as_ref(),
-            Controller::Dmp => e.1 = r.run.metrics.as_ref(),
+            Controller::Psm => e.0 .0 = r.run.metrics.as_ref(),
+            Controller::Dmp => e.0 .1 = r.run.metrics.as_ref(),
             Controller::Reference => {}
         }
     }
     let mut out = Vec::new();
-    for ((motion, kg), recs) in &groups {
+    for ((motion, kg), units) in &groups {
         let payload_kg = f64::from_bits(*kg);
         for (metric, _, value) in METRICS {
-            let mut by_subject: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
-            for (rec, (p, d)) in recs {
+            let mut by_key: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+            for ((p, d), unit_keys) in units.values() {
                 if let (Some(p), Some(d)) = (p.and_then(value), d.and_then(value)) {
-                    let part = crate::demo::corpus::part_of(rec).to_string();
-                    for key in [subject(rec), part, "all".to_string()] {
-                        let e = by_subject.entry(key).or_default();
+                    for key in unit_keys {
+                        let e = by_key.entry(key.clone()).or_default();
                         e.0.push(p);
                         e.1.push(d);
                     }
                 }
             }
-            // Subjects, then the parts of the declared split, then every recording.
-            let pooled = ["tuning", "evaluation", "all"];
-            let mut keys: Vec<String> = by_subject.keys().filter(|k| !pooled.contains(&k.as_str())).cloned().collect();
-            keys.extend(pooled.iter().filter(|g| by_subject.contains_key(**g)).map(|g| g.to_string()));
-            for key in keys {
-                let Some((p, d)) = by_subject.get(&key) else { continue };
-                // Each row its own stream: a row's interval does not move when others are added.
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(row_seed(motion, payload_kg, metric, &key));
-                let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
-                let (pm, dm) = (mean(p), mean(d));
-                out.push(Table3Row {
-                    motion: motion.to_string(),
-                    payload_kg,
-                    metric,
-                    subject: key,
-                    n: p.len(),
-                    psm_mean: pm,
-                    dmp_mean: dm,
-                    psm_median: median(p).unwrap_or(f64::NAN),
-                    dmp_median: median(d).unwrap_or(f64::NAN),
-                    rel_diff: pm / dm - 1.0,
-                    ci_low,
-                    ci_high,
-                });
+            // Subjects, then the pooled groups.
+            let mut order: Vec<String> = by_key.keys().filter(|k| !POOLED.contains(&k.as_str())).cloned().collect();
+            order.extend(POOLED.iter().filter(|g| by_key.contains_key(**g)).map(|g| g.to_string()));
+            for key in order {
+                let Some((p, d)) = by_key.get(&key) else { continue };
+                out.push(row(motion, payload_kg, metric, key, p, d));
             }
         }
     }
     out
+}
+
+/// One row over paired values `p`, `d`, with its bootstrap on its own stream (a row's interval
+/// does not move when others are added).
+fn row(motion: &str, payload_kg: f64, metric: &'static str, key: String, p: &[f64], d: &[f64]) -> Table3Row {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(row_seed(motion, payload_kg, metric, &key));
+    let (ci_low, ci_high) = bootstrap_ci(p, d, &mut rng);
+    let (pm, dm) = (mean(p), mean(d));
+    Table3Row {
+        motion: motion.to_string(),
+        payload_kg,
+        metric,
+        subject: key,
+        n: p.len(),
+        psm_mean: pm,
+        dmp_mean: dm,
+        psm_median: median(p).unwrap_or(f64::NAN),
+        dmp_median: median(d).unwrap_or(f64::NAN),
+        rel_diff: pm / dm - 1.0,
+        ci_low,
+        ci_high,
+    }
 }
 
 /// `table3.csv`: the comparison's columns first, then metric, subject and the medians.

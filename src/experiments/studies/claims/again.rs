@@ -109,15 +109,29 @@ pub(super) fn as_printed(id: &str, runs: &[AblationRun]) -> Judgement {
 /// `evaluation` rows (scaption of the subjects not tuned on); not tested for a claim whose study
 /// runs the default recordings only.
 pub(super) fn on_evaluation(id: &str, table3: &[T3]) -> Judgement {
-    let rows: Vec<T3> = table3
-        .iter()
-        .filter(|r| r.subject == "evaluation")
-        .map(|r| T3 { subject: "all".into(), ..r.clone() })
-        .collect();
+    on_group(id, table3, "evaluation", "no evaluation rows in corpus/table3.csv")
+}
+
+/// Claim `id` judged on the derived recordings (cut, time-scaled, resampled, noisier, mirrored;
+/// `demo::derive`) of the evaluation recordings: its rule on `table3_derived`'s
+/// `evaluation-derived` rows, each (recording, kind) one unit of the bootstrap; not tested
+/// without them or for a claim whose study runs the default recordings only.
+pub(super) fn on_derived(id: &str, table3_derived: &[T3]) -> Judgement {
+    let missing = "no evaluation-derived rows (run `validate --corpus data/ui-prmd/vicon --derive all --out results/corpus-derived`)";
+    let mut j = on_group(id, table3_derived, "evaluation-derived", missing);
+    if j.verdict != Verdict::NotTested {
+        j.finding.push_str(" (corpus-derived/table3_derived.csv: the 'recordings' are each evaluation recording derived by each kind, one unit of the bootstrap each)");
+    }
+    j
+}
+
+/// Claim `id` judged by its rule on the rows of `group` among `table3` (read as every
+/// recording's); `missing` says why when there are none.
+fn on_group(id: &str, table3: &[T3], group: &str, missing: &str) -> Judgement {
+    let rows: Vec<T3> =
+        table3.iter().filter(|r| r.subject == group).map(|r| T3 { subject: "all".into(), ..r.clone() }).collect();
     match verdict_on(id, &rows) {
-        Some(_) if rows.is_empty() => {
-            Judgement { verdict: Verdict::NotTested, finding: "no evaluation rows in corpus/table3.csv".into() }
-        }
+        Some(_) if rows.is_empty() => Judgement { verdict: Verdict::NotTested, finding: missing.into() },
         Some((verdict, finding)) => Judgement { verdict, finding },
         None => Judgement {
             verdict: Verdict::NotTested,

@@ -84,6 +84,9 @@ pub struct Claim {
     pub as_printed: Option<Judgement>,
     /// The same rule on the evaluation recordings of the declared split only, set by [`judge`].
     pub on_evaluation: Option<Judgement>,
+    /// The same rule on the derived recordings of the evaluation recordings
+    /// ([`Inputs::table3_derived`]), set by [`judge`].
+    pub on_derived: Option<Judgement>,
     /// The same rule under a plant the controller does not know ([`Inputs::plant`]), set by
     /// [`judge`].
     pub on_plant: Option<Judgement>,
@@ -164,6 +167,9 @@ pub fn read_table3(text: &str, file: &Path) -> Result<Vec<T3>, ExperimentError> 
 pub struct Inputs<'a> {
     /// `corpus/table3.csv`.
     pub table3: &'a [T3],
+    /// `corpus-derived/table3_derived.csv`: Table III over the derived recordings of the full
+    /// `--derive all` run (empty: not measured).
+    pub table3_derived: &'a [T3],
     /// `summary.json`'s runs (validate's default experiments).
     pub summary: &'a [SummaryRow],
     /// `calibrated_limit.json` (none: not measured).
@@ -196,6 +202,7 @@ impl Inputs<'_> {
     pub fn empty() -> Self {
         Inputs {
             table3: &[],
+            table3_derived: &[],
             summary: &[],
             calibrated: None,
             lowest: &[],
@@ -257,6 +264,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
     for c in &mut claims {
         c.as_printed = Some(again::as_printed(c.id, i.ablation));
         c.on_evaluation = Some(again::on_evaluation(c.id, i.table3));
+        c.on_derived = Some(again::on_derived(c.id, i.table3_derived));
         c.on_plant = Some(plant::under_plant(c.id, i.plant.0, i.plant.1));
     }
     claims
@@ -291,10 +299,21 @@ pub fn claims_table(claims: &[Claim]) -> String {
             c.paper,
             c.verdict.word(),
             c.finding,
-            cell(&c.on_evaluation),
+            evaluation_cell(c),
             cell(&c.on_plant),
             cell(&c.as_printed)
         ));
+    }
+    s
+}
+
+/// The held-out cell: the evaluation recordings' verdict, and their derived recordings' where
+/// they were measured.
+fn evaluation_cell(c: &Claim) -> String {
+    let cell = |j: &Judgement| format!("**{}**: {}", j.verdict.word(), j.finding);
+    let mut s = c.on_evaluation.as_ref().map_or("-".to_string(), cell);
+    if let Some(d) = c.on_derived.as_ref().filter(|d| d.verdict != Verdict::NotTested) {
+        s.push_str(&format!(". Their derived recordings: {}", cell(d)));
     }
     s
 }
@@ -311,12 +330,13 @@ pub fn claims_md(claims: &[Claim]) -> String {
     s.push_str("\n## Rules and figures\n\n");
     for c in claims {
         s.push_str(&format!(
-            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nUnder a plant the controller does not know: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
+            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nOn their derived recordings: {}.\n\nUnder a plant the controller does not know: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
             c.claim,
             c.id,
             c.verdict.word(),
             c.rule,
             judged(&c.on_evaluation),
+            judged(&c.on_derived),
             judged(&c.on_plant),
             judged(&c.as_printed)
         ));

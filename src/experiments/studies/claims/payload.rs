@@ -112,6 +112,7 @@ pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
         evidence,
         as_printed: None,
         on_evaluation: None,
+        on_derived: None,
         on_plant: None,
     }
 }

@@ -115,6 +115,7 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
         evidence,
         as_printed: None,
         on_evaluation: None,
+        on_derived: None,
         on_plant: None,
     }
 }

@@ -71,7 +71,7 @@ pub(super) fn imitation_accuracy(i: &Inputs) -> Claim {
         &[("psm_mean [rad]", |r| r.psm_mean), ("dmp_mean [rad]", |r| r.dmp_mean), ("ci_high", |r| r.ci_high)];
     let mut evidence = t3_evidence(&free, "window_path_error", columns);
     evidence.extend(t3_evidence(&by_time, "tracking_by_time", columns));
-    Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "over the demonstration's window for both controllers: reproduced when the 95% interval of the PSM's mean error relative to the DMP's is below +10% at 0 and 1 kg both time-free (distance to the demonstrated path) and by time (joint RMS against the demonstration at its own times); partly when only one of the two holds; refuted when neither does", finding, evidence, as_printed: None, on_evaluation: None, on_plant: None }
+    Claim { id: "imitation-accuracy", claim: "The PSM imitates the demonstration as accurately as the DMP", paper: "section IV-A, Fig. 4: similar accuracy to the DMP", verdict, rule: "over the demonstration's window for both controllers: reproduced when the 95% interval of the PSM's mean error relative to the DMP's is below +10% at 0 and 1 kg both time-free (distance to the demonstrated path) and by time (joint RMS against the demonstration at its own times); partly when only one of the two holds; refuted when neither does", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
 
 /// Claim 2: Torque equal when imitating.
@@ -101,7 +101,7 @@ pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
         "mean_sq_torque",
         &[("rel_diff", |r| r.rel_diff), ("ci_low", |r| r.ci_low), ("ci_high", |r| r.ci_high)],
     );
-    Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence, as_printed: None, on_evaluation: None, on_plant: None }
+    Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
 
 /// The execution time the optimising claim allows, PSM / DMP time to goal: "in the same time",
@@ -193,7 +193,7 @@ pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
         list(figs.iter().map(|f| if f.poured { "done" } else { "failed" }.to_string()).collect()),
         if control.is_empty() { "not measured" } else { optimising_verdict(&control).word() }
     );
-    Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what imitation alone saves (its saving against the weight-0 PSM of the trade-off is at least the weight-0 PSM's own against the DMP), it does the pour (experiments::task) and its time to goal is 0.8-1.25 times the DMP's; partly otherwise. The control, the weight-0 PSM in its place, must not be reproduced (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence, as_printed: None, on_evaluation: None, on_plant: None }
+    Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what imitation alone saves (its saving against the weight-0 PSM of the trade-off is at least the weight-0 PSM's own against the DMP), it does the pour (experiments::task) and its time to goal is 0.8-1.25 times the DMP's; partly otherwise. The control, the weight-0 PSM in its place, must not be reproduced (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
 
 /// Claim 4: Limits respected.
@@ -249,7 +249,7 @@ pub(super) fn limits_respected(i: &Inputs) -> Claim {
             ));
         }
     }
-    Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit; the demonstrated path retimed by TOPP-RA under the same limits (`limits/toppra.csv`) is judged by the same 0-steps-over rule and reported beside it", finding, evidence, as_printed: None, on_evaluation: None, on_plant: None }
+    Claim { id: "limits-respected", claim: "The PSM respects a torque limit the DMP breaks", paper: "section IV-C: under a 16 N m limit the PSM peaks at 16 N m, the DMP at 19.5 N m (ratio 0.82), scaption 1 kg", verdict, rule: "reproduced when, at the paper's ratio of our DMP's peak, the PSM is 0 MuJoCo steps over and the DMP over, and the median lowest feasible ratio over the corpus is at most the paper's; partly when that holds only at a higher limit; the demonstrated path retimed by TOPP-RA under the same limits (`limits/toppra.csv`) is judged by the same 0-steps-over rule and reported beside it", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
 
 /// What `limits/toppra.csv` says, as a clause of the limits finding: TOPP-RA's retiming judged by
@@ -329,5 +329,5 @@ pub(super) fn coriolis_small(i: &Inputs) -> Claim {
         speed(beyond),
         speed(full)
     );
-    Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence, as_printed: None, on_evaluation: None, on_plant: None }
+    Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
