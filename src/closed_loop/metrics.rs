@@ -164,7 +164,7 @@ pub fn metrics(
     let demo_arrival = demo_arrival(q_demo, goal);
     let achievable = super::achievable::achievable(model, t_demo, q_demo, demo_arrival, limit);
     let (tracking_rms_rad, tracking_max_rad, ee_rms_m, tracking_achievable_rms_rad) =
-        tracking(rec, t_demo, q_demo, &achievable, &mut ee);
+        tracking(rec, t_demo, q_demo, dt, &achievable, &mut ee);
     // The path errors over the motion, or until the goal is reached when that is later.
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
     let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) =
@@ -200,7 +200,7 @@ pub fn metrics(
         coriolis_share: rec.coriolis_share[..motion_end].iter().sum::<f64>() / motion_end as f64,
         duration_s: rec.t[n - 1],
         demo_duration_s,
-        demo_time_to_goal_s: t_demo[demo_arrival] - t_demo[0],
+        demo_time_to_goal_s: achievable.own_s,
         demo_achievable_s: achievable.seconds,
         demo_slowdown: achievable.slowdown,
         demo_start_lag_s: achievable.start_s,
@@ -284,10 +284,10 @@ fn tracking(
     rec: &Record,
     t_demo: &[f64],
     q_demo: &[[f64; 7]],
+    dt: f64,
     achievable: &super::achievable::Achievable,
     ee: &mut EndEffector,
 ) -> (f64, f64, f64, f64) {
-    let dt = rec.t[1] - rec.t[0];
     let own: Vec<f64> = t_demo.iter().map(|t| t - t_demo[0]).collect();
     let (rms, max, ee_rms) = tracking_by_time(rec, &own, q_demo, dt, ee);
     let (c, lag) = (achievable.slowdown, achievable.start_s);

@@ -137,8 +137,7 @@ pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Resul
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
     let md = corpus_run::corpus_md(&rows, &spec.payloads);
     write(&out.join("corpus.md"), &md)?;
-    let recorded: Vec<corpus_run::CorpusRow> = rows.iter().filter(|r| r.derived.is_none()).cloned().collect();
-    let t3 = table3::table3(&recorded);
+    let t3 = table3::table3(&rows);
     write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
     // Table III over the derived recordings too, when the run made any (`claims` reads the full
     // set's, `corpus-derived/table3_derived.csv`).

@@ -233,7 +233,7 @@ pub fn learn_dmp(case: &Case, target: &Target, opts: &RunOptions) -> LearnedDmp 
 }
 
 /// Learns the DMP and runs it with the PSM's feedback gains.
-fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Record) {
+pub fn dmp_run(case: &Case, rig: &mut Rig, target: &Target, opts: &RunOptions) -> (RunSummary, Record) {
     run_dmp(case, &learn_dmp(case, target, opts), rig, target, opts)
 }
 

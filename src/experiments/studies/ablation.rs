@@ -13,7 +13,7 @@ use super::stats::median;
 use crate::closed_loop::Rig;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
-use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, Case, RunSummary, Target};
+use crate::experiments::run::case::{dmp_run, fit_psm, run_psm, Case, RunSummary, Target};
 use crate::phase_space::config::{Basis, PsmConfig};
 use crate::robot::Payload;
 
@@ -89,7 +89,7 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
             let c = case(d, ours);
             let mut rig = Rig::yumi(c.demo.arm, Payload::new(payload_kg)).ok()?;
             let target = Target::of(&c, &rig.model);
-            Some(run_dmp(&c, &learn_dmp(&c, &target, opts), &mut rig, &target, opts).0)
+            Some(dmp_run(&c, &mut rig, &target, opts).0)
         })
         .collect();
     let jobs: Vec<(usize, usize)> = (0..demos.len()).flat_map(|d| (0..vs.len()).map(move |v| (d, v))).collect();

@@ -289,9 +289,7 @@ pub fn claims_json(claims: &[Claim]) -> String {
 /// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
 pub fn claims_table(claims: &[Claim]) -> String {
     let mut s = String::from("| claim | paper | verdict | what we measured | on the evaluation recordings | under a plant the controller does not know | the method as printed |\n|---|---|---|---|---|---|---|\n");
-    let cell = |j: &Option<Judgement>| {
-        j.as_ref().map_or("-".to_string(), |p| format!("**{}**: {}", p.verdict.word(), p.finding))
-    };
+    let cell = |j: &Option<Judgement>| j.as_ref().map_or("-".to_string(), bold);
     for c in claims {
         s.push_str(&format!(
             "| {} | {} | **{}** | {} | {} | {} | {} |\n",
@@ -310,12 +308,16 @@ pub fn claims_table(claims: &[Claim]) -> String {
 /// The held-out cell: the evaluation recordings' verdict, and their derived recordings' where
 /// they were measured.
 fn evaluation_cell(c: &Claim) -> String {
-    let cell = |j: &Judgement| format!("**{}**: {}", j.verdict.word(), j.finding);
-    let mut s = c.on_evaluation.as_ref().map_or("-".to_string(), cell);
+    let mut s = c.on_evaluation.as_ref().map_or("-".to_string(), bold);
     if let Some(d) = c.on_derived.as_ref().filter(|d| d.verdict != Verdict::NotTested) {
-        s.push_str(&format!(". Their derived recordings: {}", cell(d)));
+        s.push_str(&format!(". Their derived recordings: {}", bold(d)));
     }
     s
+}
+
+/// A judgement in a table cell: the verdict in bold, then its figures.
+fn bold(j: &Judgement) -> String {
+    format!("**{}**: {}", j.verdict.word(), j.finding)
 }
 
 /// A judgement in words: the verdict and, in brackets, its figures.

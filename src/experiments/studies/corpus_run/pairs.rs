@@ -46,6 +46,11 @@ pub(super) fn timing(m: &Metrics) -> f64 {
     m.time_to_goal_s.map_or(f64::INFINITY, |t| t / m.demo_achievable_s)
 }
 
+/// Whether a time-to-goal ratio is outside the timing bound's band.
+pub(super) fn outside_timing(ratio: f64) -> bool {
+    !(bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&ratio)
+}
+
 /// Time to goal over the demonstration's own (when it came within the goal tolerance of its last
 /// frame and stayed).
 pub(super) fn timing_of_own(m: &Metrics) -> f64 {
@@ -95,7 +100,7 @@ impl Pair<'_> {
             f.push(format!("path error {:.3} rad", p.path_error_mean_rad));
         }
         let tg = timing(p);
-        if p.time_to_goal_s.is_some() && !(bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&tg) {
+        if p.time_to_goal_s.is_some() && outside_timing(tg) {
             f.push(format!("time to goal {tg:.2}x the demonstration's achievable"));
         }
         if p.tracking_achievable_rms_rad > bounds::TRACKING_RMS_RAD {

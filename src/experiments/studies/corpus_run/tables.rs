@@ -2,7 +2,7 @@
 //! the runs outside a bound and the per-subject figures.
 use std::collections::BTreeMap;
 
-use super::pairs::{pairs, ratios, timing, timing_of_duration, timing_of_own, Pair, Ratios};
+use super::pairs::{outside_timing, pairs, ratios, timing, timing_of_duration, timing_of_own, Pair, Ratios};
 use super::{bounds, CorpusRow, Group};
 use crate::closed_loop::metrics::{START_WINDOW_S, STEP_SPAN_S};
 use crate::closed_loop::Metrics;
@@ -29,11 +29,15 @@ fn range(v: Vec<f64>, digits: usize) -> String {
     }
 }
 
+/// How many of `ms` meet `f`.
+fn count(ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool) -> usize {
+    ms.iter().filter(|m| f(m)).count()
+}
+
 /// The table of figures over `pairs`.
 fn figures(pairs: &[&Pair]) -> String {
     let psm: Vec<&Metrics> = pairs.iter().filter_map(|p| p.psm).collect();
     let dmp: Vec<&Metrics> = pairs.iter().map(|p| p.dmp).collect();
-    let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
     let r: Vec<Ratios> = pairs.iter().filter_map(|p| p.psm.map(|m| ratios(m, p.dmp))).collect();
     let mut s = format!("| figure ({} runs) | PSM | DMP |\n|---|---|---|\n", pairs.len());
     s.push_str(&format!("| runs without a PSM run (fit failed) | {} | - |\n", pairs.len() - psm.len()));
@@ -101,7 +105,6 @@ fn torque_figures(r: &[Ratios], psm: &[&Metrics], dmp: &[&Metrics]) -> String {
 
 /// The timing and path rows of [`figures`].
 fn timing_and_path_figures(psm: &[&Metrics], dmp: &[&Metrics]) -> String {
-    let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
     let mut s = String::new();
     s.push_str(&format!(
         "| time to goal / the demonstration's achievable time to goal (the bound), least / median / most | {} | {} |\n",
@@ -157,14 +160,16 @@ fn groups<'a, 'b>(all: &'b [Pair<'a>]) -> BTreeMap<Group, Vec<&'b Pair<'a>>> {
 /// changes, and that the DMP (the control) still breaks it.
 fn timing_references(all: &[Pair]) -> String {
     let mut s = String::from("\n## Timing: the achievable time against the recording's own\n\nRuns outside the timing bound (time to goal within 0.85-1.25) and over the by-time tracking bound, judged against the achievable timing (`closed_loop::achievable`, the bounds' reference) and against the recording's own (docs/results.md, \"The timing reference\").\n\n| group | runs | PSM timing: achievable / own | DMP timing: achievable / own | PSM tracking: achievable / own | DMP tracking: achievable / own |\n|---|---|---|---|---|---|\n");
-    let outside = |r: f64| !(bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&r);
-    let count = |ms: &[&Metrics], f: &dyn Fn(&Metrics) -> bool| ms.iter().filter(|m| f(m)).count();
     for (group, ps) in groups(all) {
         let psm: Vec<&Metrics> = ps.iter().filter_map(|p| p.psm).collect();
         let dmp: Vec<&Metrics> = ps.iter().map(|p| p.dmp).collect();
         let both = |ms: &[&Metrics]| {
             (
-                format!("{} / {}", count(ms, &|m| outside(timing(m))), count(ms, &|m| outside(timing_of_own(m)))),
+                format!(
+                    "{} / {}",
+                    count(ms, &|m| outside_timing(timing(m))),
+                    count(ms, &|m| outside_timing(timing_of_own(m)))
+                ),
                 format!(
                     "{} / {}",
                     count(ms, &|m| m.tracking_achievable_rms_rad > bounds::TRACKING_RMS_RAD),
