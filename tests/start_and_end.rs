@@ -351,3 +351,29 @@ fn settling_after_the_window_against_closed_forms() {
     let m = metrics(&common::record(away, 0.001, |_| [0.0; 7]), &model, &t_demo, &q_demo, &goal, None);
     assert_eq!((m.overshoot_rad, m.settle_after_window_s), (0.0, None));
 }
+
+/// A departure from a turning point steps the torque no more than the entry may change it
+/// (`SubDemo::departure_step_nm`, the departure row's bound): the lower of m09 s01 e02 at 1 kg
+/// leaves the raised pose with a step in the commanded acceleration that, without the bound
+/// (the control: `entry_torque_change` off, which also drops it), takes the PSM's peak in
+/// MuJoCo over the corpus's 1.25x the DMP's; with it the peak stays within.
+#[test]
+fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
+    use psm::experiments::corpus_run::bounds::PEAK_TORQUE_RATIO;
+    let d = common::recording("m09_s01_e02_positions.txt.gz");
+    let peak = |off: bool| {
+        let mut case = psm::experiments::Case::new("scaption", d.clone(), 1.0, None).unwrap();
+        if off {
+            case.config.entry_torque_change = None;
+        }
+        let rows = psm::experiments::run_case(&case, &RunOptions::default());
+        let of = |c| psm::experiments::run_of(&rows, c).and_then(|r| r.metrics.clone()).expect("ran");
+        let (psm, dmp) = (of(Controller::Psm), of(Controller::Dmp));
+        let max = |m: &psm::closed_loop::Metrics| m.peak_abs_torque.iter().copied().fold(0.0, f64::max);
+        (max(&psm) / max(&dmp), psm.saturations)
+    };
+    let (with, clamps) = peak(false);
+    assert!(with <= PEAK_TORQUE_RATIO && clamps == 0, "peak {with}x the DMP's, {clamps} clamps");
+    let (without, _) = peak(true);
+    assert!(without > PEAK_TORQUE_RATIO, "without the bound: peak {without}x the DMP's");
+}

@@ -280,7 +280,7 @@ impl PsmConfig {
     pub fn scaption() -> Self {
         PsmConfig {
             name: "scaption".into(),
-            cut_points: 12,
+            cut_points: 8,
             degree: 6,
             weights: Weights { wp: [1.0, 0.0, 0.0], ws: [0.0, 0.0, 1.0] },
             constraints: Constraints::default(),

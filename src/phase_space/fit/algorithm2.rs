@@ -42,7 +42,16 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let mut data = Data::new(model);
     let scale = phase_scale(model, &mut data, q, cfg);
     let ranges = split(q, cfg.reversal_fraction, &scale);
-    let (demos, sub_cfgs) = sub_demos(t, q, cfg, &ranges, &scale)?;
+    let (mut demos, sub_cfgs) = sub_demos(t, q, cfg, &ranges, &scale)?;
+    // A departure from a turning point steps the torque no more than the entry may change it.
+    // (The first sub-movement has the entry instead: bounding its departure as well made the
+    // PSTF creep off a start at rest, docs/psm.md, section 8.)
+    if let Some(factor) = cfg.entry_torque_change.filter(|_| demos.len() > 1) {
+        let step = factor * entry::demo_torque_change(model, &mut data, t, q);
+        for sub in demos.iter_mut().skip(1) {
+            sub.departure_step_nm = Some(step);
+        }
+    }
     // The poses the method fixes, against the limits, before any QP (`certificate`).
     let certificate = certify(model, &mut data, &demos, cfg);
     if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {

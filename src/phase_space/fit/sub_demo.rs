@@ -37,6 +37,13 @@ pub struct SubDemo {
     /// the frame before the goal, where q'_1 stopped short of the goal (a hold at it); 0 when
     /// none was dropped there.
     pub rest_at_goal_s: f64,
+    /// The largest torque step [N m] the departure may make, one joint: for a sub-movement after
+    /// the first (it leaves a turning point near rest, where the command steps from the hold to
+    /// the PSTF's `qdd'_1(P'_1)`), `PsmConfig::entry_torque_change` times the demonstration's
+    /// own sharpest change (`entry::demo_torque_change`); `None` for the first (it has the entry)
+    /// or without that factor.
+    #[serde(default)]
+    pub departure_step_nm: Option<f64>,
 }
 
 impl SubDemo {
@@ -111,6 +118,7 @@ impl SubDemo {
             dir_start,
             dir_end,
             rest_at_goal_s,
+            departure_step_nm: None,
         }
     }
 

@@ -120,6 +120,9 @@ pub fn pstf_problem(
         });
     }
     add_pstf_boundary_rows(&mut lsq, sub, cfg);
+    if cfg.constraints.departure {
+        add_departure_step_row(&mut lsq, model, data, sub, sp);
+    }
     add_energy_bounds(&mut lsq, sub, cfg, floor, energy);
     lsq
 }
@@ -152,6 +155,32 @@ fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
     if cfg.constraints.final_energy {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
+    }
+}
+
+/// The departure's torque step bounded (`SubDemo::departure_step_nm`): leaving its start near
+/// rest, the command steps to `qdd = V [1, f'(P'_1)] qdd'_1(P'_1)` (the velocity terms vanish at
+/// rest), so each joint's torque steps by `(M(q_0) u)_j qdd'_1(P'_1)`, `u = V [1, f'(P'_1)]`:
+/// one row `k_0 P'_1 + c_0 <= step / max_j |(M u)_j|`, in the departure's family.
+fn add_departure_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines) {
+    let Some(step) = sub.departure_step_nm else { return };
+    let p0 = sub.cuts[0];
+    let mut hat = crate::robot::Vec7::zeros();
+    let mut dir = crate::robot::Vec7::zeros();
+    hat[0] = p0;
+    dir[0] = 1.0;
+    for i in 0..6 {
+        let [f, df, _] = sp.eval(i, p0);
+        hat[i + 1] = f;
+        dir[i + 1] = df;
+    }
+    let q0 = sub.transform.from_phase(&hat);
+    let u = sub.transform.v * dir;
+    let Ok(m) = crate::robot::crba::mass_matrix(model, data, q0.as_slice()) else { return };
+    let mu = m * nalgebra::DVector::from_column_slice(u.as_slice());
+    let worst = mu.iter().fold(0.0f64, |w, v| w.max(v.abs()));
+    if worst > 0.0 {
+        lsq.add_le(vec![(0, p0), (1, 1.0)], step / worst, Family::Departure);
     }
 }
 
