@@ -417,3 +417,121 @@ fn the_corpus_claims_are_judged_again_under_a_plant_the_controller_does_not_know
     assert_eq!(under(&runs(1.0), "coriolis-small").verdict, Verdict::NotTested);
     assert_eq!(under(&[], "torque-equal-imitating").verdict, Verdict::NotTested);
 }
+
+/// The limits claim on the evaluation recordings, at its threshold: the median lowest held limit
+/// / the DMP's peak over the held-out recordings against the paper's ratio; tuning recordings do
+/// not count. The control: the same ratios on tuning recordings only leave it not tested.
+#[test]
+fn the_limits_rule_on_the_evaluation_recordings_at_its_threshold() {
+    use psm::experiments::studies::limits::{LowestLimit, PAPER_LIMIT_RATIO};
+    let lowest = |name: &str, ratio: Option<f64>| {
+        let l = LowestLimit {
+            dmp_peak_nm: 20.0,
+            lowest_nm: ratio.map(|r| 20.0 * r),
+            ratio,
+            at_bracket_low: false,
+            runs: vec![],
+            probes: vec![],
+        };
+        (name.to_string(), l)
+    };
+    let on = |rows: &[(String, LowestLimit)]| {
+        judge(&Inputs { lowest: rows, ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "limits-respected")
+            .unwrap()
+            .on_evaluation
+            .unwrap()
+            .verdict
+    };
+    let eval = |r: f64| {
+        vec![
+            lowest("m10_s05_e01_positions.txt.gz", Some(r)),
+            lowest("m09_s01_e01_positions.txt.gz", Some(r)),
+            lowest("m10_s01_e01_positions.txt.gz", Some(0.1)),
+        ]
+    };
+    assert_eq!(on(&eval(PAPER_LIMIT_RATIO)), Verdict::Reproduced);
+    assert_eq!(on(&eval(PAPER_LIMIT_RATIO + 1e-6)), Verdict::Partly, "the tuning recording's 0.1 does not count");
+    let none = vec![lowest("m10_s05_e01_positions.txt.gz", None)];
+    assert_eq!(on(&none), Verdict::Refuted, "no limit below the DMP's peak held");
+    assert_eq!(on(&[lowest("m10_s01_e01_positions.txt.gz", Some(0.1))]), Verdict::NotTested);
+}
+
+/// The limits claim under a plant the controller does not know, at its thresholds: the PSM 0
+/// steps over on every draw and the DMP over on every draw; one draw over makes it partly, all
+/// over refuted. The control: the DMP's rows as the PSM's (it has no limit) do not reproduce it.
+#[test]
+fn the_limits_rule_under_a_plant_at_its_thresholds() {
+    let row = |controller: Controller, trial: usize, over: usize| psm::experiments::studies::plant_trials::TrialRow {
+        recording: "m10_s01_e01_positions.txt.gz".into(),
+        case: "scaption-1kg".into(),
+        controller,
+        plant: "yumi".into(),
+        trial,
+        payload_kg: 1.0,
+        believed_kg: 1.0,
+        limit_nm: Some(38.56),
+        ran: true,
+        goal_reached: true,
+        steps_over_limit: over,
+        clamps: 0,
+        tracking_rms_rad: 0.0,
+        path_error_mean_rad: 0.0,
+        peak_nm: 0.0,
+        mean_sq_torque: 0.0,
+        time_to_goal_ratio: None,
+        final_error_rad: 0.0,
+        reference_rms_rad: 0.0,
+        metrics: None,
+    };
+    let on = |rows: &[psm::experiments::studies::plant_trials::TrialRow]| {
+        judge(&Inputs { limit_plant: rows, ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "limits-respected")
+            .unwrap()
+            .on_plant
+            .unwrap()
+            .verdict
+    };
+    let runs = |psm: [usize; 2], dmp: [usize; 2]| {
+        (0..2).flat_map(|t| [row(Controller::Psm, t, psm[t]), row(Controller::Dmp, t, dmp[t])]).collect::<Vec<_>>()
+    };
+    assert_eq!(on(&[]), Verdict::NotTested);
+    assert_eq!(on(&runs([0, 0], [5, 9])), Verdict::Reproduced);
+    assert_eq!(on(&runs([0, 1], [5, 9])), Verdict::Partly);
+    assert_eq!(on(&runs([0, 0], [5, 0])), Verdict::Partly, "the DMP held it on one draw");
+    assert_eq!(on(&runs([3, 1], [5, 9])), Verdict::Refuted);
+    // The control: the DMP, which knows no limit, judged as the PSM.
+    let dmp_as_psm: Vec<_> = runs([5, 9], [5, 9]);
+    assert_eq!(on(&dmp_as_psm), Verdict::Refuted);
+}
+
+/// The payload claim on an evaluation recording is the same rule on that recording's rows: the
+/// refit holding where its control, the PSM not refitted, does not; the control's rows as the
+/// refit's do not reproduce it.
+#[test]
+fn payload_rule_on_the_evaluation_recording_is_the_same_rule() {
+    let on = |rows: &[RefitRow]| {
+        judge(&Inputs { refit_evaluation: ("m10_s05_e01_positions.txt.gz", rows), ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "payload-adaptation")
+            .unwrap()
+            .on_evaluation
+            .unwrap()
+            .verdict
+    };
+    let rows = |refitted_over: usize, control_over: usize| {
+        vec![
+            refit_row(1.0, RefitController::Refitted, refitted_over, true),
+            refit_row(1.0, RefitController::NotRefitted, control_over, true),
+        ]
+    };
+    assert_eq!(on(&[]), Verdict::NotTested);
+    assert_eq!(on(&rows(0, 40)), Verdict::Reproduced);
+    assert_eq!(on(&rows(0, 0)), Verdict::Partly, "the control holds too");
+    assert_eq!(on(&rows(3, 40)), Verdict::Refuted);
+    let control_as_refit: Vec<RefitRow> =
+        rows(0, 40).iter().map(|r| RefitRow { controller: RefitController::Refitted, ..r.clone() }).collect();
+    assert_ne!(on(&control_as_refit), Verdict::Reproduced);
+}

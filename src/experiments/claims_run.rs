@@ -81,10 +81,9 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
 
     stage("payload adaptation under a binding limit");
-    let refit = refit_under_lowest(spec.demo, &one, &lowest, &opts)?;
-    write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
+    let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
 
-    let plant_runs = plant_study(&demos, out, &opts, stage)?;
+    let (plant_runs, limit_plant) = plant_study(&demos, (&one, &calibrated), out, &opts, stage)?;
 
     let judged = claims::judge(&claims::Inputs {
         table3: &table3,
@@ -96,10 +95,12 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         pushes: &pushes,
         holds: &holds,
         refit: &refit,
+        refit_evaluation: (&refit_evaluation.0, &refit_evaluation.1),
         ablation: &ablation_runs,
         retimed: &retimed,
         imitation_pour: &imitation_pour,
         plant: (PLANT, &plant_runs),
+        limit_plant: &limit_plant,
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;
@@ -138,15 +139,18 @@ const PLANT_DRAWS: usize = 4;
 const PLANT_SEED: u64 = 20_261_213;
 
 /// Every recording of `demos` at [`PLANT_PAYLOADS_KG`] under [`PLANT`], the imitation preset, PSM
-/// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims.
+/// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims; and the
+/// calibrated case (`calibrated`'s limit on its recording `one` at 1 kg) on the same draws
+/// (`plant/limits.csv`), for the limits claim.
 fn plant_study(
     demos: &[(String, Demonstration)],
+    (one, calibrated): (&Demonstration, &limits::CalibratedRecord),
     out: &Path,
     opts: &RunOptions,
     stage: &dyn Fn(&str),
-) -> Result<Vec<claims::PlantRun>, ExperimentError> {
+) -> Result<(Vec<claims::PlantRun>, Vec<plant_trials::TrialRow>), ExperimentError> {
     stage(&format!(
-        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each)",
+        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each), and the calibrated limit",
         demos.len()
     ));
     let cases: Vec<Case> = demos
@@ -159,7 +163,10 @@ fn plant_study(
     let spec = TrialSpec { plant, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
     let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
     write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
-    Ok(claims::plant_runs(&rows))
+    let limited = Case::new("scaption", one.clone(), 1.0, Some(calibrated.limit_nm))?;
+    let limit_rows = plant_trials::run_trials(&[limited], &spec, opts, &|| ())?;
+    write(&out.join("plant/limits.csv"), &plant_trials::trials_csv(&limit_rows))?;
+    Ok((claims::plant_runs(&rows), limit_rows))
 }
 
 /// The trade-off's weight-0 PSM on the pour at 0 and 1 kg (`tradeoff/pour.csv`,
@@ -177,17 +184,41 @@ fn read_imitation_pour(out: &Path) -> Result<Vec<claims::ImitationPour>, Experim
     Ok(imitation_pour)
 }
 
-/// The payload study on `one` (the recording at `path`) under the lowest limit its PSM holds at
-/// the heaviest payload, from `lowest` (measured there when `one` is not among them).
+/// The payload study's rows on the default recording, and an evaluation recording's name and rows.
+type Refits = (Vec<payload_refit::RefitRow>, (String, Vec<payload_refit::RefitRow>));
+
+/// The payload study under a binding limit on the default recording `one` (at `path`), written to
+/// `payload_refit.csv`, and on the first evaluation recording among `demos` (the held-out part of
+/// the split), written to `payload_refit_evaluation.csv` with its name.
+fn refits(
+    (path, one): (&Path, &Demonstration),
+    demos: &[(String, Demonstration)],
+    lowest: &[(String, limits::LowestLimit)],
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<Refits, ExperimentError> {
+    let refit = refit_under_lowest(&crate::demo::corpus::recording_name(path), one, lowest, opts)?;
+    write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
+    let held_out = demos.iter().find(|(n, _)| crate::demo::corpus::part_of(n) == crate::demo::corpus::Part::Evaluation);
+    let Some((name, demo)) = held_out else { return Ok((refit, (String::new(), Vec::new()))) };
+    let rows = refit_under_lowest(name, demo, lowest, opts)?;
+    write(
+        &out.join("payload_refit_evaluation.csv"),
+        &format!("# {name}\n{}", payload_refit::payload_refit_csv(&rows)),
+    )?;
+    Ok((refit, (name.clone(), rows)))
+}
+
+/// The payload study on the recording `name` (`one`) under the lowest limit its PSM holds at the
+/// heaviest payload (from `lowest`, or found by bisection).
 fn refit_under_lowest(
-    path: &Path,
+    name: &str,
     one: &Demonstration,
     lowest: &[(String, limits::LowestLimit)],
     opts: &RunOptions,
 ) -> Result<Vec<payload_refit::RefitRow>, ExperimentError> {
     let heaviest = payload_refit::PAYLOADS_KG.iter().copied().fold(0.0, f64::max);
-    let name = crate::demo::corpus::recording_name(path);
-    let found = lowest.iter().find(|(n, _)| *n == name && heaviest == LOWEST_LIMITS_KG).map(|(_, l)| l.clone());
+    let found = lowest.iter().find(|(n, _)| n == name && heaviest == LOWEST_LIMITS_KG).map(|(_, l)| l.clone());
     let l = match found {
         Some(l) => l,
         None => limits::lowest_feasible_limit(one, heaviest, limits::dmp_peak(one, heaviest, opts)?, opts)?,

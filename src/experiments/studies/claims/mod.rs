@@ -9,6 +9,7 @@ use std::path::Path;
 use serde::Serialize;
 
 mod again;
+mod limits_again;
 mod payload;
 mod plant;
 mod recovery;
@@ -26,6 +27,7 @@ use crate::experiments::studies::hold::HoldRow;
 use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit, RetimedRow};
 use crate::experiments::studies::payload_refit::RefitRow;
 use crate::experiments::studies::perturbation::PushRow;
+use crate::experiments::studies::plant_trials::TrialRow;
 
 /// One figure behind a verdict.
 #[derive(Debug, Clone, Serialize)]
@@ -184,6 +186,9 @@ pub struct Inputs<'a> {
     pub holds: &'a [HoldRow],
     /// `payload_refit.csv`'s rows.
     pub refit: &'a [RefitRow],
+    /// The same study on an evaluation recording (its name, `payload_refit_evaluation.csv`'s
+    /// rows; empty: not measured).
+    pub refit_evaluation: (&'a str, &'a [RefitRow]),
     /// The ablation's runs (the method as printed and with each repair, 1 kg, every scaption
     /// recording).
     pub ablation: &'a [AblationRun],
@@ -195,6 +200,9 @@ pub struct Inputs<'a> {
     /// The plant the corpus claims are judged under too (its name), and its runs: every scaption
     /// recording at 0 and 1 kg on seeded draws (empty: not measured).
     pub plant: (&'a str, &'a [PlantRun]),
+    /// The calibrated case (`calibrated_limit.json`'s recording, payload and limit) on seeded
+    /// draws of the same plant (`plant/limits.csv`; empty: not measured).
+    pub limit_plant: &'a [TrialRow],
 }
 
 impl Inputs<'_> {
@@ -210,10 +218,12 @@ impl Inputs<'_> {
             pushes: &[],
             holds: &[],
             refit: &[],
+            refit_evaluation: ("", &[]),
             ablation: &[],
             retimed: &[],
             imitation_pour: &[],
             plant: ("yumi", &[]),
+            limit_plant: &[],
         }
     }
 }
@@ -266,6 +276,13 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         c.on_evaluation = Some(again::on_evaluation(c.id, i.table3));
         c.on_derived = Some(again::on_derived(c.id, i.table3_derived));
         c.on_plant = Some(plant::under_plant(c.id, i.plant.0, i.plant.1));
+        if c.id == "payload-adaptation" {
+            c.on_evaluation = Some(payload::on_evaluation(i.refit_evaluation));
+        }
+        if c.id == "limits-respected" {
+            c.on_evaluation = Some(limits_again::on_evaluation(i.lowest));
+            c.on_plant = Some(limits_again::under_plant(i.plant.0, i.limit_plant));
+        }
     }
     claims
 }

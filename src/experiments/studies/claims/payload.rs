@@ -2,7 +2,7 @@
 //! each payload against the PSM not refitted (its control, which must fail) and the DMP; Table
 //! III's torque factors beside it as figures (with the imitation preset the refit at 1 kg is the
 //! same motion, so they agree by construction and prove no adaptation).
-use super::{ev, t3, Claim, Evidence, Inputs, Verdict, T3_FILE};
+use super::{ev, t3, Claim, Evidence, Inputs, Judgement, Verdict, T3_FILE};
 use crate::experiments::run::paper::PAPER_TABLE_III;
 use crate::experiments::studies::payload_refit::{RefitController, RefitRow};
 
@@ -75,16 +75,41 @@ fn factors(i: &Inputs) -> (String, Vec<Evidence>) {
     )
 }
 
-/// Claim 5: Payload adaptation.
-pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
-    let refitted = judge_refit(i.refit, RefitController::Refitted);
-    let control = judge_refit(i.refit, RefitController::NotRefitted);
-    let verdict = match (refitted, control) {
+/// The payload rule on one recording's rows: the refitted PSM against its control.
+fn refit_verdict(rows: &[RefitRow]) -> Verdict {
+    let refitted = judge_refit(rows, RefitController::Refitted);
+    let control = judge_refit(rows, RefitController::NotRefitted);
+    match (refitted, control) {
         (None, _) => Verdict::NotTested,
         (Some(r), _) if !r.adapts() => Verdict::Refuted,
         (Some(_), Some(c)) if !c.adapts() => Verdict::Reproduced,
         _ => Verdict::Partly,
-    };
+    }
+}
+
+/// The payload claim on an evaluation recording (`name`, its rows): the same rule.
+pub(super) fn on_evaluation((name, rows): (&str, &[RefitRow])) -> Judgement {
+    if rows.is_empty() {
+        return Judgement {
+            verdict: Verdict::NotTested,
+            finding: "no evaluation recording in the payload study".into(),
+        };
+    }
+    let limit = rows.first().map_or("-".into(), |r| format!("{:.2}", r.limit_nm));
+    Judgement {
+        verdict: refit_verdict(rows),
+        finding: format!(
+            "{name} under {limit} N m (the lowest limit its PSM holds at the heaviest payload): the PSM refitted for each payload: {}; not refitted: {}; the DMP: {} (payload_refit_evaluation.csv)",
+            runs(rows, RefitController::Refitted),
+            runs(rows, RefitController::NotRefitted),
+            runs(rows, RefitController::Dmp)
+        ),
+    }
+}
+
+/// Claim 5: Payload adaptation.
+pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
+    let verdict = refit_verdict(i.refit);
     let (corpus, mut evidence) = factors(i);
     for r in i.refit {
         if let Some(s) = r.steps_over {
