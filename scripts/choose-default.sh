@@ -66,7 +66,6 @@ for part in ("tuning", "evaluation"):
     b = text.find(end, a)
     if a < 0 or b < 0:
         sys.exit(f"{path}: no block {block} (`{begin} ... -->` to `{end}`)")
-    line = text.index("\n", a) + 1
     text = text[:a] + f"{begin} (written by `bash {command}`) -->\n" + body + text[b:]
 open(path, "w").write(text)
 print(f"{path}: blocks {name}-tuning, {name}-evaluation")

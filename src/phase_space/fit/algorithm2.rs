@@ -43,11 +43,13 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let scale = phase_scale(model, &mut data, q, cfg);
     let ranges = split(q, cfg.reversal_fraction, &scale);
     let (mut demos, sub_cfgs) = sub_demos(t, q, cfg, &ranges, &scale)?;
+    // The demonstration's own sharpest torque change: what bounds the entry and the departures.
+    let demo_change = entry::demo_torque_change(model, &mut data, t, q);
     // A departure from a turning point steps the torque no more than the entry may change it.
     // (The first sub-movement has the entry instead: bounding its departure as well made the
     // PSTF creep off a start at rest, docs/psm.md, section 8.)
     if let Some(factor) = cfg.entry_torque_change.filter(|_| demos.len() > 1) {
-        let step = factor * entry::demo_torque_change(model, &mut data, t, q);
+        let step = factor * demo_change;
         for sub in demos.iter_mut().skip(1) {
             sub.departure_step_nm = Some(step);
         }
@@ -100,7 +102,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         entry_s: 0.0,
     };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
-    let entry = entry::entry(model, &mut data, &psm, cfg, t, q);
+    let entry = entry::entry(model, &mut data, &psm, cfg, demo_change);
     psm.entry_s = entry.seconds;
     let report = FitReport {
         config: cfg.clone(),

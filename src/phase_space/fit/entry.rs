@@ -48,13 +48,12 @@ pub struct Entry {
     pub demo_torque_change_nm: f64,
 }
 
-/// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from the
-/// demonstration (t [s], Q [rad]).
-pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, t: &[f64], q: &[[f64; 7]]) -> Entry {
+/// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from a
+/// demonstration whose own sharpest torque change is `demo_change` [N m] ([`demo_torque_change`]).
+pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_change: f64) -> Entry {
     let s = &psm.sub_movements[0];
     let v0 = s.pstf.velocity(s.pstf.cuts[0]);
     let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
-    let demo_change = demo_torque_change(model, data, t, q);
     let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
     let mut run = run_entry(model, data, psm, seconds, &lim);

@@ -30,7 +30,7 @@ struct PathDynamics {
 
 /// The joint velocity per unit phase speed at the path point with slopes `df` = f_i'(x):
 /// `u = V [1, f'(x)]` (eq. 6 divided by qd'_1).
-fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
+pub(super) fn unit_direction(v: &Mat7, df: &[f64; 6]) -> Vec7 {
     let mut d = Vec7::zeros();
     d[0] = 1.0;
     for i in 0..6 {

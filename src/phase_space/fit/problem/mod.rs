@@ -20,9 +20,11 @@
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use super::torque_rows::{
-    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows, TorqueCut,
+    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows, unit_direction,
+    TorqueCut,
 };
 use crate::phase_space::config::PsmConfig;
+use crate::phase_space::policy::path::path_state;
 use crate::phase_space::policy::pstf::{energy_form, Pstf};
 use crate::phase_space::policy::spline::{local_basis, Splines};
 use crate::robot::{Data, Model};
@@ -165,17 +167,10 @@ fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
 fn add_departure_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines) {
     let Some(step) = sub.departure_step_nm else { return };
     let p0 = sub.cuts[0];
-    let mut hat = crate::robot::Vec7::zeros();
-    let mut dir = crate::robot::Vec7::zeros();
-    hat[0] = p0;
-    dir[0] = 1.0;
-    for i in 0..6 {
-        let [f, df, _] = sp.eval(i, p0);
-        hat[i + 1] = f;
-        dir[i + 1] = df;
-    }
+    // The pose and slopes at P'_1 are the splines' alone (the PSTF, unknown here, only times them).
+    let (hat, slopes, _) = path_state(&Pstf::flat(sub.cuts.clone(), sub.e0), sp, p0);
     let q0 = sub.transform.from_phase(&hat);
-    let u = sub.transform.v * dir;
+    let u = unit_direction(&sub.transform.v, &slopes);
     let Ok(m) = crate::robot::crba::mass_matrix(model, data, q0.as_slice()) else { return };
     let mu = m * nalgebra::DVector::from_column_slice(u.as_slice());
     let worst = mu.iter().fold(0.0f64, |w, v| w.max(v.abs()));
