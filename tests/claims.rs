@@ -6,11 +6,11 @@ mod common;
 use std::path::Path;
 
 use psm::experiments::claims::{
-    judge, judge_holds, judge_refit, read_table3, ImitationPour, Inputs, Verdict, SKIP_MARGIN, T3,
+    judge, judge_holds, judge_refit, read_table3, ImitationPour, Inputs, Recovery, Verdict, SKIP_MARGIN, T3,
 };
 use psm::experiments::coriolis_speed::SpeedRow;
 use psm::experiments::studies::hold::{HoldController, HoldRow};
-use psm::experiments::studies::limits::{read_retimed, RetimedRow};
+use psm::experiments::studies::limits::{read_calibrated, read_retimed, CalibratedRecord, RetimedRow};
 use psm::experiments::studies::payload_refit::{RefitController, RefitRow};
 use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
 use psm::experiments::{read_summary, Controller};
@@ -209,6 +209,7 @@ fn hold_row(ctl: HoldController, hold_s: f64, skipped: f64, reached: bool) -> Ho
         at_fraction: if hold_s > 0.0 { 0.5 } else { 0.0 },
         controller: ctl,
         skipped_share: skipped,
+        skipped_own_share: if hold_s > 0.0 { skipped } else { 0.0 },
         held_drift_rad: 0.01,
         lead_at_release_rad: 0.0,
         torque_jump_nm: 1.0,
@@ -216,6 +217,7 @@ fn hold_row(ctl: HoldController, hold_s: f64, skipped: f64, reached: bool) -> Ho
         saturations: 0,
         time_to_goal_s: reached.then_some(3.0),
         final_error_rad: if reached { 0.0 } else { 0.5 },
+        trial: 0,
     }
 }
 
@@ -233,8 +235,8 @@ fn time_invariance_rule_needs_every_goal_and_the_path_taken_up_where_held() {
     };
     assert_eq!(verdict(&[]), Verdict::NotTested);
     assert_eq!(verdict(&psm(0.0, true)), Verdict::Reproduced);
-    assert_eq!(verdict(&psm(0.002 + SKIP_MARGIN, true)), Verdict::Reproduced, "at the margin over its unheld run");
-    assert_eq!(verdict(&psm(0.002 + SKIP_MARGIN + 1e-6, true)), Verdict::Partly);
+    assert_eq!(verdict(&psm(SKIP_MARGIN, true)), Verdict::Reproduced, "at the margin of its unheld path");
+    assert_eq!(verdict(&psm(SKIP_MARGIN + 1e-6, true)), Verdict::Partly);
     assert_eq!(verdict(&psm(0.0, false)), Verdict::Refuted, "a held run that never reaches its goal");
     // The control: the time-indexed DMP's rows (it cuts the corner to its clock) as the PSM's.
     let dmp = [hold_row(HoldController::Dmp, 0.0, 0.0, true), hold_row(HoldController::Dmp, 1.0, 0.14, true)];
@@ -534,4 +536,110 @@ fn payload_rule_on_the_evaluation_recording_is_the_same_rule() {
     let control_as_refit: Vec<RefitRow> =
         rows(0, 40).iter().map(|r| RefitRow { controller: RefitController::Refitted, ..r.clone() }).collect();
     assert_ne!(on(&control_as_refit), Verdict::Reproduced);
+}
+
+/// The time-invariance claim on an evaluation recording and for the method as printed is the same
+/// rule on those runs' pushes and holds: reproduced when every hold is taken up where it was held,
+/// partly when path is skipped, refuted on a missed goal; the time-indexed DMP's holds as the PSM's
+/// (the control) do not reproduce it.
+#[test]
+fn time_invariance_rule_on_the_evaluation_recording_and_the_method_as_printed_is_the_same_rule() {
+    let judged = |holds: &[HoldRow]| {
+        let r = Recovery { pushes: &[], holds };
+        let c = judge(&Inputs {
+            recovery_evaluation: ("m10_s05_e01_positions.txt.gz", r),
+            recovery_printed: r,
+            ..Inputs::empty()
+        })
+        .into_iter()
+        .find(|c| c.id == "perturbation-recovery")
+        .unwrap();
+        let (e, p) = (c.on_evaluation.unwrap(), c.as_printed.unwrap());
+        assert!(e.finding.contains("m10_s05_e01"), "{}", e.finding);
+        assert_eq!(e.verdict, p.verdict, "one rule: {} / {}", e.finding, p.finding);
+        e.verdict
+    };
+    let psm = |skipped: f64, reached: bool| {
+        vec![hold_row(HoldController::Psm, 0.0, 0.002, true), hold_row(HoldController::Psm, 1.0, skipped, reached)]
+    };
+    assert_eq!(judged(&[]), Verdict::NotTested);
+    assert_eq!(judged(&psm(0.0, true)), Verdict::Reproduced);
+    assert_eq!(judged(&psm(SKIP_MARGIN + 1e-6, true)), Verdict::Partly);
+    assert_eq!(judged(&psm(0.0, false)), Verdict::Refuted);
+    let dmp = [hold_row(HoldController::Dmp, 0.0, 0.0, true), hold_row(HoldController::Dmp, 1.0, 0.14, true)];
+    let as_psm: Vec<HoldRow> = dmp.iter().map(|r| HoldRow { controller: HoldController::Psm, ..r.clone() }).collect();
+    assert_ne!(judged(&as_psm), Verdict::Reproduced, "the time-indexed DMP's holds pass as the PSM's");
+}
+
+/// On a plant where friction stops every run short of its goal, a disturbed run ends at its goal
+/// when it ends within the goal tolerance as close as the same controller undisturbed on the same
+/// draw; a held run that ends further away misses it, and each held run is judged against the
+/// unheld run of its own draw.
+#[test]
+fn where_no_run_reaches_the_goal_a_held_run_is_judged_against_its_unheld_run_on_the_same_draw() {
+    let stopped = |hold_s: f64, final_error_rad: f64, trial: usize| HoldRow {
+        final_error_rad,
+        trial,
+        ..hold_row(HoldController::Psm, hold_s, 0.0, false)
+    };
+    let verdict = |holds: &[HoldRow]| {
+        judge(&Inputs { holds, ..Inputs::empty() })
+            .into_iter()
+            .find(|c| c.id == "perturbation-recovery")
+            .unwrap()
+            .verdict
+    };
+    let tol = psm::closed_loop::GOAL_TOL_RAD;
+    assert_eq!(verdict(&[stopped(0.0, 0.16, 0), stopped(1.0, 0.16 + tol, 0)]), Verdict::Reproduced);
+    assert_eq!(verdict(&[stopped(0.0, 0.16, 0), stopped(1.0, 0.16 + tol + 1e-6, 0)]), Verdict::Refuted);
+    // Draw 1's unheld run ends further away; draw 0's held run is not judged against it.
+    let two = [stopped(0.0, 0.10, 0), stopped(0.0, 0.30, 1), stopped(1.0, 0.25, 0), stopped(1.0, 0.25, 1)];
+    assert_eq!(verdict(&two), Verdict::Refuted);
+    assert!(
+        psm::experiments::claims::recovered(false, 0.165, 0.16)
+            && !psm::experiments::claims::recovered(false, 0.2, 0.16)
+    );
+}
+
+/// The payload and limits claims for the method as printed are their own rules on its PSM's runs:
+/// the payload rule on its refit rows (reproduced only where its control, not refitted, breaks the
+/// limit), the limits rule on the calibrated case (0 steps over where our DMP goes over; refuted
+/// with steps over or without a policy). The calibrated case's real runs stand in for the printed
+/// PSM's.
+#[test]
+fn the_payload_and_limits_rules_judge_the_method_as_printed() {
+    let printed =
+        |inputs: &Inputs, id: &str| judge(inputs).into_iter().find(|c| c.id == id).unwrap().as_printed.unwrap().verdict;
+    let rows = |refitted_over: usize, control_over: usize| {
+        vec![
+            refit_row(1.0, RefitController::Refitted, refitted_over, true),
+            refit_row(1.0, RefitController::NotRefitted, control_over, true),
+        ]
+    };
+    let payload = |r: &[RefitRow]| printed(&Inputs { refit_printed: r, ..Inputs::empty() }, "payload-adaptation");
+    assert_eq!(payload(&[]), Verdict::NotTested);
+    assert_eq!(payload(&rows(0, 40)), Verdict::Reproduced);
+    assert_eq!(payload(&rows(0, 0)), Verdict::Partly);
+    assert_eq!(payload(&rows(3, 40)), Verdict::Refuted);
+
+    let calibrated =
+        read_calibrated(&Path::new(env!("CARGO_MANIFEST_DIR")).join("results/calibrated_limit.json")).unwrap();
+    let psm = calibrated.runs.iter().find(|r| r.controller == Controller::Psm).unwrap().clone();
+    assert_eq!(psm.metrics.as_ref().unwrap().limit_violations, 0, "the calibrated PSM holds its limit");
+    let limits = |run: Option<&psm::experiments::RunSummary>, cal: &CalibratedRecord| {
+        printed(&Inputs { calibrated: Some(cal), limit_printed: run, ..Inputs::empty() }, "limits-respected")
+    };
+    assert_eq!(limits(None, &calibrated), Verdict::NotTested);
+    assert_eq!(limits(Some(&psm), &calibrated), Verdict::Reproduced);
+    let mut over = psm.clone();
+    over.metrics.as_mut().unwrap().limit_violations = 1;
+    assert_eq!(limits(Some(&over), &calibrated), Verdict::Refuted);
+    let none = psm::experiments::RunSummary { metrics: None, ..psm.clone() };
+    assert_eq!(limits(Some(&none), &calibrated), Verdict::Refuted, "no policy");
+    // Our DMP within the limit too: the limit did not need holding.
+    let mut held = calibrated.clone();
+    for r in held.runs.iter_mut().filter(|r| r.controller == Controller::Dmp) {
+        r.metrics.as_mut().unwrap().limit_violations = 0;
+    }
+    assert_eq!(limits(Some(&psm), &held), Verdict::Partly);
 }

@@ -9,6 +9,7 @@ mod common;
 use psm::closed_loop::{run, Hold, PhaseStoppingDmp, Rig, RunOptions};
 use psm::experiments::case::{learn_dmp, Case, Target};
 use psm::experiments::studies::hold::{hold, skipped_share, HoldController, AT, HOLD_S};
+use psm::phase_space::config::PsmConfig;
 use psm::robot::{Payload, Vec7};
 
 fn dmp_case() -> (Case, Rig, Target) {
@@ -90,9 +91,15 @@ fn skipped_share_on_a_line_is_its_closed_form() {
 
 #[test]
 fn the_time_indexed_dmp_skips_path_after_a_hold_and_unheld_runs_skip_none() {
-    let rows = hold(&common::scaption(), 0.0, &HOLD_S[1..2], &AT).unwrap();
+    let rows = hold(&common::scaption(), &PsmConfig::scaption(), &HOLD_S[1..2], &AT).unwrap();
     for r in rows.iter().filter(|r| r.hold_s == 0.0) {
         assert!(r.skipped_share < 1e-9, "{} skips {} unheld", r.controller.label(), r.skipped_share);
+        assert!(
+            r.skipped_own_share < 1e-9,
+            "{} skips {} of its own path unheld",
+            r.controller.label(),
+            r.skipped_own_share
+        );
     }
     let judged = |ctl| psm::experiments::studies::claims::judge_holds(&rows, ctl).unwrap();
     let dmp = judged(HoldController::Dmp);

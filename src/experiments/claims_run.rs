@@ -13,10 +13,13 @@ use super::run::case::read_summary;
 use super::run::case::Case;
 use super::studies::plant_trials::{self, TrialSpec};
 use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
-use crate::closed_loop::{Plant, RunOptions};
+use crate::closed_loop::{Plant, Rig, RunOptions};
+use crate::demo::corpus::{part_of, Part};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
+use crate::experiments::run::run_key::Controller;
 use crate::phase_space::config::PsmConfig;
+use crate::robot::Payload;
 
 /// What the claims are measured on and where they go.
 #[derive(Debug, Clone)]
@@ -57,13 +60,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let one = load(spec.demo)?.1;
     let opts = RunOptions::default();
 
-    stage("pushes");
-    let pushes = perturbation::perturbation(&one, 0.0, &perturbation::FORCES_N, &opts)?;
-    write(&out.join("perturbation.csv"), &perturbation::perturbation_csv(&pushes))?;
-
-    stage("holds");
-    let holds = hold::hold(&one, 0.0, &hold::HOLD_S, &hold::AT)?;
-    write(&out.join("hold.csv"), &hold::hold_csv(&holds))?;
+    let recovered = recovery_studies(&one, &demos, out, stage)?;
 
     stage("Coriolis against speed");
     let speed = coriolis_speed::coriolis_speed(&one, 1.0, &coriolis_speed::SPEEDS, &opts)?;
@@ -83,6 +80,9 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     stage("payload adaptation under a binding limit");
     let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
 
+    stage("the method as printed under the calibrated limit and in the payload study");
+    let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
+
     let (plant_runs, limit_plant) = plant_study(&demos, (&one, &calibrated), out, &opts, stage)?;
 
     let judged = claims::judge(&claims::Inputs {
@@ -92,10 +92,15 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         calibrated: Some(&calibrated),
         lowest: &lowest,
         coriolis: &speed,
-        pushes: &pushes,
-        holds: &holds,
+        pushes: &recovered.default.0,
+        holds: &recovered.default.1,
+        recovery_evaluation: (&recovered.evaluation.0, borrow(&recovered.evaluation.1)),
+        recovery_printed: borrow(&recovered.printed),
+        recovery_plant: borrow(&recovered.plant),
         refit: &refit,
         refit_evaluation: (&refit_evaluation.0, &refit_evaluation.1),
+        refit_printed: &refit_printed,
+        limit_printed: limit_printed.as_ref(),
         ablation: &ablation_runs,
         retimed: &retimed,
         imitation_pour: &imitation_pour,
@@ -110,12 +115,137 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         DocBlock { name: "ablation", docs: RESULTS, text: ablation::ablation_md(&figs) },
         DocBlock { name: "coriolis-speed", docs: RESULTS, text: coriolis_speed::coriolis_speed_md(&speed) },
         DocBlock { name: "lowest-limits", docs: RESULTS, text: limits::lowest_limits_md(&lowest) },
-        DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&pushes) },
-        DocBlock { name: "hold", docs: RESULTS, text: hold::hold_md(&holds) },
+        DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&recovered.default.0) },
+        DocBlock { name: "hold", docs: RESULTS, text: hold::hold_md(&recovered.default.1) },
         DocBlock { name: "payload-refit", docs: RESULTS, text: payload_refit::payload_refit_md(&refit) },
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// One study's pushes and holds.
+type Runs = (Vec<perturbation::PushRow>, Vec<hold::HoldRow>);
+
+/// The time-invariance claim's pushes and holds: on the default recording, on the first
+/// evaluation recording (its name), of the method as printed, and under the plant.
+struct RecoveryRuns {
+    default: Runs,
+    evaluation: (String, Runs),
+    printed: Runs,
+    plant: Runs,
+}
+
+fn borrow(r: &Runs) -> claims::Recovery<'_> {
+    claims::Recovery { pushes: &r.0, holds: &r.1 }
+}
+
+/// Every study of [`RecoveryRuns`]: on `one` (the default recording), on the first evaluation
+/// recording among `demos`, of the method as printed on `one` and under [`PLANT`] on `one`.
+fn recovery_studies(
+    one: &Demonstration,
+    demos: &[(String, Demonstration)],
+    out: &Path,
+    stage: &dyn Fn(&str),
+) -> Result<RecoveryRuns, ExperimentError> {
+    stage("pushes and holds");
+    let default = recovery(one, &PsmConfig::scaption(), true, out, "")?;
+    let evaluation = match demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation) {
+        Some((name, demo)) => {
+            stage(&format!("pushes and holds on {name}"));
+            (name.clone(), recovery(demo, &PsmConfig::scaption(), true, out, "_evaluation")?)
+        }
+        None => (String::new(), (Vec::new(), Vec::new())),
+    };
+    stage("pushes and holds of the method as printed");
+    let printed = recovery(one, &ablation::printed(), false, out, "_printed")?;
+    stage(&format!("pushes and holds under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
+    let plant = recovery_under_plant(one, out)?;
+    Ok(RecoveryRuns { default, evaluation, printed, plant })
+}
+
+/// The pushes and holds of the time-invariance claim on `demo` learned under `config`, written to
+/// `perturbation{suffix}.csv` and `hold{suffix}.csv` under `out`; without `dmp`, the PSM's rows
+/// only (a variant's gains, such as the printed d = 0, would leave the DMP's tracking undamped;
+/// its controls are the default run's).
+fn recovery(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    dmp: bool,
+    out: &Path,
+    suffix: &str,
+) -> Result<Runs, ExperimentError> {
+    let mut pushes = perturbation::perturbation(demo, config, &perturbation::FORCES_N, &RunOptions::default())?;
+    let mut holds = hold::hold(demo, config, &hold::HOLD_S, &hold::AT)?;
+    if !dmp {
+        pushes.retain(|r| r.controller == Controller::Psm);
+        holds.retain(|r| r.controller == hold::HoldController::Psm);
+    }
+    write(&out.join(format!("perturbation{suffix}.csv")), &perturbation::perturbation_csv(&pushes))?;
+    write(&out.join(format!("hold{suffix}.csv")), &hold::hold_csv(&holds))?;
+    Ok((pushes, holds))
+}
+
+/// The pushes and holds of the time-invariance claim on `demo` (the imitation preset, 0 kg) on
+/// each of [`PLANT_DRAWS`] seeded draws of [`PLANT`], the PSM fitted and the DMP learned on the
+/// controller's model; `plant/perturbation.csv` and `plant/hold.csv` under `out`.
+fn recovery_under_plant(demo: &Demonstration, out: &Path) -> Result<Runs, ExperimentError> {
+    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
+    let config = PsmConfig::scaption();
+    let (mut pushes, mut holds) = (Vec::new(), Vec::new());
+    for trial in 0..PLANT_DRAWS {
+        let draw = plant.draw(PLANT_SEED, trial);
+        let rig = || {
+            Rig::drawn(demo.arm, Payload::new(config.payload_kg), None, &draw)
+                .map_err(|e| ExperimentError::run(format!("plant {PLANT}, draw {trial}"), e.to_string()))
+        };
+        let opts = RunOptions::default();
+        pushes.extend(perturbation::perturbation_on(demo, &config, &perturbation::FORCES_N, &opts, (&rig, trial))?);
+        holds.extend(hold::hold_on(demo, &config, (&hold::HOLD_S, &hold::AT), &rig, trial)?);
+    }
+    write(&out.join("plant/perturbation.csv"), &perturbation::perturbation_csv(&pushes))?;
+    write(&out.join("plant/hold.csv"), &hold::hold_csv(&holds))?;
+    Ok((pushes, holds))
+}
+
+/// The method as printed's PSM (`ablation::printed`) on `one`: under the calibrated limit at its
+/// payload (`limits/printed.csv` under `out`), and in the payload study under the limit of ours
+/// (`refit`'s; `payload_refit_printed.csv`, its DMP rows left out: the printed d = 0 would leave
+/// the DMP undamped, and the DMP's rows are ours').
+fn printed_studies(
+    one: &Demonstration,
+    calibrated: &limits::CalibratedRecord,
+    refit: &[payload_refit::RefitRow],
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<(Option<crate::experiments::RunSummary>, Vec<payload_refit::RefitRow>), ExperimentError> {
+    let printed = ablation::printed();
+    let kg = calibrated.runs.first().map_or(LOWEST_LIMITS_KG, |r| r.payload_kg);
+    let case = Case::with_config(
+        "scaption",
+        one.clone(),
+        printed.clone().with_payload(kg).with_torque_limit(Some(calibrated.limit_nm)),
+    );
+    let psm = crate::experiments::run_of(&crate::experiments::run_case(&case, opts), Controller::Psm).cloned();
+    if let Some(r) = &psm {
+        let m = r.metrics.as_ref();
+        let cell = |v: Option<String>| v.unwrap_or_default();
+        write(
+            &out.join("limits/printed.csv"),
+            &format!(
+                "payload_kg,limit_nm,fit,steps_over,peak_nm,time_to_goal_s\n{kg:?},{:?},{},{},{},{}\n",
+                calibrated.limit_nm,
+                crate::io::csv_text(&r.fit.to_string()),
+                cell(m.map(|m| m.limit_violations.to_string())),
+                cell(m.map(|m| format!("{:?}", crate::closed_loop::metrics::peak(m)))),
+                cell(m.and_then(|m| m.time_to_goal_s).map(|t| format!("{t:?}")))
+            ),
+        )?;
+    }
+    let Some(limit) = refit.first().map(|r| r.limit_nm) else { return Ok((psm, Vec::new())) };
+    let mut rows = payload_refit::payload_refit_with(one, &printed, limit, &payload_refit::PAYLOADS_KG, opts)?;
+    rows.retain(|r| r.controller != payload_refit::RefitController::Dmp);
+    write(&out.join("payload_refit_printed.csv"), &payload_refit::payload_refit_csv(&rows))?;
+    Ok((psm, rows))
 }
 
 /// The rows of an optional input at `path` read by `parse`: none when the file does not exist (its
@@ -199,7 +329,7 @@ fn refits(
 ) -> Result<Refits, ExperimentError> {
     let refit = refit_under_lowest(&crate::demo::corpus::recording_name(path), one, lowest, opts)?;
     write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
-    let held_out = demos.iter().find(|(n, _)| crate::demo::corpus::part_of(n) == crate::demo::corpus::Part::Evaluation);
+    let held_out = demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation);
     let Some((name, demo)) = held_out else { return Ok((refit, (String::new(), Vec::new()))) };
     let rows = refit_under_lowest(name, demo, lowest, opts)?;
     write(

@@ -17,10 +17,9 @@ use crate::experiments::run::case::{dmp_run, fit_psm, run_psm, Case, RunSummary,
 use crate::phase_space::config::{Basis, PsmConfig};
 use crate::robot::Payload;
 
-/// The variants: name, what it changes, the config.
-pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
-    let ours = PsmConfig::scaption();
-    let mut printed = ours.clone();
+/// The imitation preset with the paper's choices instead of our repairs: the method as printed.
+pub fn printed() -> PsmConfig {
+    let mut printed = PsmConfig::scaption();
     printed.basis = Basis::Uncentred;
     printed.coriolis = false;
     printed.gravity_gradient = false;
@@ -32,6 +31,13 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
     printed.constraints.departure = false;
     printed.constraints.speed_floor = None;
     printed.pauses = false;
+    printed
+}
+
+/// The variants: name, what it changes, the config.
+pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
+    let ours = PsmConfig::scaption();
+    let printed = printed();
     let with = |f: &dyn Fn(&mut PsmConfig)| {
         let mut c = printed.clone();
         f(&mut c);

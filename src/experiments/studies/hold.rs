@@ -15,6 +15,8 @@ use crate::closed_loop::{metrics, run, Hold, Metrics, PhaseStoppingDmp, Record, 
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{fit_psm, learn_dmp, Case, LearnedDmp, Target};
+use crate::experiments::studies::perturbation::MakeRig;
+use crate::phase_space::config::PsmConfig;
 use crate::robot::{Payload, Vec7};
 
 /// How long the arm is held [s].
@@ -90,49 +92,87 @@ pub struct HoldRow {
     pub time_to_goal_s: Option<f64>,
     /// Distance to the goal at the end [rad].
     pub final_error_rad: f64,
+    /// Share of the arc length of the same controller's unheld run on the same draw (sampled every
+    /// [`OWN_PATH_STEP`] steps) that the run never passes within [`SKIP_TOL_RAD`] of: the path
+    /// skipped where the demonstrated one is no reference (a plant on which every run is off it).
+    pub skipped_own_share: f64,
+    /// The draw of the plant it ran on (0 on the committed model, which has one).
+    pub trial: usize,
 }
 
-/// The rows of `demo` at `payload_kg`: every hold of `holds_s` x `at`, and the unheld control,
-/// for each controller. The PSM is fitted and the DMP learned once and shared by every hold.
+/// The unheld run's path is read every this many control steps (10 ms at 1 ms, the recordings'
+/// frame interval).
+pub const OWN_PATH_STEP: usize = 10;
+
+/// The rows of `demo` learned under `config` (its payload): every hold of `holds_s` x `at`, and
+/// the unheld control, for each controller, on the committed model. The PSM is fitted and the DMP
+/// learned once and shared by every hold.
 pub fn hold(
     demo: &Demonstration,
-    payload_kg: f64,
+    config: &PsmConfig,
     holds_s: &[f64],
     at: &[f64],
 ) -> Result<Vec<HoldRow>, ExperimentError> {
-    let case = Case::new("scaption", demo.clone(), payload_kg, None)?;
+    let kg = config.payload_kg;
+    let rig = || Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run("hold study", e.to_string()));
+    hold_on(demo, config, (holds_s, at), &rig, 0)
+}
+
+/// As [`hold`], every run on a rig from `rig` (draw `trial` of a plant the controller does not
+/// know), the PSM fitted and the DMP learned on the controller's model.
+pub fn hold_on(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    (holds_s, at): (&[f64], &[f64]),
+    rig: MakeRig,
+    trial: usize,
+) -> Result<Vec<HoldRow>, ExperimentError> {
+    let case = Case::with_config("scaption", demo.clone(), config.clone());
     let longest = holds_s.iter().copied().fold(0.0, f64::max);
     let settle = RunOptions::default().settle_s;
     let learn_opts = RunOptions { settle_s: settle + longest, ..RunOptions::default() };
-    let rig =
-        || Rig::yumi(demo.arm, Payload::new(payload_kg)).map_err(|e| ExperimentError::run("hold study", e.to_string()));
     let probe = rig()?;
     let target = Target::of(&case, &probe.model);
-    let fitted = fit_psm(&case.config, &probe.model, &target)
+    let believed = config.clone().with_payload(probe.model.payload().mass);
+    let fitted = fit_psm(&believed, &probe.model, &target)
         .map_err(|outcome| ExperimentError::run("hold study, PSM fit", outcome.to_string()))?;
     let dmp = learn_dmp(&case, &target, &learn_opts);
-    let mut settings: Vec<Option<Hold>> = vec![None];
+    let opts_for = |hold: Option<Hold>| RunOptions {
+        settle_s: settle + hold.map_or(0.0, |h| h.duration_s),
+        hold,
+        ..RunOptions::default()
+    };
+    // Each controller unheld first: its own path is what a held run of it must take up again.
+    let unheld: Vec<Record> = HoldController::ALL
+        .par_iter()
+        .map(|&ctl| Ok(run_one(ctl, &fitted.0, &dmp, demo.duration(), &mut rig()?, &opts_for(None))))
+        .collect::<Result<_, ExperimentError>>()?;
+    let own: Vec<Vec<[f64; 7]>> = unheld.iter().map(|r| r.q.iter().step_by(OWN_PATH_STEP).copied().collect()).collect();
+    let measure = |c: usize, hold: Option<Hold>, rec: &Record, rig: &Rig| {
+        let m = metrics(rec, &rig.model, &target.c.t, &target.c.q, &target.goal, None);
+        let skipped_own_share = skipped_share(&rec.q, &own[c], SKIP_TOL_RAD);
+        HoldRow { trial, skipped_own_share, ..row(HoldController::ALL[c], hold, demo.duration(), rec, &m, &target.c.q) }
+    };
+    let mut out: Vec<HoldRow> = unheld.iter().enumerate().map(|(c, rec)| measure(c, None, rec, &probe)).collect();
+    let mut settings: Vec<Hold> = Vec::new();
     for &h in holds_s {
         for &a in at {
-            settings.push(Some(Hold::stiff(a * demo.duration(), h)));
+            settings.push(Hold::stiff(a * demo.duration(), h));
         }
     }
     let rows: Vec<Result<Vec<HoldRow>, ExperimentError>> = settings
         .par_iter()
         .map(|&hold| {
             let mut rig = rig()?;
-            let opts =
-                RunOptions { settle_s: settle + hold.map_or(0.0, |h| h.duration_s), hold, ..RunOptions::default() };
+            let opts = opts_for(Some(hold));
             let mut rows = Vec::new();
-            for ctl in HoldController::ALL {
+            for (c, &ctl) in HoldController::ALL.iter().enumerate() {
                 let rec = run_one(ctl, &fitted.0, &dmp, demo.duration(), &mut rig, &opts);
-                let m = metrics(&rec, &rig.model, &target.c.t, &target.c.q, &target.goal, None);
-                rows.push(row(ctl, hold, demo.duration(), &rec, &m, &target.c.q));
+                rows.push(measure(c, Some(hold), &rec, &rig));
             }
             Ok(rows)
         })
         .collect();
-    let mut out = Vec::new();
     for r in rows {
         out.extend(r?);
     }
@@ -193,6 +233,8 @@ fn row(
         saturations: m.saturations,
         time_to_goal_s: m.time_to_goal_s,
         final_error_rad: m.final_error_rad,
+        skipped_own_share: 0.0,
+        trial: 0,
     }
 }
 
@@ -222,10 +264,10 @@ pub fn skipped_share(q: &[[f64; 7]], q_demo: &[[f64; 7]], tol: f64) -> f64 {
 
 /// `hold.csv`.
 pub fn hold_csv(rows: &[HoldRow]) -> String {
-    let mut s = String::from("hold_s,at_fraction,controller,skipped_share,held_drift_rad,lead_at_release_rad,torque_jump_nm,peak_torque_nm,saturations,time_to_goal_s,final_error_rad\n");
+    let mut s = String::from("hold_s,at_fraction,controller,skipped_share,held_drift_rad,lead_at_release_rad,torque_jump_nm,peak_torque_nm,saturations,time_to_goal_s,final_error_rad,skipped_own_share,trial\n");
     for r in rows {
         s.push_str(&format!(
-            "{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{},{:?}\n",
+            "{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{},{:?},{:?},{}\n",
             r.hold_s,
             r.at_fraction,
             r.controller.as_str(),
@@ -236,7 +278,9 @@ pub fn hold_csv(rows: &[HoldRow]) -> String {
             r.peak_torque_nm,
             r.saturations,
             r.time_to_goal_s.map_or(String::new(), |t| format!("{t:?}")),
-            r.final_error_rad
+            r.final_error_rad,
+            r.skipped_own_share,
+            r.trial
         ));
     }
     s
@@ -244,14 +288,15 @@ pub fn hold_csv(rows: &[HoldRow]) -> String {
 
 /// The table of `hold.csv` (docs/results.md).
 pub fn hold_md(rows: &[HoldRow]) -> String {
-    let mut s = String::from("| held [s] | at | controller | path skipped | reference ahead at release [rad] | torque jump [N m] | peak [N m] | motor clamps | time to goal [s] |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("| held [s] | at | controller | path skipped | own unheld path skipped | reference ahead at release [rad] | torque jump [N m] | peak [N m] | motor clamps | time to goal [s] |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.1}% | {:.3} | {:.2} | {:.1} | {} | {} |\n",
+            "| {} | {} | {} | {:.1}% | {:.1}% | {:.3} | {:.2} | {:.1} | {} | {} |\n",
             if r.hold_s == 0.0 { "not held".to_string() } else { format!("{}", r.hold_s) },
             if r.hold_s == 0.0 { "-".to_string() } else { format!("{:.0}%", 100.0 * r.at_fraction) },
             r.controller.label(),
             100.0 * r.skipped_share,
+            100.0 * r.skipped_own_share,
             r.lead_at_release_rad,
             r.torque_jump_nm,
             r.peak_torque_nm,

@@ -9,8 +9,10 @@ use serde::Serialize;
 use crate::closed_loop::{Rig, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
+use crate::experiments::run::case::Case;
 use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, RunSummary, Target};
-use crate::experiments::studies::limits::{imitation, limited};
+use crate::experiments::studies::limits::limited;
+use crate::phase_space::config::PsmConfig;
 use crate::robot::Payload;
 
 /// The payloads of the study [kg].
@@ -70,14 +72,26 @@ pub struct RefitRow {
 }
 
 /// The rows of `demo` under `limit_nm` at each of `payloads_kg` (the first the one the
-/// not-refitted PSM is fitted at).
+/// not-refitted PSM is fitted at), the imitation preset.
 pub fn payload_refit(
     demo: &Demonstration,
     limit_nm: f64,
     payloads_kg: &[f64],
     opts: &RunOptions,
 ) -> Result<Vec<RefitRow>, ExperimentError> {
-    let base = limited(&imitation(demo, payloads_kg[0])?, limit_nm);
+    payload_refit_with(demo, &PsmConfig::scaption(), limit_nm, payloads_kg, opts)
+}
+
+/// As [`payload_refit`], the PSM learned under `config` (its payload and limit replaced).
+pub fn payload_refit_with(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    limit_nm: f64,
+    payloads_kg: &[f64],
+    opts: &RunOptions,
+) -> Result<Vec<RefitRow>, ExperimentError> {
+    let imitation = |kg: f64| Case::with_config("scaption", demo.clone(), config.clone().with_payload(kg));
+    let base = limited(&imitation(payloads_kg[0]), limit_nm);
     let rig =
         |kg: f64| Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run(base.stem(), e.to_string()));
     let base_rig = rig(payloads_kg[0])?;
@@ -85,7 +99,7 @@ pub fn payload_refit(
     let rows: Vec<Result<Vec<RefitRow>, ExperimentError>> = payloads_kg
         .par_iter()
         .map(|&kg| {
-            let case = limited(&imitation(demo, kg)?, limit_nm);
+            let case = limited(&imitation(kg), limit_nm);
             let mut rig = rig(kg)?;
             let target = Target::of(&case, &rig.model);
             // At the base payload the refit is the base fit (the same config and model).

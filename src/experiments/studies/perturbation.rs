@@ -7,12 +7,14 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::closed_loop::RunOptions;
+use crate::closed_loop::{Rig, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{run_case, Case};
+use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, Case, RunSummary, Target};
 use crate::experiments::run::paper::downward_push;
 use crate::experiments::run::run_key::Controller;
+use crate::phase_space::config::PsmConfig;
+use crate::robot::Payload;
 
 /// The push forces of the default run [N, downward].
 pub const FORCES_N: [f64; 7] = [0.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0];
@@ -34,25 +36,53 @@ pub struct PushRow {
     pub time_to_goal_s: Option<f64>,
     /// Distance to the goal at the end [rad].
     pub final_error_rad: f64,
+    /// The draw of the plant it ran on (0 on the committed model, which has one).
+    pub trial: usize,
 }
 
-/// The rows of `demo` at `payload_kg` for each force of `forces` (the first 0, the baseline).
+/// Builds a rig for one run (MuJoCo and the controller's model), each call a fresh one.
+pub type MakeRig<'a> = &'a (dyn Fn() -> Result<Rig, ExperimentError> + Sync);
+
+/// The rows of `demo` learned under `config` (its payload) for each force of `forces` (the first
+/// 0, the baseline), on the committed model.
 pub fn perturbation(
     demo: &Demonstration,
-    payload_kg: f64,
+    config: &PsmConfig,
     forces: &[f64],
     opts: &RunOptions,
 ) -> Result<Vec<PushRow>, ExperimentError> {
-    let runs: Vec<Result<Vec<(f64, crate::experiments::RunSummary)>, ExperimentError>> = forces
+    let kg = config.payload_kg;
+    let rig = || Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run("push study", e.to_string()));
+    perturbation_on(demo, config, forces, opts, (&rig, 0))
+}
+
+/// As [`perturbation`], every run on a rig from `rig` (draw `trial` of a plant the controller does
+/// not know); the PSM is fitted and the DMP learned once, on the controller's model, for every push.
+pub fn perturbation_on(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    forces: &[f64],
+    opts: &RunOptions,
+    (rig, trial): (MakeRig, usize),
+) -> Result<Vec<PushRow>, ExperimentError> {
+    let case = Case::with_config("scaption", demo.clone(), config.clone());
+    let probe = rig()?;
+    let target = Target::of(&case, &probe.model);
+    let fitted = fit_psm(&config.clone().with_payload(probe.model.payload().mass), &probe.model, &target);
+    let dmp = learn_dmp(&case, &target, opts);
+    let runs: Vec<Result<Vec<(f64, RunSummary)>, ExperimentError>> = forces
         .par_iter()
         .map(|&f| {
-            let mut case = Case::new("scaption", demo.clone(), payload_kg, None)?;
+            let mut case = case.clone();
             if f > 0.0 {
                 let mut push = downward_push(demo.duration());
                 push.force = [0.0, 0.0, -f];
                 case.push = Some(push);
             }
-            Ok(run_case(&case, opts).into_iter().map(|r| (f, r)).collect())
+            let opts = RunOptions { push: case.push, ..opts.clone() };
+            let (psm, _) = run_psm(&case, &fitted, &mut rig()?, &target, &opts);
+            let (dmp, _) = run_dmp(&case, &dmp, &mut rig()?, &target, &opts);
+            Ok(vec![(f, psm), (f, dmp)])
         })
         .collect();
     let mut all = Vec::new();
@@ -78,6 +108,7 @@ pub fn perturbation(
             unpushed_path_error_max_rad: base(r.controller).unwrap_or(f64::NAN),
             time_to_goal_s: m.time_to_goal_s,
             final_error_rad: m.final_error_rad,
+            trial,
         });
     }
     Ok(out)
@@ -85,17 +116,18 @@ pub fn perturbation(
 
 /// `perturbation.csv`.
 pub fn perturbation_csv(rows: &[PushRow]) -> String {
-    let mut s = String::from("force_n,controller,saturations,path_error_max_rad,unpushed_path_error_max_rad,time_to_goal_s,final_error_rad\n");
+    let mut s = String::from("force_n,controller,saturations,path_error_max_rad,unpushed_path_error_max_rad,time_to_goal_s,final_error_rad,trial\n");
     for r in rows {
         s.push_str(&format!(
-            "{:?},{},{},{:?},{:?},{},{:?}\n",
+            "{:?},{},{},{:?},{:?},{},{:?},{}\n",
             r.force_n,
             r.controller,
             r.saturations,
             r.path_error_max_rad,
             r.unpushed_path_error_max_rad,
             r.time_to_goal_s.map_or(String::new(), |t| format!("{t:?}")),
-            r.final_error_rad
+            r.final_error_rad,
+            r.trial
         ));
     }
     s

@@ -1,10 +1,12 @@
 //! The limits claim judged again by its own rule on other figures: on the evaluation recordings
 //! (the lowest feasible limits' rows of the held-out part of the split) and under a plant the
 //! controller does not know (the calibrated case, fitted under its limit on the controller's model,
-//! run on seeded draws of the plant; `plant/limits.csv`).
+//! run on seeded draws of the plant; `plant/limits.csv`), and for the method as printed (the
+//! calibrated case, its PSM fitted with the paper's choices).
 use super::{Judgement, Verdict};
 use crate::demo::corpus::{part_of, Part};
 use crate::experiments::run::run_key::Controller;
+use crate::experiments::run::summary::RunSummary;
 use crate::experiments::studies::limits::{LowestLimit, PAPER_LIMIT_RATIO};
 use crate::experiments::studies::plant_trials::TrialRow;
 use crate::experiments::studies::stats::median;
@@ -75,6 +77,39 @@ pub fn under_plant(plant: &str, rows: &[TrialRow]) -> Judgement {
             psm.len(),
             steps(&psm),
             steps(&dmp)
+        ),
+    }
+}
+
+/// The limits claim for the method as printed on the calibrated case (`limit_nm`; the lowest
+/// limits are not bisected for it): reproduced when its PSM (`printed`) is 0 MuJoCo steps over the
+/// limit it was fitted under and our DMP (`dmp_over` steps) over it; refuted when it goes over or
+/// gives no policy; not tested without its run.
+pub fn as_printed(limit_nm: Option<f64>, printed: Option<&RunSummary>, dmp_over: Option<usize>) -> Judgement {
+    let (Some(limit), Some(run)) = (limit_nm, printed) else {
+        return Judgement {
+            verdict: Verdict::NotTested,
+            finding: "the method as printed under the calibrated limit not measured".into(),
+        };
+    };
+    let over = run.metrics.as_ref().map(|m| m.limit_violations);
+    let verdict = match over {
+        Some(0) if dmp_over.is_some_and(|d| d > 0) => Verdict::Reproduced,
+        Some(0) => Verdict::Partly,
+        _ => Verdict::Refuted,
+    };
+    let psm = match (&run.metrics, over) {
+        (Some(m), Some(s)) => format!(
+            "{s} MuJoCo steps over, goal {}",
+            m.time_to_goal_s.map_or("missed".into(), |t| format!("at {t:.2} s"))
+        ),
+        _ => format!("no policy ({})", run.fit),
+    };
+    Judgement {
+        verdict,
+        finding: format!(
+            "the calibrated case (m10 s01 e01, 1 kg) under {limit:.2} N m, the PSM fitted with the paper's choices: {psm}; our DMP {} steps over (limits/printed.csv; the lowest limits are not bisected for it)",
+            dmp_over.map_or("-".into(), |d| d.to_string())
         ),
     }
 }

@@ -15,11 +15,11 @@ mod plant;
 mod recovery;
 pub use payload::{judge_refit, RefitJudgement};
 pub use plant::{plant_rows, plant_runs, PlantRun};
-pub use recovery::{judge_holds, HoldJudgement, SKIP_MARGIN};
+pub use recovery::{judge_holds, recovered, HoldJudgement, Recovery, SKIP_MARGIN};
 mod rules;
 
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::SummaryRow;
+use crate::experiments::run::case::{RunSummary, SummaryRow};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::ablation::AblationRun;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
@@ -184,11 +184,26 @@ pub struct Inputs<'a> {
     pub pushes: &'a [PushRow],
     /// `hold.csv`'s rows.
     pub holds: &'a [HoldRow],
+    /// The same pushes and holds on an evaluation recording (its name; `perturbation_evaluation.csv`,
+    /// `hold_evaluation.csv`; empty: not measured).
+    pub recovery_evaluation: (&'a str, Recovery<'a>),
+    /// The same pushes and holds of the method as printed's PSM on the default recording
+    /// (`perturbation_printed.csv`, `hold_printed.csv`; empty: not measured).
+    pub recovery_printed: Recovery<'a>,
+    /// The same pushes and holds on the default recording on seeded draws of [`Inputs::plant`]'s
+    /// plant (`plant/perturbation.csv`, `plant/hold.csv`; empty: not measured).
+    pub recovery_plant: Recovery<'a>,
     /// `payload_refit.csv`'s rows.
     pub refit: &'a [RefitRow],
     /// The same study on an evaluation recording (its name, `payload_refit_evaluation.csv`'s
     /// rows; empty: not measured).
     pub refit_evaluation: (&'a str, &'a [RefitRow]),
+    /// The same study for the method as printed's PSM on the default recording under our PSM's
+    /// limit (`payload_refit_printed.csv`; empty: not measured).
+    pub refit_printed: &'a [RefitRow],
+    /// The method as printed's PSM on the calibrated case (`limits/printed.csv`; none: not
+    /// measured).
+    pub limit_printed: Option<&'a RunSummary>,
     /// The ablation's runs (the method as printed and with each repair, 1 kg, every scaption
     /// recording).
     pub ablation: &'a [AblationRun],
@@ -217,8 +232,13 @@ impl Inputs<'_> {
             coriolis: &[],
             pushes: &[],
             holds: &[],
+            recovery_evaluation: ("", Recovery::default()),
+            recovery_printed: Recovery::default(),
+            recovery_plant: Recovery::default(),
             refit: &[],
             refit_evaluation: ("", &[]),
+            refit_printed: &[],
+            limit_printed: None,
             ablation: &[],
             retimed: &[],
             imitation_pour: &[],
@@ -278,10 +298,26 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         c.on_plant = Some(plant::under_plant(c.id, i.plant.0, i.plant.1));
         if c.id == "payload-adaptation" {
             c.on_evaluation = Some(payload::on_evaluation(i.refit_evaluation));
+            c.as_printed = Some(payload::as_printed(i.refit_printed));
+        }
+        if c.id == "perturbation-recovery" {
+            let (name, r) = i.recovery_evaluation;
+            c.on_evaluation = Some(recovery::again(&format!("on {name}"), r));
+            c.as_printed =
+                Some(recovery::again("the method as printed's PSM on the default recording", i.recovery_printed));
+            let draws = i.recovery_plant.holds.iter().map(|r| r.trial + 1).max().unwrap_or(0);
+            let on = format!("the default recording on {draws} draws of the `{}` plant", i.plant.0);
+            c.on_plant = Some(recovery::again(&on, i.recovery_plant));
         }
         if c.id == "limits-respected" {
             c.on_evaluation = Some(limits_again::on_evaluation(i.lowest));
             c.on_plant = Some(limits_again::under_plant(i.plant.0, i.limit_plant));
+            let dmp_over = i
+                .calibrated
+                .and_then(|c| c.runs.iter().find(|r| r.controller == Controller::Dmp))
+                .and_then(|r| r.metrics.as_ref())
+                .map(|m| m.limit_violations);
+            c.as_printed = Some(limits_again::as_printed(i.calibrated.map(|c| c.limit_nm), i.limit_printed, dmp_over));
         }
     }
     claims

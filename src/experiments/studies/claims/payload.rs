@@ -107,6 +107,27 @@ pub(super) fn on_evaluation((name, rows): (&str, &[RefitRow])) -> Judgement {
     }
 }
 
+/// The payload claim for the method as printed: the same rule on its PSM's rows (`rows`, the
+/// default recording under our PSM's limit; its DMP rows left out, the printed gains d = 0 would
+/// leave the DMP undamped).
+pub(super) fn as_printed(rows: &[RefitRow]) -> Judgement {
+    if rows.is_empty() {
+        return Judgement {
+            verdict: Verdict::NotTested,
+            finding: "the method as printed's payload study not measured".into(),
+        };
+    }
+    let limit = rows.first().map_or("-".into(), |r| format!("{:.2}", r.limit_nm));
+    Judgement {
+        verdict: refit_verdict(rows),
+        finding: format!(
+            "the method as printed's PSM on the default recording under {limit} N m (our PSM's limit there): refitted for each payload: {}; fitted at 0 kg and not refitted: {} (payload_refit_printed.csv)",
+            runs(rows, RefitController::Refitted),
+            runs(rows, RefitController::NotRefitted)
+        ),
+    }
+}
+
 /// Claim 5: Payload adaptation.
 pub(super) fn payload_adaptation(i: &Inputs) -> Claim {
     let verdict = refit_verdict(i.refit);

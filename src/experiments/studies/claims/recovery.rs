@@ -2,26 +2,28 @@
 //! The same rule judges the PSM and, as its controls, the DMP read by the clock (which must fail
 //! the time-invariant part) and the DMP with phase stopping (the heuristic the paper says a DMP
 //! needs).
-use super::{ev, Claim, Evidence, Inputs, Verdict};
+use super::{ev, Claim, Evidence, Inputs, Judgement, Verdict};
+use crate::closed_loop::GOAL_TOL_RAD;
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::hold::{HoldController, HoldRow};
+use crate::experiments::studies::perturbation::PushRow;
 
-/// How much more of the demonstrated path a held run may skip than the same controller unheld
-/// (a share of its arc length) and still count as taking up where it was held.
+/// How much of its own unheld run's path (on the same draw of the plant) a held run may skip (a
+/// share of its arc length) and still count as taking up where it was held.
 pub const SKIP_MARGIN: f64 = 0.01;
 
 /// One controller's holds judged: how many, how many it took up where it was held (skipping at
-/// most [`SKIP_MARGIN`] more than unheld), how many reached the goal, its worst skipped share and
-/// its motor clamps summed over the holds.
+/// most [`SKIP_MARGIN`] of its unheld path), how many ended at its goal, its worst skipped share
+/// and its motor clamps summed over the holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoldJudgement {
     /// Holds run.
     pub holds: usize,
-    /// Holds after which the run skipped no more of the path than unheld (+ the margin).
+    /// Holds after which the run skipped at most the margin of its unheld path.
     pub taken_up: usize,
-    /// Holds after which the goal was reached.
+    /// Holds after which the run ended at its goal ([`recovered`]).
     pub reached: usize,
-    /// The largest share of the path skipped after a hold.
+    /// The largest share of its unheld path skipped after a hold.
     pub worst_skipped: f64,
     /// Motor clamps over every held run.
     pub clamps: usize,
@@ -34,23 +36,38 @@ impl HoldJudgement {
     }
 }
 
-/// `ctl`'s holds among `rows` judged against its unheld run; none without both.
+/// Whether a disturbed run ended at its goal: it reached it (`closed_loop::Metrics::time_to_goal_s`),
+/// or it ends no further from it than the same controller undisturbed on the same draw, within
+/// the goal tolerance (a plant on which no run reaches the goal, friction stopping it short).
+pub fn recovered(reached: bool, final_error_rad: f64, undisturbed_final_error_rad: f64) -> bool {
+    reached || final_error_rad <= undisturbed_final_error_rad + GOAL_TOL_RAD
+}
+
+/// `ctl`'s holds among `rows` judged, each against its unheld run on the same draw of the plant;
+/// none without both.
 pub fn judge_holds(rows: &[HoldRow], ctl: HoldController) -> Option<HoldJudgement> {
-    let unheld = rows.iter().find(|r| r.controller == ctl && r.hold_s == 0.0)?;
-    let held: Vec<&HoldRow> = rows.iter().filter(|r| r.controller == ctl && r.hold_s > 0.0).collect();
+    let unheld = |trial: usize| rows.iter().find(|r| r.controller == ctl && r.hold_s == 0.0 && r.trial == trial);
+    let held: Vec<(&HoldRow, &HoldRow)> = rows
+        .iter()
+        .filter(|r| r.controller == ctl && r.hold_s > 0.0)
+        .filter_map(|r| Some((r, unheld(r.trial)?)))
+        .collect();
     (!held.is_empty()).then(|| HoldJudgement {
         holds: held.len(),
-        taken_up: held.iter().filter(|r| r.skipped_share <= unheld.skipped_share + SKIP_MARGIN).count(),
-        reached: held.iter().filter(|r| r.time_to_goal_s.is_some()).count(),
-        worst_skipped: held.iter().map(|r| r.skipped_share).fold(0.0, f64::max),
-        clamps: held.iter().map(|r| r.saturations).sum(),
+        taken_up: held.iter().filter(|(r, _)| r.skipped_own_share <= SKIP_MARGIN).count(),
+        reached: held
+            .iter()
+            .filter(|(r, u)| recovered(r.time_to_goal_s.is_some(), r.final_error_rad, u.final_error_rad))
+            .count(),
+        worst_skipped: held.iter().map(|(r, _)| r.skipped_own_share).fold(0.0, f64::max),
+        clamps: held.iter().map(|(r, _)| r.saturations).sum(),
     })
 }
 
 fn judged(j: Option<HoldJudgement>) -> String {
     j.map_or("-".into(), |j| {
         format!(
-            "taken up where held after {} of {} holds (worst {:.1}% of the path skipped), the goal after {}, {} motor clamps",
+            "taken up where held after {} of {} holds (worst {:.1}% of its unheld path skipped), its goal after {}, {} motor clamps",
             j.taken_up,
             j.holds,
             100.0 * j.worst_skipped,
@@ -60,11 +77,31 @@ fn judged(j: Option<HoldJudgement>) -> String {
     })
 }
 
-/// Claim 6: Time invariance and perturbation recovery.
-pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
-    let pushed: Vec<_> = i.pushes.iter().filter(|r| r.controller == Controller::Psm && r.force_n > 0.0).collect();
-    let holds = judge_holds(i.holds, HoldController::Psm);
-    let pushes_reached = pushed.iter().filter(|r| r.time_to_goal_s.is_some()).count();
+/// One recording's pushes (`perturbation.csv`'s rows) and holds (`hold.csv`'s), as the
+/// time-invariance rule reads them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Recovery<'a> {
+    /// The pushes, the unpushed run (force 0) among them.
+    pub pushes: &'a [PushRow],
+    /// The holds, the unheld runs among them.
+    pub holds: &'a [HoldRow],
+}
+
+/// The rule on `r`'s PSM runs: the verdict and the PSM's figures; the DMP controls' where `r`
+/// has them.
+fn rule(r: Recovery) -> (Verdict, String) {
+    let pushed: Vec<_> = r.pushes.iter().filter(|r| r.controller == Controller::Psm && r.force_n > 0.0).collect();
+    let unpushed = |trial: usize| {
+        r.pushes.iter().find(|u| u.controller == Controller::Psm && u.force_n == 0.0 && u.trial == trial)
+    };
+    let holds = judge_holds(r.holds, HoldController::Psm);
+    let pushes_reached = pushed
+        .iter()
+        .filter(|p| {
+            let base = unpushed(p.trial).map_or(f64::NEG_INFINITY, |u| u.final_error_rad);
+            recovered(p.time_to_goal_s.is_some(), p.final_error_rad, base)
+        })
+        .count();
     let reached_all = pushes_reached == pushed.len() && holds.is_none_or(|h| h.reached == h.holds);
     let verdict = if pushed.is_empty() && holds.is_none() {
         Verdict::NotTested
@@ -75,8 +112,40 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
     } else {
         Verdict::Partly
     };
+    let largest_clean = pushed.iter().filter(|r| r.saturations == 0).map(|r| r.force_n).fold(0.0, f64::max);
+    let mut finding = format!(
+        "the PSM ends at its goal after {pushes_reached} of {} pushes (up to {} N; motors saturate above {largest_clean} N); held still and released (0.5-2 s at 30-70% of the motion): PSM {}",
+        pushed.len(),
+        pushed.iter().map(|r| r.force_n).fold(0.0, f64::max),
+        judged(holds),
+    );
+    let dmp = judge_holds(r.holds, HoldController::Dmp);
+    let stopping = judge_holds(r.holds, HoldController::DmpPhaseStopping);
+    if dmp.is_some() || stopping.is_some() {
+        finding.push_str(&format!(
+            "; the DMP read by the clock {}; the DMP with phase stopping {}",
+            judged(dmp),
+            judged(stopping)
+        ));
+    }
+    (verdict, finding)
+}
+
+/// The rule on another recording's or method's pushes and holds (`what` names them in the
+/// finding); not tested without runs.
+pub(super) fn again(what: &str, r: Recovery) -> Judgement {
+    match rule(r) {
+        (Verdict::NotTested, _) => Judgement { verdict: Verdict::NotTested, finding: format!("{what}: not measured") },
+        (verdict, finding) => Judgement { verdict, finding: format!("{what}: {finding}") },
+    }
+}
+
+/// Claim 6: Time invariance and perturbation recovery.
+pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
+    let (verdict, finding) = rule(Recovery { pushes: i.pushes, holds: i.holds });
+    let pushed = i.pushes.iter().filter(|r| r.controller == Controller::Psm && r.force_n > 0.0);
     let mut evidence: Vec<Evidence> = Vec::new();
-    for r in &pushed {
+    for r in pushed {
         evidence.push(ev(
             "perturbation.csv",
             format!("{} N push, PSM path_error_max_rad ({} motor clamps)", r.force_n, r.saturations),
@@ -96,21 +165,12 @@ pub(super) fn perturbation_recovery(i: &Inputs) -> Claim {
             r.skipped_share,
         ));
     }
-    let largest_clean = pushed.iter().filter(|r| r.saturations == 0).map(|r| r.force_n).fold(0.0, f64::max);
-    let finding = format!(
-        "the PSM reaches the goal after {pushes_reached} of {} pushes (up to {} N; motors saturate above {largest_clean} N); held still and released (0.5-2 s at 30-70% of the motion): PSM {}; the DMP read by the clock {}; the DMP with phase stopping {}",
-        pushed.len(),
-        pushed.iter().map(|r| r.force_n).fold(0.0, f64::max),
-        judged(holds),
-        judged(judge_holds(i.holds, HoldController::Dmp)),
-        judged(judge_holds(i.holds, HoldController::DmpPhaseStopping)),
-    );
     Claim {
         id: "perturbation-recovery",
         claim: "Time invariant, the PSM recovers from a perturbation and reaches its goal",
         paper: "sections I-III: perturbations are handled by the time-invariant dynamic system, where a DMP needs a heuristic to re-index time (not measured in the paper)",
         verdict,
-        rule: "reproduced when the PSM reaches its goal after every push (saturating or not) and every hold, and after every hold takes up the path where it was held (skips at most 1% more of the demonstrated path's arc length than unheld; a demonstrated sample is skipped when the run never passes within 0.05 rad of it); partly when it reaches every goal but skips path after a hold; refuted when it misses a goal. The same rule fails the DMP read by the clock",
+        rule: "reproduced when the PSM ends at its goal after every push (saturating or not) and every hold (reaches it, or ends within 0.01 rad as close as the same PSM undisturbed on the same plant draw, where friction stops every run short), and after every hold takes up the path where it was held (skips at most 1% of the arc length of its own unheld run's path; a sample of that path is skipped when the held run never passes within 0.05 rad of it); partly when it ends at every goal but skips path after a hold; refuted when it misses a goal. The same rule fails the DMP read by the clock",
         finding,
         evidence,
         as_printed: None,
