@@ -129,6 +129,38 @@ fn coriolis_rule_separates_small_and_large_excess() {
     let large = [speed(1.0, "eq11", 50, 0.21), speed(3.0, "eq11", 50, 3.0)];
     assert_eq!(verdict_of(&[], &large, "coriolis-small"), Verdict::Refuted);
     assert_eq!(verdict_of(&[], &[], "coriolis-small"), Verdict::NotTested);
+    // The full model's fit over by as much at the same speed and limit: the excess is what
+    // time-scaling does to both, not Coriolis; eq. 11 further over by more than the margin is.
+    let both = [speed(0.5, "eq11", 900, 3.0), speed(0.5, "full", 700, 3.0), speed(1.0, "eq11", 0, 0.0)];
+    assert_eq!(verdict_of(&[], &both, "coriolis-small"), Verdict::Reproduced);
+    let further = [speed(0.5, "eq11", 900, 3.21), speed(0.5, "full", 700, 3.0)];
+    assert_eq!(verdict_of(&[], &further, "coriolis-small"), Verdict::Refuted);
+    let within = [speed(0.5, "eq11", 900, 3.19), speed(0.5, "full", 700, 3.0)];
+    assert_eq!(verdict_of(&[], &within, "coriolis-small"), Verdict::Partly);
+}
+
+/// The Coriolis claim on an evaluation recording and for the method as printed is the same rule on
+/// those studies' rows, at the same thresholds.
+#[test]
+fn coriolis_rule_on_the_evaluation_recording_and_the_method_as_printed_is_the_same_rule() {
+    let again = |rows: &[SpeedRow]| {
+        let c = judge(&Inputs {
+            coriolis_evaluation: ("m10_s05_e01_positions.txt.gz", rows),
+            coriolis_printed: rows,
+            ..Inputs::empty()
+        })
+        .into_iter()
+        .find(|c| c.id == "coriolis-small")
+        .unwrap();
+        let (e, p) = (c.on_evaluation.unwrap(), c.as_printed.unwrap());
+        assert_eq!(e.verdict, p.verdict, "{} / {}", e.finding, p.finding);
+        assert!(e.finding.contains("m10_s05_e01"), "{}", e.finding);
+        e.verdict
+    };
+    assert_eq!(again(&[speed(1.0, "eq11", 0, 0.0), speed(3.0, "eq11", 0, 0.0)]), Verdict::Reproduced);
+    assert_eq!(again(&[speed(1.0, "eq11", 50, 0.19), speed(3.0, "eq11", 50, 3.0)]), Verdict::Partly);
+    assert_eq!(again(&[speed(1.0, "eq11", 50, 0.21), speed(3.0, "eq11", 50, 3.0)]), Verdict::Refuted);
+    assert_eq!(again(&[]), Verdict::NotTested);
 }
 
 /// The optimising claim at its thresholds: less torque than the DMP, at least as much of it bought
@@ -221,15 +253,14 @@ fn hold_row(ctl: HoldController, hold_s: f64, skipped: f64, reached: bool) -> Ho
     }
 }
 
+/// The time-invariance claim's verdict on `holds` alone.
+fn recovery_verdict(holds: &[HoldRow]) -> Verdict {
+    judge(&Inputs { holds, ..Inputs::empty() }).into_iter().find(|c| c.id == "perturbation-recovery").unwrap().verdict
+}
+
 #[test]
 fn time_invariance_rule_needs_every_goal_and_the_path_taken_up_where_held() {
-    let verdict = |holds: &[HoldRow]| {
-        judge(&Inputs { holds, ..Inputs::empty() })
-            .into_iter()
-            .find(|c| c.id == "perturbation-recovery")
-            .unwrap()
-            .verdict
-    };
+    let verdict = recovery_verdict;
     let psm = |skipped: f64, reached: bool| {
         vec![hold_row(HoldController::Psm, 0.0, 0.002, true), hold_row(HoldController::Psm, 1.0, skipped, reached)]
     };
@@ -582,13 +613,7 @@ fn where_no_run_reaches_the_goal_a_held_run_is_judged_against_its_unheld_run_on_
         trial,
         ..hold_row(HoldController::Psm, hold_s, 0.0, false)
     };
-    let verdict = |holds: &[HoldRow]| {
-        judge(&Inputs { holds, ..Inputs::empty() })
-            .into_iter()
-            .find(|c| c.id == "perturbation-recovery")
-            .unwrap()
-            .verdict
-    };
+    let verdict = recovery_verdict;
     let tol = psm::closed_loop::GOAL_TOL_RAD;
     assert_eq!(verdict(&[stopped(0.0, 0.16, 0), stopped(1.0, 0.16 + tol, 0)]), Verdict::Reproduced);
     assert_eq!(verdict(&[stopped(0.0, 0.16, 0), stopped(1.0, 0.16 + tol + 1e-6, 0)]), Verdict::Refuted);

@@ -62,10 +62,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
 
     let recovered = recovery_studies(&one, &demos, out, stage)?;
 
-    stage("Coriolis against speed");
-    let speed = coriolis_speed::coriolis_speed(&one, 1.0, &coriolis_speed::SPEEDS, &opts)?;
-    write(&out.join("coriolis_speed.csv"), &coriolis_speed::coriolis_speed_csv(&speed))?;
-    plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
+    let (speed, speed_evaluation, speed_printed) = coriolis_studies(&one, &demos, out, stage)?;
 
     stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
     let ablation_runs = ablation::ablation(&demos, 1.0, &opts);
@@ -92,6 +89,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         calibrated: Some(&calibrated),
         lowest: &lowest,
         coriolis: &speed,
+        coriolis_evaluation: (&speed_evaluation.0, &speed_evaluation.1),
+        coriolis_printed: &speed_printed,
         pushes: &recovered.default.0,
         holds: &recovered.default.1,
         recovery_evaluation: (&recovered.evaluation.0, borrow(&recovered.evaluation.1)),
@@ -121,6 +120,41 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// The Coriolis study's rows: on the default recording, on the first evaluation recording (its
+/// name), and of the method as printed on the default recording.
+type Speeds = (Vec<coriolis_speed::SpeedRow>, (String, Vec<coriolis_speed::SpeedRow>), Vec<coriolis_speed::SpeedRow>);
+
+/// The Coriolis study at 1 kg on `one` (`coriolis_speed.csv` and its plot under `out`), on the
+/// first evaluation recording among `demos` (`coriolis_speed_evaluation.csv`), and for the method
+/// as printed on `one` (`coriolis_speed_printed.csv`).
+fn coriolis_studies(
+    one: &Demonstration,
+    demos: &[(String, Demonstration)],
+    out: &Path,
+    stage: &dyn Fn(&str),
+) -> Result<Speeds, ExperimentError> {
+    let opts = RunOptions::default();
+    let run = |demo: &Demonstration, config: PsmConfig, file: &str| {
+        let rows =
+            coriolis_speed::coriolis_speed_with(demo, &config.with_payload(1.0), &coriolis_speed::SPEEDS, &opts)?;
+        write(&out.join(file), &coriolis_speed::coriolis_speed_csv(&rows))?;
+        Ok::<_, ExperimentError>(rows)
+    };
+    stage("Coriolis against speed");
+    let speed = run(one, PsmConfig::scaption(), "coriolis_speed.csv")?;
+    plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
+    let evaluation = match demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation) {
+        Some((name, demo)) => {
+            stage(&format!("Coriolis against speed on {name}"));
+            (name.clone(), run(demo, PsmConfig::scaption(), "coriolis_speed_evaluation.csv")?)
+        }
+        None => (String::new(), Vec::new()),
+    };
+    stage("Coriolis against speed, the method as printed");
+    let printed = run(one, ablation::printed(), "coriolis_speed_printed.csv")?;
+    Ok((speed, evaluation, printed))
 }
 
 /// One study's pushes and holds.

@@ -17,6 +17,7 @@ use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, run_case_kept, run_of, Case};
 use crate::experiments::run::run_key::Controller;
+use crate::phase_space::config::PsmConfig;
 
 /// The speed factors of the default run.
 pub const SPEEDS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];
@@ -65,11 +66,27 @@ pub fn coriolis_speed(
     speeds: &[f64],
     opts: &RunOptions,
 ) -> Result<Vec<SpeedRow>, ExperimentError> {
+    coriolis_speed_with(demo, &PsmConfig::scaption().with_payload(payload_kg), speeds, opts)
+}
+
+/// As [`coriolis_speed`], the PSM learned under `config` (its payload; its `coriolis` set to the
+/// full model for the unconstrained run and for the full fit, off for the eq. 11 fit).
+pub fn coriolis_speed_with(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    speeds: &[f64],
+    opts: &RunOptions,
+) -> Result<Vec<SpeedRow>, ExperimentError> {
+    let case = |d: &Demonstration, limit_nm: Option<f64>, coriolis: bool| {
+        let mut c = config.clone().with_torque_limit(limit_nm);
+        c.coriolis = coriolis;
+        Case::with_config("scaption", d.clone(), c)
+    };
     let per_speed: Vec<Result<Vec<SpeedRow>, ExperimentError>> = speeds
         .par_iter()
         .map(|&speed| {
             let d = time_scaled(demo, speed);
-            let free = Case::new("scaption", d.clone(), payload_kg, None)?;
+            let free = case(&d, None, true);
             let rows = run_case(&free, opts);
             let psm = run_of(&rows, Controller::Psm).and_then(|r| r.metrics.as_ref()).ok_or_else(|| {
                 ExperimentError::run(format!("speed {speed}, the PSM without a limit"), rows[0].fit.to_string())
@@ -77,9 +94,7 @@ pub fn coriolis_speed(
             let limit_nm = round_limit(BINDING_FRACTION * peak(psm));
             let mut out = Vec::new();
             for (model, coriolis) in [("eq11", false), ("full", true)] {
-                let mut case = Case::new("scaption", d.clone(), payload_kg, Some(limit_nm))?;
-                case.config.coriolis = coriolis;
-                let runs = run_case_kept(&case, opts);
+                let runs = run_case_kept(&case(&d, Some(limit_nm), coriolis), opts);
                 let r = run_of(&runs.rows, Controller::Psm)
                     .ok_or_else(|| ExperimentError::run(format!("speed {speed}, {model}"), "no PSM row"))?;
                 let m = r.metrics.as_ref();
@@ -147,6 +162,23 @@ pub fn breaks_at(rows: &[SpeedRow], model: &str, fraction: f64) -> Option<f64> {
             r.model == model
                 && r.steps_over.is_some_and(|s| s > 0)
                 && r.worst_excess_nm.is_some_and(|e| e > fraction * r.limit_nm)
+        })
+        .map(|r| r.speed)
+        .fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))
+}
+
+/// The lowest speed at which the eq. 11 fit goes over its limit in MuJoCo further than the full
+/// model's fit at the same speed and limit, by more than `fraction` of the limit (0: by anything;
+/// none: never): what leaving the velocity terms out costs, apart from what time-scaling does to
+/// both fits.
+pub fn eq11_breaks_beyond_full(rows: &[SpeedRow], fraction: f64) -> Option<f64> {
+    let excess =
+        |r: &SpeedRow| if r.steps_over.is_some_and(|s| s > 0) { r.worst_excess_nm.unwrap_or(0.0) } else { 0.0 };
+    rows.iter()
+        .filter(|r| r.model == "eq11" && r.steps_over.is_some_and(|s| s > 0))
+        .filter(|r| {
+            let full = rows.iter().find(|f| f.model == "full" && f.speed == r.speed).map_or(0.0, excess);
+            excess(r) - full > fraction * r.limit_nm
         })
         .map(|r| r.speed)
         .fold(None, |a: Option<f64>, s| Some(a.map_or(s, |a| a.min(s))))

@@ -180,6 +180,12 @@ pub struct Inputs<'a> {
     pub lowest: &'a [(String, LowestLimit)],
     /// `coriolis_speed.csv`'s rows.
     pub coriolis: &'a [SpeedRow],
+    /// The Coriolis study on an evaluation recording (its name, `coriolis_speed_evaluation.csv`'s
+    /// rows; empty: not measured).
+    pub coriolis_evaluation: (&'a str, &'a [SpeedRow]),
+    /// The Coriolis study of the method as printed (eq. 11 against it with the full model only,
+    /// `coriolis_speed_printed.csv`; empty: not measured).
+    pub coriolis_printed: &'a [SpeedRow],
     /// `perturbation.csv`'s rows.
     pub pushes: &'a [PushRow],
     /// `hold.csv`'s rows.
@@ -230,6 +236,8 @@ impl Inputs<'_> {
             calibrated: None,
             lowest: &[],
             coriolis: &[],
+            coriolis_evaluation: ("", &[]),
+            coriolis_printed: &[],
             pushes: &[],
             holds: &[],
             recovery_evaluation: ("", Recovery::default()),
@@ -308,6 +316,14 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             let draws = i.recovery_plant.holds.iter().map(|r| r.trial + 1).max().unwrap_or(0);
             let on = format!("the default recording on {draws} draws of the `{}` plant", i.plant.0);
             c.on_plant = Some(recovery::again(&on, i.recovery_plant));
+        }
+        if c.id == "coriolis-small" {
+            let (name, rows) = i.coriolis_evaluation;
+            c.on_evaluation = Some(rules::coriolis_again(&format!("on {name}"), rows));
+            c.as_printed = Some(rules::coriolis_again(
+                "the method as printed (eq. 11, the printed PSM otherwise) against it with the full model",
+                i.coriolis_printed,
+            ));
         }
         if c.id == "limits-respected" {
             c.on_evaluation = Some(limits_again::on_evaluation(i.lowest));

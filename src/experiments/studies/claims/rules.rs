@@ -1,10 +1,10 @@
 //! The rule of each claim ([`super::judge`]): the figures it reads from [`Inputs`], its verdict,
 //! what was found and the evidence, one function per claim.
-use super::{ev, pct, plain, rel, t3, Claim, Evidence, Inputs, Verdict, T3, T3_FILE};
+use super::{ev, pct, plain, rel, t3, Claim, Evidence, Inputs, Judgement, Verdict, T3, T3_FILE};
 use crate::experiments::run::case::run_of;
 use crate::experiments::run::paper::PAPER_TABLE_III;
 use crate::experiments::run::run_key::Controller;
-use crate::experiments::studies::coriolis_speed::breaks_at;
+use crate::experiments::studies::coriolis_speed::{breaks_at, eq11_breaks_beyond_full, SpeedRow};
 use crate::experiments::studies::limits::{RetimedRow, PAPER_LIMIT_RATIO};
 use crate::experiments::studies::stats::median;
 
@@ -286,18 +286,45 @@ fn retimed_finding(rows: &[RetimedRow]) -> String {
     )
 }
 
-/// Claim 7: Coriolis small.
-pub(super) fn coriolis_small(i: &Inputs) -> Claim {
+/// The Coriolis rule on one study's rows: the verdict and the figures.
+fn coriolis_rule(rows: &[SpeedRow]) -> (Verdict, String) {
     let margin = crate::phase_space::config::Constraints::default().torque_margin;
     let (strict, beyond, full) =
-        (breaks_at(i.coriolis, "eq11", 0.0), breaks_at(i.coriolis, "eq11", margin), breaks_at(i.coriolis, "full", 0.0));
-    let at1 = |model: &str| i.coriolis.iter().find(|r| r.model == model && r.speed == 1.0);
-    let verdict = match (i.coriolis.is_empty(), strict, beyond) {
+        (eq11_breaks_beyond_full(rows, 0.0), eq11_breaks_beyond_full(rows, margin), breaks_at(rows, "full", 0.0));
+    let at1 = |model: &str| rows.iter().find(|r| r.model == model && r.speed == 1.0);
+    let verdict = match (rows.is_empty(), strict, beyond) {
         (true, _, _) => Verdict::NotTested,
         (false, None, _) => Verdict::Reproduced,
         (false, Some(_), b) if b.is_none_or(|b| b > 1.0) => Verdict::Partly,
         _ => Verdict::Refuted,
     };
+    let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
+    let finding = format!(
+        "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it further than the full model's fit at the same speed and limit {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share of the torque, a ratio of integrals, {}), further by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
+        speed(strict),
+        at1("eq11").and_then(|r| r.steps_over).map_or("-".into(), |v| v.to_string()),
+        at1("eq11").and_then(|r| r.worst_excess_nm).map_or("-".into(), |v| format!("{v:.2}")),
+        at1("eq11").map_or("-".into(), |r| format!("{:.2}", r.limit_nm)),
+        at1("full").and_then(|r| r.coriolis_rms_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
+        100.0 * margin,
+        speed(beyond),
+        speed(full)
+    );
+    (verdict, finding)
+}
+
+/// The Coriolis claim on another study's rows (`what` names them): the same rule; not tested
+/// without rows.
+pub(super) fn coriolis_again(what: &str, rows: &[SpeedRow]) -> Judgement {
+    match coriolis_rule(rows) {
+        (Verdict::NotTested, _) => Judgement { verdict: Verdict::NotTested, finding: format!("{what}: not measured") },
+        (verdict, finding) => Judgement { verdict, finding: format!("{what}: {finding}") },
+    }
+}
+
+/// Claim 7: Coriolis small.
+pub(super) fn coriolis_small(i: &Inputs) -> Claim {
+    let (verdict, finding) = coriolis_rule(i.coriolis);
     let mut evidence: Vec<Evidence> = Vec::new();
     for r in i.coriolis {
         if let (Some(s), Some(e)) = (r.steps_over, r.worst_excess_nm) {
@@ -317,17 +344,5 @@ pub(super) fn coriolis_small(i: &Inputs) -> Claim {
         r.coriolis_rms_share
             .map(|c| ev("coriolis_speed.csv", format!("{}x speed: Coriolis share (ratio of integrals)", r.speed), c))
     }));
-    let speed = |s: Option<f64>| s.map_or("at no speed tried".to_string(), |s| format!("from {s}x"));
-    let finding = format!(
-        "under a binding limit in MuJoCo, the PSM fitted with eq. 11 goes over it {} (at 1x: {} steps, worst {} N m over {} N m; Coriolis share of the torque, a ratio of integrals, {}), by more than the fit's {:.0}% margin {}; fitted with the full model it goes over {}",
-        speed(strict),
-        at1("eq11").and_then(|r| r.steps_over).map_or("-".into(), |v| v.to_string()),
-        at1("eq11").and_then(|r| r.worst_excess_nm).map_or("-".into(), |v| format!("{v:.2}")),
-        at1("eq11").map_or("-".into(), |r| format!("{:.2}", r.limit_nm)),
-        at1("full").and_then(|r| r.coriolis_rms_share).map_or("-".into(), |c| format!("{:.1}%", 100.0 * c)),
-        100.0 * margin,
-        speed(beyond),
-        speed(full)
-    );
-    Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "reproduced when the eq. 11 fit holds its limit (0 MuJoCo steps over) at every speed tried; partly when it goes over, but by no more than the fit's torque margin up to the demonstrated speed; refuted when it goes over by more at the demonstrated speed or slower", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
+    Claim { id: "coriolis-small", claim: "The Coriolis terms are small enough to leave out of the fit (eq. 11)", paper: "section III-C, eq. 11: Coriolis and centrifugal forces are relatively small compared to gravity and inertia", verdict, rule: "at each speed the eq. 11 fit and the full model's fit run under the same binding limit; what counts against eq. 11 is how much further over the limit it goes than the full fit (the part time-scaling causes both is not Coriolis): reproduced when it goes no further over at any speed tried; partly when it does, but by no more than the fit's torque margin up to the demonstrated speed; refuted when by more at the demonstrated speed or slower", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
