@@ -145,7 +145,7 @@ fn coriolis_studies(
     stage("Coriolis against speed");
     let speed = run(one, PsmConfig::scaption(), "coriolis_speed.csv")?;
     plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
-    let evaluation = match demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation) {
+    let evaluation = match first_evaluation(demos) {
         Some((name, demo)) => {
             stage(&format!("Coriolis against speed on {name}"));
             (name.clone(), run(demo, PsmConfig::scaption(), "coriolis_speed_evaluation.csv")?)
@@ -155,6 +155,12 @@ fn coriolis_studies(
     stage("Coriolis against speed, the method as printed");
     let printed = run(one, ablation::printed(), "coriolis_speed_printed.csv")?;
     Ok((speed, evaluation, printed))
+}
+
+/// The first recording of `demos` in the evaluation part of the split (the held-out recording of
+/// the single-recording studies).
+fn first_evaluation(demos: &[(String, Demonstration)]) -> Option<&(String, Demonstration)> {
+    demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation)
 }
 
 /// One study's pushes and holds.
@@ -183,7 +189,7 @@ fn recovery_studies(
 ) -> Result<RecoveryRuns, ExperimentError> {
     stage("pushes and holds");
     let default = recovery(one, &PsmConfig::scaption(), true, out, "")?;
-    let evaluation = match demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation) {
+    let evaluation = match first_evaluation(demos) {
         Some((name, demo)) => {
             stage(&format!("pushes and holds on {name}"));
             (name.clone(), recovery(demo, &PsmConfig::scaption(), true, out, "_evaluation")?)
@@ -363,7 +369,7 @@ fn refits(
 ) -> Result<Refits, ExperimentError> {
     let refit = refit_under_lowest(&crate::demo::corpus::recording_name(path), one, lowest, opts)?;
     write(&out.join("payload_refit.csv"), &payload_refit::payload_refit_csv(&refit))?;
-    let held_out = demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation);
+    let held_out = first_evaluation(demos);
     let Some((name, demo)) = held_out else { return Ok((refit, (String::new(), Vec::new()))) };
     let rows = refit_under_lowest(name, demo, lowest, opts)?;
     write(

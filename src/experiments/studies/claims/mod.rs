@@ -104,6 +104,17 @@ pub struct Judgement {
     pub finding: String,
 }
 
+impl Judgement {
+    /// A rule's verdict and figures on the study `what` names (prefixed to the figures); not
+    /// tested, "not measured", without runs.
+    pub(super) fn on(what: &str, (verdict, finding): (Verdict, String)) -> Judgement {
+        match verdict {
+            Verdict::NotTested => Judgement { verdict, finding: format!("{what}: not measured") },
+            _ => Judgement { verdict, finding: format!("{what}: {finding}") },
+        }
+    }
+}
+
 /// One row of `corpus/table3.csv` as the claims read it.
 #[derive(Debug, Clone)]
 pub struct T3 {

@@ -134,10 +134,7 @@ fn rule(r: Recovery) -> (Verdict, String) {
 /// The rule on another recording's or method's pushes and holds (`what` names them in the
 /// finding); not tested without runs.
 pub(super) fn again(what: &str, r: Recovery) -> Judgement {
-    match rule(r) {
-        (Verdict::NotTested, _) => Judgement { verdict: Verdict::NotTested, finding: format!("{what}: not measured") },
-        (verdict, finding) => Judgement { verdict, finding: format!("{what}: {finding}") },
-    }
+    Judgement::on(what, rule(r))
 }
 
 /// Claim 6: Time invariance and perturbation recovery.

@@ -316,10 +316,7 @@ fn coriolis_rule(rows: &[SpeedRow]) -> (Verdict, String) {
 /// The Coriolis claim on another study's rows (`what` names them): the same rule; not tested
 /// without rows.
 pub(super) fn coriolis_again(what: &str, rows: &[SpeedRow]) -> Judgement {
-    match coriolis_rule(rows) {
-        (Verdict::NotTested, _) => Judgement { verdict: Verdict::NotTested, finding: format!("{what}: not measured") },
-        (verdict, finding) => Judgement { verdict, finding: format!("{what}: {finding}") },
-    }
+    Judgement::on(what, coriolis_rule(rows))
 }
 
 /// Claim 7: Coriolis small.
