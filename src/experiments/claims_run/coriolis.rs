@@ -1,0 +1,47 @@
+//! The Coriolis study of the claims: against speed on the default recording, on an evaluation
+//! recording and for the method as printed.
+use std::path::Path;
+
+use super::first_evaluation;
+use crate::closed_loop::RunOptions;
+use crate::demo::Demonstration;
+use crate::experiments::error::{write_text as write, ExperimentError};
+use crate::experiments::outputs::plots;
+use crate::experiments::studies::{ablation, coriolis_speed};
+use crate::phase_space::config::PsmConfig;
+
+/// The Coriolis study's rows: on the default recording, on the first evaluation recording (its
+/// name), and of the method as printed on the default recording.
+pub(super) type Speeds =
+    (Vec<coriolis_speed::SpeedRow>, (String, Vec<coriolis_speed::SpeedRow>), Vec<coriolis_speed::SpeedRow>);
+
+/// The Coriolis study at 1 kg on `one` (`coriolis_speed.csv` and its plot under `out`), on the
+/// first evaluation recording among `demos` (`coriolis_speed_evaluation.csv`), and for the method
+/// as printed on `one` (`coriolis_speed_printed.csv`).
+pub(super) fn coriolis_studies(
+    one: &Demonstration,
+    demos: &[(String, Demonstration)],
+    out: &Path,
+    stage: &dyn Fn(&str),
+) -> Result<Speeds, ExperimentError> {
+    let opts = RunOptions::default();
+    let run = |demo: &Demonstration, config: PsmConfig, file: &str| {
+        let rows =
+            coriolis_speed::coriolis_speed_with(demo, &config.with_payload(1.0), &coriolis_speed::SPEEDS, &opts)?;
+        write(&out.join(file), &coriolis_speed::coriolis_speed_csv(&rows))?;
+        Ok::<_, ExperimentError>(rows)
+    };
+    stage("Coriolis against speed");
+    let speed = run(one, PsmConfig::scaption(), "coriolis_speed.csv")?;
+    plots::coriolis_speed(&out.join("plots/coriolis_speed.svg"), &speed)?;
+    let evaluation = match first_evaluation(demos) {
+        Some((name, demo)) => {
+            stage(&format!("Coriolis against speed on {name}"));
+            (name.clone(), run(demo, PsmConfig::scaption(), "coriolis_speed_evaluation.csv")?)
+        }
+        None => (String::new(), Vec::new()),
+    };
+    stage("Coriolis against speed, the method as printed");
+    let printed = run(one, ablation::printed(), "coriolis_speed_printed.csv")?;
+    Ok((speed, evaluation, printed))
+}

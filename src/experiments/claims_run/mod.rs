@@ -1,0 +1,170 @@
+//! The pipeline of the `claims` command: the studies `validate` does not run (pushes, Coriolis
+//! against speed, the ablation, the lowest feasible limits), then every claim judged on them and
+//! on `validate`'s results read back typed (`summary.json`, `calibrated_limit.json`,
+//! `corpus/table3.csv`). The command parses its arguments and prints the verdicts.
+use std::path::{Path, PathBuf};
+
+mod coriolis;
+mod payload;
+mod plant;
+mod printed;
+mod recovery;
+
+use super::error::{read_validate_output, write_text as write, ExperimentError};
+use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
+use super::run::case::read_summary;
+use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
+use crate::closed_loop::RunOptions;
+use crate::demo::corpus::{part_of, Part};
+use crate::demo::uiprmd::{read_any, ReadOptions};
+use crate::demo::Demonstration;
+use coriolis::coriolis_studies;
+use payload::{lowest_limits, refits};
+use plant::plant_study;
+use printed::printed_studies;
+use recovery::{borrow, recovery_studies};
+
+/// What the claims are measured on and where they go.
+#[derive(Debug, Clone)]
+pub struct ClaimsSpec<'a> {
+    /// The results folder: `validate`'s outputs are read from it, the claims' written to it.
+    pub out: &'a Path,
+    /// The recordings of the per-recording studies (lowest limits, ablation).
+    pub recordings: &'a [PathBuf],
+    /// The recording of the speed and push studies.
+    pub demo: &'a Path,
+    /// The repository's root, to write docs/results.md's blocks (`--write-docs`); none: only
+    /// `out/blocks/`.
+    pub docs: Option<&'a Path>,
+}
+
+fn load(path: &Path) -> Result<(String, Demonstration), ExperimentError> {
+    let d = read_any(path, &ReadOptions::default())?;
+    Ok((crate::demo::corpus::recording_name(path), d))
+}
+
+/// Measures the claims' studies, judges every claim and writes `claims.json`, `claims.md`, the
+/// studies' files and the blocks under `spec.out`. `stage` is told each study as it starts.
+/// `validate`'s outputs are read first: a missing one is an error before any long run.
+pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<claims::Claim>, ExperimentError> {
+    let out = spec.out;
+    let table3_path = out.join("corpus/table3.csv");
+    let table3 = claims::read_table3(&read_validate_output(&table3_path)?, &table3_path)?;
+    let summary = read_summary(&out.join("summary.json"))?;
+    let calibrated = limits::read_calibrated(&out.join("calibrated_limit.json"))?;
+    let imitation_pour = read_imitation_pour(out)?;
+    // TOPP-RA beside the PSM needs toppra and Pinocchio (scripts/compare-toppra.sh): read when
+    // it has been run, reported as not measured otherwise.
+    let retimed = read_if_measured(&out.join("limits/toppra.csv"), limits::read_retimed)?;
+    // Table III over the derived recordings of the full `--derive all` run: read when it has been
+    // run, reported as not measured otherwise.
+    let table3_derived = read_if_measured(&out.join("corpus-derived/table3_derived.csv"), claims::read_table3)?;
+    let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
+    let one = load(spec.demo)?.1;
+    let opts = RunOptions::default();
+
+    let recovered = recovery_studies(&one, &demos, out, stage)?;
+
+    let (speed, speed_evaluation, speed_printed) = coriolis_studies(&one, &demos, out, stage)?;
+
+    stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
+    let ablation_runs = ablation::ablation(&demos, 1.0, &opts);
+    let figs = ablation::figures(&ablation_runs);
+    write(&out.join("ablation.csv"), &ablation::ablation_csv(&figs))?;
+    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
+
+    stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
+    let lowest = lowest_limits(&demos, &opts)?;
+    write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
+
+    stage("payload adaptation under a binding limit");
+    let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
+
+    stage("the method as printed under the calibrated limit and in the payload study");
+    let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
+
+    let (plant_runs, limit_plant) = plant_study(&demos, (&one, &calibrated), out, &opts, stage)?;
+
+    let judged = claims::judge(&claims::Inputs {
+        table3: &table3,
+        table3_derived: &table3_derived,
+        summary: &summary,
+        calibrated: Some(&calibrated),
+        lowest: &lowest,
+        coriolis: &speed,
+        coriolis_evaluation: (&speed_evaluation.0, &speed_evaluation.1),
+        coriolis_printed: &speed_printed,
+        pushes: &recovered.default.0,
+        holds: &recovered.default.1,
+        recovery_evaluation: (&recovered.evaluation.0, borrow(&recovered.evaluation.1)),
+        recovery_printed: borrow(&recovered.printed),
+        recovery_plant: borrow(&recovered.plant),
+        refit: &refit,
+        refit_evaluation: (&refit_evaluation.0, &refit_evaluation.1),
+        refit_printed: &refit_printed,
+        limit_printed: limit_printed.as_ref(),
+        ablation: &ablation_runs,
+        retimed: &retimed,
+        imitation_pour: &imitation_pour,
+        plant: (PLANT, &plant_runs),
+        limit_plant: &limit_plant,
+    });
+    write(&out.join("claims.json"), &claims::claims_json(&judged))?;
+    write(&out.join("claims.md"), &claims::claims_md(&judged))?;
+    const RESULTS: &[&str] = &["docs/results.md"];
+    let blocks = [
+        DocBlock { name: "claims", docs: RESULTS, text: claims::claims_table(&judged) },
+        DocBlock { name: "ablation", docs: RESULTS, text: ablation::ablation_md(&figs) },
+        DocBlock { name: "coriolis-speed", docs: RESULTS, text: coriolis_speed::coriolis_speed_md(&speed) },
+        DocBlock { name: "lowest-limits", docs: RESULTS, text: limits::lowest_limits_md(&lowest) },
+        DocBlock { name: "perturbation", docs: RESULTS, text: perturbation::perturbation_md(&recovered.default.0) },
+        DocBlock { name: "hold", docs: RESULTS, text: hold::hold_md(&recovered.default.1) },
+        DocBlock { name: "payload-refit", docs: RESULTS, text: payload_refit::payload_refit_md(&refit) },
+    ];
+    write_doc_blocks(out, &blocks, spec.docs)?;
+    Ok(judged)
+}
+
+/// The first recording of `demos` in the evaluation part of the split (the held-out recording of
+/// the single-recording studies).
+fn first_evaluation(demos: &[(String, Demonstration)]) -> Option<&(String, Demonstration)> {
+    demos.iter().find(|(n, _)| part_of(n) == Part::Evaluation)
+}
+
+/// The rows of an optional input at `path` read by `parse`: none when the file does not exist (its
+/// study has not been run: the claims it feeds say "not measured"); another read error names it.
+fn read_if_measured<T>(
+    path: &Path,
+    parse: impl Fn(&str, &Path) -> Result<Vec<T>, ExperimentError>,
+) -> Result<Vec<T>, ExperimentError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse(&text, path),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(ExperimentError::results(path, format!("cannot read: {e}"))),
+    }
+}
+
+/// The plant the corpus claims are judged under too, the payloads [kg], the draws per recording
+/// and their seed (`validate`'s default).
+const PLANT: &str = "yumi";
+const PLANT_PAYLOADS_KG: [f64; 2] = [0.0, 1.0];
+const PLANT_DRAWS: usize = 4;
+const PLANT_SEED: u64 = 20_261_213;
+
+/// The trade-off's weight-0 PSM on the pour at 0 and 1 kg (`tradeoff/pour.csv`,
+/// `tradeoff/pour-1kg.csv` under `out`): the optimising claim's control.
+fn read_imitation_pour(out: &Path) -> Result<Vec<claims::ImitationPour>, ExperimentError> {
+    let mut imitation_pour = Vec::new();
+    for (kg, file) in [(0.0, "tradeoff/pour.csv"), (1.0, "tradeoff/pour-1kg.csv")] {
+        let path = out.join(file);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            ExperimentError::results(&path, format!("cannot read: {e}; run `cargo run --release --bin tradeoff`"))
+        })?;
+        let (psm_msq, dmp_msq) = tradeoff::weight_zero(&text, &path)?;
+        imitation_pour.push(claims::ImitationPour { payload_kg: kg, psm_msq, dmp_msq });
+    }
+    Ok(imitation_pour)
+}
+
+/// The payload of the lowest-limits study [kg] (the paper's limited case).
+const LOWEST_LIMITS_KG: f64 = 1.0;

@@ -1,0 +1,42 @@
+//! The corpus claims and the calibrated limit under the plant the controller does not know.
+use std::path::Path;
+
+use super::{PLANT, PLANT_DRAWS, PLANT_PAYLOADS_KG, PLANT_SEED};
+use crate::closed_loop::{Plant, RunOptions};
+use crate::demo::Demonstration;
+use crate::experiments::error::{write_text as write, ExperimentError};
+use crate::experiments::run::case::Case;
+use crate::experiments::studies::plant_trials::{self, TrialSpec};
+use crate::experiments::studies::{claims, limits};
+use crate::phase_space::config::PsmConfig;
+
+/// Every recording of `demos` at [`PLANT_PAYLOADS_KG`] under [`PLANT`], the imitation preset, PSM
+/// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims; and the
+/// calibrated case (`calibrated`'s limit on its recording `one` at 1 kg) on the same draws
+/// (`plant/limits.csv`), for the limits claim.
+pub(super) fn plant_study(
+    demos: &[(String, Demonstration)],
+    (one, calibrated): (&Demonstration, &limits::CalibratedRecord),
+    out: &Path,
+    opts: &RunOptions,
+    stage: &dyn Fn(&str),
+) -> Result<(Vec<claims::PlantRun>, Vec<plant_trials::TrialRow>), ExperimentError> {
+    stage(&format!(
+        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each), and the calibrated limit",
+        demos.len()
+    ));
+    let cases: Vec<Case> = demos
+        .iter()
+        .flat_map(|(_, d)| {
+            PLANT_PAYLOADS_KG.map(|kg| Case::with_config("scaption", d.clone(), PsmConfig::scaption().with_payload(kg)))
+        })
+        .collect();
+    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
+    let spec = TrialSpec { plant, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
+    let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
+    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
+    let limited = Case::new("scaption", one.clone(), 1.0, Some(calibrated.limit_nm))?;
+    let limit_rows = plant_trials::run_trials(&[limited], &spec, opts, &|| ())?;
+    write(&out.join("plant/limits.csv"), &plant_trials::trials_csv(&limit_rows))?;
+    Ok((claims::plant_runs(&rows), limit_rows))
+}
