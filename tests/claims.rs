@@ -11,6 +11,7 @@ use psm::experiments::claims::{
 use psm::experiments::coriolis_speed::SpeedRow;
 use psm::experiments::studies::hold::{HoldController, HoldRow};
 use psm::experiments::studies::limits::{read_calibrated, read_retimed, CalibratedRecord, RetimedRow};
+use psm::experiments::studies::optimising::{Method, OptimisingController, OptimisingRow};
 use psm::experiments::studies::payload_refit::{RefitController, RefitRow};
 use psm::experiments::table3::{bootstrap_ci, table3_csv, Table3Row};
 use psm::experiments::{read_summary, Controller};
@@ -667,4 +668,75 @@ fn the_payload_and_limits_rules_judge_the_method_as_printed() {
         r.metrics.as_mut().unwrap().limit_violations = 0;
     }
     assert_eq!(limits(Some(&psm), &held), Verdict::Partly);
+}
+
+fn opt_row(controller: OptimisingController, method: Method, msq: f64, time_s: f64, path_m: f64) -> OptimisingRow {
+    OptimisingRow {
+        recording: "m10_s05_e01_positions.txt.gz".into(),
+        method,
+        controller,
+        payload_kg: 0.0,
+        trial: 0,
+        mean_sq_torque: Some(msq),
+        time_s: Some(time_s),
+        reached: true,
+        final_error_rad: Some(0.001),
+        ee_path_error_mean_m: Some(path_m),
+        saturations: Some(0),
+        fit: "solved".into(),
+    }
+}
+
+/// The optimising claim on recordings (`optimising.csv`) is the pour's rule: less torque than the
+/// DMP, at least as much of it bought against the weight-0 PSM as imitation alone saves, the time
+/// within 0.8-1.25x and the task (every optimised run at its goal, or as close as the DMP on
+/// the same draw, its path within 3 cm). Its
+/// control, the weight-0 PSM's rows in the optimised PSM's place, is not reproduced; a fit without
+/// a policy fails the task; the method as printed is judged on its own rows.
+#[test]
+fn optimising_rule_on_recordings_fails_for_the_weight_zero_psm() {
+    use OptimisingController::{Dmp, Imitation, Optimised};
+    let judged = |rows: &[OptimisingRow]| {
+        let inputs = Inputs { optimising_evaluation: ("on test rows", rows), ..Inputs::empty() };
+        let claim = judge(&inputs).into_iter().find(|c| c.id == "less-torque-optimising").unwrap();
+        let (e, p) = (claim.on_evaluation.unwrap(), claim.as_printed.unwrap());
+        (e.verdict, p.verdict, e.finding)
+    };
+    let set = |opt: f64, time: f64, path: f64| {
+        vec![
+            opt_row(Optimised, Method::Ours, opt, time, path),
+            opt_row(Imitation, Method::Ours, 95.0, 4.0, 0.01),
+            opt_row(Dmp, Method::Ours, 100.0, 4.0, 0.0),
+        ]
+    };
+    assert_eq!(judged(&set(80.0, 4.0, 0.02)).0, Verdict::Reproduced);
+    assert_eq!(judged(&set(80.0, 5.01, 0.02)).0, Verdict::Partly, "slower than 1.25x");
+    assert_eq!(judged(&set(80.0, 4.0, 0.031)).0, Verdict::Partly, "off the path by more than 3 cm");
+    assert_eq!(judged(&set(92.0, 4.0, 0.02)).0, Verdict::Partly, "imitation saves 5%, the optimisation 3%");
+    assert_eq!(judged(&set(100.0, 4.0, 0.02)).0, Verdict::Refuted);
+    // The control: the weight-0 PSM's rows as the optimised PSM's.
+    let mut control = set(95.0, 4.0, 0.01);
+    control[0] = OptimisingRow { controller: Optimised, ..control[1].clone() };
+    assert_ne!(judged(&control).0, Verdict::Reproduced, "the weight-0 PSM passes as optimising");
+    let (_, _, finding) = judged(&set(80.0, 4.0, 0.02));
+    assert!(finding.starts_with("on test rows: ") && finding.ends_with("judged by the same rule: partly"), "{finding}");
+    // A fit without a policy fails the task; a run that stops further from its goal than the DMP
+    // on the same draw does (beyond the goal tolerance) too.
+    let mut failed = set(80.0, 4.0, 0.02);
+    failed.push(OptimisingRow { trial: 1, mean_sq_torque: None, ..failed[0].clone() });
+    assert_eq!(judged(&failed).0, Verdict::Partly);
+    let mut short = set(80.0, 4.0, 0.02);
+    short[0] = OptimisingRow { reached: false, final_error_rad: Some(0.2), ..short[0].clone() };
+    short[2] = OptimisingRow { reached: false, final_error_rad: Some(0.15), ..short[2].clone() };
+    assert_eq!(judged(&short).0, Verdict::Partly);
+    short[0].final_error_rad = Some(0.155);
+    assert_eq!(judged(&short).0, Verdict::Reproduced, "as close as the DMP, within the tolerance");
+    // The method as printed: its own PSM rows against our DMP; without them not tested.
+    assert_eq!(judged(&set(80.0, 4.0, 0.02)).1, Verdict::NotTested);
+    let mut printed = set(80.0, 4.0, 0.02);
+    printed.extend([
+        opt_row(Optimised, Method::Printed, 101.0, 4.0, 0.02),
+        opt_row(Imitation, Method::Printed, 97.0, 4.0, 0.02),
+    ]);
+    assert_eq!(judged(&printed).1, Verdict::Refuted);
 }

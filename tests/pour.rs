@@ -210,3 +210,39 @@ fn pour_task_needs_hand_markers_and_is_the_synthetic_pours_default() {
     assert!(err.contains("--task pour") && err.contains("synthetic:pour") && err.contains("no hand markers"), "{err}");
     assert_eq!(Task::of_input(None, None, &no_hand).unwrap(), None);
 }
+
+/// The optimising claim on a real held-out recording (m10 s05 e01, the evaluation part) in
+/// MuJoCo: the pour preset's weight needs less torque than the same family at weight 0 and than
+/// the DMP, and the rule that reproduces it does not reproduce its control, the weight-0 PSM's run
+/// in the optimised PSM's place.
+#[test]
+fn on_a_held_out_recording_the_optimisation_buys_torque_and_its_control_fails_the_rule() {
+    use psm::experiments::claims::{judge, Inputs, Verdict};
+    use psm::experiments::studies::optimising::{optimising_on, OptimisingController as Ctl, OptimisingRow};
+    let demo = common::recording("m10_s05_e01_positions.txt.gz");
+    let rig = |kg: f64| {
+        psm::closed_loop::Rig::yumi(demo.arm, psm::robot::Payload::new(kg))
+            .map_err(|e| psm::experiments::ExperimentError::run("rig", e.to_string()))
+    };
+    let opts = psm::closed_loop::RunOptions::default();
+    let rows = optimising_on(("m10_s05_e01", &demo), &[0.0], false, &opts, &[&rig]).unwrap();
+    let msq = |c: Ctl| rows.iter().find(|r| r.controller == c).and_then(|r| r.mean_sq_torque).unwrap();
+    assert!(msq(Ctl::Optimised) < msq(Ctl::Imitation) && msq(Ctl::Optimised) < msq(Ctl::Dmp), "{rows:?}");
+    let verdict = |rows: &[OptimisingRow]| {
+        let inputs = Inputs { optimising_evaluation: ("m10 s05 e01", rows), ..Inputs::empty() };
+        judge(&inputs).into_iter().find(|c| c.id == "less-torque-optimising").unwrap().on_evaluation.unwrap().verdict
+    };
+    assert_eq!(verdict(&rows), Verdict::Reproduced);
+    let imitation = rows.iter().find(|r| r.controller == Ctl::Imitation).unwrap().clone();
+    let control: Vec<OptimisingRow> = rows
+        .iter()
+        .map(|r| {
+            if r.controller == Ctl::Optimised {
+                OptimisingRow { controller: Ctl::Optimised, ..imitation.clone() }
+            } else {
+                r.clone()
+            }
+        })
+        .collect();
+    assert_ne!(verdict(&control), Verdict::Reproduced);
+}

@@ -22,8 +22,8 @@ pub mod tradeoff_run;
 pub use outputs::{doc_blocks, foxglove, mcap_log, output, plots, report, strips, svg};
 pub use run::{case, checks, paper, reference, run_key, task};
 pub use studies::{
-    ablation, claims, coriolis_speed, corpus_run, hand_error, hold, limits, perturbation, plant_trials, robustness,
-    stats, table3, tradeoff,
+    ablation, claims, coriolis_speed, corpus_run, hand_error, hold, limits, optimising, perturbation, plant_trials,
+    robustness, stats, table3, tradeoff,
 };
 
 pub use case::{read_summary, run_case, run_of, summary_json, Case, FitOutcome, RunSummary, SummaryRow};

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod coriolis;
+mod optimising;
 mod payload;
 mod plant;
 mod printed;
@@ -19,6 +20,7 @@ use crate::demo::corpus::{part_of, Part};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
 use coriolis::coriolis_studies;
+use optimising::optimising_studies;
 use payload::{lowest_limits, refits};
 use plant::plant_study;
 use printed::printed_studies;
@@ -67,11 +69,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
 
     let (speed, speed_evaluation, speed_printed) = coriolis_studies(&one, &demos, out, stage)?;
 
-    stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
-    let ablation_runs = ablation::ablation(&demos, 1.0, &opts);
-    let figs = ablation::figures(&ablation_runs);
-    write(&out.join("ablation.csv"), &ablation::ablation_csv(&figs))?;
-    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
+    let (ablation_runs, figs) = ablation_study(&demos, out, &opts, stage)?;
 
     stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
     let lowest = lowest_limits(&demos, &opts)?;
@@ -84,6 +82,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
 
     let (plant_runs, limit_plant) = plant_study(&demos, (&one, &calibrated), out, &opts, stage)?;
+
+    let (optimising, optimising_plant) = optimising_studies(&demos, out, stage)?;
 
     let judged = claims::judge(&claims::Inputs {
         table3: &table3,
@@ -108,6 +108,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         imitation_pour: &imitation_pour,
         plant: (PLANT, &plant_runs),
         limit_plant: &limit_plant,
+        optimising_evaluation: (&optimising.0, &optimising.1),
+        optimising_plant: (&optimising_plant.0, &optimising_plant.1),
     });
     write(&out.join("claims.json"), &claims::claims_json(&judged))?;
     write(&out.join("claims.md"), &claims::claims_md(&judged))?;
@@ -123,6 +125,23 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// The method as printed against each repair on every recording of `demos` at 1 kg
+/// (`ablation.csv`, `ablation.md` under `out`): the runs and their figures.
+fn ablation_study(
+    demos: &[(String, Demonstration)],
+    out: &Path,
+    opts: &RunOptions,
+    stage: &dyn Fn(&str),
+) -> Result<(Vec<ablation::AblationRun>, Vec<ablation::VariantFigures>), ExperimentError> {
+    stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
+    let ablation_runs = ablation::ablation(demos, 1.0, opts);
+    let figs = ablation::figures(&ablation_runs);
+    write(&out.join("ablation.csv"), &ablation::ablation_csv(&figs))?;
+    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
+
+    Ok((ablation_runs, figs))
 }
 
 /// The first recording of `demos` in the evaluation part of the split (the held-out recording of

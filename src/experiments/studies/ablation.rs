@@ -19,7 +19,13 @@ use crate::robot::Payload;
 
 /// The imitation preset with the paper's choices instead of our repairs: the method as printed.
 pub fn printed() -> PsmConfig {
-    let mut printed = PsmConfig::scaption();
+    as_printed(PsmConfig::scaption())
+}
+
+/// `config` as the paper prints the method: every repair of ours off (the rows, terms, gains and
+/// timing it adds), its weights, cut points and payload kept.
+pub fn as_printed(config: PsmConfig) -> PsmConfig {
+    let mut printed = config;
     printed.basis = Basis::Uncentred;
     printed.coriolis = false;
     printed.gravity_gradient = false;

@@ -2,7 +2,8 @@
 //! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the lowest feasible
 //! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
 //! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the arm held still ([`hold`]), payload adaptation under a binding limit against the PSM not refitted ([`payload_refit`]), the imitation-
-//! torque trade-off ([`tradeoff`]), each claim's verdict ([`claims`]), Monte Carlo over a plant the
+//! torque trade-off ([`tradeoff`]), the optimising claim on a recording against weight 0 and the DMP
+//! ([`optimising`]), each claim's verdict ([`claims`]), Monte Carlo over a plant the
 //! controller does not know ([`plant_trials`]) and one mismatch at a time ([`robustness`]);
 //! [`stats`] means, medians and intervals.
 //! Studies run cases and return typed rows and their tables as text; the commands write them
@@ -14,6 +15,7 @@ pub mod corpus_run;
 pub mod hand_error;
 pub mod hold;
 pub mod limits;
+pub mod optimising;
 pub mod payload_refit;
 pub mod perturbation;
 pub mod plant_trials;

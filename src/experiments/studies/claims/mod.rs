@@ -10,12 +10,15 @@ use serde::Serialize;
 
 mod again;
 mod limits_again;
+mod optimising;
 mod payload;
 mod plant;
 mod recovery;
+mod report;
 pub use payload::{judge_refit, RefitJudgement};
 pub use plant::{plant_rows, plant_runs, PlantRun};
 pub use recovery::{judge_holds, recovered, HoldJudgement, Recovery, SKIP_MARGIN};
+pub use report::{claims_json, claims_md, claims_table};
 mod rules;
 
 use crate::experiments::error::ExperimentError;
@@ -25,6 +28,7 @@ use crate::experiments::studies::ablation::AblationRun;
 use crate::experiments::studies::coriolis_speed::SpeedRow;
 use crate::experiments::studies::hold::HoldRow;
 use crate::experiments::studies::limits::{CalibratedRecord, LowestLimit, RetimedRow};
+use crate::experiments::studies::optimising::{Method, OptimisingRow};
 use crate::experiments::studies::payload_refit::RefitRow;
 use crate::experiments::studies::perturbation::PushRow;
 use crate::experiments::studies::plant_trials::TrialRow;
@@ -235,6 +239,11 @@ pub struct Inputs<'a> {
     /// The calibrated case (`calibrated_limit.json`'s recording, payload and limit) on seeded
     /// draws of the same plant (`plant/limits.csv`; empty: not measured).
     pub limit_plant: &'a [TrialRow],
+    /// The optimising claim on the evaluation recordings: its name for them and the rows, ours and
+    /// the method as printed (`optimising.csv`; empty: not measured).
+    pub optimising_evaluation: (&'a str, &'a [OptimisingRow]),
+    /// The same on draws of the plant (`plant/optimising.csv`; empty: not measured).
+    pub optimising_plant: (&'a str, &'a [OptimisingRow]),
 }
 
 impl Inputs<'_> {
@@ -263,6 +272,8 @@ impl Inputs<'_> {
             imitation_pour: &[],
             plant: ("yumi", &[]),
             limit_plant: &[],
+            optimising_evaluation: ("", &[]),
+            optimising_plant: ("", &[]),
         }
     }
 }
@@ -336,6 +347,12 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
                 i.coriolis_printed,
             ));
         }
+        if c.id == "less-torque-optimising" {
+            let ((on, rows), (under, plant_rows)) = (i.optimising_evaluation, i.optimising_plant);
+            c.on_evaluation = Some(optimising::again(on, rows, Method::Ours));
+            c.as_printed = Some(optimising::again(&format!("{on}, the method as printed"), rows, Method::Printed));
+            c.on_plant = Some(optimising::again(under, plant_rows, Method::Ours));
+        }
         if c.id == "limits-respected" {
             c.on_evaluation = Some(limits_again::on_evaluation(i.lowest));
             c.on_plant = Some(limits_again::under_plant(i.plant.0, i.limit_plant));
@@ -358,74 +375,4 @@ fn pct(x: f64) -> String {
 /// A row's relative difference with its interval.
 fn rel(r: &T3) -> String {
     format!("{} ({} .. {})", pct(r.rel_diff), pct(r.ci_low), pct(r.ci_high))
-}
-
-/// `claims.json`.
-pub fn claims_json(claims: &[Claim]) -> String {
-    serde_json::to_string_pretty(&serde_json::json!({ "format": "psm-claims", "version": 1, "claims": claims }))
-        .expect("serialisable")
-}
-
-/// The table of claims, verdicts and findings (claims.md's first table; docs/results.md).
-pub fn claims_table(claims: &[Claim]) -> String {
-    let mut s = String::from("| claim | paper | verdict | what we measured | on the evaluation recordings | under a plant the controller does not know | the method as printed |\n|---|---|---|---|---|---|---|\n");
-    let cell = |j: &Option<Judgement>| j.as_ref().map_or("-".to_string(), bold);
-    for c in claims {
-        s.push_str(&format!(
-            "| {} | {} | **{}** | {} | {} | {} | {} |\n",
-            c.claim,
-            c.paper,
-            c.verdict.word(),
-            c.finding,
-            evaluation_cell(c),
-            cell(&c.on_plant),
-            cell(&c.as_printed)
-        ));
-    }
-    s
-}
-
-/// The held-out cell: the evaluation recordings' verdict, and their derived recordings' where
-/// they were measured.
-fn evaluation_cell(c: &Claim) -> String {
-    let mut s = c.on_evaluation.as_ref().map_or("-".to_string(), bold);
-    if let Some(d) = c.on_derived.as_ref().filter(|d| d.verdict != Verdict::NotTested) {
-        s.push_str(&format!(". Their derived recordings: {}", bold(d)));
-    }
-    s
-}
-
-/// A judgement in a table cell: the verdict in bold, then its figures.
-fn bold(j: &Judgement) -> String {
-    format!("**{}**: {}", j.verdict.word(), j.finding)
-}
-
-/// A judgement in words: the verdict and, in brackets, its figures.
-fn judged(j: &Option<Judgement>) -> String {
-    j.as_ref().map_or("-".to_string(), |p| format!("{} ({})", p.verdict.word(), p.finding))
-}
-
-/// `claims.md`.
-pub fn claims_md(claims: &[Claim]) -> String {
-    let mut s = String::from("# The paper's claims, measured (`cargo run --release --bin claims`)\n\nEach verdict follows from its rule on the figures named, which come from the files under `results/` (`validate` writes `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`; `claims` the rest). Method and discussion: docs/results.md.\n\n");
-    s.push_str(&claims_table(claims));
-    s.push_str("\n## Rules and figures\n\n");
-    for c in claims {
-        s.push_str(&format!(
-            "### {} (`{}`): {}\n\nRule: {}.\n\nOn the evaluation recordings: {}.\n\nOn their derived recordings: {}.\n\nUnder a plant the controller does not know: {}.\n\nThe method as printed: {}.\n\n| file | figure | value |\n|---|---|---|\n",
-            c.claim,
-            c.id,
-            c.verdict.word(),
-            c.rule,
-            judged(&c.on_evaluation),
-            judged(&c.on_derived),
-            judged(&c.on_plant),
-            judged(&c.as_printed)
-        ));
-        for e in &c.evidence {
-            s.push_str(&format!("| `{}` | {} | {:.6} |\n", e.file, e.figure, e.value));
-        }
-        s.push('\n');
-    }
-    s
 }

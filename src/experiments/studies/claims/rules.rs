@@ -1,5 +1,6 @@
 //! The rule of each claim ([`super::judge`]): the figures it reads from [`Inputs`], its verdict,
 //! what was found and the evidence, one function per claim.
+use super::optimising::{control, optimising_verdict, Optimised, SAME_TIME};
 use super::{ev, pct, plain, rel, t3, Claim, Evidence, Inputs, Judgement, Verdict, T3, T3_FILE};
 use crate::experiments::run::case::run_of;
 use crate::experiments::run::paper::PAPER_TABLE_III;
@@ -104,44 +105,6 @@ pub(super) fn torque_equal_imitating(i: &Inputs) -> Claim {
     Claim { id: "torque-equal-imitating", claim: "Imitating, the PSM needs the same torque as the DMP", paper: "Table III, scaption: 107.9 vs 109.9 (0 kg), 188.9 vs 190.6 (1 kg): -1.8%, -0.9%", verdict, rule: "reproduced when the 95% interval of mean(PSM) / mean(DMP) - 1 of the mean squared torque lies within +-10% at 0 and 1 kg; partly when only the estimate does", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
 }
 
-/// The execution time the optimising claim allows, PSM / DMP time to goal: "in the same time",
-/// bounded on both sides.
-pub const SAME_TIME: (f64, f64) = (0.8, 1.25);
-
-/// The optimising claim's figures at one payload.
-#[derive(Debug, Clone, Copy)]
-struct Optimised {
-    /// PSM / DMP - 1 of the mean squared torque.
-    less: f64,
-    /// PSM / weight-0 PSM - 1: what the optimisation buys (none without the control's run).
-    bought: Option<f64>,
-    /// Weight-0 PSM / DMP - 1: what imitation alone saves.
-    own: Option<f64>,
-    /// PSM / DMP time to goal.
-    time: Option<f64>,
-    /// The pour done.
-    poured: bool,
-}
-
-/// The optimising claim's verdict on `figs` (one per payload): refuted when the PSM needs as much
-/// torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what
-/// imitation alone saves, the pour is done and the time is within [`SAME_TIME`]; partly otherwise.
-fn optimising_verdict(figs: &[Optimised]) -> Verdict {
-    if figs.is_empty() {
-        Verdict::NotTested
-    } else if figs.iter().any(|f| f.less >= 0.0) {
-        Verdict::Refuted
-    } else if figs.iter().all(|f| {
-        let bought = matches!((f.bought, f.own), (Some(b), Some(o)) if b < 0.0 && b <= o);
-        let timed = f.time.is_some_and(|t| (SAME_TIME.0..=SAME_TIME.1).contains(&t));
-        bought && timed && f.poured
-    }) {
-        Verdict::Reproduced
-    } else {
-        Verdict::Partly
-    }
-}
-
 /// Claim 3: Less torque when optimising; its control, the weight-0 PSM judged by the same rule.
 pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
     let mut evidence = Vec::new();
@@ -172,13 +135,12 @@ pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
             bought: control.map(|c| p_msq / c.psm_msq - 1.0),
             own: control.map(|c| c.psm_msq / c.dmp_msq - 1.0),
             time,
-            poured: p.and_then(|r| r.task_success) == Some(true),
+            task: p.and_then(|r| r.task_success) == Some(true),
         });
     }
     let verdict = optimising_verdict(&figs);
     // The control: the weight-0 PSM in the optimised PSM's place (it buys nothing over itself).
-    let control: Vec<Optimised> =
-        figs.iter().filter_map(|f| f.own.map(|own| Optimised { less: own, bought: Some(0.0), ..*f })).collect();
+    let control = control(&figs);
     let list = |v: Vec<String>| v.join(", ");
     let finding = format!(
         "PSM vs DMP mean squared torque on the synthetic pour: {} (the paper's {}); of which the optimisation buys {} against the weight-0 PSM, which alone saves {}; time to goal PSM / DMP {} (allowed {}-{}); the PSM's end-effector path error {} m, the pour {}: the demonstrated motion within 3 cm, where the paper's path differed significantly. Control, the weight-0 PSM judged by the same rule: {}",
@@ -190,7 +152,7 @@ pub(super) fn less_torque_optimising(i: &Inputs) -> Claim {
         SAME_TIME.0,
         SAME_TIME.1,
         list(deviation.iter().map(|e| format!("{e:.3}")).collect()),
-        list(figs.iter().map(|f| if f.poured { "done" } else { "failed" }.to_string()).collect()),
+        list(figs.iter().map(|f| if f.task { "done" } else { "failed" }.to_string()).collect()),
         if control.is_empty() { "not measured" } else { optimising_verdict(&control).word() }
     );
     Claim { id: "less-torque-optimising", claim: "Optimising torque and jerk, the PSM needs less torque than the DMP in the same time", paper: "section IV-B, Table III, pouring: 31.4 vs 38.2 (0 kg), 84.6 vs 110.6 (1 kg), on a path significantly different from the demonstration", verdict, rule: "refuted when the PSM needs as much torque as the DMP or more; reproduced when it needs less, the optimisation buys at least what imitation alone saves (its saving against the weight-0 PSM of the trade-off is at least the weight-0 PSM's own against the DMP), it does the pour (experiments::task) and its time to goal is 0.8-1.25 times the DMP's; partly otherwise. The control, the weight-0 PSM in its place, must not be reproduced (the pour is synthetic: no public recording; the preset is the trade-off's choice within 3 cm of the demonstrated path)", finding, evidence, as_printed: None, on_evaluation: None, on_derived: None, on_plant: None }
