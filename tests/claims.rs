@@ -314,6 +314,8 @@ fn refit_row(payload_kg: f64, controller: RefitController, steps_over: usize, re
         time_to_goal_s: reached.then_some(2.0),
         mean_sq_torque: Some(300.0),
         fit: "solved".into(),
+        final_error_rad: Some(if reached { 0.001 } else { 0.2 }),
+        trial: 0,
     }
 }
 
@@ -739,4 +741,71 @@ fn optimising_rule_on_recordings_fails_for_the_weight_zero_psm() {
         opt_row(Imitation, Method::Printed, 97.0, 4.0, 0.02),
     ]);
     assert_eq!(judged(&printed).1, Verdict::Refuted);
+}
+
+/// Under a plant where friction stops every run short, the payload rule counts a run at its goal
+/// when it ends as close to it as the DMP on the same draw and payload (within the goal
+/// tolerance); where the DMP reaches its goal a run must reach it too. Every draw's runs count, and
+/// the control (not refitted, over the limit on one draw) fails it.
+#[test]
+fn payload_rule_under_a_plant_judges_every_draw_against_the_dmp_on_it() {
+    let judged = |rows: &[RefitRow]| {
+        let inputs = Inputs { refit_plant: ("on draws", rows), ..Inputs::empty() };
+        let claim = judge(&inputs).into_iter().find(|c| c.id == "payload-adaptation").unwrap();
+        claim.on_plant.unwrap()
+    };
+    let short = |kg: f64, c: RefitController, over: usize, final_error_rad: f64, trial: usize| RefitRow {
+        final_error_rad: Some(final_error_rad),
+        trial,
+        ..refit_row(kg, c, over, false)
+    };
+    use RefitController::{Dmp, NotRefitted, Refitted};
+    let draws = |refit_end: f64, control_over: usize| {
+        let mut rows = Vec::new();
+        for trial in 0..2 {
+            for kg in [0.0, 1.0] {
+                rows.push(short(kg, Dmp, 40, 0.20, trial));
+                rows.push(short(kg, Refitted, 0, if trial == 1 && kg == 1.0 { refit_end } else { 0.2 }, trial));
+                let over = if trial == 1 && kg == 1.0 { control_over } else { 0 };
+                rows.push(short(kg, NotRefitted, over, 0.2, trial));
+            }
+        }
+        rows
+    };
+    let tol = psm::closed_loop::GOAL_TOL_RAD;
+    assert_eq!(judged(&draws(0.2 + tol, 12)).verdict, Verdict::Reproduced);
+    assert_eq!(judged(&draws(0.2 + tol + 1e-6, 12)).verdict, Verdict::Refuted, "ends further than the DMP");
+    assert_eq!(judged(&draws(0.2, 0)).verdict, Verdict::Partly, "the control holds on every draw");
+    let j = judged(&draws(0.2, 12));
+    assert!(
+        j.finding.starts_with("on draws: ") && j.finding.contains("held the limit in 4 of 4 runs"),
+        "{}",
+        j.finding
+    );
+    // Where the DMP reaches its goal, ending as close as it is not enough: the run must reach it.
+    let mut reached = draws(0.2, 12);
+    for r in reached.iter_mut().filter(|r| r.controller == Dmp) {
+        r.time_to_goal_s = Some(2.0);
+        r.final_error_rad = Some(0.2);
+    }
+    assert_eq!(judged(&reached).verdict, Verdict::Refuted);
+    assert_eq!(judged(&[]).verdict, Verdict::NotTested);
+}
+
+/// Under a plant the Coriolis rule judges each draw's rows by itself and gives the worst draw's
+/// verdict: one draw where eq. 11 goes further over than the full fit beyond the margin at the
+/// demonstrated speed refutes it however the others went.
+#[test]
+fn coriolis_rule_under_a_plant_gives_the_worst_draws_verdict() {
+    let judged = |draws: &[Vec<SpeedRow>]| {
+        let inputs = Inputs { coriolis_plant: ("on draws", draws), ..Inputs::empty() };
+        judge(&inputs).into_iter().find(|c| c.id == "coriolis-small").unwrap().on_plant.unwrap()
+    };
+    let clean = vec![speed(1.0, "eq11", 0, 0.0), speed(1.0, "full", 0, 0.0)];
+    let broken = vec![speed(1.0, "eq11", 50, 0.5), speed(1.0, "full", 0, 0.0)];
+    assert_eq!(judged(&[clean.clone(), clean.clone()]).verdict, Verdict::Reproduced);
+    let j = judged(&[clean.clone(), broken]);
+    assert_eq!(j.verdict, Verdict::Refuted);
+    assert!(j.finding.contains("draw 0 reproduced") && j.finding.contains("draw 1 refuted"), "{}", j.finding);
+    assert_eq!(judged(&[]).verdict, Verdict::NotTested);
 }

@@ -2,12 +2,12 @@
 //! recording and for the method as printed.
 use std::path::Path;
 
-use super::first_evaluation;
+use super::{first_evaluation, PLANT, PLANT_DRAWS};
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::{write_text as write, ExperimentError};
 use crate::experiments::outputs::plots;
-use crate::experiments::studies::{ablation, coriolis_speed};
+use crate::experiments::studies::{ablation, coriolis_speed, RigAt};
 use crate::phase_space::config::PsmConfig;
 
 /// The Coriolis study's rows: on the default recording, on the first evaluation recording (its
@@ -44,4 +44,32 @@ pub(super) fn coriolis_studies(
     stage("Coriolis against speed, the method as printed");
     let printed = run(one, ablation::printed(), "coriolis_speed_printed.csv")?;
     Ok((speed, evaluation, printed))
+}
+
+/// The Coriolis study at 1 kg on `one` on [`PLANT_DRAWS`] draws of [`PLANT`]
+/// (`plant/coriolis_speed.csv` under `out`, a `trial` column first): its name for the runs and
+/// each draw's rows.
+pub(super) fn coriolis_under_plant(
+    one: &Demonstration,
+    out: &Path,
+    stage: &dyn Fn(&str),
+) -> Result<(String, Vec<Vec<coriolis_speed::SpeedRow>>), ExperimentError> {
+    stage(&format!("Coriolis against speed under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
+    let factories = super::plant_rigs(one.arm)?;
+    let rigs: Vec<RigAt> = factories.iter().map(|f| f.as_ref() as RigAt).collect();
+    let config = PsmConfig::scaption().with_payload(1.0);
+    let draws =
+        coriolis_speed::coriolis_speed_on(one, &config, &coriolis_speed::SPEEDS, &RunOptions::default(), &rigs)?;
+    let mut csv = String::new();
+    for (trial, rows) in draws.iter().enumerate() {
+        let text = coriolis_speed::coriolis_speed_csv(rows);
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or_default();
+        if trial == 0 {
+            csv.push_str(&format!("trial,{header}\n"));
+        }
+        lines.for_each(|l| csv.push_str(&format!("{trial},{l}\n")));
+    }
+    write(&out.join("plant/coriolis_speed.csv"), &csv)?;
+    Ok((format!("the default recording on {PLANT_DRAWS} draws of the `{PLANT}` plant"), draws))
 }

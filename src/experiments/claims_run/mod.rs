@@ -19,9 +19,9 @@ use crate::closed_loop::RunOptions;
 use crate::demo::corpus::{part_of, Part};
 use crate::demo::uiprmd::{read_any, ReadOptions};
 use crate::demo::Demonstration;
-use coriolis::coriolis_studies;
+use coriolis::{coriolis_studies, coriolis_under_plant};
 use optimising::optimising_studies;
-use payload::{lowest_limits, refits};
+use payload::{lowest_limits, refit_under_plant, refits};
 use plant::plant_study;
 use printed::printed_studies;
 use recovery::{borrow, recovery_studies};
@@ -40,16 +40,19 @@ pub struct ClaimsSpec<'a> {
     pub docs: Option<&'a Path>,
 }
 
-fn load(path: &Path) -> Result<(String, Demonstration), ExperimentError> {
-    let d = read_any(path, &ReadOptions::default())?;
-    Ok((crate::demo::corpus::recording_name(path), d))
+/// What the claims read from other commands' results.
+struct Read {
+    table3: Vec<claims::T3>,
+    summary: Vec<crate::experiments::SummaryRow>,
+    calibrated: limits::CalibratedRecord,
+    imitation_pour: Vec<claims::ImitationPour>,
+    retimed: Vec<limits::RetimedRow>,
+    table3_derived: Vec<claims::T3>,
 }
 
-/// Measures the claims' studies, judges every claim and writes `claims.json`, `claims.md`, the
-/// studies' files and the blocks under `spec.out`. `stage` is told each study as it starts.
-/// `validate`'s outputs are read first: a missing one is an error before any long run.
-pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<claims::Claim>, ExperimentError> {
-    let out = spec.out;
+/// `validate`'s and `tradeoff`'s outputs under `out`, read typed; TOPP-RA's and the derived
+/// recordings' where they have been run.
+fn read_inputs(out: &Path) -> Result<Read, ExperimentError> {
     let table3_path = out.join("corpus/table3.csv");
     let table3 = claims::read_table3(&read_validate_output(&table3_path)?, &table3_path)?;
     let summary = read_summary(&out.join("summary.json"))?;
@@ -61,6 +64,20 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     // Table III over the derived recordings of the full `--derive all` run: read when it has been
     // run, reported as not measured otherwise.
     let table3_derived = read_if_measured(&out.join("corpus-derived/table3_derived.csv"), claims::read_table3)?;
+    Ok(Read { table3, summary, calibrated, imitation_pour, retimed, table3_derived })
+}
+
+fn load(path: &Path) -> Result<(String, Demonstration), ExperimentError> {
+    let d = read_any(path, &ReadOptions::default())?;
+    Ok((crate::demo::corpus::recording_name(path), d))
+}
+
+/// Measures the claims' studies, judges every claim and writes `claims.json`, `claims.md`, the
+/// studies' files and the blocks under `spec.out`. `stage` is told each study as it starts.
+/// `validate`'s outputs are read first: a missing one is an error before any long run.
+pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<claims::Claim>, ExperimentError> {
+    let out = spec.out;
+    let Read { table3, summary, calibrated, imitation_pour, retimed, table3_derived } = read_inputs(out)?;
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
     let one = load(spec.demo)?.1;
     let opts = RunOptions::default();
@@ -68,6 +85,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let recovered = recovery_studies(&one, &demos, out, stage)?;
 
     let (speed, speed_evaluation, speed_printed) = coriolis_studies(&one, &demos, out, stage)?;
+    let speed_plant = coriolis_under_plant(&one, out, stage)?;
 
     let (ablation_runs, figs) = ablation_study(&demos, out, &opts, stage)?;
 
@@ -77,6 +95,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
 
     stage("payload adaptation under a binding limit");
     let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
+    stage(&format!("payload adaptation under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
+    let refit_plant = refit_under_plant(&one, &refit, out, &opts)?;
 
     stage("the method as printed under the calibrated limit and in the payload study");
     let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
@@ -94,6 +114,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         coriolis: &speed,
         coriolis_evaluation: (&speed_evaluation.0, &speed_evaluation.1),
         coriolis_printed: &speed_printed,
+        coriolis_plant: (&speed_plant.0, &speed_plant.1),
         pushes: &recovered.default.0,
         holds: &recovered.default.1,
         recovery_evaluation: (&recovered.evaluation.0, borrow(&recovered.evaluation.1)),
@@ -102,6 +123,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         refit: &refit,
         refit_evaluation: (&refit_evaluation.0, &refit_evaluation.1),
         refit_printed: &refit_printed,
+        refit_plant: (&refit_plant.0, &refit_plant.1),
         limit_printed: limit_printed.as_ref(),
         ablation: &ablation_runs,
         retimed: &retimed,
@@ -142,6 +164,24 @@ fn ablation_study(
     write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
 
     Ok((ablation_runs, figs))
+}
+
+/// A rig factory per draw of [`PLANT`] ([`PLANT_DRAWS`] seeded draws) for the arm `arm`, each
+/// taking the payload [kg].
+type PlantRigs = Vec<Box<dyn Fn(f64) -> Result<crate::closed_loop::Rig, ExperimentError> + Sync>>;
+
+fn plant_rigs(arm: crate::robot::Arm) -> Result<PlantRigs, ExperimentError> {
+    let plant = crate::closed_loop::Plant::named(PLANT)
+        .map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
+    Ok((0..PLANT_DRAWS)
+        .map(|trial| {
+            let draw = plant.draw(PLANT_SEED, trial);
+            Box::new(move |kg: f64| {
+                crate::closed_loop::Rig::drawn(arm, crate::robot::Payload::new(kg), None, &draw)
+                    .map_err(|e| ExperimentError::run(format!("plant {PLANT}, draw {trial}"), e.to_string()))
+            }) as Box<dyn Fn(f64) -> Result<crate::closed_loop::Rig, ExperimentError> + Sync>
+        })
+        .collect())
 }
 
 /// The first recording of `demos` in the evaluation part of the split (the held-out recording of

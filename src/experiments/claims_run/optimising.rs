@@ -5,12 +5,13 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::{first_evaluation, PLANT, PLANT_DRAWS, PLANT_SEED};
-use crate::closed_loop::{Plant, Rig, RunOptions};
+use super::{first_evaluation, PLANT, PLANT_DRAWS};
+use crate::closed_loop::{Rig, RunOptions};
 use crate::demo::corpus::{part_of, Part};
 use crate::demo::Demonstration;
 use crate::experiments::error::{write_text as write, ExperimentError};
 use crate::experiments::studies::optimising::{optimising_csv, optimising_on, OptimisingRow, PAYLOADS_KG};
+use crate::experiments::studies::RigAt;
 use crate::robot::Payload;
 
 /// A study's name for its rows (in the claims' findings) and the rows.
@@ -47,19 +48,8 @@ pub(super) fn optimising_studies(
         return Ok(((on_evaluation, evaluation), (String::new(), Vec::new())));
     };
     stage(&format!("the optimising claim on {name} under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
-    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
-    let draws: Vec<_> = (0..PLANT_DRAWS).map(|trial| (trial, plant.draw(PLANT_SEED, trial))).collect();
-    let factories: Vec<_> = draws
-        .iter()
-        .map(|(trial, draw)| {
-            move |kg: f64| {
-                Rig::drawn(demo.arm, Payload::new(kg), None, draw)
-                    .map_err(|e| ExperimentError::run(format!("plant {PLANT}, draw {trial}"), e.to_string()))
-            }
-        })
-        .collect();
-    let rigs: Vec<crate::experiments::studies::optimising::MakeRig> =
-        factories.iter().map(|f| f as crate::experiments::studies::optimising::MakeRig).collect();
+    let factories = super::plant_rigs(demo.arm)?;
+    let rigs: Vec<RigAt> = factories.iter().map(|f| f.as_ref() as RigAt).collect();
     let rows = optimising_on((name, demo), &PAYLOADS_KG, false, &opts, &rigs)?;
     write(&out.join("plant/optimising.csv"), &optimising_csv(&rows))?;
     Ok(((on_evaluation, evaluation), (format!("on {name}, {PLANT_DRAWS} draws of the `{PLANT}` plant"), rows)))

@@ -3,11 +3,12 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::{first_evaluation, LOWEST_LIMITS_KG};
+use super::{first_evaluation, LOWEST_LIMITS_KG, PLANT, PLANT_DRAWS};
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::{write_text as write, ExperimentError};
-use crate::experiments::studies::{limits, payload_refit};
+use crate::experiments::studies::{limits, payload_refit, RigAt};
+use crate::phase_space::config::PsmConfig;
 
 /// The payload study's rows on the default recording, and an evaluation recording's name and rows.
 pub(super) type Refits = (Vec<payload_refit::RefitRow>, (String, Vec<payload_refit::RefitRow>));
@@ -76,4 +77,27 @@ pub(super) fn lowest_limits(
         .collect();
     bar.finish_and_clear();
     lowest.into_iter().collect()
+}
+
+/// The payload study on the default recording `one` under `refit`'s limit (the one found on the
+/// committed model) on [`PLANT_DRAWS`] draws of [`PLANT`] (`plant/payload_refit.csv` under `out`):
+/// its name for the runs and the rows; none without a limit.
+pub(super) fn refit_under_plant(
+    one: &Demonstration,
+    refit: &[payload_refit::RefitRow],
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<(String, Vec<payload_refit::RefitRow>), ExperimentError> {
+    let Some(limit) = refit.first().map(|r| r.limit_nm) else { return Ok((String::new(), Vec::new())) };
+    let factories = super::plant_rigs(one.arm)?;
+    let rigs: Vec<RigAt> = factories.iter().map(|f| f.as_ref() as RigAt).collect();
+    let rows = payload_refit::payload_refit_on(
+        one,
+        (&PsmConfig::scaption(), limit),
+        &payload_refit::PAYLOADS_KG,
+        opts,
+        &rigs,
+    )?;
+    write(&out.join("plant/payload_refit.csv"), &payload_refit::payload_refit_csv(&rows))?;
+    Ok((format!("the default recording on {PLANT_DRAWS} draws of the `{PLANT}` plant"), rows))
 }

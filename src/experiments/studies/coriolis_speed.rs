@@ -12,11 +12,12 @@ use serde::Serialize;
 
 use super::limits::round_limit;
 use crate::closed_loop::metrics::{coriolis_rms_share, peak, window_steps};
-use crate::closed_loop::RunOptions;
+use crate::closed_loop::{Record, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{run_case, run_case_kept, run_of, Case};
+use crate::experiments::run::case::{fit_psm, run_case, run_case_kept, run_of, run_psm, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
+use crate::experiments::studies::RigAt;
 use crate::phase_space::config::PsmConfig;
 
 /// The speed factors of the default run.
@@ -86,36 +87,16 @@ pub fn coriolis_speed_with(
         .par_iter()
         .map(|&speed| {
             let d = time_scaled(demo, speed);
-            let free = case(&d, None, true);
-            let rows = run_case(&free, opts);
-            let psm = run_of(&rows, Controller::Psm).and_then(|r| r.metrics.as_ref()).ok_or_else(|| {
-                ExperimentError::run(format!("speed {speed}, the PSM without a limit"), rows[0].fit.to_string())
-            })?;
-            let limit_nm = round_limit(BINDING_FRACTION * peak(psm));
+            let limit_nm = binding_limit(&case(&d, None, true), speed, opts)?;
             let mut out = Vec::new();
             for (model, coriolis) in [("eq11", false), ("full", true)] {
                 let runs = run_case_kept(&case(&d, Some(limit_nm), coriolis), opts);
                 let r = run_of(&runs.rows, Controller::Psm)
                     .ok_or_else(|| ExperimentError::run(format!("speed {speed}, {model}"), "no PSM row"))?;
-                let m = r.metrics.as_ref();
-                let rms = runs.ran().and_then(|(ran, _, _)| {
-                    ran.iter().find(|x| x.row.controller == Controller::Psm).map(|x| {
-                        let (t, n) = (&x.record.t, x.record.t.len());
-                        coriolis_rms_share(x.record, window_steps(x.metrics.demo_duration_s, t[1] - t[0], n))
-                    })
-                });
-                out.push(SpeedRow {
-                    speed,
-                    model,
-                    limit_nm,
-                    fit: r.fit.to_string(),
-                    steps_over: m.map(|m| m.limit_violations),
-                    worst_excess_nm: m.map(|m| m.worst_violation.map_or(0.0, |w| w.0)),
-                    coriolis_share: m.map(|m| m.coriolis_share),
-                    coriolis_rms_share: rms,
-                    tracking_rms_rad: m.map(|m| m.tracking_rms_rad),
-                    path_error_rad: m.map(|m| m.path_error_mean_rad),
-                });
+                let record = runs
+                    .ran()
+                    .and_then(|(ran, _, _)| ran.iter().find(|x| x.row.controller == Controller::Psm).map(|x| x.record));
+                out.push(speed_row((speed, model, limit_nm), r, record));
             }
             Ok(out)
         })
@@ -125,6 +106,84 @@ pub fn coriolis_speed_with(
         rows.extend(r?);
     }
     Ok(rows)
+}
+
+/// The binding limit at one speed: [`BINDING_FRACTION`] of the peak of `free` (the unconstrained
+/// full-model PSM) in MuJoCo on the committed model, rounded [N m].
+fn binding_limit(free: &Case, speed: f64, opts: &RunOptions) -> Result<f64, ExperimentError> {
+    let rows = run_case(free, opts);
+    let psm = run_of(&rows, Controller::Psm).and_then(|r| r.metrics.as_ref()).ok_or_else(|| {
+        ExperimentError::run(format!("speed {speed}, the PSM without a limit"), rows[0].fit.to_string())
+    })?;
+    Ok(round_limit(BINDING_FRACTION * peak(psm)))
+}
+
+/// One row from the PSM's run `r` (its record, where it ran) at `speed` with the `model` fit
+/// under `limit_nm`.
+fn speed_row((speed, model, limit_nm): (f64, &'static str, f64), r: &RunSummary, record: Option<&Record>) -> SpeedRow {
+    let m = r.metrics.as_ref();
+    let rms = record.zip(m).map(|(rec, m)| {
+        let (t, n) = (&rec.t, rec.t.len());
+        coriolis_rms_share(rec, window_steps(m.demo_duration_s, t[1] - t[0], n))
+    });
+    SpeedRow {
+        speed,
+        model,
+        limit_nm,
+        fit: r.fit.to_string(),
+        steps_over: m.map(|m| m.limit_violations),
+        worst_excess_nm: m.map(|m| m.worst_violation.map_or(0.0, |w| w.0)),
+        coriolis_share: m.map(|m| m.coriolis_share),
+        coriolis_rms_share: rms,
+        tracking_rms_rad: m.map(|m| m.tracking_rms_rad),
+        path_error_rad: m.map(|m| m.path_error_mean_rad),
+    }
+}
+
+/// As [`coriolis_speed_with`], each fit run on a rig of each factory of `rigs` (a plant's draws;
+/// the draw is its index): per draw, its rows. The limits are the committed model's (the same as
+/// [`coriolis_speed_with`]'s) and each fit is done once, on the controller's model (the first
+/// factory's: a draw changes MuJoCo only).
+pub fn coriolis_speed_on(
+    demo: &Demonstration,
+    config: &PsmConfig,
+    speeds: &[f64],
+    opts: &RunOptions,
+    rigs: &[RigAt],
+) -> Result<Vec<Vec<SpeedRow>>, ExperimentError> {
+    let case = |d: &Demonstration, limit_nm: Option<f64>, coriolis: bool| {
+        let mut c = config.clone().with_torque_limit(limit_nm);
+        c.coriolis = coriolis;
+        Case::with_config("scaption", d.clone(), c)
+    };
+    let kg = config.payload_kg;
+    let per_speed: Vec<Result<Vec<Vec<SpeedRow>>, ExperimentError>> = speeds
+        .par_iter()
+        .map(|&speed| {
+            let d = time_scaled(demo, speed);
+            let limit_nm = binding_limit(&case(&d, None, true), speed, opts)?;
+            let Some(first) = rigs.first() else { return Ok(Vec::new()) };
+            let probe = first(kg)?;
+            let mut per_draw = vec![Vec::new(); rigs.len()];
+            for (model, coriolis) in [("eq11", false), ("full", true)] {
+                let c = case(&d, Some(limit_nm), coriolis);
+                let target = Target::of(&c, &probe.model);
+                let fitted = fit_psm(&c.config, &probe.model, &target);
+                for (trial, rig) in rigs.iter().enumerate() {
+                    let (r, rec) = run_psm(&c, &fitted, &mut rig(kg)?, &target, opts);
+                    per_draw[trial].push(speed_row((speed, model, limit_nm), &r, rec.as_ref()));
+                }
+            }
+            Ok(per_draw)
+        })
+        .collect();
+    let mut draws = vec![Vec::new(); rigs.len()];
+    for r in per_speed {
+        for (trial, rows) in r?.into_iter().enumerate() {
+            draws[trial].extend(rows);
+        }
+    }
+    Ok(draws)
 }
 
 fn cell<T: std::fmt::Debug>(v: Option<T>) -> String {

@@ -23,3 +23,8 @@ pub mod robustness;
 pub mod stats;
 pub mod table3;
 pub mod tradeoff;
+
+/// A factory of rigs for one payload [kg] (MuJoCo and the controller's model, the committed model
+/// or a draw of a plant), each call a fresh one.
+pub type RigAt<'a> =
+    &'a (dyn Fn(f64) -> Result<crate::closed_loop::Rig, crate::experiments::error::ExperimentError> + Sync);

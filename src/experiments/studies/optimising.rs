@@ -10,11 +10,11 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::closed_loop::{Record, Rig, RunOptions, GOAL_TOL_RAD};
+use crate::closed_loop::{Record, RunOptions, GOAL_TOL_RAD};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, Case, RunSummary, Target};
-use crate::experiments::studies::ablation;
+use crate::experiments::studies::{ablation, RigAt};
 use crate::phase_space::config::{PsmConfig, POUR_WEIGHT};
 use crate::robot::Vec7;
 
@@ -104,9 +104,6 @@ pub fn time_to_end_s(rec: &Record, goal: &Vec7) -> Option<f64> {
     (0..rec.q.len()).rev().take_while(|&k| err(&rec.q[k]) < within).last().map(|k| rec.t[k])
 }
 
-/// A factory of rigs for one payload [kg]: each call a fresh one.
-pub type MakeRig<'a> = &'a (dyn Fn(f64) -> Result<Rig, ExperimentError> + Sync);
-
 /// The rows of `demo` (named `name`) at each payload of `payloads_kg`, ours and, with `printed`,
 /// the method as printed, every run on a rig of each factory of `rigs` (the draw is its index);
 /// each PSM is fitted and the DMP learned once per payload, on the controller's model (the first
@@ -116,7 +113,7 @@ pub fn optimising_on(
     payloads_kg: &[f64],
     printed: bool,
     opts: &RunOptions,
-    rigs: &[MakeRig],
+    rigs: &[RigAt],
 ) -> Result<Vec<OptimisingRow>, ExperimentError> {
     let mut methods = vec![Method::Ours];
     if printed {

@@ -12,6 +12,7 @@ use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::Case;
 use crate::experiments::run::case::{fit_psm, learn_dmp, run_dmp, run_psm, RunSummary, Target};
 use crate::experiments::studies::limits::limited;
+use crate::experiments::studies::RigAt;
 use crate::phase_space::config::PsmConfig;
 use crate::robot::Payload;
 
@@ -69,6 +70,10 @@ pub struct RefitRow {
     pub mean_sq_torque: Option<f64>,
     /// The fit's outcome, as text.
     pub fit: String,
+    /// Distance to the goal at the end [rad] (none: no run).
+    pub final_error_rad: Option<f64>,
+    /// The draw of the plant it ran on (0 on the committed model).
+    pub trial: usize,
 }
 
 /// The rows of `demo` under `limit_nm` at each of `payloads_kg` (the first the one the
@@ -82,7 +87,8 @@ pub fn payload_refit(
     payload_refit_with(demo, &PsmConfig::scaption(), limit_nm, payloads_kg, opts)
 }
 
-/// As [`payload_refit`], the PSM learned under `config` (its payload and limit replaced).
+/// As [`payload_refit`], the PSM learned under `config` (its payload and limit replaced), on the
+/// committed model.
 pub fn payload_refit_with(
     demo: &Demonstration,
     config: &PsmConfig,
@@ -90,34 +96,55 @@ pub fn payload_refit_with(
     payloads_kg: &[f64],
     opts: &RunOptions,
 ) -> Result<Vec<RefitRow>, ExperimentError> {
+    let rig = |kg: f64| {
+        Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run("payload study", e.to_string()))
+    };
+    payload_refit_on(demo, (config, limit_nm), payloads_kg, opts, &[&rig])
+}
+
+/// As [`payload_refit_with`], every run on a rig of each factory of `rigs` (the draw is its
+/// index); each PSM is fitted and the DMP learned once per payload on the controller's model (the
+/// first factory's: a draw changes MuJoCo only) and run on every draw.
+pub fn payload_refit_on(
+    demo: &Demonstration,
+    (config, limit_nm): (&PsmConfig, f64),
+    payloads_kg: &[f64],
+    opts: &RunOptions,
+    rigs: &[RigAt],
+) -> Result<Vec<RefitRow>, ExperimentError> {
+    let Some(first) = rigs.first() else { return Ok(Vec::new()) };
     let imitation = |kg: f64| Case::with_config("scaption", demo.clone(), config.clone().with_payload(kg));
     let base = limited(&imitation(payloads_kg[0]), limit_nm);
-    let rig =
-        |kg: f64| Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run(base.stem(), e.to_string()));
-    let base_rig = rig(payloads_kg[0])?;
+    let base_rig = first(payloads_kg[0])?;
     let base_fit = fit_psm(&base.config, &base_rig.model, &Target::of(&base, &base_rig.model));
     let rows: Vec<Result<Vec<RefitRow>, ExperimentError>> = payloads_kg
         .par_iter()
         .map(|&kg| {
             let case = limited(&imitation(kg), limit_nm);
-            let mut rig = rig(kg)?;
-            let target = Target::of(&case, &rig.model);
+            let probe = first(kg)?;
+            let target = Target::of(&case, &probe.model);
             // At the base payload the refit is the base fit (the same config and model).
             let own;
             let refit = if kg == payloads_kg[0] {
                 &base_fit
             } else {
-                own = fit_psm(&case.config, &rig.model, &target);
+                own = fit_psm(&case.config, &probe.model, &target);
                 &own
             };
-            let (refitted, _) = run_psm(&case, refit, &mut rig, &target, opts);
-            let (not_refitted, _) = run_psm(&case, &base_fit, &mut rig, &target, opts);
-            let (dmp, _) = run_dmp(&case, &learn_dmp(&case, &target, opts), &mut rig, &target, opts);
-            Ok(vec![
-                row(kg, limit_nm, RefitController::Refitted, &refitted),
-                row(kg, limit_nm, RefitController::NotRefitted, &not_refitted),
-                row(kg, limit_nm, RefitController::Dmp, &dmp),
-            ])
+            let dmp = learn_dmp(&case, &target, opts);
+            let mut out = Vec::new();
+            for (trial, rig) in rigs.iter().enumerate() {
+                let (refitted, _) = run_psm(&case, refit, &mut rig(kg)?, &target, opts);
+                let (not_refitted, _) = run_psm(&case, &base_fit, &mut rig(kg)?, &target, opts);
+                let (dmp, _) = run_dmp(&case, &dmp, &mut rig(kg)?, &target, opts);
+                let row = |c, r: &RunSummary| row((kg, trial), limit_nm, c, r);
+                out.extend([
+                    row(RefitController::Refitted, &refitted),
+                    row(RefitController::NotRefitted, &not_refitted),
+                    row(RefitController::Dmp, &dmp),
+                ]);
+            }
+            Ok(out)
         })
         .collect();
     let mut out = Vec::new();
@@ -127,7 +154,7 @@ pub fn payload_refit_with(
     Ok(out)
 }
 
-fn row(payload_kg: f64, limit_nm: f64, controller: RefitController, r: &RunSummary) -> RefitRow {
+fn row((payload_kg, trial): (f64, usize), limit_nm: f64, controller: RefitController, r: &RunSummary) -> RefitRow {
     let m = r.metrics.as_ref();
     RefitRow {
         payload_kg,
@@ -138,16 +165,20 @@ fn row(payload_kg: f64, limit_nm: f64, controller: RefitController, r: &RunSumma
         time_to_goal_s: m.and_then(|m| m.time_to_goal_s),
         mean_sq_torque: m.map(|m| m.mean_sq_torque_norm),
         fit: r.fit.to_string(),
+        final_error_rad: m.map(|m| m.final_error_rad),
+        trial,
     }
 }
 
 /// `payload_refit.csv`.
 pub fn payload_refit_csv(rows: &[RefitRow]) -> String {
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:?}"));
-    let mut s = String::from("payload_kg,limit_nm,controller,fit,steps_over,peak_nm,time_to_goal_s,mean_sq_torque\n");
+    let mut s = String::from(
+        "payload_kg,limit_nm,controller,fit,steps_over,peak_nm,time_to_goal_s,mean_sq_torque,final_error_rad,trial\n",
+    );
     for r in rows {
         s.push_str(&format!(
-            "{:?},{:?},{},{},{},{},{},{}\n",
+            "{:?},{:?},{},{},{},{},{},{},{},{}\n",
             r.payload_kg,
             r.limit_nm,
             r.controller.as_str(),
@@ -155,7 +186,9 @@ pub fn payload_refit_csv(rows: &[RefitRow]) -> String {
             r.steps_over.map_or(String::new(), |v| v.to_string()),
             opt(r.peak_nm),
             opt(r.time_to_goal_s),
-            opt(r.mean_sq_torque)
+            opt(r.mean_sq_torque),
+            opt(r.final_error_rad),
+            r.trial
         ));
     }
     s

@@ -239,6 +239,12 @@ pub struct Inputs<'a> {
     /// The calibrated case (`calibrated_limit.json`'s recording, payload and limit) on seeded
     /// draws of the same plant (`plant/limits.csv`; empty: not measured).
     pub limit_plant: &'a [TrialRow],
+    /// The Coriolis study on the default recording under draws of the plant: its name for them and
+    /// each draw's rows (`plant/coriolis_speed.csv`; empty: not measured).
+    pub coriolis_plant: (&'a str, &'a [Vec<SpeedRow>]),
+    /// The payload study on the default recording under draws of the plant: its name for them and
+    /// the rows (`plant/payload_refit.csv`; empty: not measured).
+    pub refit_plant: (&'a str, &'a [RefitRow]),
     /// The optimising claim on the evaluation recordings: its name for them and the rows, ours and
     /// the method as printed (`optimising.csv`; empty: not measured).
     pub optimising_evaluation: (&'a str, &'a [OptimisingRow]),
@@ -272,6 +278,8 @@ impl Inputs<'_> {
             imitation_pour: &[],
             plant: ("yumi", &[]),
             limit_plant: &[],
+            refit_plant: ("", &[]),
+            coriolis_plant: ("", &[]),
             optimising_evaluation: ("", &[]),
             optimising_plant: ("", &[]),
         }
@@ -329,6 +337,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
         if c.id == "payload-adaptation" {
             c.on_evaluation = Some(payload::on_evaluation(i.refit_evaluation));
             c.as_printed = Some(payload::as_printed(i.refit_printed));
+            c.on_plant = Some(payload::under_plant(i.refit_plant.0, i.refit_plant.1));
         }
         if c.id == "perturbation-recovery" {
             let (name, r) = i.recovery_evaluation;
@@ -346,6 +355,7 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
                 "the method as printed (eq. 11, the printed PSM otherwise) against it with the full model",
                 i.coriolis_printed,
             ));
+            c.on_plant = Some(rules::coriolis_under_plant(i.coriolis_plant.0, i.coriolis_plant.1));
         }
         if c.id == "less-torque-optimising" {
             let ((on, rows), (under, plant_rows)) = (i.optimising_evaluation, i.optimising_plant);

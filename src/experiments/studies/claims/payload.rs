@@ -25,13 +25,26 @@ impl RefitJudgement {
     }
 }
 
-/// `ctl`'s rows among `rows` judged; none without any.
+/// `ctl`'s rows among `rows` judged; none without any. A run ends at its goal when it reaches it,
+/// or, on a plant where the DMP on the same draw and payload stops short of its goal too, when it
+/// ends as close to it as the DMP ([`super::recovered`]).
 pub fn judge_refit(rows: &[RefitRow], ctl: RefitController) -> Option<RefitJudgement> {
     let mine: Vec<&RefitRow> = rows.iter().filter(|r| r.controller == ctl).collect();
+    let stopped_short = |r: &RefitRow| {
+        rows.iter()
+            .find(|d| d.controller == RefitController::Dmp && d.payload_kg == r.payload_kg && d.trial == r.trial)
+            .filter(|d| d.steps_over.is_some() && d.time_to_goal_s.is_none())
+            .and_then(|d| d.final_error_rad)
+    };
+    let ended = |r: &&&RefitRow| {
+        let base = stopped_short(r).unwrap_or(f64::NEG_INFINITY);
+        r.steps_over.is_some()
+            && super::recovered(r.time_to_goal_s.is_some(), r.final_error_rad.unwrap_or(f64::INFINITY), base)
+    };
     (!mine.is_empty()).then(|| RefitJudgement {
         payloads: mine.len(),
         held: mine.iter().filter(|r| r.steps_over == Some(0)).count(),
-        reached: mine.iter().filter(|r| r.time_to_goal_s.is_some()).count(),
+        reached: mine.iter().filter(ended).count(),
     })
 }
 
@@ -126,6 +139,24 @@ pub(super) fn as_printed(rows: &[RefitRow]) -> Judgement {
             runs(rows, RefitController::NotRefitted)
         ),
     }
+}
+
+/// The payload claim under a plant the controller does not know (`what` names the runs): the
+/// same rule on every draw's runs together, each controller's runs counted.
+pub(super) fn under_plant(what: &str, rows: &[RefitRow]) -> Judgement {
+    let count = |ctl| {
+        judge_refit(rows, ctl).map_or("-".into(), |j| {
+            format!("held the limit in {} of {} runs, ended at its goal in {}", j.held, j.payloads, j.reached)
+        })
+    };
+    let limit = rows.first().map_or("-".into(), |r| format!("{:.2}", r.limit_nm));
+    let finding = format!(
+        "under {limit} N m (the default recording's limit on the committed model) the PSM refitted for each payload {}; the PSM fitted at 0 kg and not refitted {}; the DMP {} (plant/payload_refit.csv; at its goal: reached, or as close as the DMP where it stops short too)",
+        count(RefitController::Refitted),
+        count(RefitController::NotRefitted),
+        count(RefitController::Dmp)
+    );
+    Judgement::on(what, (refit_verdict(rows), finding))
 }
 
 /// Claim 5: Payload adaptation.

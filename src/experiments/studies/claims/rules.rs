@@ -281,6 +281,42 @@ pub(super) fn coriolis_again(what: &str, rows: &[SpeedRow]) -> Judgement {
     Judgement::on(what, coriolis_rule(rows))
 }
 
+/// The Coriolis claim under a plant the controller does not know (`what` names the runs): the rule
+/// on each draw's rows (the same speeds, limits and fits, run on that draw); the verdict the worst
+/// of the draws'.
+pub(super) fn coriolis_under_plant(what: &str, draws: &[Vec<SpeedRow>]) -> Judgement {
+    let severity = |v: Verdict| match v {
+        Verdict::NotTested => 0,
+        Verdict::Reproduced => 1,
+        Verdict::Partly => 2,
+        Verdict::Refuted => 3,
+    };
+    let margin = crate::phase_space::config::Constraints::default().torque_margin;
+    let speed = |s: Option<f64>| s.map_or("never".to_string(), |s| format!("from {s}x"));
+    let judged: Vec<(Verdict, String)> = draws
+        .iter()
+        .enumerate()
+        .filter(|(_, rows)| !rows.is_empty())
+        .map(|(k, rows)| {
+            let verdict = coriolis_rule(rows).0;
+            let figures = format!(
+                "draw {k} {} (eq. 11 further over than the full fit {}, by more than the margin {}; the full fit over {})",
+                verdict.word(),
+                speed(eq11_breaks_beyond_full(rows, 0.0)),
+                speed(eq11_breaks_beyond_full(rows, margin)),
+                speed(breaks_at(rows, "full", 0.0))
+            );
+            (verdict, figures)
+        })
+        .collect();
+    let verdict = judged.iter().map(|j| j.0).max_by_key(|&v| severity(v)).unwrap_or(Verdict::NotTested);
+    let each = judged.into_iter().map(|j| j.1).collect::<Vec<_>>().join("; ");
+    Judgement::on(
+        what,
+        (verdict, format!("the same speeds, limits and fits on each draw, the worst draw's verdict: {each}")),
+    )
+}
+
 /// Claim 7: Coriolis small.
 pub(super) fn coriolis_small(i: &Inputs) -> Claim {
     let (verdict, finding) = coriolis_rule(i.coriolis);
