@@ -246,3 +246,18 @@ fn on_a_held_out_recording_the_optimisation_buys_torque_and_its_control_fails_th
         .collect();
     assert_ne!(verdict(&control), Verdict::Reproduced);
 }
+
+/// The time to rest on hand-made records whose answer is known: a joint that ramps from 0 to
+/// 1 rad over 1 s and then holds is at rest from the first sample closer than the goal tolerance
+/// (0.01 rad) to 1 rad: 1 s (the sample at 0.99 s is 0.01 rad away); one that never moves, from
+/// its start.
+#[test]
+fn time_to_rest_is_when_the_run_stops_where_it_ends() {
+    use psm::experiments::studies::optimising::time_to_rest_s;
+    let dt = 0.01;
+    let ramp: Vec<[f64; 7]> = (0..200).map(|k| [(k as f64 * dt).min(1.0), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).collect();
+    let t = time_to_rest_s(&record(ramp, dt)).unwrap();
+    assert!((t - 1.0).abs() < 1e-9, "{t}");
+    let still = vec![[0.3; 7]; 50];
+    assert_eq!(time_to_rest_s(&record(still, dt)), Some(0.0));
+}

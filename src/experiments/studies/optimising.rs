@@ -79,8 +79,8 @@ pub struct OptimisingRow {
     pub trial: usize,
     /// Mean ||tau||^2 over the demonstration's window [N^2 m^2] (none: the fit gave no policy).
     pub mean_sq_torque: Option<f64>,
-    /// Time to goal [s]; on a plant where the run stops short of it, the time it came as close
-    /// as it ends ([`time_to_end_s`]).
+    /// Time to goal [s]; on a plant where the run stops short of it, the time it came to rest
+    /// ([`time_to_rest_s`]).
     pub time_s: Option<f64>,
     /// The goal reached ([`GOAL_TOL_RAD`]).
     pub reached: bool,
@@ -94,14 +94,13 @@ pub struct OptimisingRow {
     pub fit: String,
 }
 
-/// When the run came within [`GOAL_TOL_RAD`] of the distance to `goal` it ends at, and stayed [s]:
-/// the time to goal of a run that reaches it (to within the tolerance), and the time a run that
-/// friction stops short comes to where it stops.
-pub fn time_to_end_s(rec: &Record, goal: &Vec7) -> Option<f64> {
-    let err = |q: &[f64; 7]| (Vec7::from(*q) - goal).norm();
-    let end = err(rec.q.last()?);
-    let within = end + GOAL_TOL_RAD;
-    (0..rec.q.len()).rev().take_while(|&k| err(&rec.q[k]) < within).last().map(|k| rec.t[k])
+/// When the run came to rest: the first time after which q stays within [`GOAL_TOL_RAD`] of the
+/// pose it ends at [s]. For a run that reaches its goal, about its time to goal; for one that
+/// friction stops short (before the goal, or at a turning point on the way), when it stopped.
+pub fn time_to_rest_s(rec: &Record) -> Option<f64> {
+    let end = Vec7::from(*rec.q.last()?);
+    let off = |q: &[f64; 7]| (Vec7::from(*q) - end).norm();
+    (0..rec.q.len()).rev().take_while(|&k| off(&rec.q[k]) < GOAL_TOL_RAD).last().map(|k| rec.t[k])
 }
 
 /// The rows of `demo` (named `name`) at each payload of `payloads_kg`, ours and, with `printed`,
@@ -148,7 +147,7 @@ pub fn optimising_on(
             let mut rows = Vec::new();
             for (trial, rig) in rigs.iter().enumerate() {
                 let row = |method, controller, (r, rec): (RunSummary, Option<Record>)| {
-                    let end = rec.as_ref().and_then(|rec| time_to_end_s(rec, &target.goal));
+                    let end = rec.as_ref().and_then(time_to_rest_s);
                     row(name, (method, controller), (kg, trial), &r, end)
                 };
                 for (m, ctl, case, fitted) in &psms {
@@ -172,7 +171,7 @@ fn row(
     (method, controller): (Method, OptimisingController),
     (payload_kg, trial): (f64, usize),
     r: &RunSummary,
-    time_to_end: Option<f64>,
+    time_to_rest: Option<f64>,
 ) -> OptimisingRow {
     let m = r.metrics.as_ref();
     OptimisingRow {
@@ -182,7 +181,7 @@ fn row(
         payload_kg,
         trial,
         mean_sq_torque: m.map(|m| m.mean_sq_torque_norm),
-        time_s: m.and_then(|m| m.time_to_goal_s).or(time_to_end.filter(|_| m.is_some())),
+        time_s: m.and_then(|m| m.time_to_goal_s).or(time_to_rest.filter(|_| m.is_some())),
         reached: m.is_some_and(|m| m.time_to_goal_s.is_some()),
         final_error_rad: m.map(|m| m.final_error_rad),
         ee_path_error_mean_m: m.map(|m| m.ee_path_error_mean_m),
