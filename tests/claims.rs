@@ -452,6 +452,21 @@ fn the_corpus_claims_are_judged_again_under_a_plant_the_controller_does_not_know
     assert_eq!(under(&runs(1.3), "torque-equal-imitating").verdict, Verdict::Refuted);
     assert_eq!(under(&runs(1.0), "coriolis-small").verdict, Verdict::NotTested);
     assert_eq!(under(&[], "torque-equal-imitating").verdict, Verdict::NotTested);
+    // The verdict is the evaluation recordings': tuning recordings (m10, subjects s01-s04) that
+    // need 30% more torque do not refute it, and the verdict over every recording is given beside.
+    let mut mixed = runs(1.0);
+    mixed.extend(
+        runs(1.3)
+            .into_iter()
+            .map(|r| PlantRun { recording: format!("m10_s01_e0{}_positions.txt.gz", &r.recording[1..]), ..r }),
+    );
+    let j = under(&mixed, "torque-equal-imitating");
+    assert_eq!(j.verdict, Verdict::Reproduced, "{}", j.finding);
+    assert!(
+        j.finding.starts_with("the 6 evaluation recordings: ") && j.finding.contains("over all 12 recordings: refuted"),
+        "{}",
+        j.finding
+    );
 }
 
 /// The limits claim on the evaluation recordings, at its threshold: the median lowest held limit

@@ -46,11 +46,11 @@ pub(super) fn coriolis_studies(
     Ok((speed, evaluation, printed))
 }
 
-/// The Coriolis study at 1 kg on `one` on [`PLANT_DRAWS`] draws of [`PLANT`]
-/// (`plant/coriolis_speed.csv` under `out`, a `trial` column first): its name for the runs and
-/// each draw's rows.
+/// The Coriolis study at 1 kg on `one` (named `name`: the first evaluation recording) on
+/// [`PLANT_DRAWS`] draws of [`PLANT`] (`plant/coriolis_speed.csv` under `out`, a `trial` column
+/// first): its name for the runs and each draw's rows.
 pub(super) fn coriolis_under_plant(
-    one: &Demonstration,
+    (name, one): (&str, &Demonstration),
     out: &Path,
     stage: &dyn Fn(&str),
 ) -> Result<(String, Vec<Vec<coriolis_speed::SpeedRow>>), ExperimentError> {
@@ -71,5 +71,5 @@ pub(super) fn coriolis_under_plant(
         lines.for_each(|l| csv.push_str(&format!("{trial},{l}\n")));
     }
     write(&out.join("plant/coriolis_speed.csv"), &csv)?;
-    Ok((format!("the default recording on {PLANT_DRAWS} draws of the `{PLANT}` plant"), draws))
+    Ok((format!("{name} on {PLANT_DRAWS} draws of the `{PLANT}` plant"), draws))
 }

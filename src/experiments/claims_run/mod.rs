@@ -85,7 +85,11 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     let recovered = recovery_studies(&one, &demos, out, stage)?;
 
     let (speed, speed_evaluation, speed_printed) = coriolis_studies(&one, &demos, out, stage)?;
-    let speed_plant = coriolis_under_plant(&one, out, stage)?;
+    let speed_plant = coriolis_under_plant(
+        first_evaluation(&demos).map_or(("the default recording", &one), |(n, d)| (n.as_str(), d)),
+        out,
+        stage,
+    )?;
 
     let (ablation_runs, figs) = ablation_study(&demos, out, &opts, stage)?;
 
@@ -96,7 +100,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     stage("payload adaptation under a binding limit");
     let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
     stage(&format!("payload adaptation under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
-    let refit_plant = refit_under_plant(&one, &refit, out, &opts)?;
+    let refit_plant = refit_under_plant(&demos, (&one, &refit), &refit_evaluation, out, &opts)?;
 
     stage("the method as printed under the calibrated limit and in the payload study");
     let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
@@ -119,7 +123,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         holds: &recovered.default.1,
         recovery_evaluation: (&recovered.evaluation.0, borrow(&recovered.evaluation.1)),
         recovery_printed: borrow(&recovered.printed),
-        recovery_plant: borrow(&recovered.plant),
+        recovery_plant: (&recovered.plant.0, borrow(&recovered.plant.1)),
         refit: &refit,
         refit_evaluation: (&refit_evaluation.0, &refit_evaluation.1),
         refit_printed: &refit_printed,

@@ -79,16 +79,23 @@ pub(super) fn lowest_limits(
     lowest.into_iter().collect()
 }
 
-/// The payload study on the default recording `one` under `refit`'s limit (the one found on the
-/// committed model) on [`PLANT_DRAWS`] draws of [`PLANT`] (`plant/payload_refit.csv` under `out`):
-/// its name for the runs and the rows; none without a limit.
+/// The payload study on the first evaluation recording among `demos` under the limit of its study
+/// on the committed model (`refit_evaluation`'s; the default recording `one` under `refit`'s
+/// when there is none) on [`PLANT_DRAWS`] draws of [`PLANT`] (`plant/payload_refit.csv` under
+/// `out`): its name for the runs and the rows; none without a limit.
 pub(super) fn refit_under_plant(
-    one: &Demonstration,
-    refit: &[payload_refit::RefitRow],
+    demos: &[(String, Demonstration)],
+    (one, refit): (&Demonstration, &[payload_refit::RefitRow]),
+    refit_evaluation: &(String, Vec<payload_refit::RefitRow>),
     out: &Path,
     opts: &RunOptions,
 ) -> Result<(String, Vec<payload_refit::RefitRow>), ExperimentError> {
-    let Some(limit) = refit.first().map(|r| r.limit_nm) else { return Ok((String::new(), Vec::new())) };
+    let (name, demo, rows) = match first_evaluation(demos) {
+        Some((name, demo)) if !refit_evaluation.1.is_empty() => (name.as_str(), demo, refit_evaluation.1.as_slice()),
+        _ => ("the default recording", one, refit),
+    };
+    let Some(limit) = rows.first().map(|r| r.limit_nm) else { return Ok((String::new(), Vec::new())) };
+    let one = demo;
     let factories = super::plant_rigs(one.arm)?;
     let rigs: Vec<RigAt> = factories.iter().map(|f| f.as_ref() as RigAt).collect();
     let rows = payload_refit::payload_refit_on(
@@ -99,5 +106,5 @@ pub(super) fn refit_under_plant(
         &rigs,
     )?;
     write(&out.join("plant/payload_refit.csv"), &payload_refit::payload_refit_csv(&rows))?;
-    Ok((format!("the default recording on {PLANT_DRAWS} draws of the `{PLANT}` plant"), rows))
+    Ok((format!("{name} on {PLANT_DRAWS} draws of the `{PLANT}` plant"), rows))
 }

@@ -12,8 +12,9 @@ use crate::phase_space::config::PsmConfig;
 
 /// Every recording of `demos` at [`PLANT_PAYLOADS_KG`] under [`PLANT`], the imitation preset, PSM
 /// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims; and the
-/// calibrated case (`calibrated`'s limit on its recording `one` at 1 kg) on the same draws
-/// (`plant/limits.csv`), for the limits claim.
+/// first evaluation recording at 1 kg under its calibrated limit (found as `validate` finds the
+/// default case's; `calibrated`'s limit on its recording `one` when there is none) on the same
+/// draws (`plant/limits.csv`), for the limits claim.
 pub(super) fn plant_study(
     demos: &[(String, Demonstration)],
     (one, calibrated): (&Demonstration, &limits::CalibratedRecord),
@@ -35,7 +36,15 @@ pub(super) fn plant_study(
     let spec = TrialSpec { plant, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
     let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
     write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
-    let limited = Case::new("scaption", one.clone(), 1.0, Some(calibrated.limit_nm))?;
+    // The limits claim on the first evaluation recording, calibrated as the default case is.
+    let (demo, limit_nm) = match super::first_evaluation(demos) {
+        Some((_, d)) => {
+            let template = Case::new("scaption", d.clone(), 1.0, None)?;
+            (d, limits::calibrated(&template, limits::dmp_peak(d, 1.0, opts)?, opts)?.limit_nm)
+        }
+        None => (one, calibrated.limit_nm),
+    };
+    let limited = Case::new("scaption", demo.clone(), 1.0, Some(limit_nm))?;
     let limit_rows = plant_trials::run_trials(&[limited], &spec, opts, &|| ())?;
     write(&out.join("plant/limits.csv"), &plant_trials::trials_csv(&limit_rows))?;
     Ok((claims::plant_runs(&rows), limit_rows))

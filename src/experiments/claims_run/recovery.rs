@@ -20,7 +20,7 @@ pub(super) struct RecoveryRuns {
     pub default: Runs,
     pub evaluation: (String, Runs),
     pub printed: Runs,
-    pub plant: Runs,
+    pub plant: (String, Runs),
 }
 
 pub(super) fn borrow(r: &Runs) -> claims::Recovery<'_> {
@@ -28,7 +28,8 @@ pub(super) fn borrow(r: &Runs) -> claims::Recovery<'_> {
 }
 
 /// Every study of [`RecoveryRuns`]: on `one` (the default recording), on the first evaluation
-/// recording among `demos`, of the method as printed on `one` and under [`PLANT`] on `one`.
+/// recording among `demos`, of the method as printed on `one` and under [`PLANT`] on the first
+/// evaluation recording (`one` when there is none).
 pub(super) fn recovery_studies(
     one: &Demonstration,
     demos: &[(String, Demonstration)],
@@ -47,7 +48,8 @@ pub(super) fn recovery_studies(
     stage("pushes and holds of the method as printed");
     let printed = recovery(one, &ablation::printed(), false, out, "_printed")?;
     stage(&format!("pushes and holds under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
-    let plant = recovery_under_plant(one, out)?;
+    let (name, held_out) = first_evaluation(demos).map_or(("the default recording", one), |(n, d)| (n.as_str(), d));
+    let plant = (name.to_string(), recovery_under_plant(held_out, out)?);
     Ok(RecoveryRuns { default, evaluation, printed, plant })
 }
 

@@ -211,9 +211,10 @@ pub struct Inputs<'a> {
     /// The same pushes and holds of the method as printed's PSM on the default recording
     /// (`perturbation_printed.csv`, `hold_printed.csv`; empty: not measured).
     pub recovery_printed: Recovery<'a>,
-    /// The same pushes and holds on the default recording on seeded draws of [`Inputs::plant`]'s
-    /// plant (`plant/perturbation.csv`, `plant/hold.csv`; empty: not measured).
-    pub recovery_plant: Recovery<'a>,
+    /// The same pushes and holds on seeded draws of [`Inputs::plant`]'s plant, on the first
+    /// evaluation recording (its name; `plant/perturbation.csv`, `plant/hold.csv`; empty: not
+    /// measured).
+    pub recovery_plant: (&'a str, Recovery<'a>),
     /// `payload_refit.csv`'s rows.
     pub refit: &'a [RefitRow],
     /// The same study on an evaluation recording (its name, `payload_refit_evaluation.csv`'s
@@ -239,10 +240,10 @@ pub struct Inputs<'a> {
     /// The calibrated case (`calibrated_limit.json`'s recording, payload and limit) on seeded
     /// draws of the same plant (`plant/limits.csv`; empty: not measured).
     pub limit_plant: &'a [TrialRow],
-    /// The Coriolis study on the default recording under draws of the plant: its name for them and
+    /// The Coriolis study on the first evaluation recording under draws of the plant: its name for them and
     /// each draw's rows (`plant/coriolis_speed.csv`; empty: not measured).
     pub coriolis_plant: (&'a str, &'a [Vec<SpeedRow>]),
-    /// The payload study on the default recording under draws of the plant: its name for them and
+    /// The payload study on the first evaluation recording under draws of the plant: its name for them and
     /// the rows (`plant/payload_refit.csv`; empty: not measured).
     pub refit_plant: (&'a str, &'a [RefitRow]),
     /// The optimising claim on the evaluation recordings: its name for them and the rows, ours and
@@ -268,7 +269,7 @@ impl Inputs<'_> {
             holds: &[],
             recovery_evaluation: ("", Recovery::default()),
             recovery_printed: Recovery::default(),
-            recovery_plant: Recovery::default(),
+            recovery_plant: ("", Recovery::default()),
             refit: &[],
             refit_evaluation: ("", &[]),
             refit_printed: &[],
@@ -344,9 +345,10 @@ pub fn judge(i: &Inputs) -> Vec<Claim> {
             c.on_evaluation = Some(recovery::again(&format!("on {name}"), r));
             c.as_printed =
                 Some(recovery::again("the method as printed's PSM on the default recording", i.recovery_printed));
-            let draws = i.recovery_plant.holds.iter().map(|r| r.trial + 1).max().unwrap_or(0);
-            let on = format!("the default recording on {draws} draws of the `{}` plant", i.plant.0);
-            c.on_plant = Some(recovery::again(&on, i.recovery_plant));
+            let (name, r) = i.recovery_plant;
+            let draws = r.holds.iter().map(|r| r.trial + 1).max().unwrap_or(0);
+            let on = format!("{name} on {draws} draws of the `{}` plant", i.plant.0);
+            c.on_plant = Some(recovery::again(&on, r));
         }
         if c.id == "coriolis-small" {
             let (name, rows) = i.coriolis_evaluation;

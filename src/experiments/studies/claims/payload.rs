@@ -151,7 +151,7 @@ pub(super) fn under_plant(what: &str, rows: &[RefitRow]) -> Judgement {
     };
     let limit = rows.first().map_or("-".into(), |r| format!("{:.2}", r.limit_nm));
     let finding = format!(
-        "under {limit} N m (the default recording's limit on the committed model) the PSM refitted for each payload {}; the PSM fitted at 0 kg and not refitted {}; the DMP {} (plant/payload_refit.csv; at its goal: reached, or as close as the DMP where it stops short too)",
+        "under {limit} N m (the recording's limit in the study on the committed model) the PSM refitted for each payload {}; the PSM fitted at 0 kg and not refitted {}; the DMP {} (plant/payload_refit.csv; at its goal: reached, or as close as the DMP where it stops short too)",
         count(RefitController::Refitted),
         count(RefitController::NotRefitted),
         count(RefitController::Dmp)

@@ -2,10 +2,12 @@
 //! `yumi` by default): the PSM fitted and the DMP learned on the controller's model, both run on
 //! the same seeded draws of the plant; per recording and payload the mean of each Table III
 //! metric over the draws, the paired bootstrap over recordings of Table III, then the claim's own
-//! rule. Claims whose studies run on the ideal plant only are not tested under it.
+//! rule, on the evaluation recordings (the verdict over every recording beside it). Claims whose
+//! studies run on the ideal plant only are not tested under it.
 use super::again::{t3_row, verdict_on};
 use super::{Judgement, Verdict, T3};
 use crate::closed_loop::Metrics;
+use crate::demo::corpus::{part_of, Part};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::plant_trials::TrialRow;
 use crate::experiments::studies::table3::METRICS;
@@ -76,21 +78,37 @@ pub fn plant_rows(runs: &[PlantRun]) -> Vec<T3> {
     rows
 }
 
-/// Claim `id` judged under the plant `plant` (its name) on `runs`; not tested for a claim whose
-/// studies run on the ideal plant only, or without runs.
+/// Claim `id` judged under the plant `plant` (its name) on the evaluation recordings' runs among
+/// `runs` (the part of the split the defaults were not chosen on; all of them when none is), the
+/// verdict over every recording beside it; not tested for a claim whose studies run on the ideal
+/// plant only, or without runs.
 pub(super) fn under_plant(id: &str, plant: &str, runs: &[PlantRun]) -> Judgement {
     if runs.is_empty() {
         return Judgement { verdict: Verdict::NotTested, finding: format!("no run under the `{plant}` plant") };
     }
     let draws = runs.iter().map(|r| r.trial).max().map_or(0, |t| t + 1);
-    match verdict_on(id, &plant_rows(runs)) {
-        Some((verdict, finding)) => Judgement {
+    let held_out: Vec<PlantRun> = runs.iter().filter(|r| part_of(&r.recording) == Part::Evaluation).cloned().collect();
+    let count = |runs: &[PlantRun]| {
+        let mut names: Vec<&str> = runs.iter().map(|r| r.recording.as_str()).collect();
+        names.sort();
+        names.dedup();
+        names.len()
+    };
+    let (judged, which) = if held_out.is_empty() {
+        (runs, "no evaluation recording among them: every recording".to_string())
+    } else {
+        (held_out.as_slice(), format!("the {} evaluation recordings", count(&held_out)))
+    };
+    match (verdict_on(id, &plant_rows(judged)), verdict_on(id, &plant_rows(runs))) {
+        (Some((verdict, finding)), Some((all, _))) => Judgement {
             verdict,
             finding: format!(
-                "{finding} (the `{plant}` plant, {draws} draws per recording, each recording's mean over them)"
+                "{which}: {finding}; over all {} recordings: {} (the `{plant}` plant, {draws} draws per recording, each recording's mean over them)",
+                count(runs),
+                all.word()
             ),
         },
-        None => Judgement {
+        _ => Judgement {
             verdict: Verdict::NotTested,
             finding: "the studies behind this claim run on the ideal plant only".into(),
         },
