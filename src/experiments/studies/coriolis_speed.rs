@@ -12,13 +12,14 @@ use serde::Serialize;
 
 use super::limits::round_limit;
 use crate::closed_loop::metrics::{coriolis_rms_share, peak, window_steps};
-use crate::closed_loop::{Record, RunOptions};
+use crate::closed_loop::{Record, Rig, RunOptions};
 use crate::demo::Demonstration;
 use crate::experiments::error::ExperimentError;
-use crate::experiments::run::case::{fit_psm, run_case, run_case_kept, run_of, run_psm, Case, RunSummary, Target};
+use crate::experiments::run::case::{fit_psm, run_case, run_of, run_psm, Case, RunSummary, Target};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::RigAt;
 use crate::phase_space::config::PsmConfig;
+use crate::robot::Payload;
 
 /// The speed factors of the default run.
 pub const SPEEDS: [f64; 5] = [0.5, 1.0, 1.5, 2.0, 3.0];
@@ -71,41 +72,18 @@ pub fn coriolis_speed(
 }
 
 /// As [`coriolis_speed`], the PSM learned under `config` (its payload; its `coriolis` set to the
-/// full model for the unconstrained run and for the full fit, off for the eq. 11 fit).
+/// full model for the unconstrained run and for the full fit, off for the eq. 11 fit), on the
+/// committed model: [`coriolis_speed_on`] with its one rig.
 pub fn coriolis_speed_with(
     demo: &Demonstration,
     config: &PsmConfig,
     speeds: &[f64],
     opts: &RunOptions,
 ) -> Result<Vec<SpeedRow>, ExperimentError> {
-    let case = |d: &Demonstration, limit_nm: Option<f64>, coriolis: bool| {
-        let mut c = config.clone().with_torque_limit(limit_nm);
-        c.coriolis = coriolis;
-        Case::with_config("scaption", d.clone(), c)
+    let rig = |kg: f64| {
+        Rig::yumi(demo.arm, Payload::new(kg)).map_err(|e| ExperimentError::run("Coriolis study", e.to_string()))
     };
-    let per_speed: Vec<Result<Vec<SpeedRow>, ExperimentError>> = speeds
-        .par_iter()
-        .map(|&speed| {
-            let d = time_scaled(demo, speed);
-            let limit_nm = binding_limit(&case(&d, None, true), speed, opts)?;
-            let mut out = Vec::new();
-            for (model, coriolis) in [("eq11", false), ("full", true)] {
-                let runs = run_case_kept(&case(&d, Some(limit_nm), coriolis), opts);
-                let r = run_of(&runs.rows, Controller::Psm)
-                    .ok_or_else(|| ExperimentError::run(format!("speed {speed}, {model}"), "no PSM row"))?;
-                let record = runs
-                    .ran()
-                    .and_then(|(ran, _, _)| ran.iter().find(|x| x.row.controller == Controller::Psm).map(|x| x.record));
-                out.push(speed_row((speed, model, limit_nm), r, record));
-            }
-            Ok(out)
-        })
-        .collect();
-    let mut rows = Vec::new();
-    for r in per_speed {
-        rows.extend(r?);
-    }
-    Ok(rows)
+    Ok(coriolis_speed_on(demo, config, speeds, opts, &[&rig])?.into_iter().next().unwrap_or_default())
 }
 
 /// The binding limit at one speed: [`BINDING_FRACTION`] of the peak of `free` (the unconstrained
@@ -140,10 +118,10 @@ fn speed_row((speed, model, limit_nm): (f64, &'static str, f64), r: &RunSummary,
     }
 }
 
-/// As [`coriolis_speed_with`], each fit run on a rig of each factory of `rigs` (a plant's draws;
-/// the draw is its index): per draw, its rows. The limits are the committed model's (the same as
-/// [`coriolis_speed_with`]'s) and each fit is done once, on the controller's model (the first
-/// factory's: a draw changes MuJoCo only).
+/// The study's rows on a rig of each factory of `rigs` (the committed model, or a plant's draws;
+/// the draw is its index): per draw, its rows. Per speed the limit is set on the committed model
+/// ([`binding_limit`]); each fit is done once, on the controller's model (the first factory's: a
+/// draw changes MuJoCo only), and run on every draw.
 pub fn coriolis_speed_on(
     demo: &Demonstration,
     config: &PsmConfig,
