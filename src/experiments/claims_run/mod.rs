@@ -170,13 +170,17 @@ fn ablation_study(
     Ok((ablation_runs, figs))
 }
 
+/// [`PLANT`], the plant the claims are judged under too.
+fn plant() -> Result<crate::closed_loop::Plant, ExperimentError> {
+    crate::closed_loop::Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))
+}
+
 /// A rig factory per draw of [`PLANT`] ([`PLANT_DRAWS`] seeded draws) for the arm `arm`, each
 /// taking the payload [kg].
 type PlantRigs = Vec<Box<dyn Fn(f64) -> Result<crate::closed_loop::Rig, ExperimentError> + Sync>>;
 
 fn plant_rigs(arm: crate::robot::Arm) -> Result<PlantRigs, ExperimentError> {
-    let plant = crate::closed_loop::Plant::named(PLANT)
-        .map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
+    let plant = plant()?;
     Ok((0..PLANT_DRAWS)
         .map(|trial| {
             let draw = plant.draw(PLANT_SEED, trial);

@@ -2,7 +2,7 @@
 use std::path::Path;
 
 use super::{PLANT, PLANT_DRAWS, PLANT_PAYLOADS_KG, PLANT_SEED};
-use crate::closed_loop::{Plant, RunOptions};
+use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::{write_text as write, ExperimentError};
 use crate::experiments::run::case::Case;
@@ -32,8 +32,7 @@ pub(super) fn plant_study(
             PLANT_PAYLOADS_KG.map(|kg| Case::with_config("scaption", d.clone(), PsmConfig::scaption().with_payload(kg)))
         })
         .collect();
-    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
-    let spec = TrialSpec { plant, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
+    let spec = TrialSpec { plant: super::plant()?, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
     let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
     write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
     // The limits claim on the first evaluation recording, calibrated as the default case is.

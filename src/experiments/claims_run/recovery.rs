@@ -2,14 +2,13 @@
 //! evaluation recording, for the method as printed and under the plant.
 use std::path::Path;
 
-use super::{first_evaluation, PLANT, PLANT_DRAWS, PLANT_SEED};
-use crate::closed_loop::{Plant, Rig, RunOptions};
+use super::{first_evaluation, PLANT, PLANT_DRAWS};
+use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::error::{write_text as write, ExperimentError};
 use crate::experiments::run::run_key::Controller;
 use crate::experiments::studies::{ablation, claims, hold, perturbation};
 use crate::phase_space::config::PsmConfig;
-use crate::robot::Payload;
 
 /// One study's pushes and holds.
 pub(super) type Runs = (Vec<perturbation::PushRow>, Vec<hold::HoldRow>);
@@ -79,15 +78,10 @@ fn recovery(
 /// each of [`PLANT_DRAWS`] seeded draws of [`PLANT`], the PSM fitted and the DMP learned on the
 /// controller's model; `plant/perturbation.csv` and `plant/hold.csv` under `out`.
 fn recovery_under_plant(demo: &Demonstration, out: &Path) -> Result<Runs, ExperimentError> {
-    let plant = Plant::named(PLANT).map_err(|e| ExperimentError::flag(format!("plant {PLANT}"), e.to_string()))?;
     let config = PsmConfig::scaption();
     let (mut pushes, mut holds) = (Vec::new(), Vec::new());
-    for trial in 0..PLANT_DRAWS {
-        let draw = plant.draw(PLANT_SEED, trial);
-        let rig = || {
-            Rig::drawn(demo.arm, Payload::new(config.payload_kg), None, &draw)
-                .map_err(|e| ExperimentError::run(format!("plant {PLANT}, draw {trial}"), e.to_string()))
-        };
+    for (trial, at) in super::plant_rigs(demo.arm)?.iter().enumerate() {
+        let rig = || at(config.payload_kg);
         let opts = RunOptions::default();
         pushes.extend(perturbation::perturbation_on(demo, &config, &perturbation::FORCES_N, &opts, (&rig, trial))?);
         holds.extend(hold::hold_on(demo, &config, (&hold::HOLD_S, &hold::AT), &rig, trial)?);
