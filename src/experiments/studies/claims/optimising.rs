@@ -2,7 +2,8 @@
 //! on recordings (`optimising.csv`: the pour preset's weight against weight 0 and the DMP, on the
 //! evaluation recordings, under a plant the controller does not know and for the method as
 //! printed). Its control, the weight-0 PSM in the optimised PSM's place, must fail it.
-use super::{pct, recovered, Judgement, Verdict};
+use super::recovery::at_goal_beside_dmp;
+use super::{pct, Judgement, Verdict};
 use crate::experiments::studies::optimising::{Method, OptimisingController as Ctl, OptimisingRow};
 use crate::experiments::studies::tradeoff::MAX_EE_PATH_ERROR_M;
 
@@ -89,9 +90,10 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     s / n as f64
 }
 
-/// The claim's figures of `method`'s rows at each payload: means over the recordings and draws
-/// where all three controllers ran (a fit without a policy fails the task).
-pub(super) fn figures(rows: &[OptimisingRow], method: Method) -> Vec<Optimised> {
+/// The claim's figures of `method`'s rows at each payload: the payload [kg], the figures (means
+/// over the recordings and draws where all three controllers ran; a fit without a policy fails
+/// the task) and the optimised PSM's mean end-effector path error there [m].
+fn figures(rows: &[OptimisingRow], method: Method) -> Vec<(f64, Optimised, f64)> {
     let mut payloads: Vec<f64> = rows.iter().map(|r| r.payload_kg).collect();
     payloads.sort_by(f64::total_cmp);
     payloads.dedup();
@@ -110,21 +112,18 @@ pub(super) fn figures(rows: &[OptimisingRow], method: Method) -> Vec<Optimised> 
             let task = failed == 0
                 && t.iter().all(|x| {
                     let (o, d) = (x.optimised, x.dmp);
-                    let ends = recovered(
-                        o.reached,
-                        o.final_error_rad.unwrap_or(f64::INFINITY),
-                        d.final_error_rad.unwrap_or(0.0),
-                    );
-                    ends && o.ee_path_error_mean_m.is_some_and(|e| e <= MAX_EE_PATH_ERROR_M)
+                    at_goal_beside_dmp(o.reached, o.final_error_rad, Some((d.reached, d.final_error_rad)))
+                        && o.ee_path_error_mean_m.is_some_and(|e| e <= MAX_EE_PATH_ERROR_M)
                 });
-            Some(Optimised {
+            let figures = Optimised {
                 less: p / d - 1.0,
                 bought: Some(p / w0 - 1.0),
                 own: Some(w0 / d - 1.0),
                 time: (timed.len() == t.len())
                     .then(|| mean(timed.iter().map(|x| x.0)) / mean(timed.iter().map(|x| x.1))),
                 task,
-            })
+            };
+            Some((kg, figures, mean(t.iter().filter_map(|x| x.optimised.ee_path_error_mean_m))))
         })
         .collect()
 }
@@ -132,17 +131,12 @@ pub(super) fn figures(rows: &[OptimisingRow], method: Method) -> Vec<Optimised> 
 /// The optimising rule on `method`'s rows of a study (`what` names them in the finding), with its
 /// control; not tested without rows.
 pub(super) fn again(what: &str, rows: &[OptimisingRow], method: Method) -> Judgement {
-    let figs = figures(rows, method);
+    let judged = figures(rows, method);
+    let figs: Vec<Optimised> = judged.iter().map(|j| j.1).collect();
     let units: std::collections::BTreeSet<(&str, usize)> =
         rows.iter().filter(|r| r.method == method).map(|r| (r.recording.as_str(), r.trial)).collect();
     let list = |v: Vec<String>| v.join(", ");
-    let path = |kg: f64| {
-        let (t, _) = triples(rows, method, kg);
-        mean(t.iter().filter_map(|x| x.optimised.ee_path_error_mean_m))
-    };
-    let mut kgs: Vec<f64> = rows.iter().map(|r| r.payload_kg).collect();
-    kgs.sort_by(f64::total_cmp);
-    kgs.dedup();
+    let kgs: Vec<f64> = judged.iter().map(|j| j.0).collect();
     let finding = format!(
         "{} runs per controller and payload ({:?} kg): PSM vs DMP mean squared torque {}; of which the optimisation buys {} against the weight-0 PSM, which alone saves {}; time PSM / DMP {}; the task (every optimised run ends at its goal, or as close to it as the DMP on the same draw, its end-effector path error within {} m) {}, the path error's mean {} m. Control, the weight-0 PSM judged by the same rule: {}",
         units.len(),
@@ -153,7 +147,7 @@ pub(super) fn again(what: &str, rows: &[OptimisingRow], method: Method) -> Judge
         list(figs.iter().map(|f| f.time.map_or("-".into(), |t| format!("{t:.2}"))).collect()),
         MAX_EE_PATH_ERROR_M,
         list(figs.iter().map(|f| if f.task { "done" } else { "failed" }.to_string()).collect()),
-        list(kgs.iter().map(|&kg| format!("{:.3}", path(kg))).collect()),
+        list(judged.iter().map(|j| format!("{:.3}", j.2)).collect()),
         optimising_verdict(&control(&figs)).word()
     );
     Judgement::on(what, (optimising_verdict(&figs), finding))

@@ -30,21 +30,17 @@ impl RefitJudgement {
 /// ends as close to it as the DMP ([`super::recovered`]).
 pub fn judge_refit(rows: &[RefitRow], ctl: RefitController) -> Option<RefitJudgement> {
     let mine: Vec<&RefitRow> = rows.iter().filter(|r| r.controller == ctl).collect();
-    let stopped_short = |r: &RefitRow| {
+    let dmp = |r: &RefitRow| {
         rows.iter()
             .find(|d| d.controller == RefitController::Dmp && d.payload_kg == r.payload_kg && d.trial == r.trial)
-            .filter(|d| d.steps_over.is_some() && d.time_to_goal_s.is_none())
-            .and_then(|d| d.final_error_rad)
+            .map(|d| (d.time_to_goal_s.is_some(), d.final_error_rad))
     };
-    let ended = |r: &&&RefitRow| {
-        let base = stopped_short(r).unwrap_or(f64::NEG_INFINITY);
-        r.steps_over.is_some()
-            && super::recovered(r.time_to_goal_s.is_some(), r.final_error_rad.unwrap_or(f64::INFINITY), base)
-    };
+    let ended =
+        |r: &RefitRow| super::recovery::at_goal_beside_dmp(r.time_to_goal_s.is_some(), r.final_error_rad, dmp(r));
     (!mine.is_empty()).then(|| RefitJudgement {
         payloads: mine.len(),
         held: mine.iter().filter(|r| r.steps_over == Some(0)).count(),
-        reached: mine.iter().filter(ended).count(),
+        reached: mine.iter().filter(|r| ended(r)).count(),
     })
 }
 

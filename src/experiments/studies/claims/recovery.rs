@@ -43,6 +43,19 @@ pub fn recovered(reached: bool, final_error_rad: f64, undisturbed_final_error_ra
     reached || final_error_rad <= undisturbed_final_error_rad + GOAL_TOL_RAD
 }
 
+/// Whether a run ended at its goal judged beside the DMP on the same draw (and payload): it reached
+/// the goal, or the DMP stopped short of its goal too and the run ends within the goal tolerance
+/// as close to it as the DMP ([`recovered`]). `final_error_rad` none: no run; `dmp`: whether the
+/// DMP reached its goal and where it ended (none: no DMP run, the goal must be reached).
+pub(super) fn at_goal_beside_dmp(
+    reached: bool,
+    final_error_rad: Option<f64>,
+    dmp: Option<(bool, Option<f64>)>,
+) -> bool {
+    let base = dmp.filter(|(dmp_reached, _)| !dmp_reached).and_then(|(_, f)| f).unwrap_or(f64::NEG_INFINITY);
+    reached || final_error_rad.is_some_and(|end| recovered(false, end, base))
+}
+
 /// `ctl`'s holds among `rows` judged, each against its unheld run on the same draw of the plant;
 /// none without both.
 pub fn judge_holds(rows: &[HoldRow], ctl: HoldController) -> Option<HoldJudgement> {
