@@ -8,7 +8,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{run, DmpPolicy, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::dmp::{Dmp, DmpConfig};
 use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
 use psm::robot::model::{Model, Payload};

@@ -4,7 +4,7 @@
 //! previous frame's answer, the steady state of a long recording). Figures: docs/correspondence.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use psm::correspondence::{correspond, solve_fast, solve_paper, targets, Options, Solver};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::robot::model::Model;
 use psm::Data;
 

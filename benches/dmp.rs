@@ -3,7 +3,7 @@
 //! the same Q and grid the movement_primitives anchor is timed on. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::dmp::{Dmp, DmpConfig};
 use psm::robot::model::Model;
 

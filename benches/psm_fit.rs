@@ -5,8 +5,8 @@
 //! printed once beside the timings. Figures: docs/psm.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
+use psm::demo::recording::{read, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::robot::model::{Arm, Model};

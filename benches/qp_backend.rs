@@ -6,7 +6,7 @@
 //! alternation builds it. Figures: results/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::correspondence::{correspond, Options};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::qp::Ldl;

@@ -3,7 +3,7 @@
 //! sweep would skip its cases). Goal: >= 1.8x faster on 2 cores than on 1.
 //! Figures: results/benchmarks.md.
 use criterion::{criterion_group, criterion_main, Criterion};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::sweep::{demo_sha256, parse_set, run, Spec};
 

@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release --example basis_study`
 use psm::correspondence::{correspond, Options};
-use psm::demo::{corpus, uiprmd};
+use psm::demo::{corpus, recording};
 use psm::phase_space::config::{Basis, PsmConfig};
 use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::policy::rollout::{rms_by_time, rollout};
@@ -17,7 +17,7 @@ fn main() -> Result<(), String> {
         let (mut dropped, mut frames, mut solved) = (0usize, 0usize, 0usize);
         let mut rms = Vec::new();
         for file in &files {
-            let demo = uiprmd::read(file, &Default::default()).map_err(|e| e.to_string())?;
+            let demo = recording::read(file, &Default::default()).map_err(|e| e.to_string())?;
             let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
             let c = correspond(&model, &demo, &Options::default());
             let cfg = PsmConfig { basis, ..PsmConfig::scaption() };

@@ -8,7 +8,7 @@
 //! every segment of the recordings whose name contains NAME).
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::{part_of, vicon_files, Part};
-use psm::demo::uiprmd;
+use psm::demo::recording;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::policy::pstf::Pstf;
@@ -44,7 +44,7 @@ fn main() -> Result<(), String> {
     );
     let (mut ratios, mut parts) = (Vec::new(), [0.0f64; 6]);
     for file in &files {
-        let demo = uiprmd::read(file, &Default::default()).map_err(|e| e.to_string())?;
+        let demo = recording::read(file, &Default::default()).map_err(|e| e.to_string())?;
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
         let c = correspond(&model, &demo, &Options::default());
         let (policy, _) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;

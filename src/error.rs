@@ -128,6 +128,14 @@ pub enum InputError {
         /// The valid names, comma-separated.
         valid: String,
     },
+    /// A command-line flag's value that cannot be used.
+    #[error("{flag}: {message}")]
+    Flag {
+        /// The flag (`--markers`).
+        flag: String,
+        /// What is wrong and what to give instead.
+        message: String,
+    },
     /// A link or frame index or name that does not exist.
     #[error("no {kind} `{name}` in this model")]
     UnknownName {
@@ -187,6 +195,30 @@ pub enum DemoError {
         seconds: f64,
         /// The limit [s].
         limit: f64,
+    },
+    /// A marker the correspondence needs has no track in the file.
+    #[error("{path}: no marker labelled `{label}` (the {role}); the file's labels: {available}. Name your labels with --markers ROLE=LABEL,... (roles: shoulder, elbow, wrist_radial, wrist_ulnar, finger, c7, t10, clav, strn)")]
+    MissingMarker {
+        /// The file.
+        path: PathBuf,
+        /// The label looked for.
+        label: String,
+        /// What the marker is for (`right shoulder`, `thorax C7`).
+        role: String,
+        /// The labels the file has, comma-separated.
+        available: String,
+    },
+    /// Marker data no human arm can produce (a jump, a segment that stretches, a label swap).
+    #[error("{path}: frame {frame}, marker {marker}: {message}. A label swap or a dropout? Fix the labels, or read with --implausible repair to drop and fill the frames (reported in summary.json)")]
+    Implausible {
+        /// The file.
+        path: PathBuf,
+        /// The first implausible frame (0-based).
+        frame: usize,
+        /// The marker (or the segment's two markers, `RELB-RWRA`).
+        marker: String,
+        /// What was measured, with the figure and its limit.
+        message: String,
     },
     /// The recording breaks a rule of the demonstration type.
     #[error("{path}: {message}")]

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use psm::correspondence::{correspond, paper_step, robot_hand_axes, targets, Mapping, Options, Solver};
+use psm::demo::recording::{self, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{self, ReadOptions};
 use psm::demo::{Demonstration, HandMarkers};
 use psm::robot::fk::forward_kinematics;
 use psm::robot::model::{Arm, Model};
@@ -149,7 +149,7 @@ fn round_trip_robot_hand_frame_is_recovered() {
 #[test]
 fn every_recording_maps_the_hand() {
     for path in files("m07_").into_iter().chain(files("m09_")).chain(files("m10_")) {
-        let demo = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        let demo = recording::read(&path, &ReadOptions::default()).unwrap();
         assert!(demo.hand.is_some(), "{}: no hand markers read", path.display());
         let model = Model::yumi(demo.arm).unwrap();
         let c = correspond(&model, &demo, &Options { mapping: Mapping::Hand, ..Default::default() });
@@ -205,7 +205,7 @@ const SCAPTION_MAX_STEP_RAD: f64 = 0.1;
 fn every_scaption_recording_maps_within_bound_and_limits_on_both_arms() {
     let mut arms_seen = std::collections::HashSet::new();
     for path in files("m10_") {
-        let demo = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        let demo = recording::read(&path, &ReadOptions::default()).unwrap();
         arms_seen.insert(demo.arm);
         // The subject's own arm, then the mirror image on the robot's other arm.
         for d in [demo.clone(), demo.mirrored()] {
@@ -233,9 +233,9 @@ fn every_scaption_recording_maps_within_bound_and_limits_on_both_arms() {
 
 #[test]
 fn moving_arm_is_found_left_for_s10_right_for_s01() {
-    let d = uiprmd::read(&vicon().join("m10_s10_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon().join("m10_s10_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     assert_eq!(d.arm, Arm::Left);
-    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     assert_eq!(d.arm, Arm::Right);
     // The README's example frame: arm hanging down at the start (humeral elevation ~12 deg).
     let down = (d.elbow[0] - d.shoulder[0]).normalize();
@@ -246,7 +246,7 @@ fn moving_arm_is_found_left_for_s10_right_for_s01() {
 #[test]
 fn other_exercises_map() {
     for path in files("m07_").into_iter().chain(files("m09_")) {
-        let d = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        let d = recording::read(&path, &ReadOptions::default()).unwrap();
         let model = Model::yumi(d.arm).unwrap();
         let s = correspond(&model, &d, &Options::default()).summary(d.arm, Solver::Fast, 0.0);
         assert!(s.mean_axis_error_deg < 0.1 && s.limit_violations == 0, "{}: {s:?}", path.display());
@@ -257,7 +257,7 @@ fn other_exercises_map() {
 /// the paper's stopping threshold u (the paper stops at u, the fast solver at ~1e-10).
 #[test]
 fn fast_and_paper_reach_the_same_objective() {
-    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     let model = Model::yumi(d.arm).unwrap();
     let fast = correspond(&model, &d, &Options::default());
     let paper = correspond(&model, &d, &Options { solver: Solver::Paper, ..Default::default() });
@@ -279,7 +279,7 @@ fn fast_and_paper_reach_the_same_objective() {
 /// converge: the reason for the one change our `paper` solver makes (docs/correspondence.md).
 #[test]
 fn algorithm_1_as_printed_does_not_converge() {
-    let d = uiprmd::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon().join("m10_s01_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     let model = Model::yumi(d.arm).unwrap();
     let mut data = Data::new(&model);
     let tg = targets(&model, &d)[0];

@@ -7,7 +7,7 @@ use psm::closed_loop::metrics::peak;
 use psm::closed_loop::RunOptions;
 use psm::demo::corpus::{vicon, vicon_files};
 use psm::demo::derive::{all, derived_recording, parse_list, raw_options, Derivation, NOISE_SEED};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
 use psm::experiments::Controller;
 use psm::Arm;

@@ -112,8 +112,8 @@ fn plain_rollout(d: &Dmp, dt: f64, t_end: f64) -> Vec<Vec<f64>> {
 
 #[test]
 fn fast_rollout_matches_the_plain_equations_on_a_real_repetition() {
-    use psm::demo::{corpus, uiprmd};
-    let d = uiprmd::read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &uiprmd::ReadOptions::default()).unwrap();
+    use psm::demo::{corpus, recording};
+    let d = recording::read(&corpus::vicon(corpus::DEFAULT_SCAPTION), &recording::ReadOptions::default()).unwrap();
     let m = Model::yumi(d.arm).unwrap();
     let c = correspond(&m, &d, &Options::default());
     let q: Vec<Vec<f64>> = c.q.iter().map(|r| r.to_vec()).collect();

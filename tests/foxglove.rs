@@ -1,6 +1,8 @@
-//! The MCAP logs for Foxglove, judged by Foxglove's own schemas (vendored in schemas/foxglove/),
-//! by MuJoCo's body poses and our FK, and by the `mcap` crate reading them back; a writer killed
-//! midway leaves no file under the log's name. One real case (the scaption repetition at 0 kg,
+//! The MCAP logs for Foxglove, judged by Foxglove's SDK decoding every message back (its protobuf
+//! descriptors in the file, the schema names and encodings Foxglove expects), by MuJoCo's body
+//! poses and our FK, by the `mcap` crate reading them back, and by the URDF they carry (urdf-rs
+//! reads it, its links are the /tf frames); a writer killed midway leaves no file under the log's
+//! name. One real case (the scaption repetition at 0 kg,
 //! PSM and DMP closed-loop in MuJoCo) is run once and its files shared by the tests.
 mod common;
 
@@ -8,9 +10,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use foxglove::messages::{FrameTransforms, SceneUpdate};
+use foxglove::{Decode, Encode};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use psm::closed_loop::RunOptions;
-use psm::experiments::foxglove::{FRAME_TRANSFORMS_SCHEMA, SCENE_UPDATE_SCHEMA};
 use psm::experiments::{report, Case, RunSummary};
 use psm::mujoco::sim::Sim;
 use psm::robot::fk::{forward_kinematics, frame_pose};
@@ -41,15 +44,55 @@ fn case_dir() -> &'static Path {
     &shared_case().0
 }
 
-/// Every message of `path`: (topic, schema name, log time [ns], JSON).
-fn messages(path: &Path) -> Vec<(String, String, u64, Value)> {
+/// A logged message, decoded: Foxglove's through the SDK's types, ours as JSON.
+enum Msg {
+    Tf(FrameTransforms),
+    Scene(SceneUpdate),
+    Json(Value),
+}
+
+impl Msg {
+    fn tf(&self) -> &FrameTransforms {
+        match self {
+            Msg::Tf(m) => m,
+            _ => panic!("not a FrameTransforms"),
+        }
+    }
+    fn scene(&self) -> &SceneUpdate {
+        match self {
+            Msg::Scene(m) => m,
+            _ => panic!("not a SceneUpdate"),
+        }
+    }
+    fn json(&self) -> &Value {
+        match self {
+            Msg::Json(m) => m,
+            _ => panic!("not JSON"),
+        }
+    }
+}
+
+/// Every message of `path`: (topic, schema name, log time [ns], message), each decoded by the
+/// schema its channel names (protobuf through the SDK, or JSON).
+fn messages(path: &Path) -> Vec<(String, String, u64, Msg)> {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     mcap::MessageStream::new(&bytes)
         .unwrap()
         .map(|m| {
             let m = m.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let schema = m.channel.schema.as_ref().map_or(String::new(), |s| s.name.clone());
-            (m.channel.topic.clone(), schema, m.log_time, serde_json::from_slice(&m.data).expect("JSON message"))
+            let what = format!("{} {} at {} ns", path.display(), m.channel.topic, m.log_time);
+            let msg = match (schema.as_str(), m.channel.message_encoding.as_str()) {
+                ("foxglove.FrameTransforms", "protobuf") => {
+                    Msg::Tf(FrameTransforms::decode(&m.data[..]).unwrap_or_else(|e| panic!("{what}: {e}")))
+                }
+                ("foxglove.SceneUpdate", "protobuf") => {
+                    Msg::Scene(SceneUpdate::decode(&m.data[..]).unwrap_or_else(|e| panic!("{what}: {e}")))
+                }
+                (_, "json") => Msg::Json(serde_json::from_slice(&m.data).unwrap_or_else(|e| panic!("{what}: {e}"))),
+                (s, e) => panic!("{what}: schema {s} in encoding {e}"),
+            };
+            (m.channel.topic.clone(), schema, m.log_time, msg)
         })
         .collect()
 }
@@ -65,12 +108,27 @@ fn logs() -> Vec<PathBuf> {
     v
 }
 
+/// The messages (by full name, as `package.Message`) a protobuf schema's descriptor set declares,
+/// with their fields' names.
+fn declared(schema: &[u8]) -> BTreeMap<String, BTreeSet<String>> {
+    let set = <prost_types::FileDescriptorSet as prost::Message>::decode(schema).expect("a FileDescriptorSet");
+    set.file
+        .iter()
+        .flat_map(|f| {
+            f.message_type.iter().map(move |m| {
+                (
+                    format!("{}.{}", f.package(), m.name()),
+                    m.field.iter().map(|x| x.name().to_string()).collect::<BTreeSet<_>>(),
+                )
+            })
+        })
+        .collect()
+}
+
 #[test]
 fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
     let logs = logs();
     assert_eq!(logs.len(), 2, "one log per run: {logs:?}");
-    let tf = jsonschema::validator_for(&serde_json::from_str(FRAME_TRANSFORMS_SCHEMA).unwrap()).unwrap();
-    let scene = jsonschema::validator_for(&serde_json::from_str(SCENE_UPDATE_SCHEMA).unwrap()).unwrap();
     let sim = Sim::yumi().unwrap();
     let bodies: BTreeSet<String> = sim.bodies().into_iter().skip(1).map(|b| b.name).collect();
     for required in ["yumi_link_1_r", "yumi_link_7_l", "gripper_r_base", "gripper_l_base", "payload_r", "payload_l"] {
@@ -79,61 +137,80 @@ fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
     for path in &logs {
         let bytes = std::fs::read(path).unwrap();
         let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
-        let channels: BTreeMap<String, String> = summary
+        let channels: BTreeMap<String, (String, String)> = summary
             .channels
             .values()
-            .map(|c| (c.topic.clone(), c.schema.as_ref().map_or(String::new(), |s| s.name.clone())))
+            .map(|c| {
+                let schema = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
+                (c.topic.clone(), (schema, c.message_encoding.clone()))
+            })
             .collect();
-        assert_eq!(channels["/tf"], "foxglove.FrameTransforms");
+        let pb = |name: &str| (name.to_string(), "protobuf".to_string());
+        assert_eq!(channels["/tf"], pb("foxglove.FrameTransforms"));
         for topic in ["/scene/robot", "/scene/human", "/scene/paths"] {
-            assert_eq!(channels[topic], "foxglove.SceneUpdate", "{topic}");
+            assert_eq!(channels[topic], pb("foxglove.SceneUpdate"), "{topic}");
         }
-        for topic in ["/joint_states", "/reference", "/torque", "/metrics"] {
-            assert!(channels.contains_key(topic), "{}: no {topic}", path.display());
+        for topic in ["/joint_states", "/reference", "/torque", "/metrics", "/robot_description"] {
+            assert_eq!(channels[topic].1, "json", "{}: {topic}", path.display());
         }
-        // The schemas in the file are Foxglove's, byte for byte.
+        // The schemas in the file are the SDK's descriptors, and they declare the messages (and
+        // the fields) Foxglove's 3D panel reads; our JSON channels carry a JSON schema.
+        let mut json_schemas = BTreeMap::new();
         for s in summary.schemas.values() {
-            match s.name.as_str() {
-                "foxglove.FrameTransforms" => assert_eq!(&s.data[..], FRAME_TRANSFORMS_SCHEMA.as_bytes()),
-                "foxglove.SceneUpdate" => assert_eq!(&s.data[..], SCENE_UPDATE_SCHEMA.as_bytes()),
-                _ => {}
+            let sdk = match s.name.as_str() {
+                "foxglove.FrameTransforms" => FrameTransforms::get_schema(),
+                "foxglove.SceneUpdate" => SceneUpdate::get_schema(),
+                _ => {
+                    assert_eq!(s.encoding, "jsonschema", "{}", s.name);
+                    json_schemas.insert(s.name.clone(), serde_json::from_slice::<Value>(&s.data).unwrap());
+                    continue;
+                }
+            }
+            .unwrap();
+            assert_eq!((s.encoding.as_str(), &s.data[..]), (sdk.encoding.as_str(), &sdk.data[..]), "{}", s.name);
+            let messages = declared(&s.data);
+            let fields = messages.get(&s.name).unwrap_or_else(|| panic!("{} declares no {}", s.name, s.name));
+            let wanted: &[&str] = match s.name.as_str() {
+                "foxglove.FrameTransforms" => &["transforms"],
+                _ => &["deletions", "entities"],
+            };
+            assert!(wanted.iter().all(|f| fields.contains(*f)), "{}: fields {fields:?}", s.name);
+            if s.name == "foxglove.FrameTransforms" {
+                let transform = &messages["foxglove.FrameTransform"];
+                for f in ["timestamp", "parent_frame_id", "child_frame_id", "translation", "rotation"] {
+                    assert!(transform.contains(f), "FrameTransform has {f}: {transform:?}");
+                }
             }
         }
+        let validators: BTreeMap<String, jsonschema::Validator> =
+            json_schemas.iter().map(|(n, s)| (n.clone(), jsonschema::validator_for(s).unwrap())).collect();
         let mut counts: BTreeMap<String, usize> = BTreeMap::new();
         let (mut markers, mut lines, mut robot_entities) = (0, Vec::new(), BTreeSet::new());
         for (topic, schema, _, msg) in messages(path) {
             *counts.entry(topic.clone()).or_default() += 1;
-            let validator = match schema.as_str() {
-                "foxglove.FrameTransforms" => &tf,
-                "foxglove.SceneUpdate" => &scene,
-                _ => continue,
-            };
-            let errors: Vec<String> =
-                validator.iter_errors(&msg).map(|e| format!("{} at {}", e, e.instance_path())).collect();
-            assert!(errors.is_empty(), "{} {topic}: {errors:?}", path.display());
+            if let Some(v) = validators.get(&schema) {
+                let errors: Vec<String> =
+                    v.iter_errors(msg.json()).map(|e| format!("{} at {}", e, e.instance_path())).collect();
+                assert!(errors.is_empty(), "{} {topic}: {errors:?}", path.display());
+            }
             match topic.as_str() {
                 "/tf" => {
-                    let named: BTreeSet<String> = msg["transforms"]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .map(|t| t["child_frame_id"].as_str().unwrap().to_string())
-                        .collect();
+                    let named: BTreeSet<String> =
+                        msg.tf().transforms.iter().map(|t| t.child_frame_id.clone()).collect();
                     assert_eq!(named, bodies, "/tf names every body but the world");
                 }
-                "/scene/human" => markers += msg["entities"][0]["spheres"].as_array().unwrap().len(),
-                "/scene/paths" => lines.extend(msg["entities"].as_array().unwrap().iter().map(|e| {
-                    (e["id"].as_str().unwrap().to_string(), e["lines"][0]["points"].as_array().unwrap().len())
-                })),
-                "/scene/robot" => robot_entities.extend(
-                    msg["entities"].as_array().unwrap().iter().map(|e| e["frame_id"].as_str().unwrap().to_string()),
-                ),
+                "/scene/human" => markers += msg.scene().entities[0].spheres.len(),
+                "/scene/paths" => {
+                    lines.extend(msg.scene().entities.iter().map(|e| (e.id.clone(), e.lines[0].points.len())))
+                }
+                "/scene/robot" => robot_entities.extend(msg.scene().entities.iter().map(|e| e.frame_id.clone())),
                 _ => {}
             }
         }
         // 200 Hz over the run (4.6 s here), the demonstration's 162 frames of 3 markers each.
         assert!(counts["/tf"] > 900, "{counts:?}");
         assert_eq!(counts["/tf"], counts["/joint_states"]);
+        assert_eq!(counts["/robot_description"], 1);
         let demo = common::scaption();
         let per_frame = if demo.hand.is_some() { 4 } else { 3 };
         assert_eq!(
@@ -150,18 +227,68 @@ fn every_message_passes_foxglove_schemas_and_tf_names_every_body() {
     }
 }
 
+/// The URDF on `/robot_description` is models/yumi/yumi.urdf (the same links and joints, read by
+/// urdf-rs) with a cylinder and two spheres for each of MuJoCo's capsules in the capsule's link,
+/// and its links are the frames /tf names (the world and every body), so the 3D panel's URDF
+/// layer draws the robot where MuJoCo had it.
+#[test]
+fn the_log_carries_the_yumi_urdf_on_the_tf_frames() {
+    let path = &logs()[0];
+    let msgs = messages(path);
+    let text = msgs.iter().find(|m| m.0 == "/robot_description").expect("a /robot_description message").3.json()
+        ["data"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let logged = urdf_rs::read_from_string(&text).expect("urdf-rs reads the logged URDF");
+    let file = urdf_rs::read_file(psm::robot::model::YUMI_URDF).unwrap();
+    let links = |r: &urdf_rs::Robot| r.links.iter().map(|l| l.name.clone()).collect::<BTreeSet<_>>();
+    let joints = |r: &urdf_rs::Robot| {
+        r.joints.iter().map(|j| (j.name.clone(), j.parent.link.clone(), j.child.link.clone())).collect::<Vec<_>>()
+    };
+    assert_eq!(links(&logged), links(&file));
+    assert_eq!(joints(&logged), joints(&file));
+    let tf = msgs.iter().find(|m| m.0 == "/tf").unwrap().3.tf();
+    let mut frames: BTreeSet<String> = tf.transforms.iter().map(|t| t.child_frame_id.clone()).collect();
+    frames.extend(tf.transforms.iter().map(|t| t.parent_frame_id.clone()));
+    assert_eq!(links(&logged), frames, "the URDF's links are the /tf frames");
+    // Each /tf parent is the URDF joint's parent of that link.
+    let parent: BTreeMap<String, String> =
+        file.joints.iter().map(|j| (j.child.link.clone(), j.parent.link.clone())).collect();
+    for t in &tf.transforms {
+        assert_eq!(parent[&t.child_frame_id], t.parent_frame_id, "{}", t.child_frame_id);
+    }
+    let sim = Sim::yumi().unwrap();
+    let bodies = sim.bodies();
+    for link in &logged.links {
+        let capsules = sim
+            .geoms()
+            .iter()
+            .filter(|g| {
+                bodies[g.body].name == link.name && matches!(g.shape, psm::mujoco::scene::Shape::Capsule { .. })
+            })
+            .count();
+        let count = |f: fn(&urdf_rs::Geometry) -> bool| link.visual.iter().filter(|v| f(&v.geometry)).count();
+        assert_eq!(count(|g| matches!(g, urdf_rs::Geometry::Cylinder { .. })), capsules, "{}", link.name);
+        assert_eq!(count(|g| matches!(g, urdf_rs::Geometry::Sphere { .. })), 2 * capsules, "{}", link.name);
+    }
+    let drawn = |r: &urdf_rs::Robot| r.links.iter().map(|l| l.visual.len()).sum::<usize>();
+    assert!(drawn(&logged) >= 3 * 16, "every arm link is drawn");
+    // The control: the file alone draws only the two payload boxes, which the check above fails.
+    assert_eq!(drawn(&file), 2);
+}
+
 /// Composes the /tf chain of every body to the world.
-fn world_poses(msg: &Value) -> BTreeMap<String, (Vector3<f64>, UnitQuaternion<f64>)> {
+fn world_poses(msg: &FrameTransforms) -> BTreeMap<String, (Vector3<f64>, UnitQuaternion<f64>)> {
     let mut rel: BTreeMap<String, (String, Vector3<f64>, UnitQuaternion<f64>)> = BTreeMap::new();
-    for t in msg["transforms"].as_array().unwrap() {
-        let v = |k: &str| t["translation"][k].as_f64().unwrap();
-        let r = |k: &str| t["rotation"][k].as_f64().unwrap();
+    for t in &msg.transforms {
+        let (v, r) = (t.translation.unwrap(), t.rotation.unwrap());
         rel.insert(
-            t["child_frame_id"].as_str().unwrap().into(),
+            t.child_frame_id.clone(),
             (
-                t["parent_frame_id"].as_str().unwrap().into(),
-                Vector3::new(v("x"), v("y"), v("z")),
-                UnitQuaternion::new_unchecked(Quaternion::new(r("w"), r("x"), r("y"), r("z"))),
+                t.parent_frame_id.clone(),
+                Vector3::new(v.x, v.y, v.z),
+                UnitQuaternion::new_unchecked(Quaternion::new(r.w, r.x, r.y, r.z)),
             ),
         );
     }
@@ -186,16 +313,16 @@ fn transforms_equal_mujoco_body_poses_and_our_fk() {
     let q_at: BTreeMap<u64, Vec<f64>> = msgs
         .iter()
         .filter(|m| m.0 == "/joint_states")
-        .map(|m| (m.2, m.3["values"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()))
+        .map(|m| (m.2, m.3.json()["values"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()))
         .collect();
     let model = Model::yumi(Arm::Right).unwrap();
     let mut data = Data::new(&model);
     let mut sim = Sim::yumi().unwrap();
     let names: Vec<String> = sim.bodies().into_iter().map(|b| b.name).collect();
-    let tfs: Vec<&(String, String, u64, Value)> = msgs.iter().filter(|m| m.0 == "/tf").collect();
+    let tfs: Vec<&(String, String, u64, Msg)> = msgs.iter().filter(|m| m.0 == "/tf").collect();
     let (mut checked, mut worst) = (0, 0.0f64);
     for m in tfs.iter().step_by(97) {
-        let world = world_poses(&m.3);
+        let world = world_poses(m.3.tf());
         let q: [f64; 7] = q_at[&m.2].clone().try_into().unwrap();
         forward_kinematics(&model, &mut data, &q).unwrap();
         let ours: Vec<(String, Vector3<f64>, nalgebra::Matrix3<f64>)> = model
@@ -349,7 +476,10 @@ fn killed_writer_child() {
     let end_effector = psm::experiments::mcap_log::end_effector_path(&model, &[home, home]);
     let demo = psm::experiments::mcap_log::Demonstrated { t: &[0.0, 1.0], human: &[], end_effector: &end_effector };
     psm::io::write_atomic_with(&target, |f| {
-        psm::experiments::mcap_log::write_log(Stalling(f, 0), &rec, &metrics, &scene, &model, &demo)
+        // The SDK's sink owns its writer: a second handle on the temporary file.
+        let file = f.get_ref().try_clone()?;
+        psm::experiments::mcap_log::write_log(Stalling(file, 0), &rec, &metrics, &scene, &model, &demo)
+            .map(|_| ())
             .map_err(std::io::Error::other)
     })
     .unwrap();
@@ -373,6 +503,12 @@ fn the_layout_names_only_what_the_logs_hold() {
         if id.starts_with("3D!") {
             named.extend(cfg["topics"].as_object().unwrap().keys().cloned());
             assert_eq!(cfg["followTf"], "world");
+            // The robot is drawn from the URDF the logs carry.
+            let urdf: Vec<&Value> =
+                cfg["layers"].as_object().unwrap().values().filter(|l| l["layerId"] == "foxglove.Urdf").collect();
+            assert_eq!(urdf.len(), 1, "one URDF layer");
+            assert_eq!((urdf[0]["sourceType"].as_str(), urdf[0]["visible"].as_bool()), (Some("topic"), Some(true)));
+            named.insert(urdf[0]["topic"].as_str().unwrap().to_string());
         } else if id.starts_with("Plot!") {
             named.extend(
                 cfg["paths"]

@@ -6,8 +6,8 @@
 use nalgebra::SVector;
 use psm::closed_loop::metrics::distance_to_polyline;
 use psm::correspondence::{correspond, Options};
+use psm::demo::recording::{read, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::demo::uiprmd::{read, ReadOptions};
 use psm::phase_space::config::{Constraints, PsmConfig};
 use psm::phase_space::fit::algorithm2::{fit, FitError};
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};

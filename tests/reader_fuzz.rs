@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
-use psm::demo::uiprmd::{read_any, ReadOptions};
+use psm::demo::recording::{read_any, ReadOptions};
 
 /// A fresh file path for one case (tests and cases run in parallel).
 fn temp_file(ext: &str) -> PathBuf {

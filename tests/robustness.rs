@@ -7,7 +7,7 @@ use psm::closed_loop::metrics::peak;
 use psm::closed_loop::{RunOptions, GOAL_TOL_RAD};
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::vicon;
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::experiments::corpus_run::{bounds, psm_dmp_rows, run_corpus, CorpusSpec};
 use psm::robot::Model;
 

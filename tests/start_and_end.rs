@@ -8,7 +8,7 @@ use psm::closed_loop::metrics::{metrics, STEP_SPAN_S};
 use psm::closed_loop::{run, PsmPolicy, Record, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::vicon;
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::experiments::Controller;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;

@@ -17,8 +17,8 @@ use clap::Parser;
 use psm::correspondence::{correspond, Mapping, Options, Solver};
 use psm::demo::filter::LowPass;
 use psm::demo::input::DemoArgs;
+use psm::demo::recording::{BodyFrame, ReadOptions};
 use psm::demo::synthetic::HumanArm;
-use psm::demo::uiprmd::{BodyFrame, ReadOptions};
 use psm::experiments::error::write_text;
 use psm::experiments::ExperimentError;
 use psm::robot::model::Model;
@@ -96,11 +96,13 @@ fn run(args: &Args) -> Result<(), ExperimentError> {
         "mean_iterations": summary.mean_iterations,
         "seconds": summary.seconds,
         "demo": demo.source.display().to_string(),
+        "format": demo.format,
         "synthetic": demo.synthetic,
         "human_frame": demo.frame,
         "mirrored": args.mirror,
         "duration_s": demo.duration(),
         "filled_gaps": demo.gaps,
+        "repairs": demo.repairs,
         "notes": demo.notes,
     });
     // Everything is computed: now write.

@@ -13,8 +13,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use psm::demo::recording::ReadOptions;
 use psm::demo::synthetic::HumanArm;
-use psm::demo::uiprmd::ReadOptions;
 use psm::error::ConfigError;
 use psm::experiments::ExperimentError;
 use psm::robot::model::Arm;
@@ -49,12 +49,16 @@ struct RunArgs {
     /// --demo, the synthetic motion performed.
     #[arg(long, default_value = "scaption")]
     motion: String,
-    /// A recording (UI-PRMD .txt/.txt.gz or the correspondence CSV) instead of the synthetic motion.
+    /// A recording (UI-PRMD .txt/.txt.gz, C3D, TRC or the correspondence CSV) instead of the
+    /// synthetic motion.
     #[arg(long)]
     demo: Option<PathBuf>,
     /// The human arm to take from the recording.
     #[arg(long, value_enum)]
     arm: Option<Arm>,
+    /// How to read a marker file (--demo).
+    #[command(flatten)]
+    read: psm::demo::input::MarkerArgs,
     /// A full PSM configuration (JSON, as `learn` writes it) instead of the motion's preset.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -119,7 +123,7 @@ fn run_sweep(a: &RunArgs) -> Result<(), SweepError> {
     let demo = psm::demo::input::load(
         a.demo.as_deref(),
         synthetic,
-        &ReadOptions { arm: a.arm, ..Default::default() },
+        &a.read.apply(a.arm, ReadOptions::default()).map_err(ExperimentError::from)?,
         &HumanArm::default(),
     )
     .map_err(ExperimentError::from)?;

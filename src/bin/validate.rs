@@ -15,8 +15,8 @@ use std::process::ExitCode;
 use clap::Parser;
 use psm::closed_loop::Plant;
 use psm::correspondence::Mapping;
+use psm::demo::recording::ReadOptions;
 use psm::demo::synthetic::HumanArm;
-use psm::demo::uiprmd::ReadOptions;
 use psm::error::ConfigError;
 use psm::experiments::corpus_run::CorpusSpec;
 use psm::experiments::default_run::{self, CorpusReports, DefaultRun};
@@ -55,7 +55,8 @@ struct Args {
     /// Folder for the reports.
     #[arg(long, default_value = "results")]
     out: PathBuf,
-    /// Run one case instead of the default set: this recording (UI-PRMD or the documented CSV).
+    /// Run one case instead of the default set: this recording (UI-PRMD text, C3D, TRC or the
+    /// documented CSV).
     #[arg(long)]
     demo: Option<PathBuf>,
     /// One case: with --demo, the preset to learn with (`scaption` imitates, `pour` minimises
@@ -80,6 +81,9 @@ struct Args {
     /// One case: the human arm to take from the recording.
     #[arg(long, value_enum)]
     arm: Option<Arm>,
+    /// How to read a marker file (--demo).
+    #[command(flatten)]
+    read: psm::demo::input::MarkerArgs,
     /// How the human arm is mapped onto the robot: `paper` (default: the paper's three markers,
     /// the robot's wrist held still) or `hand` (the wrist joints from the hand's markers where the
     /// recording has them, else as `paper`; docs/correspondence.md).
@@ -142,7 +146,7 @@ fn single_case_of(args: &Args) -> Result<Case, ExperimentError> {
     let demo = psm::demo::input::load(
         args.demo.as_deref(),
         synthetic,
-        &ReadOptions { arm: args.arm, ..Default::default() },
+        &args.read.apply(args.arm, ReadOptions::default()).map_err(ExperimentError::from)?,
         &HumanArm::default(),
     )?;
     let reference = match &args.reference {

@@ -15,7 +15,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use super::uiprmd::{read_any, ReadOptions};
+use super::recording::{read_any, ReadOptions};
 use super::Demonstration;
 use crate::error::{DemoError, InputError};
 
@@ -152,8 +152,9 @@ impl Derivation {
 fn frames(demo: &Demonstration, a: usize, b: usize) -> Result<Demonstration, DemoError> {
     let d = Demonstration {
         t: demo.t[a..b].iter().map(|t| t - demo.t[a]).collect(),
-        // Gaps are indexed by frame of the original; they no longer line up.
+        // Gaps and repairs are indexed by frame of the original; they no longer line up.
         gaps: Vec::new(),
+        repairs: Vec::new(),
         ..demo.map_tracks(|v| v[a..b].to_vec())
     };
     d.validate()?;
@@ -167,7 +168,7 @@ fn resample(demo: &Demonstration, rate_hz: f64) -> Demonstration {
     let n = ((t1 - t0) * rate_hz).floor() as usize + 1;
     let t: Vec<f64> = (0..n).map(|k| t0 + k as f64 / rate_hz).collect();
     let moved = demo.map_tracks(|v| t.iter().map(|&x| cubic_at(&demo.t, v, x)).collect());
-    Demonstration { gaps: Vec::new(), t, ..moved }
+    Demonstration { gaps: Vec::new(), repairs: Vec::new(), t, ..moved }
 }
 
 /// The cubic Hermite interpolant of (`t`, `v`) at `x` (inside [t_0, t_last]), slopes by central

@@ -311,6 +311,7 @@ impl HumanArm {
         }
         let mut d = Demonstration::new(source, Arm::Right, "torso", t, sh, el, wr)?.with_hand(hand)?;
         d.synthetic = true;
+        d.format = "synthetic".into();
         Ok(if arm == Arm::Left { d.mirrored() } else { d })
     }
 }

@@ -7,16 +7,17 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::error::{write_text as write, ExperimentError};
+use super::outputs::case_report::case_report;
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::output::{run_and_write, write_case};
 use super::outputs::report::{self, report, table_iii};
-use super::run::case::{summary_json, Case, RunSummary};
+use super::run::case::{summary_json, summary_json_with_input, Case, RunSummary};
 use super::run::checks::run_checks;
 use super::run::paper;
 use super::run::run_key::Controller;
 use super::studies::corpus_run::{self, CorpusSpec};
 use super::studies::plant_trials::{self, TrialSpec};
-use super::studies::{hand_error, limits, table3};
+use super::studies::{hand_error, limits, marker_margins, table3};
 use crate::closed_loop::RunOptions;
 use crate::mujoco::checks::CheckResult;
 use crate::mujoco::suite::model_checks;
@@ -116,6 +117,8 @@ pub struct CorpusReports {
     pub table3_md: String,
     /// The hand's orientation per subject (docs/correspondence.md's block).
     pub hand_md: String,
+    /// The recordings against the limits of plausible marker data (docs/correspondence.md's block).
+    pub margins_md: String,
     /// Recordings run (as recorded).
     pub recordings: usize,
     /// PSM runs outside a bound, of how many.
@@ -133,6 +136,8 @@ pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Resul
     let hand_md = hand_error::hand_error_md(&hands);
     write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
     write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
+    let margins_md = marker_margins::marker_margins_md(&marker_margins::marker_margins(&files)?);
+    write(&out.join("marker_margins.md"), &format!("# The recordings against the limits of plausible marker data (`cargo run --release --bin validate`)\n\nA recording beyond a limit is refused, or mended with `--implausible repair` (docs/correspondence.md, \"Implausible marker data\").\n\n{margins_md}"))?;
     let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
     write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
     let md = corpus_run::corpus_md(&rows, &spec.payloads);
@@ -152,6 +157,7 @@ pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Resul
         figures: corpus_run::corpus_figures(&rows),
         table3_md: t3_md,
         hand_md,
+        margins_md,
         recordings: files.len(),
         outside: corpus_run::runs_outside(&rows),
     })
@@ -199,6 +205,7 @@ pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports
         DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures.clone() },
         DocBlock { name: "table3-corpus", docs: &["docs/results.md"], text: corpus.table3_md.clone() },
         DocBlock { name: "hand-error", docs: &["docs/correspondence.md"], text: corpus.hand_md.clone() },
+        DocBlock { name: "marker-margins", docs: &["docs/correspondence.md"], text: corpus.margins_md.clone() },
         DocBlock { name: "plant-paper", docs: &["docs/results.md"], text: plant_table },
     ];
     write_doc_blocks(spec.out, &blocks, spec.docs)?;
@@ -212,8 +219,8 @@ pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports
 pub fn single_case(case: &Case, out: &Path, docs: Option<&Path>) -> Result<Vec<CheckResult>, ExperimentError> {
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
     let rows = run_and_write(case, &RunOptions::default(), out)?;
-    write(&out.join("summary.json"), &summary_json(&rows))?;
-    write(&out.join("report.md"), &report(&rows, &case.demo.source.display().to_string()))?;
+    write(&out.join("summary.json"), &summary_json_with_input(&rows, &case.demo))?;
+    write(&out.join("report.md"), &case_report(case, &rows))?;
     if let Some(reference) = &case.reference {
         let table = report::controllers_table(&rows);
         let source = reference.source.display();

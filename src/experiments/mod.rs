@@ -19,7 +19,7 @@ pub mod run;
 pub mod studies;
 pub mod tradeoff_run;
 
-pub use outputs::{doc_blocks, foxglove, mcap_log, output, plots, report, strips, svg};
+pub use outputs::{doc_blocks, mcap_log, output, plots, report, robot_description, scene_messages, strips, svg};
 pub use run::{case, checks, paper, reference, run_key, task};
 pub use studies::{
     ablation, claims, coriolis_speed, corpus_run, hand_error, hold, limits, optimising, perturbation, plant_trials,

@@ -9,8 +9,8 @@ use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::outputs::plots;
 use super::run::task::Task;
 use super::studies::tradeoff::{self, Row};
+use crate::demo::recording::{read, ReadOptions};
 use crate::demo::synthetic::{HumanArm, Motion};
-use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input};
 use crate::phase_space::config::POUR_WEIGHT;
 

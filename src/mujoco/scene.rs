@@ -2,7 +2,8 @@
 //! parent), the geoms fixed to each (collision capsules, the payload's visual box), and every
 //! body's world pose for a state of both arms (MuJoCo's forward kinematics, `mj_kinematics`).
 //! The MCAP log turns these into Foxglove's frames and scene entities
-//! (`experiments::foxglove`).
+//! (`experiments::scene_messages`) and the capsules into the URDF's visuals
+//! (`experiments::robot_description`).
 use mujoco_rs::wrappers::mj_model::{MjtGeomBase, MjtObjBase};
 
 use super::sim::Sim;

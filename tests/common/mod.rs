@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use psm::closed_loop::{Metrics, Record, RunOptions};
-use psm::demo::uiprmd::{read, ReadOptions};
+use psm::demo::recording::{read, ReadOptions};
 use psm::demo::Demonstration;
 
 /// A shipped UI-PRMD recording (`data/ui-prmd/vicon/NAME`), read with the default options.

@@ -17,7 +17,7 @@ use super::run::case::read_summary;
 use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
 use crate::closed_loop::RunOptions;
 use crate::demo::corpus::{part_of, Part};
-use crate::demo::uiprmd::{read_any, ReadOptions};
+use crate::demo::recording::{read_any, ReadOptions};
 use crate::demo::Demonstration;
 use coriolis::{coriolis_studies, coriolis_under_plant};
 use optimising::optimising_studies;

@@ -1,31 +1,41 @@
 //! One MCAP file per closed-loop run, for Foxglove (docs/results.md, "Seeing a run in Foxglove";
-//! layout `docs/foxglove-layout.json`). JSON messages, zstd-compressed chunks. Channels:
+//! layout `docs/foxglove-layout.json`), written through Foxglove's SDK (crate `foxglove`, its
+//! network features off): Foxglove's messages typed and protobuf-encoded with their descriptors in
+//! the file, ours as JSON with a JSON schema; zstd-compressed chunks. Channels:
 //!
-//! | topic | schema | what | rate |
+//! | topic | schema (encoding) | what | rate |
 //! |---|---|---|---|
-//! | `/tf` | `foxglove.FrameTransforms` | every body of the YuMi in its parent (both arms, grippers, payloads), from MuJoCo's body poses | 200 Hz |
-//! | `/scene/robot` | `foxglove.SceneUpdate` | one entity per body with its MJCF geoms (capsules as cylinder + spheres, the payload's box), locked to its frame | once |
-//! | `/scene/human` | `foxglove.SceneUpdate` | the demonstration's shoulder, elbow, wrist (and finger) markers mapped onto the robot (`correspondence::overlay`), in `world` | each demonstration frame |
-//! | `/scene/paths` | `foxglove.SceneUpdate` | the demonstrated end-effector path (our FK of the correspondence Q) and the executed one (MuJoCo's payload body), in `world` | once |
-//! | `/joint_states`, `/reference`, `/torque` | `psm.JointVector` | executed q [rad], the policy's reference [rad], applied tau [N m] | 200 Hz |
-//! | `/metrics` | `psm.Metrics` | the run's figures | once, at the end |
+//! | `/robot_description` | `std_msgs/String` (JSON, field `data`) | `models/yumi/yumi.urdf` with MuJoCo's capsules as visuals ([`robot_description`]): the 3D panel's URDF layer draws the YuMi from it | once |
+//! | `/tf` | `foxglove.FrameTransforms` (protobuf) | every body of the YuMi in its parent (both arms, grippers, payloads), from MuJoCo's body poses | 200 Hz |
+//! | `/scene/robot` | `foxglove.SceneUpdate` (protobuf) | one entity per body with its MJCF geoms (capsules as cylinder + spheres, the payload's box), locked to its frame | once |
+//! | `/scene/human` | `foxglove.SceneUpdate` (protobuf) | the demonstration's shoulder, elbow, wrist (and finger) markers mapped onto the robot (`correspondence::overlay`), in `world` | each demonstration frame |
+//! | `/scene/paths` | `foxglove.SceneUpdate` (protobuf) | the demonstrated end-effector path (our FK of the correspondence Q) and the executed one (MuJoCo's payload body), in `world` | once |
+//! | `/joint_states`, `/reference`, `/torque` | `psm.JointVector` (JSON) | executed q [rad], the policy's reference [rad], applied tau [N m] | 200 Hz |
+//! | `/metrics` | `psm.Metrics` (JSON) | the run's figures | once, at the end |
 //!
-//! Written through a temporary file and a rename ([`crate::io::write_atomic_with`]).
-use std::collections::BTreeMap;
-use std::io::{Seek, Write};
+//! Written in memory, read back, then through a temporary file and a rename
+//! ([`crate::io::write_atomic_with`]).
+use std::io::{Cursor, Seek, Write};
 use std::path::Path;
 
+use foxglove::messages::{FrameTransforms, SceneEntity, SceneUpdate, SpherePrimitive};
+use foxglove::{Channel, PartialMetadata};
 use nalgebra::Vector3;
 
-use super::foxglove::{self, Color, LinePrimitive, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Time};
+use super::robot_description;
+use super::scene_messages::{self as messages, nanos};
 use crate::closed_loop::{Metrics, Record};
 use crate::correspondence::overlay::HumanArm;
 use crate::experiments::error::ExperimentError;
 use crate::mujoco::scene::{Body, BodyPose, Geom};
 use crate::mujoco::sim::Sim;
+use crate::robot::model::YUMI_URDF;
 use crate::robot::{Arm, Data, Model};
 
 const VECTOR_SCHEMA: &str = r#"{"type":"object","properties":{"t":{"type":"number","description":"time [s]"},"values":{"type":"array","items":{"type":"number"},"description":"one per joint, kinematic order joint_1, 2, 7, 3, 4, 5, 6"}}}"#;
+/// The JSON schema of `/robot_description`: ROS's `std_msgs/String` (the URDF text in `data`).
+const DESCRIPTION_SCHEMA: &str =
+    r#"{"type":"object","properties":{"data":{"type":"string","description":"the URDF"}},"required":["data"]}"#;
 
 /// Control steps per logged frame (1 kHz steps, 200 Hz log).
 pub const LOG_EVERY: usize = 5;
@@ -88,7 +98,9 @@ impl RobotScene {
     }
 }
 
-/// Writes the log of `rec` (and `metrics`) to `path`, atomically.
+/// Writes the log of `rec` (and `metrics`) to `path`, atomically. The log is written in memory
+/// first and read back (every logged message in the file, [`write_log`]) before it is renamed
+/// into place: the SDK's log calls return nothing, so a lost message shows only here.
 pub fn write(
     path: &Path,
     rec: &Record,
@@ -97,48 +109,58 @@ pub fn write(
     model: &Model,
     demo: &Demonstrated,
 ) -> Result<(), ExperimentError> {
-    crate::io::write_atomic_with(path, |w| {
-        write_log(w, rec, metrics, scene, model, demo).map_err(std::io::Error::other)
-    })
-    .map_err(|e| ExperimentError::Log { path: path.to_path_buf(), message: e.to_string() })
+    let fail = |message: String| ExperimentError::Log { path: path.to_path_buf(), message };
+    let (bytes, logged) =
+        write_log(Cursor::new(Vec::new()), rec, metrics, scene, model, demo).map_err(|e| fail(e.to_string()))?;
+    let bytes = bytes.into_inner();
+    let summary = mcap::Summary::read(&bytes).map_err(|e| fail(format!("reading the log back: {e}")))?;
+    let in_file = summary.and_then(|s| s.stats).map_or(0, |s| s.message_count);
+    if in_file != logged {
+        return Err(fail(format!("{logged} messages logged, {in_file} in the file")));
+    }
+    crate::io::write_atomic_with(path, |w| w.write_all(&bytes)).map_err(|e| fail(e.to_string()))
 }
 
-/// The messages of a log, in time order, to `w`.
-pub fn write_log<W: Write + Seek>(
+/// The messages of a log, in time order, to `w`, through Foxglove's SDK (one context and one
+/// MCAP sink per log, zstd chunks): the writer back and the number of messages logged.
+pub fn write_log<W: Write + Seek + Send + 'static>(
     w: W,
     rec: &Record,
     metrics: &Metrics,
     scene: &RobotScene,
     model: &Model,
     demo: &Demonstrated,
-) -> Result<(), mcap::McapError> {
-    let mut w = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("").create(w)?;
-    let vec_schema = w.add_schema("psm.JointVector", "jsonschema", VECTOR_SCHEMA.as_bytes())?;
-    let metrics_schema = w.add_schema("psm.Metrics", "jsonschema", br#"{"type":"object"}"#)?;
-    let tf_schema =
-        w.add_schema(foxglove::FRAME_TRANSFORMS, "jsonschema", foxglove::FRAME_TRANSFORMS_SCHEMA.as_bytes())?;
-    let scene_schema = w.add_schema(foxglove::SCENE_UPDATE, "jsonschema", foxglove::SCENE_UPDATE_SCHEMA.as_bytes())?;
-    let meta = BTreeMap::new();
-    let mut channel = |schema: u16, topic: &str| w.add_channel(schema, topic, "json", &meta);
-    let tf = channel(tf_schema, "/tf")?;
-    let robot = channel(scene_schema, "/scene/robot")?;
-    let human = channel(scene_schema, "/scene/human")?;
-    let paths = channel(scene_schema, "/scene/paths")?;
-    let vectors: Vec<u16> =
-        ["/joint_states", "/reference", "/torque"].iter().map(|t| channel(vec_schema, t)).collect::<Result<_, _>>()?;
-    let metrics_ch = channel(metrics_schema, "/metrics")?;
-    let mut seq = 0u32;
-    let mut put = |w: &mut mcap::Writer<W>, ch: u16, t: f64, msg: &dyn erased::Json| -> Result<(), mcap::McapError> {
-        let ns = Time::nanos(t);
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader { channel_id: ch, sequence: seq, log_time: ns, publish_time: ns },
-            &msg.to_json(),
-        )?;
-        seq += 1;
-        Ok(())
+) -> Result<(W, u64), foxglove::FoxgloveError> {
+    let ctx = foxglove::Context::new();
+    let options = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("");
+    let sink = foxglove::McapWriter::with_options(options).context(&ctx).create(w)?;
+    let json = |topic: &str, name: &str, schema: &[u8]| {
+        ctx.channel_builder(topic)
+            .message_encoding("json")
+            .schema(foxglove::Schema::new(name, "jsonschema", schema.to_vec()))
+            .build_raw()
     };
-    put(&mut w, robot, 0.0, &robot_scene(scene))?;
-    put(&mut w, paths, 0.0, &path_scene(scene, model, demo))?;
+    let description = json("/robot_description", "std_msgs/String", DESCRIPTION_SCHEMA.as_bytes())?;
+    let tf: Channel<FrameTransforms> = ctx.channel_builder("/tf").build();
+    let [robot, human, paths]: [Channel<SceneUpdate>; 3] =
+        ["/scene/robot", "/scene/human", "/scene/paths"].map(|t| ctx.channel_builder(t).build());
+    let vectors = ["/joint_states", "/reference", "/torque"]
+        .map(|t| json(t, "psm.JointVector", VECTOR_SCHEMA.as_bytes()))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
+    let metrics_ch = json("/metrics", "psm.Metrics", br#"{"type":"object"}"#)?;
+    let mut logged = 0u64;
+    let mut raw = |ch: &foxglove::RawChannel, t: f64, msg: &serde_json::Value| {
+        ch.log_with_meta(&serde_json::to_vec(msg).expect("serialisable"), PartialMetadata::with_log_time(nanos(t)));
+        logged += 1;
+    };
+    let urdf = std::fs::read_to_string(YUMI_URDF)?;
+    let urdf = robot_description::with_capsule_visuals(&urdf, &scene.bodies, &scene.geoms)
+        .map_err(|e| std::io::Error::other(format!("{YUMI_URDF}: {e}")))?;
+    raw(&description, 0.0, &serde_json::json!({ "data": urdf }));
+    robot.log_with_time(&robot_scene(scene), nanos(0.0));
+    paths.log_with_time(&path_scene(scene, model, demo), nanos(0.0));
+    let mut typed = 2u64;
     let names: Vec<String> = scene.bodies.iter().map(|b| b.name.clone()).collect();
     let parents: Vec<Option<usize>> = scene.bodies.iter().map(|b| b.parent).collect();
     let mut next_demo = 0;
@@ -147,32 +169,20 @@ pub fn write_log<W: Write + Seek>(
         // The demonstration's frames up to this instant (on the run's clock).
         while next_demo < demo.human.len() && demo.t[next_demo] - demo.t[0] <= t + 1e-9 {
             let td = demo.t[next_demo] - demo.t[0];
-            put(&mut w, human, td, &human_scene(td, &demo.human[next_demo]))?;
+            human.log_with_time(&human_scene(td, &demo.human[next_demo]), nanos(td));
             next_demo += 1;
+            typed += 1;
         }
-        put(&mut w, tf, t, &foxglove::body_transforms(Time::from_seconds(t), &names, &parents, &scene.poses[i]))?;
+        tf.log_with_time(&messages::body_transforms(t, &names, &parents, &scene.poses[i]), nanos(t));
+        typed += 1;
         for (ch, values) in vectors.iter().zip([&rec.q[k], &rec.q_ref[k], &rec.tau[k]]) {
-            put(&mut w, *ch, t, &serde_json::json!({ "t": t, "values": values }))?;
+            raw(ch, t, &serde_json::json!({ "t": t, "values": values }));
         }
     }
     let end = rec.t[rec.t.len() - 1];
-    put(&mut w, metrics_ch, end, &serde_json::to_value(metrics).expect("serialisable"))?;
-    w.finish()?;
-    Ok(())
-}
-
-/// Messages as JSON bytes, whatever their type.
-mod erased {
-    /// A message that serialises to JSON.
-    pub trait Json {
-        /// Its JSON encoding.
-        fn to_json(&self) -> Vec<u8>;
-    }
-    impl<T: serde::Serialize> Json for T {
-        fn to_json(&self) -> Vec<u8> {
-            serde_json::to_vec(self).expect("serialisable")
-        }
-    }
+    raw(&metrics_ch, end, &serde_json::to_value(metrics).expect("serialisable"));
+    let w = sink.close()?;
+    Ok((w, logged + typed))
 }
 
 /// One entity per body with geoms, in the body's frame and locked to it.
@@ -183,15 +193,15 @@ pub fn robot_scene(scene: &RobotScene) -> SceneUpdate {
         if geoms.is_empty() {
             continue;
         }
-        let mut e = SceneEntity::new(
-            Time::ZERO,
+        let mut e = messages::entity(
+            0.0,
             &body.name,
             &format!("robot/{}", body.name),
             true,
             &[("body", &body.name), ("source", "MJCF geoms")],
         );
         for g in geoms {
-            foxglove::add_geom(&mut e, g);
+            messages::add_geom(&mut e, g);
         }
         entities.push(e);
     }
@@ -202,12 +212,11 @@ pub fn robot_scene(scene: &RobotScene) -> SceneUpdate {
 /// the executed one (MuJoCo's payload body at the logged steps), as lines in `world`.
 pub fn path_scene(scene: &RobotScene, model: &Model, demo: &Demonstrated) -> SceneUpdate {
     let payload = model.payload_frame().expect("the YuMi has a payload frame");
-    let demonstrated: Vec<foxglove::Vector3> = demo.end_effector.iter().map(|p| p.into()).collect();
     let body = scene.body(&model.frames[payload].name).expect("the MJCF has the payload body");
-    let executed: Vec<foxglove::Vector3> = scene.poses.iter().map(|p| p[body].pos.into()).collect();
-    let line = |id: &str, what: &str, points, colour| {
-        let mut e = SceneEntity::new(Time::ZERO, WORLD, id, false, &[("path", what)]);
-        e.lines.push(LinePrimitive::strip(points, 0.004, Color::rgba(colour)));
+    let executed: Vec<Vector3<f64>> = scene.poses.iter().map(|p| Vector3::from(p[body].pos)).collect();
+    let line = |id: &str, what: &str, points: &[Vector3<f64>], colour| {
+        let mut e = messages::entity(0.0, WORLD, id, false, &[("path", what)]);
+        e.lines.push(messages::line_strip(points, 0.004, colour));
         e
     };
     SceneUpdate {
@@ -216,32 +225,31 @@ pub fn path_scene(scene: &RobotScene, model: &Model, demo: &Demonstrated) -> Sce
             line(
                 "paths/demonstrated",
                 "demonstrated end effector (FK of the correspondence Q, payload frame)",
-                demonstrated,
+                demo.end_effector,
                 DEMONSTRATED,
             ),
-            line("paths/executed", "executed end effector (MuJoCo, payload body)", executed, EXECUTED),
+            line("paths/executed", "executed end effector (MuJoCo, payload body)", &executed, EXECUTED),
         ],
     }
 }
 
 /// The human's arm at one frame: a sphere at each marker and a line through them, in `world`.
 pub fn human_scene(t: f64, arm: &HumanArm) -> SceneUpdate {
-    let mut e = SceneEntity::new(
-        Time::from_seconds(t),
+    let mut e = messages::entity(
+        t,
         WORLD,
         "human/arm",
         false,
         &[("markers", if arm.finger.is_some() { "shoulder, elbow, wrist, finger" } else { "shoulder, elbow, wrist" })],
     );
     let points = arm.points();
-    let colour = Color::rgba(HUMAN);
     for p in &points {
         e.spheres.push(SpherePrimitive {
-            pose: Pose { position: p.into(), orientation: Quaternion::IDENTITY },
-            size: (&Vector3::repeat(0.03)).into(),
-            color: colour,
+            pose: Some(messages::pose(messages::vector([p.x, p.y, p.z]), messages::identity())),
+            size: Some(messages::vector([0.03; 3])),
+            color: Some(messages::color(HUMAN)),
         });
     }
-    e.lines.push(LinePrimitive::strip(points.iter().map(|p| p.into()).collect(), 0.012, colour));
+    e.lines.push(messages::line_strip(&points, 0.012, HUMAN));
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
 }

@@ -5,7 +5,9 @@
 //! case's runs are written by `experiments::output` from its [`CaseRuns`].
 use super::reference::JointReference;
 use super::run_key::{Controller, RunKey};
-pub use super::summary::{read_summary, run_of, summary_json, FitOutcome, RunSummary, SummaryRow, SUMMARY_FORMAT};
+pub use super::summary::{
+    read_summary, run_of, summary_json, summary_json_with_input, FitOutcome, RunSummary, SummaryRow, SUMMARY_FORMAT,
+};
 use super::task::{self, Task};
 use crate::closed_loop::{metrics, run, DmpPolicy, Metrics, PsmPolicy, Push, Record, Rig, RunOptions};
 use crate::correspondence::{correspond, Correspondence, Mapping, Options};

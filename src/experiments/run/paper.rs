@@ -8,8 +8,8 @@
 use super::case::Case;
 use super::task::Task;
 use crate::closed_loop::Push;
+use crate::demo::recording::{read, ReadOptions};
 use crate::demo::synthetic::{HumanArm, Motion};
-use crate::demo::uiprmd::{read, ReadOptions};
 use crate::demo::{corpus, input};
 use crate::experiments::error::ExperimentError;
 

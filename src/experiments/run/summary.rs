@@ -254,3 +254,15 @@ pub fn summary_json(rows: &[RunSummary]) -> String {
     serde_json::to_string_pretty(&serde_json::json!({ "format": format, "version": version, "runs": runs }))
         .expect("serialisable")
 }
+
+/// `summary.json` of one case: the runs and what was read (`input`:
+/// [`crate::demo::recording::input_summary`], the gaps filled and the data mended among it).
+pub fn summary_json_with_input(rows: &[RunSummary], demo: &crate::demo::Demonstration) -> String {
+    let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
+    let (format, version) = SUMMARY_FORMAT;
+    let input = crate::demo::recording::input_summary(demo);
+    serde_json::to_string_pretty(
+        &serde_json::json!({ "format": format, "version": version, "input": input, "runs": runs }),
+    )
+    .expect("serialisable")
+}

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use super::stats::mean;
 use crate::correspondence::{correspond, Mapping, Options};
 use crate::demo::corpus::{movement_of as movement, subject_of as subject};
-use crate::demo::uiprmd::{read_any, ReadOptions};
+use crate::demo::recording::{read_any, ReadOptions};
 use crate::experiments::error::ExperimentError;
 use crate::io::csv_text;
 use crate::robot::model::Model;

@@ -1,5 +1,5 @@
 //! The paper's studies over cases: every recording against the DMP ([`corpus_run`]), Table III
-//! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the lowest feasible
+//! over a corpus ([`table3`]), the hand under both mappings ([`hand_error`]), the recordings against the limits of plausible marker data ([`marker_margins`]), the lowest feasible
 //! torque limit ([`limits`]), eq. 11 against the full model at speed ([`coriolis_speed`]), the
 //! method as printed against each repair ([`ablation`]), pushes ([`perturbation`]), the arm held still ([`hold`]), payload adaptation under a binding limit against the PSM not refitted ([`payload_refit`]), the imitation-
 //! torque trade-off ([`tradeoff`]), the optimising claim on a recording against weight 0 and the DMP
@@ -15,6 +15,7 @@ pub mod corpus_run;
 pub mod hand_error;
 pub mod hold;
 pub mod limits;
+pub mod marker_margins;
 pub mod optimising;
 pub mod payload_refit;
 pub mod perturbation;

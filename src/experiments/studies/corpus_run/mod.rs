@@ -19,7 +19,7 @@ use crate::closed_loop::RunOptions;
 use crate::correspondence::Mapping;
 use crate::demo::corpus::{part_of, Part};
 use crate::demo::derive::{derived_recording, Derivation};
-use crate::demo::uiprmd::ReadOptions;
+use crate::demo::recording::ReadOptions;
 use crate::error::ConfigError;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::run::case::{run_case, Case, RunSummary};

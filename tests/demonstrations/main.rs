@@ -6,11 +6,17 @@ use std::process::Command;
 
 use nalgebra::{Rotation3, Vector3};
 use psm::correspondence::{correspond, Options};
+use psm::demo::csv::{parse_csv, read_csv};
 use psm::demo::filter::{gradient, LowPass};
+use psm::demo::markers::fill_gaps;
+use psm::demo::recording::{self, ReadOptions};
 use psm::demo::synthetic::{min_jerk, ArmAngles, HumanArm, Motion, POUR_DWELL_S, POUR_TILT_DEG};
-use psm::demo::uiprmd::{self, fill_gaps, read_markers, ReadOptions, MARKERS};
-use psm::demo::{parse_csv, read_csv, Demonstration};
+use psm::demo::uiprmd::{read_markers, MARKERS};
+use psm::demo::Demonstration;
 use psm::robot::model::{Arm, Model};
+
+mod formats;
+mod implausible;
 
 fn vicon(name: &str) -> PathBuf {
     psm::demo::corpus::vicon(name)
@@ -108,9 +114,9 @@ fn gaps_are_filled_linearly_and_long_ones_refused() {
 #[test]
 fn torso_frame_removes_facing_and_leaning() {
     let src = vicon("m10_s02_e01_positions.txt.gz"); // also has CLAV lost for 0.48 s
-    let m = read_markers(&src).unwrap();
+    let m = read_markers(&src, 100.0).unwrap();
     let dir = tmpdir("torso");
-    let base = uiprmd::read(&src, &ReadOptions::default()).unwrap();
+    let base = recording::read(&src, &ReadOptions::default()).unwrap();
     let model = Model::yumi(base.arm).unwrap();
     let q0 = correspond(&model, &base, &Options::default()).q;
     for (k, rot) in
@@ -121,7 +127,7 @@ fn torso_frame_removes_facing_and_leaning() {
             m.tracks.iter().map(|tr| tr.iter().map(|p| p.map(|p| rot * p + shift)).collect()).collect();
         let path = dir.join(format!("moved{k}.txt"));
         write_uiprmd(&path, &moved);
-        let d = uiprmd::read(&path, &ReadOptions::default()).unwrap();
+        let d = recording::read(&path, &ReadOptions::default()).unwrap();
         for l in 0..d.len() {
             assert!(
                 (d.elbow[l] - base.elbow[l]).norm() < 1e-9 && (d.wrist[l] - base.wrist[l]).norm() < 1e-9,
@@ -133,17 +139,17 @@ fn torso_frame_removes_facing_and_leaning() {
         assert!(dq < 1e-6, "rotation {k}: Q moved by {dq} rad");
     }
     // In the lab frame the same turn does change the arm.
-    let lab = uiprmd::read(&src, &ReadOptions { frame: uiprmd::BodyFrame::Lab, ..Default::default() }).unwrap();
+    let lab = recording::read(&src, &ReadOptions { frame: recording::BodyFrame::Lab, ..Default::default() }).unwrap();
     assert!((lab.elbow[0] - base.elbow[0]).norm() > 0.01);
 }
 
 #[test]
 fn lost_markers_in_the_real_files_are_handled() {
     // STRN lost in every frame and LWRB too (the still arm): read with CLAV, right arm.
-    let d = uiprmd::read(&vicon("m10_s05_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon("m10_s05_e01_positions.txt.gz"), &ReadOptions::default()).unwrap();
     assert_eq!(d.arm, Arm::Right);
     // Taking the left arm there needs LWRB, lost throughout: a clear error.
-    let e = uiprmd::read(
+    let e = recording::read(
         &vicon("m10_s05_e01_positions.txt.gz"),
         &ReadOptions { arm: Some(Arm::Left), ..Default::default() },
     )
@@ -154,7 +160,7 @@ fn lost_markers_in_the_real_files_are_handled() {
 
 #[test]
 fn csv_round_trip_is_exact_and_keeps_the_arm() {
-    let d = uiprmd::read(&vicon("m10_s10_e02_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = recording::read(&vicon("m10_s10_e02_positions.txt.gz"), &ReadOptions::default()).unwrap();
     let path = tmpdir("csv").join("demo.csv");
     d.write_csv(&path).unwrap();
     let back = read_csv(&path, None).unwrap();
@@ -166,12 +172,17 @@ fn csv_round_trip_is_exact_and_keeps_the_arm() {
     // The hand's markers come back too, to the bit, under the optional columns.
     assert!(d.hand.is_some(), "the recording has WRA, WRB and FIN");
     assert_eq!(back.hand, d.hand);
-    assert!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap().ends_with(psm::demo::CSV_HAND_COLUMNS));
+    assert!(std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .nth(1)
+        .unwrap()
+        .ends_with(psm::demo::csv::CSV_HAND_COLUMNS));
     assert_eq!(read_csv(&path, Some(Arm::Right)).unwrap().arm, Arm::Right);
     // Without the hand, the file has the ten columns of old and reads without a hand.
     let arm_only = Demonstration { hand: None, ..d };
     arm_only.write_csv(&path).unwrap();
-    assert_eq!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap(), psm::demo::CSV_HEADER);
+    assert_eq!(std::fs::read_to_string(&path).unwrap().lines().nth(1).unwrap(), psm::demo::csv::CSV_HEADER);
     assert_eq!(read_csv(&path, None).unwrap().hand, None);
 }
 
@@ -295,7 +306,7 @@ fn bad_file(name: &str, text: &str, expect: &[&str]) {
 }
 
 fn uiprmd_text() -> String {
-    let m = read_markers(&vicon("m10_s01_e01_positions.txt.gz")).unwrap();
+    let m = read_markers(&vicon("m10_s01_e01_positions.txt.gz"), 100.0).unwrap();
     let path = tmpdir("text").join("x.txt");
     write_uiprmd(&path, &m.tracks);
     std::fs::read_to_string(path).unwrap()
@@ -344,7 +355,7 @@ fn bad_uiprmd_files_are_clear_errors() {
 
 #[test]
 fn bad_csv_files_are_clear_errors() {
-    let h = psm::demo::CSV_HEADER;
+    let h = psm::demo::csv::CSV_HEADER;
     let row = |t: f64| format!("{t},0,-0.2,1.4,0,-0.2,1.1,0.1,-0.2,0.9");
     let good: Vec<String> = (0..12).map(|i| row(i as f64 * 0.01)).collect();
     bad_file("empty.csv", "", &["empty.csv", "empty"]);
@@ -365,7 +376,7 @@ fn bad_csv_files_are_clear_errors() {
     bad_file("cols.csv", &format!("{h}\n{}\n0.5,1,2", good.join("\n")), &["line 14", "3 columns"]);
     bad_file("arm.csv", &format!("# arm: middle\n{h}\n{}", good.join("\n")), &["line 1", "middle"]);
     // The hand's columns: all nine or none; a wrist bar of no width is named with its frame.
-    let hh = format!("{h},{}", psm::demo::CSV_HAND_COLUMNS);
+    let hh = format!("{h},{}", psm::demo::csv::CSV_HAND_COLUMNS);
     let hand_row = |t: f64, width: f64| format!("{},0.03,{width},0.9,0.03,0,0.9,0.1,0.03,0.88", row(t));
     let with_hand: Vec<String> = (0..12).map(|i| hand_row(i as f64 * 0.01, 0.06)).collect();
     bad_file("hand-cols.csv", &format!("{hh}\n{}", good.join("\n")), &["line 2", "10 columns, expected 19"]);
