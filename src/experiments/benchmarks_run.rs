@@ -306,6 +306,13 @@ fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
     };
     r.ratio("closed_loop/psm_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("PSM"), Some((1.10, true)));
     r.ratio("closed_loop/dmp_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("DMP"), Some((1.10, true)));
+    r.ratio(
+        "plant/draws",
+        "plant/bare_mj_step_loops",
+        "plant",
+        "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs",
+        Some((1.20, true)),
+    );
     if let (Some((s, n)), Some(e)) = (simulated, r.est.get("closed_loop/psm_run").copied()) {
         notes.push(format!(
             "**Real time.** The PSM run simulates {s:.3} s ({n} steps of 1 ms) in {}: {:.0}x real time, {} per step.",
@@ -357,7 +364,11 @@ fn other_rows(r: &mut Report) {
     r.ratio("sweep/4-case payload sweep, 2 thread(s)", "sweep/4-case payload sweep, 1 thread(s)", "sweep", "a 4-case payload sweep (m10 s01 e01, imitation preset, 0 to 1.5 kg) on 2 threads, against 1 (ratio < 1: faster)", Some((1.0 / 1.8, true)));
 }
 
-/// The whole commands' section: `validate` and the scaption payload sweep, each timed once.
+/// Draws per case of the timed Monte Carlo over the corpus.
+const PLANT_TRIALS: usize = 5;
+
+/// The whole commands' section: `validate`, the Monte Carlo over the corpus and the scaption
+/// payload sweep, each timed once.
 fn commands_md() -> Result<String, ExperimentError> {
     let mut md = String::new();
     md.push_str("\n## Whole commands (wall time, timed by this command, one run each)\n\n| command | wall | goal | reached |\n|---|---|---|---|\n");
@@ -365,10 +376,29 @@ fn commands_md() -> Result<String, ExperimentError> {
     let validate_out = dir.join("validate");
     let v = wall("validate", &["--out", &validate_out.to_string_lossy()])?;
     md.push_str(&format!(
-        "| `cargo run --release --bin validate` (default run, corpus included) | {} | < 60 s | {} |\n",
+        "| `cargo run --release --bin validate` (default run, corpus included) | {} | < 30 s | {} |\n",
         time(v),
-        yes(v < 60.0)
+        yes(v < 30.0)
     ));
+    // The Monte Carlo at scale: every recording x 2 payloads x 5 draws x PSM and DMP.
+    let plant_out = dir.join("plant");
+    let recordings = crate::demo::corpus::vicon_files(None)?.len();
+    let runs = recordings * 2 * PLANT_TRIALS * 2;
+    let trials = PLANT_TRIALS.to_string();
+    let m = wall(
+        "validate",
+        &[
+            "--corpus",
+            "data/ui-prmd/vicon",
+            "--plant",
+            "yumi",
+            "--trials",
+            &trials,
+            "--out",
+            &plant_out.to_string_lossy(),
+        ],
+    )?;
+    md.push_str(&format!("| `validate --corpus data/ui-prmd/vicon --plant yumi --trials {PLANT_TRIALS}`: {runs} closed-loop runs on draws of the plant ({recordings} recordings x 0 and 1 kg x {PLANT_TRIALS} draws x PSM and DMP; the corpus's {} runs on the ideal plant besides) | {} | < 180 s | {} |\n", recordings * 2 * 2, time(m), yes(m < 180.0)));
     let sweep_out = dir.join("sweep");
     let s = wall(
         "sweep",

@@ -269,9 +269,20 @@ fn fold_fixed(tree: &Tree, chain_links: &[&str], path: &Path, spec: &ChainSpec) 
 
 /// The model read from a URDF: the parser builds the model, the model never reads a file.
 impl Model {
-    /// Reads one arm of the shipped YuMi URDF.
+    /// One arm of the shipped YuMi URDF, read once per process and copied after: every rig,
+    /// study and plant draw builds its models from it, and parsing the file each time cost more
+    /// than building MuJoCo's model (`examples/model_cost.rs`).
     pub fn yumi(arm: Arm) -> Result<Model, ModelError> {
-        Model::from_urdf_file(YUMI_URDF, &arm.chain())
+        static READ: [std::sync::OnceLock<Model>; 2] = [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+        let slot = &READ[match arm {
+            Arm::Right => 0,
+            Arm::Left => 1,
+        }];
+        if let Some(model) = slot.get() {
+            return Ok(model.clone());
+        }
+        let model = Model::from_urdf_file(YUMI_URDF, &arm.chain())?;
+        Ok(slot.get_or_init(|| model).clone())
     }
 
     /// Reads the chain `spec` of the URDF at `path`.

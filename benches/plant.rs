@@ -1,0 +1,83 @@
+//! The Monte Carlo of a plant at MuJoCo's speed: one case (the real scaption repetition m10 s01
+//! e01 at 1 kg), PSM fitted and DMP learned once on the controller's model, then run on
+//! [`DRAWS`] draws of the `yumi` plant as `validate --plant` runs them (each draw its own rigs,
+//! built from the draw; PSM and DMP each closed-loop on its own), against its physical limit in
+//! the same run: as many bare `mj_step` loops on the same drawn rigs, each run's recorded torques
+//! replayed as the controls (the same motions, nothing of ours). `cargo run --release --bin
+//! benchmarks` gives the ratio. Figures: results/benchmarks.md.
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use psm::closed_loop::{run, DmpPolicy, Plant, PsmPolicy, Rig, RunOptions};
+use psm::correspondence::{correspond, Options};
+use psm::demo::recording::{read, ReadOptions};
+use psm::dmp::{Dmp, DmpConfig};
+use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
+use psm::robot::model::{Model, Payload};
+
+/// Draws per iteration.
+const DRAWS: usize = 8;
+/// The plant's seed (`validate`'s default).
+const SEED: u64 = 0;
+
+fn bench(c: &mut Criterion) {
+    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
+    let d = read(&p, &ReadOptions::default()).unwrap();
+    let payload = Payload::new(1.0);
+    let model = Model::yumi(d.arm).unwrap().with_payload(payload).unwrap();
+    let cc = correspond(&model, &d, &Options::default());
+    let q: Vec<Vec<f64>> = cc.q.iter().map(|r| r.to_vec()).collect();
+    // Once per case: the fit and the DMP, on the controller's model.
+    let (psm, _) = fit(&model, &cc.t, &cc.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
+    let dmp = Dmp::fit(&cc.t, &q, DmpConfig::default());
+    let opts = RunOptions::default();
+    let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
+    let dmp_policy = || DmpPolicy { reference: reference.clone(), dt: 0.001, gains: (100.0, 20.0), tau: dmp.tau };
+    let psm_policy = || PsmPolicy { controller: psm.controller(), duration: d.duration() };
+    let (q0, qd0) = psm.start_state();
+    let (dq0, dqd0) = demo_start(&cc.t, &cc.q);
+    let plant = Plant::yumi();
+    let draws: Vec<_> = (0..DRAWS).map(|k| plant.draw(SEED, k)).collect();
+    let rig = |k: usize| Rig::drawn(d.arm, payload, None, &draws[k]).unwrap();
+    // Each draw: a rig per controller and its run, as the plant study does.
+    let draw_runs = || {
+        (0..DRAWS)
+            .map(|k| {
+                let psm_rec = run(&mut rig(k), &mut psm_policy(), &q0, &qd0, &opts);
+                let dmp_rec = run(&mut rig(k), &mut dmp_policy(), &dq0, &dqd0, &opts);
+                (psm_rec, dmp_rec)
+            })
+            .collect::<Vec<_>>()
+    };
+    // The baseline's controls: the runs' own torques, on rigs of the same draws.
+    let recorded = draw_runs();
+    let steps: usize = recorded.iter().map(|(a, b)| a.t.len() + b.t.len() - 2).sum();
+    eprintln!("plant/draws: {DRAWS} draws, {steps} steps in all");
+    let mut rigs: Vec<Rig> = (0..DRAWS).map(rig).collect();
+
+    let mut g = c.benchmark_group("plant");
+    g.sample_size(10);
+    g.bench_function("draws", |b| b.iter(|| black_box(draw_runs().len())));
+    g.bench_function("bare_mj_step_loops", |b| {
+        b.iter(|| {
+            for (rig, (psm_rec, dmp_rec)) in rigs.iter_mut().zip(&recorded) {
+                let arm = rig.arm;
+                for (rec, q0, qd0) in [(psm_rec, &q0, &qd0), (dmp_rec, &dq0, &dqd0)] {
+                    rig.sim.data.reset_keyframe(0).unwrap();
+                    rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
+                    for tau in &rec.tau[..rec.t.len() - 1] {
+                        rig.sim.set_arm_ctrl(arm, tau).unwrap();
+                        rig.sim.data.step();
+                    }
+                }
+            }
+            black_box(rigs[0].sim.data.qpos()[0])
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(8));
+    targets = bench
+}
+criterion_main!(benches);
