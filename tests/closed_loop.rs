@@ -170,7 +170,7 @@ fn mcap_output_reads_back() {
 #[test]
 fn path_error_is_time_free() {
     use nalgebra::Vector2;
-    use psm::closed_loop::metrics::distance_to_polyline;
+    use psm::closed_loop::polyline::distance_to_polyline;
     use psm::closed_loop::Record;
     let square = [Vector2::new(0.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(1.0, 1.0)];
     assert!((distance_to_polyline(&Vector2::new(0.5, 0.3), &square) - 0.3).abs() < 1e-15);
@@ -207,6 +207,34 @@ fn path_error_is_time_free() {
 }
 
 /// The jerk figure does not depend on the simulator's step: the same PSM run at 1 and 2 kHz.
+/// The pruned polyline search gives the brute force's distance bit for bit: the path is one real
+/// repetition's joint angles (m10 s01 e01 on the robot), the points another repetition's
+/// (m10 s01 e02) and the path's own vertices and midpoints, queried in order and backwards.
+#[test]
+fn the_pruned_path_distance_is_the_brute_force_one() {
+    use psm::closed_loop::polyline::{distance_to_polyline, Polyline};
+    use psm::robot::Vec7;
+    let q = |name: &str| {
+        let d = common::recording(name);
+        let model = psm::Model::yumi(d.arm).unwrap();
+        psm::correspondence::correspond(&model, &d, &Default::default()).q
+    };
+    let path: Vec<Vec7> = q("m10_s01_e01_positions.txt.gz").iter().map(|r| Vec7::from(*r)).collect();
+    let mut points: Vec<Vec7> = q("m10_s01_e02_positions.txt.gz").iter().map(|r| Vec7::from(*r)).collect();
+    points.extend(path.windows(2).flat_map(|w| [w[0], (w[0] + w[1]) / 2.0]));
+    assert!(path.len() > 100 && points.len() > 400, "{} {}", path.len(), points.len());
+    let mut fast = Polyline::new(path.clone());
+    for p in points.iter().chain(points.iter().rev()) {
+        let (a, b) = (fast.distance(p), distance_to_polyline(p, &path));
+        assert_eq!(a.to_bits(), b.to_bits(), "{a} against {b}");
+    }
+    // One point, and a point query far from the path.
+    let mut single = Polyline::new(vec![path[0]]);
+    assert_eq!(single.distance(&path[5]), (path[5] - path[0]).norm());
+    let far = Vec7::repeat(10.0);
+    assert_eq!(fast.distance(&far).to_bits(), distance_to_polyline(&far, &path).to_bits());
+}
+
 #[test]
 fn jerk_rms_does_not_depend_on_the_step() {
     let d = scaption();

@@ -4,7 +4,7 @@
 //! properties of the controller (recovery, braking, serialisation).
 
 use nalgebra::SVector;
-use psm::closed_loop::metrics::distance_to_polyline;
+use psm::closed_loop::polyline::distance_to_polyline;
 use psm::correspondence::{correspond, Options};
 use psm::demo::recording::{read, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};

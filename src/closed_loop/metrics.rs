@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::polyline::Polyline;
 use super::Record;
 use crate::robot::fk::payload_position;
 use crate::robot::rnea::gravity;
@@ -167,9 +168,8 @@ pub fn metrics(
         tracking(rec, t_demo, q_demo, dt, &achievable, &mut ee);
     // The path errors over the motion, or until the goal is reached when that is later.
     let path_end = time_to_goal.map_or(n, |t| ((t / dt).round() as usize + 1).max(motion_end).min(n));
-    let (path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m) =
-        path_errors(&rec.q[..path_end], q_demo, &mut ee);
-    let window_path_error_mean_rad = path_errors(&rec.q[..motion_end], q_demo, &mut ee).0;
+    let ((path_error_mean_rad, path_error_max_rad, ee_path_error_mean_m), window_path_error_mean_rad) =
+        path_errors(&rec.q[..path_end], motion_end, q_demo, &mut ee);
     let first_arrival = (0..n).find(|&k| err(k) < ARRIVAL_TOL_RAD);
     let overshoot_rad = first_arrival.map_or(0.0, |a| (a..n).map(err).fold(0.0, f64::max));
     let mut data = Data::new(model);
@@ -320,35 +320,24 @@ fn tracking_by_time(rec: &Record, at: &[f64], q_demo: &[[f64; 7]], dt: f64, ee: 
     ((joint_sq / (7 * at.len()) as f64).sqrt(), joint_max, (ee_sq / at.len() as f64).sqrt())
 }
 
-/// Distance from `p` to the polyline through `path` (Euclidean, in the points' own space).
-pub fn distance_to_polyline<const N: usize>(p: &nalgebra::SVector<f64, N>, path: &[nalgebra::SVector<f64, N>]) -> f64 {
-    if path.len() == 1 {
-        return (p - path[0]).norm();
-    }
-    path.windows(2)
-        .map(|w| {
-            let d = w[1] - w[0];
-            let len2 = d.norm_squared();
-            let s = if len2 > 0.0 { ((p - w[0]).dot(&d) / len2).clamp(0.0, 1.0) } else { 0.0 };
-            (p - (w[0] + d * s)).norm()
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
-/// Time-free path errors of the executed joint angles `q` against the demonstrated `q_demo`:
-/// mean and max joint-space distance [rad], mean end-effector distance [m].
-fn path_errors(q: &[[f64; 7]], q_demo: &[[f64; 7]], ee: &mut EndEffector) -> (f64, f64, f64) {
-    let joint_path: Vec<Vec7> = q_demo.iter().map(|r| Vec7::from(*r)).collect();
-    let ee_path: Vec<Vector3<f64>> = q_demo.iter().map(|r| ee.at(r)).collect();
-    let (mut sum, mut max, mut ee_sum) = (0.0, 0.0f64, 0.0);
-    for r in q {
-        let d = distance_to_polyline(&Vec7::from(*r), &joint_path);
+/// Time-free path errors of the executed joint angles `q` against the demonstrated `q_demo`,
+/// over all of `q` and over its first `window` steps: mean and max joint-space distance [rad],
+/// mean end-effector distance [m]; and the mean joint-space distance over the window [rad].
+fn path_errors(q: &[[f64; 7]], window: usize, q_demo: &[[f64; 7]], ee: &mut EndEffector) -> ((f64, f64, f64), f64) {
+    let mut joint_path = Polyline::new(q_demo.iter().map(|r| Vec7::from(*r)).collect());
+    let mut ee_path = Polyline::new(q_demo.iter().map(|r| ee.at(r)).collect());
+    let (mut sum, mut max, mut ee_sum, mut window_sum) = (0.0, 0.0f64, 0.0, 0.0);
+    for (k, r) in q.iter().enumerate() {
+        let d = joint_path.distance(&Vec7::from(*r));
         sum += d;
         max = max.max(d);
-        ee_sum += distance_to_polyline(&ee.at(r), &ee_path);
+        ee_sum += ee_path.distance(&ee.at(r));
+        if k + 1 == window {
+            window_sum = sum;
+        }
     }
     let n = q.len().max(1) as f64;
-    (sum / n, max, ee_sum / n)
+    ((sum / n, max, ee_sum / n), window_sum / window.max(1) as f64)
 }
 
 /// RMS of the commanded jerk: the accelerations `qdd` (one per step of `dt` [s]) averaged over

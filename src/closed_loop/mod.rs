@@ -5,7 +5,8 @@
 //! The motors clamp at their limits and every clamp is counted. The same law for PSM and DMP, so
 //! the comparison is fair. The other arm is held at its home pose (gravity compensation and PD).
 //!
-//! Files: [`policy`] (what runs), [`torque`] (the law), [`metrics`] (a run's figures); here the
+//! Files: [`policy`] (what runs), [`torque`] (the law), [`metrics`] (a run's figures, its path
+//! error through [`polyline`]); here the
 //! rig and the loop. Uses `robot`, `mujoco`, `phase_space::policy`, `dmp`.
 use serde::Serialize;
 
@@ -15,6 +16,7 @@ pub mod metric_cells;
 pub mod metrics;
 pub mod plant;
 pub mod policy;
+pub mod polyline;
 pub mod rig;
 pub mod torque;
 
