@@ -3,8 +3,11 @@
 //! [`DRAWS`] draws of the `yumi` plant as `validate --plant` runs them (each draw its own rigs,
 //! built from the draw; PSM and DMP each closed-loop on its own), against its physical limit in
 //! the same run: as many bare `mj_step` loops on the same drawn rigs, each run's recorded torques
-//! replayed as the controls (the same motions, nothing of ours). `cargo run --release --bin
-//! benchmarks` gives the ratio. Figures: results/benchmarks.md.
+//! replayed as the controls (the same motions, nothing of ours). The ratio is taken from
+//! interleaved pairs and written to `target/criterion/plant/interleaved.json` for `cargo run
+//! --release --bin benchmarks`; criterion times both apart as well. Figures: results/benchmarks.md.
+use std::time::Instant;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{run, DmpPolicy, Plant, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
@@ -17,6 +20,8 @@ use psm::robot::model::{Model, Payload};
 const DRAWS: usize = 8;
 /// The plant's seed (`validate`'s default).
 const SEED: u64 = 0;
+/// Interleaved (draws, bare loops) pairs timed for the ratio.
+const PAIRS: usize = 9;
 
 fn bench(c: &mut Criterion) {
     let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
@@ -52,26 +57,46 @@ fn bench(c: &mut Criterion) {
     let steps: usize = recorded.iter().map(|(a, b)| a.t.len() + b.t.len() - 2).sum();
     eprintln!("plant/draws: {DRAWS} draws, {steps} steps in all");
     let mut rigs: Vec<Rig> = (0..DRAWS).map(rig).collect();
+    let mut bare = || {
+        for (rig, (psm_rec, dmp_rec)) in rigs.iter_mut().zip(&recorded) {
+            let arm = rig.arm;
+            for (rec, q0, qd0) in [(psm_rec, &q0, &qd0), (dmp_rec, &dq0, &dqd0)] {
+                rig.sim.data.reset_keyframe(0).unwrap();
+                rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
+                for tau in &rec.tau[..rec.t.len() - 1] {
+                    rig.sim.set_arm_ctrl(arm, tau).unwrap();
+                    rig.sim.data.step();
+                }
+            }
+        }
+        black_box(rigs[0].sim.data.qpos()[0])
+    };
+
+    // The ratio from interleaved pairs (the draws, then the bare loops, PAIRS times): each pair
+    // sees the same state of the machine, so a slow spell of a shared machine does not fall on
+    // one side only, as it can between criterion's two measurements below.
+    let ratios: Vec<f64> = (0..PAIRS)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(draw_runs().len());
+            let draws_s = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            bare();
+            draws_s / t.elapsed().as_secs_f64()
+        })
+        .collect();
+    let mut sorted = ratios.clone();
+    sorted.sort_by(f64::total_cmp);
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/criterion/plant");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = serde_json::json!({ "pairs": PAIRS, "draws": DRAWS, "steps": steps, "median_ratio": sorted[PAIRS / 2], "ratios": ratios });
+    std::fs::write(dir.join("interleaved.json"), format!("{json}\n")).unwrap();
+    eprintln!("plant/draws against its bare loops, {PAIRS} interleaved pairs: median ratio {:.3}", sorted[PAIRS / 2]);
 
     let mut g = c.benchmark_group("plant");
     g.sample_size(10);
     g.bench_function("draws", |b| b.iter(|| black_box(draw_runs().len())));
-    g.bench_function("bare_mj_step_loops", |b| {
-        b.iter(|| {
-            for (rig, (psm_rec, dmp_rec)) in rigs.iter_mut().zip(&recorded) {
-                let arm = rig.arm;
-                for (rec, q0, qd0) in [(psm_rec, &q0, &qd0), (dmp_rec, &dq0, &dqd0)] {
-                    rig.sim.data.reset_keyframe(0).unwrap();
-                    rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
-                    for tau in &rec.tau[..rec.t.len() - 1] {
-                        rig.sim.set_arm_ctrl(arm, tau).unwrap();
-                        rig.sim.data.step();
-                    }
-                }
-            }
-            black_box(rigs[0].sim.data.qpos()[0])
-        })
-    });
+    g.bench_function("bare_mj_step_loops", |b| b.iter(&mut bare));
     g.finish();
 }
 

@@ -306,13 +306,7 @@ fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
     };
     r.ratio("closed_loop/psm_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("PSM"), Some((1.10, true)));
     r.ratio("closed_loop/dmp_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("DMP"), Some((1.10, true)));
-    r.ratio(
-        "plant/draws",
-        "plant/bare_mj_step_loops",
-        "plant",
-        "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs",
-        Some((1.20, true)),
-    );
+    plant_row(r, criterion);
     if let (Some((s, n)), Some(e)) = (simulated, r.est.get("closed_loop/psm_run").copied()) {
         notes.push(format!(
             "**Real time.** The PSM run simulates {s:.3} s ({n} steps of 1 ms) in {}: {:.0}x real time, {} per step.",
@@ -320,6 +314,39 @@ fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
             s / e.median,
             time(e.median / n as f64)
         ));
+    }
+}
+
+/// The Monte Carlo of a plant against its bare loops: criterion's two medians, and the ratio of
+/// the interleaved pairs the bench timed (`target/criterion/plant/interleaved.json`).
+fn plant_row(r: &mut Report, criterion: &Path) {
+    let what = "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs";
+    let (draws, bare) = (r.get("plant/draws", "plant"), r.get("plant/bare_mj_step_loops", "plant"));
+    let pairs = std::fs::read_to_string(criterion.join("plant/interleaved.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok());
+    let ratios: Option<Vec<f64>> =
+        pairs.as_ref().and_then(|v| v["ratios"].as_array()?.iter().map(|x| x.as_f64()).collect());
+    if let (Some(d), Some(b), Some(ratios)) = (draws, bare, ratios.filter(|r| !r.is_empty())) {
+        let mut sorted = ratios.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        r.row([
+            format!("`plant/draws`: {what}"),
+            with_interval(&d),
+            format!("`plant/bare_mj_step_loops`: {}", with_interval(&b)),
+            format!(
+                "{median:.3} (median of {} interleaved pairs, {:.3} .. {:.3}; criterion's medians {:.3})",
+                sorted.len(),
+                sorted[0],
+                sorted[sorted.len() - 1],
+                d.median / b.median
+            ),
+            "<= 1.200".into(),
+            yes(median <= 1.2),
+        ]);
+    } else if draws.is_some() && bare.is_some() {
+        r.missing.push("`plant/interleaved.json` (`cargo bench --bench plant`)".into());
     }
 }
 
