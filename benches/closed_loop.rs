@@ -5,24 +5,15 @@
 //! step count, from the run's own record, are written to
 //! `target/criterion/closed_loop/simulated.json` for `cargo run --release --bin benchmarks`.
 //! Figures: results/benchmarks.md.
+mod common;
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{run, DmpPolicy, PsmPolicy, Rig, RunOptions};
-use psm::correspondence::{correspond, Options};
-use psm::demo::recording::{read, ReadOptions};
-use psm::dmp::{Dmp, DmpConfig};
-use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
-use psm::robot::model::{Model, Payload};
+use psm::phase_space::policy::rollout::demo_start;
 
 fn bench(c: &mut Criterion) {
-    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
-    let d = read(&p, &ReadOptions::default()).unwrap();
-    let payload = Payload::new(1.0);
-    let model = Model::yumi(d.arm).unwrap().with_payload(payload).unwrap();
-    let cc = correspond(&model, &d, &Options::default());
-    let q: Vec<Vec<f64>> = cc.q.iter().map(|r| r.to_vec()).collect();
-    let (psm, _) = fit(&model, &cc.t, &cc.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
+    let common::ScaptionCase { demo: d, payload, t, q: cq, psm, dmp } = common::scaption_case(1.0);
     let opts = RunOptions::default();
-    let dmp = Dmp::fit(&cc.t, &q, DmpConfig::default());
     let mut rig = Rig::yumi(d.arm, payload).unwrap();
     let (q0, qd0) = psm.start_state();
     let psm_policy = || PsmPolicy { controller: psm.controller(), duration: d.duration() };
@@ -39,7 +30,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10);
     g.bench_function("psm_run", |b| b.iter(|| black_box(run(&mut rig, &mut psm_policy(), &q0, &qd0, &opts).t.len())));
-    let (dq0, dqd0) = demo_start(&cc.t, &cc.q);
+    let (dq0, dqd0) = demo_start(&t, &cq);
     let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
     g.bench_function("dmp_run", |b| {
         b.iter(|| {

@@ -10,11 +10,9 @@ use std::time::Instant;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use psm::closed_loop::{run, DmpPolicy, Plant, PsmPolicy, Rig, RunOptions};
-use psm::correspondence::{correspond, Options};
-use psm::demo::recording::{read, ReadOptions};
-use psm::dmp::{Dmp, DmpConfig};
-use psm::phase_space::{config::PsmConfig, fit::algorithm2::fit, policy::rollout::demo_start};
-use psm::robot::model::{Model, Payload};
+use psm::phase_space::policy::rollout::demo_start;
+
+mod common;
 
 /// Draws per iteration.
 const DRAWS: usize = 8;
@@ -24,21 +22,14 @@ const SEED: u64 = 0;
 const PAIRS: usize = 9;
 
 fn bench(c: &mut Criterion) {
-    let p = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
-    let d = read(&p, &ReadOptions::default()).unwrap();
-    let payload = Payload::new(1.0);
-    let model = Model::yumi(d.arm).unwrap().with_payload(payload).unwrap();
-    let cc = correspond(&model, &d, &Options::default());
-    let q: Vec<Vec<f64>> = cc.q.iter().map(|r| r.to_vec()).collect();
     // Once per case: the fit and the DMP, on the controller's model.
-    let (psm, _) = fit(&model, &cc.t, &cc.q, &PsmConfig::scaption().with_payload(1.0)).unwrap();
-    let dmp = Dmp::fit(&cc.t, &q, DmpConfig::default());
+    let common::ScaptionCase { demo: d, payload, t, q: cq, psm, dmp } = common::scaption_case(1.0);
     let opts = RunOptions::default();
     let reference = dmp.reproduce(0.001, dmp.tau + opts.settle_s + 0.01);
     let dmp_policy = || DmpPolicy { reference: reference.clone(), dt: 0.001, gains: (100.0, 20.0), tau: dmp.tau };
     let psm_policy = || PsmPolicy { controller: psm.controller(), duration: d.duration() };
     let (q0, qd0) = psm.start_state();
-    let (dq0, dqd0) = demo_start(&cc.t, &cc.q);
+    let (dq0, dqd0) = demo_start(&t, &cq);
     let plant = Plant::yumi();
     let draws: Vec<_> = (0..DRAWS).map(|k| plant.draw(SEED, k)).collect();
     let rig = |k: usize| Rig::drawn(d.arm, payload, None, &draws[k]).unwrap();
