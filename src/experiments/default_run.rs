@@ -44,9 +44,14 @@ pub fn paper_experiments(
         })
         .collect::<Result<_, _>>()?;
     let mut rows: Vec<RunSummary> = per_case.into_iter().flatten().collect();
+    // Each calibration is a bisection, one probe after another: the two side by side.
+    let files = [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")];
+    let calibrated: Vec<limits::Calibrated> = files
+        .par_iter()
+        .map(|(motion, _)| calibrated_case(paper::plain_1kg(cases, motion)?, &rows, &opts))
+        .collect::<Result<_, _>>()?;
     let mut calibrations = Vec::new();
-    for (motion, file) in [("scaption", "calibrated_limit.json"), ("pour", "calibrated_limit_pour.json")] {
-        let c = calibrated_case(paper::plain_1kg(cases, motion)?, &rows, &opts)?;
+    for ((_, file), c) in files.iter().zip(calibrated) {
         write(&out.join(file), &serde_json::to_string_pretty(&c).expect("serialisable"))?;
         // The files of the runs at the calibrated limit (the probes write none).
         write_case(out, c.case(), &c.runs)?;
@@ -186,20 +191,27 @@ pub struct DefaultRun<'a> {
 /// terminal; the checks of all, and the corpus run's reports.
 pub fn default_run(spec: &DefaultRun) -> Result<(Vec<CheckResult>, CorpusReports), ExperimentError> {
     std::fs::create_dir_all(spec.out).map_err(ExperimentError::write(spec.out))?;
-    let mut results = model_checks(spec.states, spec.seed)?;
-    results.extend(super::run::checks::fit_checks());
+    // The model checks run one after another; the fits' checks beside them fill the other core.
+    let (model, fits) = rayon::join(|| model_checks(spec.states, spec.seed), super::run::checks::fit_checks);
+    let mut results = model?;
+    results.extend(fits);
     let cases = paper::paper_cases()?;
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("MuJoCo experiments");
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed}").expect("valid template"),
     );
-    let experiments = paper_experiments(&cases, spec.out, spec.docs, &|| bar.inc(1));
+    // The corpus does not need the paper's cases: both at once, so that the calibrations'
+    // bisections (a probe after another) leave no core idle.
+    let (experiments, corpus) = rayon::join(
+        || paper_experiments(&cases, spec.out, spec.docs, &|| bar.inc(1)),
+        || corpus_reports(&[crate::demo::corpus::vicon_dir()], &spec.corpus, &spec.out.join("corpus")),
+    );
     bar.finish_and_clear();
     let (checks, calibrated) = experiments?;
+    let corpus = corpus?;
     results.extend(checks);
     let all: Vec<Case> = cases.into_iter().chain(calibrated).collect();
     let plant_table = plant_reports(&all, &spec.plant, &spec.out.join("plant"))?;
-    let corpus = corpus_reports(&[crate::demo::corpus::vicon_dir()], &spec.corpus, &spec.out.join("corpus"))?;
     results.extend(corpus.checks.iter().cloned());
     let blocks = [
         DocBlock { name: "corpus-figures", docs: &["docs/results.md"], text: corpus.figures.clone() },

@@ -9,9 +9,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
-use std::time::Instant;
 
 use super::error::ExperimentError;
+
+mod commands;
 
 /// One criterion estimate: the median [s] and its 95% interval.
 #[derive(Clone, Copy)]
@@ -61,7 +62,7 @@ fn estimates(root: &Path) -> Result<BTreeMap<String, Estimate>, ExperimentError>
 }
 
 /// A duration in the unit that suits it.
-fn time(s: f64) -> String {
+pub(crate) fn time(s: f64) -> String {
     if s >= 1.0 {
         format!("{s:.2} s")
     } else if s >= 1e-3 {
@@ -129,7 +130,7 @@ impl Report {
     }
 }
 
-fn yes(b: bool) -> String {
+pub(crate) fn yes(b: bool) -> String {
     if b {
         "yes".into()
     } else {
@@ -163,22 +164,6 @@ fn machine() -> String {
     format!("{cpu}, {cores} cores, {mem}; {rustc}, release profile; MuJoCo 3.17.0")
 }
 
-/// Wall time of a command of this repository's release build [s], or the error.
-fn wall(bin: &str, args: &[&str]) -> Result<f64, ExperimentError> {
-    let command = format!("{bin} {}", args.join(" "));
-    let failed = |message: String| ExperimentError::Command { command: command.clone(), message };
-    let exe = std::env::current_exe().map_err(|e| failed(e.to_string()))?.with_file_name(bin);
-    let start = Instant::now();
-    let out = Command::new(&exe)
-        .args(args)
-        .output()
-        .map_err(|e| failed(format!("{}: {e} (build it: cargo build --release)", exe.display())))?;
-    if !out.status.success() {
-        return Err(failed(String::from_utf8_lossy(&out.stderr).into_owned()));
-    }
-    Ok(start.elapsed().as_secs_f64())
-}
-
 /// results/benchmarks.md's text from criterion's output under `criterion` and, with `commands`,
 /// the wall time of the default `validate` and of the scaption payload sweep, timed here.
 pub fn benchmarks_md(criterion: &Path, commands: bool) -> Result<String, ExperimentError> {
@@ -199,7 +184,7 @@ pub fn benchmarks_md(criterion: &Path, commands: bool) -> Result<String, Experim
         md.push_str(&format!("| {} |\n", row.join(" | ")));
     }
     if commands {
-        md.push_str(&commands_md()?);
+        md.push_str(&commands::commands_md()?);
     }
     if !notes.is_empty() {
         md.push('\n');
@@ -304,8 +289,10 @@ fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
         None => format!("a whole closed-loop run in MuJoCo, {ctl} (simulated time not recorded: rerun `cargo bench --bench closed_loop`)"),
     }
     };
-    r.ratio("closed_loop/psm_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("PSM"), Some((1.10, true)));
-    r.ratio("closed_loop/dmp_run", "closed_loop/bare_mj_step_loop", "closed_loop", &what("DMP"), Some((1.10, true)));
+    for (id, key, ctl) in [("closed_loop/psm_run", "psm_ratios", "PSM"), ("closed_loop/dmp_run", "dmp_ratios", "DMP")] {
+        let ratios = interleaved(criterion, "closed_loop/interleaved.json", key);
+        interleaved_row(r, (id, "closed_loop/bare_mj_step_loop"), "closed_loop", &what(ctl), ratios, 1.10);
+    }
     plant_row(r, criterion);
     if let (Some((s, n)), Some(e)) = (simulated, r.est.get("closed_loop/psm_run").copied()) {
         notes.push(format!(
@@ -317,37 +304,46 @@ fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
     }
 }
 
-/// The Monte Carlo of a plant against its bare loops: criterion's two medians, and the ratio of
-/// the interleaved pairs the bench timed (`target/criterion/plant/interleaved.json`).
+/// The ratios a bench timed in interleaved runs (`key` of `target/criterion/<file>`), or none.
+fn interleaved(criterion: &Path, file: &str, key: &str) -> Option<Vec<f64>> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(criterion.join(file)).ok()?).ok()?;
+    let ratios: Vec<f64> = v[key].as_array()?.iter().map(|x| x.as_f64()).collect::<Option<_>>()?;
+    (!ratios.is_empty()).then_some(ratios)
+}
+
+/// A figure against its baseline with the ratio of interleaved runs (their median and range; the
+/// ratio of criterion's two medians beside it) against `goal` (the ratio must not exceed it).
+/// Without the interleaved ratios it is reported missing, with the bench that writes them.
+fn interleaved_row(r: &mut Report, ids: (&str, &str), bench: &str, what: &str, ratios: Option<Vec<f64>>, goal: f64) {
+    let (id, base) = ids;
+    let (Some(e), Some(b)) = (r.get(id, bench), r.get(base, bench)) else { return };
+    let Some(mut sorted) = ratios else {
+        r.missing.push(format!("interleaved ratios of `{id}` (`cargo bench --bench {bench}`)"));
+        return;
+    };
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    r.row([
+        format!("`{id}`: {what}"),
+        with_interval(&e),
+        format!("`{base}`: {}", with_interval(&b)),
+        format!(
+            "{median:.3} (median of {} interleaved runs, {:.3} .. {:.3}; criterion's medians {:.3})",
+            sorted.len(),
+            sorted[0],
+            sorted[sorted.len() - 1],
+            e.median / b.median
+        ),
+        format!("<= {goal:.3}"),
+        yes(median <= goal),
+    ]);
+}
+
+/// The Monte Carlo of a plant against its bare loops (`target/criterion/plant/interleaved.json`).
 fn plant_row(r: &mut Report, criterion: &Path) {
     let what = "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs";
-    let (draws, bare) = (r.get("plant/draws", "plant"), r.get("plant/bare_mj_step_loops", "plant"));
-    let pairs = std::fs::read_to_string(criterion.join("plant/interleaved.json"))
-        .ok()
-        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok());
-    let ratios: Option<Vec<f64>> =
-        pairs.as_ref().and_then(|v| v["ratios"].as_array()?.iter().map(|x| x.as_f64()).collect());
-    if let (Some(d), Some(b), Some(ratios)) = (draws, bare, ratios.filter(|r| !r.is_empty())) {
-        let mut sorted = ratios.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = sorted[sorted.len() / 2];
-        r.row([
-            format!("`plant/draws`: {what}"),
-            with_interval(&d),
-            format!("`plant/bare_mj_step_loops`: {}", with_interval(&b)),
-            format!(
-                "{median:.3} (median of {} interleaved pairs, {:.3} .. {:.3}; criterion's medians {:.3})",
-                sorted.len(),
-                sorted[0],
-                sorted[sorted.len() - 1],
-                d.median / b.median
-            ),
-            "<= 1.200".into(),
-            yes(median <= 1.2),
-        ]);
-    } else if draws.is_some() && bare.is_some() {
-        r.missing.push("`plant/interleaved.json` (`cargo bench --bench plant`)".into());
-    }
+    let ratios = interleaved(criterion, "plant/interleaved.json", "ratios");
+    interleaved_row(r, ("plant/draws", "plant/bare_mj_step_loops"), "plant", what, ratios, 1.2);
 }
 
 /// The control step, the dynamics, the correspondence and the sweep against their baselines.
@@ -389,60 +385,4 @@ fn other_rows(r: &mut Report) {
         None,
     );
     r.ratio("sweep/4-case payload sweep, 2 thread(s)", "sweep/4-case payload sweep, 1 thread(s)", "sweep", "a 4-case payload sweep (m10 s01 e01, imitation preset, 0 to 1.5 kg) on 2 threads, against 1 (ratio < 1: faster)", Some((1.0 / 1.8, true)));
-}
-
-/// Draws per case of the timed Monte Carlo over the corpus.
-const PLANT_TRIALS: usize = 5;
-
-/// The whole commands' section: `validate`, the Monte Carlo over the corpus and the scaption
-/// payload sweep, each timed once.
-fn commands_md() -> Result<String, ExperimentError> {
-    let mut md = String::new();
-    md.push_str("\n## Whole commands (wall time, timed by this command, one run each)\n\n| command | wall | goal | reached |\n|---|---|---|---|\n");
-    let dir = std::env::temp_dir().join(format!("psm-benchmarks-{}", std::process::id()));
-    let validate_out = dir.join("validate");
-    let v = wall("validate", &["--out", &validate_out.to_string_lossy()])?;
-    md.push_str(&format!(
-        "| `cargo run --release --bin validate` (default run, corpus included) | {} | < 30 s | {} |\n",
-        time(v),
-        yes(v < 30.0)
-    ));
-    // The Monte Carlo at scale: every recording x 2 payloads x 5 draws x PSM and DMP.
-    let plant_out = dir.join("plant");
-    let recordings = crate::demo::corpus::vicon_files(None)?.len();
-    let runs = recordings * 2 * PLANT_TRIALS * 2;
-    let trials = PLANT_TRIALS.to_string();
-    let m = wall(
-        "validate",
-        &[
-            "--corpus",
-            "data/ui-prmd/vicon",
-            "--plant",
-            "yumi",
-            "--trials",
-            &trials,
-            "--out",
-            &plant_out.to_string_lossy(),
-        ],
-    )?;
-    md.push_str(&format!("| `validate --corpus data/ui-prmd/vicon --plant yumi --trials {PLANT_TRIALS}`: {runs} closed-loop runs on draws of the plant ({recordings} recordings x 0 and 1 kg x {PLANT_TRIALS} draws x PSM and DMP; the corpus's {} runs on the ideal plant besides) | {} | < 180 s | {} |\n", recordings * 2 * 2, time(m), yes(m < 180.0)));
-    let sweep_out = dir.join("sweep");
-    let s = wall(
-        "sweep",
-        &[
-            "--motion",
-            "scaption",
-            "--demo",
-            "data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz",
-            "--payload",
-            "0:1:0.1",
-            "--torque-limit",
-            "16",
-            "--out",
-            &sweep_out.to_string_lossy(),
-        ],
-    )?;
-    md.push_str(&format!("| `sweep --motion scaption --demo m10_s01_e01 --payload 0:1:0.1 --torque-limit 16` (11 cases, {} threads) | {} | < 15 s | {} |\n", std::thread::available_parallelism().map_or(0, |n| n.get()), time(s), yes(s < 15.0)));
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(md)
 }
