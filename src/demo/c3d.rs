@@ -7,18 +7,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::demo::markers::Markers;
+use crate::demo::markers::{metres_per, Markers};
 use crate::error::DemoError;
-
-/// Metres per unit of a C3D or TRC file's unit string (`mm`, `cm`, `m`; case-insensitive).
-pub fn metres_per(units: &str) -> Option<f64> {
-    match units.trim().to_ascii_lowercase().as_str() {
-        "mm" => Some(0.001),
-        "cm" => Some(0.01),
-        "m" => Some(1.0),
-        _ => None,
-    }
-}
 
 /// Reads the marker tracks of a C3D file.
 pub fn read_markers(path: &Path) -> Result<Markers, DemoError> {

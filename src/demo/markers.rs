@@ -1,8 +1,8 @@
 //! Labelled marker tracks, as every motion-capture reader produces them ([`Markers`]: UI-PRMD
 //! text, C3D, TRC), and which label carries each marker the correspondence needs ([`MarkerSet`]:
-//! Plug-in Gait's names by default, `--markers role=LABEL,...` for any other set). Gap filling
-//! ([`fill_gaps`]), the moving arm ([`wrist_travel`]) and the thorax frame ([`torso_frames`])
-//! work on them.
+//! Plug-in Gait's names by default, `--markers role=LABEL,...` for any other set), and the files'
+//! units ([`metres_per`]). Gap filling ([`fill_gaps`]), the moving arm ([`wrist_travel`]) and the
+//! thorax frame ([`torso_frames`]) work on them.
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
@@ -27,9 +27,13 @@ pub struct Markers {
 }
 
 impl Markers {
+    /// The index of the track labelled `label`, if the file has one.
+    pub fn index(&self, label: &str) -> Option<usize> {
+        self.labels.iter().position(|l| l == label)
+    }
     /// The track labelled `label`, if the file has one.
     pub fn track(&self, label: &str) -> Option<&[Option<Vector3<f64>>]> {
-        self.labels.iter().position(|l| l == label).map(|k| &self.tracks[k][..])
+        self.index(label).map(|k| &self.tracks[k][..])
     }
     /// Number of frames.
     pub fn frames(&self) -> usize {
@@ -63,6 +67,22 @@ pub struct ArmLabels {
 }
 
 impl ArmLabels {
+    /// The labels of the arm's markers: shoulder, elbow, the wrist bar's two ends and, if
+    /// named, the finger.
+    pub fn all(&self) -> Vec<&str> {
+        [
+            Some(&self.shoulder),
+            Some(&self.elbow),
+            Some(&self.wrist_radial),
+            Some(&self.wrist_ulnar),
+            self.finger.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .map(String::as_str)
+        .collect()
+    }
+
     /// Plug-in Gait's labels of `arm` (`RSHO`, `RELB`, `RWRA`, `RWRB`, `RFIN` or `L...`).
     pub fn plug_in_gait(arm: Arm) -> Self {
         let p = if arm == Arm::Left { "L" } else { "R" };
@@ -87,6 +107,24 @@ pub struct TorsoLabels {
     pub clav: String,
     /// The xiphoid process of the sternum.
     pub strn: String,
+}
+
+impl TorsoLabels {
+    /// The four labels: C7, T10, CLAV, STRN.
+    pub fn all(&self) -> [&str; 4] {
+        [&self.c7, &self.t10, &self.clav, &self.strn]
+    }
+}
+
+/// Metres per unit of a marker file's unit string (`mm`, `cm`, `m`; case-insensitive), as C3D's
+/// `POINT:UNITS` and TRC's `Units` give it.
+pub fn metres_per(units: &str) -> Option<f64> {
+    match units.trim().to_ascii_lowercase().as_str() {
+        "mm" => Some(0.001),
+        "cm" => Some(0.01),
+        "m" => Some(1.0),
+        _ => None,
+    }
 }
 
 /// Which label carries each marker: one or both arms and the thorax.

@@ -148,13 +148,8 @@ fn mend(m: &mut Markers, f: &Finding) {
 }
 
 fn first_finding(m: &Markers, arm: &ArmLabels, torso: &[&str], limits: &Limits) -> Option<Finding> {
-    let index = |label: &str| m.labels.iter().position(|l| l == label);
-    let limb: Vec<(usize, &str)> =
-        [Some(&arm.shoulder), Some(&arm.elbow), Some(&arm.wrist_radial), Some(&arm.wrist_ulnar), arm.finger.as_ref()]
-            .into_iter()
-            .flatten()
-            .filter_map(|l| Some((index(l)?, l.as_str())))
-            .collect();
+    let index = |label: &str| m.index(label);
+    let limb: Vec<(usize, &str)> = arm.all().into_iter().filter_map(|l| Some((index(l)?, l))).collect();
     swap(m, &limb, limits)
         .or_else(|| {
             let all = limb.iter().copied().chain(torso.iter().filter_map(|l| Some((index(l)?, *l))));
@@ -163,15 +158,31 @@ fn first_finding(m: &Markers, arm: &ArmLabels, torso: &[&str], limits: &Limits) 
         .or_else(|| segment(m, arm, &index, limits))
 }
 
+/// How far markers `a` and `b` move from frame `l` to the next, as labelled and if exchanged
+/// [m]: (direct, crossed); `None` where either is lost at either frame.
+fn exchange(m: &Markers, a: usize, b: usize, l: usize) -> Option<(f64, f64)> {
+    let (a0, a1, b0, b1) = (m.tracks[a][l]?, m.tracks[a][l + 1]?, m.tracks[b][l]?, m.tracks[b][l + 1]?);
+    Some(((a1 - a0).norm() + (b1 - b0).norm(), (a1 - b0).norm() + (b1 - a0).norm()))
+}
+
+/// The frames of `limits`' speed window at `m`'s rate (at least one).
+fn speed_frames(m: &Markers, limits: &Limits) -> usize {
+    ((limits.speed_window_s * m.rate_hz).ceil() as usize).max(1)
+}
+
+/// The speed [m/s] of `track` over the `w` frames from frame `l`, at `rate_hz`; `None` where
+/// either end is lost.
+fn window_speed(track: &[Option<Vector3<f64>>], l: usize, w: usize, rate_hz: f64) -> Option<f64> {
+    Some((track[l + w]? - track[l]?).norm() * rate_hz / w as f64)
+}
+
 /// Two of the arm's markers exchanged between consecutive frames: the first such transition,
 /// repaired by exchanging the tracks until they swap back (or to the end).
 fn swap(m: &Markers, limb: &[(usize, &str)], limits: &Limits) -> Option<Finding> {
     let n = m.frames();
-    let crossing = |a: usize, b: usize, l: usize| -> Option<(f64, f64)> {
-        let (a0, a1, b0, b1) = (m.tracks[a][l]?, m.tracks[a][l + 1]?, m.tracks[b][l]?, m.tracks[b][l + 1]?);
-        let direct = (a1 - a0).norm() + (b1 - b0).norm();
-        let crossed = (a1 - b0).norm() + (b1 - a0).norm();
-        (direct > limits.swap_min_m && crossed < limits.swap_ratio * direct).then_some((direct, crossed))
+    let crossing = |a: usize, b: usize, l: usize| {
+        exchange(m, a, b, l)
+            .filter(|&(direct, crossed)| direct > limits.swap_min_m && crossed < limits.swap_ratio * direct)
     };
     for l in 0..n.saturating_sub(1) {
         for (i, &(a, la)) in limb.iter().enumerate() {
@@ -198,11 +209,9 @@ fn swap(m: &Markers, limb: &[(usize, &str)], limits: &Limits) -> Option<Finding>
 fn speed(m: &Markers, k: usize, label: &str, limits: &Limits) -> Option<Finding> {
     let track = &m.tracks[k];
     let n = track.len();
-    let w = ((limits.speed_window_s * m.rate_hz).ceil() as usize).max(1);
-    let l = (0..n.saturating_sub(w)).find(|&l| match (track[l], track[l + w]) {
-        (Some(a), Some(b)) => (b - a).norm() * m.rate_hz / w as f64 > limits.max_speed_m_s,
-        _ => false,
-    })?;
+    let w = speed_frames(m, limits);
+    let (l, v) = (0..n.saturating_sub(w))
+        .find_map(|l| window_speed(track, l, w, m.rate_hz).filter(|&v| v > limits.max_speed_m_s).map(|v| (l, v)))?;
     let step = |j: usize| -> f64 {
         match (track[j], track.get(j + 1).copied().flatten()) {
             (Some(a), Some(b)) => (b - a).norm(),
@@ -218,7 +227,6 @@ fn speed(m: &Markers, k: usize, label: &str, limits: &Limits) -> Option<Finding>
         None if j + 1 < n - j - 1 => (0, j),
         None => (j + 1, n - 1),
     };
-    let v = (track[l + w].expect("seen") - track[l].expect("seen")).norm() * m.rate_hz / w as f64;
     Some(Finding {
         check: "speed",
         tracks: vec![k],
@@ -333,45 +341,27 @@ pub struct Margins {
 
 /// The [`Margins`] of `m`'s tracks of `arm` and `torso` under `limits`' windows.
 pub fn margins(m: &Markers, arm: &ArmLabels, torso: &[&str], limits: &Limits) -> Margins {
-    let index = |label: &str| m.labels.iter().position(|l| l == label);
-    let w = ((limits.speed_window_s * m.rate_hz).ceil() as usize).max(1);
-    let labels: Vec<&str> = [
-        Some(arm.shoulder.as_str()),
-        Some(&arm.elbow),
-        Some(&arm.wrist_radial),
-        Some(&arm.wrist_ulnar),
-        arm.finger.as_deref(),
-    ]
-    .into_iter()
-    .flatten()
-    .chain(torso.iter().copied())
-    .collect();
+    let index = |label: &str| m.index(label);
+    let w = speed_frames(m, limits);
+    let limb_labels = arm.all();
     let (mut max_speed_m_s, mut fastest) = (0.0f64, String::new());
-    for label in &labels {
+    for label in limb_labels.iter().chain(torso) {
         let Some(k) = index(label) else { continue };
         let t = &m.tracks[k];
         for l in 0..t.len().saturating_sub(w) {
-            if let (Some(a), Some(b)) = (t[l], t[l + w]) {
-                let v = (b - a).norm() * m.rate_hz / w as f64;
-                if v > max_speed_m_s {
-                    (max_speed_m_s, fastest) = (v, label.to_string());
-                }
+            if let Some(v) = window_speed(t, l, w, m.rate_hz).filter(|&v| v > max_speed_m_s) {
+                (max_speed_m_s, fastest) = (v, label.to_string());
             }
         }
     }
-    let limb: Vec<usize> = labels[..labels.len() - torso.len()].iter().filter_map(|l| index(l)).collect();
+    let limb: Vec<usize> = limb_labels.iter().filter_map(|l| index(l)).collect();
     let mut min_swap_ratio = f64::INFINITY;
     for (i, &a) in limb.iter().enumerate() {
         for &b in &limb[i + 1..] {
             for l in 0..m.frames().saturating_sub(1) {
-                let (Some(a0), Some(a1), Some(b0), Some(b1)) =
-                    (m.tracks[a][l], m.tracks[a][l + 1], m.tracks[b][l], m.tracks[b][l + 1])
-                else {
-                    continue;
-                };
-                let direct = (a1 - a0).norm() + (b1 - b0).norm();
-                if direct > limits.swap_min_m {
-                    min_swap_ratio = min_swap_ratio.min(((a1 - b0).norm() + (b1 - a0).norm()) / direct);
+                if let Some((direct, crossed)) = exchange(m, a, b, l).filter(|&(direct, _)| direct > limits.swap_min_m)
+                {
+                    min_swap_ratio = min_swap_ratio.min(crossed / direct);
                 }
             }
         }

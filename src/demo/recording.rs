@@ -163,8 +163,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Demonstration, DemoError>
         m.require(label, &format!("{side} {role}"), path)?;
     }
     let t = &opts.markers.torso;
-    let repairs =
-        plausible::screen(&mut m, labels, &[&t.c7, &t.t10, &t.clav, &t.strn], &opts.limits, opts.implausible, path)?;
+    let repairs = plausible::screen(&mut m, labels, &t.all(), &opts.limits, opts.implausible, path)?;
     let rate = m.rate_hz;
     let mut gaps = Vec::new();
     let mut notes = Vec::new();

@@ -8,8 +8,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::demo::c3d::metres_per;
-use crate::demo::markers::Markers;
+use crate::demo::markers::{metres_per, Markers};
 use crate::error::DemoError;
 
 /// Reads the marker tracks of a TRC file.

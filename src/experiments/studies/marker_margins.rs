@@ -11,14 +11,13 @@ use crate::experiments::error::ExperimentError;
 /// The margins of every file of `files`, read as the default reader reads them (their moving arm).
 pub fn marker_margins(files: &[PathBuf]) -> Result<Vec<(String, Margins)>, ExperimentError> {
     let opts = ReadOptions::default();
-    let t = &opts.markers.torso;
     files
         .iter()
         .map(|f| {
             let m = read_markers(f, &opts)?;
             let (_, arm) = moving_arm(&m, &opts, f)?;
             let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
-            Ok((name, margins(&m, arm, &[&t.c7, &t.t10, &t.clav, &t.strn], &opts.limits)))
+            Ok((name, margins(&m, arm, &opts.markers.torso.all(), &opts.limits)))
         })
         .collect()
 }
