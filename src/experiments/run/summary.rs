@@ -247,22 +247,22 @@ pub fn run_of(rows: &[RunSummary], controller: Controller) -> Option<&RunSummary
     rows.iter().find(|r| r.controller == controller)
 }
 
-/// `summary.json` for the runs.
-pub fn summary_json(rows: &[RunSummary]) -> String {
+/// `summary.json`'s object for the runs.
+fn summary_value(rows: &[RunSummary]) -> serde_json::Value {
     let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
     let (format, version) = SUMMARY_FORMAT;
-    serde_json::to_string_pretty(&serde_json::json!({ "format": format, "version": version, "runs": runs }))
-        .expect("serialisable")
+    serde_json::json!({ "format": format, "version": version, "runs": runs })
+}
+
+/// `summary.json` for the runs.
+pub fn summary_json(rows: &[RunSummary]) -> String {
+    serde_json::to_string_pretty(&summary_value(rows)).expect("serialisable")
 }
 
 /// `summary.json` of one case: the runs and what was read (`input`:
 /// [`crate::demo::recording::input_summary`], the gaps filled and the data mended among it).
 pub fn summary_json_with_input(rows: &[RunSummary], demo: &crate::demo::Demonstration) -> String {
-    let runs: Vec<serde_json::Value> = rows.iter().map(RunSummary::to_json).collect();
-    let (format, version) = SUMMARY_FORMAT;
-    let input = crate::demo::recording::input_summary(demo);
-    serde_json::to_string_pretty(
-        &serde_json::json!({ "format": format, "version": version, "input": input, "runs": runs }),
-    )
-    .expect("serialisable")
+    let mut summary = summary_value(rows);
+    summary["input"] = crate::demo::recording::input_summary(demo);
+    serde_json::to_string_pretty(&summary).expect("serialisable")
 }
