@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The Slurm job array of docs/sweeps.md, run for real: installs Debian's
+# The Slurm job arrays of docs/sweeps.md, run for real: installs Debian's
 # slurm-wlm and munge (as root, from Debian's packages) where they are missing, starts munged, a
 # controller and a node on this machine, submits a sweep split into shards as a job array (the
 # job script of docs/sweeps.md on a small grid), joins the shards with `sweep merge`, runs the
-# same sweep in one process, and fails unless sweep.csv and every case file are byte-identical.
+# same sweep in one process, and fails unless sweep.csv and every case file are byte-identical;
+# then the same for a corpus run with derived recordings and a Monte Carlo on plant draws
+# (`validate --corpus ... --shard i/n`, joined with `validate ... --merge`): every file of the
+# merged run byte-identical to the run in one process.
 # Everything it writes is under target/slurm-test/; the daemons are stopped at the end.
 #
 #   bash scripts/slurm-array-test.sh        (about a minute once built; needs root)
@@ -27,8 +30,9 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
 fi
 
 bash scripts/setup-mujoco.sh
-cargo build --release -q --bin sweep
+cargo build --release -q --bin sweep --bin validate
 sweep="$root/target/release/sweep"
+validate="$root/target/release/validate"
 
 stop() {
     for pidfile in "$work/slurmctld.pid" "$work/slurmd.pid"; do
@@ -114,3 +118,27 @@ diff -r "$work/merged/cases" "$work/single/cases"
 cases=$(ls "$work/single/cases" | wc -l)
 [ "$cases" -gt 0 ] || { echo "slurm-array-test: no case files" >&2; exit 1; }
 echo "slurm-array-test: passed: $shards Slurm array tasks, merged, byte-identical to one process ($cases case files, sweep.csv)"
+
+# A corpus run and its Monte Carlo as a job array: two recordings (one of each part of the
+# split), as recorded and cut, at 0 and 1 kg (8 cases), each on 2 draws of the `yumi` plant.
+corpus=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m07_s02_e03_positions.txt.gz --derive cut10 --payload 0,1 --plant yumi --trials 2)
+cat > "$work/corpus-array.sh" <<EOF
+#!/bin/bash
+#SBATCH --array=0-$((shards - 1))
+#SBATCH --cpus-per-task=1
+#SBATCH --output=$work/corpus-shard-%a.log
+cd "$root"
+"$validate" ${corpus[*]} --shard \$SLURM_ARRAY_TASK_ID/$shards --out "$work/corpus-shards/\$SLURM_ARRAY_TASK_ID"
+EOF
+start=$(date +%s)
+job=$(sbatch --parsable --wait "$work/corpus-array.sh")
+echo "slurm-array-test: corpus array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
+for i in $(seq 0 $((shards - 1))); do
+    [ -f "$work/corpus-shards/$i/shard.json" ] || { echo "slurm-array-test: corpus shard $i wrote no shard.json (its log: $work/corpus-shard-$i.log)" >&2; cat "$work/corpus-shard-$i.log" >&2; exit 1; }
+    grep -q "in shard $i/$shards" "$work/corpus-shard-$i.log" || { echo "slurm-array-test: corpus shard $i's log does not name its shard" >&2; exit 1; }
+done
+"$validate" "${corpus[@]}" --merge "$work"/corpus-shards/* --out "$work/corpus-merged" > /dev/null
+"$validate" "${corpus[@]}" --out "$work/corpus-single" > /dev/null
+diff -r "$work/corpus-merged" "$work/corpus-single"
+[ -f "$work/corpus-single/plant.csv" ] && [ -f "$work/corpus-single/corpus.csv" ] || { echo "slurm-array-test: the corpus run wrote no corpus.csv or plant.csv" >&2; exit 1; }
+echo "slurm-array-test: passed: the corpus and its Monte Carlo in $shards Slurm array tasks, merged, byte-identical to one process ($(ls "$work/corpus-single" | wc -l) files)"

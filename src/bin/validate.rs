@@ -19,6 +19,7 @@ use psm::demo::recording::ReadOptions;
 use psm::demo::synthetic::HumanArm;
 use psm::error::ConfigError;
 use psm::experiments::corpus_run::CorpusSpec;
+use psm::experiments::corpus_shards::{merge_shards, run_shard};
 use psm::experiments::default_run::{self, CorpusReports, DefaultRun};
 use psm::experiments::doc_blocks::docs_root;
 use psm::experiments::plant_trials::TrialSpec;
@@ -75,6 +76,15 @@ struct Args {
     /// DMP, written to `--out` as corpus.csv and corpus.md.
     #[arg(long, num_args = 1..)]
     corpus: Vec<PathBuf>,
+    /// With --corpus: run only slice i of n of the run's cases (index mod n = i), e.g. a Slurm
+    /// array task (`--shard $SLURM_ARRAY_TASK_ID/$N`), and write their rows to `--out`/shard.json
+    /// for --merge (docs/sweeps.md).
+    #[arg(long, conflicts_with = "merge")]
+    shard: Option<String>,
+    /// With --corpus and the flags the shards ran with: join these shards' folders into the
+    /// run's reports in `--out`, the same files as the run in one process.
+    #[arg(long, num_args = 1..)]
+    merge: Vec<PathBuf>,
     /// One case: torque limit imposed in the PSM fit [N m], > 0.
     #[arg(long)]
     torque_limit: Option<f64>,
@@ -264,16 +274,45 @@ fn default(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
 fn corpus(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
     let plant = trial_spec(args, false)?;
     let spec = corpus_spec(args, &[], None)?;
+    let files = psm::experiments::corpus_run::recordings(&args.corpus)?;
+    if !args.merge.is_empty() {
+        let reports = merge_shards(&args.merge, &files, &spec, plant.as_ref(), &args.out)?;
+        println!("corpus: {} shards merged", args.merge.len());
+        print_corpus(&reports, &args.out);
+        if let Some(plant) = &plant {
+            print_plant(plant, &args.out);
+        }
+        return Ok(reports.checks);
+    }
     let reports = default_run::corpus_reports(&args.corpus, &spec, &args.out)?;
     print_corpus(&reports, &args.out);
     if let Some(plant) = plant {
-        let files = psm::experiments::corpus_run::recordings(&args.corpus)?;
         let cases: Vec<Case> =
             psm::experiments::corpus_run::corpus_cases(&files, &spec)?.into_iter().map(|(_, _, c)| c).collect();
         default_run::plant_reports(&cases, &plant, &args.out)?;
         print_plant(&plant, &args.out);
     }
     Ok(reports.checks)
+}
+
+/// `--shard i/n` of a corpus run: its cases run, their rows written for `--merge`; no checks
+/// (they are judged on the merged run).
+fn shard(args: &Args, text: &str) -> Result<(), ExperimentError> {
+    if args.corpus.is_empty() {
+        return Err(ExperimentError::flag("--shard", "shards a corpus run: give --corpus"));
+    }
+    let (i, n) = psm::sweep::grid::parse_shard(text).map_err(|e| ExperimentError::flag("--shard", e.to_string()))?;
+    let plant = trial_spec(args, false)?;
+    let spec = corpus_spec(args, &[], None)?;
+    let files = psm::experiments::corpus_run::recordings(&args.corpus)?;
+    let s = run_shard(&files, &spec, plant.as_ref(), (i, n), &args.out)?;
+    println!(
+        "corpus: {} of {} cases in shard {i}/{n}; {}",
+        s.runs.len(),
+        s.cases,
+        args.out.join(psm::experiments::corpus_shards::SHARD_FILE).display()
+    );
+    Ok(())
 }
 
 fn one_case(args: &Args) -> Result<Vec<CheckResult>, ExperimentError> {
@@ -302,6 +341,19 @@ fn main() -> ExitCode {
     }
     if args.reference.is_some() && !single {
         eprintln!("validate: --reference runs beside one case: give --demo (the demonstration it is judged against) or --motion");
+        return ExitCode::FAILURE;
+    }
+    if let Some(text) = &args.shard {
+        return match shard(&args, text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("validate: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    if !args.merge.is_empty() && args.corpus.is_empty() {
+        eprintln!("validate: --merge joins the shards of a corpus run: give --corpus and the flags they ran with");
         return ExitCode::FAILURE;
     }
     let results = if !args.corpus.is_empty() {

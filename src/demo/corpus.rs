@@ -216,7 +216,7 @@ pub fn movement_of(recording: &str) -> &'static str {
 
 /// Which part of the declared split a recording is in (`data/ui-prmd/README.md`, "Tuning and
 /// evaluation"): the method's defaults are chosen on the tuning part only.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Part {
     /// Scaption (m10) of subjects s01-s04, correct and incorrect.

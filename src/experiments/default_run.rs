@@ -80,10 +80,19 @@ pub fn plant_reports(cases: &[Case], spec: &TrialSpec, out: &Path) -> Result<Str
     );
     let rows = plant_trials::run_trials(cases, spec, &RunOptions::default(), &|| bar.inc(1));
     bar.finish_and_clear();
-    let rows = rows?;
+    write_plant_reports(&rows?, spec, out)
+}
+
+/// The files of [`plant_reports`] from the Monte Carlo's `rows` (in case order, then draw):
+/// `plant.csv`, `plant.md`; the table.
+pub fn write_plant_reports(
+    rows: &[plant_trials::TrialRow],
+    spec: &TrialSpec,
+    out: &Path,
+) -> Result<String, ExperimentError> {
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
-    write(&out.join("plant.csv"), &plant_trials::trials_csv(&rows))?;
-    let table = plant_trials::trials_table(&rows);
+    write(&out.join("plant.csv"), &plant_trials::trials_csv(rows))?;
+    let table = plant_trials::trials_table(rows);
     let plant_json = serde_json::to_string(&spec.plant).expect("serialisable");
     write(
         &out.join("plant.md"),
@@ -136,35 +145,46 @@ pub struct CorpusReports {
 pub fn corpus_reports(files: &[PathBuf], spec: &CorpusSpec, out: &Path) -> Result<CorpusReports, ExperimentError> {
     let files = corpus_run::recordings(files)?;
     corpus_run::check_payloads(&spec.payloads)?;
+    let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
+    write_corpus_reports(&files, spec, &rows, out)
+}
+
+/// The files of [`corpus_reports`] from the corpus run's `rows` (in case order) over the
+/// recordings `files` (as [`corpus_run::recordings`] gives them) under `spec`.
+pub fn write_corpus_reports(
+    files: &[PathBuf],
+    spec: &CorpusSpec,
+    rows: &[corpus_run::CorpusRow],
+    out: &Path,
+) -> Result<CorpusReports, ExperimentError> {
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
-    let hands = hand_error::hand_errors(&files)?;
+    let hands = hand_error::hand_errors(files)?;
     let hand_md = hand_error::hand_error_md(&hands);
     write(&out.join("hand_error.csv"), &hand_error::hand_error_csv(&hands))?;
     write(&out.join("hand_error.md"), &format!("# The hand's orientation in the correspondence (`cargo run --release --bin validate`)\n\nPer recording with hand markers (wrist bar and finger marker), the angle of the rotation between the robot's hand frame and the human's, with the wrist joints at rest (the paper's three-marker mapping, the pipeline's default) and with the hand mapping (`correspond --mapping hand`). Method: docs/correspondence.md.\n\n{hand_md}"))?;
-    let margins_md = marker_margins::marker_margins_md(&marker_margins::marker_margins(&files)?);
+    let margins_md = marker_margins::marker_margins_md(&marker_margins::marker_margins(files)?);
     write(&out.join("marker_margins.md"), &format!("# The recordings against the limits of plausible marker data (`cargo run --release --bin validate`)\n\nA recording beyond a limit is refused, or mended with `--implausible repair` (docs/correspondence.md, \"Implausible marker data\").\n\n{margins_md}"))?;
-    let rows = corpus_run::run_corpus(&files, spec, &RunOptions::default())?;
-    write(&out.join("corpus.csv"), &corpus_run::corpus_csv(&rows))?;
-    let md = corpus_run::corpus_md(&rows, &spec.payloads);
+    write(&out.join("corpus.csv"), &corpus_run::corpus_csv(rows))?;
+    let md = corpus_run::corpus_md(rows, &spec.payloads);
     write(&out.join("corpus.md"), &md)?;
-    let t3 = table3::table3(&rows);
+    let t3 = table3::table3(rows);
     write(&out.join("table3.csv"), &table3::table3_csv(&t3))?;
     // Table III over the derived recordings too, when the run made any (`claims` reads the full
     // set's, `corpus-derived/table3_derived.csv`).
-    let t3_derived = table3::table3_derived(&rows);
+    let t3_derived = table3::table3_derived(rows);
     if !t3_derived.is_empty() {
         write(&out.join("table3_derived.csv"), &table3::table3_csv(&t3_derived))?;
     }
     let t3_md = table3::table3_md(&t3);
     write(&out.join("table3.md"), &format!("# Table III over every recording (`cargo run --release --bin validate`)\n\nPer movement and payload, PSM and DMP in MuJoCo on the same recordings (imitation preset); PSM vs DMP = mean(PSM) / mean(DMP) - 1 with a 95% paired bootstrap interval ({} resamples of the recordings, seed {}). The paper's Table III: one repetition per motion. Method: docs/results.md.\n\n{t3_md}", table3::BOOTSTRAP_RESAMPLES, table3::BOOTSTRAP_SEED))?;
     Ok(CorpusReports {
-        checks: corpus_run::corpus_checks(&rows),
-        figures: corpus_run::corpus_figures(&rows),
+        checks: corpus_run::corpus_checks(rows),
+        figures: corpus_run::corpus_figures(rows),
         table3_md: t3_md,
         hand_md,
         margins_md,
         recordings: files.len(),
-        outside: corpus_run::runs_outside(&rows),
+        outside: corpus_run::runs_outside(rows),
     })
 }
 

@@ -11,6 +11,7 @@
 //! Owns: cases, their runs' rows and files. Uses every earlier stage.
 pub mod benchmarks_run;
 pub mod claims_run;
+pub mod corpus_shards;
 pub mod default_run;
 pub mod error;
 pub mod outputs;

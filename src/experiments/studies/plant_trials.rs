@@ -5,7 +5,7 @@
 //! by-time tracking over the demonstration's window, time-free path error, peak and mean squared
 //! torque, time to goal. [`trials_md`] gives each with a 95% interval over the draws.
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::stats::{mean_interval, share_interval, Interval};
 use crate::closed_loop::metrics::peak;
@@ -41,7 +41,7 @@ impl TrialSpec {
 }
 
 /// One run of one controller on one draw of the plant.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrialRow {
     /// The recording (file name, or the synthetic motion's source).
     pub recording: String,

@@ -126,7 +126,7 @@ pub const DERIVED_SAMPLE_SEED: u64 = 20261218;
 
 /// One run of a corpus: the recording's file name, its part of the split, the derived kind (none
 /// for the recording as recorded), the PSM or DMP run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CorpusRow {
     /// The recording's file name.
     pub recording: String,
@@ -219,6 +219,12 @@ pub fn corpus_cases(
 /// an error naming it.
 pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Result<Vec<CorpusRow>, ExperimentError> {
     let cases = corpus_cases(files, spec)?;
+    Ok(run_corpus_cases(&cases, opts).into_iter().flatten().collect())
+}
+
+/// The rows of each of `cases` (of [`corpus_cases`]), PSM and DMP, in the cases' order; in
+/// parallel, with a progress bar on a terminal.
+pub fn run_corpus_cases(cases: &[(String, Option<String>, Case)], opts: &RunOptions) -> Vec<Vec<CorpusRow>> {
     let bar = indicatif::ProgressBar::new(cases.len() as u64).with_message("corpus");
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len} {elapsed} (eta {eta})")
@@ -237,7 +243,7 @@ pub fn run_corpus(files: &[PathBuf], spec: &CorpusSpec, opts: &RunOptions) -> Re
         })
         .collect();
     bar.finish_and_clear();
-    Ok(rows.into_iter().flatten().collect())
+    rows
 }
 
 /// `corpus.csv`: recording, payload, controller, fit status, then every metric.
