@@ -61,7 +61,9 @@ fn diagnosis_names_the_families_that_contradict_each_other() {
     // x1 appears in the continuity row alone, so A^T z = 0 leaves it no weight, nor the joint
     // limit on x2 that it alone balances: those families are not tried by removal.
     assert!(z[1] < 1e-6 * top && z[3] < 1e-6 * top, "{z:?}");
-    assert_eq!(lsq.diagnose(1e-9, &out), vec![Family::TorqueLimits, Family::Boundary]);
+    assert_eq!(lsq.diagnose(1e-9, &out, &|| false), vec![Family::TorqueLimits, Family::Boundary]);
+    // Given up (the caller's error will not be reported, `stop`): no solve, nothing named.
+    assert!(lsq.diagnose(1e-9, &out, &|| true).is_empty());
 }
 
 /// Two contradictions at once (x0 = 1 against x0 <= 0, x1 = 1 against x1 <= 0): no single family's
@@ -77,7 +79,7 @@ fn diagnosis_without_a_single_culprit_names_the_certificates_families() {
     lsq.add_le(row(&[(1, 1.0)]), 0.0, Family::JointLimits);
     let out = lsq.solve(1e-9);
     assert!(out.status.is_infeasible(), "{:?}", out.status);
-    let named = lsq.diagnose(1e-9, &out);
+    let named = lsq.diagnose(1e-9, &out, &|| false);
     for f in &named {
         assert!(lsq.solve_without(1e-9, &[*f]).status.is_infeasible(), "{f:?} alone would not be named");
     }

@@ -102,6 +102,17 @@ impl Lsq {
     /// rounds, or a breakdown, the problem with every row decides. Much faster than every row
     /// where few of them bind, as in the torque-limit rows of a spline problem.
     pub fn solve_lazily(&self, ridge: f64, skip: &[Family], start: &[usize]) -> Solution {
+        self.solve_lazily_unless(ridge, skip, start, &|| false).expect("never stopped")
+    }
+
+    /// As [`Lsq::solve_lazily`], given up (`None`) before a round when `stop` says so.
+    fn solve_lazily_unless(
+        &self,
+        ridge: f64,
+        skip: &[Family],
+        start: &[usize],
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Option<Solution> {
         let mut keep = vec![false; self.le.len()];
         for &k in start {
             keep[k] = true;
@@ -109,11 +120,14 @@ impl Lsq {
         let mut spent = 0.0;
         let mut iterations = 0;
         for _ in 0..LAZY_ROUNDS {
+            if stop() {
+                return None;
+            }
             let out = self.solve_in(ridge, skip, Some(&keep), DEFAULT_MAX_ITER, &mut SolverCache::default());
             spent += out.solve_s;
             iterations += out.iterations;
             if out.status.is_infeasible() {
-                return Solution { solve_s: spent, iterations, ..out };
+                return Some(Solution { solve_s: spent, iterations, ..out });
             }
             if !out.ok {
                 break;
@@ -130,11 +144,14 @@ impl Lsq {
                 }
             }
             if !added {
-                return Solution { solve_s: spent, iterations, ..out };
+                return Some(Solution { solve_s: spent, iterations, ..out });
             }
         }
+        if stop() {
+            return None;
+        }
         let out = self.solve_without(ridge, skip);
-        Solution { solve_s: spent + out.solve_s, iterations: iterations + out.iterations, ..out }
+        Some(Solution { solve_s: spent + out.solve_s, iterations: iterations + out.iterations, ..out })
     }
 
     /// As [`Lsq::solve`], keeping Clarabel's solver in `cache` for the next problem of the same
@@ -271,7 +288,10 @@ impl Lsq {
     /// imposes the inequalities lazily ([`Lsq::solve_lazily`]) from the rows that carry the
     /// certificate ([`LAZY_START_SHARE`]): the same answer as every row at once, and a problem
     /// still infeasible shows it on a few hundred of its thousands of torque-limit rows.
-    pub fn diagnose(&self, ridge: f64, infeasible: &Solution) -> Vec<Family> {
+    ///
+    /// `stop` is asked before each solve: once it says so, the diagnosis is given up and the
+    /// result is empty (a caller whose error will not be reported).
+    pub fn diagnose(&self, ridge: f64, infeasible: &Solution, stop: &(dyn Fn() -> bool + Sync)) -> Vec<Family> {
         let rows: Vec<Family> = self.eq.iter().chain(&self.le).map(|c| c.2).collect();
         let mut present = rows.clone();
         present.sort();
@@ -293,9 +313,16 @@ impl Lsq {
             .filter(|&k| top > 0.0 && infeasible.certificate[self.eq.len() + k] > LAZY_START_SHARE * top)
             .collect();
         let alone = |families: &[Family]| -> Vec<Family> {
-            families.par_iter().copied().filter(|f| self.solve_lazily(ridge, &[*f], &support).ok).collect()
+            families
+                .par_iter()
+                .copied()
+                .filter(|f| self.solve_lazily_unless(ridge, &[*f], &support, stop).is_some_and(|s| s.ok))
+                .collect()
         };
         let first = alone(&in_certificate);
+        if stop() {
+            return Vec::new();
+        }
         if !first.is_empty() {
             return first;
         }

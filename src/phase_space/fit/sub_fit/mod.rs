@@ -148,11 +148,16 @@ impl SubFit<'_> {
             return Ok(());
         }
         if outcome.status.is_infeasible() {
+            // The diagnosis (a solve per family) names what the user must relax; a sub-movement
+            // after one whose fit has failed is abandoned, its error never reported, so its
+            // diagnosis stops as soon as that is known.
+            let abandoned = || self.first_failure.load(Ordering::Relaxed) < self.index;
+            let families = lsq.diagnose(self.cfg.ridge, outcome, &abandoned);
             return Err(FitError::Infeasible {
                 sub_movement: self.index,
                 alternation,
                 subproblem,
-                families: lsq.diagnose(self.cfg.ridge, outcome),
+                families,
                 certificate: None,
             });
         }
