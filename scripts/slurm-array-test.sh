@@ -30,7 +30,10 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
 fi
 
 bash scripts/setup-mujoco.sh
-cargo build --release -q --bin sweep --bin validate
+# With --tests: the features the test build unified (dev-dependencies included), so that after
+# `cargo test --release` (as in .ci/run) the binaries are already built; the two binaries alone
+# would build every dependency whose features differ again.
+cargo build --release -q --bin sweep --bin validate --tests
 sweep="$root/target/release/sweep"
 validate="$root/target/release/validate"
 
