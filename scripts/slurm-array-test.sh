@@ -137,7 +137,7 @@ start=$(date +%s)
 job=$(sbatch --parsable --wait "$work/corpus-array.sh")
 echo "slurm-array-test: corpus array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
 for i in $(seq 0 $((shards - 1))); do
-    [ -f "$work/corpus-shards/$i/shard.json" ] || { echo "slurm-array-test: corpus shard $i wrote no shard.json (its log: $work/corpus-shard-$i.log)" >&2; cat "$work/corpus-shard-$i.log" >&2; exit 1; }
+    [ -f "$work/corpus-shards/$i/shard.cbor" ] || { echo "slurm-array-test: corpus shard $i wrote no shard.cbor (its log: $work/corpus-shard-$i.log)" >&2; cat "$work/corpus-shard-$i.log" >&2; exit 1; }
     grep -q "in shard $i/$shards" "$work/corpus-shard-$i.log" || { echo "slurm-array-test: corpus shard $i's log does not name its shard" >&2; exit 1; }
 done
 "$validate" "${corpus[@]}" --merge "$work"/corpus-shards/* --out "$work/corpus-merged" > /dev/null

@@ -1,7 +1,8 @@
 //! A corpus run split into shards and merged (`validate --corpus ... --shard i/n`, then
 //! `--merge`) against the same run in one process: every file byte-identical, the Monte Carlo's
 //! included; and the merge's controls, each of which must fail it: a shard missing, a shard given
-//! twice, a shard of another run. The Slurm test (`scripts/slurm-array-test.sh`) runs the same
+//! twice, a shard of another run; and a case whose PSM fit fails, whose Monte Carlo figures are NaN
+//! (what JSON could not carry), merged the same. The Slurm test (`scripts/slurm-array-test.sh`) runs the same
 //! through a real job array.
 use std::path::{Path, PathBuf};
 
@@ -67,6 +68,39 @@ fn shards_merge_into_the_files_of_one_process_and_a_wrong_set_of_shards_is_refus
     let e = err(&shards, &spec, None);
     assert!(e.contains("a shard of another run"), "{e}");
     for d in shards.iter().chain([&single, &merged]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// m10 s03 e03 with 5 mm of marker noise at 1 kg: its PSM fit is infeasible, so its Monte Carlo
+/// rows hold NaN (the reference error of a run that did not run); its shard merges into the same
+/// files as one process, NaN included.
+#[test]
+fn a_failed_fit_and_its_nan_figures_merge_as_one_process_writes_them() {
+    let files =
+        recordings(&[Path::new(env!("CARGO_MANIFEST_DIR")).join("data/ui-prmd/vicon/m10_s03_e03_positions.txt.gz")])
+            .unwrap();
+    let spec = CorpusSpec {
+        derive: psm::demo::derive::parse_list(&["noise5mm".to_string()]).unwrap(),
+        recorded: false,
+        ..CorpusSpec::new(&[1.0])
+    };
+    let plant = TrialSpec { plant: Plant::named("yumi").unwrap(), trials: 1, seed: 7, believed_kg: None };
+    let (single, shard, merged) = (dir("nan-single"), dir("nan-shard"), dir("nan-merged"));
+    corpus_reports(&files, &spec, &single).unwrap();
+    let cases: Vec<_> =
+        psm::experiments::corpus_run::corpus_cases(&files, &spec).unwrap().into_iter().map(|(_, _, c)| c).collect();
+    plant_reports(&cases, &plant, &single).unwrap();
+    let s = run_shard(&files, &spec, Some(&plant), (0, 1), &shard).unwrap();
+    let psm = &s.runs[0].trials[0];
+    assert!(!psm.ran && psm.reference_rms_rad.is_nan(), "the case's PSM fit no longer fails: {psm:?}");
+    merge_shards(std::slice::from_ref(&shard), &files, &spec, Some(&plant), &merged).unwrap();
+    assert!(String::from_utf8(std::fs::read(single.join("plant.csv")).unwrap()).unwrap().contains("NaN"));
+    for (x, y) in files_of(&single).iter().zip(&files_of(&merged)) {
+        assert!(x == y, "{} differs between one process and the merged shard", x.0);
+    }
+    assert_eq!(files_of(&single).len(), files_of(&merged).len());
+    for d in [&single, &shard, &merged] {
         let _ = std::fs::remove_dir_all(d);
     }
 }

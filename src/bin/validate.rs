@@ -77,7 +77,7 @@ struct Args {
     #[arg(long, num_args = 1..)]
     corpus: Vec<PathBuf>,
     /// With --corpus: run only slice i of n of the run's cases (index mod n = i), e.g. a Slurm
-    /// array task (`--shard $SLURM_ARRAY_TASK_ID/$N`), and write their rows to `--out`/shard.json
+    /// array task (`--shard $SLURM_ARRAY_TASK_ID/$N`), and write their rows to `--out`/shard.cbor
     /// for --merge (docs/sweeps.md).
     #[arg(long, conflicts_with = "merge")]
     shard: Option<String>,

@@ -1,7 +1,8 @@
 //! A corpus run (`validate --corpus`, with or without `--plant`) split into shards and joined
 //! again, for a Slurm job array (docs/sweeps.md). `--shard i/n` runs the cases of the run whose
 //! index is i mod n ([`corpus_run::corpus_cases`]' order: recordings as recorded, then each derived
-//! kind, each at every payload) and writes their rows, corpus and Monte Carlo, to `shard.json`;
+//! kind, each at every payload) and writes their rows, corpus and Monte Carlo, to `shard.cbor`
+//! (CBOR: every f64 bit for bit, NaN and infinity included, which JSON cannot carry);
 //! `--merge DIR...` with the same flags reads every shard, checks that each belongs to this run
 //! (its key: the recordings' bytes, the spec and the plant) and that together they hold every case
 //! exactly once, and writes the reports from the rows in case order: the files of the run in one
@@ -11,14 +12,14 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::default_run::{write_corpus_reports, write_plant_reports, CorpusReports};
-use super::error::{write_text as write, ExperimentError};
+use super::error::ExperimentError;
 use super::studies::corpus_run::{self, CorpusRow, CorpusSpec};
 use super::studies::plant_trials::{run_trials, TrialRow, TrialSpec};
-use crate::closed_loop::{Metrics, RunOptions};
+use crate::closed_loop::RunOptions;
 use crate::demo::corpus::{recording_name, sha256_hex};
 
 /// The file a shard writes in its folder.
-pub const SHARD_FILE: &str = "shard.json";
+pub const SHARD_FILE: &str = "shard.cbor";
 /// `format` of a shard file.
 const FORMAT: &str = "psm-corpus-shard";
 /// Its version.
@@ -50,16 +51,6 @@ pub struct ShardCase {
     pub rows: Vec<CorpusRow>,
     /// The Monte Carlo rows (draw by draw, PSM before DMP); empty without a plant.
     pub trials: Vec<TrialRow>,
-    /// Each Monte Carlo row's every figure (`TrialRow::metrics`, which its own serialisation
-    /// leaves out).
-    pub trial_metrics: Vec<Option<Metrics>>,
-}
-
-impl ShardCase {
-    /// The Monte Carlo rows with their figures put back.
-    fn trials(&self) -> Vec<TrialRow> {
-        self.trials.iter().zip(&self.trial_metrics).map(|(r, m)| TrialRow { metrics: m.clone(), ..r.clone() }).collect()
-    }
 }
 
 /// The identity of a corpus run: every recording's name and the sha256 of its bytes, the
@@ -86,9 +77,7 @@ fn run_key(files: &[PathBuf], spec: &CorpusSpec, plant: Option<&TrialSpec>) -> R
 }
 
 /// Shard `i` of `n` of the corpus run of `files` (as [`corpus_run::recordings`] gives them) under
-/// `spec`, with the Monte Carlo on `plant` if given: its cases run and `out/shard.json` written.
-/// Rows that would not come back from JSON exactly (a non-finite figure) are an error before
-/// anything is written.
+/// `spec`, with the Monte Carlo on `plant` if given: its cases run and `out/shard.cbor` written.
 pub fn run_shard(
     files: &[PathBuf],
     spec: &CorpusSpec,
@@ -122,34 +111,23 @@ pub fn run_shard(
         .into_iter()
         .zip(rows)
         .zip(trials)
-        .map(|((index, rows), trials): ((usize, Vec<CorpusRow>), Vec<TrialRow>)| ShardCase {
-            index,
-            rows,
-            trial_metrics: trials.iter().map(|r| r.metrics.clone()).collect(),
-            trials,
-        })
+        .map(|((index, rows), trials)| ShardCase { index, rows, trials })
         .collect();
     let shard = CorpusShard { format: FORMAT.into(), version: VERSION, key, shard: (i, n), cases: cases.len(), runs };
-    let text = serde_json::to_string(&shard).expect("serialisable");
-    // JSON has no NaN or infinity (serde writes them as null): refuse a shard that would not
-    // merge into the same files as one process.
-    let back: CorpusShard = serde_json::from_str(&text)
-        .map_err(|e| ExperimentError::run(format!("shard {i}/{n}"), format!("its rows do not survive JSON: {e}")))?;
-    let same = |a: &CorpusShard, b: &CorpusShard| {
-        a.runs.len() == b.runs.len()
-            && a.runs.iter().zip(&b.runs).all(|(x, y)| {
-                format!("{:?}", x.rows) == format!("{:?}", y.rows)
-                    && format!("{:?}", x.trials()) == format!("{:?}", y.trials())
-            })
-    };
-    if !same(&back, &shard) {
+    let mut bytes = Vec::new();
+    ciborium::into_writer(&shard, &mut bytes).expect("rows serialise to memory");
+    // A field its type leaves out of its serialisation (`#[serde(skip)]`) would merge into other
+    // files than one process writes: the rows must come back as they are.
+    let back: Result<CorpusShard, _> = ciborium::from_reader(bytes.as_slice());
+    if back.map(|b| format!("{b:?}")).ok() != Some(format!("{shard:?}")) {
         return Err(ExperimentError::run(
             format!("shard {i}/{n}"),
-            "a figure of its rows is not finite and JSON cannot carry it; run the corpus in one process",
+            "its rows do not come back from the shard file as they are (a field left out of their serialisation)",
         ));
     }
     std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
-    write(&out.join(SHARD_FILE), &text)?;
+    let path = out.join(SHARD_FILE);
+    crate::io::write_atomic(&path, &bytes).map_err(ExperimentError::write(&path))?;
     Ok(shard)
 }
 
@@ -169,8 +147,9 @@ pub fn merge_shards(
     for dir in dirs {
         let path = dir.join(SHARD_FILE);
         let bad = |m: String| ExperimentError::results(&path, m);
-        let text = std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
-        let shard: CorpusShard = serde_json::from_str(&text).map_err(|e| bad(format!("not a shard file: {e}")))?;
+        let bytes = std::fs::read(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let shard: CorpusShard =
+            ciborium::from_reader(bytes.as_slice()).map_err(|e| bad(format!("not a shard file: {e}")))?;
         if shard.format != FORMAT || shard.version != VERSION {
             return Err(bad(format!(
                 "format {} version {}, expected {FORMAT} version {VERSION}",
@@ -211,7 +190,7 @@ pub fn merge_shards(
     let rows: Vec<CorpusRow> = cases.iter().flat_map(|c| c.rows.iter().cloned()).collect();
     let reports = write_corpus_reports(files, spec, &rows, out)?;
     if let Some(p) = plant {
-        let trials: Vec<TrialRow> = cases.iter().flat_map(ShardCase::trials).collect();
+        let trials: Vec<TrialRow> = cases.iter().flat_map(|c| c.trials.iter().cloned()).collect();
         write_plant_reports(&trials, p, out)?;
     }
     Ok(reports)

@@ -85,7 +85,6 @@ pub struct TrialRow {
     pub reference_rms_rad: f64,
     /// Every figure of the run (none without one), for studies that judge more than these
     /// columns (the claims under a plant); not in `plant.csv`.
-    #[serde(skip)]
     pub metrics: Option<crate::closed_loop::Metrics>,
 }
 
