@@ -14,11 +14,9 @@ use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::policy::pstf::Pstf;
 use psm::Model;
 
-/// Time the portrait takes from `a` to `b` [s] (midpoint rule, 2,000 steps).
+/// Time the portrait takes from `a` to `b` [s].
 fn portrait_time(p: &Pstf, a: f64, b: f64) -> f64 {
-    let n = 2000;
-    let h = (b - a) / n as f64;
-    (0..n).map(|i| h / p.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum()
+    p.time_between(a, b)
 }
 
 fn main() -> Result<(), String> {

@@ -170,11 +170,17 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
         ("start peak", &|m| m.start_peak_nm = 1e3),
         ("end peak", &|m| m.end_peak_nm = 1e3),
         ("by-time tracking", &|m| m.tracking_achievable_rms_rad = 2.0 * bounds::TRACKING_RMS_RAD),
-        ("time to goal outside", &|m| m.time_to_goal_s = Some(0.5 * m.demo_achievable_s)),
-        ("time to goal outside", &|m| m.time_to_goal_s = Some(1.5 * m.demo_achievable_s)),
     ] {
         let c = check(&broken(f), name);
         assert!(!c.passed && c.open && !c.fails(), "{name}: {c:?}");
+    }
+    assert!(check(&rows, "corpus: PSM time to goal outside").passed);
+    for late in [0.5, 1.5] {
+        let c = check(
+            &broken(&|m| m.time_to_goal_s = Some(late * m.demo_achievable_s)),
+            "corpus: PSM time to goal outside",
+        );
+        assert!(!c.passed && c.fails(), "time to goal {late}x: {c:?}");
     }
 }
 
@@ -356,13 +362,17 @@ fn settling_after_the_window_against_closed_forms() {
 /// (`SubDemo::departure_step_nm`, the departure row's bound): the lower of m09 s01 e02 at 1 kg
 /// leaves the raised pose with a step in the commanded acceleration that, without the bound
 /// (the control: `entry_torque_change` off, which also drops it), takes the PSM's peak in
-/// MuJoCo over the corpus's 1.25x the DMP's; with it the peak stays within.
+/// MuJoCo over the corpus's 1.25x the DMP's; with it the peak stays within. Measured with the
+/// holds as pauses off (`hold_pauses`): with them the lower leaves after the demonstrator's
+/// hesitation, from rest, and the same step peaks at 1.14x the DMP's (within the gate); the
+/// default (holds on, the bound on) is held within the gate too.
 #[test]
 fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
     use psm::experiments::corpus_run::bounds::PEAK_TORQUE_RATIO;
     let d = common::recording("m09_s01_e02_positions.txt.gz");
-    let peak = |off: bool| {
+    let peak = |holds: bool, off: bool| {
         let mut case = psm::experiments::Case::new("scaption", d.clone(), 1.0, None).unwrap();
+        case.config.hold_pauses = holds;
         if off {
             case.config.entry_torque_change = None;
         }
@@ -372,8 +382,10 @@ fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
         let max = |m: &psm::closed_loop::Metrics| m.peak_abs_torque.iter().copied().fold(0.0, f64::max);
         (max(&psm) / max(&dmp), psm.saturations)
     };
-    let (with, clamps) = peak(false);
-    assert!(with <= PEAK_TORQUE_RATIO && clamps == 0, "peak {with}x the DMP's, {clamps} clamps");
-    let (without, _) = peak(true);
+    for holds in [false, true] {
+        let (with, clamps) = peak(holds, false);
+        assert!(with <= PEAK_TORQUE_RATIO && clamps == 0, "holds {holds}: peak {with}x the DMP's, {clamps} clamps");
+    }
+    let (without, _) = peak(false, true);
     assert!(without > PEAK_TORQUE_RATIO, "without the bound: peak {without}x the DMP's");
 }

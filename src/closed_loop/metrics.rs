@@ -176,7 +176,8 @@ pub fn metrics(
     let held: [f64; 7] =
         gravity(model, &mut data, &rec.q[0]).expect("the recorded state is finite").try_into().expect("7 joints");
     let step = |s_t: f64| ((s_t / dt).round() as usize).min(n - 1);
-    let start = window_torque(&rec.tau, &held, 0, step(START_WINDOW_S), step(STEP_SPAN_S));
+    let start =
+        window_torque(&rec.tau, &held, step(rec.start_s), step(rec.start_s + START_WINDOW_S), step(STEP_SPAN_S));
     let t_end = arrival.unwrap_or(rec.t[n - 1]);
     let (a, b) = (step((t_end - END_BEFORE_S).max(0.0)), step(t_end + END_AFTER_S));
     let end = window_torque(&rec.tau, &held, a, b, step(STEP_SPAN_S));

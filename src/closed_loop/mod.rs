@@ -126,6 +126,8 @@ pub struct Record {
     pub other_q: Vec<[f64; 7]>,
     /// Set when the run diverged and ended early.
     pub diverged: Option<Divergence>,
+    /// When the policy left its start [s] ([`Policy::start_s`]).
+    pub start_s: f64,
 }
 
 /// When and why a run ended early: its state or its policy's command was no longer finite.
@@ -306,7 +308,7 @@ pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: 
     let mut lp = Loop::start(rig, q0, qd0);
     let dt = rig.sim.model().opt().timestep;
     let steps = ((policy.nominal_end() + opts.settle_s) / dt).round() as usize;
-    let mut rec = Record::default();
+    let mut rec = Record { start_s: policy.start_s(), ..Record::default() };
     for k in 0..=steps {
         let t = k as f64 * dt;
         let sample = match lp.step(rig, policy, t, opts) {

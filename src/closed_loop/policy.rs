@@ -12,6 +12,12 @@ pub trait Policy {
     fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> (Vec7, Vec7);
     /// Nominal duration [s]: the run goes on until this and the policy's end, then settles.
     fn nominal_end(&self) -> f64;
+    /// When the policy leaves its start [s]: 0 unless it first holds its start pose at rest (a
+    /// PSM whose demonstration hesitated before it moved, `SubMovement::pause_s`). The start's
+    /// figures are measured from here ([`crate::closed_loop::metrics::START_WINDOW_S`]).
+    fn start_s(&self) -> f64 {
+        0.0
+    }
 }
 
 /// The PSM as a policy.
@@ -29,6 +35,9 @@ impl Policy for PsmPolicy<'_> {
     }
     fn nominal_end(&self) -> f64 {
         self.duration
+    }
+    fn start_s(&self) -> f64 {
+        self.controller.start_s()
     }
 }
 

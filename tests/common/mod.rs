@@ -32,6 +32,7 @@ pub fn record(q: Vec<[f64; 7]>, dt: f64, tau: impl Fn(usize) -> [f64; 7]) -> Rec
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
         diverged: None,
+        start_s: 0.0,
     }
 }
 

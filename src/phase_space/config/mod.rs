@@ -255,6 +255,16 @@ pub struct PsmConfig {
     /// Default true; false: no pauses (the paper's PSM, which has no time).
     #[serde(default = "default_true")]
     pub pauses: bool,
+    /// With `pauses`, the time the demonstration spends inside a sub-movement without advancing
+    /// q'_1 (a hesitation, a hold, a drift back: the frames both fits drop,
+    /// `SubDemo::held_s`) becomes a pause as well, at the sub-movement's nearer end: a hold in
+    /// the first half of its phase range before its start (the first sub-movement's before it
+    /// leaves rest, less the entry's lag behind the portrait, `Entry::lag_s`), one in the second
+    /// half at the turning point after it (the last sub-movement's is at its goal, where the
+    /// robot rests anyway). Default true in the imitation preset, measured on the tuning part
+    /// (docs/psm.md, section 8, "Holds"); false in the trade-off family, which keeps no timing.
+    #[serde(default = "default_true")]
+    pub hold_pauses: bool,
     /// The shortest entry from rest into the learned portrait [s] (`fit::entry`; the
     /// controller's ramp). Default 0.2 s, measured on the tuning recordings (docs/psm.md, "Entry").
     #[serde(default = "default_entry_min_s")]
@@ -298,6 +308,7 @@ impl PsmConfig {
             roughness: 1e-8,
             smoothing_hz: default_smoothing_hz(),
             pauses: true,
+            hold_pauses: true,
             entry_min_s: default_entry_min_s(),
             entry_torque_change: Some(2.0),
             gains: Gains::default(),
@@ -332,6 +343,7 @@ impl PsmConfig {
             cut_points: 6,
             weights: Weights { wp: [1.0, weight * p2, weight * p3], ws: [weight * s2, weight * s3, 1.0] },
             constraints,
+            hold_pauses: false,
             ..Self::scaption()
         }
     }

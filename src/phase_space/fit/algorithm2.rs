@@ -79,17 +79,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         };
         timer.assembly += sub_timer.assembly;
         timer.solve += sub_timer.solve;
-        // The frames about the turning point that the fits dropped (q'_1 not advancing): the
-        // previous sub-movement's after its last advancing sample, this one's before its start.
-        // The demonstration rested (or drifted back) there for this long.
-        // No pause where holding the turning pose at rest needs more torque than the fit allows
-        // (the motion then passes it, as the paper's PSM does).
-        let turn = sub.transform.from_phase(&sub.qp[0]);
-        let pause_s = if cfg.pauses && k > 0 && holdable(model, &mut data, &turn, cfg) {
-            demos[k - 1].rest_at_goal_s + (t[sub.frames.0] - t[ranges[k].0])
-        } else {
-            0.0
-        };
+        let pause_s = pause(model, &mut data, cfg, &demos, k, t[sub.frames.0] - t[ranges[k].0]);
         subs.push(SubMovement { pause_s, ..sm });
         reports.push(rep);
     }
@@ -104,6 +94,8 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
     let entry = entry::entry(model, &mut data, &psm, cfg, demo_change);
     psm.entry_s = entry.seconds;
+    // A hesitation before the first sub-movement is time its entry from rest spends anyway.
+    psm.sub_movements[0].pause_s = (psm.sub_movements[0].pause_s - entry.lag_s).max(0.0);
     let report = FitReport {
         config: cfg.clone(),
         certificate,
@@ -114,6 +106,29 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         solve_s: timer.solve,
     };
     Ok((psm, report))
+}
+
+/// The pause before sub-movement `k` of `demos` [s] (`SubMovement::pause_s`; before the entry's
+/// lag is taken off the first's). Between two sub-movements: the frames about the turning point
+/// the fits dropped (q'_1 not advancing), the previous one's after its last advancing sample and
+/// this one's before its start (`drift_s`), where the demonstration rested or drifted back; with
+/// `hold_pauses`, also the holds inside the previous one's second half and this one's first half
+/// (`SubDemo::held_s`). No pause at a turning point where holding its pose at rest needs more
+/// torque than the fit allows (the motion then passes it, as the paper's PSM does).
+fn pause(model: &Model, data: &mut Data, cfg: &PsmConfig, demos: &[SubDemo], k: usize, drift_s: f64) -> f64 {
+    if !cfg.pauses {
+        return 0.0;
+    }
+    let held = |d: &SubDemo, half: usize| if cfg.hold_pauses { d.held_s[half] } else { 0.0 };
+    let sub = &demos[k];
+    if k == 0 {
+        return held(sub, 0);
+    }
+    let turn = sub.transform.from_phase(&sub.qp[0]);
+    if !holdable(model, data, &turn, cfg) {
+        return 0.0;
+    }
+    demos[k - 1].rest_at_goal_s + drift_s + held(&demos[k - 1], 1) + held(sub, 0)
 }
 
 /// The configuration valid, the demonstration long enough with a time stamp per frame, the model

@@ -46,6 +46,10 @@ pub struct Entry {
     /// The demonstration's largest such change along its own timing [N m] (the bound).
     #[serde(default)]
     pub demo_torque_change_nm: f64,
+    /// How far the entry falls behind the learned portrait [s]: the time it takes to reach the
+    /// phase it has at T_e, less the portrait's own time from P'_1 to there.
+    #[serde(default)]
+    pub lag_s: f64,
 }
 
 /// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from a
@@ -64,6 +68,7 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
         worst_joint: run.joint,
         torque_change_nm: run.change,
         demo_torque_change_nm: demo_change,
+        lag_s: run.lag,
     };
     while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || run.change > change_bound) {
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
@@ -117,12 +122,15 @@ struct EntryRun {
     joint: usize,
     /// The largest change of one joint's torque over [`RATE_SPAN_S`], from the held torque [N m].
     change: f64,
+    /// [`Entry::lag_s`].
+    lag: f64,
 }
 
 /// The torque of `psm` with an entry of `entry_s` [s] while it enters its portrait from rest, on
 /// its path: against the limits `lim`, and its sharpest change.
 fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64; 7]) -> EntryRun {
-    let policy = Psm { entry_s, ..psm.clone() };
+    let mut policy = Psm { entry_s, ..psm.clone() };
+    policy.sub_movements[0].pause_s = 0.0;
     let mut c = policy.controller();
     let (mut q, mut qd) = policy.start_state();
     let steps = (entry_s / STEP_S).ceil() as usize;
@@ -131,9 +139,10 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
     let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL)
         .map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
     let mut ring = vec![held; span];
-    let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0 };
+    let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0, lag: 0.0 };
+    let mut t = 0.0;
     for k in 0..=steps {
-        let t = k as f64 * STEP_S;
+        t = k as f64 * STEP_S;
         // The command of this step, without advancing the controller (the step below does).
         let mut next = c.clone();
         let qdd = next.command(t, &q, &qd);
@@ -153,5 +162,8 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
         }
         rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
     }
+    let s = &policy.sub_movements[0];
+    let x_e = s.transform.to_phase(&q)[0].clamp(s.pstf.cuts[0], 0.0);
+    run.lag = t - s.pstf.time_between(s.pstf.cuts[0], x_e);
     run
 }

@@ -37,6 +37,12 @@ pub struct SubDemo {
     /// the frame before the goal, where q'_1 stopped short of the goal (a hold at it); 0 when
     /// none was dropped there.
     pub rest_at_goal_s: f64,
+    /// The time of the frames dropped inside the sub-movement [s] (q'_1 not advancing: a
+    /// hesitation, a hold, a drift back), those of each gap between two kept samples counted as
+    /// `rest_at_goal_s` is; [in the first half of the phase range, in the second half]. The gap
+    /// before the goal is `rest_at_goal_s`, not counted here.
+    #[serde(default)]
+    pub held_s: [f64; 2],
     /// The largest torque step [N m] the departure may make, one joint: for a sub-movement after
     /// the first (it leaves a turning point near rest, where the command steps from the hold to
     /// the PSTF's `qdd'_1(P'_1)`), `PsmConfig::entry_torque_change` times the demonstration's
@@ -105,6 +111,13 @@ impl SubDemo {
         let dir_start = (1..7).map(|i| (qp[k0][i] - qp[0][i]) / (x[k0] - x[0])).collect();
         let dir_end = (1..7).map(|i| (qp[m - 1][i] - qp[k1][i]) / (x[m - 1] - x[k1])).collect();
         let rest_at_goal_s = if n >= 2 && keep.len() >= 2 { t_all[n - 2] - t_all[keep[keep.len() - 2]] } else { 0.0 };
+        let mut held_s = [0.0; 2];
+        for w in keep.windows(2).take(keep.len().saturating_sub(2)) {
+            if w[1] - w[0] > 1 {
+                let half = usize::from(raw[w[0]][0] - raw[s0][0] >= 0.5 * range);
+                held_s[half] += t_all[w[1] - 1] - t_all[w[0]];
+            }
+        }
         SubDemo {
             frames: (a + s0, b),
             t,
@@ -118,6 +131,7 @@ impl SubDemo {
             dir_start,
             dir_end,
             rest_at_goal_s,
+            held_s,
             departure_step_nm: None,
         }
     }

@@ -22,8 +22,8 @@
 //! PD law holds Q_m: the PSM reaches its goal in finite time instead of creeping towards it
 //! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there). Where the demonstration rested
 //! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
-//! sub-movement's start for as long (`SubMovement::pause_s`; not in the paper, whose PSM has no
-//! time: docs/psm.md, section 8). The policy starts at rest and enters its first portrait over
+//! sub-movement's start for as long, and where it hesitated before it moved, the first start
+//! (`SubMovement::pause_s`; not in the paper, whose PSM has no time: docs/psm.md, section 8). The policy starts at rest and enters its first portrait over
 //! `Psm::entry_s` ([`entry_ramp`]; docs/psm.md, section 8, "Entry").
 use serde::{Deserialize, Serialize};
 
@@ -57,7 +57,8 @@ pub struct SubMovement {
     /// The splines A.
     pub splines: Splines,
     /// How long the demonstration rested at this sub-movement's start before it left [s] (the
-    /// frames its fit dropped; 0 for the first): the controller holds the start that long.
+    /// frames the fits dropped, `fit::algorithm2`; the first's: a hesitation at the start, less
+    /// the entry's lag): the controller holds the start that long.
     #[serde(default)]
     pub pause_s: f64,
 }
@@ -210,6 +211,12 @@ impl Controller<'_> {
         self.done
     }
 
+    /// How long after its first command the controller leaves its start [s]: the first
+    /// sub-movement's pause (a demonstrated hesitation), during which it holds the start pose.
+    pub fn start_s(&self) -> f64 {
+        self.psm.sub_movements[0].pause_s
+    }
+
     /// Where the state (q, qd) is in the current sub-movement.
     pub fn phase(&self, q: &Vec7, qd: &Vec7) -> Phase {
         let s = &self.psm.sub_movements[self.current];
@@ -235,7 +242,16 @@ impl Controller<'_> {
     /// only times the pauses). Allocates nothing.
     pub fn command(&mut self, t: f64, q: &Vec7, qd: &Vec7) -> Vec7 {
         let g = self.psm.gains;
-        let t_entry = t - *self.started.get_or_insert(t);
+        // The first command: a hesitation before the first sub-movement holds the start, and
+        // the entry's clock starts after it.
+        let started = *self.started.get_or_insert_with(|| {
+            let pause = self.psm.sub_movements[0].pause_s;
+            if pause > 0.0 {
+                self.hold = Some((self.psm.start(), t + pause));
+            }
+            t + pause
+        });
+        let t_entry = t - started;
         loop {
             if self.done {
                 let goal = self.psm.goal();

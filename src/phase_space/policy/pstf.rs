@@ -62,6 +62,14 @@ impl Pstf {
     pub fn velocity(&self, x: f64) -> f64 {
         (2.0 * self.energy(x)).max(0.0).sqrt()
     }
+
+    /// The time the portrait takes from phase `a` to `b` [s], `integral dx / qd'_1(x)` (midpoint
+    /// rule, 2,000 steps; the speed floored at 1e-9 rad/s).
+    pub fn time_between(&self, a: f64, b: f64) -> f64 {
+        let n = 2000;
+        let h = (b - a) / n as f64;
+        (0..n).map(|i| h / self.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum()
+    }
 }
 
 /// E_1(x) as a linear form in the (k, c) vector: (sparse coefficients, constant).

@@ -7,9 +7,9 @@ use crate::mujoco::checks::CheckResult;
 
 /// The checks of a corpus run, each naming the worst run. Gates (they fail `validate`): the
 /// bounds of [`bounds`] that the method meets on the recordings as recorded (fit usable, no
-/// motor clamp, goal reached, peak |tau|, jerk RMS, mean ||tau||^2, time-free path error), over
-/// the runs as recorded. Open ([`CheckResult::open`]; reported with their verdict): the same bounds
-/// over the derived recordings, and the start's and end's peaks and torque steps, the time to goal
+/// motor clamp, goal reached, peak |tau|, jerk RMS, mean ||tau||^2, time to goal, time-free path
+/// error), over the runs as recorded. Open ([`CheckResult::open`]; reported with their verdict):
+/// the same bounds over the derived recordings, and the start's and end's peaks and torque steps
 /// and the by-time tracking over every run, which the method does not meet on every run yet.
 pub fn corpus_checks(rows: &[CorpusRow]) -> Vec<CheckResult> {
     let all = pairs(rows);
@@ -36,7 +36,7 @@ fn ratio_of(f: RatioOf) -> impl Fn(&Pair) -> f64 {
     move |p: &Pair| p.psm.map_or(f64::INFINITY, |pm| f(&ratios(pm, p.dmp)))
 }
 
-/// The bounds that held before the start and timing figures were measured, over `ps`.
+/// The bounds the method meets on every run as recorded, over `ps`.
 fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
     let n = ps.len();
     let unfitted = ps.iter().filter(|p| p.psm.is_none()).map(|p| p.name()).collect::<Vec<_>>();
@@ -78,6 +78,25 @@ fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
         let (w, at) = worst_of(ps, &ratio_of(f));
         out.push(CheckResult::new(&format!("{what}: {name}"), w, bound, n, "ratio", at));
     }
+    // Time to goal against the demonstration's achievable: the distance outside the band (0 inside).
+    let (w, at) = worst_of(ps, &|p: &Pair| {
+        p.psm.map_or(f64::INFINITY, |pm| {
+            let r = timing(pm);
+            (bounds::TIME_TO_GOAL.0 - r).max(r - bounds::TIME_TO_GOAL.1).max(0.0)
+        })
+    });
+    out.push(CheckResult::new(
+        &format!(
+            "{what}: PSM time to goal outside {}-{} of the achievable time",
+            bounds::TIME_TO_GOAL.0,
+            bounds::TIME_TO_GOAL.1
+        ),
+        w,
+        0.0,
+        n,
+        "ratio",
+        at,
+    ));
     let (w, at) = worst_of(ps, &|p: &Pair| p.psm.map_or(f64::INFINITY, |pm| pm.path_error_mean_rad));
     out.push(CheckResult::new(
         &format!("{what}: PSM time-free path error (mean)"),
@@ -90,7 +109,7 @@ fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
     out
 }
 
-/// The start's and end's bounds, the time to goal and the by-time tracking, over `ps`.
+/// The start's and end's bounds and the by-time tracking, over `ps`.
 fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
     let n = ps.len();
     let mut out = Vec::new();
@@ -111,25 +130,6 @@ fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
         bounds::TRACKING_RMS_RAD,
         n,
         "rad",
-        at,
-    ));
-    // Time to goal against the demonstration's achievable: the distance outside the band (0 inside).
-    let (w, at) = worst_of(ps, &|p: &Pair| {
-        p.psm.map_or(f64::INFINITY, |pm| {
-            let r = timing(pm);
-            (bounds::TIME_TO_GOAL.0 - r).max(r - bounds::TIME_TO_GOAL.1).max(0.0)
-        })
-    });
-    out.push(CheckResult::new(
-        &format!(
-            "every run: PSM time to goal outside {}-{} of the achievable time",
-            bounds::TIME_TO_GOAL.0,
-            bounds::TIME_TO_GOAL.1
-        ),
-        w,
-        0.0,
-        n,
-        "ratio",
         at,
     ));
     out
