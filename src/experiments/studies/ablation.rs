@@ -67,7 +67,11 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
                 c.constraints.speed_floor = ours.constraints.speed_floor;
             }),
         ),
-        ("+ pauses", "the demonstrated rest at a turning point held", with(&|c| c.pauses = true)),
+        (
+            "+ pauses",
+            "the demonstrated rests at a turning point and hesitations inside a sub-movement held",
+            with(&|c| c.pauses = true),
+        ),
         ("ours (all)", "the imitation preset", ours.clone()),
     ]
 }
