@@ -90,7 +90,8 @@ pub fn dmp_peak(demo: &Demonstration, payload_kg: f64, opts: &RunOptions) -> Res
 }
 
 /// The lowest limit held, by bisection between [`BRACKET_LOW`] and 1 times the DMP's peak `dmp_peak_nm`
-/// (held is assumed monotone in the limit; the probes show where it is not).
+/// (held is assumed monotone in the limit; the probes show where it is not). The lower end is
+/// taken as not held and probed last, only where every limit the bisection tried held.
 pub fn lowest_feasible_limit(
     demo: &Demonstration,
     payload_kg: f64,
@@ -112,20 +113,28 @@ pub fn lowest_feasible_limit(
             probes,
         });
     }
-    let (p, rows_lo) = probe(&template, BRACKET_LOW * dmp_peak_nm, opts)?;
-    let (held_lo, lo) = (p.held, p.limit_nm);
-    probes.push(p);
-    if held_lo {
-        return Ok(LowestLimit {
-            dmp_peak_nm,
-            lowest_nm: Some(lo),
-            ratio: Some(lo / dmp_peak_nm),
-            at_bracket_low: true,
-            runs: rows_lo.rows,
-            probes,
-        });
-    }
+    // The bracket's lower end is nearly always a fit that fails, the slowest kind of probe (the
+    // alternation runs until a subproblem turns infeasible, then the diagnosis; docs/psm.md,
+    // section 7, "Speed"): it is probed only where the bisection,
+    // which takes it as not held, held every limit it tried. Held is taken as monotone in the
+    // limit, so a lower end that holds would have held every limit between it and the top.
+    let lo = round_limit(BRACKET_LOW * dmp_peak_nm);
     let (hi, best) = bisect(&template, (lo, hi), rows_hi, opts, &mut probes)?;
+    if probes.iter().all(|p| p.held) {
+        let (p, rows_lo) = probe(&template, lo, opts)?;
+        let held_lo = p.held;
+        probes.push(p);
+        if held_lo {
+            return Ok(LowestLimit {
+                dmp_peak_nm,
+                lowest_nm: Some(lo),
+                ratio: Some(lo / dmp_peak_nm),
+                at_bracket_low: true,
+                runs: rows_lo.rows,
+                probes,
+            });
+        }
+    }
     Ok(LowestLimit {
         dmp_peak_nm,
         lowest_nm: Some(hi),
