@@ -3,8 +3,8 @@
 //! their 95% intervals), the closed loop's simulated time and step count from its bench's run
 //! (`target/criterion/closed_loop/simulated.json`), the movement_primitives anchor from
 //! `scripts/compare-dmp.sh` (`target/dmp-compare/comparison.json`) when it was run, and, unless
-//! `--no-commands`, the wall time of the default `validate` and of the scaption payload sweep,
-//! timed here. Every figure is read or measured; none is typed. A figure whose bench has not been
+//! `--no-commands`, the wall times of the default `validate`, of 1,000 Monte Carlo runs over the
+//! corpus, of the scaption payload sweep and of `claims` (on a copy of results/), timed here. Every figure is read or measured; none is typed. A figure whose bench has not been
 //! run is reported as missing, with the command that measures it.
 //!
 //! Run the benches first, one after another on an otherwise idle machine:
@@ -26,7 +26,8 @@ struct Args {
     /// Where to write the report.
     #[arg(long, default_value = "results/benchmarks.md")]
     out: PathBuf,
-    /// Do not time the default `validate` and the scaption payload sweep (each run once here).
+    /// Do not time the whole commands (`validate`, its Monte Carlo, the sweep, `claims`; each
+    /// run once here, `claims` for several minutes).
     #[arg(long)]
     no_commands: bool,
 }

@@ -1,5 +1,5 @@
 //! The whole commands `benchmarks` times (wall time, one run each): the default `validate`, a
-//! Monte Carlo of the `yumi` plant over the corpus and the scaption payload sweep.
+//! Monte Carlo of the `yumi` plant over the corpus, the scaption payload sweep and `claims`.
 use std::process::Command;
 use std::time::Instant;
 
@@ -25,8 +25,8 @@ fn wall(bin: &str, args: &[&str]) -> Result<f64, ExperimentError> {
 /// Draws per case of the timed Monte Carlo over the corpus.
 const PLANT_TRIALS: usize = 5;
 
-/// The whole commands' section: `validate`, the Monte Carlo over the corpus and the scaption
-/// payload sweep, each timed once.
+/// The whole commands' section: `validate`, the Monte Carlo over the corpus, the scaption
+/// payload sweep and `claims`, each timed once.
 pub(super) fn commands_md() -> Result<String, ExperimentError> {
     let mut md = String::new();
     md.push_str("\n## Whole commands (wall time, timed by this command, one run each)\n\n| command | wall | goal | reached |\n|---|---|---|---|\n");
@@ -74,6 +74,35 @@ pub(super) fn commands_md() -> Result<String, ExperimentError> {
         ],
     )?;
     md.push_str(&format!("| `sweep --motion scaption --demo m10_s01_e01 --payload 0:1:0.1 --torque-limit 16` (11 cases, {} threads) | {} | < 15 s | {} |\n", std::thread::available_parallelism().map_or(0, |n| n.get()), time(s), yes(s < 15.0)));
+    // `claims` reads `validate`'s, the derived run's and TOPP-RA's outputs from its `--out`: a
+    // copy of the committed results/, so that it writes nothing of the repository's.
+    let claims_out = dir.join("claims");
+    let results = crate::demo::corpus::repo_root().join("results");
+    copy_tree(&results, &claims_out).map_err(|e| ExperimentError::Command {
+        command: format!("copy {} to {}", results.display(), claims_out.display()),
+        message: e.to_string(),
+    })?;
+    let c = wall("claims", &["--out", &claims_out.to_string_lossy()])?;
+    md.push_str(&format!(
+        "| `cargo run --release --bin claims` (every study of the verdicts, on a copy of results/) | {} | < 300 s | {} |\n",
+        time(c),
+        yes(c < 300.0)
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     Ok(md)
+}
+
+/// Copies the folder `from` into `to` (created), files and subfolders.
+fn copy_tree(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for entry in std::fs::read_dir(from)? {
+        let entry = entry?;
+        let target = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            copy_tree(&entry.path(), &target)?;
+        } else {
+            std::fs::copy(entry.path(), &target)?;
+        }
+    }
+    Ok(())
 }
