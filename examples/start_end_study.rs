@@ -73,12 +73,7 @@ fn main() -> Result<(), String> {
                     c.t[sm.frames.0],
                     c.t[sm.frames.1],
                     sm.pause_s,
-                    {
-                        let n = 2000;
-                        let (a, b) = (sm.pstf.cuts[0], -policy.gains.goal_region * sm.pstf.cuts[0].abs());
-                        let h = (b - a) / n as f64;
-                        (0..n).map(|i| h / sm.pstf.velocity(a + (i as f64 + 0.5) * h).max(1e-9)).sum::<f64>()
-                    },
+                    sm.pstf.time_between(sm.pstf.cuts[0], -policy.gains.goal_region * sm.pstf.cuts[0].abs()),
                     sm.transform.v.column(0).iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
                 );
             }

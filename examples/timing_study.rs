@@ -11,13 +11,7 @@ use psm::demo::corpus::{part_of, vicon_files, Part};
 use psm::demo::recording;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
-use psm::phase_space::policy::pstf::Pstf;
 use psm::Model;
-
-/// Time the portrait takes from `a` to `b` [s].
-fn portrait_time(p: &Pstf, a: f64, b: f64) -> f64 {
-    p.time_between(a, b)
-}
 
 fn main() -> Result<(), String> {
     let mut cfg = PsmConfig::scaption();
@@ -57,8 +51,7 @@ fn main() -> Result<(), String> {
             let t_at = |x: f64| -> f64 { xs.iter().position(|&v| v >= x).map_or(c.t[b], |i| c.t[a + i]) - c.t[a] };
             let t_end = c.t[b] - c.t[a];
             let demo_t = [t_at(p2) - t_at(p1), t_at(pl) - t_at(p2), t_at(end) - t_at(pl)];
-            let psm_t =
-                [portrait_time(&s.pstf, p1, p2), portrait_time(&s.pstf, p2, pl), portrait_time(&s.pstf, pl, end)];
+            let psm_t = [s.pstf.time_between(p1, p2), s.pstf.time_between(p2, pl), s.pstf.time_between(pl, end)];
             let span = t_end - t_at(end);
             if detail.as_ref().is_some_and(|d| file.to_string_lossy().contains(d.as_str())) {
                 for j in 0..cuts.len() - 1 {
@@ -68,7 +61,7 @@ fn main() -> Result<(), String> {
                         cuts[j],
                         b,
                         t_at(b) - t_at(cuts[j]),
-                        portrait_time(&s.pstf, cuts[j], b),
+                        s.pstf.time_between(cuts[j], b),
                         s.pstf.energy(cuts[j])
                     );
                 }
