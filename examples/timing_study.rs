@@ -39,7 +39,13 @@ fn main() -> Result<(), String> {
         let demo = recording::read(file, &Default::default()).map_err(|e| e.to_string())?;
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
         let c = correspond(&model, &demo, &Options::default());
-        let (policy, _) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
+        let (policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
+        if let (Some(e), true) = (&report.entry, detail.is_some()) {
+            println!(
+                "#   entry: T_e {:.3} s, lag {:.3} s, torque change {:.2} N m (demonstration's {:.2})",
+                e.seconds, e.lag_s, e.torque_change_nm, e.demo_torque_change_nm
+            );
+        }
         let mut total = 0.0;
         for (k, s) in policy.sub_movements.iter().enumerate() {
             let cuts = &s.pstf.cuts;

@@ -242,7 +242,13 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
     let (policy, report) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).expect("fitted without the departure row");
     assert_eq!(
         report.status(),
-        FitStatus::AddedRowsDropped { departure: true, arrival: false, speed_floor: false, accel_continuity: false }
+        FitStatus::AddedRowsDropped {
+            departure: true,
+            arrival: false,
+            speed_floor: false,
+            speed_ceiling: false,
+            accel_continuity: false
+        }
     );
     assert!(report.status().to_string().contains("departure"), "{}", report.status());
     assert!(policy.sub_movements.len() >= 3, "the noise split off a sub-movement: {}", policy.sub_movements.len());

@@ -3,6 +3,9 @@
 //! (`PsmConfig::hold_pauses`, docs/psm.md, section 8, "Holds"): the held time against its closed
 //! form on a hand-made motion, the timing it restores on a real recording in MuJoCo against the
 //! same fit without it, and the start's figures measured from where the policy leaves its start.
+//! A creep (slow, but advancing in every frame, so nothing is held) is kept by the speed ceiling
+//! (`Constraints::speed_ceiling`, docs/psm.md, section 3): its energies against their closed
+//! form, and the tracking it restores in MuJoCo against the same fit without it.
 use psm::closed_loop::metrics::{metrics, Metrics};
 use psm::closed_loop::{run, PsmPolicy, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
@@ -11,6 +14,7 @@ use psm::demo::recording::{read, ReadOptions};
 use psm::experiments::corpus_run::bounds::{TIME_TO_GOAL, TRACKING_RMS_RAD};
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
+use psm::phase_space::fit::problem::speed_ceiling_points;
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::controller::Psm;
 use psm::phase_space::policy::phase::RADIANS;
@@ -69,7 +73,9 @@ fn go(arm: Arm, model: &Model, p: &Psm, t: &[f64], q: &[[f64; 7]]) -> (Metrics, 
 /// m10 s06 e03 (evaluation part): the demonstrator hesitates at the start of the raise and of
 /// the lower (the phase stands and drifts back for about 0.2 s each). With the holds as pauses
 /// the PSM keeps the demonstration's timing within the corpus's bounds; the same fit without
-/// them (the control) arrives before 0.85 of the achievable time.
+/// them (the control) arrives earlier and runs ahead of the demonstration, over the by-time
+/// tracking bound (with the speed ceiling off as well it arrived before 0.85 of the achievable
+/// time).
 #[test]
 fn a_hesitation_held_keeps_the_demonstrations_timing() {
     let d = read(&vicon("m10_s06_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
@@ -85,8 +91,9 @@ fn a_hesitation_held_keeps_the_demonstrations_timing() {
     assert!(pauses[0] > 0.0 && pauses[1] > 0.1, "pauses {pauses:?}");
     assert!(ratio >= TIME_TO_GOAL.0 && ratio <= TIME_TO_GOAL.1, "time to goal {ratio:.3}x the achievable");
     assert!(tracking <= TRACKING_RMS_RAD, "by-time tracking {tracking:.3} rad");
-    let (ratio, _, _) = timing(&PsmConfig { hold_pauses: false, ..PsmConfig::scaption() });
-    assert!(ratio < TIME_TO_GOAL.0, "without the holds: time to goal {ratio:.3}x the achievable");
+    let (early, ahead, _) = timing(&PsmConfig { hold_pauses: false, ..PsmConfig::scaption() });
+    assert!(early < ratio, "without the holds: time to goal {early:.3}x the achievable, {ratio:.3}x with them");
+    assert!(ahead > TRACKING_RMS_RAD, "without the holds: by-time tracking {ahead:.3} rad");
 }
 
 /// A policy that first holds its start for 0.3 s starts as the same policy without the pause
@@ -119,4 +126,52 @@ fn the_start_is_measured_from_where_the_policy_leaves() {
         "measured from t = 0 the start step is {} as well",
         from_zero.start_step_nm
     );
+}
+
+/// The speed ceiling's energies (`speed_ceiling_points`) against their closed form on the
+/// constant-speed motion with a 0.2 s hold: the phase speed is |d(path)/dt| everywhere the
+/// motion moves, and the segments' mean speeds count the hold as one frame, so every sample's
+/// ceiling is 1/2 (factor v)^2, the sample before the hold too (its own speed, a central
+/// difference across the hold's first frame, is v / 2). Counted in full, the hold would lower
+/// its segment's mean below v / 2 and that sample's ceiling to 1/2 (factor v / 2)^2.
+#[test]
+fn the_speed_ceiling_counts_a_hold_as_one_frame() {
+    let cfg = PsmConfig::scaption();
+    let factor = cfg.constraints.speed_ceiling.expect("on in the imitation preset");
+    let (t, q) = motion(&[(0.3, 0.20)]);
+    let sub = SubDemo::new(&t, &q, (0, t.len() - 1), &cfg, &RADIANS);
+    let v = (0.8f64.powi(2) + 0.4f64.powi(2)).sqrt();
+    let points = speed_ceiling_points(&sub, factor, cfg.epsilon);
+    assert_eq!(points.len(), sub.qp.len() - 1);
+    let want = 0.5 * (factor * v).powi(2);
+    for (x, e) in &points {
+        assert!((e - want).abs() < 1e-9 * want, "at q'_1 = {x:.4}: ceiling {e} against {want}");
+    }
+    let slow = sub.qpd.iter().filter(|d| (d[0].abs() - 0.5 * v).abs() < 1e-9).count();
+    assert_eq!(slow, 1, "one sample (before the hold) has half the speed");
+}
+
+/// m09 s02 e02 (evaluation part): the demonstrator creeps at the start of the raise (0.047 rad
+/// of phase in 0.88 s, advancing in every frame, so nothing is held). With the speed ceiling the
+/// fit meets it at every sample and the PSM in MuJoCo tracks the demonstration by time within the
+/// corpus's bound; the same fit without it (the control) crosses the creep at once, runs ahead
+/// and is over the bound.
+#[test]
+fn a_creep_is_not_crossed_at_once() {
+    let d = read(&vicon("m09_s02_e02_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let tracking = |cfg: &PsmConfig| {
+        let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
+        let worst = report.sub_movements.iter().map(|s| s.verification.speed_ceiling).fold(0.0, f64::max);
+        let (m, _) = go(d.arm, &model, &policy, &c.t, &c.q);
+        (m.tracking_achievable_rms_rad, worst)
+    };
+    let (with, excess) = tracking(&PsmConfig::scaption());
+    assert!(excess <= 1e-6, "E_1 over the ceiling by {excess:.2e} rad^2/s^2");
+    assert!(with <= TRACKING_RMS_RAD, "with the ceiling: by-time tracking {with:.3} rad");
+    let mut off = PsmConfig::scaption();
+    off.constraints.speed_ceiling = None;
+    let (without, _) = tracking(&off);
+    assert!(without > TRACKING_RMS_RAD, "without the ceiling: by-time tracking {without:.3} rad");
 }

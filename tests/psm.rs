@@ -62,6 +62,7 @@ fn no_constraints() -> Constraints {
         accel_continuity: false,
         departure: false,
         speed_floor: None,
+        speed_ceiling: None,
         arrival: false,
         boundary: false,
         final_energy: false,

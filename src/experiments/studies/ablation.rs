@@ -36,6 +36,7 @@ pub fn as_printed(config: PsmConfig) -> PsmConfig {
     printed.constraints.accel_continuity = false;
     printed.constraints.departure = false;
     printed.constraints.speed_floor = None;
+    printed.constraints.speed_ceiling = None;
     printed.pauses = false;
     printed
 }
@@ -59,12 +60,13 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
         ("+ energy pull K_e", "eq. 9 with the portrait pull", with(&|c| c.gains.portrait = ours.gains.portrait)),
         (
             "+ robustness rows",
-            "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor",
+            "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor and ceiling",
             with(&|c| {
                 c.smoothing_hz = ours.smoothing_hz;
                 c.constraints.accel_continuity = true;
                 c.constraints.departure = true;
                 c.constraints.speed_floor = ours.constraints.speed_floor;
+                c.constraints.speed_ceiling = ours.constraints.speed_ceiling;
             }),
         ),
         (

@@ -73,6 +73,14 @@ pub struct Constraints {
     /// section 3). Default 0.5; `None`: off.
     #[serde(default = "default_speed_floor")]
     pub speed_floor: Option<f64>,
+    /// A ceiling over the learned phase speed, as a multiple of the demonstrated one: at every
+    /// sample after the first, `E_1(Q'_l1) <= 1/2 (factor max(Qd'_l1, v_j))^2` with `v_j` the
+    /// demonstration's mean phase speed over the sample's segment, frames dropped as held counted
+    /// once (not in the paper: C1, an error in energy, barely weighs a slow stretch, and the
+    /// portrait crossed a demonstrator's creep several times faster than the human did, ahead of
+    /// the demonstration from there on; docs/psm.md, section 3). Default 2.5; `None`: off.
+    #[serde(default = "default_speed_ceiling")]
+    pub speed_ceiling: Option<f64>,
     /// Our addition to eq. 22: qdd'_1 = 0 at the final goal (the last sub-movement arrives with no
     /// acceleration left, and the goal's PD law takes over without a torque step). Default on;
     /// off in the `pour` preset.
@@ -98,6 +106,7 @@ impl Default for Constraints {
             accel_continuity: true,
             departure: true,
             speed_floor: default_speed_floor(),
+            speed_ceiling: default_speed_ceiling(),
             arrival: true,
             boundary: true,
             final_energy: true,
@@ -116,6 +125,10 @@ fn default_true() -> bool {
 
 fn default_speed_floor() -> Option<f64> {
     Some(0.5)
+}
+
+fn default_speed_ceiling() -> Option<f64> {
+    Some(2.5)
 }
 
 fn default_smoothing_hz() -> Option<f64> {
@@ -335,6 +348,7 @@ impl PsmConfig {
             accel_continuity: false,
             departure: false,
             speed_floor: None,
+            speed_ceiling: None,
             arrival: false,
             ..Constraints::default()
         };

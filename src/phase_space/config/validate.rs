@@ -100,6 +100,15 @@ impl Constraints {
                 );
             }
         }
+        if let Some(f) = self.speed_ceiling {
+            if !(f.is_finite() && f > 1.0) {
+                return bad(
+                    "constraints.speed_ceiling",
+                    f,
+                    "must be above 1 (a multiple of the demonstrated speed), or null: no ceiling",
+                );
+            }
+        }
         Ok(())
     }
 }

@@ -253,7 +253,8 @@ pub fn phase_scale(model: &Model, data: &mut Data, q: &[[f64; 7]], cfg: &PsmConf
 
 /// The rows this implementation adds to the paper's problem, in the order a fit infeasible with
 /// them tries without each.
-const ADDED_ROWS: [Family; 4] = [Family::Departure, Family::SpeedFloor, Family::AccelContinuity, Family::Arrival];
+const ADDED_ROWS: [Family; 5] =
+    [Family::Departure, Family::SpeedCeiling, Family::SpeedFloor, Family::AccelContinuity, Family::Arrival];
 
 /// `cfg` without the rows this implementation adds to the paper's problem that are among
 /// `families`, and the status that reports it; none when no added row among them is on.
@@ -264,7 +265,10 @@ fn without_added_rows(cfg: &PsmConfig, families: &[Family]) -> Option<(PsmConfig
     let departure = named(Family::Departure) && std::mem::take(&mut c.departure);
     let arrival = named(Family::Arrival) && std::mem::take(&mut c.arrival);
     let speed_floor = named(Family::SpeedFloor) && c.speed_floor.take().is_some();
+    let speed_ceiling = named(Family::SpeedCeiling) && c.speed_ceiling.take().is_some();
     let accel_continuity = named(Family::AccelContinuity) && std::mem::take(&mut c.accel_continuity);
-    (departure || arrival || speed_floor || accel_continuity)
-        .then_some((relaxed, FitStatus::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity }))
+    (departure || arrival || speed_floor || speed_ceiling || accel_continuity).then_some((
+        relaxed,
+        FitStatus::AddedRowsDropped { departure, arrival, speed_floor, speed_ceiling, accel_continuity },
+    ))
 }

@@ -79,6 +79,9 @@ pub enum FitStatus {
         arrival: bool,
         /// Without the speed floor.
         speed_floor: bool,
+        /// Without the speed ceiling.
+        #[serde(default)]
+        speed_ceiling: bool,
         /// Without the acceleration continuity at the cut points.
         accel_continuity: bool,
     },
@@ -113,11 +116,12 @@ impl std::fmt::Display for FitStatus {
             Self::LimitsRelaxed { status, with_limits } => write!(f, "{status} (torque limits relaxed: {with_limits})"),
             Self::IterationCap => write!(f, "{}", SolveStatus::MaxIterations),
             Self::Inaccurate { status } => write!(f, "{status}"),
-            Self::AddedRowsDropped { departure, arrival, speed_floor, accel_continuity } => {
+            Self::AddedRowsDropped { departure, arrival, speed_floor, speed_ceiling, accel_continuity } => {
                 let names: Vec<&str> = [
                     (*departure, "departure"),
                     (*arrival, "arrival"),
                     (*speed_floor, "speed floor"),
+                    (*speed_ceiling, "speed ceiling"),
                     (*accel_continuity, "acceleration continuity"),
                 ]
                 .iter()
@@ -198,6 +202,10 @@ pub struct Verification {
     /// Largest shortfall of E_1 below the speed floor at its samples [rad^2/s^2] (0 when held or
     /// off).
     pub speed_floor: f64,
+    /// Largest excess of E_1 over the speed ceiling at its samples [rad^2/s^2] (0 when held or
+    /// off).
+    #[serde(default)]
+    pub speed_ceiling: f64,
 }
 
 impl Verification {
@@ -213,6 +221,7 @@ impl Verification {
             .max(self.departure)
             .max(self.arrival)
             .max(self.speed_floor)
+            .max(self.speed_ceiling)
             .max(self.boundary)
             .max(self.final_energy)
             .max(energy)

@@ -1,6 +1,6 @@
 //! The checks of a fit's result (every constraint at the samples and on a dense grid) and its
 //! objective terms C1-C4.
-use super::problem::{energy_grid, speed_floor_points, Iterate};
+use super::problem::{energy_grid, speed_ceiling_points, speed_floor_points, Iterate};
 use super::qp::Family;
 use super::report::{ObjectiveTerms, Verification};
 use super::sub_demo::SubDemo;
@@ -151,6 +151,11 @@ fn continuity_and_boundaries(v: &mut Verification, c: &Iterate) {
             v.speed_floor = v.speed_floor.max(floor - pstf.energy(xl));
         }
     }
+    if let Some(factor) = cfg.constraints.speed_ceiling {
+        for (xl, ceiling) in speed_ceiling_points(sub, factor, cfg.epsilon) {
+            v.speed_ceiling = v.speed_ceiling.max(pstf.energy(xl) - ceiling);
+        }
+    }
     if cfg.constraints.departure {
         v.departure = (-pstf.accel(sub.cuts[0])).max(0.0);
     }
@@ -177,6 +182,7 @@ pub(super) fn worst_of(v: &Verification, cfg: &PsmConfig) -> (f64, Option<Family
         (v.departure, Family::Departure),
         (v.arrival, Family::Arrival),
         (v.speed_floor, Family::SpeedFloor),
+        (v.speed_ceiling, Family::SpeedCeiling),
         (v.boundary, Family::Boundary),
         (v.final_energy, Family::FinalEnergy),
         (-v.min_energy, Family::PositiveEnergy),

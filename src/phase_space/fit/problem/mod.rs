@@ -30,8 +30,11 @@ use crate::phase_space::policy::spline::{local_basis, Splines};
 use crate::robot::{Data, Model};
 
 mod smoothing;
+mod speed;
 
 use smoothing::{add_jerk_smoothing, add_timing_smoothing};
+use speed::{add_speed_ceiling, add_speed_floor};
+pub use speed::{speed_ceiling_points, speed_floor_points};
 
 /// Points where the limits are imposed, so that they hold between samples too: every sample and
 /// `per_interval - 1` evenly spaced points inside each interval between samples. Joint limits
@@ -76,6 +79,9 @@ pub struct PstfRows<'a> {
     /// The speed-floor rows imposed, (Q'_l1, energy) (the learner adds them where the solution
     /// falls below); `None`: every one of [`speed_floor_points`].
     pub floor: Option<&'a [(f64, f64)]>,
+    /// The speed-ceiling rows imposed, (Q'_l1, energy), as `floor` is; `None`: every one of
+    /// [`speed_ceiling_points`].
+    pub ceiling: Option<&'a [(f64, f64)]>,
     /// The PSTF whose phase speed linearises the smoothing term (the learner: the
     /// demonstration's timing, the PSTF of C1 alone); without it there is none.
     pub timing: Option<&'a Pstf>,
@@ -83,7 +89,7 @@ pub struct PstfRows<'a> {
 
 /// The PSTF subproblem: C^p = w^p_1 C1 + w^p_2 C2 + w^p_3 C3 (eq. 24) in (k, c), splines fixed,
 /// with eqs. 14, 22, 23 (eq. 23 at `rows.energy`, else at [`energy_grid`]; eq. 14 at
-/// `rows.torque`) and our continuity, departure and speed-floor rows.
+/// `rows.torque`) and our continuity, departure, speed-floor and speed-ceiling rows.
 pub fn pstf_problem(
     model: &Model,
     data: &mut Data,
@@ -92,7 +98,7 @@ pub fn pstf_problem(
     cfg: &PsmConfig,
     rows: PstfRows<'_>,
 ) -> Lsq {
-    let PstfRows { torque: torque_rows_for, energy, floor, timing } = rows;
+    let PstfRows { torque: torque_rows_for, energy, floor, ceiling, timing } = rows;
     let nk = Pstf::nvars(sub.cuts.len());
     let mut lsq = Lsq::new(nk);
     // Feasibility tolerance 1e-10 (Clarabel's default 1e-8): eq. 22's E_1 = epsilon (1e-5) is
@@ -125,7 +131,9 @@ pub fn pstf_problem(
     if cfg.constraints.departure {
         add_departure_step_row(&mut lsq, model, data, sub, sp);
     }
-    add_energy_bounds(&mut lsq, sub, cfg, floor, energy);
+    add_speed_floor(&mut lsq, sub, cfg, floor);
+    add_positive_energy(&mut lsq, sub, cfg, energy);
+    add_speed_ceiling(&mut lsq, sub, cfg, ceiling);
     lsq
 }
 
@@ -179,31 +187,8 @@ fn add_departure_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &S
     }
 }
 
-/// The PSTF problem's energy bounds, each as `cfg.constraints` asks: the speed floor (at `floor`'s
-/// samples, or every sample's) and a positive energy (at `energy`'s points, or the grid's).
-fn add_energy_bounds(
-    lsq: &mut Lsq,
-    sub: &SubDemo,
-    cfg: &PsmConfig,
-    floor: Option<&[(f64, f64)]>,
-    energy: Option<&[f64]>,
-) {
-    if let Some(fraction) = cfg.constraints.speed_floor {
-        // E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last segment (the first
-        // is e0, the last segment brakes to eq. 22's epsilon).
-        let all;
-        let points = match floor {
-            Some(p) => p,
-            None => {
-                all = speed_floor_points(sub, fraction, cfg.epsilon);
-                &all
-            }
-        };
-        for &(xl, e) in points {
-            let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
-            lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - e, Family::SpeedFloor);
-        }
-    }
+/// Eq. 23's positive energy as `cfg.constraints` asks (at `energy`'s points, or the grid's).
+fn add_positive_energy(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, energy: Option<&[f64]>) {
     if cfg.constraints.positive_energy {
         let grid;
         let points = match energy {
@@ -224,21 +209,6 @@ fn add_energy_bounds(
             }
         }
     }
-}
-
-/// The samples where the speed floor (`Constraints::speed_floor`) binds, with the energy it
-/// imposes: (Q'_l1, 1/2 (fraction Qd'_l1)^2) for every sample after the first and before the last
-/// segment whose floor is above eq. 23's epsilon / 2.
-pub fn speed_floor_points(sub: &SubDemo, fraction: f64, epsilon: f64) -> Vec<(f64, f64)> {
-    let last = sub.cuts[sub.cuts.len() - 2];
-    sub.qp
-        .iter()
-        .zip(&sub.qpd)
-        .skip(1)
-        .filter(|(p, _)| p[0] < last)
-        .map(|(p, v)| (p[0], 0.5 * (fraction * v[0]).powi(2)))
-        .filter(|&(_, e)| e > 0.5 * epsilon)
-        .collect()
 }
 
 /// What the spline problem is built with besides the sub-movement, the PSTF and the config: which

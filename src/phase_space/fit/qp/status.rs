@@ -25,6 +25,8 @@ pub enum Family {
     PositiveEnergy,
     /// The PSTF's speed at least a fraction of the demonstrated one (our addition to eq. 23).
     SpeedFloor,
+    /// The PSTF's speed at most a multiple of the demonstrated one (our addition).
+    SpeedCeiling,
     /// qdd'_1 = 0 at the final goal (our addition to eq. 22).
     Arrival,
 }
@@ -42,6 +44,9 @@ impl Family {
             Family::FinalEnergy => "final energy E_1 = epsilon (eq. 22)",
             Family::PositiveEnergy => "positive energy E_1 > 0 (eq. 23)",
             Family::SpeedFloor => "speed floor: qd'_1 at least a fraction of the demonstrated speed (added to eq. 23)",
+            Family::SpeedCeiling => {
+                "speed ceiling: qd'_1 at most a multiple of the demonstrated speed (added to eq. 23)"
+            }
             Family::Arrival => "arrival qdd'_1 = 0 at the final goal (added to eq. 22)",
         }
     }

@@ -5,7 +5,7 @@ use std::time::Instant;
 use super::{SubFit, CUT_ROUNDS};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::fit::problem::{
-    constraint_points, energy_grid, pstf_problem, speed_floor_points, PstfRows, TORQUE_POINTS,
+    constraint_points, energy_grid, pstf_problem, speed_ceiling_points, speed_floor_points, PstfRows, TORQUE_POINTS,
 };
 use crate::phase_space::fit::qp::{Family, Solution, DEFAULT_MAX_ITER};
 use crate::phase_space::fit::report::FitError;
@@ -98,9 +98,7 @@ impl SubFit<'_> {
     ) -> Result<(Pstf, Solution), FitError> {
         let (sub, cfg) = (self.sub, self.cfg);
         let energy_checked = energy_check_points(sub, cfg);
-        // Speed-floor rows where the solution falls below (most samples keep it on their own).
-        let floor_all = cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, cfg.epsilon));
-        let mut floor: Vec<(f64, f64)> = Vec::new();
+        let mut speed = SpeedRows::new(sub, cfg);
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
             let lsq = pstf_problem(
@@ -112,7 +110,8 @@ impl SubFit<'_> {
                 PstfRows {
                     torque: &planes.torque,
                     energy: Some(&planes.energy),
-                    floor: Some(&floor),
+                    floor: Some(&speed.floor),
+                    ceiling: Some(&speed.ceiling),
                     timing: Some(&self.timing),
                 },
             );
@@ -140,13 +139,7 @@ impl SubFit<'_> {
             if dips {
                 continue;
             }
-            let below: Vec<(f64, f64)> = floor_all
-                .iter()
-                .filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !floor.contains(&(x, e)))
-                .copied()
-                .collect();
-            if !below.is_empty() {
-                floor.extend(below);
+            if speed.add_violated(&pstf) {
                 continue;
             }
             let t0 = Instant::now();
@@ -182,11 +175,60 @@ impl SubFit<'_> {
             sub,
             sp,
             cfg,
-            PstfRows { torque: &all, energy: Some(energy_checked), floor: None, timing: Some(&self.timing) },
+            PstfRows {
+                torque: &all,
+                energy: Some(energy_checked),
+                floor: None,
+                ceiling: None,
+                timing: Some(&self.timing),
+            },
         );
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
         Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out))
+    }
+}
+
+/// The speed band's rows (floor and ceiling) imposed lazily: all of each, and those imposed so far
+/// (most samples keep the band on their own).
+struct SpeedRows {
+    floor_all: Vec<(f64, f64)>,
+    floor: Vec<(f64, f64)>,
+    ceiling_all: Vec<(f64, f64)>,
+    ceiling: Vec<(f64, f64)>,
+}
+
+impl SpeedRows {
+    fn new(sub: &SubDemo, cfg: &PsmConfig) -> Self {
+        let eps = cfg.epsilon;
+        SpeedRows {
+            floor_all: cfg.constraints.speed_floor.map_or(Vec::new(), |f| speed_floor_points(sub, f, eps)),
+            floor: Vec::new(),
+            ceiling_all: cfg.constraints.speed_ceiling.map_or(Vec::new(), |f| speed_ceiling_points(sub, f, eps)),
+            ceiling: Vec::new(),
+        }
+    }
+
+    /// Adds the rows `pstf` breaks (E_1 below the floor or above the ceiling, beyond 1e-6
+    /// relative) that are not imposed yet; whether there were any (then the problem is solved
+    /// again).
+    fn add_violated(&mut self, pstf: &Pstf) -> bool {
+        let below: Vec<(f64, f64)> = self
+            .floor_all
+            .iter()
+            .filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !self.floor.contains(&(x, e)))
+            .copied()
+            .collect();
+        let above: Vec<(f64, f64)> = self
+            .ceiling_all
+            .iter()
+            .filter(|&&(x, e)| pstf.energy(x) > e * (1.0 + 1e-6) && !self.ceiling.contains(&(x, e)))
+            .copied()
+            .collect();
+        let any = !below.is_empty() || !above.is_empty();
+        self.floor.extend(below);
+        self.ceiling.extend(above);
+        any
     }
 }
 
