@@ -6,7 +6,9 @@
 # same sweep in one process, and fails unless sweep.csv and every case file are byte-identical;
 # then the same for a corpus run with derived recordings and a Monte Carlo on plant draws
 # (`validate --corpus ... --shard i/n`, joined with `validate ... --merge`): every file of the
-# merged run byte-identical to the run in one process.
+# merged run byte-identical to the run in one process; then `claims`' lowest-limits bisection
+# (`claims --shard i/n`, joined with `claims --limits-only --merge`) against the same study in one
+# process.
 # Everything it writes is under target/slurm-test/; the daemons are stopped at the end.
 #
 #   bash scripts/slurm-array-test.sh        (about a minute once built; needs root)
@@ -33,9 +35,10 @@ bash scripts/setup-mujoco.sh
 # With --tests: the features the test build unified (dev-dependencies included), so that after
 # `cargo test --release` (as in .ci/run) the binaries are already built; the two binaries alone
 # would build every dependency whose features differ again.
-cargo build --release -q --bin sweep --bin validate --tests
+cargo build --release -q --bin sweep --bin validate --bin claims --tests
 sweep="$root/target/release/sweep"
 validate="$root/target/release/validate"
+claims="$root/target/release/claims"
 
 stop() {
     for pidfile in "$work/slurmctld.pid" "$work/slurmd.pid"; do
@@ -145,3 +148,27 @@ done
 diff -r "$work/corpus-merged" "$work/corpus-single"
 [ -f "$work/corpus-single/plant.csv" ] && [ -f "$work/corpus-single/corpus.csv" ] || { echo "slurm-array-test: the corpus run wrote no corpus.csv or plant.csv" >&2; exit 1; }
 echo "slurm-array-test: passed: the corpus and its Monte Carlo in $shards Slurm array tasks, merged, byte-identical to one process ($(ls "$work/corpus-single" | wc -l) files)"
+
+# claims' lowest-limits bisection as a job array: two recordings at 1 kg (about 2 s each), in as
+# many shards as above (so some hold none).
+limits=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m10_s01_e01_positions_inc.txt.gz)
+cat > "$work/limits-array.sh" <<EOF
+#!/bin/bash
+#SBATCH --array=0-$((shards - 1))
+#SBATCH --cpus-per-task=1
+#SBATCH --output=$work/limits-shard-%a.log
+cd "$root"
+"$claims" ${limits[*]} --shard \$SLURM_ARRAY_TASK_ID/$shards --out "$work/limits-shards/\$SLURM_ARRAY_TASK_ID"
+EOF
+start=$(date +%s)
+job=$(sbatch --parsable --wait "$work/limits-array.sh")
+echo "slurm-array-test: lowest-limits array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
+for i in $(seq 0 $((shards - 1))); do
+    [ -f "$work/limits-shards/$i/limits-shard.cbor" ] || { echo "slurm-array-test: limits shard $i wrote no limits-shard.cbor (its log: $work/limits-shard-$i.log)" >&2; cat "$work/limits-shard-$i.log" >&2; exit 1; }
+    grep -q "in shard $i/$shards" "$work/limits-shard-$i.log" || { echo "slurm-array-test: limits shard $i's log does not name its shard" >&2; exit 1; }
+done
+"$claims" "${limits[@]}" --limits-only --merge "$work"/limits-shards/* --out "$work/limits-merged" > /dev/null
+"$claims" "${limits[@]}" --limits-only --out "$work/limits-single" > /dev/null
+diff -r "$work/limits-merged" "$work/limits-single"
+[ "$(wc -l < "$work/limits-single/limits/lowest_limits.csv")" -eq 3 ] || { echo "slurm-array-test: the lowest-limits study wrote no row per recording" >&2; exit 1; }
+echo "slurm-array-test: passed: claims' lowest limits in $shards Slurm array tasks, merged, byte-identical to one process"

@@ -43,7 +43,7 @@ fn shards_merge_into_the_files_of_one_process_and_a_wrong_set_of_shards_is_refus
     let shards: Vec<PathBuf> = (0..2).map(|i| dir(&format!("shard{i}"))).collect();
     for (i, s) in shards.iter().enumerate() {
         let shard = run_shard(&files, &spec, Some(&plant), (i, 2), s).unwrap();
-        assert_eq!((shard.cases, shard.runs.len()), (2, 1), "one of the two cases in each shard");
+        assert_eq!((shard.units, shard.rows.len()), (2, 1), "one of the two cases in each shard");
     }
     merge_shards(&shards, &files, &spec, Some(&plant), &merged).unwrap();
     let (a, b) = (files_of(&single), files_of(&merged));
@@ -92,7 +92,7 @@ fn a_failed_fit_and_its_nan_figures_merge_as_one_process_writes_them() {
         psm::experiments::corpus_run::corpus_cases(&files, &spec).unwrap().into_iter().map(|(_, _, c)| c).collect();
     plant_reports(&cases, &plant, &single).unwrap();
     let s = run_shard(&files, &spec, Some(&plant), (0, 1), &shard).unwrap();
-    let psm = &s.runs[0].trials[0];
+    let psm = &s.rows[0].1.trials[0];
     assert!(!psm.ran && psm.reference_rms_rad.is_nan(), "the case's PSM fit no longer fails: {psm:?}");
     merge_shards(std::slice::from_ref(&shard), &files, &spec, Some(&plant), &merged).unwrap();
     assert!(String::from_utf8(std::fs::read(single.join("plant.csv")).unwrap()).unwrap().contains("NaN"));

@@ -15,7 +15,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::experiments::claims_run::{measure_claims, ClaimsSpec};
+use psm::experiments::claims_run::limits_shards::{run_limits_shard, LIMITS_SHARD_FILE};
+use psm::experiments::claims_run::{measure_claims, measure_lowest_limits, ClaimsSpec};
 use psm::experiments::doc_blocks::docs_root;
 use psm::experiments::{claims, ExperimentError};
 
@@ -37,24 +38,85 @@ struct Args {
     /// only with `--out` the repository's own results/.
     #[arg(long)]
     write_docs: bool,
+    /// Run only shard I/N of the lowest-limits bisection (the recordings whose index is I mod N,
+    /// e.g. a Slurm array task's `--shard $SLURM_ARRAY_TASK_ID/$N`) and write its rows to
+    /// `--out`/limits-shard.cbor for `--merge`; no other study, no verdicts (docs/sweeps.md).
+    #[arg(long, conflicts_with_all = ["merge", "write_docs"])]
+    shard: Option<String>,
+    /// Read the lowest limits from these shards' folders (`--shard`, the same `--corpus`) instead
+    /// of bisecting, and run the rest as one process does.
+    #[arg(long, num_args = 1..)]
+    merge: Vec<PathBuf>,
+    /// Only the lowest-limits study (bisected, or read from `--merge`'s shards):
+    /// `--out`/limits/lowest_limits.csv, without `validate`'s outputs, the other studies or the
+    /// verdicts.
+    #[arg(long, conflicts_with = "write_docs")]
+    limits_only: bool,
 }
 
 fn run(args: &Args) -> Result<Vec<claims::Claim>, ExperimentError> {
     // Checked before the studies run: --write-docs only from the repository's own results/.
     let root = psm::demo::corpus::repo_root();
     let docs = docs_root(args.write_docs, &args.out, "results", root)?;
-    let recordings = if args.corpus.is_empty() {
-        psm::demo::corpus::vicon_files(Some("m10"))?
-    } else {
-        psm::experiments::corpus_run::recordings(&args.corpus)?
-    };
+    let recordings = recordings(args)?;
     let demo = args.demo.clone().unwrap_or_else(|| psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION));
-    let spec = ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs };
+    let spec = ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs, limits_from: &args.merge };
     measure_claims(&spec, &|stage| eprintln!("claims: {stage}"))
+}
+
+/// `--limits-only`: the lowest-limits study alone.
+fn limits_only(args: &Args) -> Result<(), ExperimentError> {
+    let recordings = recordings(args)?;
+    let demo = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
+    let spec =
+        ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs: None, limits_from: &args.merge };
+    let rows = measure_lowest_limits(&spec, &|stage| eprintln!("claims: {stage}"))?;
+    println!(
+        "claims: lowest limits of {} recordings; {}",
+        rows.len(),
+        args.out.join("limits/lowest_limits.csv").display()
+    );
+    Ok(())
+}
+
+/// The recordings of the per-recording studies: `--corpus`, or every shipped scaption recording.
+fn recordings(args: &Args) -> Result<Vec<PathBuf>, ExperimentError> {
+    if args.corpus.is_empty() {
+        Ok(psm::demo::corpus::vicon_files(Some("m10"))?)
+    } else {
+        psm::experiments::corpus_run::recordings(&args.corpus)
+    }
+}
+
+/// `--shard i/n`: that shard of the lowest-limits bisection, its rows written for `--merge`.
+fn shard(args: &Args, text: &str) -> Result<(), ExperimentError> {
+    let (i, n) = psm::sweep::grid::parse_shard(text).map_err(|e| ExperimentError::flag("--shard", e.to_string()))?;
+    let recordings = recordings(args)?;
+    let s = run_limits_shard(&recordings, (i, n), &args.out)?;
+    println!(
+        "claims: lowest limits of {} of {} recordings in shard {i}/{n}; {}",
+        s.rows.len(),
+        s.units,
+        args.out.join(LIMITS_SHARD_FILE).display()
+    );
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    if args.shard.is_some() || args.limits_only {
+        let done = match &args.shard {
+            Some(text) => shard(&args, text),
+            None => limits_only(&args),
+        };
+        return match done {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("claims: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     match run(&args) {
         Ok(claims) => {
             for c in &claims {

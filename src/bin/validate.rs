@@ -308,8 +308,8 @@ fn shard(args: &Args, text: &str) -> Result<(), ExperimentError> {
     let s = run_shard(&files, &spec, plant.as_ref(), (i, n), &args.out)?;
     println!(
         "corpus: {} of {} cases in shard {i}/{n}; {}",
-        s.runs.len(),
-        s.cases,
+        s.rows.len(),
+        s.units,
         args.out.join(psm::experiments::corpus_shards::SHARD_FILE).display()
     );
     Ok(())

@@ -1,18 +1,19 @@
 //! A corpus run (`validate --corpus`, with or without `--plant`) split into shards and joined
-//! again, for a Slurm job array (docs/sweeps.md). `--shard i/n` runs the cases of the run whose
-//! index is i mod n ([`corpus_run::corpus_cases`]' order: recordings as recorded, then each derived
-//! kind, each at every payload) and writes their rows, corpus and Monte Carlo, to `shard.cbor`
-//! (CBOR: every f64 bit for bit, NaN and infinity included, which JSON cannot carry);
-//! `--merge DIR...` with the same flags reads every shard, checks that each belongs to this run
-//! (its key: the recordings' bytes, the spec and the plant) and that together they hold every case
-//! exactly once, and writes the reports from the rows in case order: the files of the run in one
-//! process, byte for byte (the Slurm test compares them).
+//! again, for a Slurm job array (docs/sweeps.md; the shard file: [`super::shard_file`]).
+//! `--shard i/n` runs the cases of the run whose index is i mod n ([`corpus_run::corpus_cases`]'
+//! order: recordings as recorded, then each derived kind, each at every payload) and writes their
+//! rows, corpus and Monte Carlo, to `shard.cbor`; `--merge DIR...` with the same flags reads every
+//! shard, checks that each belongs to this run (its key: the recordings' bytes, the spec and the
+//! plant) and that together they hold every case exactly once, and writes the reports from the
+//! rows in case order: the files of the run in one process, byte for byte (the Slurm test
+//! compares them).
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::default_run::{write_corpus_reports, write_plant_reports, CorpusReports};
 use super::error::ExperimentError;
+use super::shard_file::{read_shards, write_shard, Expected, ShardFile};
 use super::studies::corpus_run::{self, CorpusRow, CorpusSpec};
 use super::studies::plant_trials::{run_trials, TrialRow, TrialSpec};
 use crate::closed_loop::RunOptions;
@@ -23,30 +24,15 @@ pub const SHARD_FILE: &str = "shard.cbor";
 /// `format` of a shard file.
 const FORMAT: &str = "psm-corpus-shard";
 /// Its version.
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
-/// What one shard ran and its rows.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct CorpusShard {
-    /// [`FORMAT`].
-    pub format: String,
-    /// [`VERSION`].
-    pub version: u32,
-    /// The run's key: sha256 of its identity ([`run_key`]).
-    pub key: String,
-    /// This shard's index and the number of shards.
-    pub shard: (usize, usize),
-    /// Cases in the whole run.
-    pub cases: usize,
-    /// The cases this shard ran, by index in the run.
-    pub runs: Vec<ShardCase>,
-}
+/// What one shard ran: its cases, each with its rows.
+pub type CorpusShard = ShardFile<ShardCase>;
 
-/// One case of a shard: its index in the run, its PSM and DMP rows, its draws of the plant.
+/// One case of a shard (its index in [`corpus_run::corpus_cases`] beside it in the file): its PSM
+/// and DMP rows, its draws of the plant.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardCase {
-    /// Index of the case in [`corpus_run::corpus_cases`].
-    pub index: usize,
     /// The corpus rows (PSM, DMP).
     pub rows: Vec<CorpusRow>,
     /// The Monte Carlo rows (draw by draw, PSM before DMP); empty without a plant.
@@ -107,27 +93,14 @@ pub fn run_shard(
         }
         None => vec![Vec::new(); selected.len()],
     };
-    let runs = mine
+    let rows = mine
         .into_iter()
         .zip(rows)
         .zip(trials)
-        .map(|((index, rows), trials)| ShardCase { index, rows, trials })
+        .map(|((index, rows), trials)| (index, ShardCase { rows, trials }))
         .collect();
-    let shard = CorpusShard { format: FORMAT.into(), version: VERSION, key, shard: (i, n), cases: cases.len(), runs };
-    let mut bytes = Vec::new();
-    ciborium::into_writer(&shard, &mut bytes).expect("rows serialise to memory");
-    // A field its type leaves out of its serialisation (`#[serde(skip)]`) would merge into other
-    // files than one process writes: the rows must come back as they are.
-    let back: Result<CorpusShard, _> = ciborium::from_reader(bytes.as_slice());
-    if back.map(|b| format!("{b:?}")).ok() != Some(format!("{shard:?}")) {
-        return Err(ExperimentError::run(
-            format!("shard {i}/{n}"),
-            "its rows do not come back from the shard file as they are (a field left out of their serialisation)",
-        ));
-    }
-    std::fs::create_dir_all(out).map_err(ExperimentError::write(out))?;
-    let path = out.join(SHARD_FILE);
-    crate::io::write_atomic(&path, &bytes).map_err(ExperimentError::write(&path))?;
+    let shard = CorpusShard { format: FORMAT.into(), version: VERSION, key, shard: (i, n), units: cases.len(), rows };
+    write_shard(&shard, out, SHARD_FILE)?;
     Ok(shard)
 }
 
@@ -142,51 +115,8 @@ pub fn merge_shards(
     out: &Path,
 ) -> Result<CorpusReports, ExperimentError> {
     let key = run_key(files, spec, plant)?;
-    let mut cases: Vec<Option<(ShardCase, PathBuf)>> = Vec::new();
-    let mut total = None;
-    for dir in dirs {
-        let path = dir.join(SHARD_FILE);
-        let bad = |m: String| ExperimentError::results(&path, m);
-        let bytes = std::fs::read(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
-        let shard: CorpusShard =
-            ciborium::from_reader(bytes.as_slice()).map_err(|e| bad(format!("not a shard file: {e}")))?;
-        if shard.format != FORMAT || shard.version != VERSION {
-            return Err(bad(format!(
-                "format {} version {}, expected {FORMAT} version {VERSION}",
-                shard.format, shard.version
-            )));
-        }
-        if shard.key != key {
-            return Err(bad(
-                "a shard of another run (other recordings, flags or plant): merge with the flags it ran with".into(),
-            ));
-        }
-        if *total.get_or_insert(shard.cases) != shard.cases {
-            return Err(bad(format!("{} cases, the other shards {}", shard.cases, total.unwrap_or(0))));
-        }
-        cases.resize_with(shard.cases, || None);
-        for c in shard.runs {
-            let index = c.index;
-            match cases.get_mut(index) {
-                Some(slot @ None) => *slot = Some((c, dir.clone())),
-                Some(Some((_, first))) => {
-                    return Err(bad(format!("case {index} is also in {}", first.display())));
-                }
-                None => return Err(bad(format!("case {index} of a run of {} cases", shard.cases))),
-            }
-        }
-    }
-    let missing: Vec<usize> = cases.iter().enumerate().filter(|(_, c)| c.is_none()).map(|(k, _)| k).collect();
-    if !missing.is_empty() || cases.is_empty() {
-        return Err(ExperimentError::run(
-            "merge",
-            format!(
-                "cases {missing:?} of {} are in none of the shards given: run their shards and merge again",
-                cases.len()
-            ),
-        ));
-    }
-    let cases: Vec<ShardCase> = cases.into_iter().flatten().map(|(c, _)| c).collect();
+    let expected = Expected { file: SHARD_FILE, format: FORMAT, version: VERSION, key: &key, unit: "case" };
+    let cases: Vec<ShardCase> = read_shards(dirs, expected)?;
     let rows: Vec<CorpusRow> = cases.iter().flat_map(|c| c.rows.iter().cloned()).collect();
     let reports = write_corpus_reports(files, spec, &rows, out)?;
     if let Some(p) = plant {

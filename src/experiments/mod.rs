@@ -17,6 +17,7 @@ pub mod error;
 pub mod outputs;
 pub mod robustness_run;
 pub mod run;
+pub mod shard_file;
 pub mod studies;
 pub mod tradeoff_run;
 

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod coriolis;
+pub mod limits_shards;
 mod optimising;
 mod payload;
 mod plant;
@@ -38,6 +39,9 @@ pub struct ClaimsSpec<'a> {
     /// The repository's root, to write docs/results.md's blocks (`--write-docs`); none: only
     /// `out/blocks/`.
     pub docs: Option<&'a Path>,
+    /// The folders of the lowest-limits bisection's shards ([`limits_shards`]) to read its rows
+    /// from; empty: bisect here.
+    pub limits_from: &'a [PathBuf],
 }
 
 /// What the claims read from other commands' results.
@@ -93,9 +97,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
 
     let (ablation_runs, figs) = ablation_study(&demos, out, &opts, stage)?;
 
-    stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
-    let lowest = lowest_limits(&demos, &opts)?;
-    write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
+    let lowest = lowest_limits_study(spec, &demos, stage)?;
 
     stage("payload adaptation under a binding limit");
     let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
@@ -151,6 +153,35 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     ];
     write_doc_blocks(out, &blocks, spec.docs)?;
     Ok(judged)
+}
+
+/// The lowest-limits study alone (`claims --limits-only`): the lowest limit the PSM holds at 1 kg
+/// on each of `spec.recordings`, bisected or read from `spec.limits_from`'s shards, written to
+/// `limits/lowest_limits.csv` under `spec.out`; `validate`'s outputs are not read.
+pub fn measure_lowest_limits(
+    spec: &ClaimsSpec,
+    stage: &dyn Fn(&str),
+) -> Result<Vec<(String, limits::LowestLimit)>, ExperimentError> {
+    let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
+    lowest_limits_study(spec, &demos, stage)
+}
+
+/// The lowest limits of `demos` (`spec.recordings` loaded): bisected, or read from
+/// `spec.limits_from`'s shards; `limits/lowest_limits.csv` written under `spec.out`.
+fn lowest_limits_study(
+    spec: &ClaimsSpec,
+    demos: &[(String, Demonstration)],
+    stage: &dyn Fn(&str),
+) -> Result<Vec<(String, limits::LowestLimit)>, ExperimentError> {
+    let lowest = if spec.limits_from.is_empty() {
+        stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
+        lowest_limits(demos, &RunOptions::default())?
+    } else {
+        stage(&format!("lowest feasible limits ({} recordings, from {} shards)", demos.len(), spec.limits_from.len()));
+        limits_shards::merge_limits_shards(spec.limits_from, spec.recordings)?
+    };
+    write(&spec.out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
+    Ok(lowest)
 }
 
 /// The method as printed against each repair on every recording of `demos` at 1 kg

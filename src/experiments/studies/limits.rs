@@ -36,7 +36,7 @@ pub struct Probe {
 }
 
 /// The lowest feasible limit of one recording and payload.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LowestLimit {
     /// The DMP's peak |tau| on the recording, no limit [N m].
     pub dmp_peak_nm: f64,
