@@ -125,24 +125,34 @@ cases=$(ls "$work/single/cases" | wc -l)
 [ "$cases" -gt 0 ] || { echo "slurm-array-test: no case files" >&2; exit 1; }
 echo "slurm-array-test: passed: $shards Slurm array tasks, merged, byte-identical to one process ($cases case files, sweep.csv)"
 
-# A corpus run and its Monte Carlo as a job array: two recordings (one of each part of the
-# split), as recorded and cut, at 0 and 1 kg (8 cases), each on 2 draws of the `yumi` plant.
-corpus=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m07_s02_e03_positions.txt.gz --derive cut10 --payload 0,1 --plant yumi --trials 2)
-cat > "$work/corpus-array.sh" <<EOF
+# array NAME FILE BINARY ARGS...: BINARY ARGS --shard i/n as a job array of $shards tasks, each
+# writing its shard's FILE under $work/NAME-shards/i; fails unless every task wrote it and its
+# log names its shard.
+array() {
+    local name=$1 file=$2 binary=$3
+    shift 3
+    cat > "$work/$name-array.sh" <<EOF
 #!/bin/bash
 #SBATCH --array=0-$((shards - 1))
 #SBATCH --cpus-per-task=1
-#SBATCH --output=$work/corpus-shard-%a.log
+#SBATCH --output=$work/$name-shard-%a.log
 cd "$root"
-"$validate" ${corpus[*]} --shard \$SLURM_ARRAY_TASK_ID/$shards --out "$work/corpus-shards/\$SLURM_ARRAY_TASK_ID"
+"$binary" $* --shard \$SLURM_ARRAY_TASK_ID/$shards --out "$work/$name-shards/\$SLURM_ARRAY_TASK_ID"
 EOF
-start=$(date +%s)
-job=$(sbatch --parsable --wait "$work/corpus-array.sh")
-echo "slurm-array-test: corpus array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
-for i in $(seq 0 $((shards - 1))); do
-    [ -f "$work/corpus-shards/$i/shard.cbor" ] || { echo "slurm-array-test: corpus shard $i wrote no shard.cbor (its log: $work/corpus-shard-$i.log)" >&2; cat "$work/corpus-shard-$i.log" >&2; exit 1; }
-    grep -q "in shard $i/$shards" "$work/corpus-shard-$i.log" || { echo "slurm-array-test: corpus shard $i's log does not name its shard" >&2; exit 1; }
-done
+    local start job
+    start=$(date +%s)
+    job=$(sbatch --parsable --wait "$work/$name-array.sh")
+    echo "slurm-array-test: $name array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
+    for i in $(seq 0 $((shards - 1))); do
+        [ -f "$work/$name-shards/$i/$file" ] || { echo "slurm-array-test: $name shard $i wrote no $file (its log: $work/$name-shard-$i.log)" >&2; cat "$work/$name-shard-$i.log" >&2; exit 1; }
+        grep -q "in shard $i/$shards" "$work/$name-shard-$i.log" || { echo "slurm-array-test: $name shard $i's log does not name its shard" >&2; exit 1; }
+    done
+}
+
+# A corpus run and its Monte Carlo as a job array: two recordings (one of each part of the
+# split), as recorded and cut, at 0 and 1 kg (8 cases), each on 2 draws of the `yumi` plant.
+corpus=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m07_s02_e03_positions.txt.gz --derive cut10 --payload 0,1 --plant yumi --trials 2)
+array corpus shard.cbor "$validate" "${corpus[@]}"
 "$validate" "${corpus[@]}" --merge "$work"/corpus-shards/* --out "$work/corpus-merged" > /dev/null
 "$validate" "${corpus[@]}" --out "$work/corpus-single" > /dev/null
 diff -r "$work/corpus-merged" "$work/corpus-single"
@@ -152,21 +162,7 @@ echo "slurm-array-test: passed: the corpus and its Monte Carlo in $shards Slurm 
 # claims' lowest-limits bisection as a job array: two recordings at 1 kg (about 2 s each), in as
 # many shards as above (so some hold none).
 limits=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m10_s01_e01_positions_inc.txt.gz)
-cat > "$work/limits-array.sh" <<EOF
-#!/bin/bash
-#SBATCH --array=0-$((shards - 1))
-#SBATCH --cpus-per-task=1
-#SBATCH --output=$work/limits-shard-%a.log
-cd "$root"
-"$claims" ${limits[*]} --shard \$SLURM_ARRAY_TASK_ID/$shards --out "$work/limits-shards/\$SLURM_ARRAY_TASK_ID"
-EOF
-start=$(date +%s)
-job=$(sbatch --parsable --wait "$work/limits-array.sh")
-echo "slurm-array-test: lowest-limits array job $job ($shards shards) done in $(( $(date +%s) - start )) s"
-for i in $(seq 0 $((shards - 1))); do
-    [ -f "$work/limits-shards/$i/limits-shard.cbor" ] || { echo "slurm-array-test: limits shard $i wrote no limits-shard.cbor (its log: $work/limits-shard-$i.log)" >&2; cat "$work/limits-shard-$i.log" >&2; exit 1; }
-    grep -q "in shard $i/$shards" "$work/limits-shard-$i.log" || { echo "slurm-array-test: limits shard $i's log does not name its shard" >&2; exit 1; }
-done
+array limits limits-shard.cbor "$claims" "${limits[@]}"
 "$claims" "${limits[@]}" --limits-only --merge "$work"/limits-shards/* --out "$work/limits-merged" > /dev/null
 "$claims" "${limits[@]}" --limits-only --out "$work/limits-single" > /dev/null
 diff -r "$work/limits-merged" "$work/limits-single"
