@@ -13,11 +13,11 @@ use serde::{Deserialize, Serialize};
 
 use super::default_run::{write_corpus_reports, write_plant_reports, CorpusReports};
 use super::error::ExperimentError;
-use super::shard_file::{read_shards, write_shard, Expected, ShardFile};
+use super::shard_file::{read_shards, recordings_identity, write_shard, Expected, ShardFile};
 use super::studies::corpus_run::{self, CorpusRow, CorpusSpec};
 use super::studies::plant_trials::{run_trials, TrialRow, TrialSpec};
 use crate::closed_loop::RunOptions;
-use crate::demo::corpus::{recording_name, sha256_hex};
+use crate::demo::corpus::sha256_hex;
 
 /// The file a shard writes in its folder.
 pub const SHARD_FILE: &str = "shard.cbor";
@@ -42,11 +42,7 @@ pub struct ShardCase {
 /// The identity of a corpus run: every recording's name and the sha256 of its bytes, the
 /// payloads, the configuration, the mapping, the derived kinds and their sample, and the plant.
 fn run_key(files: &[PathBuf], spec: &CorpusSpec, plant: Option<&TrialSpec>) -> Result<String, ExperimentError> {
-    let mut recordings = Vec::new();
-    for f in files {
-        let bytes = std::fs::read(f).map_err(|e| ExperimentError::run(f.display().to_string(), e.to_string()))?;
-        recordings.push((recording_name(f), sha256_hex(&bytes)));
-    }
+    let recordings = recordings_identity(files)?;
     let identity = serde_json::json!({
         "recordings": recordings,
         "payloads": spec.payloads,

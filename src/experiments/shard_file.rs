@@ -12,6 +12,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::error::ExperimentError;
+use crate::demo::corpus::{recording_name, sha256_hex};
 
 /// What one shard ran and its rows.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -117,4 +118,16 @@ pub fn read_shards<T: DeserializeOwned>(dirs: &[PathBuf], expected: Expected<'_>
         ));
     }
     Ok(units.into_iter().flatten().map(|(rows, _)| rows).collect())
+}
+
+/// Every recording's name and the sha256 of its bytes: the part of a run's key that names its
+/// data.
+pub fn recordings_identity(files: &[PathBuf]) -> Result<Vec<(String, String)>, ExperimentError> {
+    files
+        .iter()
+        .map(|f| {
+            let bytes = std::fs::read(f).map_err(|e| ExperimentError::run(f.display().to_string(), e.to_string()))?;
+            Ok((recording_name(f), sha256_hex(&bytes)))
+        })
+        .collect()
 }

@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use super::payload::lowest_limits;
 use super::{load, LOWEST_LIMITS_KG};
 use crate::closed_loop::RunOptions;
-use crate::demo::corpus::{recording_name, sha256_hex};
+use crate::demo::corpus::sha256_hex;
 use crate::experiments::error::ExperimentError;
 use crate::experiments::limits::{LowestLimit, BISECTION_RESOLUTION_NM};
-use crate::experiments::shard_file::{read_shards, write_shard, Expected, ShardFile};
+use crate::experiments::shard_file::{read_shards, recordings_identity, write_shard, Expected, ShardFile};
 use crate::phase_space::config::PsmConfig;
 
 /// The file a shard writes in its folder.
@@ -28,11 +28,7 @@ pub type LimitsShard = ShardFile<(String, LowestLimit)>;
 /// The identity of the bisection: every recording's name and the sha256 of its bytes, the
 /// payload, the imitation preset it fits and the bisection's resolution.
 fn run_key(recordings: &[PathBuf]) -> Result<String, ExperimentError> {
-    let mut named = Vec::new();
-    for f in recordings {
-        let bytes = std::fs::read(f).map_err(|e| ExperimentError::run(f.display().to_string(), e.to_string()))?;
-        named.push((recording_name(f), sha256_hex(&bytes)));
-    }
+    let named = recordings_identity(recordings)?;
     let identity = serde_json::json!({
         "recordings": named,
         "payload_kg": LOWEST_LIMITS_KG,

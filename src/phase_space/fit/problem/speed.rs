@@ -7,40 +7,28 @@ use crate::phase_space::fit::sub_demo::SubDemo;
 use crate::phase_space::policy::pstf::energy_form;
 
 /// The speed floor's rows (`Constraints::speed_floor`) at `points`, or at every one of
-/// [`speed_floor_points`].
-pub(super) fn add_speed_floor(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, floor: Option<&[(f64, f64)]>) {
+/// [`speed_floor_points`]: E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last
+/// segment (the first is e0, the last segment brakes to eq. 22's epsilon).
+pub(super) fn add_speed_floor(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, points: Option<&[(f64, f64)]>) {
     let Some(fraction) = cfg.constraints.speed_floor else { return };
-    // E_1(Q'_l) >= 1/2 (fraction Qd'_l1)^2 at every sample before the last segment (the first
-    // is e0, the last segment brakes to eq. 22's epsilon).
-    let all;
-    let points = match floor {
-        Some(p) => p,
-        None => {
-            all = speed_floor_points(sub, fraction, cfg.epsilon);
-            &all
-        }
-    };
-    for &(xl, e) in points {
-        let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
-        lsq.add_le(coef.iter().map(|&(i, a)| (i, -a)).collect(), e0 - e, Family::SpeedFloor);
-    }
+    let all = points.is_none().then(|| speed_floor_points(sub, fraction, cfg.epsilon));
+    add_energy_rows(lsq, sub, points.or(all.as_deref()).unwrap_or_default(), -1.0, Family::SpeedFloor);
 }
 
 /// The speed ceiling's rows (`Constraints::speed_ceiling`) at `points`, or at every one of
 /// [`speed_ceiling_points`].
 pub(super) fn add_speed_ceiling(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, points: Option<&[(f64, f64)]>) {
     let Some(factor) = cfg.constraints.speed_ceiling else { return };
-    let all;
-    let points = match points {
-        Some(p) => p,
-        None => {
-            all = speed_ceiling_points(sub, factor, cfg.epsilon);
-            &all
-        }
-    };
+    let all = points.is_none().then(|| speed_ceiling_points(sub, factor, cfg.epsilon));
+    add_energy_rows(lsq, sub, points.or(all.as_deref()).unwrap_or_default(), 1.0, Family::SpeedCeiling);
+}
+
+/// One row per (Q'_l1, energy e) of `points`: `sign (E_1(Q'_l1) - e) <= 0` (sign -1: at least e,
+/// +1: at most e), in `family`.
+fn add_energy_rows(lsq: &mut Lsq, sub: &SubDemo, points: &[(f64, f64)], sign: f64, family: Family) {
     for &(xl, e) in points {
         let (coef, e0) = energy_form(&sub.cuts, sub.e0, xl);
-        lsq.add_le(coef, e - e0, Family::SpeedCeiling);
+        lsq.add_le(coef.iter().map(|&(i, a)| (i, sign * a)).collect(), sign * (e - e0), family);
     }
 }
 
