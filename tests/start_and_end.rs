@@ -363,16 +363,20 @@ fn settling_after_the_window_against_closed_forms() {
 /// leaves the raised pose with a step in the commanded acceleration that, without the bound
 /// (the control: `entry_torque_change` off, which also drops it), takes the PSM's peak in
 /// MuJoCo over the corpus's 1.25x the DMP's; with it the peak stays within. Measured with the
-/// holds as pauses off (`hold_pauses`): with them the lower leaves after the demonstrator's
-/// hesitation, from rest, and the same step peaks at 1.14x the DMP's (within the gate); the
-/// default (holds on, the bound on) is held within the gate too.
+/// holds as pauses (`hold_pauses`) and the speed ceiling (`Constraints::speed_ceiling`) off: with
+/// the holds the lower leaves after the demonstrator's hesitation, from rest, and the same step
+/// peaks at 1.14x the DMP's; with the ceiling it leaves more slowly, 0.99x (both within the
+/// gate). The default (holds, ceiling and bound on) is held within the gate too.
 #[test]
 fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
     use psm::experiments::corpus_run::bounds::PEAK_TORQUE_RATIO;
     let d = common::recording("m09_s01_e02_positions.txt.gz");
-    let peak = |holds: bool, off: bool| {
+    let peak = |default: bool, off: bool| {
         let mut case = psm::experiments::Case::new("scaption", d.clone(), 1.0, None).unwrap();
-        case.config.hold_pauses = holds;
+        if !default {
+            case.config.hold_pauses = false;
+            case.config.constraints.speed_ceiling = None;
+        }
         if off {
             case.config.entry_torque_change = None;
         }
@@ -382,9 +386,9 @@ fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
         let max = |m: &psm::closed_loop::Metrics| m.peak_abs_torque.iter().copied().fold(0.0, f64::max);
         (max(&psm) / max(&dmp), psm.saturations)
     };
-    for holds in [false, true] {
-        let (with, clamps) = peak(holds, false);
-        assert!(with <= PEAK_TORQUE_RATIO && clamps == 0, "holds {holds}: peak {with}x the DMP's, {clamps} clamps");
+    for default in [false, true] {
+        let (with, clamps) = peak(default, false);
+        assert!(with <= PEAK_TORQUE_RATIO && clamps == 0, "default {default}: peak {with}x the DMP's, {clamps} clamps");
     }
     let (without, _) = peak(false, true);
     assert!(without > PEAK_TORQUE_RATIO, "without the bound: peak {without}x the DMP's");
