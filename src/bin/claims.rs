@@ -10,7 +10,8 @@
 //! those and on `validate`'s `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`
 //! (read from `--out`; run `validate` first): `claims.json`, `claims.md`; for the repository's
 //! own results/, the tables in docs/results.md's marked blocks. Several minutes on the 2-core
-//! machine.
+//! machine, most of them the bisection, which `--shard i/n` and `--merge` split into a Slurm job
+//! array (`--limits-only`: that study alone; docs/sweeps.md).
 use std::path::PathBuf;
 use std::process::ExitCode;
 
