@@ -15,6 +15,7 @@ use psm::experiments::corpus_run::bounds::{TIME_TO_GOAL, TRACKING_RMS_RAD};
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::fit::problem::speed_ceiling_points;
+use psm::phase_space::fit::report::FitReport;
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::controller::Psm;
 use psm::phase_space::policy::phase::RADIANS;
@@ -70,6 +71,20 @@ fn go(arm: Arm, model: &Model, p: &Psm, t: &[f64], q: &[[f64; 7]]) -> (Metrics, 
     (metrics(&rec, model, t, q, &goal, None), rec)
 }
 
+/// The recording `name` (data/ui-prmd/vicon) put through the correspondence: a function that fits
+/// the PSM under a configuration and runs it in MuJoCo, giving the policy, the fit's report and
+/// the run's figures.
+fn fitted_runs(name: &str) -> impl Fn(&PsmConfig) -> (Psm, FitReport, Metrics) {
+    let d = read(&vicon(name), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    move |cfg: &PsmConfig| {
+        let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
+        let (m, _) = go(d.arm, &model, &policy, &c.t, &c.q);
+        (policy, report, m)
+    }
+}
+
 /// m10 s06 e03 (evaluation part): the demonstrator hesitates at the start of the raise and of
 /// the lower (the phase stands and drifts back for about 0.2 s each). With the holds as pauses
 /// the PSM keeps the demonstration's timing within the corpus's bounds; the same fit without
@@ -78,12 +93,9 @@ fn go(arm: Arm, model: &Model, p: &Psm, t: &[f64], q: &[[f64; 7]]) -> (Metrics, 
 /// time).
 #[test]
 fn a_hesitation_held_keeps_the_demonstrations_timing() {
-    let d = read(&vicon("m10_s06_e03_positions.txt.gz"), &ReadOptions::default()).unwrap();
-    let model = Model::yumi(d.arm).unwrap();
-    let c = correspond(&model, &d, &Options::default());
+    let learn_and_run = fitted_runs("m10_s06_e03_positions.txt.gz");
     let timing = |cfg: &PsmConfig| {
-        let (policy, _) = fit(&model, &c.t, &c.q, cfg).unwrap();
-        let (m, _) = go(d.arm, &model, &policy, &c.t, &c.q);
+        let (policy, _, m) = learn_and_run(cfg);
         let pauses: Vec<f64> = policy.sub_movements.iter().map(|s| s.pause_s).collect();
         (m.time_to_goal_s.expect("reaches the goal") / m.demo_achievable_s, m.tracking_achievable_rms_rad, pauses)
     };
@@ -158,13 +170,10 @@ fn the_speed_ceiling_counts_a_hold_as_one_frame() {
 /// and is over the bound.
 #[test]
 fn a_creep_is_not_crossed_at_once() {
-    let d = read(&vicon("m09_s02_e02_positions.txt.gz"), &ReadOptions::default()).unwrap();
-    let model = Model::yumi(d.arm).unwrap();
-    let c = correspond(&model, &d, &Options::default());
+    let learn_and_run = fitted_runs("m09_s02_e02_positions.txt.gz");
     let tracking = |cfg: &PsmConfig| {
-        let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
+        let (_, report, m) = learn_and_run(cfg);
         let worst = report.sub_movements.iter().map(|s| s.verification.speed_ceiling).fold(0.0, f64::max);
-        let (m, _) = go(d.arm, &model, &policy, &c.t, &c.q);
         (m.tracking_achievable_rms_rad, worst)
     };
     let (with, excess) = tracking(&PsmConfig::scaption());

@@ -4,8 +4,9 @@
 //! (`target/criterion/closed_loop/simulated.json`), the movement_primitives anchor from
 //! `scripts/compare-dmp.sh` (`target/dmp-compare/comparison.json`) when it was run, and, unless
 //! `--no-commands`, the wall times of the default `validate`, of 1,000 Monte Carlo runs over the
-//! corpus, of the scaption payload sweep and of `claims` (on a copy of results/), timed here. Every figure is read or measured; none is typed. A figure whose bench has not been
-//! run is reported as missing, with the command that measures it.
+//! corpus, of the scaption payload sweep and of `claims` (on a copy of results/), timed here.
+//! Every figure is read or measured; none is typed. A figure whose bench has not been run is
+//! reported as missing, with the command that measures it.
 //!
 //! Run the benches first, one after another on an otherwise idle machine:
 //! `cargo bench` (or `bash scripts/compare-dmp.sh` for the DMP group with its anchor).

@@ -23,8 +23,9 @@
 //! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there). Where the demonstration rested
 //! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
 //! sub-movement's start for as long, and where it hesitated before it moved, the first start
-//! (`SubMovement::pause_s`; not in the paper, whose PSM has no time: docs/psm.md, section 8). The policy starts at rest and enters its first portrait over
-//! `Psm::entry_s` ([`entry_ramp`]; docs/psm.md, section 8, "Entry").
+//! (`SubMovement::pause_s`; not in the paper, whose PSM has no time: docs/psm.md, section 8). The
+//! policy starts at rest and enters its first portrait over `Psm::entry_s` ([`entry_ramp`];
+//! docs/psm.md, section 8, "Entry").
 use serde::{Deserialize, Serialize};
 
 use super::phase::Transform;

@@ -213,23 +213,18 @@ impl SpeedRows {
     /// relative) that are not imposed yet; whether there were any (then the problem is solved
     /// again).
     fn add_violated(&mut self, pstf: &Pstf) -> bool {
-        let below: Vec<(f64, f64)> = self
-            .floor_all
-            .iter()
-            .filter(|&&(x, e)| pstf.energy(x) < e * (1.0 - 1e-6) && !self.floor.contains(&(x, e)))
-            .copied()
-            .collect();
-        let above: Vec<(f64, f64)> = self
-            .ceiling_all
-            .iter()
-            .filter(|&&(x, e)| pstf.energy(x) > e * (1.0 + 1e-6) && !self.ceiling.contains(&(x, e)))
-            .copied()
-            .collect();
+        let below = broken(&self.floor_all, &self.floor, |x, e| pstf.energy(x) < e * (1.0 - 1e-6));
+        let above = broken(&self.ceiling_all, &self.ceiling, |x, e| pstf.energy(x) > e * (1.0 + 1e-6));
         let any = !below.is_empty() || !above.is_empty();
         self.floor.extend(below);
         self.ceiling.extend(above);
         any
     }
+}
+
+/// The rows (Q'_l1, energy) of `all` not in `imposed` that `breaks(Q'_l1, energy)`.
+fn broken(all: &[(f64, f64)], imposed: &[(f64, f64)], breaks: impl Fn(f64, f64) -> bool) -> Vec<(f64, f64)> {
+    all.iter().filter(|&&(x, e)| breaks(x, e) && !imposed.contains(&(x, e))).copied().collect()
 }
 
 /// Eq. 23's lazy rows: the points of `checked` not in `imposed` where E_1 of `pstf` is within
