@@ -212,8 +212,8 @@ impl SubFit<'_> {
         let mut last_kc: Option<Vec<f64>> = None;
         // With a torque limit, an intermediate PSTF problem the current path cannot meet is solved
         // without the limit, and the spline problem moves the path; when the paper's alternations
-        // end with the limit not yet met, up to twice as many more are run (docs/psm.md,
-        // section 7), then the last PSTF problem decides.
+        // end with the limit not yet met, up to twice as many more are run, each taking the spline
+        // problem's step whole (docs/psm.md, section 7), then the last PSTF problem decides.
         let most = if cfg.constraints.limits_torque() { 3 * cfg.alternations } else { cfg.alternations };
         let mut relaxed_ever = false;
         let mut finished = None;
@@ -227,8 +227,13 @@ impl SubFit<'_> {
             let (sp_new, out_s) = self.solve_splines(&pstf, &sp, cfg, a, &mut planes.spline)?;
             let kc = pstf.params();
             let old = sp.coef.clone();
+            // Beyond the paper's alternations, a path no timing can hold within the limit moves
+            // whole to the spline problem's, which holds it along the current timing: blended by
+            // theta it would only approach the limit (by 1 - theta per alternation) and never meet it.
+            let extended = a > cfg.alternations && out_p.relaxed_from.is_some();
+            let theta = if extended { 1.0 } else { cfg.theta };
             for (c, n) in sp.coef.iter_mut().zip(&sp_new.coef) {
-                *c = (1.0 - cfg.theta) * *c + cfg.theta * n;
+                *c = (1.0 - theta) * *c + theta * n;
             }
             let change = relative_change(&sp.coef, &old).max(last_kc.as_ref().map_or(1.0, |p| relative_change(&kc, p)));
             last_kc = Some(kc);

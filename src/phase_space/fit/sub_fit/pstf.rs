@@ -81,7 +81,10 @@ impl SubFit<'_> {
     /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
     /// alternation) a problem infeasible only because of the torque limits is solved without
     /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
-    /// timing may meet the limit, and it is the spline problem's part to move the path.
+    /// timing may meet the limit, and it is the spline problem's part to move the path. The
+    /// relaxed problem keeps its other rows, eq. 23's and the speed band's, imposed as below
+    /// (returned at its first solve, it broke the band and the alternation jumped every few
+    /// rounds, docs/psm.md, section 7).
     ///
     /// Eq. 23 is imposed lazily, as the limits are: the rows of the inactive points would make up
     /// most of the problem and of its interior-point work (a strictly convex problem whose
@@ -99,6 +102,7 @@ impl SubFit<'_> {
         let (sub, cfg) = (self.sub, self.cfg);
         let energy_checked = energy_check_points(sub, cfg);
         let mut speed = SpeedRows::new(sub, cfg);
+        let mut relaxed_from = None;
         for _ in 0..CUT_ROUNDS {
             let t0 = Instant::now();
             let lsq = pstf_problem(
@@ -116,14 +120,18 @@ impl SubFit<'_> {
                 },
             );
             self.timer.assembly += t0.elapsed().as_secs_f64();
-            let out = lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp);
+            let mut out = if relaxed_from.is_some() {
+                lsq.solve_without(cfg.ridge, &[Family::TorqueLimits])
+            } else {
+                lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp)
+            };
             self.timer.solve += out.solve_s;
-            if !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
+            if relaxed_from.is_none() && !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
                 let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
                 self.timer.solve += relaxed.solve_s;
                 if relaxed.ok {
-                    let out = Solution { relaxed_from: Some(out.status), ..relaxed };
-                    return Ok((Pstf::from_params(sub.cuts.clone(), sub.e0, &out.x), out));
+                    relaxed_from = Some(out.status);
+                    out = relaxed;
                 }
             }
             // As in the spline problem: a breakdown with some of the rows goes to every row.
@@ -141,6 +149,9 @@ impl SubFit<'_> {
             }
             if speed.add_violated(&pstf) {
                 continue;
+            }
+            if relaxed_from.is_some() {
+                return Ok((pstf, Solution { relaxed_from, ..out }));
             }
             let t0 = Instant::now();
             let near = self.torque_pairs_near_limit(
