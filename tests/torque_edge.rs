@@ -4,8 +4,9 @@
 //! at every sample); its control is the paper's theta-blended alternations of the same fit, whose
 //! path approaches the limit by (1 - theta) per alternation and is still over it after ten.
 
+mod common;
+
 use psm::correspondence::{correspond, Options};
-use psm::demo::recording::{read, ReadOptions};
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::phase_space::fit::qp::Family;
@@ -15,7 +16,7 @@ use psm::robot::model::{Model, Payload};
 /// after the paper's ten alternations; the first extended alternation's whole step meets it.
 #[test]
 fn the_whole_step_meets_a_limit_the_blended_alternations_only_approach() {
-    let d = read(&psm::demo::corpus::vicon("m10_s02_e02_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let d = common::recording("m10_s02_e02_positions.txt.gz");
     let m = Model::yumi(d.arm).unwrap().with_payload(Payload::new(1.0)).unwrap();
     let c = correspond(&m, &d, &Options::default());
     let cfg = PsmConfig::scaption().with_payload(1.0).with_torque_limit(Some(17.18));
