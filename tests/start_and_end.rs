@@ -161,13 +161,23 @@ fn every_corpus_bound_fails_on_a_run_that_breaks_it() {
     assert!(c.fails(), "{c:?}");
     let c = check(&broken(&|m| m.mean_sq_torque_norm *= 2.0), "mean ||tau||^2");
     assert!(c.fails(), "{c:?}");
+    // The start's bounds are gates over the runs as recorded.
     for (name, f) in [
         (
-            "start torque change",
+            "corpus: PSM start torque change",
             &(|m: &mut psm::closed_loop::Metrics| m.start_step_nm = 1e3) as &dyn Fn(&mut psm::closed_loop::Metrics),
         ),
-        ("end torque change", &|m| m.end_step_nm = 1e3),
-        ("start peak", &|m| m.start_peak_nm = 1e3),
+        ("corpus: PSM start peak", &|m| m.start_peak_nm = 1e3),
+    ] {
+        assert!(check(&rows, name).passed, "{name}");
+        let c = check(&broken(f), name);
+        assert!(!c.passed && !c.open && c.fails(), "{name}: {c:?}");
+    }
+    for (name, f) in [
+        (
+            "end torque change",
+            &(|m: &mut psm::closed_loop::Metrics| m.end_step_nm = 1e3) as &dyn Fn(&mut psm::closed_loop::Metrics),
+        ),
         ("end peak", &|m| m.end_peak_nm = 1e3),
         ("by-time tracking", &|m| m.tracking_achievable_rms_rad = 2.0 * bounds::TRACKING_RMS_RAD),
     ] {
@@ -227,11 +237,33 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
     assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()]) < 1e-9);
 }
 
+/// The entry's ramps against finite differences: sigma from 0 to 1 with sigma' = 0 at both
+/// ends, d sigma / ds as the difference quotient of sigma, and the peak |sigma''| (what sets the
+/// entry's torque change) 4 for the S-curve, 10 / sqrt 3 for the quintic.
+#[test]
+fn the_entry_ramps_against_finite_differences() {
+    use psm::phase_space::config::EntryRamp;
+    for (ramp, peak) in [(EntryRamp::SCurve, 4.0), (EntryRamp::Quintic, 10.0 / 3f64.sqrt())] {
+        assert_eq!(ramp.at(0.0), (0.0, 0.0), "{ramp:?}");
+        assert_eq!(ramp.at(1.0), (1.0, 0.0), "{ramp:?}");
+        assert_eq!(ramp.at(1.5), (1.0, 0.0), "{ramp:?}");
+        let h = 1e-6;
+        let mut most = 0.0f64;
+        for k in 1..1000 {
+            let s = k as f64 / 1000.0;
+            let fd = (ramp.at(s + h).0 - ramp.at(s - h).0) / (2.0 * h);
+            assert!((fd - ramp.at(s).1).abs() < 1e-5, "{ramp:?} at {s}: {fd} against {}", ramp.at(s).1);
+            most = most.max(((ramp.at(s + h).1 - ramp.at(s - h).1) / (2.0 * h)).abs());
+        }
+        assert!((most - peak).abs() < 1e-3 * peak, "{ramp:?}: peak sigma'' {most}, expected {peak}");
+    }
+}
+
 /// m10 s04 e03 starts almost at rest, but its first portrait asks for a large acceleration at
-/// once: the entry is lengthened until it changes torque no faster than twice the demonstration
-/// does (`entry_torque_change`), and in MuJoCo its start stays within the corpus's bound of the
-/// DMP's sharpest change. The control: the same fit with the bound off keeps the shortest entry
-/// and breaks both.
+/// once: the entry is lengthened until it changes torque no faster than `entry_torque_change`
+/// times the demonstration does, to the shortest such entry (a 3% shorter one is over the bound),
+/// and in MuJoCo its start stays within the corpus's bound of the DMP's sharpest change. The
+/// control: the same fit with the bound off keeps the shortest entry and breaks both.
 #[test]
 fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     use psm::experiments::corpus_run::bounds::START_END_RATIO;
@@ -240,9 +272,13 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let c = correspond(&model, &d, &Options::default());
     let dmp = common::dmp_metrics(&d, 0.0);
     let goal = Vec7::from(c.q[c.q.len() - 1]);
+    let shorter_change = std::cell::Cell::new(0.0);
     let start = |cfg: &PsmConfig| {
         let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
         let entry = report.entry.unwrap();
+        let shorter =
+            psm::phase_space::fit::entry::torque_change(&model, &mut Data::new(&model), &policy, 0.97 * entry.seconds);
+        shorter_change.set(shorter);
         let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
         let (q0, qd0) = policy.start_state();
         let rec = run(
@@ -258,6 +294,11 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let (entry, m) = start(&PsmConfig::scaption());
     assert!(entry.seconds > PsmConfig::scaption().entry_min_s, "lengthened: {entry:?}");
     assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm, "{entry:?}");
+    assert!(
+        shorter_change.get() > factor * entry.demo_torque_change_nm,
+        "a 3% shorter entry changes torque by {} N m, within the bound: {entry:?}",
+        shorter_change.get()
+    );
     assert!(
         m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm,
         "start step {} N m, the DMP's sharpest {} N m",
@@ -392,4 +433,34 @@ fn the_departure_from_a_turn_steps_the_torque_no_more_than_the_entry_may() {
     }
     let (without, _) = peak(false, true);
     assert!(without > PEAK_TORQUE_RATIO, "without the bound: peak {without}x the DMP's");
+}
+
+/// The synthetic pour (minimum jerk, its sharpest torque change 0.2 N m) has no entry within
+/// `entry_torque_change` times that: the portrait's own change inside the entry exceeds it. The
+/// fit keeps the entry that changes torque least along its search (less than at 1.5 times and at
+/// 1 / 1.5 times its T_e), well short of the cap, where the entry changes torque by more (the
+/// control: the growth without the stop ends there).
+#[test]
+fn an_entry_that_cannot_meet_its_bound_changes_torque_least() {
+    use psm::phase_space::config::MAX_ENTRY_S;
+    use psm::phase_space::fit::entry::{torque_change, GROWTH};
+    let d = psm::demo::input::load(
+        None,
+        Some(psm::demo::synthetic::Motion::Pour),
+        &ReadOptions::default(),
+        &psm::demo::synthetic::HumanArm::default(),
+    )
+    .unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let cfg = PsmConfig::pour();
+    let (policy, report) = fit(&model, &c.t, &c.q, &cfg).unwrap();
+    let entry = report.entry.unwrap();
+    let factor = cfg.entry_torque_change.unwrap();
+    assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "the bound is met: {entry:?}");
+    let change = |s: f64| torque_change(&model, &mut Data::new(&model), &policy, s);
+    let at = change(entry.seconds);
+    assert!((at - entry.torque_change_nm).abs() < 1e-12, "{at} against {entry:?}");
+    assert!(at < change(entry.seconds * GROWTH) && at < change(entry.seconds / GROWTH), "{entry:?}");
+    assert!(entry.seconds < 0.5 * MAX_ENTRY_S && change(MAX_ENTRY_S) > at, "{entry:?}");
 }

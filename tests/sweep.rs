@@ -120,6 +120,8 @@ fn bad_set_arguments_are_clear_errors() {
         ("payload_kg=0:1", "three numbers"),
         ("payload_kg=0:1:0", "step > 0"),
         ("payload_kg=heavy", "not a number"),
+        ("entry_ramp=linear", "quintic"),
+        ("entry_ramp=2", "word"),
         ("payload_kg=-1", "payload_kg"),
         ("cut_points=6.5", "whole number"),
         ("constraints.joint_limits=3", "true or false"),

@@ -23,8 +23,7 @@ pub fn valid_keys(base: &PsmConfig) -> Vec<String> {
                     walk(&format!("{prefix}[{i}]"), x, out);
                 }
             }
-            Value::Number(_) | Value::Bool(_) | Value::Null => out.push(prefix.to_string()),
-            Value::String(_) => {}
+            Value::Number(_) | Value::Bool(_) | Value::Null | Value::String(_) => out.push(prefix.to_string()),
         }
     }
     let mut out = Vec::new();
@@ -53,19 +52,23 @@ pub fn apply(base: &PsmConfig, key: &str, value: &Value) -> Result<PsmConfig, Sw
     let mut json = serde_json::to_value(base).expect("serialisable");
     let unknown = || SweepError::UnknownKey { key: key.into(), valid: valid_keys(base).join(", ") };
     let target = slot(&mut json, key).ok_or_else(unknown)?;
-    if matches!(target, Value::Object(_) | Value::Array(_) | Value::String(_)) {
+    if matches!(target, Value::Object(_) | Value::Array(_)) {
         return Err(unknown());
     }
     let bad = |message: String| SweepError::BadValues { arg: format!("{key}={value}"), message };
     *target = match (&*target, value) {
         (Value::Bool(_), Value::Bool(_)) => value.clone(),
         (Value::Bool(_), _) => return Err(bad("this field takes true or false".into())),
+        // A choice (entry_ramp): the word is checked against its variants below.
+        (Value::String(_), Value::String(_)) => value.clone(),
+        (Value::String(_), _) => return Err(bad("this field takes a word (one of its variants)".into())),
         // Integer fields (cut_points, degree, alternations): the value must be a whole number.
         (Value::Number(n), Value::Number(v)) if n.is_u64() => match v.as_f64() {
             Some(f) if f >= 0.0 && f.fract() == 0.0 => Value::from(f as u64),
             _ => return Err(bad("this field takes a whole number >= 0".into())),
         },
         (_, Value::Number(_) | Value::Null) => value.clone(),
+        (_, Value::String(w)) => return Err(bad(format!("`{w}` is not a number; this field takes a number"))),
         _ => return Err(bad("this field takes a number".into())),
     };
     let cfg: PsmConfig = serde_json::from_value(json).map_err(|e| bad(e.to_string()))?;
@@ -113,12 +116,18 @@ pub fn parse_values(arg: &str, text: &str) -> Result<Vec<Value>, SweepError> {
             "true" => Ok(Value::Bool(true)),
             "false" => Ok(Value::Bool(false)),
             "none" | "null" => Ok(Value::Null),
+            // A word names a variant of a choice (entry_ramp=quintic).
+            s if s.starts_with(|c: char| c.is_ascii_alphabetic())
+                && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') =>
+            {
+                Ok(Value::String(s.into()))
+            }
             s => s
                 .parse::<f64>()
                 .ok()
                 .filter(|f| f.is_finite())
                 .map(Value::from)
-                .ok_or_else(|| bad(&format!("`{s}` is not a number, true, false or none"))),
+                .ok_or_else(|| bad(&format!("`{s}` is not a number, true, false, none or a word"))),
         })
         .collect()
 }

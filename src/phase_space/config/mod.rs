@@ -5,7 +5,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, InputError};
 
+mod ramp;
 mod validate;
+
+pub use ramp::EntryRamp;
 
 /// Which matrix's eigenvectors give the transform V of eq. 2.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -287,6 +290,10 @@ pub struct PsmConfig {
     /// limits lengthen the entry).
     #[serde(default)]
     pub entry_torque_change: Option<f64>,
+    /// The shape of the entry's ramp ([`EntryRamp`]; default the S-curve,
+    /// docs/psm.md, "Entry").
+    #[serde(default)]
+    pub entry_ramp: EntryRamp,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -323,7 +330,8 @@ impl PsmConfig {
             pauses: true,
             hold_pauses: true,
             entry_min_s: default_entry_min_s(),
-            entry_torque_change: Some(2.0),
+            entry_torque_change: Some(1.4),
+            entry_ramp: Default::default(),
             gains: Gains::default(),
         }
     }

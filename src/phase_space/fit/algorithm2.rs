@@ -90,6 +90,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         gains: cfg.gains,
         sub_movements: subs,
         entry_s: 0.0,
+        entry_ramp: cfg.entry_ramp,
     };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
     let entry = entry::entry(model, &mut data, &psm, cfg, demo_change);

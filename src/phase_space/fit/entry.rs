@@ -1,5 +1,5 @@
 //! The entry: how long the learned policy takes to enter its first portrait from rest
-//! ([`Psm::entry_s`], the controller's ramp `policy::controller::entry_ramp`).
+//! ([`Psm::entry_s`], its ramp's shape `config::EntryRamp`).
 //!
 //! A recording cut from a session starts in motion, so its portrait starts at a phase speed the
 //! robot, at rest, does not have. The entry ramps the phase speed up from rest over T_e. T_e
@@ -11,7 +11,10 @@
 //! changes a joint's torque over [`RATE_SPAN_S`] by more than [`PsmConfig::entry_torque_change`]
 //! times the sharpest change of the demonstration itself, started from rest
 //! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing): the robot leaves
-//! rest no more abruptly than the human moved.
+//! rest no more abruptly than the human moved. Where no entry meets that bound (the portrait's
+//! own change inside the entry exceeds it), the one that changes torque least is kept. Within
+//! the bounds, T_e is bisected between the last entry over them and the first within: the
+//! shortest entry that meets them, as the entry lags the portrait by about T_e / 2.
 use serde::{Deserialize, Serialize};
 
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
@@ -22,6 +25,9 @@ use crate::robot::{Data, Model};
 
 /// Factor by which T_e grows while the entry's torque exceeds a limit.
 pub const GROWTH: f64 = 1.5;
+/// Halvings of the last growth's interval in the search for the shortest T_e within the bounds
+/// (the interval ends within 1/16 of it).
+const BISECTIONS: usize = 4;
 /// Step of the entry's run on the path [s].
 const STEP_S: f64 = 0.001;
 /// The span over which a torque change counts as one step [s] (the closed loop's metrics use the
@@ -70,10 +76,41 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
         demo_torque_change_nm: demo_change,
         lag_s: run.lag,
     };
-    while seconds < MAX_ENTRY_S && run.ratio.is_finite() && (run.ratio > 1.0 || run.change > change_bound) {
+    let over = |run: &EntryRun| run.ratio > 1.0 || run.change > change_bound;
+    // T_e grows by GROWTH while the entry is over a bound. Where no entry up to the cap meets
+    // the torque-change bound (the portrait's own change inside the entry exceeds it; the change
+    // is not monotone in T_e), the one within the limits that changes torque least is kept.
+    let mut least: Option<(f64, EntryRun)> = None;
+    let mut shorter = None;
+    while over(&run) {
+        if run.ratio <= 1.0 && least.as_ref().is_none_or(|(_, l)| run.change < l.change) {
+            least = Some((seconds, run.clone()));
+        }
+        if seconds >= MAX_ENTRY_S || !run.ratio.is_finite() {
+            break;
+        }
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
         let next = run_entry(model, data, psm, longer, &lim);
+        shorter = Some(seconds);
         (seconds, run) = (longer, next);
+    }
+    if over(&run) {
+        if let Some(l) = least {
+            (seconds, run) = l;
+        }
+    }
+    // The shortest entry within the bounds, to [`BISECTIONS`] halvings of the last growth: the
+    // entry lags the portrait by about T_e / 2, so a T_e longer than it needs costs timing.
+    if let Some(mut failed) = shorter.filter(|_| !over(&run)) {
+        for _ in 0..BISECTIONS {
+            let mid = 0.5 * (failed + seconds);
+            let probe = run_entry(model, data, psm, mid, &lim);
+            if over(&probe) {
+                failed = mid;
+            } else {
+                (seconds, run) = (mid, probe);
+            }
+        }
     }
     entry(seconds, &run)
 }
@@ -114,7 +151,14 @@ pub fn demo_torque_change(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 
         .fold(0.0, f64::max)
 }
 
+/// The entry's largest change of one joint's torque over [`RATE_SPAN_S`] [N m] with T_e =
+/// `entry_s` [s], run on the learned path from rest as the fit runs it.
+pub fn torque_change(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64) -> f64 {
+    run_entry(model, data, psm, entry_s, &[f64::INFINITY; 7]).change
+}
+
 /// What the entry of a given T_e does on the path.
+#[derive(Clone)]
 struct EntryRun {
     /// The largest |tau_j| / lim_j.
     ratio: f64,

@@ -24,14 +24,14 @@
 //! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
 //! sub-movement's start for as long, and where it hesitated before it moved, the first start
 //! (`SubMovement::pause_s`; not in the paper, whose PSM has no time: docs/psm.md, section 8). The
-//! policy starts at rest and enters its first portrait over `Psm::entry_s` ([`entry_ramp`];
+//! policy starts at rest and enters its first portrait over `Psm::entry_s` ([`EntryRamp`];
 //! docs/psm.md, section 8, "Entry").
 use serde::{Deserialize, Serialize};
 
 use super::phase::Transform;
 use super::pstf::Pstf;
 use super::spline::Splines;
-use crate::phase_space::config::Gains;
+use crate::phase_space::config::{EntryRamp, Gains};
 use crate::robot::model::Arm;
 use crate::robot::Vec7;
 
@@ -78,23 +78,15 @@ pub struct Psm {
     /// The sub-movements, run in sequence.
     pub sub_movements: Vec<SubMovement>,
     /// The entry T_e [s]: the policy starts at rest at the start of its path and enters the learned
-    /// portrait over this long, its phase speed `sigma(t) sqrt(2 E_1)` with `sigma` the quintic
-    /// smoothstep from 0 to 1 ([`entry_ramp`]), so that the commanded acceleration starts at 0
-    /// and rises with bounded jerk (docs/psm.md, "Entry"). 0 (policies written before it): the
-    /// policy starts on its portrait, [`Psm::start_state`].
+    /// portrait over this long, its phase speed `sigma(t) sqrt(2 E_1)` with `sigma` rising from 0
+    /// to 1 ([`Psm::entry_ramp`]), so that the commanded acceleration starts at 0 and rises with
+    /// bounded jerk (docs/psm.md, "Entry"). 0 (policies written before it): the policy starts on
+    /// its portrait, [`Psm::start_state`].
     #[serde(default)]
     pub entry_s: f64,
-}
-
-/// The entry's ramp at `s` = t / T_e: (sigma, d sigma / ds), the quintic smoothstep
-/// `10 s^3 - 15 s^4 + 6 s^5` (sigma and its first two derivatives 0 at s = 0, 1 and 0 at s = 1);
-/// (1, 0) from s = 1 on.
-pub fn entry_ramp(s: f64) -> (f64, f64) {
-    if s >= 1.0 {
-        return (1.0, 0.0);
-    }
-    let s = s.max(0.0);
-    (s * s * s * (10.0 - 15.0 * s + 6.0 * s * s), 30.0 * s * s * (1.0 - s) * (1.0 - s))
+    /// The shape of `sigma` over the entry.
+    #[serde(default = "EntryRamp::written_before")]
+    pub entry_ramp: EntryRamp,
 }
 
 /// Why a policy file cannot be used.
@@ -309,7 +301,7 @@ impl Controller<'_> {
         // The entry (first sub-movement, t < T_e): the portrait's energy scaled by sigma^2, fed
         // forward as d(sigma v)/dt = sigma' v + sigma^2 qdd'_1; at rest at t = 0 the command is 0.
         let (sigma, dsigma) = if self.current == 0 && self.psm.entry_s > 0.0 {
-            entry_ramp(t_entry / self.psm.entry_s)
+            self.psm.entry_ramp.at(t_entry / self.psm.entry_s)
         } else {
             (1.0, 0.0)
         };

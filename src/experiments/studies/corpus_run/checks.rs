@@ -7,10 +7,11 @@ use crate::mujoco::checks::CheckResult;
 
 /// The checks of a corpus run, each naming the worst run. Gates (they fail `validate`): the
 /// bounds of [`bounds`] that the method meets on the recordings as recorded (fit usable, no
-/// motor clamp, goal reached, peak |tau|, jerk RMS, mean ||tau||^2, time to goal, time-free path
-/// error), over the runs as recorded. Open ([`CheckResult::open`]; reported with their verdict):
-/// the same bounds over the derived recordings, and the start's and end's peaks and torque steps
-/// and the by-time tracking over every run, which the method does not meet on every run yet.
+/// motor clamp, goal reached, peak |tau|, jerk RMS, mean ||tau||^2, the start's peak and torque
+/// step, time to goal, time-free path error), over the runs as recorded. Open
+/// ([`CheckResult::open`]; reported with their verdict): the same bounds over the derived
+/// recordings, and the end's peak and torque step and the by-time tracking over every run, which
+/// the method does not meet on every run yet.
 pub fn corpus_checks(rows: &[CorpusRow]) -> Vec<CheckResult> {
     let all = pairs(rows);
     let (recorded, derived): (Vec<&Pair>, Vec<&Pair>) = all.iter().partition(|p| matches!(p.group, Group::Recorded(_)));
@@ -69,10 +70,12 @@ fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
         "runs",
         missed.join(", "),
     ));
-    let ratio_checks: [(&str, RatioOf, f64); 3] = [
+    let ratio_checks: [(&str, RatioOf, f64); 5] = [
         ("PSM peak |tau| / the DMP's", |r| r.peak, bounds::PEAK_TORQUE_RATIO),
         ("PSM jerk RMS / the DMP's", |r| r.jerk, bounds::JERK_RATIO),
         ("PSM mean ||tau||^2 / the DMP's", |r| r.mean_sq, bounds::MEAN_SQ_TORQUE_RATIO),
+        ("PSM start peak |tau| / the DMP's peak", |r| r.start_peak, bounds::START_END_RATIO),
+        ("PSM start torque change (20 ms) / the DMP's largest", |r| r.start_step, bounds::START_END_RATIO),
     ];
     for (name, f, bound) in ratio_checks {
         let (w, at) = worst_of(ps, &ratio_of(f));
@@ -109,13 +112,11 @@ fn gate_checks(ps: &[&Pair], what: &str) -> Vec<CheckResult> {
     out
 }
 
-/// The start's and end's bounds and the by-time tracking, over `ps`.
+/// The end's bounds and the by-time tracking, over `ps`.
 fn open_checks(ps: &[&Pair]) -> Vec<CheckResult> {
     let n = ps.len();
     let mut out = Vec::new();
-    let ratio_checks: [(&str, RatioOf); 4] = [
-        ("PSM start peak |tau| / the DMP's peak", |r| r.start_peak),
-        ("PSM start torque change (20 ms) / the DMP's largest", |r| r.start_step),
+    let ratio_checks: [(&str, RatioOf); 2] = [
         ("PSM end peak |tau| / the DMP's peak", |r| r.end_peak),
         ("PSM end torque change (20 ms) / the DMP's largest", |r| r.end_step),
     ];
