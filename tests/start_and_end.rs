@@ -272,13 +272,9 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     let c = correspond(&model, &d, &Options::default());
     let dmp = common::dmp_metrics(&d, 0.0);
     let goal = Vec7::from(c.q[c.q.len() - 1]);
-    let shorter_change = std::cell::Cell::new(0.0);
     let start = |cfg: &PsmConfig| {
         let (policy, report) = fit(&model, &c.t, &c.q, cfg).unwrap();
         let entry = report.entry.unwrap();
-        let shorter =
-            psm::phase_space::fit::entry::torque_change(&model, &mut Data::new(&model), &policy, 0.97 * entry.seconds);
-        shorter_change.set(shorter);
         let mut rig = Rig::yumi(d.arm, Payload::none()).unwrap();
         let (q0, qd0) = policy.start_state();
         let rec = run(
@@ -288,16 +284,17 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
             &qd0,
             &RunOptions::default(),
         );
-        (entry, metrics(&rec, &model, &c.t, &c.q, &goal, None))
+        (policy, entry, metrics(&rec, &model, &c.t, &c.q, &goal, None))
     };
     let factor = PsmConfig::scaption().entry_torque_change.expect("on by default");
-    let (entry, m) = start(&PsmConfig::scaption());
+    let (policy, entry, m) = start(&PsmConfig::scaption());
+    let shorter =
+        psm::phase_space::fit::entry::torque_change(&model, &mut Data::new(&model), &policy, 0.97 * entry.seconds);
     assert!(entry.seconds > PsmConfig::scaption().entry_min_s, "lengthened: {entry:?}");
     assert!(entry.torque_change_nm <= factor * entry.demo_torque_change_nm, "{entry:?}");
     assert!(
-        shorter_change.get() > factor * entry.demo_torque_change_nm,
-        "a 3% shorter entry changes torque by {} N m, within the bound: {entry:?}",
-        shorter_change.get()
+        shorter > factor * entry.demo_torque_change_nm,
+        "a 3% shorter entry changes torque by {shorter} N m, within the bound: {entry:?}"
     );
     assert!(
         m.start_step_nm <= START_END_RATIO * dmp.torque_change_nm,
@@ -307,7 +304,7 @@ fn the_entry_changes_torque_no_faster_than_the_demonstration() {
     );
     let mut off = PsmConfig::scaption();
     off.entry_torque_change = None;
-    let (entry, m) = start(&off);
+    let (_, entry, m) = start(&off);
     assert_eq!(entry.seconds, off.entry_min_s, "{entry:?}");
     assert!(entry.torque_change_nm > factor * entry.demo_torque_change_nm, "{entry:?}");
     assert!(
