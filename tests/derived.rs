@@ -177,7 +177,7 @@ fn cut_recordings_in_mujoco() {
 /// own time (the control: the reference without the robot's rests) the same runs are over it.
 #[test]
 fn cut_recordings_are_timed_against_the_achievable_time() {
-    let files = [vicon("m10_s01_e03_positions.txt.gz"), vicon("m10_s03_e04_positions.txt.gz")];
+    let files = [vicon("m10_s02_e01_positions.txt.gz"), vicon("m10_s03_e01_positions.txt.gz")];
     let mut spec = CorpusSpec::new(&[0.0]);
     spec.derive = parse_list(&["cut25".into()]).unwrap();
     spec.recorded = false;

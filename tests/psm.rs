@@ -8,13 +8,13 @@ use psm::closed_loop::polyline::distance_to_polyline;
 use psm::correspondence::{correspond, Options};
 use psm::demo::recording::{read, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::phase_space::config::{Constraints, PsmConfig};
+use psm::phase_space::config::{ArrivalShape, Constraints, PsmConfig};
 use psm::phase_space::fit::algorithm2::{fit, FitError};
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::sub_demo::SubDemo;
 use psm::phase_space::policy::controller::Psm;
 use psm::phase_space::policy::phase::{split, Transform};
-use psm::phase_space::policy::pstf::Pstf;
+use psm::phase_space::policy::pstf::{energy_form, Pstf};
 use psm::phase_space::policy::rollout::{demo_start, rollout, StateJump};
 use psm::phase_space::policy::spline::Splines;
 use psm::robot::model::{Arm, Model, Payload};
@@ -87,7 +87,7 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
             *c = 0.01 * ((k % 7) as f64 - 3.0);
         }
         let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, PstfRows::default());
-        let pstf = Pstf::from_params(sub.cuts.clone(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
+        let pstf = Pstf::from_params(sub.cuts.clone(), sub.arrival, sub.e0, &pstf_lsq.solve(cfg.ridge).x);
         let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
         for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {
             assert!(lsq.eq.is_empty() && lsq.le.is_empty());
@@ -134,7 +134,13 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
     for (k, c) in sp.coef.iter_mut().enumerate() {
         *c = ((k * 37 % 11) as f64 - 5.0) * 0.1;
     }
-    let pstf = Pstf { cuts: cuts.clone(), k: vec![3.0, -2.0, 1.5, -4.0], c: vec![4.0, 1.0, -0.5, -2.0], e0: 0.3 };
+    let pstf = Pstf {
+        cuts: cuts.clone(),
+        k: vec![3.0, -2.0, 1.5, -4.0],
+        c: vec![4.0, 1.0, -0.5, -2.0],
+        e0: 0.3,
+        arrival: ArrivalShape::Linear,
+    };
     let h = 1e-6;
     for i in 0..6 {
         for x in [-1.15, -0.95, -0.7, -0.4, -0.05] {
@@ -164,6 +170,64 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
     for &p in &cuts[1..cuts.len() - 1] {
         assert!((pstf.energy(p - 1e-12) - pstf.energy(p + 1e-12)).abs() < 1e-9);
     }
+}
+
+/// The minimum-jerk last segment (docs/psm.md, "Arrival shape") against finite differences
+/// (dE_1/dx = qdd'_1, d qdd'_1/dx = `accel_slope`, the QP's linear forms = evaluation) and
+/// against the closed form of a minimum-jerk stop: arriving with E_1(0) = 0 from speed v_c at
+/// P_L = -u, the speed is `v_c (|x| / u)^(2/3)` and the phase jerk the constant
+/// `v_c^3 / (4.5 u^2)`, where the linear shape's starts at `v_c^3 / u^2`.
+#[test]
+fn the_minimum_jerk_arrival_against_closed_forms() {
+    let cuts = vec![-1.2, -0.7, -0.3, 0.0];
+    let (u, vc) = (0.3, 1.4);
+    // Segments 0 and 1 linear, continuous in qdd'_1 at -0.7; the last one k phi(x) with c = 0,
+    // from E_1(P_L) = vc^2 / 2 to E_1(0) = 0: k = -E_1(P_L) / (3 u / 4).
+    let mut pstf = Pstf {
+        cuts: cuts.clone(),
+        k: vec![1.0, 2.0, 0.0],
+        c: vec![0.5, 0.0, 0.0],
+        e0: 0.2,
+        arrival: ArrivalShape::MinimumJerk,
+    };
+    pstf.c[1] = pstf.k[0] * -0.7 + pstf.c[0] - pstf.k[1] * -0.7;
+    // E_1(P_L) = vc^2 / 2 sets e0.
+    pstf.e0 += 0.5 * vc * vc - pstf.energy(-u);
+    pstf.k[2] = -(0.5 * vc * vc) / (0.75 * u);
+    let h = 1e-6;
+    for x in [-1.1, -0.8, -0.5, -0.29, -0.2, -0.1, -0.01] {
+        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
+        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
+        let da = (pstf.accel(x + h) - pstf.accel(x - h)) / (2.0 * h);
+        assert!(
+            (da - pstf.accel_slope(x)).abs() < 1e-5 * (1.0 + da.abs()),
+            "da/dx at {x}: {da} vs {}",
+            pstf.accel_slope(x)
+        );
+        let (coef, e0) = energy_form(&cuts, ArrivalShape::MinimumJerk, pstf.e0, x);
+        let params = pstf.params();
+        let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
+        assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
+    }
+    assert_eq!(pstf.accel(0.0), 0.0, "no acceleration left at the goal");
+    assert!(pstf.energy(0.0).abs() < 1e-12, "E_1(0) = {}", pstf.energy(0.0));
+    for x in [-0.2999f64, -0.2, -0.05, -0.003] {
+        let want = vc * (x.abs() / u).powf(2.0 / 3.0);
+        assert!((pstf.velocity(x) - want).abs() < 1e-9, "speed at {x}: {} vs {want}", pstf.velocity(x));
+        let jerk = pstf.accel_slope(x) * pstf.velocity(x);
+        assert!((jerk - vc.powi(3) / (4.5 * u * u)).abs() < 1e-9, "jerk at {x}: {jerk}");
+    }
+    // The same arrival in eq. 3's form, E_1 = k x^2 / 2 from the same speed: its jerk where the
+    // segment starts is 4.5 times as large.
+    let linear =
+        Pstf { arrival: ArrivalShape::Linear, k: vec![pstf.k[0], pstf.k[1], vc * vc / (u * u)], ..pstf.clone() };
+    let jerk = linear.accel_slope(-u + 1e-12) * linear.velocity(-u + 1e-12);
+    assert!((jerk - vc.powi(3) / (u * u)).abs() < 1e-6, "the linear shape's jerk {jerk}");
+    // A PSTF written before the shape was a choice was fitted linear, and loads so.
+    let mut old = serde_json::to_value(&pstf).unwrap();
+    old.as_object_mut().unwrap().remove("arrival");
+    let loaded: Pstf = serde_json::from_value(old).unwrap();
+    assert_eq!(loaded.arrival, ArrivalShape::Linear);
 }
 
 #[test]

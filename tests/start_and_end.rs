@@ -1,7 +1,7 @@
 //! The start, the end and the timing of a run: the measures against closed forms on hand-made
 //! records, the PSM's entry from rest and its arrival in MuJoCo on real recordings, each against
 //! a control that must fail it (the same policy without an entry; the fit without the arrival
-//! row), and the corpus's open bounds failing on a run that breaks them.
+//! row; the linear arrival shape), and the corpus's open bounds failing on a run that breaks them.
 mod common;
 
 use psm::closed_loop::metrics::{metrics, STEP_SPAN_S};
@@ -132,6 +132,26 @@ fn the_arrival_leaves_no_acceleration_at_the_goal() {
         let (a, _) = at_goal(&without);
         assert!(a.abs() > 0.5, "{file}: without the arrival row qdd'_1 at the goal is {a} rad/s^2");
     }
+}
+
+/// The minimum-jerk arrival (docs/psm.md, "Arrival shape") in MuJoCo on m10 s03 e03, a tuning
+/// recording whose linear arrival brakes hardest where its last segment starts: the end's
+/// largest 20 ms torque change within the corpus's bound (1.25x the DMP's sharpest change
+/// anywhere) with it, and the control, eq. 3's linear shape with the same arrival row, over.
+#[test]
+fn the_minimum_jerk_arrival_changes_torque_no_faster_than_the_dmp() {
+    use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+    use psm::phase_space::config::ArrivalShape;
+    let end_ratio = |shape| {
+        let mut spec = CorpusSpec::new(&[0.0]);
+        spec.config.arrival_shape = shape;
+        let rows = run_corpus(&[vicon("m10_s03_e03_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
+        let metrics = |c| rows.iter().find(|r| r.run.controller == c).unwrap().run.metrics.clone().unwrap();
+        metrics(Controller::Psm).end_step_nm / metrics(Controller::Dmp).torque_change_nm
+    };
+    let (shaped, linear) = (end_ratio(ArrivalShape::MinimumJerk), end_ratio(ArrivalShape::Linear));
+    assert!(shaped <= bounds::START_END_RATIO, "minimum-jerk arrival: end step {shaped:.2}x the DMP's");
+    assert!(linear > bounds::START_END_RATIO, "the control, the linear arrival: end step {linear:.2}x");
 }
 
 /// The corpus's checks on a real run, and on copies of it whose PSM breaks one bound each (the

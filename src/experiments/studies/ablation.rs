@@ -14,7 +14,7 @@ use crate::closed_loop::Rig;
 use crate::closed_loop::RunOptions;
 use crate::demo::Demonstration;
 use crate::experiments::run::case::{dmp_run, fit_psm, run_psm, Case, RunSummary, Target};
-use crate::phase_space::config::{Basis, PsmConfig};
+use crate::phase_space::config::{ArrivalShape, Basis, PsmConfig};
 use crate::robot::Payload;
 
 /// The imitation preset with the paper's choices instead of our repairs: the method as printed.
@@ -37,6 +37,7 @@ pub fn as_printed(config: PsmConfig) -> PsmConfig {
     printed.constraints.departure = false;
     printed.constraints.speed_floor = None;
     printed.constraints.speed_ceiling = None;
+    printed.arrival_shape = ArrivalShape::Linear;
     printed.pauses = false;
     printed
 }

@@ -5,9 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, InputError};
 
+mod arrival;
 mod ramp;
 mod validate;
 
+pub use arrival::ArrivalShape;
 pub use ramp::EntryRamp;
 
 /// Which matrix's eigenvectors give the transform V of eq. 2.
@@ -294,6 +296,10 @@ pub struct PsmConfig {
     /// docs/psm.md, "Entry").
     #[serde(default)]
     pub entry_ramp: EntryRamp,
+    /// The last segment's shape where the arrival is on ([`ArrivalShape`]; default the
+    /// minimum-jerk stop, docs/psm.md, "Arrival shape").
+    #[serde(default)]
+    pub arrival_shape: ArrivalShape,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -332,6 +338,7 @@ impl PsmConfig {
             entry_min_s: default_entry_min_s(),
             entry_torque_change: Some(1.4),
             entry_ramp: Default::default(),
+            arrival_shape: Default::default(),
             gains: Gains::default(),
         }
     }

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::demo::filter::gradient;
-use crate::phase_space::config::PsmConfig;
+use crate::phase_space::config::{ArrivalShape, PsmConfig};
 use crate::phase_space::policy::phase::{cut_points, Transform};
 use crate::robot::Vec7;
 
@@ -50,6 +50,10 @@ pub struct SubDemo {
     /// or without that factor.
     #[serde(default)]
     pub departure_step_nm: Option<f64>,
+    /// The shape of its last segment: `cfg.arrival_shape` where the arrival is on (the last
+    /// sub-movement), else linear (policy::pstf).
+    #[serde(default = "ArrivalShape::written_before")]
+    pub arrival: ArrivalShape,
 }
 
 impl SubDemo {
@@ -133,6 +137,7 @@ impl SubDemo {
             rest_at_goal_s,
             held_s,
             departure_step_nm: None,
+            arrival: if cfg.constraints.arrival { cfg.arrival_shape } else { ArrivalShape::Linear },
         }
     }
 

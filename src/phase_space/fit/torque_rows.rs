@@ -8,8 +8,8 @@ use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::path::{path_point, path_state};
-use crate::phase_space::policy::phase::{segment, Transform};
-use crate::phase_space::policy::pstf::{energy_form, Pstf};
+use crate::phase_space::policy::phase::Transform;
+use crate::phase_space::policy::pstf::{basis, energy_form, Pstf};
 use crate::phase_space::policy::spline::Splines;
 use crate::robot::at_pose::{path_torque_parts, terms_at_pose, PathTorqueParts};
 use crate::robot::rnea::{coriolis_derivatives_after_fk, rnea, Terms};
@@ -215,9 +215,9 @@ pub(super) fn pstf_torque_rows(
 ) -> TorqueRows {
     xs.iter()
         .map(|&xl| {
-            let r = segment(&sub.cuts, xl);
-            let (ecoef, e0) = energy_form(&sub.cuts, sub.e0, xl);
-            let a1: Row = vec![(2 * r, xl), (2 * r + 1, 1.0)];
+            let (r, [bk, bc], _) = basis(&sub.cuts, sub.arrival, xl);
+            let (ecoef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, xl);
+            let a1: Row = vec![(2 * r, bk), (2 * r + 1, bc)];
             let mut qhat = Vec7::zeros();
             let (mut slope, mut curvature) = ([0.0; 6], [0.0; 6]);
             qhat[0] = xl;

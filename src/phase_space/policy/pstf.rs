@@ -6,9 +6,15 @@
 //! only that reading makes E_1 linear in (k, c), C1 quadratic and eqs. 22-23 linear, as the paper
 //! relies on. Then E_1(q'_1) = 1/2 qd'_1^2 along the motion:
 //! `E_1(x) = E_1(P_j) + 1/2 k_j (x^2 - P_j^2) + c_j (x - P_j)`, `E_1(P_1) = 1/2 Qd'_{11}^2`.
+//!
+//! With [`ArrivalShape::MinimumJerk`] the last segment's k multiplies `phi(x) = (x / P_L)^(1/3)`
+//! instead of x (docs/psm.md, "Arrival shape"): `qdd'_1 = k phi(x) + c`, and its energy term
+//! `k (F(x) - F(P_L))`, `F(x) = -3/4 |P_L| |x / P_L|^(4/3)`. phi(0) = 0 as x is there, so the
+//! arrival row (`c = 0`) reads as the linear form's.
 use serde::{Deserialize, Serialize};
 
 use super::phase::segment;
+use crate::phase_space::config::ArrivalShape;
 
 /// The PSTFs of one sub-movement.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -21,6 +27,9 @@ pub struct Pstf {
     pub c: Vec<f64>,
     /// E_1 at the first cut point: 1/2 qd'_1^2 at the start [rad^2/s^2].
     pub e0: f64,
+    /// The last segment's shape (the linear one for policy files without it).
+    #[serde(default = "ArrivalShape::written_before")]
+    pub arrival: ArrivalShape,
 }
 
 impl Pstf {
@@ -30,9 +39,9 @@ impl Pstf {
     }
 
     /// The flat PSTF of `cuts`: k = c = 0, so E_1 = e0 everywhere (a start before any fit).
-    pub fn flat(cuts: Vec<f64>, e0: f64) -> Pstf {
+    pub fn flat(cuts: Vec<f64>, arrival: ArrivalShape, e0: f64) -> Pstf {
         let n = Pstf::nvars(cuts.len()) / 2;
-        Pstf { cuts, k: vec![0.0; n], c: vec![0.0; n], e0 }
+        Pstf { cuts, k: vec![0.0; n], c: vec![0.0; n], e0, arrival }
     }
 
     /// The (k, c) vector.
@@ -41,21 +50,33 @@ impl Pstf {
     }
 
     /// From a (k, c) vector.
-    pub fn from_params(cuts: Vec<f64>, e0: f64, x: &[f64]) -> Pstf {
-        Pstf { k: x.iter().step_by(2).copied().collect(), c: x.iter().skip(1).step_by(2).copied().collect(), cuts, e0 }
+    pub fn from_params(cuts: Vec<f64>, arrival: ArrivalShape, e0: f64, x: &[f64]) -> Pstf {
+        Pstf {
+            k: x.iter().step_by(2).copied().collect(),
+            c: x.iter().skip(1).step_by(2).copied().collect(),
+            cuts,
+            e0,
+            arrival,
+        }
     }
 
     /// qdd'_1 at phase x (eq. 3, forward branch).
     pub fn accel(&self, x: f64) -> f64 {
-        let r = segment(&self.cuts, x);
-        self.k[r] * x + self.c[r]
+        let (r, [bk, bc], _) = basis(&self.cuts, self.arrival, x);
+        self.k[r] * bk + self.c[r] * bc
+    }
+
+    /// d qdd'_1 / d q'_1 at phase x [1/s^2]: the phase jerk is this times qd'_1.
+    pub fn accel_slope(&self, x: f64) -> f64 {
+        let (r, _, [dk, dc]) = basis(&self.cuts, self.arrival, x);
+        self.k[r] * dk + self.c[r] * dc
     }
 
     /// E_1(x) (eq. 10).
     /// [`energy_form`]'s sum applied to (k, c) without building the form: the controller calls
     /// this every step and allocates nothing.
     pub fn energy(&self, x: f64) -> f64 {
-        energy_terms(&self.cuts, x).fold(self.e0, |e, (t, d2, d1)| e + (self.k[t] * 0.5 * d2 + self.c[t] * d1))
+        energy_terms(&self.cuts, self.arrival, x).fold(self.e0, |e, (t, wk, wc)| e + (self.k[t] * wk + self.c[t] * wc))
     }
 
     /// The learned phase portrait: qd'_1 = sqrt(2 E_1(x)) (0 where E_1 <= 0).
@@ -73,16 +94,52 @@ impl Pstf {
 }
 
 /// E_1(x) as a linear form in the (k, c) vector: (sparse coefficients, constant).
-pub fn energy_form(cuts: &[f64], e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
-    (energy_terms(cuts, x).flat_map(|(t, d2, d1)| [(2 * t, 0.5 * d2), (2 * t + 1, d1)]).collect(), e0)
+pub fn energy_form(cuts: &[f64], arrival: ArrivalShape, e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
+    (energy_terms(cuts, arrival, x).flat_map(|(t, wk, wc)| [(2 * t, wk), (2 * t + 1, wc)]).collect(), e0)
+}
+
+/// qdd'_1 at x as a linear form in (k, c): (x's segment r, the weights of (k_r, c_r), and of their
+/// slopes d/dx). `[x, 1]` and `[1, 0]` but on a minimum-jerk last segment, where k's is phi(x).
+pub fn basis(cuts: &[f64], arrival: ArrivalShape, x: f64) -> (usize, [f64; 2], [f64; 2]) {
+    let r = segment(cuts, x);
+    let (b, d) = basis_on(cuts, arrival, r, x);
+    (r, b, d)
+}
+
+/// [`basis`] on segment r (a cut point's value on either side).
+pub fn basis_on(cuts: &[f64], arrival: ArrivalShape, r: usize, x: f64) -> ([f64; 2], [f64; 2]) {
+    match minimum_jerk_scale(cuts, arrival, r) {
+        // phi = cbrt(x / P_L) = cbrt(-x / u); phi' = -1 / (3 u) |x / u|^(-2/3) (unbounded at the
+        // goal, where the phase speed, which the jerk is this times, vanishes as |x|^(2/3)).
+        Some(u) => {
+            let s = -x / u;
+            let slope = -1.0 / (3.0 * u * s.abs().powf(2.0 / 3.0).max(f64::MIN_POSITIVE));
+            ([s.cbrt(), 1.0], [slope, 0.0])
+        }
+        None => ([x, 1.0], [1.0, 0.0]),
+    }
+}
+
+/// |P_L| where segment r is a minimum-jerk last segment (its goal the cut point 0), else none.
+fn minimum_jerk_scale(cuts: &[f64], arrival: ArrivalShape, r: usize) -> Option<f64> {
+    let last = cuts.len() - 2;
+    (arrival == ArrivalShape::MinimumJerk && r == last && cuts[last] < 0.0).then(|| -cuts[last])
 }
 
 /// Eq. 10 integrated segment by segment up to x: for each segment t over [a, b] =
-/// [P_t, min(P_{t+1}, x)], `(t, b^2 - a^2, b - a)`; k_t weighs half the first, c_t the second.
-fn energy_terms(cuts: &[f64], x: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
+/// [P_t, min(P_{t+1}, x)], `(t, the integral of k's basis, of c's)`: `(b^2 - a^2) / 2` (or
+/// F(b) - F(a) on a minimum-jerk last segment) and `b - a`.
+fn energy_terms(cuts: &[f64], arrival: ArrivalShape, x: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
     let r = segment(cuts, x);
     (0..=r).map(move |t| {
         let (a, b) = (cuts[t], if t < r { cuts[t + 1] } else { x });
-        (t, b * b - a * a, b - a)
+        let wk = match minimum_jerk_scale(cuts, arrival, t) {
+            Some(u) => {
+                let f = |x: f64| -0.75 * u * (x / u).abs().powf(4.0 / 3.0);
+                f(b) - f(a)
+            }
+            None => 0.5 * (b * b - a * a),
+        };
+        (t, wk, b - a)
     })
 }

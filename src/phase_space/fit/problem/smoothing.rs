@@ -4,8 +4,7 @@
 
 use crate::phase_space::fit::qp::{Lsq, Row};
 use crate::phase_space::fit::sub_demo::SubDemo;
-use crate::phase_space::policy::phase::segment;
-use crate::phase_space::policy::pstf::Pstf;
+use crate::phase_space::policy::pstf::{basis, Pstf};
 use crate::phase_space::policy::spline::Splines;
 
 /// Quadrature points per sample interval of the smoothing term (midpoint rule).
@@ -53,7 +52,7 @@ pub(super) fn add_jerk_smoothing(lsq: &mut Lsq, sub: &SubDemo, pstf: &Pstf, sp0:
     let weight = w4 * rate / (2.0 * std::f64::consts::PI * hz).powi(6);
     for QuadPoint { x: xp, v, dx } in points {
         let a = pstf.accel(xp);
-        let da = pstf.k[segment(&pstf.cuts, xp)] * v;
+        let da = pstf.accel_slope(xp) * v;
         let (r, b1) = sp0.basis(xp, 1);
         let (_, b2) = sp0.basis(xp, 2);
         let (_, b3) = sp0.basis(xp, 3);
@@ -81,15 +80,19 @@ pub(super) fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, t
     let Some((rate, points)) = smoothing_quadrature(sub, timing) else { return };
     let weight = w1 * 4.0 * rate / (2.0 * std::f64::consts::PI * hz).powi(4);
     for QuadPoint { x: xp, v, dx } in points {
-        let r = segment(&sub.cuts, xp);
+        // qdd'_1 = k bk + c bc and its slope k dk + c dc (policy::pstf::basis).
+        let (r, [bk, bc], [dk, dc]) = basis(&sub.cuts, sub.arrival, xp);
         // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
         let s = v.sqrt() / v;
-        lsq.add_square(&vec![(2 * r, v / s)], 0.0, weight * dx);
+        lsq.add_square(&vec![(2 * r, dk * v / s), (2 * r + 1, dc * v / s)], 0.0, weight * dx);
         let (rs, b3) = sp.basis(xp, 3);
         for i in 0..6 {
             let [_, d1, d2] = sp.eval(i, xp);
             let d3: f64 = b3.iter().enumerate().map(|(d, b)| b * sp.coef[sp.index(rs, i, d)]).sum();
-            let row: Row = vec![(2 * r, (3.0 * d2 * v * xp + d1 * v) / s), (2 * r + 1, 3.0 * d2 * v / s)];
+            let row: Row = vec![
+                (2 * r, (3.0 * d2 * v * bk + d1 * v * dk) / s),
+                (2 * r + 1, (3.0 * d2 * v * bc + d1 * v * dc) / s),
+            ];
             lsq.add_square(&row, -d3 * v * v * v / s, weight * dx);
         }
     }
