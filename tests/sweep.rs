@@ -122,6 +122,8 @@ fn bad_set_arguments_are_clear_errors() {
         ("payload_kg=heavy", "not a number"),
         ("entry_ramp=linear", "quintic"),
         ("entry_ramp=2", "word"),
+        // The preset's name is a label, not a setting: an unknown key, whose message lists the keys.
+        ("name=x", "payload_kg"),
         ("payload_kg=-1", "payload_kg"),
         ("cut_points=6.5", "whole number"),
         ("constraints.joint_limits=3", "true or false"),
@@ -130,6 +132,11 @@ fn bad_set_arguments_are_clear_errors() {
     ] {
         let e = parse_set(arg, &base).unwrap_err().to_string();
         assert!(e.contains(needle) && e.contains(arg.split('=').next().unwrap()), "{arg}: {e}");
+    }
+    assert!(!psm::sweep::grid::valid_keys(&base).iter().any(|k| k == "name"));
+    // Every choice takes its variants' words, hyphenated ones too.
+    for arg in ["basis=about-goal,centred", "arrival_shape=linear,minimum_jerk", "entry_ramp=quintic"] {
+        assert!(parse_set(arg, &base).is_ok(), "{arg}: {:?}", parse_set(arg, &base).err());
     }
     assert_eq!(parse_set("payload_kg=0:2:0.05", &base).unwrap().values.len(), 41);
     assert_eq!(parse_set("payload_kg=0:2:0.05", &base).unwrap().values[3], serde_json::json!(0.15));

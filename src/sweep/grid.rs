@@ -7,8 +7,13 @@ use serde_json::Value;
 use super::{options, sha256_hex, Axis, CaseSpec, Spec, SweepError};
 use crate::phase_space::config::PsmConfig;
 
+/// The configuration's one free text, the preset's name: a label, not a setting (a sweep's cases
+/// are named by their keys and values).
+const LABEL: &str = "name";
+
 /// Every key `--set` accepts: the numeric and boolean leaves of the configuration
-/// (`constraints.torque_limit` also takes `none`).
+/// (`constraints.torque_limit` also takes `none`) and its choices (`entry_ramp`,
+/// `arrival_shape`, `basis`: a word naming a variant); not the preset's name.
 pub fn valid_keys(base: &PsmConfig) -> Vec<String> {
     fn walk(prefix: &str, v: &Value, out: &mut Vec<String>) {
         match v {
@@ -23,7 +28,10 @@ pub fn valid_keys(base: &PsmConfig) -> Vec<String> {
                     walk(&format!("{prefix}[{i}]"), x, out);
                 }
             }
-            Value::Number(_) | Value::Bool(_) | Value::Null | Value::String(_) => out.push(prefix.to_string()),
+            Value::Number(_) | Value::Bool(_) | Value::Null | Value::String(_) if prefix != LABEL => {
+                out.push(prefix.to_string())
+            }
+            _ => {}
         }
     }
     let mut out = Vec::new();
@@ -52,7 +60,7 @@ pub fn apply(base: &PsmConfig, key: &str, value: &Value) -> Result<PsmConfig, Sw
     let mut json = serde_json::to_value(base).expect("serialisable");
     let unknown = || SweepError::UnknownKey { key: key.into(), valid: valid_keys(base).join(", ") };
     let target = slot(&mut json, key).ok_or_else(unknown)?;
-    if matches!(target, Value::Object(_) | Value::Array(_)) {
+    if key == LABEL || matches!(target, Value::Object(_) | Value::Array(_)) {
         return Err(unknown());
     }
     let bad = |message: String| SweepError::BadValues { arg: format!("{key}={value}"), message };
@@ -116,9 +124,9 @@ pub fn parse_values(arg: &str, text: &str) -> Result<Vec<Value>, SweepError> {
             "true" => Ok(Value::Bool(true)),
             "false" => Ok(Value::Bool(false)),
             "none" | "null" => Ok(Value::Null),
-            // A word names a variant of a choice (entry_ramp=quintic).
+            // A word names a variant of a choice (entry_ramp=quintic, basis=about-goal).
             s if s.starts_with(|c: char| c.is_ascii_alphabetic())
-                && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') =>
+                && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') =>
             {
                 Ok(Value::String(s.into()))
             }
