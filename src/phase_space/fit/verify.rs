@@ -7,7 +7,7 @@ use super::sub_demo::SubDemo;
 use super::torque_rows::model_torque;
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::path::path_point;
-use crate::phase_space::policy::pstf::{basis_on, Pstf};
+use crate::phase_space::policy::pstf::Pstf;
 use crate::phase_space::policy::spline::Splines;
 use crate::robot::{Data, Model, Vec7};
 
@@ -142,11 +142,7 @@ fn continuity_and_boundaries(v: &mut Verification, c: &Iterate) {
     if cfg.constraints.accel_continuity {
         for r in 1..sub.cuts.len() - 1 {
             let p = sub.cuts[r];
-            let on = |s: usize| {
-                let (b, _) = basis_on(&pstf.cuts, pstf.arrival, s, p);
-                pstf.k[s] * b[0] + pstf.c[s] * b[1]
-            };
-            let (a, b) = (on(r - 1), on(r));
+            let (a, b) = (pstf.accel_on(r - 1, p), pstf.accel_on(r, p));
             v.accel_continuity = v.accel_continuity.max((a - b).abs() / a.abs().max(1.0));
         }
     }

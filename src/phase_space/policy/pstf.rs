@@ -62,7 +62,12 @@ impl Pstf {
 
     /// qdd'_1 at phase x (eq. 3, forward branch).
     pub fn accel(&self, x: f64) -> f64 {
-        let (r, [bk, bc], _) = basis(&self.cuts, self.arrival, x);
+        self.accel_on(segment(&self.cuts, x), x)
+    }
+
+    /// qdd'_1 at x by segment r's law (at a cut point, either side's value).
+    pub fn accel_on(&self, r: usize, x: f64) -> f64 {
+        let ([bk, bc], _) = basis_on(&self.cuts, self.arrival, r, x);
         self.k[r] * bk + self.c[r] * bc
     }
 
