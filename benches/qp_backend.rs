@@ -25,7 +25,7 @@ fn bench(c: &mut Criterion) {
     let cfg = PsmConfig::pour();
     let sub = SubDemo::new(&q.t, &q.q, split(&q.q, cfg.reversal_fraction, &RADIANS)[0], &cfg, &RADIANS);
     let sp = Splines::zeros(sub.cuts.clone(), cfg.degree, 6);
-    let flat = Pstf::flat(sub.cuts.clone(), sub.arrival, sub.e0);
+    let flat = Pstf::flat(sub.cuts.clone(), sub.shapes(), sub.e0);
     let mut data = psm::Data::new(&model);
     let problems = [
         ("spline", spline_problem(&model, &mut data, &sub, &flat, &sp, &cfg, &Active::default())),

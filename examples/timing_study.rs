@@ -4,9 +4,10 @@
 //! first segment, the middle segments and the last, and the pauses; the totals against the
 //! demonstration's duration.
 //!
-//! `cargo run --release --example timing_study [-- --set KEY=VALUE ... --detail NAME]` (`--detail`:
-//! every segment of the recordings whose name contains NAME).
-use psm::correspondence::{correspond, Options};
+//! `cargo run --release --example timing_study [-- --set KEY=VALUE ... --detail NAME --hand]`
+//! (`--detail`: every segment of the recordings whose name contains NAME; `--hand`: the hand
+//! mapping).
+use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::corpus::{part_of, vicon_files, Part};
 use psm::demo::recording;
 use psm::phase_space::config::PsmConfig;
@@ -38,7 +39,8 @@ fn main() -> Result<(), String> {
     for file in &files {
         let demo = recording::read(file, &Default::default()).map_err(|e| e.to_string())?;
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
-        let c = correspond(&model, &demo, &Options::default());
+        let mapping = if args.iter().any(|a| a == "--hand") { Mapping::Hand } else { Mapping::Paper };
+        let c = correspond(&model, &demo, &Options { mapping, ..Options::default() });
         let (policy, report) = fit(&model, &c.t, &c.q, &cfg).map_err(|e| e.to_string())?;
         if let (Some(e), true) = (&report.entry, detail.is_some()) {
             println!(

@@ -8,7 +8,7 @@ use psm::closed_loop::polyline::distance_to_polyline;
 use psm::correspondence::{correspond, Options};
 use psm::demo::recording::{read, ReadOptions};
 use psm::demo::synthetic::{HumanArm, Motion};
-use psm::phase_space::config::{ArrivalShape, Constraints, PsmConfig};
+use psm::phase_space::config::{ArrivalShape, Constraints, DepartureShape, PsmConfig};
 use psm::phase_space::fit::algorithm2::{fit, FitError};
 use psm::phase_space::fit::problem::{pstf_problem, spline_problem, Active, PstfRows};
 use psm::phase_space::fit::sub_demo::SubDemo;
@@ -87,7 +87,7 @@ fn unconstrained_subproblems_equal_plain_least_squares() {
             *c = 0.01 * ((k % 7) as f64 - 3.0);
         }
         let pstf_lsq = pstf_problem(&m, &mut data, &sub, &sp, &cfg, PstfRows::default());
-        let pstf = Pstf::from_params(sub.cuts.clone(), sub.arrival, sub.e0, &pstf_lsq.solve(cfg.ridge).x);
+        let pstf = Pstf::from_params(sub.cuts.clone(), sub.shapes(), sub.e0, &pstf_lsq.solve(cfg.ridge).x);
         let spline_lsq = spline_problem(&m, &mut data, &sub, &pstf, &sp, &cfg, &Active::default());
         for (name, lsq) in [("PSTF", &pstf_lsq), ("spline", &spline_lsq)] {
             assert!(lsq.eq.is_empty() && lsq.le.is_empty());
@@ -140,6 +140,7 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
         c: vec![4.0, 1.0, -0.5, -2.0],
         e0: 0.3,
         arrival: ArrivalShape::Linear,
+        departure: DepartureShape::Linear,
     };
     let h = 1e-6;
     for i in 0..6 {
@@ -189,6 +190,7 @@ fn the_minimum_jerk_arrival_against_closed_forms() {
         c: vec![0.5, 0.0, 0.0],
         e0: 0.2,
         arrival: ArrivalShape::MinimumJerk,
+        departure: DepartureShape::Linear,
     };
     pstf.c[1] = pstf.k[0] * -0.7 + pstf.c[0] - pstf.k[1] * -0.7;
     // E_1(P_L) = vc^2 / 2 sets e0.
@@ -204,7 +206,7 @@ fn the_minimum_jerk_arrival_against_closed_forms() {
             "da/dx at {x}: {da} vs {}",
             pstf.accel_slope(x)
         );
-        let (coef, e0) = energy_form(&cuts, ArrivalShape::MinimumJerk, pstf.e0, x);
+        let (coef, e0) = energy_form(&cuts, pstf.shapes(), pstf.e0, x);
         let params = pstf.params();
         let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
         assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
@@ -228,6 +230,60 @@ fn the_minimum_jerk_arrival_against_closed_forms() {
     old.as_object_mut().unwrap().remove("arrival");
     let loaded: Pstf = serde_json::from_value(old).unwrap();
     assert_eq!(loaded.arrival, ArrivalShape::Linear);
+}
+
+/// The minimum-jerk first segment (`departure_shape`, docs/psm.md, "Departure shape") against
+/// finite differences (dE_1/dx = qdd'_1, d qdd'_1/dx = `accel_slope`, the QP's linear forms =
+/// evaluation) and against the closed form of a minimum-jerk start from rest with jerk j: with
+/// c_0 = 0, E_1(P'_1) = 0 and k_0 = j^(2/3) (6 u)^(1/3) (u = P'_2 - P'_1), the speed after a
+/// distance d is `j/2 (6 d / j)^(2/3)`, the phase jerk is j throughout, and d is reached at the
+/// time `(6 d / j)^(1/3)` (eq. 3's linear form leaves rest only exponentially slowly).
+#[test]
+fn the_minimum_jerk_departure_against_closed_forms() {
+    let cuts = vec![-1.2, -0.9, -0.4, 0.0];
+    let (p0, u, j): (f64, f64, f64) = (-1.2, 0.3, 20.0);
+    let k0 = f64::powf(j, 2.0 / 3.0) * (6.0 * u).cbrt();
+    // Segment 0 k_0 phi(x) with c_0 = 0 from rest; segments 1 and 2 linear, continuous in
+    // qdd'_1 at -0.9 (phi = 1 there).
+    let mut pstf = Pstf {
+        cuts: cuts.clone(),
+        k: vec![k0, 1.0, -3.0],
+        c: vec![0.0, 0.0, 0.0],
+        e0: 0.0,
+        arrival: ArrivalShape::Linear,
+        departure: DepartureShape::MinimumJerk,
+    };
+    pstf.c[1] = k0 - pstf.k[1] * -0.9;
+    pstf.c[2] = pstf.k[1] * -0.4 + pstf.c[1] - pstf.k[2] * -0.4;
+    let h = 1e-7;
+    for x in [-1.19, -1.1, -0.95, -0.85, -0.5, -0.1] {
+        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
+        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
+        let da = (pstf.accel(x + h) - pstf.accel(x - h)) / (2.0 * h);
+        assert!((da - pstf.accel_slope(x)).abs() < 1e-5 * (1.0 + da.abs()), "da/dx at {x}: {da}");
+        let (coef, e0) = energy_form(&cuts, pstf.shapes(), pstf.e0, x);
+        let params = pstf.params();
+        let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
+        assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
+    }
+    assert_eq!(pstf.accel(p0), 0.0, "no acceleration at the start");
+    assert!((pstf.accel_on(0, -0.9) - pstf.accel_on(1, -0.9)).abs() < 1e-12, "continuous at P'_2");
+    for d in [1e-4, 0.01, 0.1, 0.29] {
+        let want = 0.5 * j * (6.0 * d / j).powf(2.0 / 3.0);
+        assert!((pstf.velocity(p0 + d) - want).abs() < 1e-9 * want, "speed after {d}: {}", pstf.velocity(p0 + d));
+        let jerk = pstf.accel_slope(p0 + d) * pstf.velocity(p0 + d);
+        assert!((jerk - j).abs() < 1e-9 * j, "jerk after {d}: {jerk}");
+        // The time from d / 2 to d, `(6 d / j)^(1/3) - (3 d / j)^(1/3)` (away from the start,
+        // where 1 / qd'_1 is unbounded though integrable).
+        let t = pstf.time_between(p0 + 0.5 * d, p0 + d);
+        let want = (6.0 * d / j).cbrt() - (3.0 * d / j).cbrt();
+        assert!((t - want).abs() < 1e-6 * want, "time from {} to {d}: {t} vs {want}", 0.5 * d);
+    }
+    // A PSTF written before the shape was a choice was fitted linear, and loads so.
+    let mut old = serde_json::to_value(&pstf).unwrap();
+    old.as_object_mut().unwrap().remove("departure");
+    let loaded: Pstf = serde_json::from_value(old).unwrap();
+    assert_eq!(loaded.departure, DepartureShape::Linear);
 }
 
 #[test]

@@ -13,7 +13,7 @@ const LABEL: &str = "name";
 
 /// Every key `--set` accepts: the numeric and boolean leaves of the configuration
 /// (`constraints.torque_limit` also takes `none`) and its choices (`entry_ramp`,
-/// `arrival_shape`, `basis`: a word naming a variant); not the preset's name.
+/// `arrival_shape`, `departure_shape`, `basis`: a word naming a variant); not the preset's name.
 pub fn valid_keys(base: &PsmConfig) -> Vec<String> {
     fn walk(prefix: &str, v: &Value, out: &mut Vec<String>) {
         match v {

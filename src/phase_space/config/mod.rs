@@ -9,7 +9,7 @@ mod arrival;
 mod ramp;
 mod validate;
 
-pub use arrival::ArrivalShape;
+pub use arrival::{ArrivalShape, DepartureShape, Shapes};
 pub use ramp::EntryRamp;
 
 /// Which matrix's eigenvectors give the transform V of eq. 2.
@@ -300,6 +300,10 @@ pub struct PsmConfig {
     /// minimum-jerk stop, docs/psm.md, "Arrival shape").
     #[serde(default)]
     pub arrival_shape: ArrivalShape,
+    /// Each sub-movement's first segment's shape where the departure is on ([`DepartureShape`];
+    /// default eq. 3's linear form, docs/psm.md, "Departure shape").
+    #[serde(default)]
+    pub departure_shape: DepartureShape,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -339,6 +343,7 @@ impl PsmConfig {
             entry_torque_change: Some(1.4),
             entry_ramp: Default::default(),
             arrival_shape: Default::default(),
+            departure_shape: Default::default(),
             gains: Gains::default(),
         }
     }

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::demo::filter::gradient;
-use crate::phase_space::config::{ArrivalShape, PsmConfig};
+use crate::phase_space::config::{ArrivalShape, DepartureShape, PsmConfig, Shapes};
 use crate::phase_space::policy::phase::{cut_points, Transform};
 use crate::robot::Vec7;
 
@@ -54,6 +54,10 @@ pub struct SubDemo {
     /// sub-movement), else linear (policy::pstf).
     #[serde(default = "ArrivalShape::written_before")]
     pub arrival: ArrivalShape,
+    /// The shape of its first segment: `cfg.departure_shape` where the departure is on, else
+    /// linear (policy::pstf).
+    #[serde(default)]
+    pub departure: DepartureShape,
 }
 
 impl SubDemo {
@@ -138,7 +142,13 @@ impl SubDemo {
             held_s,
             departure_step_nm: None,
             arrival: if cfg.constraints.arrival { cfg.arrival_shape } else { ArrivalShape::Linear },
+            departure: if cfg.constraints.departure { cfg.departure_shape } else { DepartureShape::Linear },
         }
+    }
+
+    /// The shapes of its first and last segments.
+    pub fn shapes(&self) -> Shapes {
+        Shapes { departure: self.departure, arrival: self.arrival }
     }
 
     /// q'_1 of each sample.

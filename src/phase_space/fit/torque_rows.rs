@@ -215,8 +215,8 @@ pub(super) fn pstf_torque_rows(
 ) -> TorqueRows {
     xs.iter()
         .map(|&xl| {
-            let (r, [bk, bc], _) = basis(&sub.cuts, sub.arrival, xl);
-            let (ecoef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, xl);
+            let (r, [bk, bc], _) = basis(&sub.cuts, sub.shapes(), xl);
+            let (ecoef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, xl);
             let a1: Row = vec![(2 * r, bk), (2 * r + 1, bc)];
             let mut qhat = Vec7::zeros();
             let (mut slope, mut curvature) = ([0.0; 6], [0.0; 6]);

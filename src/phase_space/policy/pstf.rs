@@ -11,10 +11,14 @@
 //! instead of x (docs/psm.md, "Arrival shape"): `qdd'_1 = k phi(x) + c`, and its energy term
 //! `k (F(x) - F(P_L))`, `F(x) = -3/4 |P_L| |x / P_L|^(4/3)`. phi(0) = 0 as x is there, so the
 //! arrival row (`c = 0`) reads as the linear form's.
+//!
+//! With [`DepartureShape::MinimumJerk`] a sub-movement's first segment is `k psi(x) + c`,
+//! `psi = ((x - P'_1) / u)^(1/3)`, `u = P'_2 - P'_1` (docs/psm.md, "Departure shape"), its energy
+//! term `k 3/4 u |psi(x)|^4`; psi(P'_1) = 0, so the departure row reads `c >= 0`.
 use serde::{Deserialize, Serialize};
 
 use super::phase::segment;
-use crate::phase_space::config::ArrivalShape;
+use crate::phase_space::config::{ArrivalShape, DepartureShape, Shapes};
 
 /// The PSTFs of one sub-movement.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -30,6 +34,9 @@ pub struct Pstf {
     /// The last segment's shape (the linear one for policy files without it).
     #[serde(default = "ArrivalShape::written_before")]
     pub arrival: ArrivalShape,
+    /// The first segment's shape (the linear one for policy files without it).
+    #[serde(default)]
+    pub departure: DepartureShape,
 }
 
 impl Pstf {
@@ -39,9 +46,14 @@ impl Pstf {
     }
 
     /// The flat PSTF of `cuts`: k = c = 0, so E_1 = e0 everywhere (a start before any fit).
-    pub fn flat(cuts: Vec<f64>, arrival: ArrivalShape, e0: f64) -> Pstf {
+    pub fn flat(cuts: Vec<f64>, shapes: Shapes, e0: f64) -> Pstf {
         let n = Pstf::nvars(cuts.len()) / 2;
-        Pstf { cuts, k: vec![0.0; n], c: vec![0.0; n], e0, arrival }
+        Pstf { cuts, k: vec![0.0; n], c: vec![0.0; n], e0, arrival: shapes.arrival, departure: shapes.departure }
+    }
+
+    /// The shapes of its first and last segments.
+    pub fn shapes(&self) -> Shapes {
+        Shapes { departure: self.departure, arrival: self.arrival }
     }
 
     /// The (k, c) vector.
@@ -50,13 +62,14 @@ impl Pstf {
     }
 
     /// From a (k, c) vector.
-    pub fn from_params(cuts: Vec<f64>, arrival: ArrivalShape, e0: f64, x: &[f64]) -> Pstf {
+    pub fn from_params(cuts: Vec<f64>, shapes: Shapes, e0: f64, x: &[f64]) -> Pstf {
         Pstf {
             k: x.iter().step_by(2).copied().collect(),
             c: x.iter().skip(1).step_by(2).copied().collect(),
             cuts,
             e0,
-            arrival,
+            arrival: shapes.arrival,
+            departure: shapes.departure,
         }
     }
 
@@ -67,13 +80,13 @@ impl Pstf {
 
     /// qdd'_1 at x by segment r's law (at a cut point, either side's value).
     pub fn accel_on(&self, r: usize, x: f64) -> f64 {
-        let ([bk, bc], _) = basis_on(&self.cuts, self.arrival, r, x);
+        let ([bk, bc], _) = basis_on(&self.cuts, self.shapes(), r, x);
         self.k[r] * bk + self.c[r] * bc
     }
 
     /// d qdd'_1 / d q'_1 at phase x [1/s^2]: the phase jerk is this times qd'_1.
     pub fn accel_slope(&self, x: f64) -> f64 {
-        let (r, _, [dk, dc]) = basis(&self.cuts, self.arrival, x);
+        let (r, _, [dk, dc]) = basis(&self.cuts, self.shapes(), x);
         self.k[r] * dk + self.c[r] * dc
     }
 
@@ -81,7 +94,7 @@ impl Pstf {
     /// [`energy_form`]'s sum applied to (k, c) without building the form: the controller calls
     /// this every step and allocates nothing.
     pub fn energy(&self, x: f64) -> f64 {
-        energy_terms(&self.cuts, self.arrival, x).fold(self.e0, |e, (t, wk, wc)| e + (self.k[t] * wk + self.c[t] * wc))
+        energy_terms(&self.cuts, self.shapes(), x).fold(self.e0, |e, (t, wk, wc)| e + (self.k[t] * wk + self.c[t] * wc))
     }
 
     /// The learned phase portrait: qd'_1 = sqrt(2 E_1(x)) (0 where E_1 <= 0).
@@ -99,51 +112,79 @@ impl Pstf {
 }
 
 /// E_1(x) as a linear form in the (k, c) vector: (sparse coefficients, constant).
-pub fn energy_form(cuts: &[f64], arrival: ArrivalShape, e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
-    (energy_terms(cuts, arrival, x).flat_map(|(t, wk, wc)| [(2 * t, wk), (2 * t + 1, wc)]).collect(), e0)
+pub fn energy_form(cuts: &[f64], shapes: Shapes, e0: f64, x: f64) -> (Vec<(usize, f64)>, f64) {
+    (energy_terms(cuts, shapes, x).flat_map(|(t, wk, wc)| [(2 * t, wk), (2 * t + 1, wc)]).collect(), e0)
 }
 
 /// qdd'_1 at x as a linear form in (k, c): (x's segment r, the weights of (k_r, c_r), and of their
-/// slopes d/dx). `[x, 1]` and `[1, 0]` but on a minimum-jerk last segment, where k's is phi(x).
-pub fn basis(cuts: &[f64], arrival: ArrivalShape, x: f64) -> (usize, [f64; 2], [f64; 2]) {
+/// slopes d/dx). `[x, 1]` and `[1, 0]` but on a minimum-jerk last or first segment, where k's is
+/// phi(x) or psi(x).
+pub fn basis(cuts: &[f64], shapes: Shapes, x: f64) -> (usize, [f64; 2], [f64; 2]) {
     let r = segment(cuts, x);
-    let (b, d) = basis_on(cuts, arrival, r, x);
+    let (b, d) = basis_on(cuts, shapes, r, x);
     (r, b, d)
 }
 
 /// [`basis`] on segment r (a cut point's value on either side).
-pub fn basis_on(cuts: &[f64], arrival: ArrivalShape, r: usize, x: f64) -> ([f64; 2], [f64; 2]) {
-    match minimum_jerk_scale(cuts, arrival, r) {
+pub fn basis_on(cuts: &[f64], shapes: Shapes, r: usize, x: f64) -> ([f64; 2], [f64; 2]) {
+    match shape_of(cuts, shapes, r) {
         // phi = cbrt(x / P_L) = cbrt(-x / u); phi' = -1 / (3 u) |x / u|^(-2/3) (unbounded at the
         // goal, where the phase speed, which the jerk is this times, vanishes as |x|^(2/3)).
-        Some(u) => {
+        Segment::Arrival(u) => {
             let s = -x / u;
             let slope = -1.0 / (3.0 * u * s.abs().powf(2.0 / 3.0).max(f64::MIN_POSITIVE));
             ([s.cbrt(), 1.0], [slope, 0.0])
         }
-        None => ([x, 1.0], [1.0, 0.0]),
+        // phi = cbrt((x - P'_1) / u); phi' = 1 / (3 u) |(x - P'_1) / u|^(-2/3) (unbounded at the
+        // start).
+        Segment::Departure(p0, u) => {
+            let s = (x - p0) / u;
+            let slope = 1.0 / (3.0 * u * s.abs().powf(2.0 / 3.0).max(f64::MIN_POSITIVE));
+            ([s.cbrt(), 1.0], [slope, 0.0])
+        }
+        Segment::Linear => ([x, 1.0], [1.0, 0.0]),
     }
 }
 
-/// |P_L| where segment r is a minimum-jerk last segment (its goal the cut point 0), else none.
-fn minimum_jerk_scale(cuts: &[f64], arrival: ArrivalShape, r: usize) -> Option<f64> {
+/// The law of one segment: k multiplies x, or a minimum-jerk end's phi.
+enum Segment {
+    Linear,
+    /// The last segment's, arriving at 0 from P_L = -u.
+    Arrival(f64),
+    /// The first segment's, leaving P'_1 (the first field) over u = P'_2 - P'_1.
+    Departure(f64, f64),
+}
+
+/// Segment r's law: a minimum-jerk last segment (its goal the cut point 0), a minimum-jerk first
+/// one (where it is not also the last), else linear.
+fn shape_of(cuts: &[f64], shapes: Shapes, r: usize) -> Segment {
     let last = cuts.len() - 2;
-    (arrival == ArrivalShape::MinimumJerk && r == last && cuts[last] < 0.0).then(|| -cuts[last])
+    if shapes.arrival == ArrivalShape::MinimumJerk && r == last && cuts[last] < 0.0 {
+        Segment::Arrival(-cuts[last])
+    } else if shapes.departure == DepartureShape::MinimumJerk && r == 0 && r < last && cuts[1] > cuts[0] {
+        Segment::Departure(cuts[0], cuts[1] - cuts[0])
+    } else {
+        Segment::Linear
+    }
 }
 
 /// Eq. 10 integrated segment by segment up to x: for each segment t over [a, b] =
 /// [P_t, min(P_{t+1}, x)], `(t, the integral of k's basis, of c's)`: `(b^2 - a^2) / 2` (or
 /// F(b) - F(a) on a minimum-jerk last segment) and `b - a`.
-fn energy_terms(cuts: &[f64], arrival: ArrivalShape, x: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
+fn energy_terms(cuts: &[f64], shapes: Shapes, x: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
     let r = segment(cuts, x);
     (0..=r).map(move |t| {
         let (a, b) = (cuts[t], if t < r { cuts[t + 1] } else { x });
-        let wk = match minimum_jerk_scale(cuts, arrival, t) {
-            Some(u) => {
+        let wk = match shape_of(cuts, shapes, t) {
+            Segment::Arrival(u) => {
                 let f = |x: f64| -0.75 * u * (x / u).abs().powf(4.0 / 3.0);
                 f(b) - f(a)
             }
-            None => 0.5 * (b * b - a * a),
+            Segment::Departure(p0, u) => {
+                let f = |x: f64| 0.75 * u * ((x - p0) / u).abs().powf(4.0 / 3.0);
+                f(b) - f(a)
+            }
+            Segment::Linear => 0.5 * (b * b - a * a),
         };
         (t, wk, b - a)
     })

@@ -110,7 +110,7 @@ pub fn pstf_problem(
     let w = cfg.weights.wp;
     // C1: 2 E_1(Q'_l) - Qd'_l1^2.
     for (l, &xl) in x.iter().enumerate() {
-        let (coef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, xl);
+        let (coef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, xl);
         let row: Row = coef.iter().map(|&(i, a)| (i, 2.0 * a)).collect();
         lsq.add_square(&row, sub.qpd[l][0].powi(2) - 2.0 * e0, w[0]);
     }
@@ -144,8 +144,8 @@ fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
         // qdd'_1 = k x + c continuous at each interior cut point P_r (E_1 then C2 in x).
         for r in 1..sub.cuts.len() - 1 {
             let p = sub.cuts[r];
-            let (left, _) = basis_on(&sub.cuts, sub.arrival, r - 1, p);
-            let (right, _) = basis_on(&sub.cuts, sub.arrival, r, p);
+            let (left, _) = basis_on(&sub.cuts, sub.shapes(), r - 1, p);
+            let (right, _) = basis_on(&sub.cuts, sub.shapes(), r, p);
             lsq.add_eq(
                 vec![(2 * (r - 1), left[0]), (2 * (r - 1) + 1, left[1]), (2 * r, -right[0]), (2 * r + 1, -right[1])],
                 0.0,
@@ -154,8 +154,9 @@ fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
         }
     }
     if cfg.constraints.departure {
-        // qdd'_1(P'_1) = k_0 P'_1 + c_0 >= 0: the motion leaves its start towards its goal.
-        let (b, _) = basis_on(&sub.cuts, sub.arrival, 0, sub.cuts[0]);
+        // qdd'_1(P'_1) = k_0 P'_1 + c_0 (c_0 on a minimum-jerk first segment) >= 0: the motion
+        // leaves its start towards its goal.
+        let (b, _) = basis_on(&sub.cuts, sub.shapes(), 0, sub.cuts[0]);
         lsq.add_le(vec![(0, -b[0]), (1, -b[1])], 0.0, Family::Departure);
     }
     if cfg.constraints.arrival {
@@ -163,11 +164,11 @@ fn add_pstf_boundary_rows(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig) {
         // no acceleration left, so the goal's PD law takes over without a step (set only for
         // the last sub-movement).
         let r = sub.cuts.len() - 2;
-        let (b, _) = basis_on(&sub.cuts, sub.arrival, r, sub.cuts[r + 1]);
+        let (b, _) = basis_on(&sub.cuts, sub.shapes(), r, sub.cuts[r + 1]);
         lsq.add_eq(vec![(2 * r, b[0]), (2 * r + 1, b[1])], 0.0, Family::Arrival);
     }
     if cfg.constraints.final_energy {
-        let (coef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, sub.cuts[sub.cuts.len() - 1]);
+        let (coef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, sub.cuts[sub.cuts.len() - 1]);
         lsq.add_eq(coef, cfg.epsilon - e0, Family::FinalEnergy);
     }
 }
@@ -180,14 +181,14 @@ fn add_departure_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &S
     let Some(step) = sub.departure_step_nm else { return };
     let p0 = sub.cuts[0];
     // The pose and slopes at P'_1 are the splines' alone (the PSTF, unknown here, only times them).
-    let (hat, slopes, _) = path_state(&Pstf::flat(sub.cuts.clone(), sub.arrival, sub.e0), sp, p0);
+    let (hat, slopes, _) = path_state(&Pstf::flat(sub.cuts.clone(), sub.shapes(), sub.e0), sp, p0);
     let q0 = sub.transform.from_phase(&hat);
     let u = unit_direction(&sub.transform.v, &slopes);
     let Ok(m) = crate::robot::crba::mass_matrix(model, data, q0.as_slice()) else { return };
     let mu = m * nalgebra::DVector::from_column_slice(u.as_slice());
     let worst = mu.iter().fold(0.0f64, |w, v| w.max(v.abs()));
     if worst > 0.0 {
-        let (b, _) = basis_on(&sub.cuts, sub.arrival, 0, p0);
+        let (b, _) = basis_on(&sub.cuts, sub.shapes(), 0, p0);
         lsq.add_le(vec![(0, b[0]), (1, b[1])], step / worst, Family::Departure);
     }
 }
@@ -204,7 +205,7 @@ fn add_positive_energy(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, energy: Op
             }
         };
         for &xg in points {
-            let (coef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, xg);
+            let (coef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, xg);
             if xg > sub.cuts[0] {
                 lsq.add_le(
                     coef.iter().map(|&(i, a)| (i, -a)).collect(),

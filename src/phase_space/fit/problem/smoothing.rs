@@ -81,7 +81,7 @@ pub(super) fn add_timing_smoothing(lsq: &mut Lsq, sub: &SubDemo, sp: &Splines, t
     let weight = w1 * 4.0 * rate / (2.0 * std::f64::consts::PI * hz).powi(4);
     for QuadPoint { x: xp, v, dx } in points {
         // qdd'_1 = k bk + c bc and its slope k dk + c dc (policy::pstf::basis).
-        let (r, [bk, bc], [dk, dc]) = basis(&sub.cuts, sub.arrival, xp);
+        let (r, [bk, bc], [dk, dc]) = basis(&sub.cuts, sub.shapes(), xp);
         // The local C1-to-speed factor 4 v^2 and dt = dx / v: rows scaled by v / sqrt(v).
         let s = v.sqrt() / v;
         lsq.add_square(&vec![(2 * r, dk * v / s), (2 * r + 1, dc * v / s)], 0.0, weight * dx);

@@ -27,7 +27,7 @@ pub(super) fn add_speed_ceiling(lsq: &mut Lsq, sub: &SubDemo, cfg: &PsmConfig, p
 /// +1: at most e), in `family`.
 fn add_energy_rows(lsq: &mut Lsq, sub: &SubDemo, points: &[(f64, f64)], sign: f64, family: Family) {
     for &(xl, e) in points {
-        let (coef, e0) = energy_form(&sub.cuts, sub.arrival, sub.e0, xl);
+        let (coef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, xl);
         lsq.add_le(coef.iter().map(|&(i, a)| (i, sign * a)).collect(), sign * (e - e0), family);
     }
 }

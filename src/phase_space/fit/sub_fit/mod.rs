@@ -68,7 +68,7 @@ pub(super) fn fit_sub_movement(
         timer,
         efforts_move_path: false,
         first_failure,
-        timing: Pstf::flat(sub.cuts.clone(), sub.arrival, sub.e0),
+        timing: Pstf::flat(sub.cuts.clone(), sub.shapes(), sub.e0),
         pstf_qp: SolverCache::default(),
         spline_qp: SolverCache::default(),
         imitation_terms: None,
@@ -293,7 +293,7 @@ impl SubFit<'_> {
         // (the PSTF matters to it only through torque rows, which it has with the efforts alone).
         let mut planes = CuttingPlanes::default();
         planes.spline.torque_limits = self.spline_limits(&imitate);
-        self.timing = Pstf::flat(sub.cuts.clone(), sub.arrival, sub.e0);
+        self.timing = Pstf::flat(sub.cuts.clone(), sub.shapes(), sub.e0);
         if cfg.smoothing_hz.is_some() {
             let c1_timing = self.demonstrated_timing(zero, None);
             planes.spline.timing = Some(c1_timing.clone());

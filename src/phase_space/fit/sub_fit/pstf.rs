@@ -63,12 +63,12 @@ impl SubFit<'_> {
             .solve(c1.ridge);
             if !out.ok {
                 if every_row {
-                    return Pstf::flat(sub.cuts.clone(), sub.arrival, sub.e0);
+                    return Pstf::flat(sub.cuts.clone(), sub.shapes(), sub.e0);
                 }
                 round = CUT_ROUNDS;
                 continue;
             }
-            let pstf = Pstf::from_params(sub.cuts.clone(), sub.arrival, sub.e0, &out.x);
+            let pstf = Pstf::from_params(sub.cuts.clone(), sub.shapes(), sub.e0, &out.x);
             let (near, dips) = energy_rows_near(&pstf, &grid, &imposed, c1.epsilon);
             if every_row || !dips {
                 return pstf;
@@ -139,7 +139,7 @@ impl SubFit<'_> {
                 break;
             }
             self.check(&out, &lsq, alt, "PSTF (k, c)")?;
-            let pstf = Pstf::from_params(sub.cuts.clone(), sub.arrival, sub.e0, &out.x);
+            let pstf = Pstf::from_params(sub.cuts.clone(), sub.shapes(), sub.e0, &out.x);
             // Eq. 23 where it is not imposed: rows where E_1 comes near the bound, and a new solve
             // if it falls below.
             let (near, dips) = energy_rows_near(&pstf, &energy_checked, &planes.energy, cfg.epsilon);
@@ -196,7 +196,7 @@ impl SubFit<'_> {
         );
         let out = lsq.solve(cfg.ridge);
         self.check(&out, &lsq, alt, "PSTF (k, c)")?;
-        Ok((Pstf::from_params(sub.cuts.clone(), sub.arrival, sub.e0, &out.x), out))
+        Ok((Pstf::from_params(sub.cuts.clone(), sub.shapes(), sub.e0, &out.x), out))
     }
 }
 
