@@ -174,3 +174,27 @@ fn sweep_cli_rejects_bad_arguments() {
     assert!(!o.status.success() && err.contains("--shard 3/2"), "{err}");
     assert!(!out.exists(), "a rejected sweep wrote {}", out.display());
 }
+
+/// The report names the first payload whose fit was solved only with the torque limits relaxed
+/// (infeasible under them) apart from the feasible ones: on m10 s01 e01 under 16 N m the fit
+/// holds the limit at 0 kg and needs it relaxed at 0.6 kg (results/sweeps/scaption).
+#[test]
+fn the_report_names_fits_solved_with_the_limits_relaxed() {
+    let d = demo();
+    let mut s = spec(&d);
+    s.axes = vec![
+        parse_set("payload_kg=0,0.6", &s.base).unwrap(),
+        parse_set("constraints.torque_limit=16", &s.base).unwrap(),
+    ];
+    let out = dir("relaxed");
+    run(&s, &d, &out, 2, (0, 1)).unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains(
+            "- PSM fit first solved only with the torque limits relaxed at: payload_kg = 0.6, constraints.torque_limit = 16.0"
+        ),
+        "{report}"
+    );
+    assert!(report.contains("- PSM fit first infeasible under the limit at: never in this grid"), "{report}");
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -107,9 +107,14 @@ fn report(axes: &[Axis], found: &[&CaseFile], limit: Option<f64>) -> String {
     if any_limit {
         let never = || "never in this grid".to_string();
         let infeasible = first(&|r| r.fit.is_infeasible(), Controller::Psm);
+        let relaxed = first(&|r| r.fit.limits_relaxed(), Controller::Psm);
         let dmp_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_violations > 0), Controller::Dmp);
         let psm_breaks = first(&|r| r.metrics.as_ref().is_some_and(|m| m.limit_held == Some(false)), Controller::Psm);
         s.push_str("## Torque limit\n\n");
+        s.push_str(&format!(
+            "- PSM fit first solved only with the torque limits relaxed at: {}\n",
+            relaxed.unwrap_or_else(never)
+        ));
         s.push_str(&format!("- PSM fit first infeasible under the limit at: {}\n", infeasible.unwrap_or_else(never)));
         s.push_str(&format!("- DMP first breaks the limit at: {}\n", dmp_breaks.unwrap_or_else(never)));
         s.push_str(&format!(

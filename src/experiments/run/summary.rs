@@ -65,6 +65,11 @@ impl FitOutcome {
     pub fn is_infeasible(&self) -> bool {
         matches!(self, Self::Infeasible { .. })
     }
+
+    /// Fitted, but only with the torque limits relaxed (infeasible under them).
+    pub fn limits_relaxed(&self) -> bool {
+        matches!(self, Self::Fitted { status: FitStatus::LimitsRelaxed { .. } })
+    }
 }
 
 impl std::fmt::Display for FitOutcome {
