@@ -135,7 +135,7 @@ pub fn basis_on(cuts: &[f64], shapes: Shapes, r: usize, x: f64) -> ([f64; 2], [f
             let slope = -1.0 / (3.0 * u * s.abs().powf(2.0 / 3.0).max(f64::MIN_POSITIVE));
             ([s.cbrt(), 1.0], [slope, 0.0])
         }
-        // phi = cbrt((x - P'_1) / u); phi' = 1 / (3 u) |(x - P'_1) / u|^(-2/3) (unbounded at the
+        // psi = cbrt((x - P'_1) / u); psi' = 1 / (3 u) |(x - P'_1) / u|^(-2/3) (unbounded at the
         // start).
         Segment::Departure(p0, u) => {
             let s = (x - p0) / u;
@@ -146,7 +146,7 @@ pub fn basis_on(cuts: &[f64], shapes: Shapes, r: usize, x: f64) -> ([f64; 2], [f
     }
 }
 
-/// The law of one segment: k multiplies x, or a minimum-jerk end's phi.
+/// The law of one segment: k multiplies x, or a minimum-jerk end's phi or psi.
 enum Segment {
     Linear,
     /// The last segment's, arriving at 0 from P_L = -u.
