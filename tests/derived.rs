@@ -279,3 +279,36 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
         other => panic!("the paper's rows are not relaxed: {:?}", other.map(|(_, r)| r.status())),
     }
 }
+
+/// Slowed 1.5x, m10 s04 e05 changes torque so gently (0.42 N m over 20 ms along its own timing)
+/// that its learned portrait changes more by itself soon after the start, where the entry has
+/// handed over. Held to the demonstration's bound alone, the entry grew to its 3 s cap and the
+/// arm crept behind the demonstration; allowed what the portrait itself changes beyond the
+/// shortest entry (`entry_portrait_change`), the entry is short, the start stays within its
+/// bound and the run keeps the demonstration's timing. The control, the allowance off: the 3 s
+/// entry and by-time tracking far over its bound.
+#[test]
+fn an_entry_is_not_asked_to_be_smoother_than_its_portrait() {
+    let run = |allow: bool| {
+        let mut spec = CorpusSpec::new(&[0.0]);
+        spec.config.entry_portrait_change = allow;
+        spec.derive = parse_list(&["time1.5".into()]).unwrap();
+        spec.recorded = false;
+        let rows = run_corpus(&[vicon("m10_s04_e05_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
+        let (psm, dmp) = psm_dmp_rows(&rows).into_iter().next().unwrap();
+        let p = psm.run.metrics.clone().unwrap();
+        let d = dmp.run.metrics.clone().unwrap();
+        (
+            p.tracking_achievable_rms_rad,
+            p.start_step_nm / d.torque_change_nm,
+            p.time_to_goal_s.unwrap() / p.demo_achievable_s,
+        )
+    };
+    let (tracking, start, timing) = run(true);
+    assert!(tracking <= bounds::TRACKING_RMS_RAD, "by-time tracking {tracking:.3} rad");
+    assert!(start <= bounds::START_END_RATIO, "start step {start:.2}x the DMP's sharpest");
+    assert!((bounds::TIME_TO_GOAL.0..=bounds::TIME_TO_GOAL.1).contains(&timing), "time to goal {timing:.3}x");
+    let (tracking, _, timing) = run(false);
+    assert!(tracking > 2.0 * bounds::TRACKING_RMS_RAD, "the control: by-time tracking {tracking:.3} rad");
+    assert!(timing > bounds::TIME_TO_GOAL.1, "the control: time to goal {timing:.3}x");
+}

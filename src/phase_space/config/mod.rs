@@ -199,10 +199,6 @@ impl Default for Gains {
     }
 }
 
-fn yes() -> bool {
-    true
-}
-
 /// The optimising weights of [`PsmConfig::trade_off`] at weight 1: (w^p_2, w^p_3) of the PSTF
 /// problem and (w^s_2, w^s_3) of the spline problem (C2 torque, C3 torque change).
 pub const TORQUE_WEIGHTS: ([f64; 2], [f64; 2]) = ([1e-4, 1e-3], [1.0, 10.0]);
@@ -241,7 +237,7 @@ pub struct PsmConfig {
     /// The learner's torque model includes the Coriolis and centrifugal torques `C(q, qd) qd`
     /// (`true`, default: a fitted torque limit then holds for the full rigid-body dynamics the
     /// robot obeys), or is the paper's eq. 11, `M qdd + g` (`false`). docs/psm.md, section 5.
-    #[serde(default = "yes")]
+    #[serde(default = "default_true")]
     pub coriolis: bool,
     /// Transform basis of eq. 2.
     pub basis: Basis,
@@ -292,6 +288,11 @@ pub struct PsmConfig {
     /// limits lengthen the entry).
     #[serde(default)]
     pub entry_torque_change: Option<f64>,
+    /// Whether the entry's torque-change bound allows what the learned portrait itself changes
+    /// beyond the shortest entry, on its own timing (`fit::entry`; default on, docs/psm.md,
+    /// "Entry: not smoother than the portrait").
+    #[serde(default = "default_true")]
+    pub entry_portrait_change: bool,
     /// The shape of the entry's ramp ([`EntryRamp`]; default the S-curve,
     /// docs/psm.md, "Entry").
     #[serde(default)]
@@ -342,6 +343,7 @@ impl PsmConfig {
             entry_min_s: default_entry_min_s(),
             entry_torque_change: Some(1.4),
             entry_ramp: Default::default(),
+            entry_portrait_change: true,
             arrival_shape: Default::default(),
             departure_shape: Default::default(),
             gains: Gains::default(),

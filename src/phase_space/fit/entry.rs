@@ -11,8 +11,12 @@
 //! changes a joint's torque over [`RATE_SPAN_S`] by more than [`PsmConfig::entry_torque_change`]
 //! times the sharpest change of the demonstration itself, started from rest
 //! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing): the robot leaves
-//! rest no more abruptly than the human moved. Where no entry meets that bound (the portrait's
-//! own change inside the entry exceeds it), the one that changes torque least is kept. Within
+//! rest no more abruptly than the human moved, or than the learned portrait itself changes torque
+//! along its own timing beyond the shortest entry's reach ([`PsmConfig::entry_portrait_change`]:
+//! the portrait run from its start speed, its changes later than `entry_min_s` into it, up to
+//! the phase the entry reaches), whichever is larger: an entry cannot make the motion it hands
+//! over to smoother, and lengthening it to try made the arm creep behind the demonstration.
+//! Where no entry meets that bound, the one that changes torque least is kept. Within
 //! the bounds, T_e is bisected between the last entry over them and the first within: the
 //! shortest entry that meets them, as the entry lags the portrait by about T_e / 2.
 use serde::{Deserialize, Serialize};
@@ -49,9 +53,15 @@ pub struct Entry {
     /// held torque at rest [N m].
     #[serde(default)]
     pub torque_change_nm: f64,
-    /// The demonstration's largest such change along its own timing [N m] (the bound).
+    /// The demonstration's largest such change along its own timing [N m] (the bound, times
+    /// `PsmConfig::entry_torque_change`).
     #[serde(default)]
     pub demo_torque_change_nm: f64,
+    /// The learned portrait's own largest such change on its own timing, later than
+    /// `PsmConfig::entry_min_s` into it and up to the phase the entry reaches at T_e [N m] (the
+    /// bound where it is the larger; 0 without `PsmConfig::entry_portrait_change`).
+    #[serde(default)]
+    pub portrait_change_nm: f64,
     /// How far the entry falls behind the learned portrait [s]: the time it takes to reach the
     /// phase it has at T_e, less the portrait's own time from P'_1 to there.
     #[serde(default)]
@@ -67,6 +77,17 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
     let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
     let mut run = run_entry(model, data, psm, seconds, &lim);
+    // What the learned portrait changes by itself beyond the shortest entry's reach (on its own
+    // timing from its start speed, later than `entry_min_s` into it), up to the phase an entry
+    // reaches: the entry is not asked to be smoother than the motion it hands over to.
+    let own = match (cfg.entry_portrait_change, cfg.entry_torque_change) {
+        (true, Some(_)) => portrait_changes(model, data, psm),
+        _ => Vec::new(),
+    };
+    let allowance = |x_e: f64| {
+        own.iter().filter(|(t, x, _)| *t > cfg.entry_min_s && *x <= x_e).fold(0.0f64, |m, (_, _, c)| m.max(*c))
+    };
+    let over = |run: &EntryRun| run.ratio > 1.0 || run.change > change_bound.max(allowance(run.x_e));
     let entry = |seconds: f64, run: &EntryRun| Entry {
         seconds,
         start_speed: v0,
@@ -74,9 +95,9 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
         worst_joint: run.joint,
         torque_change_nm: run.change,
         demo_torque_change_nm: demo_change,
+        portrait_change_nm: allowance(run.x_e),
         lag_s: run.lag,
     };
-    let over = |run: &EntryRun| run.ratio > 1.0 || run.change > change_bound;
     // T_e grows by GROWTH while the entry is over a bound. Where no entry up to the cap meets
     // the torque-change bound (the portrait's own change inside the entry exceeds it; the change
     // is not monotone in T_e), the one within the limits that changes torque least is kept.
@@ -168,6 +189,43 @@ struct EntryRun {
     change: f64,
     /// [`Entry::lag_s`].
     lag: f64,
+    /// The phase the entry reaches at T_e [rad].
+    x_e: f64,
+}
+
+/// The learned portrait's own torque changes with no entry, started on it at its start speed:
+/// (time [s], phase [rad], the largest change of one joint's torque over [`RATE_SPAN_S`] ending
+/// there [N m]), from its first command's torque (the step from rest is the entry's), over the
+/// first sub-movement, at most [`MAX_ENTRY_S`].
+fn portrait_changes(model: &Model, data: &mut Data, psm: &Psm) -> Vec<(f64, f64, f64)> {
+    let mut policy = Psm { entry_s: 0.0, ..psm.clone() };
+    policy.sub_movements[0].pause_s = 0.0;
+    let mut c = policy.controller();
+    let (mut q, mut qd) = policy.start_state();
+    let span = (RATE_SPAN_S / STEP_S).round() as usize;
+    let s = &policy.sub_movements[0];
+    let mut ring: Vec<[f64; 7]> = Vec::new();
+    let mut out = Vec::new();
+    for k in 0..=(MAX_ENTRY_S / STEP_S).ceil() as usize {
+        let t = k as f64 * STEP_S;
+        let mut next = c.clone();
+        let qdd = next.command(t, &q, &qd);
+        if next.phase(&q, &qd).sub_movement > 0 {
+            break;
+        }
+        if let Ok(tau) = rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL) {
+            let tau: [f64; 7] = tau.try_into().expect("7 joints");
+            if ring.is_empty() {
+                ring = vec![tau; span];
+            }
+            let before = &mut ring[k % span];
+            let change = tau.iter().zip(before.iter()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            *before = tau;
+            out.push((t, s.transform.to_phase(&q)[0], change));
+        }
+        rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
+    }
+    out
 }
 
 /// The torque of `psm` with an entry of `entry_s` [s] while it enters its portrait from rest, on
@@ -183,7 +241,7 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
     let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL)
         .map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
     let mut ring = vec![held; span];
-    let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0, lag: 0.0 };
+    let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0, lag: 0.0, x_e: 0.0 };
     let mut t = 0.0;
     for k in 0..=steps {
         t = k as f64 * STEP_S;
@@ -209,5 +267,6 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
     let s = &policy.sub_movements[0];
     let x_e = s.transform.to_phase(&q)[0].clamp(s.pstf.cuts[0], 0.0);
     run.lag = t - s.pstf.time_between(s.pstf.cuts[0], x_e);
+    run.x_e = x_e;
     run
 }
