@@ -198,3 +198,38 @@ fn the_report_names_fits_solved_with_the_limits_relaxed() {
     assert!(report.contains("- PSM fit first infeasible under the limit at: never in this grid"), "{report}");
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// `learn --set` (and `validate --corpus --set`, through the same `set_one`): one value of the
+/// sweep's grammar applied after the preset and written into `config.json`; a grid, an unknown
+/// key or a bad value is an error naming the argument, with nothing written.
+#[test]
+fn learn_takes_one_set_per_key() {
+    let base = PsmConfig::scaption();
+    assert_eq!(psm::sweep::grid::set_one(&base, "cut_points=7").unwrap().cut_points, 7);
+    assert!(psm::sweep::grid::set_one(&base, "cut_points=6,7").unwrap_err().to_string().contains("one value"));
+    let out = dir("learn-set");
+    let learn = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_learn"))
+            .args(["--motion", "pour", "--preset", "pour"])
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    for (args, says) in [
+        (&["--set", "cut_points=6,7"][..], "one value"),
+        (&["--set", "gains.q=1"][..], "valid keys"),
+        (&["--set", "entry_ramp=linear"][..], "quintic"),
+    ] {
+        let o = learn(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(&format!("--set {}", args[1])) && err.contains(says), "{err}");
+        assert!(!out.join("config.json").exists(), "a rejected learn wrote {}", out.display());
+    }
+    let o = learn(&["--set", "cut_points=7", "--set", "entry_portrait_change=false"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cfg: PsmConfig = serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!((cfg.cut_points, cfg.entry_portrait_change, cfg.name.as_str()), (7, false, "pour"));
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --bin learn -- --demo PATH --out DIR [--preset scaption|pour] [--payload KG]
-//!     [--torque-limit NM] [--arm left|right] [--config FILE.json]
+//!     [--torque-limit NM] [--arm left|right] [--config FILE.json] [--set KEY=VALUE ...]
 //! cargo run --release --bin learn -- --motion pour --out DIR --preset pour     (synthetic)
 //! ```
 //!
@@ -51,11 +51,19 @@ struct Args {
     /// recording has them, else as `paper`; docs/correspondence.md).
     #[arg(long, value_enum, default_value_t = Mapping::Paper)]
     mapping: Mapping,
+    /// Set a field of the configuration (`KEY=VALUE`, the keys of `sweep --set`, e.g.
+    /// `cut_points=7`), after the preset or `--config`; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 fn run(a: &Args) -> Result<(), ExperimentError> {
-    let cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?
-        .with_flags(a.payload, a.torque_limit)?;
+    let mut cfg = psm::phase_space::config::PsmConfig::from_file_or_preset(a.config.as_deref(), &a.preset)?;
+    for kv in &a.set {
+        cfg = psm::sweep::grid::set_one(&cfg, kv)
+            .map_err(|e| ExperimentError::flag(format!("--set {kv}"), e.to_string()))?;
+    }
+    let cfg = cfg.with_flags(a.payload, a.torque_limit)?;
     let demo = a.input.load(ReadOptions::default(), &HumanArm::default())?;
     let model = Model::yumi(demo.arm)?.with_payload(Payload::new(cfg.payload_kg))?;
     let c = correspond(&model, &demo, &Options { mapping: a.mapping, ..Options::default() });

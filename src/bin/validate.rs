@@ -27,7 +27,6 @@ use psm::experiments::task::Task;
 use psm::experiments::{Case, ExperimentError};
 use psm::mujoco::checks::CheckResult;
 use psm::phase_space::config::PsmConfig;
-use psm::sweep::SweepError;
 use psm::Arm;
 
 /// Run the harness's validation.
@@ -183,15 +182,8 @@ fn corpus_spec(args: &Args, default_derive: &[String], sample: Option<usize>) ->
     spec.mapping = args.mapping;
     // The sweep's grammar for a key and its values (each checked there); a corpus run takes one.
     for kv in &args.set {
-        let bad = |e: SweepError| ExperimentError::flag(format!("--set {kv}"), e.to_string());
-        let axis = psm::sweep::grid::parse_set(kv, &spec.config).map_err(bad)?;
-        let [value] = &axis.values[..] else {
-            return Err(ExperimentError::flag(
-                format!("--set {kv}"),
-                "one value for a corpus run (grids are `sweep`'s)",
-            ));
-        };
-        spec.config = psm::sweep::grid::apply(&spec.config, &axis.key, value).map_err(bad)?;
+        spec.config = psm::sweep::grid::set_one(&spec.config, kv)
+            .map_err(|e| ExperimentError::flag(format!("--set {kv}"), e.to_string()))?;
     }
     Ok(spec)
 }

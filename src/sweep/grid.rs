@@ -140,6 +140,16 @@ pub fn parse_values(arg: &str, text: &str) -> Result<Vec<Value>, SweepError> {
         .collect()
 }
 
+/// `base` with one `--set KEY=VALUE` applied (the sweep's grammar and checks, one value: a grid
+/// is `sweep`'s), for the commands that run one configuration (`validate --corpus`, `learn`).
+pub fn set_one(base: &PsmConfig, arg: &str) -> Result<PsmConfig, SweepError> {
+    let axis = parse_set(arg, base)?;
+    let [value] = &axis.values[..] else {
+        return Err(SweepError::BadValues { arg: arg.into(), message: "one value here (grids are `sweep`'s)".into() });
+    };
+    apply(base, &axis.key, value)
+}
+
 /// `key=values` of one `--set`, the key checked against `base`.
 pub fn parse_set(arg: &str, base: &PsmConfig) -> Result<Axis, SweepError> {
     let (key, values) = arg.split_once('=').ok_or_else(|| SweepError::BadValues {
