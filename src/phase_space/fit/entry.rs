@@ -25,7 +25,7 @@ use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
 use crate::phase_space::policy::controller::Psm;
 use crate::phase_space::policy::rollout::rk4_step;
 use crate::robot::rnea::{rnea, Terms};
-use crate::robot::{Data, Model};
+use crate::robot::{Data, Model, Vec7};
 
 /// Factor by which T_e grows while the entry's torque exceeds a limit.
 pub const GROWTH: f64 = 1.5;
@@ -198,75 +198,90 @@ struct EntryRun {
 /// there [N m]), from its first command's torque (the step from rest is the entry's), over the
 /// first sub-movement, at most [`MAX_ENTRY_S`].
 fn portrait_changes(model: &Model, data: &mut Data, psm: &Psm) -> Vec<(f64, f64, f64)> {
-    let mut policy = Psm { entry_s: 0.0, ..psm.clone() };
-    policy.sub_movements[0].pause_s = 0.0;
-    let mut c = policy.controller();
-    let (mut q, mut qd) = policy.start_state();
-    let span = (RATE_SPAN_S / STEP_S).round() as usize;
-    let s = &policy.sub_movements[0];
-    let mut ring: Vec<[f64; 7]> = Vec::new();
+    let policy = Psm { entry_s: 0.0, ..psm.clone() };
+    let transform = &policy.sub_movements[0].transform;
+    let mut window: Option<Window> = None;
     let mut out = Vec::new();
-    for k in 0..=(MAX_ENTRY_S / STEP_S).ceil() as usize {
-        let t = k as f64 * STEP_S;
-        let mut next = c.clone();
-        let qdd = next.command(t, &q, &qd);
-        if next.phase(&q, &qd).sub_movement > 0 {
-            break;
-        }
-        if let Ok(tau) = rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL) {
-            let tau: [f64; 7] = tau.try_into().expect("7 joints");
-            if ring.is_empty() {
-                ring = vec![tau; span];
-            }
-            let before = &mut ring[k % span];
-            let change = tau.iter().zip(before.iter()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            *before = tau;
-            out.push((t, s.transform.to_phase(&q)[0], change));
-        }
-        rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
-    }
+    on_path(model, data, &policy, (MAX_ENTRY_S / STEP_S).ceil() as usize, |k, t, q, tau| {
+        let change = window.get_or_insert_with(|| Window::new(tau)).push(k, tau);
+        out.push((t, transform.to_phase(q)[0], change));
+    });
     out
 }
 
 /// The torque of `psm` with an entry of `entry_s` [s] while it enters its portrait from rest, on
 /// its path: against the limits `lim`, and its sharpest change.
 fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64; 7]) -> EntryRun {
-    let mut policy = Psm { entry_s, ..psm.clone() };
-    policy.sub_movements[0].pause_s = 0.0;
-    let mut c = policy.controller();
-    let (mut q, mut qd) = policy.start_state();
-    let steps = (entry_s / STEP_S).ceil() as usize;
-    let span = (RATE_SPAN_S / STEP_S).round() as usize;
-    // The torques of the last `span` steps (a ring), the held torque before the first.
-    let held: [f64; 7] = rnea(model, data, q.as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL)
+    let policy = Psm { entry_s, ..psm.clone() };
+    let s = &policy.sub_movements[0];
+    // The held torque at rest at the start, before the first command.
+    let held: [f64; 7] = rnea(model, data, policy.start().as_slice(), &[0.0; 7], &[0.0; 7], Terms::FULL)
         .map_or([0.0; 7], |v| v.try_into().expect("7 joints"));
-    let mut ring = vec![held; span];
+    let mut window = Window::new(&held);
     let mut run = EntryRun { ratio: 0.0, joint: 1, change: 0.0, lag: 0.0, x_e: 0.0 };
-    let mut t = 0.0;
-    for k in 0..=steps {
-        t = k as f64 * STEP_S;
-        // The command of this step, without advancing the controller (the step below does).
-        let mut next = c.clone();
-        let qdd = next.command(t, &q, &qd);
-        // The entry is the first sub-movement's: after the hand-over the ramp is over.
-        if next.phase(&q, &qd).sub_movement > 0 {
-            break;
-        }
-        if let Ok(tau) = rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL) {
-            let before = &mut ring[k % span];
-            for (j, (v, l)) in tau.iter().zip(lim).enumerate() {
-                if v.abs() / l > run.ratio {
-                    (run.ratio, run.joint) = (v.abs() / l, j + 1);
-                }
-                run.change = run.change.max((v - before[j]).abs());
-                before[j] = *v;
+    let steps = (entry_s / STEP_S).ceil() as usize;
+    let (t, q) = on_path(model, data, &policy, steps, |k, _, _, tau| {
+        for (j, (v, l)) in tau.iter().zip(lim).enumerate() {
+            if v.abs() / l > run.ratio {
+                (run.ratio, run.joint) = (v.abs() / l, j + 1);
             }
         }
-        rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
-    }
-    let s = &policy.sub_movements[0];
+        run.change = run.change.max(window.push(k, tau));
+    });
     let x_e = s.transform.to_phase(&q)[0].clamp(s.pstf.cuts[0], 0.0);
     run.lag = t - s.pstf.time_between(s.pstf.cuts[0], x_e);
     run.x_e = x_e;
     run
+}
+
+/// `policy` (its first pause dropped) run on its learned path from its start state, RK4 at
+/// [`STEP_S`], for steps 0..=`steps` while in the first sub-movement (after the hand-over the
+/// entry is over): `visit(k, t, q, tau)` with each step's command torque by our RNEA (the
+/// command taken without advancing the controller; the step does). Returns the last step's time
+/// [s] and pose.
+fn on_path(
+    model: &Model,
+    data: &mut Data,
+    policy: &Psm,
+    steps: usize,
+    mut visit: impl FnMut(usize, f64, &Vec7, &[f64; 7]),
+) -> (f64, Vec7) {
+    let mut policy = policy.clone();
+    policy.sub_movements[0].pause_s = 0.0;
+    let mut c = policy.controller();
+    let (mut q, mut qd) = policy.start_state();
+    let mut t = 0.0;
+    for k in 0..=steps {
+        t = k as f64 * STEP_S;
+        let mut next = c.clone();
+        let qdd = next.command(t, &q, &qd);
+        if next.phase(&q, &qd).sub_movement > 0 {
+            break;
+        }
+        if let Ok(tau) = rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), Terms::FULL) {
+            visit(k, t, &q, &tau.try_into().expect("7 joints"));
+        }
+        rk4_step(&mut c, t, &mut q, &mut qd, STEP_S);
+    }
+    (t, q)
+}
+
+/// The torques of the last [`RATE_SPAN_S`] of steps (a ring indexed by the step), for the largest
+/// change of one joint's torque over that span.
+struct Window(Vec<[f64; 7]>);
+
+impl Window {
+    /// A window that holds `before` for every step before the first.
+    fn new(before: &[f64; 7]) -> Window {
+        Window(vec![*before; (RATE_SPAN_S / STEP_S).round() as usize])
+    }
+
+    /// Step k's torque in; the largest |change| of one joint since the span before it [N m].
+    fn push(&mut self, k: usize, tau: &[f64; 7]) -> f64 {
+        let n = self.0.len();
+        let before = &mut self.0[k % n];
+        let change = tau.iter().zip(before.iter()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        *before = *tau;
+        change
+    }
 }
