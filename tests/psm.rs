@@ -173,6 +173,32 @@ fn spline_and_pstf_derivatives_vs_finite_differences() {
     }
 }
 
+/// A PSTF's laws agree at each x of `xs`: dE_1/dx = qdd'_1 and d qdd'_1/dx = `accel_slope`
+/// (central differences of step `h`), and the QP's linear E_1 form = evaluation.
+fn assert_laws_agree(pstf: &Pstf, xs: &[f64], h: f64) {
+    let params = pstf.params();
+    for &x in xs {
+        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
+        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
+        let da = (pstf.accel(x + h) - pstf.accel(x - h)) / (2.0 * h);
+        assert!(
+            (da - pstf.accel_slope(x)).abs() < 1e-5 * (1.0 + da.abs()),
+            "da/dx at {x}: {da} vs {}",
+            pstf.accel_slope(x)
+        );
+        let (coef, e0) = energy_form(&pstf.cuts, pstf.shapes(), pstf.e0, x);
+        let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
+        assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
+    }
+}
+
+/// `pstf` as a policy file written before the field `field` existed would load it.
+fn written_without(pstf: &Pstf, field: &str) -> Pstf {
+    let mut old = serde_json::to_value(pstf).unwrap();
+    old.as_object_mut().unwrap().remove(field);
+    serde_json::from_value(old).unwrap()
+}
+
 /// The minimum-jerk last segment (docs/psm.md, "Arrival shape") against finite differences
 /// (dE_1/dx = qdd'_1, d qdd'_1/dx = `accel_slope`, the QP's linear forms = evaluation) and
 /// against the closed form of a minimum-jerk stop: arriving with E_1(0) = 0 from speed v_c at
@@ -196,21 +222,7 @@ fn the_minimum_jerk_arrival_against_closed_forms() {
     // E_1(P_L) = vc^2 / 2 sets e0.
     pstf.e0 += 0.5 * vc * vc - pstf.energy(-u);
     pstf.k[2] = -(0.5 * vc * vc) / (0.75 * u);
-    let h = 1e-6;
-    for x in [-1.1, -0.8, -0.5, -0.29, -0.2, -0.1, -0.01] {
-        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
-        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
-        let da = (pstf.accel(x + h) - pstf.accel(x - h)) / (2.0 * h);
-        assert!(
-            (da - pstf.accel_slope(x)).abs() < 1e-5 * (1.0 + da.abs()),
-            "da/dx at {x}: {da} vs {}",
-            pstf.accel_slope(x)
-        );
-        let (coef, e0) = energy_form(&cuts, pstf.shapes(), pstf.e0, x);
-        let params = pstf.params();
-        let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
-        assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
-    }
+    assert_laws_agree(&pstf, &[-1.1, -0.8, -0.5, -0.29, -0.2, -0.1, -0.01], 1e-6);
     assert_eq!(pstf.accel(0.0), 0.0, "no acceleration left at the goal");
     assert!(pstf.energy(0.0).abs() < 1e-12, "E_1(0) = {}", pstf.energy(0.0));
     for x in [-0.2999f64, -0.2, -0.05, -0.003] {
@@ -226,10 +238,7 @@ fn the_minimum_jerk_arrival_against_closed_forms() {
     let jerk = linear.accel_slope(-u + 1e-12) * linear.velocity(-u + 1e-12);
     assert!((jerk - vc.powi(3) / (u * u)).abs() < 1e-6, "the linear shape's jerk {jerk}");
     // A PSTF written before the shape was a choice was fitted linear, and loads so.
-    let mut old = serde_json::to_value(&pstf).unwrap();
-    old.as_object_mut().unwrap().remove("arrival");
-    let loaded: Pstf = serde_json::from_value(old).unwrap();
-    assert_eq!(loaded.arrival, ArrivalShape::Linear);
+    assert_eq!(written_without(&pstf, "arrival").arrival, ArrivalShape::Linear);
 }
 
 /// The minimum-jerk first segment (`departure_shape`, docs/psm.md, "Departure shape") against
@@ -255,17 +264,7 @@ fn the_minimum_jerk_departure_against_closed_forms() {
     };
     pstf.c[1] = k0 - pstf.k[1] * -0.9;
     pstf.c[2] = pstf.k[1] * -0.4 + pstf.c[1] - pstf.k[2] * -0.4;
-    let h = 1e-7;
-    for x in [-1.19, -1.1, -0.95, -0.85, -0.5, -0.1] {
-        let de = (pstf.energy(x + h) - pstf.energy(x - h)) / (2.0 * h);
-        assert!((de - pstf.accel(x)).abs() < 1e-6, "dE/dx at {x}: {de} vs {}", pstf.accel(x));
-        let da = (pstf.accel(x + h) - pstf.accel(x - h)) / (2.0 * h);
-        assert!((da - pstf.accel_slope(x)).abs() < 1e-5 * (1.0 + da.abs()), "da/dx at {x}: {da}");
-        let (coef, e0) = energy_form(&cuts, pstf.shapes(), pstf.e0, x);
-        let params = pstf.params();
-        let e = coef.iter().fold(e0, |e, &(i, a)| e + a * params[i]);
-        assert!((e - pstf.energy(x)).abs() < 1e-12, "the QP's E_1 form at {x}");
-    }
+    assert_laws_agree(&pstf, &[-1.19, -1.1, -0.95, -0.85, -0.5, -0.1], 1e-7);
     assert_eq!(pstf.accel(p0), 0.0, "no acceleration at the start");
     assert!((pstf.accel_on(0, -0.9) - pstf.accel_on(1, -0.9)).abs() < 1e-12, "continuous at P'_2");
     for d in [1e-4, 0.01, 0.1, 0.29] {
@@ -280,10 +279,7 @@ fn the_minimum_jerk_departure_against_closed_forms() {
         assert!((t - want).abs() < 1e-6 * want, "time from {} to {d}: {t} vs {want}", 0.5 * d);
     }
     // A PSTF written before the shape was a choice was fitted linear, and loads so.
-    let mut old = serde_json::to_value(&pstf).unwrap();
-    old.as_object_mut().unwrap().remove("departure");
-    let loaded: Pstf = serde_json::from_value(old).unwrap();
-    assert_eq!(loaded.departure, DepartureShape::Linear);
+    assert_eq!(written_without(&pstf, "departure").departure, DepartureShape::Linear);
 }
 
 #[test]
