@@ -4,12 +4,11 @@
 //! first segment, the middle segments and the last, and the pauses; the totals against the
 //! demonstration's duration.
 //!
-//! `cargo run --release --example timing_study [-- --set KEY=VALUE ... --detail NAME --hand]`
+//! `cargo run --release --example timing_study [-- --set KEY=VALUE ... --detail NAME --hand --derive KIND]`
 //! (`--detail`: every segment of the recordings whose name contains NAME; `--hand`: the hand
-//! mapping).
+//! mapping; `--derive`: one derived kind of each recording, data/ui-prmd/README.md).
 use psm::correspondence::{correspond, Mapping, Options};
 use psm::demo::corpus::{part_of, vicon_files, Part};
-use psm::demo::recording;
 use psm::phase_space::config::PsmConfig;
 use psm::phase_space::fit::algorithm2::fit;
 use psm::Model;
@@ -18,6 +17,10 @@ fn main() -> Result<(), String> {
     let mut cfg = PsmConfig::scaption();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let detail = args.windows(2).find(|w| w[0] == "--detail").map(|w| w[1].clone());
+    let kind = match args.windows(2).find(|w| w[0] == "--derive") {
+        Some(w) => Some(psm::demo::derive::parse_list(&[w[1].clone()]).map_err(|e| e.to_string())?[0]),
+        None => None,
+    };
     for w in args.windows(2).filter(|w| w[0] == "--set") {
         let (k, v) = w[1].split_once('=').ok_or("--set KEY=VALUE")?;
         cfg = psm::sweep::grid::apply(&cfg, k, &serde_json::from_str(v).map_err(|e| e.to_string())?)
@@ -37,7 +40,7 @@ fn main() -> Result<(), String> {
     );
     let (mut ratios, mut parts) = (Vec::new(), [0.0f64; 6]);
     for file in &files {
-        let demo = recording::read(file, &Default::default()).map_err(|e| e.to_string())?;
+        let demo = psm::demo::derive::derived_recording(file, &Default::default(), kind).map_err(|e| e.to_string())?;
         let model = Model::yumi(demo.arm).map_err(|e| e.to_string())?;
         let mapping = if args.iter().any(|a| a == "--hand") { Mapping::Hand } else { Mapping::Paper };
         let c = correspond(&model, &demo, &Options { mapping, ..Options::default() });
