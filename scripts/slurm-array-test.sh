@@ -6,9 +6,9 @@
 # same sweep in one process, and fails unless sweep.csv and every case file are byte-identical;
 # then the same for a corpus run with derived recordings and a Monte Carlo on plant draws
 # (`validate --corpus ... --shard i/n`, joined with `validate ... --merge`): every file of the
-# merged run byte-identical to the run in one process; then `claims`' lowest-limits bisection
-# (`claims --shard i/n`, joined with `claims --limits-only --merge`) against the same study in one
-# process.
+# merged run byte-identical to the run in one process; then `claims`' per-recording studies (the
+# lowest-limits bisection, the ablation, the corpus under the plant: `claims --shard i/n`, joined
+# with `claims --recording-studies --merge`) against the same studies in one process.
 # Everything it writes is under target/slurm-test/; the daemons are stopped at the end.
 #
 #   bash scripts/slurm-array-test.sh        (about a minute once built; needs root)
@@ -159,12 +159,15 @@ diff -r "$work/corpus-merged" "$work/corpus-single"
 [ -f "$work/corpus-single/plant.csv" ] && [ -f "$work/corpus-single/corpus.csv" ] || { echo "slurm-array-test: the corpus run wrote no corpus.csv or plant.csv" >&2; exit 1; }
 echo "slurm-array-test: passed: the corpus and its Monte Carlo in $shards Slurm array tasks, merged, byte-identical to one process ($(ls "$work/corpus-single" | wc -l) files)"
 
-# claims' lowest-limits bisection as a job array: two recordings at 1 kg (about 2 s each), in as
+# claims' per-recording studies as a job array: two recordings at 1 kg (about 5 s each), in as
 # many shards as above (so some hold none).
 limits=(--corpus data/ui-prmd/vicon/m10_s01_e01_positions.txt.gz data/ui-prmd/vicon/m10_s01_e01_positions_inc.txt.gz)
-array limits limits-shard.cbor "$claims" "${limits[@]}"
-"$claims" "${limits[@]}" --limits-only --merge "$work"/limits-shards/* --out "$work/limits-merged" > /dev/null
-"$claims" "${limits[@]}" --limits-only --out "$work/limits-single" > /dev/null
-diff -r "$work/limits-merged" "$work/limits-single"
-[ "$(wc -l < "$work/limits-single/limits/lowest_limits.csv")" -eq 3 ] || { echo "slurm-array-test: the lowest-limits study wrote no row per recording" >&2; exit 1; }
-echo "slurm-array-test: passed: claims' lowest limits in $shards Slurm array tasks, merged, byte-identical to one process"
+array recordings recording-shard.cbor "$claims" "${limits[@]}"
+"$claims" "${limits[@]}" --recording-studies --merge "$work"/recordings-shards/* --out "$work/recordings-merged" > /dev/null
+"$claims" "${limits[@]}" --recording-studies --out "$work/recordings-single" > /dev/null
+diff -r "$work/recordings-merged" "$work/recordings-single"
+[ "$(wc -l < "$work/recordings-single/limits/lowest_limits.csv")" -eq 3 ] || { echo "slurm-array-test: the lowest-limits study wrote no row per recording" >&2; exit 1; }
+# Two recordings x 2 payloads x 4 draws x PSM and DMP, and the header.
+[ "$(wc -l < "$work/recordings-single/plant/claims.csv")" -eq 33 ] || { echo "slurm-array-test: the corpus under the plant wrote no row per recording, payload, draw and controller" >&2; exit 1; }
+[ -f "$work/recordings-single/ablation.csv" ] || { echo "slurm-array-test: the ablation wrote no ablation.csv" >&2; exit 1; }
+echo "slurm-array-test: passed: claims' per-recording studies in $shards Slurm array tasks, merged, byte-identical to one process"

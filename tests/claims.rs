@@ -355,7 +355,7 @@ fn the_method_as_printed_is_judged_by_each_claims_own_rule() {
                 let (mut p, mut d) = (psm.clone(), dmp.clone());
                 d.metrics.as_mut().unwrap().mean_sq_torque_norm = 100.0 + 10.0 * k as f64;
                 p.metrics.as_mut().unwrap().mean_sq_torque_norm = ratio * (100.0 + 10.0 * k as f64);
-                AblationRun { variant, recording: format!("r{k}"), psm: p, dmp: d }
+                AblationRun { variant: variant.to_string(), recording: format!("r{k}"), psm: p, dmp: d }
             })
             .collect::<Vec<_>>()
     };

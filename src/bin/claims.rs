@@ -10,14 +10,15 @@
 //! those and on `validate`'s `summary.json`, `calibrated_limit.json` and `corpus/table3.csv`
 //! (read from `--out`; run `validate` first): `claims.json`, `claims.md`; for the repository's
 //! own results/, the tables in docs/results.md's marked blocks. Several minutes on the 2-core
-//! machine, most of them the bisection, which `--shard i/n` and `--merge` split into a Slurm job
-//! array (`--limits-only`: that study alone; docs/sweeps.md).
+//! machine, most of them the per-recording studies (the bisection, the ablation, the corpus under
+//! the plant), which `--shard i/n` and `--merge` split into a Slurm job array
+//! (`--recording-studies`: those alone; docs/sweeps.md).
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use psm::experiments::claims_run::limits_shards::{run_limits_shard, LIMITS_SHARD_FILE};
-use psm::experiments::claims_run::{measure_claims, measure_lowest_limits, ClaimsSpec};
+use psm::experiments::claims_run::recording_shards::{run_recording_shard, RECORDING_SHARD_FILE};
+use psm::experiments::claims_run::{measure_claims, measure_recording_studies, ClaimsSpec};
 use psm::experiments::doc_blocks::docs_root;
 use psm::experiments::{claims, ExperimentError};
 
@@ -39,20 +40,21 @@ struct Args {
     /// only with `--out` the repository's own results/.
     #[arg(long)]
     write_docs: bool,
-    /// Run only shard I/N of the lowest-limits bisection (the recordings whose index is I mod N,
-    /// e.g. a Slurm array task's `--shard $SLURM_ARRAY_TASK_ID/$N`) and write its rows to
-    /// `--out`/limits-shard.cbor for `--merge`; no other study, no verdicts (docs/sweeps.md).
+    /// Run only shard I/N of the per-recording studies (the lowest-limits bisection, the ablation
+    /// and the corpus under the plant, on the recordings whose index is I mod N, e.g. a Slurm
+    /// array task's `--shard $SLURM_ARRAY_TASK_ID/$N`) and write their rows to
+    /// `--out`/recording-shard.cbor for `--merge`; no other study, no verdicts (docs/sweeps.md).
     #[arg(long, conflicts_with_all = ["merge", "write_docs"])]
     shard: Option<String>,
-    /// Read the lowest limits from these shards' folders (`--shard`, the same `--corpus`) instead
-    /// of bisecting, and run the rest as one process does.
+    /// Read the per-recording studies from these shards' folders (`--shard`, the same `--corpus`)
+    /// instead of running them, and run the rest as one process does.
     #[arg(long, num_args = 1..)]
     merge: Vec<PathBuf>,
-    /// Only the lowest-limits study (bisected, or read from `--merge`'s shards):
-    /// `--out`/limits/lowest_limits.csv, without `validate`'s outputs, the other studies or the
-    /// verdicts.
+    /// Only the per-recording studies (run, or read from `--merge`'s shards):
+    /// `--out`/limits/lowest_limits.csv, ablation.csv, ablation.md and plant/claims.csv, without
+    /// `validate`'s outputs, the other studies or the verdicts.
     #[arg(long, conflicts_with = "write_docs")]
-    limits_only: bool,
+    recording_studies: bool,
 }
 
 fn run(args: &Args) -> Result<Vec<claims::Claim>, ExperimentError> {
@@ -61,21 +63,23 @@ fn run(args: &Args) -> Result<Vec<claims::Claim>, ExperimentError> {
     let docs = docs_root(args.write_docs, &args.out, "results", root)?;
     let recordings = recordings(args)?;
     let demo = args.demo.clone().unwrap_or_else(|| psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION));
-    let spec = ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs, limits_from: &args.merge };
+    let spec = ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs, shards_from: &args.merge };
     measure_claims(&spec, &|stage| eprintln!("claims: {stage}"))
 }
 
-/// `--limits-only`: the lowest-limits study alone.
-fn limits_only(args: &Args) -> Result<(), ExperimentError> {
+/// `--recording-studies`: the per-recording studies alone.
+fn recording_studies(args: &Args) -> Result<(), ExperimentError> {
     let recordings = recordings(args)?;
     let demo = psm::demo::corpus::vicon(psm::demo::corpus::DEFAULT_SCAPTION);
     let spec =
-        ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs: None, limits_from: &args.merge };
-    let rows = measure_lowest_limits(&spec, &|stage| eprintln!("claims: {stage}"))?;
+        ClaimsSpec { out: &args.out, recordings: &recordings, demo: &demo, docs: None, shards_from: &args.merge };
+    let per = measure_recording_studies(&spec, &|stage| eprintln!("claims: {stage}"))?;
     println!(
-        "claims: lowest limits of {} recordings; {}",
-        rows.len(),
-        args.out.join("limits/lowest_limits.csv").display()
+        "claims: the per-recording studies of {} recordings; {}, {}, {}",
+        per.lowest.len(),
+        args.out.join("limits/lowest_limits.csv").display(),
+        args.out.join("ablation.csv").display(),
+        args.out.join("plant/claims.csv").display()
     );
     Ok(())
 }
@@ -89,26 +93,26 @@ fn recordings(args: &Args) -> Result<Vec<PathBuf>, ExperimentError> {
     }
 }
 
-/// `--shard i/n`: that shard of the lowest-limits bisection, its rows written for `--merge`.
+/// `--shard i/n`: that shard of the per-recording studies, its rows written for `--merge`.
 fn shard(args: &Args, text: &str) -> Result<(), ExperimentError> {
     let (i, n) = psm::sweep::grid::parse_shard(text).map_err(|e| ExperimentError::flag("--shard", e.to_string()))?;
     let recordings = recordings(args)?;
-    let s = run_limits_shard(&recordings, (i, n), &args.out)?;
+    let s = run_recording_shard(&recordings, (i, n), &args.out, &|stage| eprintln!("claims: {stage}"))?;
     println!(
-        "claims: lowest limits of {} of {} recordings in shard {i}/{n}; {}",
+        "claims: the per-recording studies of {} of {} recordings in shard {i}/{n}; {}",
         s.rows.len(),
         s.units,
-        args.out.join(LIMITS_SHARD_FILE).display()
+        args.out.join(RECORDING_SHARD_FILE).display()
     );
     Ok(())
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    if args.shard.is_some() || args.limits_only {
+    if args.shard.is_some() || args.recording_studies {
         let done = match &args.shard {
             Some(text) => shard(&args, text),
-            None => limits_only(&args),
+            None => recording_studies(&args),
         };
         return match done {
             Ok(()) => ExitCode::SUCCESS,

@@ -3,8 +3,8 @@
 //! to a CBOR file in its folder (every f64 bit for bit, NaN and infinity included, which JSON
 //! cannot carry); the merge reads every shard's file, checks that each belongs to this run and
 //! that together they hold every unit exactly once, and gives the rows in unit order, as one
-//! process has them. `corpus_shards` (the corpus and its Monte Carlo) and `claims`' lowest limits
-//! are written this way.
+//! process has them. `corpus_shards` (the corpus and its Monte Carlo) and `claims`'
+//! per-recording studies (`claims_run::recording_shards`) are written this way.
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 

@@ -5,24 +5,26 @@
 use std::path::{Path, PathBuf};
 
 mod coriolis;
-pub mod limits_shards;
 mod optimising;
 mod payload;
 mod plant;
 mod printed;
+pub mod recording_shards;
 mod recovery;
 
 use super::error::{read_validate_output, write_text as write, ExperimentError};
 use super::outputs::doc_blocks::{write_doc_blocks, DocBlock};
 use super::run::case::read_summary;
-use super::studies::{ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, tradeoff};
+use super::studies::{
+    ablation, claims, coriolis_speed, hold, limits, payload_refit, perturbation, plant_trials, tradeoff,
+};
 use crate::closed_loop::RunOptions;
 use crate::demo::corpus::{part_of, Part};
 use crate::demo::recording::{read_any, ReadOptions};
 use crate::demo::Demonstration;
 use coriolis::{coriolis_studies, coriolis_under_plant};
 use optimising::optimising_studies;
-use payload::{lowest_limits, refit_under_plant, refits};
+use payload::{refit_under_plant, refits};
 use plant::plant_study;
 use printed::printed_studies;
 use recovery::{borrow, recovery_studies};
@@ -39,9 +41,9 @@ pub struct ClaimsSpec<'a> {
     /// The repository's root, to write docs/results.md's blocks (`--write-docs`); none: only
     /// `out/blocks/`.
     pub docs: Option<&'a Path>,
-    /// The folders of the lowest-limits bisection's shards ([`limits_shards`]) to read its rows
-    /// from; empty: bisect here.
-    pub limits_from: &'a [PathBuf],
+    /// The folders of the per-recording studies' shards ([`recording_shards`]: the lowest limits,
+    /// the ablation, the corpus under the plant) to read their rows from; empty: run them here.
+    pub shards_from: &'a [PathBuf],
 }
 
 /// What the claims read from other commands' results.
@@ -95,9 +97,8 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
         stage,
     )?;
 
-    let (ablation_runs, figs) = ablation_study(&demos, out, &opts, stage)?;
-
-    let lowest = lowest_limits_study(spec, &demos, stage)?;
+    let PerRecording { lowest, ablation_runs, ablation_figs: figs, plant_rows } =
+        per_recording_studies(spec, &demos, stage)?;
 
     stage("payload adaptation under a binding limit");
     let (refit, refit_evaluation) = refits((spec.demo, &one), &demos, &lowest, out, &opts)?;
@@ -107,7 +108,7 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     stage("the method as printed under the calibrated limit and in the payload study");
     let (limit_printed, refit_printed) = printed_studies(&one, &calibrated, &refit, out, &opts)?;
 
-    let (plant_runs, limit_plant) = plant_study(&demos, (&one, &calibrated), out, &opts, stage)?;
+    let (plant_runs, limit_plant) = plant_study(&demos, &plant_rows, (&one, &calibrated), out, &opts, stage)?;
 
     let (optimising, optimising_plant) = optimising_studies(&demos, out, stage)?;
 
@@ -155,50 +156,65 @@ pub fn measure_claims(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<Vec<cla
     Ok(judged)
 }
 
-/// The lowest-limits study alone (`claims --limits-only`): the lowest limit the PSM holds at 1 kg
-/// on each of `spec.recordings`, bisected or read from `spec.limits_from`'s shards, written to
-/// `limits/lowest_limits.csv` under `spec.out`; `validate`'s outputs are not read.
-pub fn measure_lowest_limits(
-    spec: &ClaimsSpec,
-    stage: &dyn Fn(&str),
-) -> Result<Vec<(String, limits::LowestLimit)>, ExperimentError> {
+/// The per-recording studies of `spec.recordings` ([`recording_shards`]), run here or read from
+/// `spec.shards_from`'s shards.
+pub struct PerRecording {
+    /// The lowest limit at 1 kg of each recording (`limits/lowest_limits.csv`).
+    pub lowest: Vec<(String, limits::LowestLimit)>,
+    /// The ablation's runs, recording by recording.
+    pub ablation_runs: Vec<ablation::AblationRun>,
+    /// Their figures per variant (`ablation.csv`, `ablation.md`).
+    pub ablation_figs: Vec<ablation::VariantFigures>,
+    /// The corpus claims' runs under the plant (`plant/claims.csv`, written with the claims).
+    pub plant_rows: Vec<plant_trials::TrialRow>,
+}
+
+/// The per-recording studies alone (`claims --recording-studies`): run on `spec.recordings` or
+/// read from `spec.shards_from`'s shards; `limits/lowest_limits.csv`, `ablation.csv`,
+/// `ablation.md` and `plant/claims.csv` written under `spec.out`; `validate`'s outputs are not
+/// read.
+pub fn measure_recording_studies(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<PerRecording, ExperimentError> {
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
-    lowest_limits_study(spec, &demos, stage)
+    let per = per_recording_studies(spec, &demos, stage)?;
+    write(&spec.out.join("plant/claims.csv"), &plant_trials::trials_csv(&per.plant_rows))?;
+    Ok(per)
 }
 
-/// The lowest limits of `demos` (`spec.recordings` loaded): bisected, or read from
-/// `spec.limits_from`'s shards; `limits/lowest_limits.csv` written under `spec.out`.
-fn lowest_limits_study(
+/// The per-recording studies of `demos` (`spec.recordings` loaded): run here, or read from
+/// `spec.shards_from`'s shards; the lowest limits' and the ablation's files written under
+/// `spec.out` (the plant's rows are written with the calibrated limit's, `plant_study`).
+fn per_recording_studies(
     spec: &ClaimsSpec,
     demos: &[(String, Demonstration)],
     stage: &dyn Fn(&str),
-) -> Result<Vec<(String, limits::LowestLimit)>, ExperimentError> {
-    let lowest = if spec.limits_from.is_empty() {
-        stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
-        lowest_limits(demos, &RunOptions::default())?
+) -> Result<PerRecording, ExperimentError> {
+    let studies = if spec.shards_from.is_empty() {
+        recording_shards::recording_studies(demos, &RunOptions::default(), stage)?
     } else {
-        stage(&format!("lowest feasible limits ({} recordings, from {} shards)", demos.len(), spec.limits_from.len()));
-        limits_shards::merge_limits_shards(spec.limits_from, spec.recordings)?
+        stage(&format!(
+            "the per-recording studies ({} recordings, from {} shards)",
+            demos.len(),
+            spec.shards_from.len()
+        ));
+        recording_shards::merge_recording_shards(spec.shards_from, spec.recordings)?
     };
-    write(&spec.out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
-    Ok(lowest)
-}
-
-/// The method as printed against each repair on every recording of `demos` at 1 kg
-/// (`ablation.csv`, `ablation.md` under `out`): the runs and their figures.
-fn ablation_study(
-    demos: &[(String, Demonstration)],
-    out: &Path,
-    opts: &RunOptions,
-    stage: &dyn Fn(&str),
-) -> Result<(Vec<ablation::AblationRun>, Vec<ablation::VariantFigures>), ExperimentError> {
-    stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
-    let ablation_runs = ablation::ablation(demos, 1.0, opts);
-    let figs = ablation::figures(&ablation_runs);
-    write(&out.join("ablation.csv"), &ablation::ablation_csv(&figs))?;
-    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&figs)))?;
-
-    Ok((ablation_runs, figs))
+    let mut per = PerRecording {
+        lowest: Vec::new(),
+        ablation_runs: Vec::new(),
+        ablation_figs: Vec::new(),
+        plant_rows: Vec::new(),
+    };
+    for s in studies {
+        per.lowest.push((s.name, s.lowest));
+        per.ablation_runs.extend(s.ablation);
+        per.plant_rows.extend(s.plant);
+    }
+    let out = spec.out;
+    write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&per.lowest))?;
+    per.ablation_figs = ablation::figures(&per.ablation_runs);
+    write(&out.join("ablation.csv"), &ablation::ablation_csv(&per.ablation_figs))?;
+    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&per.ablation_figs)))?;
+    Ok(per)
 }
 
 /// [`PLANT`], the plant the claims are judged under too.

@@ -11,30 +11,41 @@ use crate::experiments::studies::{claims, limits};
 use crate::phase_space::config::PsmConfig;
 
 /// Every recording of `demos` at [`PLANT_PAYLOADS_KG`] under [`PLANT`], the imitation preset, PSM
-/// and DMP on the same draws (`plant/claims.csv` under `out`), paired for the claims; and the
-/// first evaluation recording at 1 kg under its calibrated limit (found as `validate` finds the
-/// default case's; `calibrated`'s limit on its recording `one` when there is none) on the same
-/// draws (`plant/limits.csv`), for the limits claim.
-pub(super) fn plant_study(
+/// and DMP on the same draws: the rows of `plant/claims.csv`, recording by recording (a
+/// per-recording study, `recording_shards`).
+pub(super) fn plant_corpus_rows(
     demos: &[(String, Demonstration)],
-    (one, calibrated): (&Demonstration, &limits::CalibratedRecord),
-    out: &Path,
     opts: &RunOptions,
-    stage: &dyn Fn(&str),
-) -> Result<(Vec<claims::PlantRun>, Vec<plant_trials::TrialRow>), ExperimentError> {
-    stage(&format!(
-        "the corpus claims under the `{PLANT}` plant ({} recordings x {PLANT_PAYLOADS_KG:?} kg, {PLANT_DRAWS} draws each), and the calibrated limit",
-        demos.len()
-    ));
+) -> Result<Vec<plant_trials::TrialRow>, ExperimentError> {
     let cases: Vec<Case> = demos
         .iter()
         .flat_map(|(_, d)| {
             PLANT_PAYLOADS_KG.map(|kg| Case::with_config("scaption", d.clone(), PsmConfig::scaption().with_payload(kg)))
         })
         .collect();
-    let spec = TrialSpec { plant: super::plant()?, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None };
-    let rows = plant_trials::run_trials(&cases, &spec, opts, &|| ())?;
-    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&rows))?;
+    plant_trials::run_trials(&cases, &trial_spec()?, opts, &|| ())
+}
+
+/// [`PLANT`]'s draws as the claims run them.
+fn trial_spec() -> Result<TrialSpec, ExperimentError> {
+    Ok(TrialSpec { plant: super::plant()?, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None })
+}
+
+/// The corpus claims' runs under the plant (`rows`, [`plant_corpus_rows`]) written to
+/// `plant/claims.csv` under `out` and paired for the claims; and the first evaluation recording of
+/// `demos` at 1 kg under its calibrated limit (found as `validate` finds the default case's;
+/// `calibrated`'s limit on its recording `one` when there is none) on the same draws
+/// (`plant/limits.csv`), for the limits claim.
+pub(super) fn plant_study(
+    demos: &[(String, Demonstration)],
+    rows: &[plant_trials::TrialRow],
+    (one, calibrated): (&Demonstration, &limits::CalibratedRecord),
+    out: &Path,
+    opts: &RunOptions,
+    stage: &dyn Fn(&str),
+) -> Result<(Vec<claims::PlantRun>, Vec<plant_trials::TrialRow>), ExperimentError> {
+    stage(&format!("the calibrated limit under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
+    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(rows))?;
     // The limits claim on the first evaluation recording, calibrated as the default case is.
     let (demo, limit_nm) = match super::first_evaluation(demos) {
         Some((_, d)) => {
@@ -44,7 +55,7 @@ pub(super) fn plant_study(
         None => (one, calibrated.limit_nm),
     };
     let limited = Case::new("scaption", demo.clone(), 1.0, Some(limit_nm))?;
-    let limit_rows = plant_trials::run_trials(&[limited], &spec, opts, &|| ())?;
+    let limit_rows = plant_trials::run_trials(&[limited], &trial_spec()?, opts, &|| ())?;
     write(&out.join("plant/limits.csv"), &plant_trials::trials_csv(&limit_rows))?;
-    Ok((claims::plant_runs(&rows), limit_rows))
+    Ok((claims::plant_runs(rows), limit_rows))
 }

@@ -79,11 +79,14 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
     ]
 }
 
+/// The payload of the ablation in `claims` [kg].
+pub const ABLATION_KG: f64 = 1.0;
+
 /// One variant on one recording: the PSM and DMP rows.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct AblationRun {
-    /// The variant's name.
-    pub variant: &'static str,
+    /// The variant's name ([`variants`]).
+    pub variant: String,
     /// The recording's file name.
     pub recording: String,
     /// The PSM row.
@@ -118,7 +121,12 @@ pub fn ablation(demos: &[(String, Demonstration)], payload_kg: f64, opts: &RunOp
             let mut rig = Rig::yumi(c.demo.arm, Payload::new(payload_kg)).ok()?;
             let target = Target::of(&c, &rig.model);
             let (psm, _) = run_psm(&c, &fit_psm(&c.config, &rig.model, &target), &mut rig, &target, opts);
-            Some(AblationRun { variant: vs[v].0, recording: demos[d].0.clone(), psm, dmp: baseline[d].clone()? })
+            Some(AblationRun {
+                variant: vs[v].0.to_string(),
+                recording: demos[d].0.clone(),
+                psm,
+                dmp: baseline[d].clone()?,
+            })
         })
         .collect()
 }
