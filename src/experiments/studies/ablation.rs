@@ -22,8 +22,13 @@ pub fn printed() -> PsmConfig {
     as_printed(PsmConfig::scaption())
 }
 
-/// `config` as the paper prints the method: every repair of ours off (the rows, terms, gains and
-/// timing it adds), its weights, cut points and payload kept.
+/// `config` as the paper prints the method: our repairs of the fit and of the controller off (the
+/// basis about the goal, the full torque model, the gravity gradient, the roughness and smoothing
+/// terms, the damping and energy-pull gains, the acceleration-continuity, departure and speed-band
+/// rows, the minimum-jerk arrival, the pauses), its weights, cut points and payload kept. Still on,
+/// from ours: the start from rest with its entry (`entry_*`), the arrival row
+/// (`constraints.arrival`), the motors' efforts as the fit's limits less their margin, and the
+/// hand-over to the goal's PD law.
 pub fn as_printed(config: PsmConfig) -> PsmConfig {
     let mut printed = config;
     printed.basis = Basis::Uncentred;
