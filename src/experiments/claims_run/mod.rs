@@ -165,7 +165,7 @@ pub struct PerRecording {
     pub ablation_runs: Vec<ablation::AblationRun>,
     /// Their figures per variant (`ablation.csv`, `ablation.md`).
     pub ablation_figs: Vec<ablation::VariantFigures>,
-    /// The corpus claims' runs under the plant (`plant/claims.csv`, written with the claims).
+    /// The corpus claims' runs under the plant (`plant/claims.csv`).
     pub plant_rows: Vec<plant_trials::TrialRow>,
 }
 
@@ -175,14 +175,12 @@ pub struct PerRecording {
 /// read.
 pub fn measure_recording_studies(spec: &ClaimsSpec, stage: &dyn Fn(&str)) -> Result<PerRecording, ExperimentError> {
     let demos: Vec<(String, Demonstration)> = spec.recordings.iter().map(|f| load(f)).collect::<Result<_, _>>()?;
-    let per = per_recording_studies(spec, &demos, stage)?;
-    write(&spec.out.join("plant/claims.csv"), &plant_trials::trials_csv(&per.plant_rows))?;
-    Ok(per)
+    per_recording_studies(spec, &demos, stage)
 }
 
 /// The per-recording studies of `demos` (`spec.recordings` loaded): run here, or read from
-/// `spec.shards_from`'s shards; the lowest limits' and the ablation's files written under
-/// `spec.out` (the plant's rows are written with the calibrated limit's, `plant_study`).
+/// `spec.shards_from`'s shards; their files (`limits/lowest_limits.csv`, `ablation.csv`,
+/// `ablation.md`, `plant/claims.csv`) written under `spec.out`.
 fn per_recording_studies(
     spec: &ClaimsSpec,
     demos: &[(String, Demonstration)],
@@ -214,6 +212,7 @@ fn per_recording_studies(
     per.ablation_figs = ablation::figures(&per.ablation_runs);
     write(&out.join("ablation.csv"), &ablation::ablation_csv(&per.ablation_figs))?;
     write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&per.ablation_figs)))?;
+    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&per.plant_rows))?;
     Ok(per)
 }
 

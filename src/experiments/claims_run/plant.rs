@@ -31,11 +31,10 @@ fn trial_spec() -> Result<TrialSpec, ExperimentError> {
     Ok(TrialSpec { plant: super::plant()?, trials: PLANT_DRAWS, seed: PLANT_SEED, believed_kg: None })
 }
 
-/// The corpus claims' runs under the plant (`rows`, [`plant_corpus_rows`]) written to
-/// `plant/claims.csv` under `out` and paired for the claims; and the first evaluation recording of
-/// `demos` at 1 kg under its calibrated limit (found as `validate` finds the default case's;
-/// `calibrated`'s limit on its recording `one` when there is none) on the same draws
-/// (`plant/limits.csv`), for the limits claim.
+/// The corpus claims' runs under the plant (`rows`, [`plant_corpus_rows`]) paired for the claims;
+/// and the first evaluation recording of `demos` at 1 kg under its calibrated limit (found as
+/// `validate` finds the default case's; `calibrated`'s limit on its recording `one` when there is
+/// none) on the same draws (`plant/limits.csv` under `out`), for the limits claim.
 pub(super) fn plant_study(
     demos: &[(String, Demonstration)],
     rows: &[plant_trials::TrialRow],
@@ -45,7 +44,6 @@ pub(super) fn plant_study(
     stage: &dyn Fn(&str),
 ) -> Result<(Vec<claims::PlantRun>, Vec<plant_trials::TrialRow>), ExperimentError> {
     stage(&format!("the calibrated limit under the `{PLANT}` plant ({PLANT_DRAWS} draws)"));
-    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(rows))?;
     // The limits claim on the first evaluation recording, calibrated as the default case is.
     let (demo, limit_nm) = match super::first_evaluation(demos) {
         Some((_, d)) => {
