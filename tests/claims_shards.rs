@@ -58,6 +58,13 @@ fn recording_shards_merge_into_the_studies_of_one_process_and_a_wrong_set_is_ref
     assert!(e.contains("recording 0 is also in"), "{e}");
     let e = err(&shards, &[vicon("m10_s01_e01_positions_inc.txt.gz")]);
     assert!(e.contains("a shard of another run"), "{e}");
+    // Two recordings of one file name: the rows, named by it, would mix; refused before any run.
+    let twin = dir("twin").join("m10_s01_e01_positions.txt.gz");
+    std::fs::create_dir_all(twin.parent().unwrap()).unwrap();
+    std::fs::copy(&recordings[0], &twin).unwrap();
+    let e = study(&[recordings[0].clone(), twin.clone()], &[], &dir("twin-out")).unwrap_err();
+    assert!(e.contains("--corpus") && e.contains("share the file name m10_s01_e01_positions.txt.gz"), "{e}");
+    let _ = std::fs::remove_dir_all(twin.parent().unwrap());
     for d in shards.iter().chain([&single, &merged]) {
         let _ = std::fs::remove_dir_all(d);
     }

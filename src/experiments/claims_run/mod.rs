@@ -194,6 +194,7 @@ fn per_recording_studies(
             demos.len(),
             spec.shards_from.len()
         ));
+        recording_shards::unique_names(demos)?;
         recording_shards::merge_recording_shards(spec.shards_from, spec.recordings)?
     };
     let mut per = PerRecording {

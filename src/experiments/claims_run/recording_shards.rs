@@ -64,12 +64,14 @@ fn run_key(recordings: &[PathBuf]) -> Result<String, ExperimentError> {
 }
 
 /// The per-recording studies of `demos` here, in recording order: what a shard runs on its
-/// recordings and one process on all of them.
+/// recordings and one process on all of them; two recordings of one file name are an error before
+/// any run ([`unique_names`]).
 pub fn recording_studies(
     demos: &[(String, Demonstration)],
     opts: &RunOptions,
     stage: &dyn Fn(&str),
 ) -> Result<Vec<RecordingStudies>, ExperimentError> {
+    unique_names(demos)?;
     stage(&format!("the method as printed against each repair ({} recordings)", demos.len()));
     let runs = ablation::ablation(demos, ABLATION_KG, opts);
     stage(&format!("lowest feasible limits ({} recordings, bisection)", demos.len()));
@@ -88,6 +90,25 @@ pub fn recording_studies(
             lowest,
         })
         .collect())
+}
+
+/// Every recording of `demos` under a file name of its own: the per-recording studies' rows are
+/// named by it (in their files and where the other studies look them up), so two recordings of
+/// one name would mix; an error naming both.
+pub fn unique_names(demos: &[(String, Demonstration)]) -> Result<(), ExperimentError> {
+    for (k, (name, d)) in demos.iter().enumerate() {
+        if let Some((_, other)) = demos[..k].iter().find(|(n, _)| n == name) {
+            return Err(ExperimentError::flag(
+                "--corpus",
+                format!(
+                    "{} and {} share the file name {name}, which names the claims' rows: give each recording once, under names of its own",
+                    other.source.display(),
+                    d.source.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Shard `i` of `n` of the per-recording studies over `recordings`: those whose index is i mod n,
