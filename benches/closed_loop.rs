@@ -1,7 +1,7 @@
 //! A whole closed-loop run in MuJoCo (PSM and DMP on the real scaption repetition m10 s01 e01 at
 //! 1 kg, the motion then 3 s of settling at 1 kHz) against its physical limit measured in the
-//! same run: a bare loop of as many `mj_step`s on the same rig, the run's recorded torques
-//! replayed as the controls (the same motion, nothing of ours). The run's simulated time and
+//! same run: a bare loop of as many `mj_step`s on the same rig, the run's recorded torques on
+//! both arms replayed as the controls (the same motion, nothing of ours). The run's simulated time and
 //! step count, from the run's own record, are written to
 //! `target/criterion/closed_loop/simulated.json`, the ratios of interleaved triples (PSM run, DMP
 //! run, bare loop) to `interleaved.json` beside it, for `cargo run --release --bin benchmarks`;
@@ -41,16 +41,7 @@ fn bench(c: &mut Criterion) {
         let mut pol = DmpPolicy { reference: reference.clone(), dt: 0.001, gains: (100.0, 20.0), tau: dmp.tau };
         run(rig, &mut pol, &dq0, &dqd0, &opts).t.len()
     };
-    let bare = |rig: &mut Rig| {
-        let arm = rig.arm;
-        rig.sim.data.reset_keyframe(0).unwrap();
-        rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
-        for tau in &rec.tau[..steps] {
-            rig.sim.set_arm_ctrl(arm, tau).unwrap();
-            rig.sim.data.step();
-        }
-        rig.sim.data.qpos()[0]
-    };
+    let bare = |rig: &mut Rig| common::replay(rig, &rec, q0.as_slice(), qd0.as_slice());
     // The ratios from interleaved triples (PSM run, DMP run, bare loop), each triple on the same
     // state of the machine, as in benches/plant.rs.
     let timed = |f: &dyn Fn(&mut Rig) -> f64, rig: &mut Rig| {

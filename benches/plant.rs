@@ -3,7 +3,7 @@
 //! [`DRAWS`] draws of the `yumi` plant as `validate --plant` runs them (each draw its own rigs,
 //! built from the draw; PSM and DMP each closed-loop on its own), against its physical limit in
 //! the same run: as many bare `mj_step` loops on the same drawn rigs, each run's recorded torques
-//! replayed as the controls (the same motions, nothing of ours). The ratio is taken from
+//! on both arms replayed as the controls (the same motions, nothing of ours). The ratio is taken from
 //! interleaved pairs and written to `target/criterion/plant/interleaved.json` for `cargo run
 //! --release --bin benchmarks`; criterion times both apart as well. Figures: results/benchmarks.md.
 use std::time::Instant;
@@ -43,24 +43,16 @@ fn bench(c: &mut Criterion) {
             })
             .collect::<Vec<_>>()
     };
-    // The baseline's controls: the runs' own torques, on rigs of the same draws.
+    // The baseline's controls: the runs' own torques on both arms, on rigs of the same draws.
     let recorded = draw_runs();
     let steps: usize = recorded.iter().map(|(a, b)| a.t.len() + b.t.len() - 2).sum();
     eprintln!("plant/draws: {DRAWS} draws, {steps} steps in all");
     let mut rigs: Vec<Rig> = (0..DRAWS).map(rig).collect();
     let mut bare = || {
         for (rig, (psm_rec, dmp_rec)) in rigs.iter_mut().zip(&recorded) {
-            let arm = rig.arm;
-            for (rec, q0, qd0) in [(psm_rec, &q0, &qd0), (dmp_rec, &dq0, &dqd0)] {
-                rig.sim.data.reset_keyframe(0).unwrap();
-                rig.sim.set_arm_state(arm, q0.as_slice(), qd0.as_slice()).unwrap();
-                for tau in &rec.tau[..rec.t.len() - 1] {
-                    rig.sim.set_arm_ctrl(arm, tau).unwrap();
-                    rig.sim.data.step();
-                }
-            }
+            black_box(common::replay(rig, psm_rec, q0.as_slice(), qd0.as_slice()));
+            black_box(common::replay(rig, dmp_rec, dq0.as_slice(), dqd0.as_slice()));
         }
-        black_box(rigs[0].sim.data.qpos()[0])
     };
 
     // The ratio from interleaved pairs (the draws, then the bare loops, PAIRS times): each pair

@@ -145,3 +145,31 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
     d / b.iter().map(|y| y * y).sum::<f64>().sqrt()
 }
+
+/// The closed loop's one pass for both torques (`rnea_full_and_eq11`) gives bit for bit what
+/// `rnea` gives with each set of terms, armature and damping included, so a speed-up of that pass
+/// cannot move a result; and the two outputs are not the same figure (the control: they differ
+/// by the Coriolis and damping torques whenever the arm moves).
+#[test]
+fn the_closed_loops_one_pass_equals_rnea_bit_for_bit() {
+    let urdf =
+        std::fs::read_to_string(psm::robot::model::YUMI_URDF).unwrap().replace("damping=\"0\"", "damping=\"0.3\"");
+    let path = std::path::Path::new("damped.urdf");
+    for arm in Arm::BOTH {
+        let mut model =
+            Model::from_urdf_str(&urdf, path, &arm.chain()).unwrap().with_payload(Payload::new(1.0)).unwrap();
+        model.set_armature(&[0.04, 0.04, 0.03, 0.03, 0.02, 0.01, 0.01]).unwrap();
+        let mut data = Data::new(&model);
+        let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+        for _ in 0..STATES / 4 {
+            let (q, qd, qdd) = checks::random_state(&model, &mut rng);
+            let (mut full, mut eq11) = ([0.0; 7], [0.0; 7]);
+            psm::robot::rnea::rnea_full_and_eq11(&model, &mut data, &q, &qd, &qdd, &mut full, &mut eq11).unwrap();
+            let want_full = rnea(&model, &mut data, &q, &qd, &qdd, Terms::FULL).unwrap().to_vec();
+            let want_eq11 = rnea(&model, &mut data, &q, &qd, &qdd, Terms::NO_VELOCITY).unwrap().to_vec();
+            assert_eq!(full.to_vec(), want_full, "{arm}: full torque");
+            assert_eq!(eq11.to_vec(), want_eq11, "{arm}: eq. 11 torque");
+            assert!(rel(&eq11, &full) > 1e-6, "{arm}: eq. 11 equals the full torque");
+        }
+    }
+}

@@ -36,3 +36,18 @@ pub fn scaption_case(kg: f64) -> ScaptionCase {
     let dmp = Dmp::fit(&cc.t, &rows, DmpConfig::default());
     ScaptionCase { demo, payload, t: cc.t, q: cc.q, psm, dmp }
 }
+
+/// The physical limit of a closed-loop run: `rec`'s controls replayed on the rig from (q0, qd0)
+/// by bare `mj_step`s, both arms' recorded torques (the moving arm's and the held arm's), so the
+/// same motion with nothing of ours. Returns a coordinate of the end state (to be kept).
+pub fn replay(rig: &mut psm::closed_loop::Rig, rec: &psm::closed_loop::Record, q0: &[f64], qd0: &[f64]) -> f64 {
+    let (arm, other) = (rig.arm, rig.arm.other());
+    rig.sim.data.reset_keyframe(0).unwrap();
+    rig.sim.set_arm_state(arm, q0, qd0).unwrap();
+    for (tau, hold) in rec.tau[..rec.t.len() - 1].iter().zip(&rec.other_tau) {
+        rig.sim.set_arm_ctrl(arm, tau).unwrap();
+        rig.sim.set_arm_ctrl(other, hold).unwrap();
+        rig.sim.data.step();
+    }
+    rig.sim.data.qpos()[0]
+}

@@ -124,6 +124,9 @@ pub struct Record {
     /// The held (other) arm's joint angles [rad] (MuJoCo), so that every body's pose can be
     /// replayed (`mujoco::scene`).
     pub other_q: Vec<[f64; 7]>,
+    /// The torques on the held arm's motors [N m] (its hold), so that a run's controls on both
+    /// arms can be replayed (the benches' bare `mj_step` loops).
+    pub other_tau: Vec<[f64; 7]>,
     /// Set when the run diverged and ended early.
     pub diverged: Option<Divergence>,
     /// When the policy left its start [s] ([`Policy::start_s`]).
@@ -153,6 +156,8 @@ pub struct Sample {
     pub torque: TorqueStep,
     /// The held arm's measured joint angles [rad].
     pub other_q: [f64; 7],
+    /// The torques on the held arm's motors [N m].
+    pub other_tau: [f64; 7],
 }
 
 /// A run in progress on a rig: the workspaces, the held arm's state, the sensor and the
@@ -251,7 +256,14 @@ impl Loop {
         let force = opts.push.filter(|p| p.on(t)).map_or([0.0; 3], |p| p.force);
         sim.data.xfrc_applied_mut()[self.payload_body] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
         self.hold(rig, opts, t, &q_true);
-        Ok(Sample { q: q_true, q_ref: applied.q_ref, qdd: applied.qdd, torque: applied.torque, other_q })
+        Ok(Sample {
+            q: q_true,
+            q_ref: applied.q_ref,
+            qdd: applied.qdd,
+            torque: applied.torque,
+            other_q,
+            other_tau: hold,
+        })
     }
 
     /// The hold's springs on the arm's joints from its first step (made then) to its release.
@@ -287,6 +299,25 @@ impl Loop {
 }
 
 impl Record {
+    /// An empty record with room for `n` steps (a run's length is known at its start, so its
+    /// vectors are not regrown and copied as it goes).
+    fn with_capacity(n: usize, start_s: f64) -> Record {
+        Record {
+            t: Vec::with_capacity(n),
+            q_ref: Vec::with_capacity(n),
+            q: Vec::with_capacity(n),
+            tau: Vec::with_capacity(n),
+            qdd_des: Vec::with_capacity(n),
+            coriolis_share: Vec::with_capacity(n),
+            full_torque_norm: Vec::with_capacity(n),
+            clamps: Vec::with_capacity(n),
+            other_q: Vec::with_capacity(n),
+            other_tau: Vec::with_capacity(n),
+            diverged: None,
+            start_s,
+        }
+    }
+
     fn push(&mut self, t: f64, s: &Sample) {
         self.t.push(t);
         self.q.push(s.q.into());
@@ -297,6 +328,7 @@ impl Record {
         self.full_torque_norm.push(s.torque.full.norm());
         self.clamps.push(s.torque.clamps);
         self.other_q.push(s.other_q);
+        self.other_tau.push(s.other_tau);
     }
 }
 
@@ -308,7 +340,7 @@ pub fn run(rig: &mut Rig, policy: &mut dyn Policy, q0: &Vec7, qd0: &Vec7, opts: 
     let mut lp = Loop::start(rig, q0, qd0);
     let dt = rig.sim.model().opt().timestep;
     let steps = ((policy.nominal_end() + opts.settle_s) / dt).round() as usize;
-    let mut rec = Record { start_s: policy.start_s(), ..Record::default() };
+    let mut rec = Record::with_capacity(steps + 1, policy.start_s());
     for k in 0..=steps {
         let t = k as f64 * dt;
         let sample = match lp.step(rig, policy, t, opts) {

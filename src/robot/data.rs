@@ -30,6 +30,10 @@ pub struct Data {
     pub jacobian: Matrix6xX<f64>,
     /// Scratch: a zero vector of length `nv`.
     pub(crate) zeros: Vec<f64>,
+    /// Scratch: the accelerations and forces of eq. 11's pass beside the full one
+    /// (`rnea::rnea_full_and_eq11`) (`nv` each).
+    pub(crate) eq11_a: Vec<MotionVector>,
+    pub(crate) eq11_f: Vec<ForceVector>,
 }
 
 impl Data {
@@ -47,6 +51,8 @@ impl Data {
             mass_matrix: DMatrix::zeros(nv, nv),
             jacobian: Matrix6xX::zeros(nv),
             zeros: vec![0.0; nv],
+            eq11_a: vec![MotionVector::zero(); nv],
+            eq11_f: vec![ForceVector::default(); nv],
         }
     }
 }

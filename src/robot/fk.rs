@@ -15,17 +15,23 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 }
 
 /// As [`forward_kinematics`], for callers that have checked `q` already.
-#[allow(clippy::needless_range_loop)] // i indexes the joint's placement, axis, angle, parent and both pose arrays
 pub(crate) fn forward_kinematics_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+    relative_poses_unchecked(model, data, q);
     for i in 0..model.nv() {
-        let pl = &model.placement[i];
-        let r: Matrix3<f64> = axis_angle(&model.axis[i], q[i]);
-        data.rel_pose[i] = Pose { rot: pl.rot * r, pos: pl.pos };
         let parent = match model.parent[i] {
             Some(p) => data.link_pose[p],
             None => model.base_pose,
         };
         data.link_pose[i] = parent.compose(&data.rel_pose[i]);
+    }
+}
+
+/// The half of FK the recursive dynamics need: `data.rel_pose` (each link in its parent's frame)
+/// for joint angles `q` [rad] (`nv`, checked by the caller); `data.link_pose` is left as it was.
+pub(crate) fn relative_poses_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+    for ((rel, pl), (axis, &angle)) in data.rel_pose.iter_mut().zip(&model.placement).zip(model.axis.iter().zip(q)) {
+        let r: Matrix3<f64> = axis_angle(axis, angle);
+        *rel = Pose { rot: pl.rot * r, pos: pl.pos };
     }
 }
 

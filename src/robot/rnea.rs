@@ -7,7 +7,7 @@
 //! added on top: armature `a_i qdd_i` always, viscous damping `d_i qd_i` with the velocity terms.
 use crate::error::{check_vector, InputError};
 use crate::robot::data::Data;
-use crate::robot::fk::forward_kinematics_unchecked;
+use crate::robot::fk::{forward_kinematics_unchecked, relative_poses_unchecked};
 use crate::robot::model::Model;
 use crate::robot::spatial::MotionVector;
 
@@ -46,9 +46,11 @@ pub fn rnea<'d>(
     Ok(&data.tau)
 }
 
-/// Full inverse dynamics and the paper's eq. 11 at one state, with one forward-kinematics pass:
-/// (`M qdd + c(q, qd) + g`, `M qdd + g`) [N m] (each `nv`, written into `full` and `eq11`). The
-/// closed loop needs both every step (the torque, and the Coriolis share).
+/// Full inverse dynamics and the paper's eq. 11 at one state, in one pass over the links:
+/// (`M qdd + c(q, qd) + g`, `M qdd + g`) [N m] (each `nv`, written into `full` and `eq11`), the
+/// same figures as [`rnea`] with [`Terms::FULL`] and [`Terms::NO_VELOCITY`]. The closed loop needs
+/// both every step (the torque, and the Coriolis share). Only the links' relative poses are
+/// computed (`data.link_pose` is left as it was); `data.v`, `a` and `f` are the full pass's.
 pub fn rnea_full_and_eq11(
     model: &Model,
     data: &mut Data,
@@ -64,12 +66,51 @@ pub fn rnea_full_and_eq11(
     check_vector("qdd", qdd, nv)?;
     check_vector("full", full, nv)?;
     check_vector("eq11", eq11, nv)?;
-    forward_kinematics_unchecked(model, data, q);
-    rnea_after_fk(model, data, qd, qdd, Terms::FULL);
-    full.copy_from_slice(&data.tau);
-    rnea_after_fk(model, data, qd, qdd, Terms::NO_VELOCITY);
-    eq11.copy_from_slice(&data.tau);
+    relative_poses_unchecked(model, data, q);
+    full_and_eq11_after_fk(model, data, qd, qdd, full, eq11);
     Ok(())
+}
+
+/// [`rnea_after_fk`] with [`Terms::FULL`] and with [`Terms::NO_VELOCITY`] at once, the same
+/// operations in the same order for each (so the same bits), into `full` and `eq11`.
+fn full_and_eq11_after_fk(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], full: &mut [f64], eq11: &mut [f64]) {
+    let nv = model.nv();
+    let base_acc =
+        MotionVector { ang: nalgebra::Vector3::zeros(), lin: -(model.base_pose.rot.transpose() * model.gravity) };
+    for i in 0..nv {
+        let x = &data.rel_pose[i];
+        let s = model.axis[i];
+        let (v_parent, a_parent, a11_parent) = match model.parent[i] {
+            Some(p) => (data.v[p], data.a[p], data.eq11_a[p]),
+            None => (MotionVector::zero(), base_acc, base_acc),
+        };
+        let vj = MotionVector { ang: s * qd[i], lin: nalgebra::Vector3::zeros() };
+        let v = x.motion_to_child(&v_parent).add(&vj);
+        let mut a = x.motion_to_child(&a_parent);
+        a.ang += s * qdd[i];
+        a = a.add(&v.cross_motion(&vj));
+        let mut a11 = x.motion_to_child(&a11_parent);
+        a11.ang += s * qdd[i];
+        let inertia = model.body_inertia(i);
+        let f = inertia.apply(&a).add(&v.cross_force(&inertia.apply(&v)));
+        data.v[i] = v;
+        data.a[i] = a;
+        data.f[i] = f;
+        data.eq11_a[i] = a11;
+        data.eq11_f[i] = inertia.apply(&a11);
+    }
+    for i in (0..nv).rev() {
+        let armature = model.armature[i] * qdd[i];
+        full[i] = model.axis[i].dot(&data.f[i].ang) + armature + model.joints[i].damping * qd[i];
+        eq11[i] = model.axis[i].dot(&data.eq11_f[i].ang) + armature;
+        data.tau[i] = full[i];
+        if let Some(p) = model.parent[i] {
+            let x = &data.rel_pose[i];
+            let (fp, fp11) = (x.force_to_parent(&data.f[i]), x.force_to_parent(&data.eq11_f[i]));
+            data.f[p] = data.f[p].add(&fp);
+            data.eq11_f[p] = data.eq11_f[p].add(&fp11);
+        }
+    }
 }
 
 /// Gravity torques g(q) [N m] (`nv`).

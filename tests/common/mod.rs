@@ -31,6 +31,7 @@ pub fn record(q: Vec<[f64; 7]>, dt: f64, tau: impl Fn(usize) -> [f64; 7]) -> Rec
         full_torque_norm: vec![0.0; n],
         clamps: vec![0; n],
         other_q: vec![[0.0; 7]; n],
+        other_tau: vec![[0.0; 7]; n],
         diverged: None,
         start_s: 0.0,
     }

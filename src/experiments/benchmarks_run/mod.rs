@@ -276,16 +276,16 @@ fn psm_rows(r: &mut Report) {
     );
 }
 
-/// The closed loop against a bare mj_step loop of the same steps, and its real-time note.
+/// The closed loop against a bare mj_step loop of the same steps (the run's recorded torques on
+/// both arms replayed, `benches/common`), and its real-time note.
 fn closed_loop_rows(r: &mut Report, criterion: &Path, notes: &mut Vec<String>) {
-    // The closed loop against a bare mj_step loop of the same steps.
     let sim = std::fs::read_to_string(criterion.join("closed_loop/simulated.json"))
         .ok()
         .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok());
     let simulated = sim.as_ref().and_then(|v| Some((v["simulated_s"].as_f64()?, v["steps"].as_u64()?)));
     let what = |ctl: &str| {
         match simulated {
-        Some((s, n)) => format!("a whole closed-loop run in MuJoCo, {ctl}, m10 s01 e01 at 1 kg ({s:.3} s simulated, {n} steps: state, policy, computed torque with and without Coriolis, the other arm's hold, mj_step, record)"),
+        Some((s, n)) => format!("a whole closed-loop run in MuJoCo, {ctl}, m10 s01 e01 at 1 kg ({s:.3} s simulated, {n} steps: state, policy, computed torque with and without Coriolis, the other arm's hold, mj_step, record), against the run's torques on both arms replayed by bare mj_steps"),
         None => format!("a whole closed-loop run in MuJoCo, {ctl} (simulated time not recorded: rerun `cargo bench --bench closed_loop`)"),
     }
     };
@@ -341,7 +341,7 @@ fn interleaved_row(r: &mut Report, ids: (&str, &str), bench: &str, what: &str, r
 
 /// The Monte Carlo of a plant against its bare loops (`target/criterion/plant/interleaved.json`).
 fn plant_row(r: &mut Report, criterion: &Path) {
-    let what = "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs";
+    let what = "one case (m10 s01 e01 at 1 kg, fitted and learned once) on 8 draws of the `yumi` plant: each draw's rigs built from it, PSM and DMP closed-loop, against as many bare mj_step loops of the same steps on the drawn rigs (each run's torques on both arms replayed)";
     let ratios = interleaved(criterion, "plant/interleaved.json", "ratios");
     interleaved_row(r, ("plant/draws", "plant/bare_mj_step_loops"), "plant", what, ratios, 1.2);
 }
