@@ -161,17 +161,23 @@ pub fn fit_psm(config: &PsmConfig, model: &crate::robot::Model, target: &Target)
     fit_psm_reported(config, model, target).0
 }
 
-/// As [`fit_psm`], with the fit's report when it returned a policy.
+/// As [`fit_psm`], with the fit's report when it returned a policy. A fit this process has made
+/// already (the same model, configuration and demonstration) is not made again
+/// ([`super::fit_memo`]).
 pub fn fit_psm_reported(
     config: &PsmConfig,
     model: &crate::robot::Model,
     target: &Target,
 ) -> (FittedPsm, Option<crate::phase_space::fit::report::FitReport>) {
+    type Fitted = (FittedPsm, Option<crate::phase_space::fit::report::FitReport>);
+    static FITS: std::sync::OnceLock<super::fit_memo::Memo<Fitted>> = std::sync::OnceLock::new();
     let c = &target.c;
-    match fit(model, &c.t, &c.q, config) {
-        Ok((policy, report)) => (Ok((policy, FitOutcome::Fitted { status: report.status() })), Some(report)),
-        Err(e) => (Err(FitOutcome::of(&e)), None),
-    }
+    super::fit_memo::shared(&FITS, super::fit_memo::key(model, &c.t, &c.q, config), || {
+        match fit(model, &c.t, &c.q, config) {
+            Ok((policy, report)) => (Ok((policy, FitOutcome::Fitted { status: report.status() })), Some(report)),
+            Err(e) => (Err(FitOutcome::of(&e)), None),
+        }
+    })
 }
 
 /// Fits the PSM under the case's configuration and runs it; no record when the fit failed.

@@ -4,19 +4,16 @@
 //! fitted with.
 use rayon::prelude::*;
 
-use super::case::{FitOutcome, RunSummary};
+use super::case::{fit_psm_reported, Case, FitOutcome, RunSummary, Target};
 use super::run_key::Controller;
 use crate::closed_loop::GOAL_TOL_RAD;
-use crate::correspondence::{correspond, Options};
 use crate::demo::recording::{read, ReadOptions};
 use crate::demo::synthetic::{HumanArm, Motion};
 use crate::demo::{corpus, input, Demonstration};
 use crate::experiments::error::ExperimentError;
 use crate::mujoco::checks::CheckResult;
-use crate::phase_space::config::PsmConfig;
-use crate::phase_space::fit::algorithm2::fit;
 use crate::phase_space::policy::rollout::{rms_by_time, rollout};
-use crate::robot::Model;
+use crate::robot::{Model, Payload};
 
 /// Largest constraint residual accepted of a fit's result (its verification at the samples).
 pub const FIT_RESIDUAL_TOL: f64 = 1e-7;
@@ -31,17 +28,24 @@ struct FitFigures {
     reached: bool,
 }
 
+/// The fit of `d` under `preset` with no payload, as the corpus run makes it (its case at 0 kg, on
+/// the controller's model), so the corpus shares it ([`super::fit_memo`]).
 fn fit_one(d: &Demonstration, preset: &str) -> Result<FitFigures, ExperimentError> {
-    let model = Model::yumi(d.arm)?;
-    let c = correspond(&model, d, &Options::default());
-    let cfg = PsmConfig::preset(preset)?;
-    let (policy, rep) = fit(&model, &c.t, &c.q, &cfg)
-        .map_err(|source| ExperimentError::Fit { what: d.source.display().to_string(), source })?;
+    let case = Case::new(preset, d.clone(), 0.0, None)?;
+    let model = Model::yumi(d.arm)?.with_payload(Payload::new(0.0))?;
+    let target = Target::of(&case, &model);
+    let (policy, rep) = match fit_psm_reported(&case.config, &model, &target) {
+        (Ok((policy, _)), Some(rep)) => (policy, rep),
+        (Err(outcome), _) => {
+            return Err(ExperimentError::Run { what: d.source.display().to_string(), message: outcome.to_string() })
+        }
+        (Ok(_), None) => unreachable!("a fitted policy comes with its report"),
+    };
     let worst = rep.sub_movements.iter().map(|s| s.verification.worst_residual()).fold(0.0, f64::max);
     let (q0, qd0) = policy.start_state();
     let r = rollout(&policy, q0, qd0, 0.001, 3.0 * d.duration(), None);
     let reached = r.time_to_goal_s.is_some() && r.final_error_rad < GOAL_TOL_RAD && rep.status().is_solved();
-    Ok(FitFigures { worst_residual: worst, rms_by_time_rad: rms_by_time(&r, &c.t, &c.q), reached })
+    Ok(FitFigures { worst_residual: worst, rms_by_time_rad: rms_by_time(&r, &target.c.t, &target.c.q), reached })
 }
 
 /// The demonstrations of the fit checks, with their group; what could not be read is listed.
