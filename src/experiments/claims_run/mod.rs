@@ -197,24 +197,19 @@ fn per_recording_studies(
         recording_shards::unique_names(demos)?;
         recording_shards::merge_recording_shards(spec.shards_from, spec.recordings)?
     };
-    let mut per = PerRecording {
-        lowest: Vec::new(),
-        ablation_runs: Vec::new(),
-        ablation_figs: Vec::new(),
-        plant_rows: Vec::new(),
-    };
+    let (mut lowest, mut ablation_runs, mut plant_rows) = (Vec::new(), Vec::new(), Vec::new());
     for s in studies {
-        per.lowest.push((s.name, s.lowest));
-        per.ablation_runs.extend(s.ablation);
-        per.plant_rows.extend(s.plant);
+        lowest.push((s.name, s.lowest));
+        ablation_runs.extend(s.ablation);
+        plant_rows.extend(s.plant);
     }
     let out = spec.out;
-    write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&per.lowest))?;
-    per.ablation_figs = ablation::figures(&per.ablation_runs);
-    write(&out.join("ablation.csv"), &ablation::ablation_csv(&per.ablation_figs))?;
-    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&per.ablation_figs)))?;
-    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&per.plant_rows))?;
-    Ok(per)
+    write(&out.join("limits/lowest_limits.csv"), &limits::lowest_limits_csv(&lowest))?;
+    let ablation_figs = ablation::figures(&ablation_runs);
+    write(&out.join("ablation.csv"), &ablation::ablation_csv(&ablation_figs))?;
+    write(&out.join("ablation.md"), &format!("# The method as printed against each repair (`cargo run --release --bin claims`)\n\nImitation preset, every scaption recording at 1 kg, PSM and DMP in MuJoCo (docs/results.md).\n\n{}", ablation::ablation_md(&ablation_figs)))?;
+    write(&out.join("plant/claims.csv"), &plant_trials::trials_csv(&plant_rows))?;
+    Ok(PerRecording { lowest, ablation_runs, ablation_figs, plant_rows })
 }
 
 /// [`PLANT`], the plant the claims are judged under too.
