@@ -78,9 +78,9 @@ impl Rig {
     }
 }
 
-/// Our model of `arm` with `payload` (the controller's); a bad payload is an error naming it as
-/// `what`.
-fn controller_model(arm: Arm, payload: Payload, what: &'static str) -> Result<Model, ModelError> {
+/// Our model of `arm` with `payload`, the one every rig's controller has (what a fit made outside
+/// a rig must use to be the rig's fit); a bad payload is an error naming it as `what`.
+pub fn controller_model(arm: Arm, payload: Payload, what: &'static str) -> Result<Model, ModelError> {
     Model::yumi(arm)?.with_payload(payload).map_err(bad_payload(what))
 }
 

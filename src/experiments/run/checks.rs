@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::case::{fit_psm_reported, Case, FitOutcome, RunSummary, Target};
 use super::run_key::Controller;
+use crate::closed_loop::rig::controller_model;
 use crate::closed_loop::GOAL_TOL_RAD;
 use crate::demo::recording::{read, ReadOptions};
 use crate::demo::synthetic::{HumanArm, Motion};
@@ -13,7 +14,7 @@ use crate::demo::{corpus, input, Demonstration};
 use crate::experiments::error::ExperimentError;
 use crate::mujoco::checks::CheckResult;
 use crate::phase_space::policy::rollout::{rms_by_time, rollout};
-use crate::robot::{Model, Payload};
+use crate::robot::Payload;
 
 /// Largest constraint residual accepted of a fit's result (its verification at the samples).
 pub const FIT_RESIDUAL_TOL: f64 = 1e-7;
@@ -32,7 +33,7 @@ struct FitFigures {
 /// the controller's model), so the corpus shares it ([`super::fit_memo`]).
 fn fit_one(d: &Demonstration, preset: &str) -> Result<FitFigures, ExperimentError> {
     let case = Case::new(preset, d.clone(), 0.0, None)?;
-    let model = Model::yumi(d.arm)?.with_payload(Payload::new(0.0))?;
+    let model = controller_model(d.arm, Payload::new(0.0), "payload")?;
     let target = Target::of(&case, &model);
     let (policy, rep) = match fit_psm_reported(&case.config, &model, &target) {
         (Ok((policy, _)), Some(rep)) => (policy, rep),
