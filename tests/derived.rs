@@ -312,3 +312,40 @@ fn an_entry_is_not_asked_to_be_smoother_than_its_portrait() {
     assert!(tracking > 2.0 * bounds::TRACKING_RMS_RAD, "the control: by-time tracking {tracking:.3} rad");
     assert!(timing > bounds::TIME_TO_GOAL.1, "the control: time to goal {timing:.3}x");
 }
+
+/// Marker noise raises a real recording's own sharpest torque change as recorded (its second
+/// differences: the reference of the entry's torque-change bound), and the low-passed measure
+/// (`PsmConfig::entry_change_hz`, the default) keeps at most a quarter of that rise: on the two
+/// recordings whose starts broke the start-step bound at 2 mm with the measure as recorded.
+#[test]
+fn marker_noise_does_not_loosen_the_entrys_bound() {
+    use psm::correspondence::{correspond, Options};
+    use psm::demo::filter::LowPass;
+    use psm::phase_space::config::PsmConfig;
+    use psm::phase_space::fit::entry::demo_torque_change;
+    let cutoff_hz = PsmConfig::scaption().entry_change_hz.expect("low-passed by default");
+    let low_pass = LowPass { order: 4, cutoff_hz };
+    for file in ["m10_s02_e02_positions.txt.gz", "m10_s04_e04_positions.txt.gz"] {
+        let joints = |kind: Option<Derivation>| {
+            let d = derived_recording(&vicon(file), &ReadOptions::default(), kind).unwrap();
+            let model = psm::Model::yumi(d.arm).unwrap();
+            let c = correspond(&model, &d, &Options::default());
+            (model, c.t, c.q)
+        };
+        let (model, t, clean) = joints(None);
+        let (_, tn, noisy) = joints(Some(Derivation::Noise { sigma_m: 0.002, seed: NOISE_SEED }));
+        let mut data = psm::Data::new(&model);
+        let change = |t: &[f64], q: &[[f64; 7]], f: Option<&LowPass>, data: &mut psm::Data| {
+            demo_torque_change(&model, data, t, q, f)
+        };
+        let (raw_clean, raw_noisy) = (change(&t, &clean, None, &mut data), change(&tn, &noisy, None, &mut data));
+        let (lp_clean, lp_noisy) =
+            (change(&t, &clean, Some(&low_pass), &mut data), change(&tn, &noisy, Some(&low_pass), &mut data));
+        assert!(raw_noisy > 1.5 * raw_clean, "{file}: the control, as recorded {raw_clean} -> {raw_noisy} N m");
+        // The low-pass keeps at most a quarter of what the noise adds to the measure as recorded.
+        assert!(
+            (lp_noisy - lp_clean).abs() <= 0.25 * (raw_noisy - raw_clean),
+            "{file}: low-passed {lp_clean} -> {lp_noisy} N m with 2 mm of marker noise, as recorded {raw_clean} -> {raw_noisy}"
+        );
+    }
+}

@@ -8,6 +8,7 @@ use psm::closed_loop::metrics::{metrics, STEP_SPAN_S};
 use psm::closed_loop::{run, PsmPolicy, Record, Rig, RunOptions};
 use psm::correspondence::{correspond, Options};
 use psm::demo::corpus::vicon;
+use psm::demo::filter::LowPass;
 use psm::demo::recording::{read, ReadOptions};
 use psm::experiments::Controller;
 use psm::phase_space::config::PsmConfig;
@@ -236,7 +237,8 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
         })
     };
     let q: Vec<[f64; 7]> = t.iter().map(|&s| at(s, 0)).collect();
-    let measured = demo_torque_change(&model, &mut data, &t, &q);
+    let four_hz = LowPass { order: 4, cutoff_hz: 4.0 };
+    let measured = demo_torque_change(&model, &mut data, &t, &q, None);
     let mut exact: Vec<Vec<f64>> =
         vec![rnea(&model, &mut data, &q0, &[0.0; 7], &[0.0; 7], Terms::FULL).unwrap().to_vec()];
     for &s in &t[1..t.len() - 1] {
@@ -254,7 +256,60 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
         "central differences {measured} N m, exact derivatives {expected} N m"
     );
     // At rest throughout: no change at all.
-    assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()]) < 1e-9);
+    assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()], None) < 1e-9);
+    assert!(demo_torque_change(&model, &mut data, &t, &vec![q0; t.len()], Some(&four_hz)) < 1e-9);
+    // The low-passed measure (`PsmConfig::entry_change_hz`) against the same exact derivatives,
+    // on a motion from rest whose content is below the cutoff ((1 - cos)^2: no step), and on one
+    // cut in motion (sin from a phase of 1 rad: the robot at rest steps to its first frames).
+    let smooth = |s: f64, order: usize| -> [f64; 7] {
+        let (c, sn) = ((w * s).cos(), (w * s).sin());
+        std::array::from_fn(|j| match order {
+            0 => q0[j] + a[j] * (1.0 - c).powi(2),
+            1 => a[j] * 2.0 * (1.0 - c) * w * sn,
+            _ => a[j] * 2.0 * w * w * (sn * sn + (1.0 - c) * c),
+        })
+    };
+    let cut = |s: f64, order: usize| -> [f64; 7] {
+        let p = w * s + 1.0;
+        std::array::from_fn(|j| match order {
+            0 => q0[j] + a[j] * p.sin(),
+            1 => a[j] * w * p.cos(),
+            _ => -a[j] * w * w * p.sin(),
+        })
+    };
+    for (name, motion) in [("from rest", &smooth as &dyn Fn(f64, usize) -> [f64; 7]), ("cut in motion", &cut)] {
+        let q: Vec<[f64; 7]> = t.iter().map(|&s| motion(s, 0)).collect();
+        let mut exact: Vec<Vec<f64>> =
+            vec![rnea(&model, &mut data, &q[0], &[0.0; 7], &[0.0; 7], Terms::FULL).unwrap().to_vec()];
+        for &s in &t[1..t.len() - 1] {
+            exact.push(
+                rnea(&model, &mut data, &motion(s, 0), &motion(s, 1), &motion(s, 2), Terms::FULL).unwrap().to_vec(),
+            );
+        }
+        let expected = exact
+            .iter()
+            .zip(exact.iter().skip(span))
+            .flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (v - u).abs()))
+            .fold(0.0, f64::max);
+        let low_passed = demo_torque_change(&model, &mut data, &t, &q, Some(&four_hz));
+        assert!(
+            (low_passed - expected).abs() <= 0.02 * expected,
+            "{name}: low-passed {low_passed} N m, exact derivatives {expected} N m"
+        );
+        // The control: the same low-pass with the ends reflected (`LowPass::filtfilt`) bends a
+        // cut recording's start towards no acceleration, and its step from rest with it.
+        if name == "cut in motion" {
+            let mut reflected = q.clone();
+            for j in 0..7 {
+                let column: Vec<f64> = q.iter().map(|r| r[j]).collect();
+                for (r, v) in reflected.iter_mut().zip(four_hz.filtfilt(&column, 1.0 / h).unwrap()) {
+                    r[j] = v;
+                }
+            }
+            let bent = demo_torque_change(&model, &mut data, &t, &reflected, None);
+            assert!(bent < 0.8 * expected, "the control: reflected ends {bent} N m against {expected} N m");
+        }
+    }
 }
 
 /// The entry's ramps against finite differences: sigma from 0 to 1 with sigma' = 0 at both

@@ -23,6 +23,7 @@ use super::qp::Family;
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::sub_fit::{fit_sub_movement, Fitted, Timer};
+use crate::demo::filter::LowPass;
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::controller::{Psm, SubMovement, POLICY_VERSION};
 use crate::phase_space::policy::phase::split;
@@ -44,7 +45,8 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     let ranges = split(q, cfg.reversal_fraction, &scale);
     let (mut demos, sub_cfgs) = sub_demos(t, q, cfg, &ranges, &scale)?;
     // The demonstration's own sharpest torque change: what bounds the entry and the departures.
-    let demo_change = entry::demo_torque_change(model, &mut data, t, q);
+    let low_pass = cfg.entry_change_hz.map(|cutoff_hz| LowPass { order: 4, cutoff_hz });
+    let demo_change = entry::demo_torque_change(model, &mut data, t, q, low_pass.as_ref());
     // A departure from a turning point steps the torque no more than the entry may change it.
     // (The first sub-movement has the entry instead: bounding its departure as well made the
     // PSTF creep off a start at rest, docs/psm.md, section 8.)

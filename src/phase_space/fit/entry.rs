@@ -10,7 +10,8 @@
 //! the efforts on a fast start slows its entry instead of failing. T_e grows too while the entry
 //! changes a joint's torque over [`RATE_SPAN_S`] by more than [`PsmConfig::entry_torque_change`]
 //! times the sharpest change of the demonstration itself, started from rest
-//! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing): the robot leaves
+//! ([`demo_torque_change`]: its inverse dynamics along the demonstrated timing, on its joint angles
+//! low-passed at [`PsmConfig::entry_change_hz`], its step from rest as recorded): the robot leaves
 //! rest no more abruptly than the human moved, or than the learned portrait itself changes torque
 //! along its own timing beyond the shortest entry's reach ([`PsmConfig::entry_portrait_change`]:
 //! the portrait run from its start speed, its changes later than `entry_min_s` into it, up to
@@ -21,6 +22,7 @@
 //! shortest entry that meets them, as the entry lags the portrait by about T_e / 2.
 use serde::{Deserialize, Serialize};
 
+use crate::demo::filter::LowPass;
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
 use crate::phase_space::policy::controller::Psm;
 use crate::phase_space::policy::rollout::rk4_step;
@@ -139,12 +141,46 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
 /// The largest change of one joint's torque over [`RATE_SPAN_S`] along the demonstration (t [s],
 /// Q [rad]) at its own timing, from rest at its first pose [N m]: our RNEA with the payload on
 /// central differences, the held torque at the first pose before them (0 for a demonstration
-/// too short to differentiate).
-pub fn demo_torque_change(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 7]]) -> f64 {
+/// too short to differentiate). With `low_pass` (`PsmConfig::entry_change_hz`) and uniform time
+/// stamps (within 1%), every change but the first span's, the step from rest, is taken on the
+/// joint angles low-passed (zero phase): inside the recording the second differences of marker
+/// noise are not the human's, and the filter, which reflects the recording about its first
+/// frame, would smooth away the step a recording cut in motion asks of a robot at rest.
+pub fn demo_torque_change(
+    model: &Model,
+    data: &mut Data,
+    t: &[f64],
+    q: &[[f64; 7]],
+    low_pass: Option<&LowPass>,
+) -> f64 {
     let n = t.len();
     if n < 3 {
         return 0.0;
     }
+    let frame = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let span = ((RATE_SPAN_S / frame).round() as usize).max(1);
+    let uniform = t.windows(2).all(|w| ((w[1] - w[0]) - frame).abs() <= 0.01 * frame);
+    let smooth = low_pass.filter(|_| uniform).and_then(|f| {
+        let mut smooth = q.to_vec();
+        for j in 0..7 {
+            let column: Vec<f64> = q.iter().map(|r| r[j]).collect();
+            for (r, v) in smooth.iter_mut().zip(f.filtfilt(&column, 1.0 / frame).ok()?) {
+                r[j] = v;
+            }
+        }
+        Some(smooth)
+    });
+    let Some(smooth) = smooth else { return largest_change(&demo_torques(model, data, t, q), span) };
+    // The step from rest, as recorded: the first span of frames after the held torque.
+    let head = (span + 2).min(n);
+    let from_rest = largest_change(&demo_torques(model, data, &t[..head], &q[..head])[..], span);
+    from_rest.max(largest_change(&demo_torques(model, data, t, &smooth), span))
+}
+
+/// The demonstration's torques: the held torque at rest at its first pose, then our RNEA with
+/// the payload at every inner frame on central differences [N m].
+fn demo_torques(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 7]]) -> Vec<[f64; 7]> {
+    let n = t.len();
     // Frame 0 is the robot at rest at the first pose (its held torque): a demonstration that
     // starts in motion starts with the step from rest to its first frame's torque, which the
     // robot, at rest, has to make too.
@@ -164,8 +200,11 @@ pub fn demo_torque_change(model: &Model, data: &mut Data, t: &[f64], q: &[[f64; 
             tau.push(v.try_into().expect("7 joints"));
         }
     }
-    let frame = (t[n - 1] - t[0]) / (n - 1) as f64;
-    let span = ((RATE_SPAN_S / frame).round() as usize).max(1);
+    tau
+}
+
+/// The largest |tau_j(k + span) - tau_j(k)| over the torques `tau` [N m].
+fn largest_change(tau: &[[f64; 7]], span: usize) -> f64 {
     tau.iter()
         .zip(tau.iter().skip(span))
         .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()))
