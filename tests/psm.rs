@@ -605,9 +605,14 @@ fn config_is_validated_and_round_trips() {
     assert!(bad.validate().unwrap_err().to_string().contains("constraints.speed_floor"));
     let bad = PsmConfig { smoothing_hz: Some(0.0), ..PsmConfig::scaption() };
     assert!(bad.validate().unwrap_err().to_string().contains("smoothing_hz"));
+    for hz in [0.0, -1.0, f64::NAN] {
+        let bad = PsmConfig { entry_change_hz: Some(hz), ..PsmConfig::scaption() };
+        assert!(bad.validate().unwrap_err().to_string().contains("entry_change_hz"), "{hz}");
+    }
     // A config file from before these fields reads with their defaults.
     let mut old: serde_json::Value = serde_json::to_value(PsmConfig::scaption()).unwrap();
     old.as_object_mut().unwrap().remove("smoothing_hz");
+    old.as_object_mut().unwrap().remove("entry_change_hz");
     for f in ["accel_continuity", "departure", "speed_floor"] {
         old["constraints"].as_object_mut().unwrap().remove(f);
     }
