@@ -55,7 +55,8 @@ pub struct Entry {
     /// held torque at rest [N m].
     #[serde(default)]
     pub torque_change_nm: f64,
-    /// The demonstration's largest such change along its own timing [N m] (the bound, times
+    /// The demonstration's largest such change along its own timing [N m] ([`demo_torque_change`],
+    /// low-passed at `PsmConfig::entry_change_hz`; the bound, times
     /// `PsmConfig::entry_torque_change`).
     #[serde(default)]
     pub demo_torque_change_nm: f64,
