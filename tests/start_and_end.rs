@@ -296,16 +296,10 @@ fn the_demonstrations_torque_change_against_exact_derivatives() {
             (low_passed - expected).abs() <= 0.02 * expected,
             "{name}: low-passed {low_passed} N m, exact derivatives {expected} N m"
         );
-        // The control: the same low-pass with the ends reflected (`LowPass::filtfilt`) bends a
+        // The control: the same low-pass with the ends reflected (`LowPass::filtfilt_rows`) bends a
         // cut recording's start towards no acceleration, and its step from rest with it.
         if name == "cut in motion" {
-            let mut reflected = q.clone();
-            for j in 0..7 {
-                let column: Vec<f64> = q.iter().map(|r| r[j]).collect();
-                for (r, v) in reflected.iter_mut().zip(four_hz.filtfilt(&column, 1.0 / h).unwrap()) {
-                    r[j] = v;
-                }
-            }
+            let reflected = four_hz.filtfilt_rows(&q, 1.0 / h).unwrap();
             let bent = demo_torque_change(&model, &mut data, &t, &reflected, None);
             assert!(bent < 0.8 * expected, "the control: reflected ends {bent} N m against {expected} N m");
         }

@@ -87,6 +87,32 @@ impl LowPass {
     }
 }
 
+impl LowPass {
+    /// Every column of `rows` (frames of N coordinates), sampled at `rate_hz`, filtered by
+    /// [`LowPass::filtfilt`].
+    pub fn filtfilt_rows<const N: usize>(&self, rows: &[[f64; N]], rate_hz: f64) -> Result<Vec<[f64; N]>, InputError> {
+        let mut out = rows.to_vec();
+        for c in 0..N {
+            let column: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+            for (r, v) in out.iter_mut().zip(self.filtfilt(&column, rate_hz)?) {
+                r[c] = v;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The sampling rate [Hz] of time stamps `t` [s] if they are uniform (every step within 1% of
+/// the mean step); `None` for fewer than 2 stamps.
+pub fn uniform_rate(t: &[f64]) -> Option<f64> {
+    let n = t.len();
+    if n < 2 {
+        return None;
+    }
+    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+    t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= 0.01 * dt).then_some(1.0 / dt)
+}
+
 /// One pass through the cascade, transposed direct form II. Each section starts in the steady
 /// state of the ramp through the first two samples (value c, slope s per sample): a section of
 /// unit DC gain turns that ramp into c + s (k - tau), tau its DC group delay, so constants and

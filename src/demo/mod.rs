@@ -292,8 +292,7 @@ impl Demonstration {
 
     /// The sampling rate [Hz] if the time stamps are uniform (within 1% of the mean step).
     pub fn uniform_rate(&self) -> Option<f64> {
-        let dt = self.duration() / (self.len() - 1) as f64;
-        self.t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= 0.01 * dt).then_some(1.0 / dt)
+        crate::demo::filter::uniform_rate(&self.t)
     }
 
     /// The same motion with every marker coordinate low-passed by `filter` (zero phase).
@@ -301,17 +300,11 @@ impl Demonstration {
     pub fn low_passed(&self, filter: &crate::demo::filter::LowPass) -> Result<Demonstration, DemoError> {
         let rate = self.uniform_rate().ok_or_else(|| DemoError::Invalid { path: self.source.clone(), message: "time stamps are not uniform (within 1%), so the low-pass cannot run; resample the recording or pass --no-filter".into() })?;
         let run = |v: &Vec<Vector3<f64>>| -> Result<Vec<Vector3<f64>>, DemoError> {
-            let mut out = v.clone();
-            for c in 0..3 {
-                let x: Vec<f64> = v.iter().map(|p| p[c]).collect();
-                let y = filter
-                    .filtfilt(&x, rate)
-                    .map_err(|e| DemoError::Invalid { path: self.source.clone(), message: e.to_string() })?;
-                for (o, yv) in out.iter_mut().zip(y) {
-                    o[c] = yv;
-                }
-            }
-            Ok(out)
+            let rows: Vec<[f64; 3]> = v.iter().map(|p| [p.x, p.y, p.z]).collect();
+            let out = filter
+                .filtfilt_rows(&rows, rate)
+                .map_err(|e| DemoError::Invalid { path: self.source.clone(), message: e.to_string() })?;
+            Ok(out.into_iter().map(Vector3::from).collect())
         };
         let hand = match &self.hand {
             Some(h) => Some(h.map(run)?),

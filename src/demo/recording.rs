@@ -112,13 +112,11 @@ pub fn read_markers(path: &Path, opts: &ReadOptions) -> Result<Markers, DemoErro
 
 fn filtered(track: Vec<Vector3<f64>>, rate_hz: f64, opts: &ReadOptions) -> Result<Vec<Vector3<f64>>, DemoError> {
     let Some(f) = opts.filter else { return Ok(track) };
-    let mut cols = [vec![], vec![], vec![]];
-    for (c, col) in cols.iter_mut().enumerate() {
-        *col = f
-            .filtfilt(&track.iter().map(|p| p[c]).collect::<Vec<_>>(), rate_hz)
-            .map_err(|e| DemoError::Invalid { path: "filter".into(), message: e.to_string() })?;
-    }
-    Ok((0..track.len()).map(|l| Vector3::new(cols[0][l], cols[1][l], cols[2][l])).collect())
+    let rows: Vec<[f64; 3]> = track.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let out = f
+        .filtfilt_rows(&rows, rate_hz)
+        .map_err(|e| DemoError::Invalid { path: "filter".into(), message: e.to_string() })?;
+    Ok(out.into_iter().map(Vector3::from).collect())
 }
 
 /// The arm to take and its labels: the one asked for, else the only one the set names, else,

@@ -22,7 +22,7 @@
 //! shortest entry that meets them, as the entry lags the portrait by about T_e / 2.
 use serde::{Deserialize, Serialize};
 
-use crate::demo::filter::LowPass;
+use crate::demo::filter::{uniform_rate, LowPass};
 use crate::phase_space::config::{PsmConfig, MAX_ENTRY_S};
 use crate::phase_space::policy::controller::Psm;
 use crate::phase_space::policy::rollout::rk4_step;
@@ -160,21 +160,11 @@ pub fn demo_torque_change(
     }
     let frame = (t[n - 1] - t[0]) / (n - 1) as f64;
     let span = ((RATE_SPAN_S / frame).round() as usize).max(1);
-    let uniform = t.windows(2).all(|w| ((w[1] - w[0]) - frame).abs() <= 0.01 * frame);
-    let smooth = low_pass.filter(|_| uniform).and_then(|f| {
-        let mut smooth = q.to_vec();
-        for j in 0..7 {
-            let column: Vec<f64> = q.iter().map(|r| r[j]).collect();
-            for (r, v) in smooth.iter_mut().zip(f.filtfilt(&column, 1.0 / frame).ok()?) {
-                r[j] = v;
-            }
-        }
-        Some(smooth)
-    });
+    let smooth = low_pass.zip(uniform_rate(t)).and_then(|(f, rate)| f.filtfilt_rows(q, rate).ok());
     let Some(smooth) = smooth else { return largest_change(&demo_torques(model, data, t, q), span) };
     // The step from rest, as recorded: the first span of frames after the held torque.
     let head = (span + 2).min(n);
-    let from_rest = largest_change(&demo_torques(model, data, &t[..head], &q[..head])[..], span);
+    let from_rest = largest_change(&demo_torques(model, data, &t[..head], &q[..head]), span);
     from_rest.max(largest_change(&demo_torques(model, data, t, &smooth), span))
 }
 
