@@ -106,7 +106,7 @@ fn controller_pauses_for_the_demonstrated_dwell() {
 }
 
 #[test]
-fn policy_files_without_pauses_still_read() {
+fn policy_files_without_pauses_or_the_release_still_read() {
     let m = model();
     let d = HumanArm::default().demonstrate(Motion::Scaption, Arm::Right).unwrap();
     let c = correspond(&m, &d, &Options::default());
@@ -115,8 +115,11 @@ fn policy_files_without_pauses_still_read() {
     for s in json["sub_movements"].as_array_mut().unwrap() {
         s.as_object_mut().unwrap().remove("pause_s");
     }
+    assert!(psm.goal_release);
+    json.as_object_mut().unwrap().remove("goal_release");
     let back = psm::phase_space::policy::controller::Psm::from_json(&json.to_string(), "old.json").unwrap();
     assert!(back.sub_movements.iter().all(|s| s.pause_s == 0.0));
+    assert!(!back.goal_release, "a policy written before the release hands over as it was fitted to");
     let mut cfg = serde_json::to_value(PsmConfig::scaption()).unwrap();
     cfg.as_object_mut().unwrap().remove("pauses");
     assert!(PsmConfig::from_json(&cfg.to_string()).unwrap().pauses, "a config without `pauses` pauses (the default)");

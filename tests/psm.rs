@@ -613,6 +613,7 @@ fn config_is_validated_and_round_trips() {
     let mut old: serde_json::Value = serde_json::to_value(PsmConfig::scaption()).unwrap();
     old.as_object_mut().unwrap().remove("smoothing_hz");
     old.as_object_mut().unwrap().remove("entry_change_hz");
+    old.as_object_mut().unwrap().remove("goal_release");
     for f in ["accel_continuity", "departure", "speed_floor"] {
         old["constraints"].as_object_mut().unwrap().remove(f);
     }

@@ -155,6 +155,29 @@ fn the_minimum_jerk_arrival_changes_torque_no_faster_than_the_dmp() {
     assert!(linear > bounds::START_END_RATIO, "the control, the linear arrival: end step {linear:.2}x");
 }
 
+/// The release at the goal (docs/psm.md, section 8, "Goal") in MuJoCo on m10 s05 e03 resampled
+/// to 50 Hz at 1 kg, whose arrival reaches the goal region still braking: the goal's PD law takes
+/// over from the portrait's acceleration, and the end's largest 20 ms torque change stays within
+/// the corpus's bound (1.25x the DMP's sharpest change anywhere). The control, the same fit
+/// handing over with a step to the PD law's own command, is over it.
+#[test]
+fn the_goal_law_takes_over_without_a_torque_step() {
+    use psm::demo::derive::Derivation;
+    use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+    let end_ratio = |release| {
+        let mut spec = CorpusSpec::new(&[1.0]);
+        spec.config.goal_release = release;
+        spec.derive = vec![Derivation::Resample { rate_hz: 50.0 }];
+        spec.recorded = false;
+        let rows = run_corpus(&[vicon("m10_s05_e03_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
+        let metrics = |c| rows.iter().find(|r| r.run.controller == c).unwrap().run.metrics.clone().unwrap();
+        metrics(Controller::Psm).end_step_nm / metrics(Controller::Dmp).torque_change_nm
+    };
+    let (released, stepped) = (end_ratio(true), end_ratio(false));
+    assert!(released <= bounds::START_END_RATIO, "with the release: end step {released:.2}x the DMP's");
+    assert!(stepped > bounds::START_END_RATIO, "the control, a step to the PD law: end step {stepped:.2}x");
+}
+
 /// The corpus's checks on a real run, and on copies of it whose PSM breaks one bound each (the
 /// controls): every bound can fail, the gates fail `validate`, the open ones are reported.
 #[test]

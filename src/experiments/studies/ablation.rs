@@ -25,10 +25,10 @@ pub fn printed() -> PsmConfig {
 /// `config` as the paper prints the method: our repairs of the fit and of the controller off (the
 /// basis about the goal, the full torque model, the gravity gradient, the roughness and smoothing
 /// terms, the damping and energy-pull gains, the acceleration-continuity, departure and speed-band
-/// rows, the minimum-jerk arrival, the pauses), its weights, cut points and payload kept. Still on,
-/// from ours: the start from rest with its entry (`entry_*`), the arrival row
-/// (`constraints.arrival`), the motors' efforts as the fit's limits less their margin, and the
-/// hand-over to the goal's PD law.
+/// rows, the minimum-jerk arrival, the pauses, the release at the goal), its weights, cut points
+/// and payload kept. Still on, from ours: the start from rest with its entry (`entry_*`), the
+/// arrival row (`constraints.arrival`), the motors' efforts as the fit's limits less their margin,
+/// and the hand-over to the goal's PD law.
 pub fn as_printed(config: PsmConfig) -> PsmConfig {
     let mut printed = config;
     printed.basis = Basis::Uncentred;
@@ -44,6 +44,7 @@ pub fn as_printed(config: PsmConfig) -> PsmConfig {
     printed.constraints.speed_ceiling = None;
     printed.arrival_shape = ArrivalShape::Linear;
     printed.pauses = false;
+    printed.goal_release = false;
     printed
 }
 

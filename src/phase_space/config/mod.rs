@@ -177,6 +177,12 @@ pub struct PsmConfig {
     /// default eq. 3's linear form, docs/psm.md, "Departure shape").
     #[serde(default)]
     pub departure_shape: DepartureShape,
+    /// Whether the goal's PD law, taking over from the last sub-movement, starts from the
+    /// portrait's acceleration and lets the difference go over the approach's remaining time
+    /// (`Psm::goal_release`; default on, docs/psm.md, section 8, "Goal"); off: its command steps
+    /// to the PD law's own.
+    #[serde(default = "default_true")]
+    pub goal_release: bool,
     /// Controller gains.
     pub gains: Gains,
 }
@@ -231,6 +237,7 @@ impl PsmConfig {
             entry_portrait_change: true,
             arrival_shape: Default::default(),
             departure_shape: Default::default(),
+            goal_release: true,
             gains: Gains::default(),
         }
     }

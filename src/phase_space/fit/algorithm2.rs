@@ -93,6 +93,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         sub_movements: subs,
         entry_s: 0.0,
         entry_ramp: cfg.entry_ramp,
+        goal_release: cfg.goal_release,
     };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
     let entry = entry::entry(model, &mut data, &psm, cfg, demo_change);

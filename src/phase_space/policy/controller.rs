@@ -20,7 +20,8 @@
 //! speed). Below 0.05 rad/s the division uses 0.05. When q'_1 enters the goal region (the last `goal_region` fraction of the
 //! phase range before 0) the next sub-movement takes over with the same state; after the last, a
 //! PD law holds Q_m: the PSM reaches its goal in finite time instead of creeping towards it
-//! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there). Where the demonstration rested
+//! (E_1(goal) = epsilon > 0, eq. 22, keeps it moving up to there), its command starting from the
+//! portrait's ([`Psm::goal_release`]). Where the demonstration rested
 //! between two sub-movements (a pour's dwell at its tilt), the same PD law holds the next
 //! sub-movement's start for as long, and where it hesitated before it moved, the first start
 //! (`SubMovement::pause_s`; not in the paper, whose PSM has no time: docs/psm.md, section 8). The
@@ -87,6 +88,13 @@ pub struct Psm {
     /// The shape of `sigma` over the entry.
     #[serde(default = "EntryRamp::written_before")]
     pub entry_ramp: EntryRamp,
+    /// At the last sub-movement's goal the PD law takes over with the portrait's joint
+    /// acceleration and lets the difference go linearly over the approach's remaining time
+    /// `3 d / v` (d, v: the distance to the goal and the speed along q'_1 at the hand-over; the
+    /// minimum-jerk arrival's `x ~ -(T - t)^3` has `d / v = (T - t) / 3`), so its command does not
+    /// step (docs/psm.md, section 8, "Goal"). false (policies written before it): it steps.
+    #[serde(default)]
+    pub goal_release: bool,
 }
 
 /// Why a policy file cannot be used.
@@ -161,7 +169,7 @@ impl Psm {
 
     /// A controller running this policy from its first sub-movement.
     pub fn controller(&self) -> Controller<'_> {
-        Controller { psm: self, current: 0, obstacle: None, done: false, hold: None, started: None }
+        Controller { psm: self, current: 0, obstacle: None, done: false, hold: None, started: None, release: None }
     }
 }
 
@@ -176,6 +184,9 @@ pub struct Controller<'a> {
     hold: Option<(Vec7, f64)>,
     /// The time of the first command [s]: the entry's t = 0.
     started: Option<f64>,
+    /// [`Psm::goal_release`]: the goal's PD law took over at this time [s] from a portrait that
+    /// commanded this much more joint acceleration [rad/s^2], let go over this long [s].
+    release: Option<(f64, Vec7, f64)>,
 }
 
 /// Where the controller is.
@@ -248,7 +259,11 @@ impl Controller<'_> {
         loop {
             if self.done {
                 let goal = self.psm.goal();
-                return (goal - q) * g.goal_p - qd * g.goal_d;
+                let pd = (goal - q) * g.goal_p - qd * g.goal_d;
+                return match self.release {
+                    Some((at, offset, over)) if t < at + over => pd + offset * (1.0 - (t - at) / over),
+                    _ => pd,
+                };
             }
             // A demonstrated rest between sub-movements: the goal PD holds the next start, then
             // the next sub-movement leaves it from rest, as the demonstration did.
@@ -268,29 +283,42 @@ impl Controller<'_> {
                 Some(next) => qp[0] >= 0.0 || next.transform.phase_velocity(qd)[0] >= -PORTRAIT_FLOOR,
                 None => true,
             };
+            let qdp = s.transform.phase_velocity(qd);
             if qp[0] >= -g.goal_region * s.pstf.cuts[0].abs() && ready() {
+                // At the last goal the PD law starts from the portrait's command (`goal_release`).
+                let (d, v) = (-qp[0], qdp[0]);
+                if self.psm.goal_release && self.current + 1 == self.psm.sub_movements.len() && d > 0.0 && v > 0.0 {
+                    let portrait = self.portrait_command(s, &qp, &qdp, t_entry);
+                    let pd = (self.psm.goal() - q) * g.goal_p - qd * g.goal_d;
+                    self.release = Some((t, portrait - pd, 3.0 * d / v));
+                }
                 self.hand_over(t);
                 continue;
             }
-            let qdp = s.transform.phase_velocity(qd);
-            let (x, xd) = (qp[0], qdp[0]);
-            // A state at the path's start up to rounding is at its start: the splines continue
-            // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
-            // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
-            let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() {
-                s.pstf.cuts[0]
-            } else {
-                x
-            };
-            let x1 = self.leading_accel(s, x, xd, t_entry);
-            let mut a = Vec7::zeros();
-            a[0] = x1;
-            for i in 0..6 {
-                let [f, df, ddf] = s.splines.eval(i, x);
-                a[i + 1] = ddf * xd * xd + df * x1 + g.p * (f - qp[i + 1]) + g.d * (df * xd - qdp[i + 1]);
-            }
-            return s.transform.v * a;
+            return self.portrait_command(s, &qp, &qdp, t_entry);
         }
+    }
+
+    /// The portrait's joint accelerations [rad/s^2] at the phase state q', qd' (eqs. 3, 7, 9).
+    fn portrait_command(&self, s: &SubMovement, qp: &Vec7, qdp: &Vec7, t_entry: f64) -> Vec7 {
+        let g = self.psm.gains;
+        let (x, xd) = (qp[0], qdp[0]);
+        // A state at the path's start up to rounding is at its start: the splines continue
+        // as straight lines behind P'_1 (f'' = 0), and `start_state` put through V^T lands a
+        // few ulps either side, which would drop f''(P'_1) qd'^2 from the first command.
+        let x = if x < s.pstf.cuts[0] && x > s.pstf.cuts[0] - START_ROUNDING * s.pstf.cuts[0].abs() {
+            s.pstf.cuts[0]
+        } else {
+            x
+        };
+        let x1 = self.leading_accel(s, x, xd, t_entry);
+        let mut a = Vec7::zeros();
+        a[0] = x1;
+        for i in 0..6 {
+            let [f, df, ddf] = s.splines.eval(i, x);
+            a[i + 1] = ddf * xd * xd + df * x1 + g.p * (f - qp[i + 1]) + g.d * (df * xd - qdp[i + 1]);
+        }
+        s.transform.v * a
     }
 
     /// The sub-movement's leading phase acceleration qdd'_1 [rad/s^2] at x = q'_1, xd = qd'_1:
