@@ -243,6 +243,7 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
     assert_eq!(
         report.status(),
         FitStatus::AddedRowsDropped {
+            arrival_step: true,
             departure: true,
             arrival: false,
             speed_floor: false,

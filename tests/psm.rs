@@ -609,11 +609,16 @@ fn config_is_validated_and_round_trips() {
         let bad = PsmConfig { entry_change_hz: Some(hz), ..PsmConfig::scaption() };
         assert!(bad.validate().unwrap_err().to_string().contains("entry_change_hz"), "{hz}");
     }
+    for f in [0.0, -1.0, f64::NAN] {
+        let bad = PsmConfig { arrival_torque_change: Some(f), ..PsmConfig::scaption() };
+        assert!(bad.validate().unwrap_err().to_string().contains("arrival_torque_change"), "{f}");
+    }
     // A config file from before these fields reads with their defaults.
     let mut old: serde_json::Value = serde_json::to_value(PsmConfig::scaption()).unwrap();
     old.as_object_mut().unwrap().remove("smoothing_hz");
     old.as_object_mut().unwrap().remove("entry_change_hz");
     old.as_object_mut().unwrap().remove("goal_release");
+    old.as_object_mut().unwrap().remove("arrival_torque_change");
     for f in ["accel_continuity", "departure", "speed_floor"] {
         old["constraints"].as_object_mut().unwrap().remove(f);
     }

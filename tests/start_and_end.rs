@@ -135,20 +135,26 @@ fn the_arrival_leaves_no_acceleration_at_the_goal() {
     }
 }
 
+/// The PSM's end step over the DMP's sharpest torque change anywhere on `file`'s single run
+/// under `spec` (the corpus's end measure; `spec` names one payload and one kind).
+fn end_step_ratio(file: &str, spec: &psm::experiments::corpus_run::CorpusSpec) -> f64 {
+    let rows = psm::experiments::corpus_run::run_corpus(&[vicon(file)], spec, &RunOptions::default()).unwrap();
+    let metrics = |c| rows.iter().find(|r| r.run.controller == c).unwrap().run.metrics.clone().unwrap();
+    metrics(Controller::Psm).end_step_nm / metrics(Controller::Dmp).torque_change_nm
+}
+
 /// The minimum-jerk arrival (docs/psm.md, "Arrival shape") in MuJoCo on m10 s03 e03, a tuning
 /// recording whose linear arrival brakes hardest where its last segment starts: the end's
 /// largest 20 ms torque change within the corpus's bound (1.25x the DMP's sharpest change
 /// anywhere) with it, and the control, eq. 3's linear shape with the same arrival row, over.
 #[test]
 fn the_minimum_jerk_arrival_changes_torque_no_faster_than_the_dmp() {
-    use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+    use psm::experiments::corpus_run::{bounds, CorpusSpec};
     use psm::phase_space::config::ArrivalShape;
     let end_ratio = |shape| {
         let mut spec = CorpusSpec::new(&[0.0]);
         spec.config.arrival_shape = shape;
-        let rows = run_corpus(&[vicon("m10_s03_e03_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
-        let metrics = |c| rows.iter().find(|r| r.run.controller == c).unwrap().run.metrics.clone().unwrap();
-        metrics(Controller::Psm).end_step_nm / metrics(Controller::Dmp).torque_change_nm
+        end_step_ratio("m10_s03_e03_positions.txt.gz", &spec)
     };
     let (shaped, linear) = (end_ratio(ArrivalShape::MinimumJerk), end_ratio(ArrivalShape::Linear));
     assert!(shaped <= bounds::START_END_RATIO, "minimum-jerk arrival: end step {shaped:.2}x the DMP's");
@@ -163,19 +169,97 @@ fn the_minimum_jerk_arrival_changes_torque_no_faster_than_the_dmp() {
 #[test]
 fn the_goal_law_takes_over_without_a_torque_step() {
     use psm::demo::derive::Derivation;
-    use psm::experiments::corpus_run::{bounds, run_corpus, CorpusSpec};
+    use psm::experiments::corpus_run::{bounds, CorpusSpec};
     let end_ratio = |release| {
         let mut spec = CorpusSpec::new(&[1.0]);
         spec.config.goal_release = release;
         spec.derive = vec![Derivation::Resample { rate_hz: 50.0 }];
         spec.recorded = false;
-        let rows = run_corpus(&[vicon("m10_s05_e03_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
-        let metrics = |c| rows.iter().find(|r| r.run.controller == c).unwrap().run.metrics.clone().unwrap();
-        metrics(Controller::Psm).end_step_nm / metrics(Controller::Dmp).torque_change_nm
+        end_step_ratio("m10_s05_e03_positions.txt.gz", &spec)
     };
     let (released, stepped) = (end_ratio(true), end_ratio(false));
     assert!(released <= bounds::START_END_RATIO, "with the release: end step {released:.2}x the DMP's");
     assert!(stepped > bounds::START_END_RATIO, "the control, a step to the PD law: end step {stepped:.2}x");
+}
+
+/// The arrival's stop (`fit::arrival`) on m10 s06 e04's fitted last sub-movement against its
+/// oracles: the torque `g + s h` on the grid equals the fit's model torque (full RNEA) on the
+/// fitted PSTF, whose minimum-jerk last segment is that stop with s = E_1(P_L) - E_1(0); the
+/// grid's times equal the integral of dx / qd'_1 along the PSTF; the largest 20 ms change equals
+/// the same measure on a dense sampling in time of the model torque; and the cap is where that
+/// change meets the step.
+#[test]
+fn the_arrivals_stop_against_the_model_torque_and_its_own_timing() {
+    use psm::phase_space::fit::arrival::{energy_cap_along, Stop};
+    use psm::phase_space::fit::torque_rows::model_torque;
+    let d = read(&vicon("m10_s06_e04_positions.txt.gz"), &ReadOptions::default()).unwrap();
+    let model = Model::yumi(d.arm).unwrap();
+    let mut data = Data::new(&model);
+    let c = correspond(&model, &d, &Options::default());
+    let (policy, _) = fit(&model, &c.t, &c.q, &PsmConfig::scaption()).unwrap();
+    let last = policy.sub_movements.last().unwrap();
+    let (tr, pstf, sp) = (&last.transform, &last.pstf, &last.splines);
+    let p_l = pstf.cuts[pstf.cuts.len() - 2];
+    let s = pstf.energy(p_l) - pstf.energy(0.0);
+    let stop = Stop::along(&model, &mut data, tr, sp, p_l, true).unwrap();
+    for (k, &x) in stop.x.iter().enumerate() {
+        let want = model_torque(&model, &mut data, tr, pstf, sp, x, true);
+        let err = (stop.torque(k, s) - want).amax();
+        assert!(err < 1e-3, "torque at x = {x}: off by {err} N m");
+    }
+    // Time from P_L: x = P_L r^3, dx = 3 P_L r^2 dr, integrated by the midpoint rule where
+    // s r^4 dwarfs eq. 22's epsilon.
+    let time_to = |r_end: f64| {
+        let n = 20_000;
+        (0..n)
+            .map(|i| {
+                let r = 1.0 - (1.0 - r_end) * (i as f64 + 0.5) / n as f64;
+                3.0 * p_l.abs() * r * r / pstf.velocity(p_l * r.powi(3)) * (1.0 - r_end) / n as f64
+            })
+            .sum::<f64>()
+    };
+    for (k, &x) in stop.x.iter().enumerate().filter(|(_, &x)| x / p_l >= 0.25f64.powi(3)) {
+        let want = time_to((x / p_l).cbrt());
+        assert!(
+            (stop.time(k, s) - want).abs() < 1e-3 * want.max(1e-3),
+            "time to {x}: {} s vs {want} s",
+            stop.time(k, s)
+        );
+    }
+    // The largest 20 ms change on a dense sampling in time (1 ms) of the model torque.
+    let t_end = stop.time(stop.x.len() - 1, s);
+    let dense: Vec<Vec7> = (0..=(t_end / 1e-3) as usize + 20)
+        .map(|i| {
+            let r = (1.0 - i as f64 * 1e-3 / t_end).max(0.0);
+            model_torque(&model, &mut data, tr, pstf, sp, p_l * r.powi(3), true)
+        })
+        .collect();
+    let brute = dense.windows(21).map(|w| (w[20] - w[0]).amax()).fold(0.0, f64::max);
+    let grid = stop.largest_change(s);
+    assert!((grid - brute).abs() < 0.02 * brute, "largest 20 ms change: grid {grid} N m, dense {brute} N m");
+    let cap = energy_cap_along(&stop, 0.8 * grid).unwrap();
+    assert!(cap < s && (stop.largest_change(cap) - 0.8 * grid).abs() < 1e-6, "cap {cap} of {s}");
+    assert!(stop.largest_change(1.01 * cap) > 0.8 * grid);
+}
+
+/// The arrival's bound (docs/psm.md, section 3, "Arrival: no faster than the demonstration") in
+/// MuJoCo on m10 s06 e04, an evaluation recording whose demonstrator reaches the last cut point
+/// fast and overshoots the goal: with it the end's largest 20 ms torque change is within the
+/// corpus's bound (1.25x the DMP's sharpest change anywhere); the control, the same fit without
+/// the bound, brakes harder into the goal and is over it.
+#[test]
+fn the_arrival_changes_torque_no_faster_than_the_demonstration() {
+    use psm::experiments::corpus_run::{bounds, CorpusSpec};
+    let end_ratio = |factor| {
+        let mut spec = CorpusSpec::new(&[0.0]);
+        spec.config.arrival_torque_change = factor;
+        end_step_ratio("m10_s06_e04_positions.txt.gz", &spec)
+    };
+    let default = PsmConfig::scaption().arrival_torque_change;
+    assert!(default.is_some(), "the bound is on by default");
+    let (bounded, unbounded) = (end_ratio(default), end_ratio(None));
+    assert!(bounded <= bounds::START_END_RATIO, "with the bound: end step {bounded:.2}x the DMP's");
+    assert!(unbounded > bounds::START_END_RATIO, "the control, no bound: end step {unbounded:.2}x");
 }
 
 /// The corpus's checks on a real run, and on copies of it whose PSM breaks one bound each (the

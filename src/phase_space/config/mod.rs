@@ -160,6 +160,13 @@ pub struct PsmConfig {
     /// the tuning part (docs/psm.md, "Entry: no faster than the demonstration").
     #[serde(default = "default_entry_change_hz")]
     pub entry_change_hz: Option<f64>,
+    /// The minimum-jerk arrival's stop changes a joint's torque within 20 ms by at most this
+    /// factor times the demonstration's own sharpest change (the entry's reference): the last
+    /// sub-movement's energy at its last cut point is bounded accordingly (`fit::arrival`;
+    /// `None`: not bounded). Default 1, measured on the tuning part (docs/psm.md, section 3,
+    /// "Arrival: no faster than the demonstration").
+    #[serde(default = "default_arrival_torque_change")]
+    pub arrival_torque_change: Option<f64>,
     /// Whether the entry's torque-change bound allows what the learned portrait itself changes
     /// beyond the shortest entry, on its own timing (`fit::entry`; default on, docs/psm.md,
     /// "Entry: not smoother than the portrait").
@@ -206,6 +213,10 @@ fn default_entry_change_hz() -> Option<f64> {
     Some(5.0)
 }
 
+fn default_arrival_torque_change() -> Option<f64> {
+    Some(1.0)
+}
+
 impl PsmConfig {
     /// Experiment 1 of the paper: imitate (only w^p_1 and w^s_4 non-zero), 12 cut points.
     pub fn scaption() -> Self {
@@ -233,6 +244,7 @@ impl PsmConfig {
             entry_min_s: default_entry_min_s(),
             entry_torque_change: Some(1.4),
             entry_change_hz: default_entry_change_hz(),
+            arrival_torque_change: default_arrival_torque_change(),
             entry_ramp: Default::default(),
             entry_portrait_change: true,
             arrival_shape: Default::default(),

@@ -62,6 +62,9 @@ impl PsmConfig {
         if let Some(f) = self.entry_torque_change.filter(|f| !(f.is_finite() && *f > 0.0)) {
             return bad("entry_torque_change", f, "must be above 0 (or none)");
         }
+        if let Some(f) = self.arrival_torque_change.filter(|f| !(f.is_finite() && *f > 0.0)) {
+            return bad("arrival_torque_change", f, "must be above 0 (or none)");
+        }
         if let Some(hz) = self.entry_change_hz.filter(|hz| !(hz.is_finite() && *hz > 0.0)) {
             return bad("entry_change_hz", hz, "must be above 0 (or null: the joint angles as they come)");
         }

@@ -24,7 +24,7 @@ pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTe
 use super::sub_demo::SubDemo;
 use super::sub_fit::{fit_sub_movement, Fitted, Timer};
 use crate::demo::filter::LowPass;
-use crate::phase_space::config::PsmConfig;
+use crate::phase_space::config::{ArrivalShape, PsmConfig};
 use crate::phase_space::policy::controller::{Psm, SubMovement, POLICY_VERSION};
 use crate::phase_space::policy::phase::split;
 use crate::robot::{Data, Model};
@@ -47,15 +47,7 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     // The demonstration's own sharpest torque change: what bounds the entry and the departures.
     let low_pass = cfg.entry_change_hz.map(|cutoff_hz| LowPass { order: 4, cutoff_hz });
     let demo_change = entry::demo_torque_change(model, &mut data, t, q, low_pass.as_ref());
-    // A departure from a turning point steps the torque no more than the entry may change it.
-    // (The first sub-movement has the entry instead: bounding its departure as well made the
-    // PSTF creep off a start at rest, docs/psm.md, section 8.)
-    if let Some(factor) = cfg.entry_torque_change.filter(|_| demos.len() > 1) {
-        let step = factor * demo_change;
-        for sub in demos.iter_mut().skip(1) {
-            sub.departure_step_nm = Some(step);
-        }
-    }
+    bound_steps(&mut demos, cfg, demo_change);
     // The poses the method fixes, against the limits, before any QP (`certificate`).
     let certificate = certify(model, &mut data, &demos, cfg);
     if let Some(c) = certificate.as_ref().filter(|c| c.infeasible()) {
@@ -192,10 +184,30 @@ fn sub_demos(
     Ok((demos, sub_cfgs))
 }
 
+/// The torque steps the sub-movements' ends may make, from the demonstration's own sharpest 20 ms
+/// change `demo_change` [N m]: a departure from a turning point steps the torque no more than the
+/// entry may change it (the first sub-movement has the entry instead: bounding its departure as
+/// well made the PSTF creep off a start at rest, docs/psm.md, section 8), and the minimum-jerk
+/// arrival's stop changes it no faster than its own factor allows (`arrival`).
+fn bound_steps(demos: &mut [SubDemo], cfg: &PsmConfig, demo_change: f64) {
+    if let Some(factor) = cfg.entry_torque_change.filter(|_| demos.len() > 1) {
+        for sub in demos.iter_mut().skip(1) {
+            sub.departure_step_nm = Some(factor * demo_change);
+        }
+    }
+    if let (Some(factor), Some(last)) = (cfg.arrival_torque_change, demos.last_mut()) {
+        if cfg.constraints.arrival && last.arrival == ArrivalShape::MinimumJerk {
+            last.arrival_step_nm = Some(factor * demo_change);
+        }
+    }
+}
+
 /// Sub-movement `k` fitted under `cfg` (`sub_fit`); infeasible because of rows this
 /// implementation adds to the paper's problem (departure, arrival, speed floor, acceleration
-/// continuity), fitted again without those named, the paper's constraints kept, and the status
-/// says so: one named row at a time first (in [`ADDED_ROWS`]' order), then all of them.
+/// continuity, the arrival's torque-change bound), fitted again without those named, the paper's
+/// constraints kept, and the status says so: the arrival's torque-change bound first (a
+/// preference on the stop's speed, not a limit; docs/psm.md, section 3), then, without it, one
+/// named row at a time (in [`ADDED_ROWS`]' order), then all of them.
 fn fit_with_added_rows(
     model: &Model,
     sub: &SubDemo,
@@ -206,11 +218,20 @@ fn fit_with_added_rows(
     let mut data = Data::new(model);
     let mut timer = Timer::default();
     let mut outcome = fit_sub_movement(model, &mut data, sub, cfg, k, &mut timer, first_failure);
+    let step = sub.arrival_step_nm.is_some() && cfg.arrival_torque_change.is_some();
+    let step = step && matches!(outcome, Err(FitError::Infeasible { .. }));
+    if step {
+        let (relaxed, dropped) = without_added_rows(cfg, &[], true);
+        outcome = fit_sub_movement(model, &mut data, sub, &relaxed, k, &mut timer, first_failure);
+        if let Ok(Some((_, rep))) = &mut outcome {
+            rep.status = dropped;
+        }
+    }
     if let Err(FitError::Infeasible { families, .. }) = &outcome {
         let named: Vec<Family> = ADDED_ROWS.iter().copied().filter(|f| families.contains(f)).collect();
         let tries = named.iter().map(|f| vec![*f]).chain((named.len() > 1).then(|| named.clone()));
         for drop in tries {
-            let Some((relaxed, dropped)) = without_added_rows(cfg, &drop) else { continue };
+            let (relaxed, dropped) = without_added_rows(cfg, &drop, step);
             if let Ok(Some((sm, mut rep))) =
                 fit_sub_movement(model, &mut data, sub, &relaxed, k, &mut timer, first_failure)
             {
@@ -261,18 +282,19 @@ const ADDED_ROWS: [Family; 5] =
     [Family::Departure, Family::SpeedCeiling, Family::SpeedFloor, Family::AccelContinuity, Family::Arrival];
 
 /// `cfg` without the rows this implementation adds to the paper's problem that are among
-/// `families`, and the status that reports it; none when no added row among them is on.
-fn without_added_rows(cfg: &PsmConfig, families: &[Family]) -> Option<(PsmConfig, FitStatus)> {
+/// `families`, and without the arrival's torque-change bound when `without_step`, and the status
+/// that reports it.
+fn without_added_rows(cfg: &PsmConfig, families: &[Family], without_step: bool) -> (PsmConfig, FitStatus) {
     let mut relaxed = cfg.clone();
-    let c = &mut relaxed.constraints;
     let named = |f: Family| families.contains(&f);
+    let arrival_step = without_step && relaxed.arrival_torque_change.take().is_some();
+    let c = &mut relaxed.constraints;
     let departure = named(Family::Departure) && std::mem::take(&mut c.departure);
     let arrival = named(Family::Arrival) && std::mem::take(&mut c.arrival);
     let speed_floor = named(Family::SpeedFloor) && c.speed_floor.take().is_some();
     let speed_ceiling = named(Family::SpeedCeiling) && c.speed_ceiling.take().is_some();
     let accel_continuity = named(Family::AccelContinuity) && std::mem::take(&mut c.accel_continuity);
-    (departure || arrival || speed_floor || speed_ceiling || accel_continuity).then_some((
-        relaxed,
-        FitStatus::AddedRowsDropped { departure, arrival, speed_floor, speed_ceiling, accel_continuity },
-    ))
+    let status =
+        FitStatus::AddedRowsDropped { arrival_step, departure, arrival, speed_floor, speed_ceiling, accel_continuity };
+    (relaxed, status)
 }

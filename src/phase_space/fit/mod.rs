@@ -4,9 +4,10 @@
 //! [`algorithm2`] (the alternation), [`report`] (its report, the typed status and errors),
 //! [`verify`] (the checks of a result), [`certificate`] (the torque at the poses the method
 //! fixes, checked before Algorithm 2), [`entry`] (how long the policy takes to enter its portrait
-//! from rest). Uses `policy`, `robot`,
+//! from rest), [`arrival`] (how fast it may enter its stop at the goal). Uses `policy`, `robot`,
 //! `phase_space::config`.
 pub mod algorithm2;
+pub mod arrival;
 pub mod certificate;
 pub mod entry;
 pub mod problem;

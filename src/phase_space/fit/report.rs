@@ -73,6 +73,9 @@ pub enum FitStatus {
     /// A sub-movement was infeasible with rows this implementation adds to the paper's problem
     /// and was fitted without those that the infeasibility named; the paper's constraints hold.
     AddedRowsDropped {
+        /// Without the arrival's torque-change bound (`fit::arrival`).
+        #[serde(default)]
+        arrival_step: bool,
         /// Without the departure row (qdd'_1 >= 0 at the start).
         departure: bool,
         /// Without the arrival row (qdd'_1 = 0 at the final goal).
@@ -116,8 +119,16 @@ impl std::fmt::Display for FitStatus {
             Self::LimitsRelaxed { status, with_limits } => write!(f, "{status} (torque limits relaxed: {with_limits})"),
             Self::IterationCap => write!(f, "{}", SolveStatus::MaxIterations),
             Self::Inaccurate { status } => write!(f, "{status}"),
-            Self::AddedRowsDropped { departure, arrival, speed_floor, speed_ceiling, accel_continuity } => {
+            Self::AddedRowsDropped {
+                arrival_step,
+                departure,
+                arrival,
+                speed_floor,
+                speed_ceiling,
+                accel_continuity,
+            } => {
                 let names: Vec<&str> = [
+                    (*arrival_step, "arrival's torque change"),
                     (*departure, "departure"),
                     (*arrival, "arrival"),
                     (*speed_floor, "speed floor"),

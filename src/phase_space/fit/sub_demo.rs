@@ -50,6 +50,12 @@ pub struct SubDemo {
     /// or without that factor.
     #[serde(default)]
     pub departure_step_nm: Option<f64>,
+    /// The largest change of a joint's torque within 20 ms [N m] the minimum-jerk arrival's stop
+    /// may make (`fit::arrival`): for the last sub-movement with the arrival on,
+    /// `PsmConfig::arrival_torque_change` times the demonstration's own sharpest change; `None`
+    /// otherwise.
+    #[serde(default)]
+    pub arrival_step_nm: Option<f64>,
     /// The shape of its last segment: `cfg.arrival_shape` where the arrival is on (the last
     /// sub-movement), else linear (policy::pstf).
     #[serde(default = "ArrivalShape::written_before")]
@@ -141,6 +147,7 @@ impl SubDemo {
             rest_at_goal_s,
             held_s,
             departure_step_nm: None,
+            arrival_step_nm: None,
             arrival: if cfg.constraints.arrival { cfg.arrival_shape } else { ArrivalShape::Linear },
             departure: if cfg.constraints.departure { cfg.departure_shape } else { DepartureShape::Linear },
         }

@@ -131,6 +131,9 @@ pub fn pstf_problem(
     if cfg.constraints.departure {
         add_departure_step_row(&mut lsq, model, data, sub, sp);
     }
+    if cfg.constraints.arrival && cfg.arrival_torque_change.is_some() {
+        add_arrival_step_row(&mut lsq, model, data, sub, sp, cfg.coriolis);
+    }
     add_speed_floor(&mut lsq, sub, cfg, floor);
     add_positive_energy(&mut lsq, sub, cfg, energy);
     add_speed_ceiling(&mut lsq, sub, cfg, ceiling);
@@ -191,6 +194,17 @@ fn add_departure_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &S
         let (b, _) = basis_on(&sub.cuts, sub.shapes(), 0, p0);
         lsq.add_le(vec![(0, b[0]), (1, b[1])], step / worst, Family::Departure);
     }
+}
+
+/// The arrival's stop bounded (`SubDemo::arrival_step_nm`): one row `E_1(P_L) <= cap`, the
+/// largest energy at the last cut point whose minimum-jerk stop along the current splines changes
+/// no joint's torque by more than the step within 20 ms (`fit::arrival`), its own family.
+fn add_arrival_step_row(lsq: &mut Lsq, model: &Model, data: &mut Data, sub: &SubDemo, sp: &Splines, coriolis: bool) {
+    let Some(step) = sub.arrival_step_nm else { return };
+    let Some(cap) = crate::phase_space::fit::arrival::energy_cap(model, data, sub, sp, coriolis, step) else { return };
+    let p_l = sub.cuts[sub.cuts.len() - 2];
+    let (coef, e0) = energy_form(&sub.cuts, sub.shapes(), sub.e0, p_l);
+    lsq.add_le(coef, cap - e0, Family::ArrivalStep);
 }
 
 /// Eq. 23's positive energy as `cfg.constraints` asks (at `energy`'s points, or the grid's).

@@ -29,6 +29,9 @@ pub enum Family {
     SpeedCeiling,
     /// qdd'_1 = 0 at the final goal (our addition to eq. 22).
     Arrival,
+    /// E_1 at the last cut point at most the energy whose minimum-jerk stop changes torque no
+    /// faster than `arrival_torque_change` allows (our addition, `fit::arrival`).
+    ArrivalStep,
 }
 
 impl Family {
@@ -48,6 +51,9 @@ impl Family {
                 "speed ceiling: qd'_1 at most a multiple of the demonstrated speed (added to eq. 23)"
             }
             Family::Arrival => "arrival qdd'_1 = 0 at the final goal (added to eq. 22)",
+            Family::ArrivalStep => {
+                "arrival's torque change: the stop at the goal no faster than the demonstration changes torque (added to eq. 22)"
+            }
         }
     }
 }
