@@ -186,8 +186,8 @@ pub struct PsmConfig {
     pub departure_shape: DepartureShape,
     /// Whether the goal's PD law, taking over from the last sub-movement, starts from the
     /// portrait's acceleration and lets the difference go over the approach's remaining time
-    /// (`Psm::goal_release`; default on, docs/psm.md, section 8, "Goal"); off: its command steps
-    /// to the PD law's own.
+    /// (`Psm::goal_release`; default on, docs/psm.md, section 8, "The release at the goal"); off:
+    /// its command steps to the PD law's own.
     #[serde(default = "default_true")]
     pub goal_release: bool,
     /// Controller gains.

@@ -92,7 +92,8 @@ pub struct Psm {
     /// acceleration and lets the difference go linearly over the approach's remaining time
     /// `3 d / v` (d, v: the distance to the goal and the speed along q'_1 at the hand-over; the
     /// minimum-jerk arrival's `x ~ -(T - t)^3` has `d / v = (T - t) / 3`), so its command does not
-    /// step (docs/psm.md, section 8, "Goal"). false (policies written before it): it steps.
+    /// step (docs/psm.md, section 8, "The release at the goal"). false (policies written before
+    /// it): it steps.
     #[serde(default)]
     pub goal_release: bool,
 }
