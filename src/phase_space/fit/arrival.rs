@@ -9,6 +9,7 @@
 //! centrifugal term is then s times its value at s = 1, so the torque is `g(x) + s h(x)`, exactly,
 //! and only the time scales as `1 / sqrt(s)`: the stop's largest 20 ms change is computed once per
 //! spline iterate on a grid of the segment and bisected in s.
+use crate::phase_space::fit::entry::RATE_SPAN_S;
 use crate::phase_space::fit::sub_demo::SubDemo;
 use crate::phase_space::policy::phase::Transform;
 use crate::phase_space::policy::spline::Splines;
@@ -17,8 +18,6 @@ use crate::robot::{Data, Model, Vec7};
 
 /// Grid points of the last segment, uniform in time.
 const GRID: usize = 64;
-/// The span of a torque change [s] (as the corpus's `STEP_SPAN_S` and the entry's bound).
-const SPAN_S: f64 = 0.02;
 
 /// The minimum-jerk stop along a path from its last cut point P_L to the goal: on a grid of
 /// [`GRID`] + 1 points uniform in time, the phase, g and h (the torque is `g + s h` [N m]), and
@@ -90,7 +89,7 @@ impl Stop {
         self.t1[k] / s.sqrt()
     }
 
-    /// The largest change of a joint's torque within 20 ms over the stop entered with
+    /// The largest change of a joint's torque within [`RATE_SPAN_S`] over the stop entered with
     /// E_1(P_L) = s [N m] (held at the goal's torque after it).
     pub fn largest_change(&self, s: f64) -> f64 {
         let scale = 1.0 / s.sqrt();
@@ -99,7 +98,7 @@ impl Stop {
         let mut worst = 0.0f64;
         let mut j = 0;
         for k in 0..=end {
-            let t = self.t1[k] * scale + SPAN_S;
+            let t = self.t1[k] * scale + RATE_SPAN_S;
             while j < end && self.t1[j + 1] * scale < t {
                 j += 1;
             }

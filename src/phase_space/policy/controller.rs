@@ -190,6 +190,11 @@ pub struct Controller<'a> {
     release: Option<(f64, Vec7, f64)>,
 }
 
+/// The goal's PD law holding `at` [rad]: joint accelerations [rad/s^2] at q [rad], qd [rad/s].
+fn goal_pd(g: &Gains, at: &Vec7, q: &Vec7, qd: &Vec7) -> Vec7 {
+    (at - q) * g.goal_p - qd * g.goal_d
+}
+
 /// Where the controller is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Phase {
@@ -259,8 +264,7 @@ impl Controller<'_> {
         let t_entry = t - started;
         loop {
             if self.done {
-                let goal = self.psm.goal();
-                let pd = (goal - q) * g.goal_p - qd * g.goal_d;
+                let pd = goal_pd(&g, &self.psm.goal(), q, qd);
                 return match self.release {
                     Some((at, offset, over)) if t < at + over => pd + offset * (1.0 - (t - at) / over),
                     _ => pd,
@@ -269,7 +273,7 @@ impl Controller<'_> {
             // A demonstrated rest between sub-movements: the goal PD holds the next start, then
             // the next sub-movement leaves it from rest, as the demonstration did.
             match self.hold {
-                Some((at, until)) if t < until => return (at - q) * g.goal_p - qd * g.goal_d,
+                Some((at, until)) if t < until => return goal_pd(&g, &at, q, qd),
                 Some(_) => self.hold = None,
                 None => {}
             }
@@ -290,7 +294,7 @@ impl Controller<'_> {
                 let (d, v) = (-qp[0], qdp[0]);
                 if self.psm.goal_release && self.current + 1 == self.psm.sub_movements.len() && d > 0.0 && v > 0.0 {
                     let portrait = self.portrait_command(s, &qp, &qdp, t_entry);
-                    let pd = (self.psm.goal() - q) * g.goal_p - qd * g.goal_d;
+                    let pd = goal_pd(&g, &self.psm.goal(), q, qd);
                     self.release = Some((t, portrait - pd, 3.0 * d / v));
                 }
                 self.hand_over(t);
