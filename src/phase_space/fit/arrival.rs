@@ -9,11 +9,13 @@
 //! centrifugal term is then s times its value at s = 1, so the torque is `g(x) + s h(x)`, exactly,
 //! and only the time scales as `1 / sqrt(s)`: the stop's largest 20 ms change is computed once per
 //! spline iterate on a grid of the segment and bisected in s.
-use crate::phase_space::fit::entry::RATE_SPAN_S;
-use crate::phase_space::fit::sub_demo::SubDemo;
+use super::entry::RATE_SPAN_S;
+use super::sub_demo::SubDemo;
+use super::torque_rows::unit_direction;
+use crate::phase_space::policy::path::path_state_with;
 use crate::phase_space::policy::phase::Transform;
 use crate::phase_space::policy::spline::Splines;
-use crate::robot::rnea::{rnea, Terms};
+use crate::robot::rnea::{gravity, rnea, Terms};
 use crate::robot::{Data, Model, Vec7};
 
 /// Grid points of the last segment, uniform in time.
@@ -53,22 +55,11 @@ impl Stop {
             let x = p_l * r.powi(3);
             // s = 1: E_1 = r^4, qdd'_1 = 4 r / (3 P_L).
             let (e, a1) = (r.powi(4), 4.0 * r / (3.0 * p_l));
-            let (mut hat, mut dir, mut acc) = (Vec7::zeros(), Vec7::zeros(), Vec7::zeros());
-            hat[0] = x;
-            dir[0] = 1.0;
-            acc[0] = a1;
-            for i in 0..6 {
-                let [f, df, ddf] = sp.eval(i, x);
-                hat[i + 1] = f;
-                dir[i + 1] = df;
-                acc[i + 1] = ddf * 2.0 * e + df * a1;
-            }
+            let (hat, slopes, acc) = path_state_with(sp, x, e, a1);
             let q = tr.from_phase(&hat);
-            let qd = tr.v * dir * (2.0 * e).sqrt();
+            let qd = unit_direction(&tr.v, &slopes) * (2.0 * e).sqrt();
             let qdd = tr.v * acc;
-            let zero = Vec7::zeros();
-            let grav =
-                Vec7::from_column_slice(rnea(model, data, q.as_slice(), zero.as_slice(), zero.as_slice(), terms).ok()?);
+            let grav = Vec7::from_column_slice(gravity(model, data, q.as_slice()).ok()?);
             let full =
                 Vec7::from_column_slice(rnea(model, data, q.as_slice(), qd.as_slice(), qdd.as_slice(), terms).ok()?);
             xs.push(x);

@@ -13,8 +13,12 @@ pub fn path_point(pstf: &Pstf, sp: &Splines, x: f64) -> (Vec7, Vec7) {
 
 /// q_hat, the slopes f_i'(x) and qdd_hat at phase x, from one evaluation of the splines.
 pub fn path_state(pstf: &Pstf, sp: &Splines, x: f64) -> (Vec7, [f64; 6], Vec7) {
-    let e = pstf.energy(x);
-    let a1 = pstf.accel(x);
+    path_state_with(sp, x, pstf.energy(x), pstf.accel(x))
+}
+
+/// [`path_state`] with the phase's energy `e` = qd'_1^2 / 2 [rad^2/s^2] and acceleration `a1` =
+/// qdd'_1 [rad/s^2] at x given (a portrait other than a [`Pstf`]'s).
+pub fn path_state_with(sp: &Splines, x: f64, e: f64, a1: f64) -> (Vec7, [f64; 6], Vec7) {
     let mut qhat = Vec7::zeros();
     let mut slopes = [0.0; 6];
     let mut qdd = Vec7::zeros();
