@@ -350,3 +350,33 @@ fn marker_noise_does_not_loosen_the_entrys_bound() {
         );
     }
 }
+
+/// Performed at 0.6 of its time and carrying 1 kg, a raise needs nearly the motors' efforts, and
+/// the shortest entry from rest within the torque-change bound would overrun the fit's torque
+/// limits where its ramp adds acceleration to the portrait's (`fit::entry_rows`). Planned in the
+/// fit (`entry_torque_rows`, the default), the first sub-movement is refitted with eq. 14 on the
+/// entry's torque: the entry keeps its shortest length, no motor clamps, and the run tracks the
+/// demonstration by time within the bound. The control, the rows off: the limits lengthen the
+/// entry instead, and its lag puts the run over the tracking bound.
+#[test]
+fn an_entry_the_limits_would_lengthen_is_planned_in_the_fit() {
+    let run = |rows: bool| {
+        let mut spec = CorpusSpec::new(&[1.0]);
+        spec.config.entry_torque_rows = rows;
+        spec.derive = parse_list(&["time0.6".into()]).unwrap();
+        spec.recorded = false;
+        let rows = run_corpus(&[vicon("m10_s01_e05_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
+        let (psm, dmp) = psm_dmp_rows(&rows).into_iter().next().unwrap();
+        let p = psm.run.metrics.clone().unwrap();
+        let d = dmp.run.metrics.clone().unwrap();
+        (p.tracking_achievable_rms_rad, p.saturations, peak(&p) / peak(&d), p.start_step_nm / d.torque_change_nm)
+    };
+    let (tracking, clamps, peak_ratio, start) = run(true);
+    assert_eq!(clamps, 0, "motor clamps");
+    assert!(tracking <= bounds::TRACKING_RMS_RAD, "by-time tracking {tracking:.3} rad");
+    assert!(peak_ratio <= bounds::PEAK_TORQUE_RATIO, "peak {peak_ratio:.2}x the DMP's");
+    assert!(start <= bounds::START_END_RATIO, "start step {start:.2}x the DMP's sharpest");
+    let (tracking, clamps, _, _) = run(false);
+    assert_eq!(clamps, 0, "the control: motor clamps");
+    assert!(tracking > bounds::TRACKING_RMS_RAD, "the control: by-time tracking {tracking:.3} rad");
+}

@@ -637,3 +637,63 @@ fn an_entry_that_cannot_meet_its_bound_changes_torque_least() {
     assert!(at < change(entry.seconds * GROWTH) && at < change(entry.seconds / GROWTH), "{entry:?}");
     assert!(entry.seconds < 0.5 * MAX_ENTRY_S && change(MAX_ENTRY_S) > at, "{entry:?}");
 }
+
+/// The entry's torque model that the fit's entry rows use (`fit::entry_rows`): on the entry the
+/// torque is the portrait's scaled by sigma^2, the held torque's share (1 - sigma^2) g, and what
+/// the ramp adds, sigma' v M u. Along the entry of a fitted policy (m10 s01 e05 performed at 0.6
+/// of its time, 1 kg), the ramp's part the rows take (the controller's command by our RNEA, less
+/// the other two) against sigma' v(x) M(q) u from the S-curve's closed form, the PSTF's speed and
+/// the joint-space inertia (CRBA), at every row's phase.
+#[test]
+fn the_entrys_torque_is_the_portraits_scaled_plus_its_ramp() {
+    use psm::demo::derive::{derived_recording, Derivation};
+    use psm::phase_space::fit::entry_rows::bounds;
+    use psm::phase_space::policy::path::path_point;
+    let kg = 1.0;
+    let d = derived_recording(
+        &vicon("m10_s01_e05_positions.txt.gz"),
+        &ReadOptions::default(),
+        Some(Derivation::TimeScale { factor: 0.6 }),
+    )
+    .unwrap();
+    let model = Model::yumi(d.arm).unwrap().with_payload(Payload::new(kg)).unwrap();
+    let c = correspond(&model, &d, &Options::default());
+    let cfg = PsmConfig { payload_kg: kg, entry_torque_rows: false, ..PsmConfig::scaption() };
+    let (policy, _) = fit(&model, &c.t, &c.q, &cfg).unwrap();
+    let mut data = Data::new(&model);
+    // Limits low enough that every step of the entry is near them: a row at every 5th step.
+    let lim: [f64; 7] = std::array::from_fn(|j| 0.01 * model.effort()[j]);
+    let entry_s = cfg.entry_min_s;
+    let rows = bounds(&model, &mut data, &policy, entry_s, &lim, cfg.coriolis);
+    assert!(rows.len() > 7 * 20, "{} rows", rows.len());
+    let s = &policy.sub_movements[0];
+    let mut largest = 0.0f64;
+    for b in &rows {
+        // The S-curve's sigma' from sigma: sigma = 2 u^2 (u <= 1/2), 1 - 2 (1 - u)^2 after.
+        let sigma = b.sigma2.sqrt();
+        let u = if sigma <= 0.5 { (sigma / 2.0).sqrt() } else { 1.0 - ((1.0 - sigma) / 2.0).sqrt() };
+        let dsigma = 4.0 * u.min(1.0 - u) / entry_s;
+        let (qhat, _) = path_point(&s.pstf, &s.splines, b.x);
+        let q = s.transform.from_phase(&qhat);
+        let mut du = Vec7::zeros();
+        du[0] = 1.0;
+        for i in 0..6 {
+            du[i + 1] = s.splines.eval(i, b.x)[1];
+        }
+        let m = psm::robot::crba::mass_matrix(&model, &mut data, q.as_slice()).unwrap().clone();
+        let mu = m * nalgebra::DVector::from_column_slice((s.transform.v * du).as_slice());
+        let expected = dsigma * s.pstf.velocity(b.x) * mu[b.joint];
+        let err = (b.ramp_nm - expected).abs();
+        assert!(
+            err <= 1e-3 * expected.abs() + 1e-3,
+            "x {:.4} joint {}: the rows' ramp {:.4} N m, sigma' v M u {:.4}",
+            b.x,
+            b.joint + 1,
+            b.ramp_nm,
+            expected
+        );
+        largest = largest.max(expected.abs());
+    }
+    // The ramp's part is not small beside the tolerance (the entry runs from rest to a fast start).
+    assert!(largest > 1.0, "largest ramp term {largest} N m");
+}

@@ -172,6 +172,11 @@ pub struct PsmConfig {
     /// "Entry: not smoother than the portrait").
     #[serde(default = "default_true")]
     pub entry_portrait_change: bool,
+    /// Whether, where the torque limits lengthen the entry beyond what its torque-change bound
+    /// asks, the first sub-movement is fitted again with eq. 14 on the entry's torque too
+    /// (`fit::entry_rows`; default on, docs/psm.md, section 8, "Entry: planned in the fit").
+    #[serde(default = "default_true")]
+    pub entry_torque_rows: bool,
     /// The shape of the entry's ramp ([`EntryRamp`]; default the S-curve,
     /// docs/psm.md, "Entry").
     #[serde(default)]
@@ -247,6 +252,7 @@ impl PsmConfig {
             arrival_torque_change: default_arrival_torque_change(),
             entry_ramp: Default::default(),
             entry_portrait_change: true,
+            entry_torque_rows: true,
             arrival_shape: Default::default(),
             departure_shape: Default::default(),
             goal_release: true,

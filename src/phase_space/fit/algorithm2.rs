@@ -18,11 +18,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::certificate::{certify, holdable, Certificate};
-use super::entry;
 use super::qp::Family;
 pub use super::report::{Alternation, FitError, FitReport, FitStatus, ObjectiveTerms, SubReport, Verification};
 use super::sub_demo::SubDemo;
 use super::sub_fit::{fit_sub_movement, Fitted, Timer};
+use super::{entry, entry_rows};
 use crate::demo::filter::LowPass;
 use crate::phase_space::config::{ArrivalShape, PsmConfig};
 use crate::phase_space::policy::controller::{Psm, SubMovement, POLICY_VERSION};
@@ -88,7 +88,10 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         goal_release: cfg.goal_release,
     };
     // The policy starts at rest: how long it takes to enter its first portrait (`entry`).
-    let entry = entry::entry(model, &mut data, &psm, cfg, demo_change);
+    let first = (&demos[0], &sub_cfgs[0]);
+    let (entry, refit_timer) = plan_entry(model, &mut data, cfg, &mut psm, &mut reports, first, demo_change);
+    timer.assembly += refit_timer.assembly;
+    timer.solve += refit_timer.solve;
     psm.entry_s = entry.seconds;
     // A hesitation before the first sub-movement is time its entry from rest spends anyway.
     psm.sub_movements[0].pause_s = (psm.sub_movements[0].pause_s - entry.lag_s).max(0.0);
@@ -102,6 +105,37 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
         solve_s: timer.solve,
     };
     Ok((psm, report))
+}
+
+/// The entry of `psm` from rest (`entry`), planned in the first sub-movement's fit where the
+/// torque limits lengthen it (`entry_rows`; `cfg` the fit's): then the first sub-movement (its
+/// demonstration and configuration) and its report may be replaced by a refit with the entry's rows. A refit
+/// keeps the rows the first fit kept, but may drop the departure row: the portrait's start
+/// energy is the demonstration's, and where the recording starts fast a portrait that may not
+/// slow after P'_1 leaves the entry's ramp no room (docs/psm.md, section 8). Also the time
+/// the kept refit took.
+fn plan_entry(
+    model: &Model,
+    data: &mut Data,
+    cfg: &PsmConfig,
+    psm: &mut Psm,
+    reports: &mut [SubReport],
+    (sub, sub_cfg): (&SubDemo, &PsmConfig),
+    demo_change: f64,
+) -> (entry::Entry, Timer) {
+    let entry = entry::entry(model, data, psm, cfg, demo_change);
+    let kept = reports[0].status.rows_dropped_but_departure();
+    let refit = |sub: &SubDemo| match fit_with_added_rows(model, sub, sub_cfg, 0, &AtomicUsize::new(usize::MAX)) {
+        Ok(Some(((sm, rep), t))) if rep.status.rows_dropped_but_departure() == kept => Some((sm, (rep, t))),
+        _ => None,
+    };
+    match entry_rows::plan(model, data, psm, &entry, sub, cfg, demo_change, refit) {
+        Some((sm, (rep, t), planned)) => {
+            (psm.sub_movements[0], reports[0]) = (sm, rep);
+            (planned, t)
+        }
+        None => (entry, Timer::default()),
+    }
 }
 
 /// The pause before sub-movement `k` of `demos` [s] (`SubMovement::pause_s`; before the entry's

@@ -35,7 +35,7 @@ pub const GROWTH: f64 = 1.5;
 /// (the interval ends within 1/16 of it).
 const BISECTIONS: usize = 4;
 /// Step of the entry's run on the path [s].
-const STEP_S: f64 = 0.001;
+pub const STEP_S: f64 = 0.001;
 /// The span over which a torque change counts as one step [s] (the closed loop's metrics use the
 /// same, `closed_loop::metrics::STEP_SPAN_S`).
 pub const RATE_SPAN_S: f64 = 0.02;
@@ -69,17 +69,27 @@ pub struct Entry {
     /// phase it has at T_e, less the portrait's own time from P'_1 to there.
     #[serde(default)]
     pub lag_s: f64,
+    /// How many refits of the first sub-movement with the entry's torque rows the kept fit took
+    /// (`entry_rows`; 0: the fit without them).
+    #[serde(default)]
+    pub refits: usize,
 }
 
 /// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from a
 /// demonstration whose own sharpest torque change is `demo_change` [N m] ([`demo_torque_change`]).
 pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_change: f64) -> Entry {
+    let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
+    within(model, data, psm, cfg, demo_change, &lim)
+}
+
+/// [`entry`] against the torque limits `lim` [N m] instead of the fit's (`[inf; 7]`: the entry
+/// the torque-change bound alone asks for).
+pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_change: f64, lim: &[f64; 7]) -> Entry {
     let s = &psm.sub_movements[0];
     let v0 = s.pstf.velocity(s.pstf.cuts[0]);
-    let lim = cfg.constraints.fit_torque_limits(&model.effort()).unwrap_or([f64::INFINITY; 7]);
     let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
-    let mut run = run_entry(model, data, psm, seconds, &lim);
+    let mut run = run_entry(model, data, psm, seconds, lim);
     // What the learned portrait changes by itself beyond the shortest entry's reach (on its own
     // timing from its start speed, later than `entry_min_s` into it), up to the phase an entry
     // reaches: the entry is not asked to be smoother than the motion it hands over to.
@@ -100,6 +110,7 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
         demo_torque_change_nm: demo_change,
         portrait_change_nm: allowance(run.x_e),
         lag_s: run.lag,
+        refits: 0,
     };
     // T_e grows by GROWTH while the entry is over a bound. Where no entry up to the cap meets
     // the torque-change bound (the portrait's own change inside the entry exceeds it; the change
@@ -114,7 +125,7 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
             break;
         }
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
-        let next = run_entry(model, data, psm, longer, &lim);
+        let next = run_entry(model, data, psm, longer, lim);
         shorter = Some(seconds);
         (seconds, run) = (longer, next);
     }
@@ -128,7 +139,7 @@ pub fn entry(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_ch
     if let Some(mut failed) = shorter.filter(|_| !over(&run)) {
         for _ in 0..BISECTIONS {
             let mid = 0.5 * (failed + seconds);
-            let probe = run_entry(model, data, psm, mid, &lim);
+            let probe = run_entry(model, data, psm, mid, lim);
             if over(&probe) {
                 failed = mid;
             } else {
@@ -269,7 +280,7 @@ fn run_entry(model: &Model, data: &mut Data, psm: &Psm, entry_s: f64, lim: &[f64
 /// entry is over): `visit(k, t, q, tau)` with each step's command torque by our RNEA (the
 /// command taken without advancing the controller; the step does). Returns the last step's time
 /// [s] and pose.
-fn on_path(
+pub(super) fn on_path(
     model: &Model,
     data: &mut Data,
     policy: &Psm,

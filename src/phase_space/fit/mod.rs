@@ -4,12 +4,13 @@
 //! [`algorithm2`] (the alternation), [`report`] (its report, the typed status and errors),
 //! [`verify`] (the checks of a result), [`certificate`] (the torque at the poses the method
 //! fixes, checked before Algorithm 2), [`entry`] (how long the policy takes to enter its portrait
-//! from rest), [`arrival`] (how fast it may enter its stop at the goal). Uses `policy`, `robot`,
+//! from rest), [`entry_rows`] (that entry planned in the fit where the torque limits lengthen it), [`arrival`] (how fast it may enter its stop at the goal). Uses `policy`, `robot`,
 //! `phase_space::config`.
 pub mod algorithm2;
 pub mod arrival;
 pub mod certificate;
 pub mod entry;
+pub mod entry_rows;
 pub mod problem;
 pub mod qp;
 pub mod report;

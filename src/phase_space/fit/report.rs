@@ -91,6 +91,18 @@ pub enum FitStatus {
 }
 
 impl FitStatus {
+    /// Which of this implementation's rows a fit with this status was made without, but the
+    /// departure row: the arrival's torque-change bound, the arrival row, the speed floor, the
+    /// speed ceiling, the acceleration continuity.
+    pub fn rows_dropped_but_departure(&self) -> [bool; 5] {
+        match *self {
+            FitStatus::AddedRowsDropped {
+                arrival_step, arrival, speed_floor, speed_ceiling, accel_continuity, ..
+            } => [arrival_step, arrival, speed_floor, speed_ceiling, accel_continuity],
+            _ => [false; 5],
+        }
+    }
+
     /// The status one solve contributes.
     pub fn of(solution: &Solution) -> Self {
         match (solution.relaxed_from, solution.status) {

@@ -56,6 +56,10 @@ pub struct SubDemo {
     /// otherwise.
     #[serde(default)]
     pub arrival_step_nm: Option<f64>,
+    /// Eq. 14 on the entry from rest, as bounds on the portrait's torque (`entry_rows`): empty
+    /// but where the first sub-movement is refitted for its entry.
+    #[serde(default)]
+    pub entry_bounds: Vec<EntryBound>,
     /// The shape of its last segment: `cfg.arrival_shape` where the arrival is on (the last
     /// sub-movement), else linear (policy::pstf).
     #[serde(default = "ArrivalShape::written_before")]
@@ -148,6 +152,7 @@ impl SubDemo {
             held_s,
             departure_step_nm: None,
             arrival_step_nm: None,
+            entry_bounds: Vec::new(),
             arrival: if cfg.constraints.arrival { cfg.arrival_shape } else { ArrivalShape::Linear },
             departure: if cfg.constraints.departure { cfg.departure_shape } else { DepartureShape::Linear },
         }
@@ -162,4 +167,27 @@ impl SubDemo {
     pub fn x(&self) -> Vec<f64> {
         self.qp.iter().map(|p| p[0]).collect()
     }
+}
+
+/// One side of eq. 14 on the entry's torque from rest at phase `x` (`entry_rows`):
+/// `sign (sigma2 tau_joint(x) + held_nm + ramp_nm (1/2 + E_1(x) / (2 energy))) <= limit`,
+/// sign + for `upper`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EntryBound {
+    /// The phase q'_1 [rad].
+    pub x: f64,
+    /// The joint (0-based).
+    pub joint: usize,
+    /// `true` for the upper side, `false` for the lower.
+    pub upper: bool,
+    /// sigma^2 of the ramp there.
+    pub sigma2: f64,
+    /// The held torque's share, (1 - sigma^2) g_j [N m].
+    pub held_nm: f64,
+    /// What the ramp adds at the current fit's speed, sigma' v_0 [M u]_j [N m].
+    pub ramp_nm: f64,
+    /// The current fit's E_1 there, E_0 [rad^2/s^2].
+    pub energy: f64,
+    /// The joint's limit [N m].
+    pub limit: f64,
 }

@@ -5,7 +5,7 @@
 use nalgebra::SMatrix;
 
 use super::qp::{Family, Lsq, Row};
-use super::sub_demo::SubDemo;
+use super::sub_demo::{EntryBound, SubDemo};
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::path::{path_point, path_state};
 use crate::phase_space::policy::phase::Transform;
@@ -200,6 +200,28 @@ pub(super) fn add_torque_limit_rows(
         } else {
             lsq.add_le(row.iter().map(|&(i, v)| (i, -v)).collect(), limit[j] + c, Family::TorqueLimits);
         }
+    }
+}
+
+/// Eq. 14 on the entry's torque (`entry_rows`): each bound's row, the portrait's torque rows given
+/// by `rows_at` at the bounds' phases, E_1 there by `energy_at` (a linear form in (k, c)).
+pub(super) fn add_entry_bound_rows(
+    lsq: &mut Lsq,
+    bounds: &[EntryBound],
+    rows_at: impl FnOnce(&[f64]) -> TorqueRows,
+    energy_at: impl Fn(f64) -> (Row, f64),
+) {
+    let xs: Vec<f64> = bounds.iter().map(|b| b.x).collect();
+    let rows = rows_at(&xs);
+    for (b, r) in bounds.iter().zip(&rows) {
+        let (row, c) = &r[b.joint];
+        let (ecoef, e0) = energy_at(b.x);
+        let sign = if b.upper { 1.0 } else { -1.0 };
+        // sign (sigma2 tau + held + ramp / 2 + ramp E_1 / (2 energy)) <= limit.
+        let per_energy = 0.5 * b.ramp_nm / b.energy;
+        let lhs = combine(&[(sign * b.sigma2, row), (sign * per_energy, &ecoef)]);
+        let constant = b.sigma2 * c + b.held_nm + 0.5 * b.ramp_nm + per_energy * e0;
+        lsq.add_le(lhs, b.limit - sign * constant, Family::EntryTorque);
     }
 }
 

@@ -20,8 +20,8 @@
 use super::qp::{Family, Lsq, Row};
 use super::sub_demo::SubDemo;
 use super::torque_rows::{
-    add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row, spline_torque_rows, unit_direction,
-    TorqueCut,
+    add_entry_bound_rows, add_torque_limit_rows, add_torque_terms, combine, pstf_torque_rows, spline_row,
+    spline_torque_rows, unit_direction, TorqueCut,
 };
 use crate::phase_space::config::PsmConfig;
 use crate::phase_space::policy::path::path_state;
@@ -126,6 +126,10 @@ pub fn pstf_problem(
         add_torque_limit_rows(&mut lsq, &lim, torque_rows_for, &pts, |at| {
             pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at)
         });
+    }
+    if !sub.entry_bounds.is_empty() {
+        let rows_at = |at: &[f64]| pstf_torque_rows(model, data, sub, sp, cfg.coriolis, at);
+        add_entry_bound_rows(&mut lsq, &sub.entry_bounds, rows_at, |x| energy_form(&sub.cuts, sub.shapes(), sub.e0, x));
     }
     add_pstf_boundary_rows(&mut lsq, sub, cfg);
     if cfg.constraints.departure {

@@ -32,6 +32,9 @@ pub enum Family {
     /// E_1 at the last cut point at most the energy whose minimum-jerk stop changes torque no
     /// faster than `arrival_torque_change` allows (our addition, `fit::arrival`).
     ArrivalStep,
+    /// Eq. 14 on the entry from rest: the first sub-movement's torque where the entry's ramp
+    /// reaches it, held below the limits by what the ramp adds (our addition, `fit::entry_rows`).
+    EntryTorque,
 }
 
 impl Family {
@@ -54,6 +57,7 @@ impl Family {
             Family::ArrivalStep => {
                 "arrival's torque change: the stop at the goal no faster than the demonstration changes torque (added to eq. 22)"
             }
+            Family::EntryTorque => "the entry's torque from rest within the torque limits (eq. 14 along the entry)",
         }
     }
 }

@@ -21,6 +21,10 @@ const ENERGY_CHECK_POINTS: usize = 10;
 /// bound: eq. 22's final energy epsilon).
 const ENERGY_MARGIN: f64 = 2.0;
 
+/// The torque limits an intermediate PSTF problem the current path cannot meet is solved without:
+/// eq. 14 on the portrait and on the entry.
+const TIMING_LIMITS: [Family; 2] = [Family::TorqueLimits, Family::EntryTorque];
+
 /// The rows the PSTF problem's cutting-plane loop has added.
 #[derive(Default)]
 pub(super) struct PstfPlanes {
@@ -121,13 +125,14 @@ impl SubFit<'_> {
             );
             self.timer.assembly += t0.elapsed().as_secs_f64();
             let mut out = if relaxed_from.is_some() {
-                lsq.solve_without(cfg.ridge, &[Family::TorqueLimits])
+                lsq.solve_without(cfg.ridge, &TIMING_LIMITS)
             } else {
                 lsq.solve_cached(cfg.ridge, DEFAULT_MAX_ITER, &mut self.pstf_qp)
             };
             self.timer.solve += out.solve_s;
-            if relaxed_from.is_none() && !final_solve && out.status.is_infeasible() && !planes.torque.is_empty() {
-                let relaxed = lsq.solve_without(cfg.ridge, &[Family::TorqueLimits]);
+            let limited = !planes.torque.is_empty() || !sub.entry_bounds.is_empty();
+            if relaxed_from.is_none() && !final_solve && out.status.is_infeasible() && limited {
+                let relaxed = lsq.solve_without(cfg.ridge, &TIMING_LIMITS);
                 self.timer.solve += relaxed.solve_s;
                 if relaxed.ok {
                     relaxed_from = Some(out.status);
