@@ -25,8 +25,9 @@ pub fn printed() -> PsmConfig {
 /// `config` as the paper prints the method: our repairs of the fit and of the controller off (the
 /// basis about the goal, the full torque model, the gravity gradient, the roughness and smoothing
 /// terms, the damping and energy-pull gains, the acceleration-continuity, departure and speed-band
-/// rows, the minimum-jerk arrival, the pauses, the release at the goal), its weights, cut points
-/// and payload kept. Still on, from ours: the start from rest with its entry (`entry_*`), the
+/// rows, the entry's torque rows, the minimum-jerk arrival, the pauses, the release at the goal),
+/// its weights, cut points and payload kept. Still on, from ours: the start from rest with its
+/// entry (`entry_*` but `entry_torque_rows`), the
 /// arrival row (`constraints.arrival`), the motors' efforts as the fit's limits less their margin,
 /// and the hand-over to the goal's PD law.
 pub fn as_printed(config: PsmConfig) -> PsmConfig {
@@ -42,6 +43,7 @@ pub fn as_printed(config: PsmConfig) -> PsmConfig {
     printed.constraints.departure = false;
     printed.constraints.speed_floor = None;
     printed.constraints.speed_ceiling = None;
+    printed.entry_torque_rows = false;
     printed.arrival_shape = ArrivalShape::Linear;
     printed.pauses = false;
     printed.goal_release = false;
@@ -67,13 +69,14 @@ pub fn variants() -> Vec<(&'static str, &'static str, PsmConfig)> {
         ("+ energy pull K_e", "eq. 9 with the portrait pull", with(&|c| c.gains.portrait = ours.gains.portrait)),
         (
             "+ robustness rows",
-            "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor and ceiling",
+            "minimum-jerk smoothing, continuous PSTF acceleration, departure, speed floor and ceiling, the entry's torque rows",
             with(&|c| {
                 c.smoothing_hz = ours.smoothing_hz;
                 c.constraints.accel_continuity = true;
                 c.constraints.departure = true;
                 c.constraints.speed_floor = ours.constraints.speed_floor;
                 c.constraints.speed_ceiling = ours.constraints.speed_ceiling;
+                c.entry_torque_rows = true;
             }),
         ),
         (

@@ -107,13 +107,13 @@ pub fn fit(model: &Model, t: &[f64], q: &[[f64; 7]], cfg: &PsmConfig) -> Result<
     Ok((psm, report))
 }
 
-/// The entry of `psm` from rest (`entry`), planned in the first sub-movement's fit where the
-/// torque limits lengthen it (`entry_rows`; `cfg` the fit's): then the first sub-movement (its
-/// demonstration and configuration) and its report may be replaced by a refit with the entry's rows. A refit
-/// keeps the rows the first fit kept, but may drop the departure row: the portrait's start
-/// energy is the demonstration's, and where the recording starts fast a portrait that may not
-/// slow after P'_1 leaves the entry's ramp no room (docs/psm.md, section 8). Also the time
-/// the kept refit took.
+/// The entry of `psm` from rest (`entry`), planned in the first sub-movement's fit where the torque
+/// limits lengthen it (`entry_rows`; `cfg` the fit's): then the first sub-movement (its
+/// demonstration and configuration) and its report may be replaced by a refit with the entry's
+/// rows. A refit keeps the rows the first fit kept, but may drop the departure row: the portrait's
+/// start energy is the demonstration's, and where the recording starts fast a portrait that may not
+/// slow after P'_1 leaves the entry's ramp no room (docs/psm.md, section 8). Also the time the kept
+/// refit took.
 fn plan_entry(
     model: &Model,
     data: &mut Data,

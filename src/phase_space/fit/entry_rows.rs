@@ -1,24 +1,23 @@
 //! The entry from rest planned in the fit (`PsmConfig::entry_torque_rows`): where the motors'
-//! efforts, not the entry's torque-change bound, set how long the entry takes (`entry`), the
-//! first sub-movement is fitted again with eq. 14 on the entry's torque as well as the portrait's.
+//! efforts, not the entry's torque-change bound, set how long the entry takes (`entry`), the first
+//! sub-movement is fitted again with eq. 14 on the entry's torque as well as the portrait's.
 //!
-//! On the entry the phase speed is sigma v(x), v = sqrt(2 E_1), and its acceleration
-//! sigma' v + sigma^2 qdd'_1 (the controller's ramp), so with eq. 11's parts at x
-//! (`tau = qdd'_1 M u + 2 E_1 (M w + c) + g`) the entry's torque is
+//! On the entry the phase speed is sigma v(x), v = sqrt(2 E_1), and its acceleration sigma' v +
+//! sigma^2 qdd'_1 (the controller's ramp), so with eq. 11's parts at x (`tau = qdd'_1 M u + 2 E_1
+//! (M w + c) + g`) the entry's torque is
 //!
 //! `tau_e = sigma^2 tau(x) + (1 - sigma^2) g(q) + sigma' v M u`,
 //!
 //! the portrait's torque scaled, the held torque's share, and what the ramp adds. Along the entry
-//! of the current fit at its shortest length within the torque-change bound, at the phase x of
-//! a step, with sigma, g and the ramp's term r_j = sigma' v M u there, `|tau_e_j| <= lim_j` is a
-//! row of the PSTF problem (`sub_demo::EntryBound`, family `EntryTorque`): tau(x) is linear in (k, c), and
-//! r_j scales with v, taken to first order in E_1 about the current fit's E_0 (`v / v_0 ~
-//! 1/2 + E_1 / (2 E_0)`, the tangent of sqrt), so the refit can slow the portrait where the ramp
-//! would overrun a limit, and the entry need not be longer.
-//! The rows follow the entry of the fit before (sigma as a function of x moves with the portrait),
-//! so the refit is repeated up to [`REFITS`] times, each adding the rows of its entry; the fit
-//! kept is the one that reaches the first sub-movement's goal soonest, entry included (the fit
-//! without the rows where none does better).
+//! of the current fit at its shortest length within the torque-change bound, at the phase x of a
+//! step, with sigma, g and the ramp's term r_j = sigma' v M u there, `|tau_e_j| <= lim_j` is a row
+//! of the PSTF problem (`sub_demo::EntryBound`, family `EntryTorque`): tau(x) is linear in (k, c),
+//! and r_j scales with v, taken to first order in E_1 about the current fit's E_0 (`v / v_0 ~ 1/2 +
+//! E_1 / (2 E_0)`, the tangent of sqrt), so the refit can slow the portrait where the ramp would
+//! overrun a limit, and the entry need not be longer. The rows follow the entry of the fit before
+//! (sigma as a function of x moves with the portrait), so the refit is repeated up to [`REFITS`]
+//! times, each adding the rows of its entry; the fit kept is the one that reaches the first
+//! sub-movement's goal soonest, entry included (the fit without the rows where none does better).
 use super::entry::{self, on_path, Entry};
 use super::sub_demo::{EntryBound, SubDemo};
 use super::torque_rows::model_torque;

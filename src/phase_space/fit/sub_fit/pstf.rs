@@ -84,8 +84,9 @@ impl SubFit<'_> {
 
     /// The PSTF problem. `final_solve`: the torque limit must hold. Otherwise (an intermediate
     /// alternation) a problem infeasible only because of the torque limits is solved without
-    /// them, and the solution says so (`relaxed_from`): with the path of the current splines no
-    /// timing may meet the limit, and it is the spline problem's part to move the path. The
+    /// them (eq. 14's rows and the entry's, [`TIMING_LIMITS`]), and the solution says so
+    /// (`relaxed_from`): with the path of the current splines no timing may meet the limit, and
+    /// it is the spline problem's part to move the path. The
     /// relaxed problem keeps its other rows, eq. 23's and the speed band's, imposed as below
     /// (returned at its first solve, it broke the band and the alternation jumped every few
     /// rounds, docs/psm.md, section 7).
