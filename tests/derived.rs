@@ -291,14 +291,7 @@ fn a_fit_infeasible_only_with_an_added_row_is_made_without_it() {
 #[test]
 fn an_entry_is_not_asked_to_be_smoother_than_its_portrait() {
     let run = |allow: bool| {
-        let mut spec = CorpusSpec::new(&[0.0]);
-        spec.config.entry_portrait_change = allow;
-        spec.derive = parse_list(&["time1.5".into()]).unwrap();
-        spec.recorded = false;
-        let rows = run_corpus(&[vicon("m10_s04_e05_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
-        let (psm, dmp) = psm_dmp_rows(&rows).into_iter().next().unwrap();
-        let p = psm.run.metrics.clone().unwrap();
-        let d = dmp.run.metrics.clone().unwrap();
+        let (p, d) = derived_run("m10_s04_e05_positions.txt.gz", "time1.5", 0.0, |c| c.entry_portrait_change = allow);
         (
             p.tracking_achievable_rms_rad,
             p.start_step_nm / d.torque_change_nm,
@@ -351,6 +344,23 @@ fn marker_noise_does_not_loosen_the_entrys_bound() {
     }
 }
 
+/// The PSM's and the DMP's metrics on `file` derived by `kind` at `kg`, under the imitation
+/// preset as `configure` changes it.
+fn derived_run(
+    file: &str,
+    kind: &str,
+    kg: f64,
+    configure: impl Fn(&mut psm::phase_space::config::PsmConfig),
+) -> (psm::closed_loop::Metrics, psm::closed_loop::Metrics) {
+    let mut spec = CorpusSpec::new(&[kg]);
+    configure(&mut spec.config);
+    spec.derive = parse_list(&[kind.into()]).unwrap();
+    spec.recorded = false;
+    let rows = run_corpus(&[vicon(file)], &spec, &RunOptions::default()).unwrap();
+    let (psm, dmp) = psm_dmp_rows(&rows).into_iter().next().unwrap();
+    (psm.run.metrics.clone().unwrap(), dmp.run.metrics.clone().unwrap())
+}
+
 /// Performed at 0.6 of its time and carrying 1 kg, a raise needs nearly the motors' efforts, and
 /// the shortest entry from rest within the torque-change bound would overrun the fit's torque
 /// limits where its ramp adds acceleration to the portrait's (`fit::entry_rows`). Planned in the
@@ -361,14 +371,7 @@ fn marker_noise_does_not_loosen_the_entrys_bound() {
 #[test]
 fn an_entry_the_limits_would_lengthen_is_planned_in_the_fit() {
     let run = |rows: bool| {
-        let mut spec = CorpusSpec::new(&[1.0]);
-        spec.config.entry_torque_rows = rows;
-        spec.derive = parse_list(&["time0.6".into()]).unwrap();
-        spec.recorded = false;
-        let rows = run_corpus(&[vicon("m10_s01_e05_positions.txt.gz")], &spec, &RunOptions::default()).unwrap();
-        let (psm, dmp) = psm_dmp_rows(&rows).into_iter().next().unwrap();
-        let p = psm.run.metrics.clone().unwrap();
-        let d = dmp.run.metrics.clone().unwrap();
+        let (p, d) = derived_run("m10_s01_e05_positions.txt.gz", "time0.6", 1.0, |c| c.entry_torque_rows = rows);
         (p.tracking_achievable_rms_rad, p.saturations, peak(&p) / peak(&d), p.start_step_nm / d.torque_change_nm)
     };
     let (tracking, clamps, peak_ratio, start) = run(true);
