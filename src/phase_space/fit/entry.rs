@@ -73,6 +73,10 @@ pub struct Entry {
     /// (`entry_rows`; 0: the fit without them).
     #[serde(default)]
     pub refits: usize,
+    /// Whether an entry the search tried went over the torque limits (false: T_e is the one the
+    /// torque-change bound alone gives).
+    #[serde(default)]
+    pub limited: bool,
 }
 
 /// T_e for the fitted `psm` under `cfg` (the arm of `model`, payload included), learned from a
@@ -89,7 +93,6 @@ pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_c
     let v0 = s.pstf.velocity(s.pstf.cuts[0]);
     let change_bound = cfg.entry_torque_change.map_or(f64::INFINITY, |f| f * demo_change);
     let mut seconds = cfg.entry_min_s.min(MAX_ENTRY_S);
-    let mut run = run_entry(model, data, psm, seconds, lim);
     // What the learned portrait changes by itself beyond the shortest entry's reach (on its own
     // timing from its start speed, later than `entry_min_s` into it), up to the phase an entry
     // reaches: the entry is not asked to be smoother than the motion it hands over to.
@@ -97,6 +100,13 @@ pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_c
         (true, Some(_)) => portrait_changes(model, data, psm),
         _ => Vec::new(),
     };
+    let mut limited = false;
+    let mut probe = |seconds: f64| {
+        let run = run_entry(model, data, psm, seconds, lim);
+        limited |= run.ratio > 1.0;
+        run
+    };
+    let mut run = probe(seconds);
     let allowance = |x_e: f64| {
         own.iter().filter(|(t, x, _)| *t > cfg.entry_min_s && *x <= x_e).fold(0.0f64, |m, (_, _, c)| m.max(*c))
     };
@@ -111,6 +121,7 @@ pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_c
         portrait_change_nm: allowance(run.x_e),
         lag_s: run.lag,
         refits: 0,
+        limited: false,
     };
     // T_e grows by GROWTH while the entry is over a bound. Where no entry up to the cap meets
     // the torque-change bound (the portrait's own change inside the entry exceeds it; the change
@@ -125,7 +136,7 @@ pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_c
             break;
         }
         let longer = (seconds * GROWTH).min(MAX_ENTRY_S);
-        let next = run_entry(model, data, psm, longer, lim);
+        let next = probe(longer);
         shorter = Some(seconds);
         (seconds, run) = (longer, next);
     }
@@ -139,15 +150,15 @@ pub fn within(model: &Model, data: &mut Data, psm: &Psm, cfg: &PsmConfig, demo_c
     if let Some(mut failed) = shorter.filter(|_| !over(&run)) {
         for _ in 0..BISECTIONS {
             let mid = 0.5 * (failed + seconds);
-            let probe = run_entry(model, data, psm, mid, lim);
-            if over(&probe) {
+            let tried = probe(mid);
+            if over(&tried) {
                 failed = mid;
             } else {
-                (seconds, run) = (mid, probe);
+                (seconds, run) = (mid, tried);
             }
         }
     }
-    entry(seconds, &run)
+    Entry { limited, ..entry(seconds, &run) }
 }
 
 /// The largest change of one joint's torque over [`RATE_SPAN_S`] along the demonstration (t [s],

@@ -107,6 +107,10 @@ pub fn plan<R>(
     let mut best: Option<(SubMovement, R, Entry)> = None;
     let mut best_reach = reach_s(psm, entry);
     for refits in 1..=REFITS {
+        // Where no entry tried went over the limits, the search without them is the same one.
+        if !current_entry.limited {
+            break;
+        }
         let free = entry::within(model, data, &current, cfg, demo_change, &[f64::INFINITY; 7]);
         if free.seconds >= current_entry.seconds {
             break;
